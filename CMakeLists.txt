@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.25)
+project(eqtune VERSION 0.1.0 LANGUAGES C)
+
+# A plain `cmake -S . -B build` gives an optimised build: users run the tool, not a debugger.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+
+option(EQTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EQTUNE_BUILD_TESTS "Build the test programs" ON)
+
+add_compile_options(-Wall -Wextra)
+# Keep a*b+c as written: results must not depend on whether the compiler fuses them
+# (same reason as NLopt's -ffp-contract=off); the reference tests compare to 1e-6 anyway.
+add_compile_options(-ffp-contract=off)
+if(EQTUNE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies: Debian -dev packages, found through pkg-config -------------------------
+find_package(PkgConfig)
+if(NOT PKG_CONFIG_FOUND)
+  message(FATAL_ERROR "pkg-config not found: install it with `apt-get install pkg-config`")
+endif()
+
+function(eqtune_require_pkg var module debian_package)
+  pkg_check_modules(${var} IMPORTED_TARGET ${module})
+  if(NOT ${var}_FOUND)
+    message(FATAL_ERROR "eqtune needs ${module}: install it with `apt-get install ${debian_package}`")
+  endif()
+endfunction()
+
+eqtune_require_pkg(LAPACKE lapacke liblapacke-dev)
+eqtune_require_pkg(LIBCONFIG libconfig libconfig-dev)
+eqtune_require_pkg(NLOPT nlopt libnlopt-dev)
+
+find_library(MATH_LIBRARY m REQUIRED)
+
+# ---- the library -----------------------------------------------------------------------------
+add_library(eqtune
+  src/error/error.c
+  src/model/model.c
+  src/solver/green.c
+  src/solver/solver.c
+  src/solver/modes.c
+  src/fe/fe.c
+  src/envelope/envelope.c
+  src/envelope/peaks.c
+  src/config/problem.c
+  src/config/overrides.c
+)
+target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PUBLIC ${MATH_LIBRARY})
+target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSION}")
+
+# ---- the command -----------------------------------------------------------------------------
+add_executable(eqtune_cli
+  src/cli/main.c
+  src/cli/output.c
+  src/cli/commands.c
+)
+set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)
+target_include_directories(eqtune_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(eqtune_cli PRIVATE eqtune)
+
+if(EQTUNE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,66 @@
+/* eqtune: problem files (libconfig syntax, keys of interface spec §2) and --set overrides.
+ *
+ * eqtune_problem_load reads a file, applies the overrides, validates everything, and either
+ * returns a complete problem or fails with ONE message of the form
+ *     FILE:LINE: KEY: found WHAT, expected WHAT
+ * (":LINE" omitted when libconfig does not know it). Nothing is partially returned.
+ */
+#ifndef EQTUNE_CONFIG_H
+#define EQTUNE_CONFIG_H
+
+#include <stddef.h>
+
+#include "eqtune/envelope.h"
+#include "eqtune/error.h"
+#include "eqtune/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One design variable of the `optimize` section. */
+typedef struct {
+  char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */
+  double min, max;  /* bounds, min < max */
+} eqtune_variable_spec;
+
+typedef struct {
+  int present;                  /* 1 if the file has an `optimize` section */
+  char objective[32];           /* "envelope_max" (default), "peak1", "peak2", "weighted" */
+  double weights[2];            /* for "weighted"; default [1, 1] */
+  size_t variable_count;
+  eqtune_variable_spec *variables;
+  /* constraints: NAN when not given */
+  double min_gap_m;
+  double balance_tolerance_m;
+  double total_mass_kg;
+  size_t keep_out_count;
+  double (*keep_out_m)[2];      /* [keep_out_count][2], each lo < hi */
+  /* algorithm */
+  char global_algorithm[64];    /* default "GN_ISRES"; "" = no global stage */
+  char local_algorithm[64];     /* default "LN_COBYLA"; "" = no local stage */
+  long max_evaluations;         /* default 3000 */
+  double max_time_s;            /* default 0 = no limit */
+  unsigned long seed;           /* default 1 */
+  int pareto_points;            /* default 15 */
+} eqtune_optimize_spec;
+
+typedef struct eqtune_problem {
+  char path[1024];              /* the file as given */
+  eqtune_vehicle vehicle;       /* vehicle.equipment points into the problem (owned) */
+  eqtune_analysis analysis;
+  eqtune_optimize_spec optimize;
+} eqtune_problem;
+
+/* Load and validate `path` ("-" reads standard input), after applying `override_count`
+ * strings "KEY=VALUE" (KEY a dotted path; equipment by name: "equipment.eq1.position_m").
+ * Errors: EQTUNE_EPARSE (syntax), EQTUNE_EINVAL (content), EQTUNE_EIO (cannot read). */
+eqtune_status eqtune_problem_load(const char *path, size_t override_count,
+                                  const char *const *overrides, eqtune_problem **out,
+                                  eqtune_error *err);
+void eqtune_problem_destroy(eqtune_problem *problem); /* NULL does nothing */
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* EQTUNE_CONFIG_H */

@@ -1,0 +1,85 @@
+/* eqtune: the analysis settings, the upper envelope of the response over the body, its peaks,
+ * and the objective evaluation that the optimiser calls (interface spec §1).
+ */
+#ifndef EQTUNE_ENVELOPE_H
+#define EQTUNE_ENVELOPE_H
+
+#include <stddef.h>
+
+#include "eqtune/error.h"
+#include "eqtune/model.h"
+#include "eqtune/solver.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct {
+  double band_Hz[2];      /* 0 < band_Hz[0] < band_Hz[1] */
+  double step_Hz;         /* > 0, at most the band width */
+  double response_step_m; /* > 0, at most the body length */
+  eqtune_quantity quantity;
+  double min_prominence;  /* >= 0, fraction of envelope_max */
+} eqtune_analysis;
+
+/* band 3–25 Hz, 0.01 Hz, 0.1 m, displacement, min_prominence 0. */
+eqtune_analysis eqtune_analysis_default(void);
+
+/* Returns 1 if valid for a body of the given length, else 0 and fills `issue` (keys
+ * "analysis.band_Hz", "analysis.step_Hz", ...). */
+int eqtune_analysis_check(const eqtune_analysis *analysis, double body_length_m,
+                          eqtune_issue *issue);
+
+/* Response points x_k = k·step, k = 0, 1, … plus L itself (both ends always included).
+ * Returns the count; writes the points when x_m is not NULL (call once with NULL to size). */
+size_t eqtune_response_points(double body_length_m, double response_step_m, double *x_m);
+
+/* Frequency grid of the band: f_i = f_lo + i·step while f_i < f_hi (within 1e-9 of a step),
+ * then f_hi itself. Returns the count; writes when f_Hz is not NULL. */
+size_t eqtune_band_grid(const double band_Hz[2], double step_Hz, double *f_Hz);
+
+typedef struct {
+  double frequency_Hz;
+  double value;       /* envelope height, units of the analysis quantity */
+  double position_m;  /* where on the body the envelope maximum sits */
+  double prominence;  /* topographic prominence within the band */
+} eqtune_peak;
+
+/* The objective evaluation: what the optimiser and the `peaks` command need. */
+typedef struct {
+  double envelope_max;         /* max of E over the closed band, refined */
+  double envelope_max_frequency_Hz;
+  double envelope_max_position_m;
+  int has_peak1, has_peak2;    /* 0 when the peak does not exist (reported as null) */
+  eqtune_peak peak1, peak2;    /* the two most prominent peaks, peak1 the lower frequency */
+  size_t peak_count;           /* all peaks kept after the prominence filter */
+} eqtune_objective_result;
+
+typedef struct eqtune_envelope_ws eqtune_envelope_ws;
+
+/* A workspace that evaluates envelopes and peaks for one model and analysis. */
+eqtune_status eqtune_envelope_ws_create(const eqtune_model *model,
+                                        const eqtune_analysis *analysis,
+                                        eqtune_envelope_ws **out, eqtune_error *err);
+void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws);
+
+/* Envelope over the band grid: `frequency_Hz`, `value`, `position_m` each of
+ * eqtune_band_grid() entries (borrowed, valid until the next call on ws). */
+eqtune_status eqtune_envelope_compute(eqtune_envelope_ws *ws, const double **frequency_Hz,
+                                      const double **value, const double **position_m,
+                                      size_t *count, eqtune_error *err);
+
+/* Envelope at arbitrary frequencies (caller buffers of n entries). */
+eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double *frequency_Hz,
+                                 double *value, double *position_m, eqtune_error *err);
+
+/* Envelope over the band, then its peaks refined to 1e-4 Hz, prominences, peak1/peak2 and
+ * envelope_max. `peaks` (borrowed, valid until the next call on ws) lists every kept peak in
+ * ascending frequency; either pointer may be NULL. */
+eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *result,
+                                    const eqtune_peak **peaks, eqtune_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* EQTUNE_ENVELOPE_H */

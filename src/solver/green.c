@@ -1,0 +1,2 @@
+/* placeholder: module being written */
+typedef int eqtune_placeholder_green;
