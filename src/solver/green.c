@@ -1,2 +1,140 @@
-/* placeholder: module being written */
-typedef int eqtune_placeholder_green;
+/* The free–free Green's function (paper eqs. (16)–(32), errata 2–3), in a stable basis. */
+#include "solver/green_internal.h"
+
+#include <lapacke.h>
+#include <math.h>
+
+static const double TWO_PI = 6.283185307179586476925286766559;
+
+/* Re(κ)·L beyond this would underflow e^{−κL} in the basis; at 100 Hz real car bodies have
+ * κL of 10–25. */
+static const double MAX_KAPPA_L = 600.0;
+
+eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
+                                     eqtune_green_freq *g, eqtune_error *err) {
+  if (!(omega > 0.0) || !isfinite(omega))
+    return eqtune_error_set(err, EQTUNE_EINVAL, "frequency must be finite and > 0, found %g Hz",
+                            omega / TWO_PI);
+  g->omega_rad_s = omega;
+  g->length_m = L;
+  g->D = D;
+  /* κ⁴ = ρω²/D (eq. (11)); two principal square roots give the principal fourth root, with
+   * arg κ in (−π/8, 0] because arg D is in [0, π/2). */
+  g->kappa = csqrt(csqrt(rho * omega * omega / D));
+  if (creal(g->kappa) * L > MAX_KAPPA_L)
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "frequency %g Hz is too high for this body (kappa*L = %g > %g)",
+                            omega / TWO_PI, creal(g->kappa) * L, MAX_KAPPA_L);
+  const double complex k3 = g->kappa * g->kappa * g->kappa;
+  g->c0 = -1.0 / (4.0 * k3 * D);
+
+  /* Free-end conditions G'' = G''' = 0 at x = 0 and x = L, divided by κ² and κ³ (for the
+   * correction coefficients b = P E(ξ)): M b = S E(ξ). Column-major 4x4. */
+  double complex e, f;
+  eqtune_exp_pair(g->kappa, L, &e, &f);
+  const double complex I1 = I;
+  const double complex M[16] = {
+      /* column b1 */ 1.0, -1.0, e, -e,
+      /* column b2 */ -1.0, I1, -f, I1 * f,
+      /* column b3 */ e, e, 1.0, 1.0,
+      /* column b4 */ -f, -I1 * f, -1.0, -I1};
+  /* S maps E(ξ) to the right-hand side (infinite-beam derivatives at the ends). */
+  double complex B[16] = {
+      /* column E1 */ -1.0, -1.0, 0.0, 0.0,
+      /* column E2 */ I1, -1.0, 0.0, 0.0,
+      /* column E3 */ 0.0, 0.0, -1.0, 1.0,
+      /* column E4 */ 0.0, 0.0, I1, 1.0};
+  double complex Mlu[16];
+  for (int i = 0; i < 16; i++) Mlu[i] = M[i];
+  lapack_int ipiv[4];
+  lapack_int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, 4, 4, (lapack_complex_double *)Mlu, 4,
+                                       ipiv, (lapack_complex_double *)B, 4);
+  if (info != 0)
+    return eqtune_error_set(err, EQTUNE_ENUMERIC,
+                            "free-free boundary system is singular at %g Hz (zgesv info %d)",
+                            omega / TWO_PI, (int)info);
+  for (int r = 0; r < 4; r++)
+    for (int c = 0; c < 4; c++) g->P[r][c] = B[r + 4 * c];
+  return EQTUNE_OK;
+}
+
+eqtune_status eqtune_green_prepare(const eqtune_model *m, double omega, eqtune_green_freq *g,
+                                   eqtune_error *err) {
+  return eqtune_green_prepare_D(m->vehicle.body.length_m, m->rho_kg_m, omega,
+                                eqtune_model_bending_stiffness(m, omega), g, err);
+}
+
+/* (base)^n for small integer n >= 0 */
+static double complex cpowi(double complex base, int n) {
+  double complex r = 1.0;
+  for (int i = 0; i < n; i++) r *= base;
+  return r;
+}
+
+double complex eqtune_green_eval(const eqtune_green_freq *g, double x, double xi, int n) {
+  const double complex k = g->kappa, ik = I * g->kappa;
+  const double r = x - xi;
+  double complex e1, e2;
+  double complex inf_part;
+  if (r >= 0.0) {
+    eqtune_exp_pair(k, r, &e1, &e2);
+    inf_part = cpowi(-k, n) * e1 + I * cpowi(-ik, n) * e2;
+  } else {
+    eqtune_exp_pair(k, -r, &e1, &e2);
+    inf_part = cpowi(k, n) * e1 + I * cpowi(ik, n) * e2;
+  }
+  double complex Ex[4], Exi[4];
+  eqtune_green_basis(g, x, Ex);
+  eqtune_green_basis(g, xi, Exi);
+  const double complex dn[4] = {cpowi(-k, n), cpowi(-ik, n), cpowi(k, n), cpowi(ik, n)};
+  double complex corr = 0.0;
+  for (int a = 0; a < 4; a++) {
+    double complex b = 0.0;
+    for (int c = 0; c < 4; c++) b += g->P[a][c] * Exi[c];
+    corr += b * dn[a] * Ex[a];
+  }
+  return g->c0 * (inf_part + corr);
+}
+
+/* ---- the paper's form, a test oracle ----------------------------------------------------- */
+
+double complex eqtune_phi(int k, double complex z) {
+  if (cabs(z) < 2.0) {
+    /* φ_k(z) = Σ_j z^{4j+k−1} / (4j+k−1)!  (eq. (28) expanded): no cancellation for small z,
+     * where cosh z − cos z loses every digit. */
+    const double complex z4 = z * z * z * z;
+    double complex term = cpowi(z, k - 1);
+    double fact = 1.0;
+    for (int i = 2; i <= k - 1; i++) fact *= i;
+    term /= fact;
+    double complex sum = term;
+    for (int j = 1; j < 30; j++) {
+      const int p = 4 * j + k - 1;
+      term *= z4 / ((double)(p - 3) * (p - 2) * (p - 1) * p);
+      sum += term;
+      if (cabs(term) < 1e-18 * cabs(sum)) break;
+    }
+    return sum;
+  }
+  switch (k) {
+  case 1: return 0.5 * (ccosh(z) + ccos(z));
+  case 2: return 0.5 * (csinh(z) + csin(z));
+  case 3: return 0.5 * (ccosh(z) - ccos(z));
+  default: return 0.5 * (csinh(z) - csin(z));
+  }
+}
+
+double complex eqtune_green_paper_form(const eqtune_green_freq *g, double x, double xi) {
+  const double complex k = g->kappa;
+  const double L = g->length_m;
+  const double complex pL2 = eqtune_phi(2, k * L), pL3 = eqtune_phi(3, k * L),
+                       pL4 = eqtune_phi(4, k * L);
+  const double complex a1 = eqtune_phi(1, k * (L - xi)), a2 = eqtune_phi(2, k * (L - xi));
+  /* φ3(L)² − φ4(L)φ2(L) = (1 − cosh κL cos κL)/2: the identity avoids subtracting two numbers
+   * of size e^{2κL}/16. */
+  const double complex den = 0.5 * (1.0 - ccosh(k * L) * ccos(k * L));
+  const double complex N1 = (pL4 * a1 - a2 * pL3) / den;
+  const double complex N2 = (pL2 * a2 - pL3 * a1) / den;
+  const double complex step = x > xi ? eqtune_phi(4, k * (x - xi)) : 0.0;
+  return (step + eqtune_phi(1, k * x) * N1 + eqtune_phi(2, k * x) * N2) / (k * k * k * g->D);
+}

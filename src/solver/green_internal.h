@@ -1,0 +1,64 @@
+/* The free–free Green's function of the bare body at one frequency, in the decaying
+ * exponential basis used by the solver (docs/model.md, "Green's function").
+ *
+ * G(x, ξ) = c0 [ e^{−κ|x−ξ|} + i e^{−iκ|x−ξ|} + E(x)ᵀ P E(ξ) ],   c0 = −1 / (4 κ³ D),
+ * E(x) = ( e^{−κx}, e^{−iκx}, e^{−κ(L−x)}, e^{−iκ(L−x)} ).
+ *
+ * The first two terms are the infinite-beam Green's function (they carry the unit jump of
+ * D·G''' at ξ); E(x)ᵀ P E(ξ) is the homogeneous correction that makes G'' = G''' = 0 at both
+ * free ends. Every exponential has modulus <= 1 for Re κ > 0 >= Im κ, so nothing grows with κL
+ * (unlike the cosh/sinh form of paper eq. (32)), and P depends on κL only.
+ */
+#ifndef EQTUNE_GREEN_INTERNAL_H
+#define EQTUNE_GREEN_INTERNAL_H
+
+#include <complex.h>
+#include <math.h>
+
+#include "eqtune/error.h"
+#include "model/model_internal.h"
+
+typedef struct {
+  double omega_rad_s;
+  double length_m;
+  double complex D;       /* complex bending stiffness D(ω), N·m² */
+  double complex kappa;   /* κ = (ρω²/D)^{1/4}, principal root: Re κ > 0, Im κ <= 0 */
+  double complex c0;      /* −1/(4κ³D), m/N */
+  double complex P[4][4]; /* boundary correction, symmetric */
+} eqtune_green_freq;
+
+/* e^{−κd} and e^{−iκd} for d >= 0 (two real exp and two sincos). */
+static inline void eqtune_exp_pair(double complex kappa, double d, double complex *e_real_arg,
+                                   double complex *e_imag_arg) {
+  const double a = creal(kappa) * d, b = cimag(kappa) * d;
+  /* −κd = −a − ib ; −iκd = b − ia */
+  const double ea = exp(-a), eb = exp(b);
+  *e_real_arg = CMPLX(ea * cos(b), -ea * sin(b));
+  *e_imag_arg = CMPLX(eb * cos(a), -eb * sin(a));
+}
+
+/* The basis vector E(x). */
+static inline void eqtune_green_basis(const eqtune_green_freq *g, double x, double complex E[4]) {
+  eqtune_exp_pair(g->kappa, x, &E[0], &E[1]);
+  eqtune_exp_pair(g->kappa, g->length_m - x, &E[2], &E[3]);
+}
+
+/* Prepare the Green's function of `model`'s body at ω > 0 (one 4x4 LAPACK solve). */
+eqtune_status eqtune_green_prepare(const eqtune_model *model, double omega_rad_s,
+                                   eqtune_green_freq *g, eqtune_error *err);
+
+/* Same for an arbitrary complex bending stiffness (used for the undamped system). */
+eqtune_status eqtune_green_prepare_D(double length_m, double rho_kg_m, double omega_rad_s,
+                                     double complex D, eqtune_green_freq *g, eqtune_error *err);
+
+/* d^n G / dx^n (x, ξ), n = 0..3. At x = ξ the right-hand limit is returned. */
+double complex eqtune_green_eval(const eqtune_green_freq *g, double x, double xi, int n);
+
+/* The paper's closed form, eq. (32) with errata 2 and 3, with the φ functions evaluated by
+ * their series for small arguments. Accurate while cosh κL is moderate; a test oracle. */
+double complex eqtune_green_paper_form(const eqtune_green_freq *g, double x, double xi);
+
+/* φ1..φ4 of paper eq. (28) at complex z (k = 1..4), series for |z| < 2. */
+double complex eqtune_phi(int k, double complex z);
+
+#endif
