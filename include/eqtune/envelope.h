@@ -63,6 +63,18 @@ eqtune_status eqtune_envelope_ws_create(const eqtune_model *model,
                                         eqtune_envelope_ws **out, eqtune_error *err);
 void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws);
 
+/* Optional progress report during long computations: called with (done, total) from the
+ * thread that runs the computation, at most every few hundred frequencies. Returning nonzero
+ * stops the computation with EQTUNE_EINTERRUPTED. NULL removes it. */
+typedef int (*eqtune_progress_fn)(void *user, size_t done, size_t total);
+void eqtune_envelope_ws_set_progress(eqtune_envelope_ws *ws, eqtune_progress_fn fn, void *user);
+
+/* The response points and the band grid of this workspace (borrowed). */
+const double *eqtune_envelope_ws_points(const eqtune_envelope_ws *ws, size_t *count);
+const double *eqtune_envelope_ws_grid(const eqtune_envelope_ws *ws, size_t *count);
+/* The solver bound to the workspace's response points (borrowed; for frf output). */
+eqtune_solver *eqtune_envelope_ws_solver(eqtune_envelope_ws *ws);
+
 /* Envelope over the band grid: `frequency_Hz`, `value`, `position_m` each of
  * eqtune_band_grid() entries (borrowed, valid until the next call on ws). */
 eqtune_status eqtune_envelope_compute(eqtune_envelope_ws *ws, const double **frequency_Hz,

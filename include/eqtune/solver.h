@@ -38,8 +38,9 @@ const double *eqtune_solver_points(const eqtune_solver *solver); /* as given, bo
 eqtune_status eqtune_solver_frf(eqtune_solver *solver, double frequency_Hz,
                                 eqtune_quantity quantity, double *h_reim, eqtune_error *err);
 
-/* Envelope at one frequency: max_k |H(x_k, f)| and the x_k where it sits (the first such point
- * in the order given). */
+/* Envelope at one frequency: max_k |H(x_k, f)| and the x_k where it sits. Values equal within
+ * 1e-12 (relative) are ties, resolved to the smallest x, so that a symmetric vehicle reports
+ * a position that does not depend on rounding. */
 eqtune_status eqtune_solver_envelope(eqtune_solver *solver, double frequency_Hz,
                                      eqtune_quantity quantity, double *value,
                                      double *position_m, eqtune_error *err);

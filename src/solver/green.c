@@ -6,9 +6,52 @@
 
 static const double TWO_PI = 6.283185307179586476925286766559;
 
-/* Re(κ)·L beyond this would underflow e^{−κL} in the basis; at 100 Hz real car bodies have
- * κL of 10–25. */
-static const double MAX_KAPPA_L = 600.0;
+/* Re(κ)·L beyond this would make |e^{−κL}|² underflow in the complex divisions of the solver
+ * (compiled with -fcx-limited-range); at 100 Hz real car bodies have κL of 10–25. */
+static const double MAX_KAPPA_L = 300.0;
+
+int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv) {
+  if (n > EQTUNE_SMALL_SOLVE_MAX) {
+    _Static_assert(sizeof(lapack_int) == sizeof(int), "LP64 LAPACK expected");
+    lapack_int *lp = (lapack_int *)ipiv;
+    return (int)LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, nrhs, (lapack_complex_double *)M, n, lp,
+                                   (lapack_complex_double *)B, n);
+  }
+#define AT(r, c) M[(r) + (size_t)n * (c)]
+  for (int k = 0; k < n; k++) {
+    int p = k;
+    double best = cabs(AT(k, k));
+    for (int r = k + 1; r < n; r++) {
+      const double v = cabs(AT(r, k));
+      if (v > best) { best = v; p = r; }
+    }
+    ipiv[k] = p;
+    if (best == 0.0) return k + 1;
+    if (p != k) {
+      for (int c = 0; c < n; c++) { double complex t = AT(k, c); AT(k, c) = AT(p, c); AT(p, c) = t; }
+      for (int c = 0; c < nrhs; c++) {
+        double complex t = B[k + (size_t)n * c]; B[k + (size_t)n * c] = B[p + (size_t)n * c]; B[p + (size_t)n * c] = t;
+      }
+    }
+    const double complex inv = 1.0 / AT(k, k);
+    for (int r = k + 1; r < n; r++) {
+      const double complex l = AT(r, k) * inv;
+      if (l == 0.0) continue;
+      for (int c = k + 1; c < n; c++) AT(r, c) -= l * AT(k, c);
+      for (int c = 0; c < nrhs; c++) B[r + (size_t)n * c] -= l * B[k + (size_t)n * c];
+    }
+  }
+  for (int c = 0; c < nrhs; c++) {
+    double complex *x = &B[(size_t)n * c];
+    for (int r = n; r-- > 0;) {
+      double complex acc = x[r];
+      for (int j = r + 1; j < n; j++) acc -= AT(r, j) * x[j];
+      x[r] = acc / AT(r, r);
+    }
+  }
+#undef AT
+  return 0;
+}
 
 eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
                                      eqtune_green_freq *g, eqtune_error *err) {
@@ -46,9 +89,8 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
       /* column E4 */ 0.0, 0.0, I1, 1.0};
   double complex Mlu[16];
   for (int i = 0; i < 16; i++) Mlu[i] = M[i];
-  lapack_int ipiv[4];
-  lapack_int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, 4, 4, (lapack_complex_double *)Mlu, 4,
-                                       ipiv, (lapack_complex_double *)B, 4);
+  int ipiv[4];
+  const int info = eqtune_dense_solve(4, 4, Mlu, B, ipiv);
   if (info != 0)
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "free-free boundary system is singular at %g Hz (zgesv info %d)",

@@ -43,6 +43,15 @@ static inline void eqtune_green_basis(const eqtune_green_freq *g, double x, doub
   eqtune_exp_pair(g->kappa, g->length_m - x, &E[2], &E[3]);
 }
 
+/* Solve the dense complex system M X = B in place (column-major, n x n, nrhs right-hand sides,
+ * leading dimensions n). Small systems (n <= EQTUNE_SMALL_SOLVE_MAX) use Gaussian elimination
+ * with partial pivoting written here: LAPACK's zgesv spends most of its time in the recursion
+ * and BLAS-3 calls of zgetrf2 at n = 4..8, measured at ~40 % of the whole per-frequency cost.
+ * Larger systems go to LAPACK's zgesv. Returns 0, or k > 0 if the pivot of column k is zero.
+ * `ipiv` needs n entries. */
+enum { EQTUNE_SMALL_SOLVE_MAX = 16 };
+int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv);
+
 /* Prepare the Green's function of `model`'s body at ω > 0 (one 4x4 LAPACK solve). */
 eqtune_status eqtune_green_prepare(const eqtune_model *model, double omega_rad_s,
                                    eqtune_green_freq *g, eqtune_error *err);

@@ -26,6 +26,7 @@ void eqtune_solver_destroy(eqtune_solver *s) {
   free(s->gap_re);
   free(s->gap_im);
   free(s->forward);
+  free(s->backward);
   free(s->response);
   free(s->E);
   free(s->PE);
@@ -68,6 +69,7 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
   s->gap_re = malloc(s->event_count * sizeof *s->gap_re);
   s->gap_im = malloc(s->event_count * sizeof *s->gap_im);
   s->forward = malloc(s->event_count * sizeof *s->forward);
+  s->backward = malloc(s->event_count * sizeof *s->backward);
   s->response = malloc((n ? n : 1) * sizeof *s->response);
   s->E = malloc(4 * A * sizeof *s->E);
   s->PE = malloc(4 * A * sizeof *s->PE);
@@ -78,7 +80,7 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
   s->Z = malloc(A * sizeof *s->Z);
   s->F = malloc(A * sizeof *s->F);
   s->ipiv = malloc(A * sizeof *s->ipiv);
-  if (!s->points_m || !s->events || !s->gap_re || !s->gap_im || !s->forward || !s->response ||
+  if (!s->points_m || !s->events || !s->gap_re || !s->gap_im || !s->forward || !s->backward || !s->response ||
       !s->E || !s->PE || !s->system || !s->G || !s->T || !s->C || !s->Z || !s->F || !s->ipiv) {
     eqtune_solver_destroy(s);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "solver: out of memory");
@@ -206,9 +208,7 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
     for (size_t b = 0; b < EQTUNE_BOGIE_COUNT; b++) r += s->G[a + A * b] * s->C[b];
     s->Z[a] = r;
   }
-  lapack_int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, (lapack_int)A, 1,
-                                       (lapack_complex_double *)s->system, (lapack_int)A, s->ipiv,
-                                       (lapack_complex_double *)s->Z, (lapack_int)A);
+  const int info = eqtune_dense_solve((int)A, 1, s->system, s->Z, s->ipiv);
   if (info != 0)
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "attachment system is singular at %.17g Hz (zgesv info %d)",
@@ -223,63 +223,96 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
   return EQTUNE_OK;
 }
 
-/* The sweep: body displacement at every response point into s->response. */
-static void sweep_response(eqtune_solver *s) {
+/* One step of a running sum: (r, i) *= (gr, gi), in real arithmetic so that the compiler keeps
+ * the sums in registers (C99 complex multiplication would also test for NaN/Inf). */
+#define EQTUNE_CMUL_INPLACE(r, i, gr, gi) \
+  do {                                    \
+    const double t_ = (r) * (gr) - (i) * (gi); \
+    (i) = (r) * (gi) + (i) * (gr);        \
+    (r) = t_;                             \
+  } while (0)
+
+/* The sweep (see the file comment). Leaves, for every response-point event e,
+ * forward[e] + backward[e] = Z(x)/c0. The left-to-right and right-to-left passes are
+ * interleaved in one loop: each pass is a chain of dependent multiplications, and running the
+ * four chains side by side halves the time (the loop is latency-bound, not throughput-bound). */
+static void sweep(eqtune_solver *s) {
   const eqtune_green_freq *g = &s->green;
   const size_t ne = s->event_count;
   const eqtune_sweep_event *ev = s->events;
-  double complex *gr = s->gap_re, *gi = s->gap_im;
+  double *gr = (double *)s->gap_re, *gi = (double *)s->gap_im;
   double complex step_re = 1.0, step_im = 1.0;
   if (s->common_step_m > 0.0) eqtune_exp_pair(g->kappa, s->common_step_m, &step_re, &step_im);
+  const double s1r = creal(step_re), s1i = cimag(step_re), s2r = creal(step_im), s2i = cimag(step_im);
   for (size_t e = 0; e < ne; e++) {
-    switch (ev[e].gap_class) {
-    case 0: gr[e] = 1.0; gi[e] = 1.0; break;
-    case 1: gr[e] = step_re; gi[e] = step_im; break;
-    default:
-      eqtune_exp_pair(g->kappa, ev[e].x_m - (e ? ev[e - 1].x_m : 0.0), &gr[e], &gi[e]);
+    if (ev[e].gap_class == 1) {
+      gr[2 * e] = s1r; gr[2 * e + 1] = s1i; gi[2 * e] = s2r; gi[2 * e + 1] = s2i;
+    } else if (ev[e].gap_class == 0) {
+      gr[2 * e] = 1.0; gr[2 * e + 1] = 0.0; gi[2 * e] = 1.0; gi[2 * e + 1] = 0.0;
+    } else {
+      double complex f1, f2;
+      eqtune_exp_pair(g->kappa, ev[e].x_m - (e ? ev[e - 1].x_m : 0.0), &f1, &f2);
+      gr[2 * e] = creal(f1); gr[2 * e + 1] = cimag(f1); gi[2 * e] = creal(f2); gi[2 * e + 1] = cimag(f2);
     }
   }
-  /* W = P Σ_a F_a E(l_a): the boundary correction expressed as four sources at the ends. */
+  /* W = P Σ_a F_a E(l_a): the boundary correction, four sources at the ends. */
   double complex W[4] = {0, 0, 0, 0};
   for (size_t a = 0; a < s->A; a++)
     for (int r = 0; r < 4; r++) W[r] += s->F[a] * s->PE[4 * a + r];
+  /* The right-to-left pass starts at x = L: its first gap is L − x_last. */
+  double complex end1 = 1.0, end2 = 1.0;
+  if (ev[ne - 1].x_m != g->length_m)
+    eqtune_exp_pair(g->kappa, g->length_m - ev[ne - 1].x_m, &end1, &end2);
 
-  /* Left to right: sources at or left of x. The ψ1, ψ2 corrections start at x = 0. */
-  double complex a1 = W[0], a2 = W[1];
+  const double *Fd = (const double *)s->F;
+  double *fwd = (double *)s->forward, *bwd = (double *)s->backward;
+  /* left-to-right sums (sources at or left of x; ψ1, ψ2 start at x = 0) and right-to-left sums
+   * (sources strictly right of x; ψ3, ψ4 start at x = L) */
+  double a1r = creal(W[0]), a1i = cimag(W[0]), a2r = creal(W[1]), a2i = cimag(W[1]);
+  double b1r = creal(W[2]), b1i = cimag(W[2]), b2r = creal(W[3]), b2i = cimag(W[3]);
   for (size_t e = 0; e < ne; e++) {
-    a1 *= gr[e];
-    a2 *= gi[e];
-    if (ev[e].is_source) {
-      const double complex f = s->F[ev[e].index];
-      a1 += f;
-      a2 += I * f;
+    const size_t eb = ne - 1 - e;
+    EQTUNE_CMUL_INPLACE(a1r, a1i, gr[2 * e], gr[2 * e + 1]);
+    EQTUNE_CMUL_INPLACE(a2r, a2i, gi[2 * e], gi[2 * e + 1]);
+    /* gap from eb to its right neighbour: the factor stored with that neighbour */
+    if (e == 0) {
+      EQTUNE_CMUL_INPLACE(b1r, b1i, creal(end1), cimag(end1));
+      EQTUNE_CMUL_INPLACE(b2r, b2i, creal(end2), cimag(end2));
     } else {
-      s->forward[e] = a1 + a2;
+      EQTUNE_CMUL_INPLACE(b1r, b1i, gr[2 * (eb + 1)], gr[2 * (eb + 1) + 1]);
+      EQTUNE_CMUL_INPLACE(b2r, b2i, gi[2 * (eb + 1)], gi[2 * (eb + 1) + 1]);
+    }
+    if (ev[e].is_source) {
+      const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
+      a1r += fr; a1i += fi;
+      a2r -= fi; a2i += fr; /* + i·F */
+    } else {
+      fwd[2 * e] = a1r + a2r;
+      fwd[2 * e + 1] = a1i + a2i;
+    }
+    if (ev[eb].is_source) {
+      const double fr = Fd[2 * ev[eb].index], fi = Fd[2 * ev[eb].index + 1];
+      b1r += fr; b1i += fi;
+      b2r -= fi; b2i += fr;
+    } else {
+      bwd[2 * eb] = b1r + b2r;
+      bwd[2 * eb + 1] = b1i + b2i;
     }
   }
-  /* Right to left: sources strictly right of x, and the ψ3, ψ4 corrections from x = L. */
-  const double L = g->length_m;
-  double complex r1 = W[2], r2 = W[3];
-  double x_prev = L;
-  for (size_t e = ne; e-- > 0;) {
-    const double x = ev[e].x_m;
-    /* gap from x to the event on the right: the factor stored with that event */
-    if (e + 1 < ne) {
-      r1 *= gr[e + 1];
-      r2 *= gi[e + 1];
-    } else if (x_prev != x) {
-      double complex f1, f2;
-      eqtune_exp_pair(g->kappa, x_prev - x, &f1, &f2);
-      r1 *= f1;
-      r2 *= f2;
-    }
-    if (ev[e].is_source) {
-      const double complex f = s->F[ev[e].index];
-      r1 += f;
-      r2 += I * f;
-    } else {
-      s->response[ev[e].index] = g->c0 * (s->forward[e] + r1 + r2);
-    }
+}
+
+/* Body displacement at every response point into s->response (in the order given). */
+static void sweep_response(eqtune_solver *s) {
+  sweep(s);
+  const double c0r = creal(s->green.c0), c0i = cimag(s->green.c0);
+  const double *fwd = (const double *)s->forward, *bwd = (const double *)s->backward;
+  double *resp = (double *)s->response;
+  for (size_t e = 0; e < s->event_count; e++) {
+    if (s->events[e].is_source) continue;
+    const double zr = fwd[2 * e] + bwd[2 * e], zi = fwd[2 * e + 1] + bwd[2 * e + 1];
+    const size_t k = s->events[e].index;
+    resp[2 * k] = c0r * zr - c0i * zi;
+    resp[2 * k + 1] = c0r * zi + c0i * zr;
   }
 }
 
@@ -323,15 +356,21 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   if (s->point_count == 0) return eqtune_error_set(err, EQTUNE_EINVAL, "no response points");
   const double omega = TWO_PI * f_Hz;
   if ((st = solve_attachments(s, omega, err)) != EQTUNE_OK) return st;
-  sweep_response(s);
-  /* compare |Z|², take one square root */
+  sweep(s);
+  /* |Z| = |c0|·|forward + backward|: compare squared sums, scale once. Values within 1e-12
+   * (relative) of the best so far are ties, and a tie goes to the point met first along the
+   * body: on a symmetric vehicle the two ends are equal up to rounding, and the reported
+   * position must not depend on it. */
+  const double *fwd = (const double *)s->forward, *bwd = (const double *)s->backward;
   double best = -1.0;
   size_t best_k = 0;
-  for (size_t k = 0; k < s->point_count; k++) {
-    const double complex z = s->response[k];
-    const double m2 = creal(z) * creal(z) + cimag(z) * cimag(z);
-    if (m2 > best) { best = m2; best_k = k; }
+  for (size_t e = 0; e < s->event_count; e++) {
+    if (s->events[e].is_source) continue;
+    const double zr = fwd[2 * e] + bwd[2 * e], zi = fwd[2 * e + 1] + bwd[2 * e + 1];
+    const double m2 = zr * zr + zi * zi;
+    if (m2 > best * (1.0 + 2e-12)) { best = m2; best_k = s->events[e].index; }
   }
+  best *= creal(s->green.c0) * creal(s->green.c0) + cimag(s->green.c0) * cimag(s->green.c0);
   const double scale = q == EQTUNE_QUANTITY_DISPLACEMENT ? 1.0
                        : q == EQTUNE_QUANTITY_VELOCITY   ? omega
                                                          : omega * omega;

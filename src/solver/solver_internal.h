@@ -26,7 +26,8 @@ struct eqtune_solver {
   eqtune_sweep_event *events;
   double common_step_m;          /* most frequent gap between events, reused factor */
   double complex *gap_re, *gap_im; /* per event: e^{−κΔ}, e^{−iκΔ} to the previous event */
-  double complex *forward;       /* per event: left-running part of the response */
+  double complex *forward;       /* per event: left-to-right part of Z/c0 */
+  double complex *backward;      /* per event: right-to-left part of Z/c0 */
   double complex *response;      /* per point (as given): body displacement Z(x_k) */
   /* attachment system, A = attachment count */
   size_t A;
@@ -38,7 +39,7 @@ struct eqtune_solver {
   double complex *C;             /* [A] force on the body from the track, per unit Z_w */
   double complex *Z;             /* [A] body displacement at the attachments */
   double complex *F;             /* [A] attachment forces T Z + C */
-  lapack_int *ipiv;
+  int *ipiv;
   eqtune_green_freq green;
   double solved_omega;           /* frequency of the state above; 0 = none */
 };
