@@ -53,10 +53,16 @@ add_library(eqtune
   src/envelope/peaks.c
   src/config/problem.c
   src/config/overrides.c
+  src/config/analysis.c
 )
 target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PUBLIC ${MATH_LIBRARY})
 target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSION}")
+# The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
+# recovery of complex multiply/divide is not needed there (all values are finite and, with
+# kappa*L <= 300, far from overflow/underflow) and costs a library call per operation.
+set_source_files_properties(src/solver/green.c src/solver/solver.c src/solver/modes.c
+  PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
 
 # ---- the command -----------------------------------------------------------------------------
 add_executable(eqtune_cli

@@ -13,4 +13,18 @@ endfunction()
 
 # ---- library unit tests ----
 eqtune_unit_test(test_model)
-# (solver, envelope, fe, config tests are added below as their modules land)
+eqtune_unit_test(test_solver)
+eqtune_unit_test(test_gf_fe)
+
+# ---- the command line against the shared reference cases (tests/data/reference) ----
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME reference_cases
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reference_cases.py
+                   $<TARGET_FILE:eqtune_cli> ${EQTUNE_TEST_DATA_DIR}/reference)
+else()
+  message(WARNING "python3 not found: the reference-case and CLI tests will not run")
+endif()
+
+# fe module
+eqtune_unit_test(test_fe)

@@ -1,2 +1,792 @@
-/* placeholder: module being written */
-typedef int eqtune_placeholder_commands;
+/* The commands frf, envelope, peaks, modes (interface spec §3). Each parses its options,
+ * loads the problem (with --set overrides), computes, and writes one document in the chosen
+ * format; every error is one message on stderr and an exit status. */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/commands.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli/output.h"
+#include "eqtune/config.h"
+#include "eqtune/envelope.h"
+#include "eqtune/solver.h"
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 1, 2)))
+#endif
+static void error_msg(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fputs("eqtune: error: ", stderr);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+/* ---- options shared by the commands -------------------------------------------------- */
+
+enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ };
+
+typedef struct {
+  const char *command;
+  const char *problem;
+  const char **sets;
+  size_t set_count;
+  output_format format;
+  const char *output_path;
+  const char *at;
+  const char *freq;
+  long count;
+  double max_Hz;
+  int components;
+  int quiet;
+} cli_options;
+
+typedef struct {
+  const char *name;
+  const char *usage; /* after "eqtune NAME PROBLEM.cfg" */
+  const char *description;
+  const char *extra_help;
+  int allow_at, allow_freq, allow_count, allow_components;
+} command_info;
+
+static void print_help(FILE *f, const command_info *ci) {
+  fprintf(f,
+          "usage: eqtune %s PROBLEM.cfg %s\n\n%s\n\n"
+          "options:\n"
+          "  --set KEY=VALUE        override a problem-file value before validation (repeatable);\n"
+          "                         KEY is a dotted path, equipment by name:\n"
+          "                         equipment.eq1.position_m=17, excitation.speed_kmh=250\n"
+          "  --format table|csv|json  output format (default table, for people)\n"
+          "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
+          "  --quiet                no progress on stderr\n"
+          "%s"
+          "  --help                 this help\n\n"
+          "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
+          "Exit status: 0 success, 2 bad command line or problem file, 1 other failure.\n",
+          ci->name, ci->usage, ci->description, ci->extra_help);
+}
+
+/* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
+static int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
+                         int *done) {
+  static const struct option longopts[] = {
+      {"set", required_argument, NULL, 's'},     {"format", required_argument, NULL, 'f'},
+      {"output", required_argument, NULL, 'o'},  {"help", no_argument, NULL, 'h'},
+      {"at", required_argument, NULL, OPT_AT},   {"freq", required_argument, NULL, OPT_FREQ},
+      {"count", required_argument, NULL, OPT_COUNT},
+      {"max-Hz", required_argument, NULL, OPT_MAX_HZ},
+      {"components", no_argument, NULL, OPT_COMPONENTS},
+      {"quiet", no_argument, NULL, OPT_QUIET},   {NULL, 0, NULL, 0}};
+  memset(o, 0, sizeof *o);
+  o->command = ci->name;
+  o->count = 10;
+  *done = 0;
+  o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
+  if (!o->sets) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  opterr = 0;
+  optind = 1;
+  int c;
+  while ((c = getopt_long(argc, argv, ":s:f:o:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 's': o->sets[o->set_count++] = optarg; break;
+    case 'f':
+      if (strcmp(optarg, "table") == 0) o->format = FORMAT_TABLE;
+      else if (strcmp(optarg, "csv") == 0) o->format = FORMAT_CSV;
+      else if (strcmp(optarg, "json") == 0) o->format = FORMAT_JSON;
+      else {
+        error_msg("eqtune %s: --format: found '%s', expected table, csv or json", ci->name, optarg);
+        return EXIT_USAGE;
+      }
+      break;
+    case 'o':
+      if (!optarg[0]) {
+        error_msg("eqtune %s: --output: found an empty file name, expected a path", ci->name);
+        return EXIT_USAGE;
+      }
+      o->output_path = optarg;
+      break;
+    case 'h':
+      print_help(stdout, ci);
+      *done = 1;
+      return 0;
+    case OPT_AT:
+    case OPT_FREQ:
+    case OPT_COUNT:
+    case OPT_MAX_HZ:
+    case OPT_COMPONENTS: {
+      const int allowed = (c == OPT_AT && ci->allow_at) || (c == OPT_FREQ && ci->allow_freq) ||
+                          ((c == OPT_COUNT || c == OPT_MAX_HZ) && ci->allow_count) ||
+                          (c == OPT_COMPONENTS && ci->allow_components);
+      if (!allowed) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, argv[optind - 1], ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_AT) o->at = optarg;
+      if (c == OPT_FREQ) o->freq = optarg;
+      if (c == OPT_COMPONENTS) o->components = 1;
+      if (c == OPT_COUNT) {
+        char *end;
+        errno = 0;
+        const long v = strtol(optarg, &end, 10);
+        if (errno || end == optarg || *end || v < 1 || v > 1000) {
+          error_msg("eqtune %s: --count: found '%s', expected an integer from 1 to 1000", ci->name,
+                    optarg);
+          return EXIT_USAGE;
+        }
+        o->count = v;
+      }
+      if (c == OPT_MAX_HZ) {
+        char *end;
+        const double v = strtod(optarg, &end);
+        if (end == optarg || *end || !isfinite(v) || v <= 0) {
+          error_msg("eqtune %s: --max-Hz: found '%s', expected a frequency > 0", ci->name, optarg);
+          return EXIT_USAGE;
+        }
+        o->max_Hz = v;
+      }
+      break;
+    }
+    case OPT_QUIET: o->quiet = 1; break;
+    case ':':
+      error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
+                argv[optind - 1], ci->name);
+      return EXIT_USAGE;
+    default:
+      error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name,
+                argv[optind - 1], ci->name);
+      return EXIT_USAGE;
+    }
+  }
+  if (optind >= argc) {
+    error_msg("eqtune %s: no problem file given (usage: eqtune %s PROBLEM.cfg %s)", ci->name,
+              ci->name, ci->usage);
+    return EXIT_USAGE;
+  }
+  if (optind + 1 < argc) {
+    error_msg("eqtune %s: unexpected argument '%s' after the problem file", ci->name,
+              argv[optind + 1]);
+    return EXIT_USAGE;
+  }
+  o->problem = argv[optind];
+  return 0;
+}
+
+/* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
+static int parse_list(const char *command, const char *option, const char *text, double lo,
+                      double hi, const char *what, double **out, size_t *n_out) {
+  size_t cap = 1;
+  for (const char *p = text; *p; p++) cap += *p == ',';
+  double *v = malloc(cap * sizeof *v);
+  if (!v) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  size_t n = 0;
+  const char *p = text;
+  for (;;) {
+    char *end;
+    errno = 0;
+    const double x = strtod(p, &end);
+    const char *stop = strchr(p, ',');
+    const size_t len = stop ? (size_t)(stop - p) : strlen(p);
+    if (end == p || (size_t)(end - p) != len || errno == ERANGE || !isfinite(x)) {
+      error_msg("eqtune %s: %s: found '%.*s', expected a comma-separated list of numbers (%s)",
+                command, option, (int)len, p, what);
+      free(v);
+      return EXIT_USAGE;
+    }
+    if (!(x >= lo && x <= hi)) {
+      error_msg("eqtune %s: %s: found %g, expected %s (%g to %g)", command, option, x, what, lo,
+                hi);
+      free(v);
+      return EXIT_USAGE;
+    }
+    v[n++] = x;
+    if (!stop) break;
+    p = stop + 1;
+  }
+  *out = v;
+  *n_out = n;
+  return 0;
+}
+
+/* ---- progress on a terminal ---------------------------------------------------------- */
+
+typedef struct {
+  const char *what;
+  struct timespec start;
+  int shown;
+} progress_state;
+
+static double elapsed_s(const struct timespec *t0) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)(t.tv_sec - t0->tv_sec) + 1e-9 * (double)(t.tv_nsec - t0->tv_nsec);
+}
+
+static int progress_cb(void *user, size_t done, size_t total) {
+  progress_state *p = user;
+  const double t = elapsed_s(&p->start);
+  if (t < 0.5) return 0; /* short runs stay silent */
+  const double eta = done ? t * (double)(total - done) / (double)done : 0.0;
+  fprintf(stderr, "\reqtune: %s %zu/%zu, %.1f s elapsed, %.1f s left   ", p->what, done, total, t,
+          eta);
+  p->shown = 1;
+  return 0;
+}
+
+static void progress_end(progress_state *p) {
+  if (p->shown) fputs("\r\033[K", stderr);
+}
+
+/* ---- the shared set-up ------------------------------------------------------------------ */
+
+typedef struct {
+  cli_options opt;
+  eqtune_problem *problem;
+  eqtune_model *model;
+  eqtune_envelope_ws *ws;
+  progress_state progress;
+} session;
+
+static void session_end(session *s) {
+  eqtune_envelope_ws_destroy(s->ws);
+  eqtune_model_destroy(s->model);
+  eqtune_problem_destroy(s->problem);
+  free(s->opt.sets);
+}
+
+/* Parse options, load and validate the problem, build the model and the envelope workspace.
+ * Returns -1 to go on, else the exit status (after --help or an error). */
+static int session_begin(session *s, int argc, char **argv, const command_info *ci) {
+  memset(s, 0, sizeof *s);
+  int done;
+  int rc = parse_options(argc, argv, ci, &s->opt, &done);
+  if (rc != 0) return rc;
+  if (done) return EXIT_OK;
+  eqtune_error err;
+  eqtune_error_clear(&err);
+  eqtune_status st =
+      eqtune_problem_load(s->opt.problem, s->opt.set_count, s->opt.sets, &s->problem, &err);
+  if (st != EQTUNE_OK) {
+    error_msg("%s", err.msg);
+    return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
+  }
+  if ((st = eqtune_model_create(&s->problem->vehicle, &s->model, &err)) != EQTUNE_OK) {
+    error_msg("%s: %s", s->opt.problem, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  if ((st = eqtune_envelope_ws_create(s->model, &s->problem->analysis, &s->ws, &err)) != EQTUNE_OK) {
+    error_msg("%s: %s", s->opt.problem, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
+  if (!s->opt.quiet && isatty(STDERR_FILENO))
+    eqtune_envelope_ws_set_progress(s->ws, progress_cb, &s->progress);
+  return -1;
+}
+
+static int finish(session *s, output *o) {
+  char msg[512];
+  progress_end(&s->progress);
+  if (output_commit(o, s->opt.output_path, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  return EXIT_OK;
+}
+
+static int compute_failed(session *s, output *o, const eqtune_error *err) {
+  progress_end(&s->progress);
+  output_discard(o);
+  error_msg("%s: %s", s->opt.problem, err->msg);
+  return EXIT_FAILURE_OTHER;
+}
+
+static const char *quantity_unit(eqtune_quantity q) {
+  switch (q) {
+  case EQTUNE_QUANTITY_VELOCITY: return "1/s";
+  case EQTUNE_QUANTITY_ACCELERATION: return "1/s^2";
+  default: return "-";
+  }
+}
+
+/* The frequencies of --freq, or the band grid. */
+static int frequencies(session *s, double **f, size_t *n) {
+  if (s->opt.freq)
+    return parse_list(s->opt.command, "--freq", s->opt.freq, 1e-3, 1e4, "frequencies in Hz", f, n);
+  size_t count;
+  const double *grid = eqtune_envelope_ws_grid(s->ws, &count);
+  *f = malloc(count * sizeof **f);
+  if (!*f) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  memcpy(*f, grid, count * sizeof **f);
+  *n = count;
+  return 0;
+}
+
+static double phase_deg(double re, double im) {
+  return atan2(im, re) * (180.0 / 3.14159265358979323846);
+}
+
+/* ---- frf ------------------------------------------------------------------------------- */
+
+static const command_info FRF_INFO = {
+    "frf", "[--at X,...] [--freq F,...] [--components] [options]",
+    "Complex frequency response H(x, f) of the body per unit track amplitude, for the problem's\n"
+    "quantity (displacement, velocity = i*omega*H, acceleration = -omega^2*H).",
+    "  --at X,...             response positions in m (default: the body centre)\n"
+    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n"
+    "  --components           also the bogie frames and equipment units, and their motion\n"
+    "                         relative to the body where they are attached\n",
+    1, 1, 0, 1};
+
+typedef struct {
+  const char *kind; /* "bogie" or "equipment" */
+  char name[EQTUNE_NAME_SIZE];
+  double position_m;
+  double *abs_reim; /* 2·nf: absolute motion */
+  double *rel_reim; /* 2·nf: relative to the body at the attachment */
+} component_series;
+
+static void json_series(output *o, size_t nf, const double *reim) {
+  FILE *m = o->mem;
+  fputs("\"re\": ", m);
+  out_json_array(o, nf, reim, 2);
+  fputs(", \"im\": ", m);
+  out_json_array(o, nf, reim + 1, 2);
+  fputs(", \"magnitude\": [", m);
+  for (size_t i = 0; i < nf; i++) {
+    if (i) fputs(", ", m);
+    out_num(o, hypot(reim[2 * i], reim[2 * i + 1]));
+  }
+  fputs("], \"phase_deg\": [", m);
+  for (size_t i = 0; i < nf; i++) {
+    if (i) fputs(", ", m);
+    out_num(o, phase_deg(reim[2 * i], reim[2 * i + 1]));
+  }
+  fputc(']', m);
+}
+
+static int cmd_frf(int argc, char **argv) {
+  session s;
+  int rc = session_begin(&s, argc, argv, &FRF_INFO);
+  if (rc >= 0) {
+    session_end(&s);
+    return rc;
+  }
+  const eqtune_vehicle *v = &s.problem->vehicle;
+  const double L = v->body.length_m;
+  const eqtune_quantity q = s.problem->analysis.quantity;
+  double *f = NULL, *x = NULL, *h = NULL;
+  size_t nf = 0, nx = 0;
+  eqtune_solver *solver = NULL;
+  component_series *comp = NULL;
+  size_t ncomp = 0;
+  output o = {0};
+  eqtune_error err;
+  if ((rc = frequencies(&s, &f, &nf)) != 0) goto done;
+  if (s.opt.at) {
+    if ((rc = parse_list("frf", "--at", s.opt.at, 0.0, L, "positions on the body in m", &x, &nx)))
+      goto done;
+  } else {
+    x = malloc(sizeof *x);
+    if (!x) { rc = EXIT_FAILURE_OTHER; goto done; }
+    x[0] = 0.5 * L;
+    nx = 1;
+  }
+  h = malloc(2 * nf * nx * sizeof *h);
+  if (!h || eqtune_solver_create(s.model, nx, x, &solver, &err) != EQTUNE_OK) {
+    error_msg("out of memory");
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (s.opt.components) {
+    ncomp = 2 + v->equipment_count;
+    comp = calloc(ncomp, sizeof *comp);
+    if (!comp) { rc = EXIT_FAILURE_OTHER; goto done; }
+    for (size_t c = 0; c < ncomp; c++) {
+      comp[c].abs_reim = malloc(2 * nf * sizeof(double));
+      comp[c].rel_reim = malloc(2 * nf * sizeof(double));
+      if (!comp[c].abs_reim || !comp[c].rel_reim) { rc = EXIT_FAILURE_OTHER; goto done; }
+      if (c < 2) {
+        comp[c].kind = "bogie";
+        snprintf(comp[c].name, sizeof comp[c].name, "bogie%zu", c + 1);
+        comp[c].position_m = v->bogies.positions_m[c];
+      } else {
+        comp[c].kind = "equipment";
+        snprintf(comp[c].name, sizeof comp[c].name, "%s", v->equipment[c - 2].name);
+        comp[c].position_m = v->equipment[c - 2].position_m;
+      }
+    }
+  }
+  {
+    double *bog = malloc(4 * sizeof *bog), *eq = malloc((2 * v->equipment_count + 2) * sizeof *eq),
+           *body = malloc((2 * (2 + v->equipment_count)) * sizeof *body);
+    int fail = !bog || !eq || !body;
+    for (size_t i = 0; i < nf && !fail; i++) {
+      if (eqtune_solver_frf(solver, f[i], q, &h[2 * nx * i], &err) != EQTUNE_OK) { fail = 2; break; }
+      if (comp) {
+        if (eqtune_solver_attachments(solver, f[i], q, bog, eq, body, &err) != EQTUNE_OK) { fail = 2; break; }
+        for (size_t c = 0; c < ncomp; c++) {
+          const double *a = c < 2 ? &bog[2 * c] : &eq[2 * (c - 2)];
+          comp[c].abs_reim[2 * i] = a[0];
+          comp[c].abs_reim[2 * i + 1] = a[1];
+          comp[c].rel_reim[2 * i] = a[0] - body[2 * c];
+          comp[c].rel_reim[2 * i + 1] = a[1] - body[2 * c + 1];
+        }
+      }
+    }
+    free(bog);
+    free(eq);
+    free(body);
+    if (fail) {
+      if (fail == 2) error_msg("%s: %s", s.opt.problem, err.msg);
+      else error_msg("out of memory");
+      rc = EXIT_FAILURE_OTHER;
+      goto done;
+    }
+  }
+  if (output_open(&o) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
+  FILE *m = o.mem;
+  if (s.opt.format == FORMAT_JSON) {
+    fputs("{\"quantity\": ", m);
+    out_json_string(&o, eqtune_quantity_name(q));
+    fputs(", \"frequency_Hz\": ", m);
+    out_json_array(&o, nf, f, 1);
+    fputs(", \"points\": [", m);
+    for (size_t k = 0; k < nx; k++) {
+      fputs(k ? ", {\"x_m\": " : "{\"x_m\": ", m);
+      out_num(&o, x[k]);
+      fputs(", ", m);
+      /* the series of point k: stride 2·nx in h */
+      double *series = malloc(2 * nf * sizeof *series);
+      if (!series) { output_discard(&o); rc = EXIT_FAILURE_OTHER; goto done; }
+      for (size_t i = 0; i < nf; i++) {
+        series[2 * i] = h[2 * (nx * i + k)];
+        series[2 * i + 1] = h[2 * (nx * i + k) + 1];
+      }
+      json_series(&o, nf, series);
+      free(series);
+      fputc('}', m);
+    }
+    fputc(']', m);
+    if (comp) {
+      for (int kind = 0; kind < 2; kind++) {
+        fputs(kind == 0 ? ", \"bogies\": [" : ", \"equipment\": [", m);
+        int first = 1;
+        for (size_t c = 0; c < ncomp; c++) {
+          if ((c < 2) != (kind == 0)) continue;
+          fputs(first ? "{\"name\": " : ", {\"name\": ", m);
+          first = 0;
+          out_json_string(&o, comp[c].name);
+          fputs(", \"position_m\": ", m);
+          out_num(&o, comp[c].position_m);
+          fputs(", ", m);
+          json_series(&o, nf, comp[c].abs_reim);
+          fputs(", \"relative\": {", m);
+          json_series(&o, nf, comp[c].rel_reim);
+          fputs("}}", m);
+        }
+        fputc(']', m);
+      }
+    }
+    fputs("}\n", m);
+  } else {
+    const int csv = s.opt.format == FORMAT_CSV;
+    if (csv)
+      fputs(comp ? "frequency_Hz,item,x_m,re,im,magnitude,phase_deg,relative_magnitude,relative_phase_deg\n"
+                 : "frequency_Hz,x_m,re,im,magnitude,phase_deg\n", m);
+    else
+      fprintf(m, "# %s per unit track amplitude [%s]%s\n%12s %-10s %10s %13s %13s %13s %10s%s\n",
+              eqtune_quantity_name(q), quantity_unit(q),
+              comp ? "; relative = motion minus the body's where attached" : "", "frequency_Hz",
+              comp ? "item" : "", "x_m", "re", "im", "magnitude", "phase_deg",
+              comp ? "  rel_magnitude rel_phase_deg" : "");
+    for (size_t i = 0; i < nf; i++) {
+      for (size_t k = 0; k < nx + ncomp; k++) {
+        const double *z = k < nx ? &h[2 * (nx * i + k)] : &comp[k - nx].abs_reim[2 * i];
+        const double pos = k < nx ? x[k] : comp[k - nx].position_m;
+        const char *item = k < nx ? "body" : comp[k - nx].name;
+        const double mag = hypot(z[0], z[1]), ph = phase_deg(z[0], z[1]);
+        if (csv) {
+          out_num(&o, f[i]);
+          if (comp) fprintf(m, ",%s", item);
+          fputc(',', m); out_num(&o, pos);
+          fputc(',', m); out_num(&o, z[0]);
+          fputc(',', m); out_num(&o, z[1]);
+          fputc(',', m); out_num(&o, mag);
+          fputc(',', m); out_num(&o, ph);
+          if (comp) {
+            if (k < nx) fputs(",,", m);
+            else {
+              const double *r = &comp[k - nx].rel_reim[2 * i];
+              fputc(',', m); out_num(&o, hypot(r[0], r[1]));
+              fputc(',', m); out_num(&o, phase_deg(r[0], r[1]));
+            }
+          }
+          fputc('\n', m);
+        } else {
+          fprintf(m, "%12.4f %-10.10s %10.3f %13.6e %13.6e %13.6e %10.3f", f[i], comp ? item : "",
+                  pos, z[0], z[1], mag, ph);
+          if (comp && k >= nx) {
+            const double *r = &comp[k - nx].rel_reim[2 * i];
+            fprintf(m, " %14.6e %13.3f", hypot(r[0], r[1]), phase_deg(r[0], r[1]));
+          }
+          fputc('\n', m);
+        }
+      }
+    }
+  }
+  rc = finish(&s, &o);
+done:
+  if (comp)
+    for (size_t c = 0; c < ncomp; c++) { free(comp[c].abs_reim); free(comp[c].rel_reim); }
+  free(comp);
+  eqtune_solver_destroy(solver);
+  free(f);
+  free(x);
+  free(h);
+  session_end(&s);
+  return rc;
+}
+
+/* ---- envelope ---------------------------------------------------------------------------- */
+
+static const command_info ENVELOPE_INFO = {
+    "envelope", "[--freq F,...] [options]",
+    "Upper envelope E(f) = max over the response points of |H(x_k, f)|, with the position of\n"
+    "the maximum; response points every analysis.response_step_m, both ends included.",
+    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n", 0, 1,
+    0, 0};
+
+static int cmd_envelope(int argc, char **argv) {
+  session s;
+  int rc = session_begin(&s, argc, argv, &ENVELOPE_INFO);
+  if (rc >= 0) {
+    session_end(&s);
+    return rc;
+  }
+  double *f = NULL, *val = NULL, *pos = NULL;
+  size_t nf = 0;
+  output o = {0};
+  eqtune_error err;
+  s.progress.what = "envelope, frequency";
+  if ((rc = frequencies(&s, &f, &nf)) != 0) goto done;
+  val = malloc(nf * sizeof *val);
+  pos = malloc(nf * sizeof *pos);
+  if (!val || !pos || output_open(&o) != 0) {
+    error_msg("out of memory");
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (eqtune_envelope_at(s.ws, nf, f, val, pos, &err) != EQTUNE_OK) {
+    rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
+  FILE *m = o.mem;
+  if (s.opt.format == FORMAT_JSON) {
+    fputs("{\"frequency_Hz\": ", m);
+    out_json_array(&o, nf, f, 1);
+    fputs(", \"value\": ", m);
+    out_json_array(&o, nf, val, 1);
+    fputs(", \"position_m\": ", m);
+    out_json_array(&o, nf, pos, 1);
+    fputs("}\n", m);
+  } else if (s.opt.format == FORMAT_CSV) {
+    fputs("frequency_Hz,value,position_m\n", m);
+    for (size_t i = 0; i < nf; i++) {
+      out_num(&o, f[i]); fputc(',', m);
+      out_num(&o, val[i]); fputc(',', m);
+      out_num(&o, pos[i]); fputc('\n', m);
+    }
+  } else {
+    const eqtune_quantity q = s.problem->analysis.quantity;
+    char head[64];
+    snprintf(head, sizeof head, "envelope [%s]", quantity_unit(q));
+    fprintf(m, "# upper envelope of the %s over the body\n%12s %16s %10s\n",
+            eqtune_quantity_name(q), "frequency_Hz", head, "position_m");
+    for (size_t i = 0; i < nf; i++) fprintf(m, "%12.4f %16.6e %10.3f\n", f[i], val[i], pos[i]);
+  }
+  rc = finish(&s, &o);
+done:
+  free(f);
+  free(val);
+  free(pos);
+  session_end(&s);
+  return rc;
+}
+
+/* ---- peaks ------------------------------------------------------------------------------- */
+
+static const command_info PEAKS_INFO = {
+    "peaks", "[options]",
+    "Peaks of the envelope inside the band, each refined to 1e-4 Hz or better, with its\n"
+    "topographic prominence; peak1 and peak2 (the two most prominent, by frequency) and\n"
+    "envelope_max (the maximum over the closed band).",
+    "", 0, 0, 0, 0};
+
+static void json_peak(output *o, const eqtune_peak *p) {
+  FILE *m = o->mem;
+  fputs("{\"frequency_Hz\": ", m); out_num(o, p->frequency_Hz);
+  fputs(", \"value\": ", m); out_num(o, p->value);
+  fputs(", \"position_m\": ", m); out_num(o, p->position_m);
+  fputs(", \"prominence\": ", m); out_num(o, p->prominence);
+  fputc('}', m);
+}
+
+static int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
+  return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
+}
+
+static int cmd_peaks(int argc, char **argv) {
+  session s;
+  int rc = session_begin(&s, argc, argv, &PEAKS_INFO);
+  if (rc >= 0) {
+    session_end(&s);
+    return rc;
+  }
+  output o = {0};
+  eqtune_error err;
+  eqtune_objective_result r;
+  const eqtune_peak *peaks;
+  s.progress.what = "envelope, frequency";
+  if (output_open(&o) != 0) {
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (eqtune_objective_eval(s.ws, &r, &peaks, &err) != EQTUNE_OK) {
+    rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
+  FILE *m = o.mem;
+  if (s.opt.format == FORMAT_JSON) {
+    fputs("{\"peaks\": [", m);
+    for (size_t i = 0; i < r.peak_count; i++) {
+      if (i) fputs(", ", m);
+      json_peak(&o, &peaks[i]);
+    }
+    fputs("], \"peak1\": ", m);
+    if (r.has_peak1) json_peak(&o, &r.peak1); else fputs("null", m);
+    fputs(", \"peak2\": ", m);
+    if (r.has_peak2) json_peak(&o, &r.peak2); else fputs("null", m);
+    fputs(", \"envelope_max\": ", m);
+    out_num(&o, r.envelope_max);
+    fputs("}\n", m);
+  } else if (s.opt.format == FORMAT_CSV) {
+    fputs("label,frequency_Hz,value,position_m,prominence\n", m);
+    for (size_t i = 0; i < r.peak_count; i++) {
+      const char *label = r.has_peak1 && same_peak(&peaks[i], &r.peak1)   ? "peak1"
+                          : r.has_peak2 && same_peak(&peaks[i], &r.peak2) ? "peak2"
+                                                                          : "";
+      fprintf(m, "%s,", label);
+      out_num(&o, peaks[i].frequency_Hz); fputc(',', m);
+      out_num(&o, peaks[i].value); fputc(',', m);
+      out_num(&o, peaks[i].position_m); fputc(',', m);
+      out_num(&o, peaks[i].prominence); fputc('\n', m);
+    }
+    fputs("envelope_max,", m);
+    out_num(&o, r.envelope_max_frequency_Hz); fputc(',', m);
+    out_num(&o, r.envelope_max); fputc(',', m);
+    out_num(&o, r.envelope_max_position_m);
+    fputs(",\n", m);
+  } else {
+    const eqtune_analysis *an = &s.problem->analysis;
+    const char *unit = quantity_unit(an->quantity);
+    fprintf(m, "# envelope peaks of the %s, band %g-%g Hz\n", eqtune_quantity_name(an->quantity),
+            an->band_Hz[0], an->band_Hz[1]);
+    fprintf(m, "%-6s %12s %14s %10s %14s\n", "", "frequency_Hz", "value", "position_m",
+            "prominence");
+    for (size_t i = 0; i < r.peak_count; i++) {
+      const char *label = r.has_peak1 && same_peak(&peaks[i], &r.peak1)   ? "peak1"
+                          : r.has_peak2 && same_peak(&peaks[i], &r.peak2) ? "peak2"
+                                                                          : "";
+      fprintf(m, "%-6s %12.4f %14.6e %10.3f %14.6e\n", label, peaks[i].frequency_Hz,
+              peaks[i].value, peaks[i].position_m, peaks[i].prominence);
+    }
+    if (r.peak_count == 0) fputs("(no peak inside the band)\n", m);
+    fprintf(m, "envelope_max = %.6e [%s] at %.4f Hz, x = %.3f m\n", r.envelope_max, unit,
+            r.envelope_max_frequency_Hz, r.envelope_max_position_m);
+  }
+  rc = finish(&s, &o);
+done:
+  session_end(&s);
+  return rc;
+}
+
+/* ---- modes ------------------------------------------------------------------------------- */
+
+static const command_info MODES_INFO = {
+    "modes", "[--count N] [--max-Hz F] [options]",
+    "Undamped natural frequencies of the whole system (body, bogies, elastic equipment;\n"
+    "wheelsets fixed), ascending: exact roots of the Green's-function characteristic\n"
+    "determinant, bracketed by an independent finite-element model.",
+    "  --count N              how many (default 10, at most 1000)\n"
+    "  --max-Hz F             only frequencies up to F Hz\n",
+    0, 0, 1, 0};
+
+static int cmd_modes(int argc, char **argv) {
+  session s;
+  int rc = session_begin(&s, argc, argv, &MODES_INFO);
+  if (rc >= 0) {
+    session_end(&s);
+    return rc;
+  }
+  output o = {0};
+  eqtune_error err;
+  double *fr = malloc((size_t)s.opt.count * sizeof *fr);
+  size_t n = 0;
+  if (!fr || output_open(&o) != 0) {
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (eqtune_modes(s.model, (size_t)s.opt.count, s.opt.max_Hz, fr, &n, &err) != EQTUNE_OK) {
+    rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
+  FILE *m = o.mem;
+  if (s.opt.format == FORMAT_JSON) {
+    fputs("{\"frequencies_Hz\": ", m);
+    out_json_array(&o, n, fr, 1);
+    fputs("}\n", m);
+  } else if (s.opt.format == FORMAT_CSV) {
+    fputs("mode,frequency_Hz\n", m);
+    for (size_t i = 0; i < n; i++) {
+      fprintf(m, "%zu,", i + 1);
+      out_num(&o, fr[i]);
+      fputc('\n', m);
+    }
+  } else {
+    fputs("# undamped natural frequencies (wheelsets fixed)\n", m);
+    fprintf(m, "%4s %14s\n", "mode", "frequency_Hz");
+    for (size_t i = 0; i < n; i++) fprintf(m, "%4zu %14.6f\n", i + 1, fr[i]);
+  }
+  rc = finish(&s, &o);
+done:
+  free(fr);
+  session_end(&s);
+  return rc;
+}
+
+const command eqtune_commands[] = {
+    {"frf", "complex frequency response at points of the body", cmd_frf},
+    {"envelope", "upper envelope of the response over the body", cmd_envelope},
+    {"peaks", "envelope peaks, peak1/peak2, envelope_max", cmd_peaks},
+    {"modes", "undamped natural frequencies", cmd_modes},
+};
+const int eqtune_command_count = (int)(sizeof eqtune_commands / sizeof eqtune_commands[0]);

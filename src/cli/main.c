@@ -1,1 +1,38 @@
-int main(void) { return 0; }
+/* eqtune: where to put the equipment under a car body and how stiffly to suspend it.
+ * The command-line entry point: dispatches to the commands of commands.c. */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli/commands.h"
+#include "eqtune/error.h"
+
+static void usage(FILE *f) {
+  fputs("usage: eqtune COMMAND PROBLEM.cfg [options]\n"
+        "       eqtune --version | --help\n\ncommands:\n", f);
+  for (int i = 0; i < eqtune_command_count; i++)
+    fprintf(f, "  %-10s %s\n", eqtune_commands[i].name, eqtune_commands[i].summary);
+  fputs("\n'eqtune COMMAND --help' describes each command; docs/cli.md has them all.\n", f);
+}
+
+int main(int argc, char **argv) {
+  if (argc < 2) {
+    usage(stderr);
+    return EXIT_USAGE;
+  }
+  if (strcmp(argv[1], "--version") == 0) {
+    printf("eqtune %s\n", eqtune_version());
+    return EXIT_OK;
+  }
+  if (strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+    usage(stdout);
+    return EXIT_OK;
+  }
+  for (int i = 0; i < eqtune_command_count; i++)
+    if (strcmp(argv[1], eqtune_commands[i].name) == 0)
+      return eqtune_commands[i].run(argc - 1, argv + 1);
+  fprintf(stderr, "eqtune: error: unknown command '%s' (commands: ", argv[1]);
+  for (int i = 0; i < eqtune_command_count; i++)
+    fprintf(stderr, "%s%s", i ? ", " : "", eqtune_commands[i].name);
+  fputs("; see eqtune --help)\n", stderr);
+  return EXIT_USAGE;
+}

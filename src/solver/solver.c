@@ -116,7 +116,7 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
                                  ? 1
                                  : 2;
   }
-  s->solved_omega = 0.0;
+  s->have_solution = 0;
   *out = s;
   return EQTUNE_OK;
 }
@@ -198,8 +198,8 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
 
 /* Solve the attachment system at ω and the attachment forces. */
 static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_error *err) {
-  if (s->solved_omega == omega) return EQTUNE_OK;
-  s->solved_omega = 0.0;
+  if (s->have_solution && s->solved_omega == omega) return EQTUNE_OK;
+  s->have_solution = 0;
   eqtune_status st = eqtune_solver_prepare_attachments(s, omega, 0, err);
   if (st != EQTUNE_OK) return st;
   const size_t A = s->A;
@@ -220,6 +220,7 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
                               omega / 6.283185307179586);
   }
   s->solved_omega = omega;
+  s->have_solution = 1;
   return EQTUNE_OK;
 }
 

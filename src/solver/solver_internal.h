@@ -41,7 +41,8 @@ struct eqtune_solver {
   double complex *F;             /* [A] attachment forces T Z + C */
   int *ipiv;
   eqtune_green_freq green;
-  double solved_omega;           /* frequency of the state above; 0 = none */
+  double solved_omega;           /* frequency of the state above, if have_solution */
+  int have_solution;             /* the damped solution at solved_omega is in Z, F */
 };
 
 /* Green's function between attachments, T and C at ω (fills s->green, G, T, C). */

@@ -1,0 +1,17 @@
+#ifndef EQTUNE_CLI_COMMANDS_H
+#define EQTUNE_CLI_COMMANDS_H
+
+/* Exit statuses of interface spec §3. */
+enum { EXIT_OK = 0, EXIT_FAILURE_OTHER = 1, EXIT_USAGE = 2, EXIT_INFEASIBLE = 3 };
+
+
+typedef struct {
+  const char *name;
+  const char *summary;
+  int (*run)(int argc, char **argv);
+} command;
+
+extern const command eqtune_commands[];
+extern const int eqtune_command_count;
+
+#endif
