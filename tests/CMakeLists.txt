@@ -22,9 +22,17 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME reference_cases
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/reference_cases.py
                    $<TARGET_FILE:eqtune_cli> ${EQTUNE_TEST_DATA_DIR}/reference)
+  add_test(NAME cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()
 
 # fe module
 eqtune_unit_test(test_fe)
+
+# ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
+add_executable(eqtune_bench bench/bench.c)
+target_link_libraries(eqtune_bench PRIVATE eqtune)
+set_target_properties(eqtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)

@@ -226,8 +226,11 @@ static const config_setting_t *parse_value(const char *value, config_t *tmp, cha
   int parsed = 0;
   if (eqtune_cfg_source_text(&src, text, "--set", &local) == EQTUNE_OK)
     parsed = config_read_string(tmp, src.text) == CONFIG_TRUE;
-  else
-    snprintf(why, why_size, "cannot parse the value: %s", local.msg);
+  else {
+    /* local.msg reads "--set:1: syntax error: WHY"; the prefix would only repeat "--set". */
+    const char *tail = strstr(local.msg, "syntax error: ");
+    snprintf(why, why_size, "cannot parse the value: %s", tail ? tail + 14 : local.msg);
+  }
   eqtune_cfg_source_free(&src);
   free(text);
 
@@ -366,9 +369,13 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
   if (is_equipment_list(cur))
     return fail(err, text, "a whole unit cannot be replaced; set its keys one by one, "
                 "e.g. %s.%s.mass_kg=1200", where, leaf);
-  if (!config_setting_is_group(cur))
-    return fail(err, text, "one element of %s cannot be replaced; set the whole of it, "
-                "e.g. %s=[...]", where, where);
+  if (!config_setting_is_group(cur)) {
+    if (parse_index(leaf, &index))
+      return fail(err, text, "one element of %s cannot be replaced; set the whole of it, "
+                  "e.g. %s=[...]", where, where);
+    return fail(err, text, "%s is a list of %d elements; address one as %s.[N], N from 0",
+                where, config_setting_length(cur), where);
+  }
   if (!valid_setting_name(leaf))
     return fail(err, text, "\"%.64s\" is not a valid key name", leaf);
 

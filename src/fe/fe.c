@@ -781,16 +781,68 @@ static void dense_add_attachments(const fe_mesh *m, double *K, double *M) {
   }
 }
 
-/* Eigenfrequencies of the mesh: floating frame and spectral inversion with shift sigma
- * (0 for a suspended body), or the plain dsygv(K, M). */
+/* Rayleigh quotient ω² = φᵀKφ / φᵀMφ of a mode given in floating-frame coordinates
+ * (z: q at the end w's, f elsewhere; u = physical scratch). The bending energy is summed from
+ * element deformations of f, (4EI/h)(p1² + p1p2 + p2²) (see bending_apply), so it carries
+ * round-off relative to itself rather than to (EI/h³)|φ|²; suspensions and masses are sums of
+ * squares. The quotient is stationary at an eigenvector: the eigenvector's own error, from the
+ * Cholesky factor of the ill-conditioned K', enters squared. */
+static double rayleigh_quotient(const fe_mesh *m, const double *z, double *u) {
+  const size_t w0 = m->dof[0], wN = m->dof[m->nodes - 1];
+  const double q0 = z[w0], q1 = z[wN], slope = (q1 - q0) * (m->s / m->L);
+  memcpy(u, z, m->n * sizeof *u);
+  u[w0] = u[wN] = 0.0; /* f */
+  double bend = 0.0, mass = 0.0, spring = 0.0;
+  size_t idx[4];
+  for (size_t e = 0; e + 1 < m->nodes; e++) {
+    const double h = m->x[e + 1] - m->x[e];
+    element_dofs(m, e, idx);
+    const double psi = (u[idx[2]] - u[idx[0]]) / h;
+    const double p1 = u[idx[1]] / m->s - psi, p2 = u[idx[3]] / m->s - psi;
+    bend += (4.0 * m->EI / h) * (p1 * p1 + p1 * p2 + p2 * p2);
+  }
+  for (size_t i = 0; i < m->nodes; i++) { /* u = R q + f */
+    const double xi = m->x[i] / m->L;
+    u[m->dof[i]] += q0 * (1.0 - xi) + q1 * xi;
+    u[m->dof[i] + 1] += slope;
+  }
+  for (size_t e = 0; e + 1 < m->nodes; e++) {
+    const double *M = &m->me[16 * e];
+    element_dofs(m, e, idx);
+    for (int a = 0; a < 4; a++)
+      for (int b = 0; b < 4; b++) mass += u[idx[a]] * M[a + 4 * b] * u[idx[b]];
+  }
+  for (size_t a = 0; a < m->att_count; a++) {
+    const fe_attachment *t = &m->att[a];
+    const double ub = u[m->dof[t->node]];
+    if (t->kind == FE_RIGID) {
+      mass += t->m_kg * ub * ub;
+      continue;
+    }
+    const double ud = u[t->dof];
+    spring += t->k * (ub - ud) * (ub - ud) + t->kg * ud * ud;
+    mass += t->m_kg * ud * ud;
+  }
+  return (bend + spring) / mass;
+}
+
+/* Eigenfrequencies of the mesh: floating frame, spectral inversion with shift sigma (0 for a
+ * suspended body) and Rayleigh-quotient evaluation; or the plain dsygv(K, M). */
 static eqtune_status mesh_modes(const fe_mesh *m, int floating, double sigma, size_t count,
                                 double *frequencies_Hz, size_t *found, eqtune_error *err) {
   const size_t n = m->n;
+  const size_t k_out = count < n ? count : n;
   double *K = calloc(n * n, sizeof *K), *M = calloc(n * n, sizeof *M);
   double *w = malloc(n * sizeof *w), *tmp = malloc(4 * n * sizeof *tmp);
+  double *Z = floating && k_out ? malloc(n * k_out * sizeof *Z) : NULL;
+  lapack_int *ifail = floating ? malloc(n * sizeof *ifail) : NULL;
   eqtune_status st = EQTUNE_OK;
-  if (!K || !M || !w || !tmp) {
+  if (!K || !M || !w || !tmp || (floating && ((k_out && !Z) || !ifail))) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "fe: out of memory (%zu degrees of freedom)", n);
+    goto done;
+  }
+  if (k_out == 0) {
+    *found = 0;
     goto done;
   }
   dense_add_body(m, m->me, M, 0);
@@ -801,34 +853,51 @@ static eqtune_status mesh_modes(const fe_mesh *m, int floating, double sigma, si
     dense_to_floating(m, M, tmp, tmp + n, tmp + 2 * n, tmp + 3 * n);
     dense_add_body(m, m->ke, K, 1); /* K R = 0: bending acts on f only */
     for (size_t k = 0; k < n * n; k++) K[k] += sigma * M[k];
-    /* M' φ = μ (K' + σM') φ, μ = 1 / (ω² + σ); dsygv wants B (here K' + σM') SPD. */
-    info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'N', 'U', (lapack_int)n, M, (lapack_int)n, K,
-                         (lapack_int)n, w);
+    /* M' φ = μ (K' + σM') φ, μ = 1/(ω² + σ): the k_out largest μ are the lowest modes.
+     * dsygvx wants B (here K' + σM') SPD; abstol = 2·safmin asks for full accuracy. */
+    lapack_int got = 0;
+    info = LAPACKE_dsygvx(LAPACK_COL_MAJOR, 1, 'V', 'I', 'U', (lapack_int)n, M, (lapack_int)n,
+                          K, (lapack_int)n, 0.0, 0.0, (lapack_int)(n - k_out + 1),
+                          (lapack_int)n, 2.0 * LAPACKE_dlamch('S'), &got, w, Z, (lapack_int)n,
+                          ifail);
+    if (info == 0 && (size_t)got != k_out) info = 1;
   } else {
+    info = 0;
     dense_add_body(m, m->ke, K, 0);
     info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'N', 'U', (lapack_int)n, K, (lapack_int)n, M,
                          (lapack_int)n, w);
   }
   if (info < 0) {
-    st = eqtune_error_set(err, EQTUNE_ELAPACK, "fe: dsygv rejected argument %d", (int)-info);
+    st = eqtune_error_set(err, EQTUNE_ELAPACK, "fe: dsygv%s rejected argument %d",
+                          floating ? "x" : "", (int)-info);
     goto done;
   }
   if (info > 0) {
     st = eqtune_error_set(err, EQTUNE_ENUMERIC,
-                          (size_t)info > n ? "fe: dsygv: the stiffness is not positive definite"
-                                           : "fe: dsygv did not converge");
+                          (size_t)info > n ? "fe: generalized eigensolver: the stiffness is not "
+                                             "positive definite"
+                                           : "fe: generalized eigensolver did not converge");
     goto done;
   }
-  const size_t k_out = count < n ? count : n;
   for (size_t k = 0; k < k_out; k++) {
     double omega2;
     if (floating) {
-      const double mu = w[n - 1 - k]; /* largest μ = lowest ω */
-      omega2 = mu > 0.0 ? 1.0 / mu - sigma : INFINITY;
+      /* w ascending over the selected μ: column k_out − 1 − k is the k-th lowest mode. */
+      omega2 = rayleigh_quotient(m, &Z[(k_out - 1 - k) * n], tmp);
     } else {
       omega2 = w[k];
     }
     frequencies_Hz[k] = sqrt(omega2 > 0.0 ? omega2 : 0.0) / TWO_PI;
+  }
+  /* The quotients keep the order unless two modes agree to round-off; sort to be sure. */
+  for (size_t i = 1; i < k_out; i++) {
+    const double v = frequencies_Hz[i];
+    size_t j = i;
+    while (j > 0 && frequencies_Hz[j - 1] > v) {
+      frequencies_Hz[j] = frequencies_Hz[j - 1];
+      j--;
+    }
+    frequencies_Hz[j] = v;
   }
   *found = k_out;
 done:
@@ -836,6 +905,8 @@ done:
   free(M);
   free(w);
   free(tmp);
+  free(Z);
+  free(ifail);
   return st;
 }
 

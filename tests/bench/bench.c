@@ -1,0 +1,91 @@
+/* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
+ * objective evaluation, and how both grow with the number of units and response points.
+ * Prints medians of repeated runs. Usage: bench [repeats]. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "eqtune/envelope.h"
+#include "eqtune/model.h"
+
+static double now_s(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int cmp(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static double median(double *v, int n) {
+  qsort(v, (size_t)n, sizeof *v, cmp);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+/* The paper's vehicle with `units` elastic units spread over the body. */
+static eqtune_vehicle vehicle(eqtune_equipment *eq, int units) {
+  eqtune_vehicle v = eqtune_vehicle_default();
+  for (int i = 0; i < units; i++) {
+    eq[i] = eqtune_equipment_default();
+    snprintf(eq[i].name, sizeof eq[i].name, "eq%d", i + 1);
+    eq[i].mass_kg = i == units / 2 ? 5000.0 : 1000.0;
+    eq[i].position_m = units == 3 ? 10.0 + 2.5 * i : 1.0 + 23.0 * (i + 0.5) / units;
+    eq[i].mount = EQTUNE_MOUNT_ELASTIC;
+    eq[i].frequency_Hz = 8.0;
+  }
+  v.equipment = eq;
+  v.equipment_count = (size_t)units;
+  return v;
+}
+
+static void run(int units, double step_m, int repeats, int objective) {
+  eqtune_equipment eq[64];
+  eqtune_vehicle v = vehicle(eq, units);
+  eqtune_model *m;
+  eqtune_envelope_ws *ws;
+  eqtune_analysis an = eqtune_analysis_default(); /* 3-25 Hz at 0.01 Hz */
+  an.response_step_m = step_m;
+  if (eqtune_model_create(&v, &m, NULL) != EQTUNE_OK || eqtune_envelope_ws_create(m, &an, &ws, NULL) != EQTUNE_OK) {
+    fprintf(stderr, "bench: setup failed\n");
+    exit(1);
+  }
+  size_t nf, np;
+  eqtune_envelope_ws_grid(ws, &nf);
+  eqtune_envelope_ws_points(ws, &np);
+  double *t = malloc((size_t)repeats * sizeof *t);
+  eqtune_objective_result r;
+  for (int i = 0; i < repeats; i++) {
+    const double t0 = now_s();
+    if (objective) eqtune_objective_eval(ws, &r, NULL, NULL);
+    else eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, NULL);
+    t[i] = now_s() - t0;
+  }
+  const double med = median(t, repeats);
+  if (objective)
+    printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s)\n",
+           units, np, nf, 1e3 * med, 1.0 / med);
+  else
+    printf("envelope   units=%2d points=%4zu freqs=%zu: %8.3f us per frequency\n", units, np, nf,
+           1e6 * med / (double)nf);
+  free(t);
+  eqtune_envelope_ws_destroy(ws);
+  eqtune_model_destroy(m);
+}
+
+int main(int argc, char **argv) {
+  const int repeats = argc > 1 ? atoi(argv[1]) : 21;
+  printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
+  run(3, 0.1, repeats, 0);
+  run(3, 0.1, repeats, 1);
+  printf("-- growth with the number of units (0.1 m points)\n");
+  const int units[] = {0, 1, 3, 6, 12, 24};
+  for (size_t i = 0; i < sizeof units / sizeof *units; i++) run(units[i], 0.1, repeats, 0);
+  printf("-- growth with the number of response points (3 units)\n");
+  const double steps[] = {1.0, 0.5, 0.1, 0.05, 0.01};
+  for (size_t i = 0; i < sizeof steps / sizeof *steps; i++) run(3, steps[i], repeats, 0);
+  return 0;
+}

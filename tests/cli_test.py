@@ -1,0 +1,164 @@
+#!/usr/bin/env python3
+"""The eqtune command line: every command in every format, --output, --help, --version, and
+bad command lines and problem files, each of which must exit 2 with one message on stderr that
+names what is wrong, nothing on stdout and no output file.
+
+usage: cli_test.py EQTUNE_BINARY SOURCE_DIR
+Prints "N passed, N failed"; exit status 1 on any failure.
+"""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+passed = failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL", what)
+
+
+def run(*args, stdin=None):
+    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=60, input=stdin)
+    return p.returncode, p.stdout, p.stderr
+
+
+def main():
+    global EXE
+    EXE, src = sys.argv[1], sys.argv[2]
+    paper = os.path.join(src, "problems", "paper.cfg")
+    tmp = tempfile.mkdtemp(prefix="eqtune-cli-")
+
+    rc, out, err = run("--version")
+    check(rc == 0 and out.startswith("eqtune "), "--version prints the version")
+    rc, out, err = run("--help")
+    check(rc == 0 and "frf" in out and "modes" in out, "--help lists the commands")
+    for cmd in ("frf", "envelope", "peaks", "modes"):
+        rc, out, err = run(cmd, "--help")
+        check(rc == 0 and out.startswith("usage: eqtune " + cmd) and err == "", "%s --help" % cmd)
+
+    # every command in every format
+    extra = {"frf": ["--at", "0,12.5,25", "--freq", "5,7.5,10"], "envelope": ["--freq", "5,7.5,10"],
+             "peaks": [], "modes": ["--count", "5"]}
+    for cmd, args in extra.items():
+        rc, out, err = run(cmd, paper, *args, "--format", "json")
+        check(rc == 0 and err == "", "%s json exits 0 quietly (%d: %s)" % (cmd, rc, err))
+        try:
+            doc = json.loads(out)
+        except ValueError:
+            doc = None
+        check(doc is not None, "%s json parses" % cmd)
+        if doc is None:
+            continue
+        if cmd == "frf":
+            check(doc["quantity"] == "displacement" and doc["frequency_Hz"] == [5, 7.5, 10]
+                  and [p["x_m"] for p in doc["points"]] == [0, 12.5, 25]
+                  and all(len(p[k]) == 3 for p in doc["points"] for k in ("re", "im", "magnitude", "phase_deg")),
+                  "frf json has the spec's shape")
+        elif cmd == "envelope":
+            check(set(doc) == {"frequency_Hz", "value", "position_m"} and len(doc["value"]) == 3,
+                  "envelope json has the spec's shape")
+        elif cmd == "peaks":
+            check(set(doc) == {"peaks", "peak1", "peak2", "envelope_max"}
+                  and all(set(p) == {"frequency_Hz", "value", "position_m", "prominence"} for p in doc["peaks"])
+                  and doc["peak1"]["frequency_Hz"] < doc["peak2"]["frequency_Hz"],
+                  "peaks json has the spec's shape")
+        else:
+            f = doc["frequencies_Hz"]
+            check(len(f) == 5 and f == sorted(f) and abs(f[0] - 0.5767) < 1e-3, "modes json")
+        rc, out, err = run(cmd, paper, *args, "--format", "csv")
+        lines = out.strip().split("\n")
+        check(rc == 0 and len(lines) >= 2 and len({l.count(",") for l in lines}) == 1,
+              "%s csv: header and rows with the same number of fields" % cmd)
+        rc, out, err = run(cmd, paper, *args)
+        check(rc == 0 and out.startswith("#") and len(out.split("\n")) >= 3, "%s table" % cmd)
+    # default frf: the band grid at the body centre
+    rc, out, err = run("frf", paper, "--format", "json")
+    doc = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and len(doc["frequency_Hz"]) == 2201 and doc["points"][0]["x_m"] == 12.5,
+          "frf defaults: band grid, body centre")
+    rc, out, err = run("frf", paper, "--freq", "8", "--components", "--format", "json")
+    doc = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and len(doc.get("bogies", [])) == 2 and [e["name"] for e in doc.get("equipment", [])] == ["eq1", "eq2", "eq3"],
+          "frf --components lists bogies and equipment")
+    # --set changes the result; stdin works
+    _, a, _ = run("peaks", paper, "--format", "json")
+    _, b, _ = run("peaks", paper, "--format", "json", "--set", "equipment.eq2.frequency_Hz=10")
+    check(a != b, "--set equipment.eq2.frequency_Hz changes the peaks")
+    rc, c, _ = run("peaks", "-", "--format", "json", stdin=open(paper).read())
+    check(rc == 0 and c == a, "'-' reads the problem from stdin")
+    # --output: whole file, same bytes as stdout, nothing on stdout
+    outfile = os.path.join(tmp, "peaks.json")
+    rc, out, err = run("peaks", paper, "--format", "json", "--output", outfile)
+    check(rc == 0 and out == "" and open(outfile).read() == a, "--output writes the document")
+    check(sorted(os.listdir(tmp)) == ["peaks.json"], "--output leaves no temporary file")
+
+    # bad command lines and problems: exit 2, a message naming the thing, no stdout, no file
+    bad_dir = os.path.join(tmp, "bad")
+    os.mkdir(bad_dir)
+    def bad_problem(name, text):
+        p = os.path.join(bad_dir, name)
+        open(p, "w").write(text)
+        return p
+    good = open(paper).read()
+    cases = [
+        (["nosuchcommand", paper], "unknown command"),
+        (["peaks"], "no problem file"),
+        (["peaks", paper, "extra"], "unexpected argument"),
+        (["peaks", paper, "--bogus"], "unknown option"),
+        (["peaks", paper, "--format", "xml"], "--format"),
+        (["peaks", paper, "--at", "1"], "does not apply"),
+        (["frf", paper, "--at", "abc"], "--at"),
+        (["frf", paper, "--at", "30"], "--at"),
+        (["frf", paper, "--at", "1,,2"], "--at"),
+        (["frf", paper, "--freq", "-5"], "--freq"),
+        (["frf", paper, "--freq", "nan"], "--freq"),
+        (["envelope", paper, "--freq", "1e999"], "--freq"),
+        (["modes", paper, "--count", "0"], "--count"),
+        (["modes", paper, "--count", "2x"], "--count"),
+        (["peaks", os.path.join(tmp, "missing.cfg")], "missing.cfg"),
+        (["peaks", paper, "--set", "body.mass_kg"], "--set"),
+        (["peaks", paper, "--set", "equipment.nosuch.mass_kg=1"], "nosuch"),
+        (["peaks", paper, "--set", "body.mass_kg=-1"], "body.mass_kg"),
+        (["peaks", paper, "--set", "body.lenght_m=25"], "lenght_m"),
+        (["peaks", paper, "--set", "analysis.band_Hz=[25, 3]"], "band_Hz"),
+        (["peaks", paper, "--set", "analysis.response_step_m=30"], "response_step_m"),
+        (["peaks", paper, "--set", "equipment.eq1.position_m=26"], "equipment.eq1.position_m"),
+        (["peaks", paper, "--set", "analysis.quantity=jerk"], "quantity"),
+        (["peaks", bad_problem("syntax.cfg", good.replace("body = {", "body = {{"))], "syntax.cfg"),
+        (["peaks", bad_problem("negmass.cfg", good.replace("mass_kg = 30000.0", "mass_kg = -30000.0"))], "body.mass_kg"),
+        (["peaks", bad_problem("twonames.cfg", good.replace('name = "eq3"', 'name = "eq1"'))], "eq1"),
+        (["peaks", bad_problem("nofreq.cfg", good.replace("frequency_Hz = 8.0; damping_ratio = 0.06; },\n  { name = \"eq3\"", "damping_ratio = 0.06; },\n  { name = \"eq3\""))], "frequency_Hz"),
+        (["peaks", bad_problem("string.cfg", good.replace("length_m = 25.0", 'length_m = "25"'))], "length_m"),
+        (["peaks", bad_problem("empty.cfg", "")], "empty.cfg"),
+        (["peaks", bad_problem("binary.cfg", "\x00\x01\x02garbage{{{")], "binary.cfg"),
+    ]
+    for args, needle in cases:
+        outfile = os.path.join(tmp, "out.txt")
+        if os.path.exists(outfile):
+            os.unlink(outfile)
+        rc, out, err = run(*args, "--output", outfile) if len(args) >= 2 and args[0] in ("peaks", "frf", "envelope", "modes") and args[1] != "--help" else run(*args)
+        lines = [l for l in err.split("\n") if l]
+        check(rc == 2 and out == "" and len(lines) == 1 and needle in err and not os.path.exists(outfile),
+              "%s: exit %d, stdout %r, stderr %r (want exit 2, one line with %r, no file)" % (args, rc, out[:60], err, needle))
+    rc, out, err = run("peaks", paper, "--format")
+    check(rc == 2 and out == "" and "needs a value" in err, "an option without its value: %r" % err)
+    # libconfig's own test inputs: none is an eqtune problem
+    lt = os.path.join(src, "tests", "data", "libconfig-testdata")
+    if os.path.isdir(lt):
+        for name in sorted(os.listdir(lt)):
+            rc, out, err = run("peaks", os.path.join(lt, name))
+            check(rc == 2 and out == "" and name in err and err.count("\n") == 1,
+                  "libconfig test input %s refused cleanly (%d: %r)" % (name, rc, err))
+    print("%d passed, %d failed" % (passed, failed))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
