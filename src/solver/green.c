@@ -75,6 +75,8 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
    * correction coefficients b = P E(ξ)): M b = S E(ξ). Column-major 4x4. */
   double complex e, f;
   eqtune_exp_pair(g->kappa, L, &e, &f);
+  g->eL = e;
+  g->fL = f;
   const double complex I1 = I;
   const double complex M[16] = {
       /* column b1 */ 1.0, -1.0, e, -e,

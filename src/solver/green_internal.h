@@ -25,6 +25,7 @@ typedef struct {
   double complex kappa;   /* κ = (ρω²/D)^{1/4}, principal root: Re κ > 0, Im κ <= 0 */
   double complex c0;      /* −1/(4κ³D), m/N */
   double complex P[4][4]; /* boundary correction, symmetric */
+  double complex eL, fL;  /* e^{−κL}, e^{−iκL} */
 } eqtune_green_freq;
 
 /* e^{−κd} and e^{−iκd} for d >= 0 (two real exp and two sincos). */
@@ -37,10 +38,12 @@ static inline void eqtune_exp_pair(double complex kappa, double d, double comple
   *e_imag_arg = CMPLX(eb * cos(a), -eb * sin(a));
 }
 
-/* The basis vector E(x). */
+/* The basis vector E(x). The waves from the right end are e^{−κL}/e^{−κx}: one exponential
+ * pair instead of two, exact in relative terms (κL <= 300 keeps both far from underflow). */
 static inline void eqtune_green_basis(const eqtune_green_freq *g, double x, double complex E[4]) {
   eqtune_exp_pair(g->kappa, x, &E[0], &E[1]);
-  eqtune_exp_pair(g->kappa, g->length_m - x, &E[2], &E[3]);
+  E[2] = g->eL / E[0];
+  E[3] = g->fL / E[1];
 }
 
 /* Solve the dense complex system M X = B in place (column-major, n x n, nrhs right-hand sides,

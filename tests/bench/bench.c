@@ -1,11 +1,22 @@
 /* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
- * objective evaluation, and how both grow with the number of units and response points.
- * Prints medians of repeated runs. Usage: bench [repeats]. */
+ * objective evaluation, and how both grow with the number of units and response points;
+ * with --process, the whole-process time of `eqtune envelope PROBLEM`.
+ * Prints medians of repeated runs.
+ * Usage: eqtune_bench [repeats] | eqtune_bench --process path/to/eqtune PROBLEM [repeats] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+extern char **environ;
+
+/* Whole-process time of `exe envelope problem` (stdout to /dev/null), median of `repeats`. */
+static void process_time(const char *exe, const char *problem, int repeats);
 
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
@@ -76,7 +87,34 @@ static void run(int units, double step_m, int repeats, int objective) {
   eqtune_model_destroy(m);
 }
 
+static void process_time(const char *exe, const char *problem, int repeats) {
+  double *t = malloc((size_t)repeats * sizeof *t);
+  for (int i = 0; i < repeats; i++) {
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    char *args[] = {(char *)exe, "envelope", (char *)problem, NULL};
+    pid_t pid;
+    const double t0 = now_s();
+    if (posix_spawn(&pid, exe, &fa, NULL, args, environ) != 0) {
+      fprintf(stderr, "bench: cannot run %s\n", exe);
+      exit(1);
+    }
+    int status;
+    waitpid(pid, &status, 0);
+    t[i] = now_s() - t0;
+    posix_spawn_file_actions_destroy(&fa);
+  }
+  printf("process    %s envelope %s (table to /dev/null): %.2f ms median of %d\n", exe, problem,
+         1e3 * median(t, repeats), repeats);
+  free(t);
+}
+
 int main(int argc, char **argv) {
+  if (argc > 3 && strcmp(argv[1], "--process") == 0) {
+    process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21);
+    return 0;
+  }
   const int repeats = argc > 1 ? atoi(argv[1]) : 21;
   printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
   run(3, 0.1, repeats, 0);
