@@ -16,6 +16,7 @@
 #include "solver/solver_internal.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -115,6 +116,17 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
                              : (s->common_step_m > 0.0 && fabs(gap - s->common_step_m) <= 1e-12 * L)
                                  ? 1
                                  : 2;
+  }
+  /* uniform runs, for the tight loops of the sweep */
+  for (size_t e = s->event_count; e-- > 0;) {
+    eqtune_sweep_event *ev = &s->events[e];
+    const int fwd_ok = !ev->is_source && ev->gap_class == 1;
+    ev->forward_run = fwd_ok ? 1 + (e + 1 < s->event_count ? s->events[e + 1].forward_run : 0) : 0;
+  }
+  for (size_t e = 0; e < s->event_count; e++) {
+    eqtune_sweep_event *ev = &s->events[e];
+    const int bwd_ok = !ev->is_source && e + 1 < s->event_count && s->events[e + 1].gap_class == 1;
+    ev->backward_run = bwd_ok ? 1 + (e > 0 ? s->events[e - 1].backward_run : 0) : 0;
   }
   s->have_solution = 0;
   *out = s;
@@ -233,10 +245,58 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
     (r) = t_;                             \
   } while (0)
 
+/* A uniform run of `n` points in one direction: z ← z·α at each point, the sum of the two
+ * running sums stored at out[0], out[±2], ... (stride in doubles). The multiplications of one
+ * sum form a dependency chain, so even and odd points advance in two independent chains by α²:
+ * the loop is bound by the latency of a multiply-add, and two chains halve it. */
+static inline void uniform_run(size_t n, double *z, const double *alpha, double *out,
+                               ptrdiff_t stride) {
+  /* z[0..3]: (re, im) of the two sums; alpha[0..3]: their step factors */
+  double a1r = z[0], a1i = z[1], a2r = z[2], a2i = z[3];
+  const double g1r = alpha[0], g1i = alpha[1], g2r = alpha[2], g2i = alpha[3];
+  /* first point */
+  EQTUNE_CMUL_INPLACE(a1r, a1i, g1r, g1i);
+  EQTUNE_CMUL_INPLACE(a2r, a2i, g2r, g2i);
+  out[0] = a1r + a2r;
+  out[1] = a1i + a2i;
+  if (n >= 2) {
+    /* odd chain one step ahead, both then step by α² */
+    double b1r = a1r, b1i = a1i, b2r = a2r, b2i = a2i;
+    EQTUNE_CMUL_INPLACE(b1r, b1i, g1r, g1i);
+    EQTUNE_CMUL_INPLACE(b2r, b2i, g2r, g2i);
+    double *o = out + stride;
+    o[0] = b1r + b2r;
+    o[1] = b1i + b2i;
+    double h1r = g1r, h1i = g1i, h2r = g2r, h2i = g2i;
+    EQTUNE_CMUL_INPLACE(h1r, h1i, g1r, g1i);
+    EQTUNE_CMUL_INPLACE(h2r, h2i, g2r, g2i);
+    size_t k = 2;
+    for (; k + 1 < n; k += 2) {
+      EQTUNE_CMUL_INPLACE(a1r, a1i, h1r, h1i);
+      EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
+      EQTUNE_CMUL_INPLACE(b1r, b1i, h1r, h1i);
+      EQTUNE_CMUL_INPLACE(b2r, b2i, h2r, h2i);
+      o = out + (ptrdiff_t)k * stride;
+      o[0] = a1r + a2r;
+      o[1] = a1i + a2i;
+      o[stride] = b1r + b2r;
+      o[stride + 1] = b1i + b2i;
+    }
+    if (k < n) { /* one more even point: the last */
+      EQTUNE_CMUL_INPLACE(a1r, a1i, h1r, h1i);
+      EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
+      o = out + (ptrdiff_t)k * stride;
+      o[0] = a1r + a2r;
+      o[1] = a1i + a2i;
+    } else { /* the odd chain holds the last point */
+      a1r = b1r; a1i = b1i; a2r = b2r; a2i = b2i;
+    }
+  }
+  z[0] = a1r; z[1] = a1i; z[2] = a2r; z[3] = a2i;
+}
+
 /* The sweep (see the file comment). Leaves, for every response-point event e,
- * forward[e] + backward[e] = Z(x)/c0. The left-to-right and right-to-left passes are
- * interleaved in one loop: each pass is a chain of dependent multiplications, and running the
- * four chains side by side halves the time (the loop is latency-bound, not throughput-bound). */
+ * forward[e] + backward[e] = Z(x)/c0. */
 static void sweep(eqtune_solver *s) {
   const eqtune_green_freq *g = &s->green;
   const size_t ne = s->event_count;
@@ -244,13 +304,10 @@ static void sweep(eqtune_solver *s) {
   double *gr = (double *)s->gap_re, *gi = (double *)s->gap_im;
   double complex step_re = 1.0, step_im = 1.0;
   if (s->common_step_m > 0.0) eqtune_exp_pair(g->kappa, s->common_step_m, &step_re, &step_im);
-  const double s1r = creal(step_re), s1i = cimag(step_re), s2r = creal(step_im), s2i = cimag(step_im);
+  const double alpha[4] = {creal(step_re), cimag(step_re), creal(step_im), cimag(step_im)};
+  /* factors of the gaps that are not the common step (around sources, the last point) */
   for (size_t e = 0; e < ne; e++) {
-    if (ev[e].gap_class == 1) {
-      gr[2 * e] = s1r; gr[2 * e + 1] = s1i; gi[2 * e] = s2r; gi[2 * e + 1] = s2i;
-    } else if (ev[e].gap_class == 0) {
-      gr[2 * e] = 1.0; gr[2 * e + 1] = 0.0; gi[2 * e] = 1.0; gi[2 * e + 1] = 0.0;
-    } else {
+    if (ev[e].gap_class == 2) {
       double complex f1, f2;
       eqtune_exp_pair(g->kappa, ev[e].x_m - (e ? ev[e - 1].x_m : 0.0), &f1, &f2);
       gr[2 * e] = creal(f1); gr[2 * e + 1] = cimag(f1); gi[2 * e] = creal(f2); gi[2 * e + 1] = cimag(f2);
@@ -260,44 +317,68 @@ static void sweep(eqtune_solver *s) {
   double complex W[4] = {0, 0, 0, 0};
   for (size_t a = 0; a < s->A; a++)
     for (int r = 0; r < 4; r++) W[r] += s->F[a] * s->PE[4 * a + r];
-  /* The right-to-left pass starts at x = L: its first gap is L − x_last. */
-  double complex end1 = 1.0, end2 = 1.0;
-  if (ev[ne - 1].x_m != g->length_m)
-    eqtune_exp_pair(g->kappa, g->length_m - ev[ne - 1].x_m, &end1, &end2);
-
   const double *Fd = (const double *)s->F;
   double *fwd = (double *)s->forward, *bwd = (double *)s->backward;
-  /* left-to-right sums (sources at or left of x; ψ1, ψ2 start at x = 0) and right-to-left sums
-   * (sources strictly right of x; ψ3, ψ4 start at x = L) */
-  double a1r = creal(W[0]), a1i = cimag(W[0]), a2r = creal(W[1]), a2i = cimag(W[1]);
-  double b1r = creal(W[2]), b1i = cimag(W[2]), b2r = creal(W[3]), b2i = cimag(W[3]);
-  for (size_t e = 0; e < ne; e++) {
-    const size_t eb = ne - 1 - e;
-    EQTUNE_CMUL_INPLACE(a1r, a1i, gr[2 * e], gr[2 * e + 1]);
-    EQTUNE_CMUL_INPLACE(a2r, a2i, gi[2 * e], gi[2 * e + 1]);
-    /* gap from eb to its right neighbour: the factor stored with that neighbour */
-    if (e == 0) {
-      EQTUNE_CMUL_INPLACE(b1r, b1i, creal(end1), cimag(end1));
-      EQTUNE_CMUL_INPLACE(b2r, b2i, creal(end2), cimag(end2));
-    } else {
-      EQTUNE_CMUL_INPLACE(b1r, b1i, gr[2 * (eb + 1)], gr[2 * (eb + 1) + 1]);
-      EQTUNE_CMUL_INPLACE(b2r, b2i, gi[2 * (eb + 1)], gi[2 * (eb + 1) + 1]);
+
+  /* Left to right: sources at or left of x; ψ1, ψ2 start at x = 0. */
+  double z[4] = {creal(W[0]), cimag(W[0]), creal(W[1]), cimag(W[1])};
+  for (size_t e = 0; e < ne;) {
+    if (ev[e].forward_run > 0) {
+      const size_t n = ev[e].forward_run;
+      uniform_run(n, z, alpha, &fwd[2 * e], 2);
+      e += n;
+      continue;
+    }
+    if (ev[e].gap_class == 1) {
+      EQTUNE_CMUL_INPLACE(z[0], z[1], alpha[0], alpha[1]);
+      EQTUNE_CMUL_INPLACE(z[2], z[3], alpha[2], alpha[3]);
+    } else if (ev[e].gap_class == 2) {
+      EQTUNE_CMUL_INPLACE(z[0], z[1], gr[2 * e], gr[2 * e + 1]);
+      EQTUNE_CMUL_INPLACE(z[2], z[3], gi[2 * e], gi[2 * e + 1]);
     }
     if (ev[e].is_source) {
       const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
-      a1r += fr; a1i += fi;
-      a2r -= fi; a2i += fr; /* + i·F */
+      z[0] += fr; z[1] += fi;
+      z[2] -= fi; z[3] += fr; /* + i·F */
     } else {
-      fwd[2 * e] = a1r + a2r;
-      fwd[2 * e + 1] = a1i + a2i;
+      fwd[2 * e] = z[0] + z[2];
+      fwd[2 * e + 1] = z[1] + z[3];
     }
-    if (ev[eb].is_source) {
-      const double fr = Fd[2 * ev[eb].index], fi = Fd[2 * ev[eb].index + 1];
-      b1r += fr; b1i += fi;
-      b2r -= fi; b2i += fr;
+    e++;
+  }
+  /* Right to left: sources strictly right of x; ψ3, ψ4 start at x = L. The gap from an event
+   * to its right neighbour is the one stored with that neighbour. */
+  z[0] = creal(W[2]); z[1] = cimag(W[2]); z[2] = creal(W[3]); z[3] = cimag(W[3]);
+  if (ev[ne - 1].x_m != g->length_m) {
+    double complex f1, f2;
+    eqtune_exp_pair(g->kappa, g->length_m - ev[ne - 1].x_m, &f1, &f2);
+    EQTUNE_CMUL_INPLACE(z[0], z[1], creal(f1), cimag(f1));
+    EQTUNE_CMUL_INPLACE(z[2], z[3], creal(f2), cimag(f2));
+  }
+  for (size_t e = ne; e-- > 0;) {
+    if (ev[e].backward_run > 0) {
+      const size_t n = ev[e].backward_run;
+      uniform_run(n, z, alpha, &bwd[2 * e], -2);
+      e -= n - 1;
+      continue;
+    }
+    if (e + 1 < ne) {
+      const int cls = ev[e + 1].gap_class;
+      if (cls == 1) {
+        EQTUNE_CMUL_INPLACE(z[0], z[1], alpha[0], alpha[1]);
+        EQTUNE_CMUL_INPLACE(z[2], z[3], alpha[2], alpha[3]);
+      } else if (cls == 2) {
+        EQTUNE_CMUL_INPLACE(z[0], z[1], gr[2 * (e + 1)], gr[2 * (e + 1) + 1]);
+        EQTUNE_CMUL_INPLACE(z[2], z[3], gi[2 * (e + 1)], gi[2 * (e + 1) + 1]);
+      }
+    }
+    if (ev[e].is_source) {
+      const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
+      z[0] += fr; z[1] += fi;
+      z[2] -= fi; z[3] += fr;
     } else {
-      bwd[2 * eb] = b1r + b2r;
-      bwd[2 * eb + 1] = b1i + b2i;
+      bwd[2 * e] = z[0] + z[2];
+      bwd[2 * e + 1] = z[1] + z[3];
     }
   }
 }

@@ -16,6 +16,11 @@ typedef struct {
   int is_source;
   size_t index;  /* response point index (as given) or attachment index */
   int gap_class; /* gap to the previous event: 0 none, 1 the common step, 2 its own */
+  /* Lengths of the uniform runs that start here: forward_run = number of consecutive point
+   * events e, e+1, ... each reached from its predecessor by the common step; backward_run =
+   * number of consecutive point events e, e−1, ... each reached from its successor by the
+   * common step. 0 where no such run starts. */
+  size_t forward_run, backward_run;
 } eqtune_sweep_event;
 
 struct eqtune_solver {
