@@ -3,15 +3,19 @@
  * solution, the quasi-static limit, and the power balance.
  *
  * The exact solution used here is an independent dynamic-stiffness model written for this test
- * (not the Green's-function solver): between consecutive attachment/response positions the body
+ * (not the Green's-function solver): between consecutive attachments (and body ends) the body
  * is one exact Euler–Bernoulli segment, whose end forces follow from the Krylov–Duncan functions
  *   S1 = Σ z^k/(4k)!, S2 = x Σ z^k/(4k+1)!, S3 = x² Σ z^k/(4k+2)!, S4 = x³ Σ z^k/(4k+3)!,
  *   z = κ⁴x⁴, κ⁴ = ρω²/D(ω)
  * (power series with terms of one sign for real z: no cancellation, unlike cos·cosh − 1), all
- * in long double, assembled with the same suspensions and solved by Gaussian elimination.
+ * in long double, assembled with the same suspensions and solved by Gaussian elimination;
+ * responses between nodes come from the same functions. Its own limit is the effect the FE
+ * model is built to avoid, at long-double precision: eps_ld·12EI/ℓ³ against the suspension,
+ * ~1e-13 for the segments here (but 1e-6 for a 2.5 mm segment, so no test puts two
+ * attachments that close).
  *
  * `test_fe --measure` prints the accuracy tables quoted in include/eqtune/fe.h (sweeps
- * 0.5–30 Hz for 25..800 elements; takes a minute).
+ * 0.5–30 Hz for 25..800 elements; about 15 s).
  */
 #include <complex.h>
 #include <math.h>
@@ -149,12 +153,13 @@ typedef struct {
   size_t nodes, n;
   long double x[128];
   size_t att_node[2 + 16], att_dof[2 + 16];
+  lcx k4; /* κ⁴ = ρω²/D */
 } exact_layout;
 
-/* Assemble the exact dynamic stiffness S(ω) and load F of vehicle v with nodes at its
- * attachments and at xp[0..np). undamped: every damper and the body damping removed. */
-static void exact_assemble(const eqtune_vehicle *v, double omega, int undamped, size_t np,
-                           const double *xp, exact_layout *lay, lcx **Sout, lcx **Fout) {
+/* Assemble the exact dynamic stiffness S(ω) and load F of vehicle v with nodes at the ends and
+ * the attachments. undamped: every damper and the body damping removed. */
+static void exact_assemble(const eqtune_vehicle *v, double omega, int undamped,
+                           exact_layout *lay, lcx **Sout, lcx **Fout) {
   const long double L = v->body.length_m, EI = v->body.bending_stiffness_Nm2;
   const long double rho = (long double)v->body.mass_kg / L;
   const size_t ne = v->equipment_count;
@@ -164,7 +169,6 @@ static void exact_assemble(const eqtune_vehicle *v, double omega, int undamped, 
   pts[P++] = L;
   for (int i = 0; i < 2; i++) pts[P++] = v->bogies.positions_m[i];
   for (size_t j = 0; j < ne; j++) pts[P++] = v->equipment[j].position_m;
-  for (size_t k = 0; k < np; k++) pts[P++] = xp[k];
   qsort(pts, P, sizeof *pts, cmp_ld);
   lay->nodes = 0;
   for (size_t p = 0; p < P; p++)
@@ -193,6 +197,7 @@ static void exact_assemble(const eqtune_vehicle *v, double omega, int undamped, 
     }
   }
   const lcx k4 = rho * w * w / D;
+  lay->k4 = k4;
   for (size_t i = 0; i + 1 < lay->nodes; i++) {
     lcx Ks[16];
     segment_stiffness(D, k4, lay->x[i + 1] - lay->x[i], Ks);
@@ -242,16 +247,33 @@ static void exact_assemble(const eqtune_vehicle *v, double omega, int undamped, 
   *Fout = F;
 }
 
-/* Exact body displacement at xp[k] (each becomes a node), bogies and equipment. */
+/* Exact body displacement at xp[k], bogies and equipment. A point inside a segment is reached
+ * from the segment's left end with the Krylov–Duncan functions (no extra node: a short
+ * segment would make the elimination lose eps·12EI/ℓ³ against the suspension, the very effect
+ * the FE model is built to avoid). */
 static void exact_frf(const eqtune_vehicle *v, double f_Hz, size_t np, const double *xp,
                       double complex *H, double complex *zb, double complex *zeq) {
   exact_layout lay;
   lcx *S, *F;
-  exact_assemble(v, TWO_PI * f_Hz, 0, np, xp, &lay, &S, &F);
+  exact_assemble(v, TWO_PI * f_Hz, 0, &lay, &S, &F);
   gauss(lay.n, S, F);
-  for (size_t k = 0; k < np; k++)
-    for (size_t i = 0; i < lay.nodes; i++)
-      if (lay.x[i] == (long double)xp[k]) H[k] = (double complex)F[2 * i];
+  for (size_t k = 0; k < np; k++) {
+    const long double x = xp[k];
+    size_t i = 0;
+    while (i + 2 < lay.nodes && lay.x[i + 1] <= x) i++;
+    if (x == lay.x[i] || x == lay.x[i + 1]) {
+      H[k] = (double complex)F[2 * (x == lay.x[i] ? i : i + 1)];
+      continue;
+    }
+    lcx Sl[4], T[4];
+    krylov(lay.k4, lay.x[i + 1] - lay.x[i], Sl);
+    const lcx w0 = F[2 * i], t0 = F[2 * i + 1], w1 = F[2 * i + 2], t1 = F[2 * i + 3];
+    const lcx r1 = w1 - Sl[0] * w0 - Sl[1] * t0, r2 = t1 - lay.k4 * Sl[3] * w0 - Sl[0] * t0;
+    const lcx det = Sl[2] * Sl[2] - Sl[3] * Sl[1];
+    const lcx m0 = (r1 * Sl[2] - Sl[3] * r2) / det, v0 = (Sl[2] * r2 - Sl[1] * r1) / det;
+    krylov(lay.k4, x - lay.x[i], T);
+    H[k] = (double complex)(T[0] * w0 + T[1] * t0 + T[2] * m0 + T[3] * v0);
+  }
   for (size_t a = 0; a < 2 + v->equipment_count; a++) {
     const size_t d = lay.att_dof[a];
     const lcx val = d == (size_t)-1 ? F[2 * lay.att_node[a]] : F[d];
@@ -265,7 +287,7 @@ static void exact_frf(const eqtune_vehicle *v, double f_Hz, size_t np, const dou
 static long double exact_det(const eqtune_vehicle *v, long double f_Hz) {
   exact_layout lay;
   lcx *S, *F;
-  exact_assemble(v, (double)(TWO_PI * f_Hz), 1, 0, NULL, &lay, &S, &F);
+  exact_assemble(v, (double)(TWO_PI * f_Hz), 1, &lay, &S, &F);
   const lcx d = gauss(lay.n, S, NULL);
   free(S);
   free(F);
@@ -346,8 +368,8 @@ static void test_beam_modes(void) {
               eqtune_fe_beam_modes(L, mass, EI, Ns[t], 5, f, &found, &err) == EQTUNE_OK &&
                   found == 5);
     const double f1 = bl[0] * bl[0] * sqrt(EI / (rho * pow(L, 4))) / TWO_PI;
-    CHECK_CLOSE(f[0], 0.0, 0, 1e-6 * f1, "beam %zu elements: rigid mode 1 ~ 0", Ns[t]);
-    CHECK_CLOSE(f[1], 0.0, 0, 1e-6 * f1, "beam %zu elements: rigid mode 2 ~ 0", Ns[t]);
+    CHECK_CLOSE(f[0], 0.0, 0, 1e-10 * f1, "beam %zu elements: rigid mode 1 ~ 0", Ns[t]);
+    CHECK_CLOSE(f[1], 0.0, 0, 1e-10 * f1, "beam %zu elements: rigid mode 2 ~ 0", Ns[t]);
     for (int k = 0; k < 3; k++) {
       const double want = bl[k] * bl[k] * sqrt(EI / (rho * pow(L, 4))) / TWO_PI;
       const double e = fabs(f[2 + k] - want) / want;
@@ -658,6 +680,52 @@ static void test_api(void) {
   TEST_COND("attachments with NULL outputs", eqtune_fe_attachments(fe, 9.0, NULL, NULL, NULL, &err) == EQTUNE_OK);
   eqtune_fe_destroy(fe);
   eqtune_fe_destroy(NULL);
+
+  /* Minimum gap (2.5 mm here): an extra position 1 mm from an attachment gets no node but an
+   * accurate interpolated value; two attachments 1 mm apart are refused, at one place accepted. */
+  const double near[1] = {12.501};
+  fe = NULL;
+  TEST_COND("extra node 1 mm from an attachment accepted",
+            eqtune_fe_create(m, 200, 1, near, &fe, &err) == EQTUNE_OK);
+  int has_near = 0;
+  for (size_t k = 0; k < eqtune_fe_node_count(fe); k++)
+    has_near |= fabs(eqtune_fe_nodes(fe)[k] - 12.501) < 1e-9;
+  TEST_COND("... but gets no node of its own", !has_near);
+  double worst = 0;
+  for (double fq = 1.0; fq <= 30.0; fq += 1.0) {
+    double complex ex;
+    TEST_COND("frf there", eqtune_fe_frf(fe, fq, 1, near, h, &err) == EQTUNE_OK);
+    exact_frf(&v, fq, 1, near, &ex, NULL, NULL);
+    worst = fmax(worst, cabs(CMPLX(h[0], h[1]) - ex) / cabs(ex));
+  }
+  CHECK_CLOSE(worst, 0, 0, 1e-6, "interpolated 1 mm from a node, 200 elements");
+  eqtune_fe_destroy(fe);
+  eqtune_model_destroy(m);
+  eqtune_vehicle v2 = v;
+  eq[2].position_m = 12.501;
+  m = make_model(&v2);
+  fe = NULL;
+  TEST_COND("attachments 1 mm apart refused",
+            eqtune_fe_create(m, 100, 0, NULL, &fe, &err) == EQTUNE_EINVAL && !fe &&
+                strstr(err.msg, "apart") != NULL);
+  eqtune_model_destroy(m);
+  eq[2].position_m = 12.5;
+  m = make_model(&v2);
+  TEST_COND("two attachments at one position accepted",
+            eqtune_fe_create(m, 200, 0, NULL, &fe, &err) == EQTUNE_OK);
+  worst = 0;
+  for (double fq = 1.0; fq <= 30.0; fq += 1.0) {
+    double zq[6];
+    double complex ezq[3], dummy[1];
+    TEST_COND("attachments", eqtune_fe_attachments(fe, fq, NULL, zq, NULL, &err) == EQTUNE_OK);
+    exact_frf(&v2, fq, 0, NULL, dummy, NULL, ezq);
+    for (int j = 0; j < 3; j++)
+      worst = fmax(worst, cabs(CMPLX(zq[2 * j], zq[2 * j + 1]) - ezq[j]) / cabs(ezq[j]));
+  }
+  CHECK_CLOSE(worst, 0, 0, 1e-6, "two units on one node vs exact, 200 elements");
+  eqtune_fe_destroy(fe);
+  eq[2].position_m = 10.0;
+
   double f[3];
   size_t found = 99;
   TEST_COND("modes: 0 elements refused", eqtune_fe_modes(m, 0, 3, f, &found, &err) == EQTUNE_EINVAL && found == 99);

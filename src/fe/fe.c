@@ -1,60 +1,70 @@
-/* Finite-element model of the vehicle: Hermite cubic beam elements for the body, lumped
- * bogie/equipment degrees of freedom, banded complex solves per frequency, dense generalized
+/* Finite-element model of the vehicle: Hermite cubic beam elements for the body, one DOF per
+ * bogie frame and elastic unit, banded complex solves per frequency, dense generalized
  * eigenproblem for the undamped modes. Physics: interface spec §1, paper eqs. (1)–(5).
  *
  * Degrees of freedom. Body node i carries w_i (m) and the scaled rotation ϑ_i = s·θ_i (m),
- * s = mean element length: with θ in radians the rotation rows of an element matrix are h²
- * smaller than the displacement rows, which skews the pivot choice of the banded LU; scaled,
- * every entry of K_e is O(EI/h³) and of M_e O(ρh). Bogie frames and elastic equipment get one
- * DOF each, numbered right after the node they hang on, so the matrix stays banded with
- * half-bandwidth 3 + (the most units on one node).
+ * s = mean element length, so that all entries of an element matrix share one scale (12EI/h³
+ * and 4EI/h differ by h² otherwise) and the pivot search compares like with like. Measured: it
+ * changes nothing in the accuracy below; the loss described next is not a scaling problem.
+ * Bogie frames and elastic equipment get one DOF each, numbered right after the node they hang
+ * on, so the matrix stays banded with half-bandwidth 3 + (the most units on one node).
  *
- * Why a floating frame. A free–free beam has two rigid-body modes, w = a + b x, that the
- * bending stiffness K must annihilate. On the vehicle they are held only by the secondary
- * suspension, k_s = 2.6e5 N/m, while the entries of K are 12EI/h³ = 3e12 N/m at h = 0.25 m
- * (100 elements) and 1.6e15 N/m at 800. Gaussian elimination of such a matrix, node by node,
- * forms the condensed stiffness of the beam to the left of the current node; that part is free
- * at its left end, so its true condensed stiffness is zero (plus inertia and suspension, ~k_s)
- * and is obtained by cancelling terms of size EI/h³. Each step leaves an error of
- * eps·EI/h³ in the rigid-body directions; relative to the physics that holds them the solution
- * error grows like eps·(EI/h³)/k_s ∝ N³ (and worse through pivoting), which is the measured
- * loss of the plain formulation: 3e-7 at 100 elements, 5e-4 at 800. The eigenproblem
- * K φ = ω² M φ has the same disease in another form: dsygv's error in ω² is
- * ~eps·ω²_max ∝ N⁴, absolute, so the 0.58 Hz bounce mode (ω² = 13 s⁻²) loses ~eps·1e13 / 13.
+ * Why the plain formulation loses accuracy. A free–free beam has two rigid-body modes,
+ * w = a + b x, that the bending stiffness K annihilates. On the vehicle they are held only by
+ * the suspension (2 × 2.6e5 N/m in series with the primary), while the entries of K are
+ * 12EI/h³ = 3e12 N/m at h = 0.25 m (100 elements) and 1.6e15 N/m at 800. Gaussian elimination
+ * node by node forms the condensed stiffness of the beam left of the current node; that part is
+ * free at its left end, so its condensed stiffness is zero plus inertia and suspension, and is
+ * obtained by cancelling terms of size EI/h³. Every step leaves an error ~eps·EI/h³ in the
+ * rigid-body directions, N steps ~N·eps·EI/h³ ∝ N⁴, against a rigid-body dynamic stiffness that
+ * near the bounce (0.58 Hz) and pitch (0.80 Hz) resonances is only the damping, ~1e4–1e5 N/m.
+ * Measured (plain banded LU vs the converged solution, relative to the envelope): 2.8e-7,
+ * 6.2e-6, 8.3e-5, 5.7e-4 at 0.5 Hz for 100, 200, 400, 800 elements; 1e-10..1e-6 at 3–30 Hz.
+ * The eigenproblem K φ = ω² M φ shows the same disease as dsygv's absolute error in ω²,
+ * ~eps·ω²_max ∝ N⁴: the bounce mode has ω² = 13 s⁻² against ω²_max ~ 1e13 s⁻² at 800 elements
+ * (measured 1.9 % error in the rigid-equipment modes at 800).
  *
- * The cure is to give the rigid-body motion its own coordinates and never let K touch them:
+ * Floating frame. The rigid-body motion gets its own coordinates and K never touches them:
  *   u = R q + f,   q = (w_0, w_N) the end displacements, R = the two straight lines that are 1
  *   at one end and 0 at the other (w = 1 − x/L, x/L; ϑ = ∓s/L), f = the rest (f = 0 at
  *   both end w's).
  * Since K R = 0 exactly (a straight beam does not bend), K u = K f: the bending stiffness only
- * ever multiplies the flexible part, whose stiffness is that of a pinned–pinned beam and well
- * conditioned relative to the inertia that loads it. Floating-frame (rigid + flexible)
- * coordinates are the standard treatment of free bodies in flexible multibody dynamics.
+ * multiplies the flexible part. (Floating-frame coordinates are the standard treatment of free
+ * bodies in flexible multibody dynamics.) Two more things turned out to be needed:
+ *  - The bending force K f is summed from element end moments and shears computed from the
+ *    element deformations (bending_apply), which are in equilibrium by construction. With the
+ *    matrix product K_e f_e instead, its round-off (eps·(EI/h³)|f|) still projects onto the
+ *    rigid-body modes, and the refinement below stalled at 3e-10 (400 elements) to 2e-9 (800)
+ *    of the response.
+ *  - For the modes, the Rayleigh quotient of each eigenvector with the bending energy summed
+ *    the same way (rayleigh_quotient). The Cholesky factor of K' still rounds entries of size
+ *    EI/h³ in the flexible block; that put a floor under the eigenvalues growing like N⁴ (bare
+ *    beam, first mode: 4e-9 at 200 elements, 1e-7 at 400, 4e-6 at 800). The quotient is
+ *    stationary, so the eigenvector's error enters squared, and the floor disappears.
  *
- * FRF solve. In (q, f) the system is banded plus two dense rows and columns (the rigid-body
+ * FRF solve. In (q, f) the system is banded plus two dense rows and columns (rigid-body
  * inertia couples every node). Rather than give up the banded solver, the plain banded LU of
- * S(ω) is used as a preconditioner and the residual is evaluated in (q, f):
+ * S(ω) is the preconditioner and the residual is evaluated in (q, f):
  *     r = F − (D/EI)·K f − Q (R q + f),   Q = suspensions + iω dampers − ω² masses,
  *     (q, f) += split(S̃⁻¹ r).
- * The residual carries no cancellation of the EI/h³ kind, and the banded LU is accurate to
- * ~eps·(EI/h³)/k_s (1e-9 at 100 elements), so each correction gains that factor: one or two
- * corrections reach the accuracy of the floating-frame problem. Cost: O(N) per correction.
- * (A Schur complement on the flexible block would also be O(N), but that block is singular at
- * the pinned–pinned frequencies of the body, 4.6 and 18 Hz, which lie in the band; the full
- * banded LU with partial pivoting is singular only at a true undamped resonance.)
- * LAPACK: zgbtrf/zgbtrs, because S(ω) is complex symmetric (not Hermitian: no Cholesky) and
- * LAPACK has no complex-symmetric banded solver; partial pivoting copes with the indefinite
- * matrix above the first resonance; O(N·kl²) instead of the dense O(N³).
+ * The residual has no cancellation of the EI/h³ kind; each correction gains the plain LU's
+ * error (3e-7 at 100 elements, 6e-4 at 800, at worst), so 2–3 corrections at 100 elements and
+ * 5–6 at 800 reach round-off. Cost: O(N) per correction. (A Schur complement on the flexible
+ * block would also be O(N), but that block is singular at the pinned–pinned frequencies of
+ * the body, 4.6 and 18 Hz, inside the band; the full banded LU with partial pivoting is
+ * singular only at an undamped resonance of the vehicle itself.)
+ * LAPACK zgbtrf/zgbtrs: S(ω) is complex symmetric (not Hermitian, so no Cholesky) and LAPACK
+ * has no complex-symmetric banded solver; partial pivoting copes with the indefinite matrix
+ * above the first resonance; O(N·kl²) per frequency instead of the dense O(N³).
  *
  * Modes. Spectral inversion: with K' = T'ᵀKT' (SPD: every suspension is > 0, wheelsets fixed)
- * and M' = T'ᵀMT', dsygv solves M' φ = μ K' φ, μ = 1/ω². Its absolute error eps·μ_max =
- * eps/ω²_min is relative eps·(ω/ω_min)² for mode ω: 1e-12 for the 56 Hz mode. The Cholesky of
- * K' is accurate in the rigid-body directions because K contributes nothing there (above).
- * Dense because M' has the two dense rigid-body rows; the model sizes that matter (100–400
- * elements) take milliseconds to a second.
+ * and M' = T'ᵀMT' (T' = [R | the identity on f]), dsygvx solves M' φ = μ K' φ, μ = 1/ω², for
+ * the largest μ. Its absolute error eps·μ_max = eps/ω²_min is relative eps·(ω/ω_min)² for mode
+ * ω: 1e-12 for the 56 Hz mode, where dsygv(K, M) would give eps·ω²_max/ω². The Cholesky of K'
+ * is exact in the rigid-body directions because K contributes nothing there. Dense, because
+ * M' has the two dense rigid-body rows; 100–400 elements take 0.01–0.4 s.
  *
- * Measured (Table 2 vehicle, elastic equipment at 8 Hz, exact dynamic-stiffness reference,
- * tests/test_fe.c --measure): see include/eqtune/fe.h.
+ * Measured accuracy (exact dynamic-stiffness reference, tests/test_fe.c --measure): fe.h.
  */
 #include "fe/fe_internal.h"
 
@@ -163,32 +173,80 @@ static void element_matrices(double h, double s, double EI, double rho, double *
 
 /* Build the mesh: nodes at 0, L, every attach_x[a] and every extra[e]; the gaps between them
  * divided into equal elements of about L/target. att[a].node and .dof are filled; the caller
- * fills the physics of each attachment (kind, masses, springs) before or after. */
+ * fills the physics of each attachment (kind, masses, springs).
+ *
+ * Positions within NODE_TOL·L are one node. Otherwise two mandatory nodes (ends, attachments)
+ * must be at least min_gap apart: a shorter element has stiffness 12EI/h³ out of all proportion
+ * to the rest, and the banded LU that preconditions the FRF solve (fe_solve) loses eps·12EI/h³
+ * against the suspension stiffness, so the refinement stops converging (measured: with k_s =
+ * 2.6e5 N/m, 1 mm still converges in 9 corrections, 0.5 mm fails at some frequencies). An
+ * extra position closer than min_gap to another node gets no node of its own: eqtune_fe_frf
+ * interpolates there, within min_gap of a node, where the Hermite interpolation error is
+ * (min_gap/h)² below its mid-element value. */
 static eqtune_status mesh_build(double L, double rho, double EI, size_t target, size_t A,
                                 const double *attach_x, const int *attach_has_dof, size_t E,
-                                const double *extra, int scale_rotations, fe_mesh *m,
-                                eqtune_error *err) {
+                                const double *extra, double min_gap, int scale_rotations,
+                                fe_mesh *m, eqtune_error *err) {
   memset(m, 0, sizeof *m);
   m->L = L;
   m->rho = rho;
   m->EI = EI;
-  const size_t P = 2 + A + E;
-  double *bp = malloc(P * sizeof *bp);
+  const size_t P = 2 + A;
+  double *bp = malloc((P + E) * sizeof *bp), *ex = E ? malloc(E * sizeof *ex) : NULL;
   size_t *per_gap = NULL;
-  if (!bp) return eqtune_error_set(err, EQTUNE_ENOMEM, "fe: out of memory");
-  bp[0] = 0.0;
-  bp[1] = L;
-  for (size_t a = 0; a < A; a++) bp[2 + a] = attach_x[a];
-  for (size_t e = 0; e < E; e++) bp[2 + A + e] = extra[e];
-  qsort(bp, P, sizeof *bp, cmp_double);
-  /* Merge positions within the tolerance; the cluster at L keeps L itself so that the last
-   * node is exactly L (the rigid-body line x/L is then exactly 1 there). */
-  const double tol = NODE_TOL * L;
-  size_t B = 1;
-  for (size_t p = 1; p < P; p++) {
-    if (bp[p] - bp[B - 1] > tol) bp[B++] = bp[p];
-    else if (bp[p] == L && B > 1) bp[B - 1] = L;
+  if (!bp || (E && !ex)) {
+    free(bp);
+    free(ex);
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "fe: out of memory");
   }
+  double *mand = bp + E; /* the mandatory positions, sorted, at the end of bp */
+  mand[0] = 0.0;
+  mand[1] = L;
+  for (size_t a = 0; a < A; a++) mand[2 + a] = attach_x[a];
+  qsort(mand, P, sizeof *mand, cmp_double);
+  if (E) {
+    memcpy(ex, extra, E * sizeof *ex);
+    qsort(ex, E, sizeof *ex, cmp_double);
+  }
+  const double tol = NODE_TOL * L;
+  /* Merge the two sorted lists into bp (B kept); bp is written no faster than it is read
+   * (B <= mandatory + extras consumed), so writing over `mand` from the front is safe. */
+  size_t B = 0, im = 0, ie = 0;
+  int last_mandatory = 0;
+  while (im < P || ie < E) {
+    const int take_mand = ie >= E || (im < P && mand[im] <= ex[ie]);
+    const double p = take_mand ? mand[im++] : ex[ie++];
+    if (B == 0) {
+      bp[B++] = p;
+      last_mandatory = take_mand;
+      continue;
+    }
+    const double gap = p - bp[B - 1];
+    if (take_mand) {
+      if (gap <= tol) {
+        /* the same node; the cluster at L keeps L itself, so the last node is exactly L */
+        if (p == L) bp[B - 1] = L;
+        last_mandatory = 1;
+        continue;
+      }
+      if (gap + tol < min_gap && last_mandatory) {
+        const double before = bp[B - 1];
+        free(bp);
+        free(ex);
+        return eqtune_error_set(err, EQTUNE_EINVAL,
+                                "fe: attachment positions (or a body end) %.17g m and %.17g m "
+                                "are %.3g m apart; the FE model needs them at the same position "
+                                "or at least %.3g m apart", before, p, gap, min_gap);
+      }
+      if (gap + tol < min_gap) B--; /* drop the extra node just before */
+      bp[B++] = p;
+      last_mandatory = 1;
+    } else if (gap + tol >= min_gap) {
+      bp[B++] = p;
+      last_mandatory = 0;
+    }
+  }
+  free(ex);
   /* gaps → element counts */
   per_gap = malloc((B - 1) * sizeof *per_gap);
   if (!per_gap) {
@@ -250,6 +308,13 @@ static eqtune_status mesh_build(double L, double rho, double EI, size_t target, 
   return EQTUNE_OK;
 }
 
+/* The shortest element the FRF solve tolerates (mesh_build): the larger of 1e-4·L and the
+ * length at which eps·12EI/h³ reaches 1 % of the secondary stiffness. 2.5 mm for Table 2. */
+static double min_gap_vehicle(const eqtune_vehicle *v) {
+  const double EI = v->body.bending_stiffness_Nm2, ks = v->bogies.secondary.stiffness_N_m;
+  return fmax(1e-4 * v->body.length_m, cbrt(1200.0 * DBL_EPSILON * EI / ks));
+}
+
 /* The vehicle's attachments, in model order (bogies 0, 1; then equipment). */
 static eqtune_status mesh_build_vehicle(const eqtune_model *model, size_t target, size_t E,
                                         const double *extra, int scale_rotations, fe_mesh *m,
@@ -263,7 +328,7 @@ static eqtune_status mesh_build_vehicle(const eqtune_model *model, size_t target
                  v->equipment[a - EQTUNE_BOGIE_COUNT].mount == EQTUNE_MOUNT_ELASTIC;
   eqtune_status st = mesh_build(v->body.length_m, model->rho_kg_m, v->body.bending_stiffness_Nm2,
                                 target, A, model->attachment_x_m, has_dof, E, extra,
-                                scale_rotations, m, err);
+                                min_gap_vehicle(v), scale_rotations, m, err);
   free(has_dof);
   if (st != EQTUNE_OK) return st;
   for (size_t a = 0; a < A; a++) {
@@ -326,8 +391,8 @@ static void body_apply(const fe_mesh *m, const double *mat, double complex alpha
  * so its round-off is eps times the actual internal forces, EI w'' and EI w''', and it has no
  * component along the rigid-body modes beyond that. K_e x_e instead rounds terms of size
  * (EI/h³)|x| that cancel, and that noise, projected on the rigid-body modes, is held only by
- * the suspension: it sets a floor ~eps·(EI/h³)/k_s on the refined solution (measured 3e-10
- * at 400 elements, 2e-9 at 800, before this was changed). */
+ * the suspension: it sets a floor ~eps·(EI/h³)/k_s on the refined solution (with K_e x_e here
+ * the corrections stalled at 3e-10 of the response at 400 elements and 2e-9 at 800). */
 static void bending_apply(const fe_mesh *m, double complex alpha, const double complex *x,
                           double complex *y) {
   const double inv_s = 1.0 / m->s;
@@ -516,8 +581,11 @@ static eqtune_status fe_solve(eqtune_fe *fe, double omega, eqtune_error *err) {
     if (!isfinite(size) || !isfinite(last))
       return eqtune_error_set(err, EQTUNE_ENUMERIC, "fe: non-finite response at %.17g Hz",
                               omega / TWO_PI);
-    /* Done when the correction no longer changes u, or stops shrinking (round-off floor). */
-    if (last <= 2.0 * DBL_EPSILON * size || last > 0.5 * previous ||
+    /* Done when the correction is at round-off level, or stops shrinking (round-off floor).
+     * Each correction gains the preconditioner's error, ~3e-7 at 100 elements and 6e-4 at
+     * 800 near the bounce resonance (measured), so this takes 2–3 corrections at 100
+     * elements and 5–6 at 800. */
+    if (last <= 16.0 * DBL_EPSILON * size || last > 0.5 * previous ||
         it >= fe->opt.max_refinements)
       break;
     previous = last;
@@ -528,8 +596,9 @@ static eqtune_status fe_solve(eqtune_fe *fe, double omega, eqtune_error *err) {
     attachments_apply(m, omega, -1.0, fe->u, fe->r);
   }
   /* A last correction above 1e-10 of the response means the preconditioner no longer
-   * contracts (a mesh far finer than double precision supports). */
-  if (last > 1e-10 * size)
+   * contracts (a mesh far finer than double precision supports; measured: fine up to 4000
+   * elements on the Table 2 vehicle, failing at some frequencies at 6400). */
+  if (it > 0 && last > 1e-10 * size)
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "fe: iterative refinement did not converge at %.17g Hz (last "
                             "correction %.3g of the response); use fewer elements",
@@ -546,7 +615,7 @@ eqtune_fe_options eqtune_fe_options_default(void) {
   eqtune_fe_options o;
   o.floating_frame = 1;
   o.scale_rotations = 1;
-  o.max_refinements = 8;
+  o.max_refinements = 20;
   return o;
 }
 
@@ -748,7 +817,8 @@ static void dense_to_floating(const fe_mesh *m, double *A, double *t0, double *t
   }
 }
 
-/* Undamped K (bending excluded when skip_ends... see callers) and M, dense. */
+/* A += the element matrices `mat` (dense, n×n); skip_end_w leaves out the rows and columns of
+ * w_0 and w_N (the bending stiffness in floating-frame coordinates, where K R = 0). */
 static void dense_add_body(const fe_mesh *m, const double *mat, double *A, int skip_end_w) {
   const size_t n = m->n, w0 = m->dof[0], wN = m->dof[m->nodes - 1];
   size_t idx[4];
@@ -862,7 +932,6 @@ static eqtune_status mesh_modes(const fe_mesh *m, int floating, double sigma, si
                           ifail);
     if (info == 0 && (size_t)got != k_out) info = 1;
   } else {
-    info = 0;
     dense_add_body(m, m->ke, K, 0);
     info = LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'N', 'U', (lapack_int)n, K, (lapack_int)n, M,
                          (lapack_int)n, w);
@@ -947,7 +1016,8 @@ eqtune_status eqtune_fe_beam_modes(double L, double mass_kg, double EI, size_t e
                             element_count, MAX_MODE_ELEMENTS);
   const double rho = mass_kg / L;
   fe_mesh m;
-  eqtune_status st = mesh_build(L, rho, EI, element_count, 0, NULL, NULL, 0, NULL, 1, &m, err);
+  eqtune_status st =
+      mesh_build(L, rho, EI, element_count, 0, NULL, NULL, 0, NULL, 1e-4 * L, 1, &m, err);
   if (st != EQTUNE_OK) return st;
   /* σ = ω₁² of the free–free beam, (β₁L)² √(EI/(ρL⁴)) with β₁L = 4.73: every mode then has
    * ω² + σ >= σ, and the flexible ones lose at most a factor (ω² + σ)²/(σω²) ~ 30 in relative

@@ -15,8 +15,8 @@ typedef struct {
   /* 1 (default): rotations carried as s·θ with s the mean element length, so every entry of an
    * element matrix has the same scale. 0: θ in radians. */
   int scale_rotations;
-  /* FRF: corrections after the first banded solve (floating frame only), >= 0. Default 8;
-   * convergence normally takes 1–2. */
+  /* FRF: corrections after the first banded solve (floating frame only), >= 0. Default 20;
+   * convergence takes 2–3 at 100 elements, 5–6 at 800 (fe.c, fe_solve). */
   int max_refinements;
 } eqtune_fe_options;
 
@@ -35,9 +35,9 @@ eqtune_status eqtune_fe_modes_with(const eqtune_model *model, size_t element_cou
 int eqtune_fe_last_refinements(const eqtune_fe *fe);
 
 /* Natural frequencies (Hz, ascending) of a bare uniform free–free beam (no suspension) with
- * `element_count` equal elements: the two rigid-body modes first (≈ 0, to within
- * ~1e-7·first flexible frequency), then the flexible ones. Floating frame with a spectral shift
- * σ = ω₁² (the free–free stiffness is singular). */
+ * `element_count` equal elements: the two rigid-body modes first (≈ 0: below 1e-13 Hz
+ * measured), then the flexible ones. Floating frame with a spectral shift σ = ω₁² (the
+ * free–free stiffness is singular) and Rayleigh quotients, as eqtune_fe_modes. */
 eqtune_status eqtune_fe_beam_modes(double length_m, double mass_kg, double bending_stiffness_Nm2,
                                    size_t element_count, size_t count, double *frequencies_Hz,
                                    size_t *found, eqtune_error *err);
