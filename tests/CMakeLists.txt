@@ -36,3 +36,9 @@ eqtune_unit_test(test_fe)
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)
 set_target_properties(eqtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+
+# config module
+eqtune_unit_test(test_config)
+eqtune_unit_test(test_config_mutation)
+# A hang in the reader must fail the test, not stall the run.
+set_tests_properties(test_config test_config_mutation PROPERTIES TIMEOUT 60)

@@ -75,8 +75,8 @@ int eqtune_analysis_check(const eqtune_analysis *a, double body_length_m, eqtune
   }
   if (body_length_m / a->response_step_m > MAX_RESPONSE_POINTS) {
     eqtune_cfg_format_real(lo, sizeof lo, body_length_m / MAX_RESPONSE_POINTS);
-    snprintf(expected, sizeof expected,
-             "a step of at least %s m (at most %d response points)", lo, MAX_RESPONSE_POINTS);
+    snprintf(expected, sizeof expected, "a step of at least %s m (at most %d response points)", lo,
+             MAX_RESPONSE_POINTS);
     return issue_real(out, "analysis.response_step_m", a->response_step_m, expected);
   }
 

@@ -40,11 +40,11 @@ typedef struct {
 /* Build `src` from the problem file `path` ("-" = standard input), expanding @include.
  * Errors: EQTUNE_EIO (the top file cannot be read), EQTUNE_EPARSE (NUL byte, bad or missing
  * include, integer out of range), EQTUNE_ENOMEM. `src` must be freed in every case. */
-eqtune_status eqtune_cfg_source_load(eqtune_cfg_source *src, const char *path,
-                                     const char *display, eqtune_error *err);
+eqtune_status eqtune_cfg_source_load(eqtune_cfg_source *src, const char *path, const char *display,
+                                     eqtune_error *err);
 /* Build `src` from a string (no @include), e.g. an override value. */
-eqtune_status eqtune_cfg_source_text(eqtune_cfg_source *src, const char *text,
-                                     const char *display, eqtune_error *err);
+eqtune_status eqtune_cfg_source_text(eqtune_cfg_source *src, const char *text, const char *display,
+                                     eqtune_error *err);
 void eqtune_cfg_source_free(eqtune_cfg_source *src);
 
 /* ---- overrides (overrides.c) ------------------------------------------------------------ */

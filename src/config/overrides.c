@@ -60,8 +60,7 @@ static int parse_index(const char *comp, unsigned *index) {
 /* libconfig's own rule for setting names ([A-Za-z*][-A-Za-z0-9_*]*): config_setting_add
  * refuses others, and we want to say why. */
 static int valid_setting_name(const char *name) {
-  if (!((*name >= 'a' && *name <= 'z') || (*name >= 'A' && *name <= 'Z') || *name == '*'))
-    return 0;
+  if (!((*name >= 'a' && *name <= 'z') || (*name >= 'A' && *name <= 'Z') || *name == '*')) return 0;
   for (const char *c = name + 1; *c; c++) {
     const int ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
                    (*c >= '0' && *c <= '9') || *c == '_' || *c == '-' || *c == '*';
@@ -200,64 +199,68 @@ static const config_setting_t *parse_value(const char *value, config_t *tmp, cha
                                            size_t why_size) {
   config_init(tmp);
   snprintf(why, why_size, "cannot parse the value");
-  if (!value[0]) {
+  size_t n = strlen(value);
+  while (n > 0 && (value[n - 1] == ' ' || value[n - 1] == '\t')) n--;
+  if (n == 0) {
     snprintf(why, why_size, "empty value, expected a number, \"string\", true/false or [array]");
     return NULL;
   }
-  for (const char *c = value; *c; c++) {
+  for (size_t i = 0; i < n; i++) {
     /* A newline could smuggle in a second setting or an @include line. */
-    if ((unsigned char)*c < 0x20 || *c == 0x7f) {
+    if ((unsigned char)value[i] < 0x20 || value[i] == 0x7f) {
       snprintf(why, why_size, "control character in the value");
       return NULL;
     }
   }
-  const size_t n = strlen(value);
-  char *text = malloc(n + 8);
+  /* text = "v = VALUE;\n" and, after it, the bare VALUE (for the bare-word case). */
+  char *text = malloc(2 * n + 9);
   if (!text) {
     snprintf(why, why_size, "out of memory");
     return NULL;
   }
+  char *plain = text + n + 8;
   memcpy(text, "v = ", 4);
   memcpy(text + 4, value, n);
   memcpy(text + 4 + n, ";\n", 3);
+  memcpy(plain, value, n);
+  plain[n] = '\0';
+
   /* The same integer rewrite as for files, so "[3, 25.5]" and "5301000000" mean what they say. */
   eqtune_cfg_source src;
   eqtune_error local;
   int parsed = 0;
-  if (eqtune_cfg_source_text(&src, text, "--set", &local) == EQTUNE_OK)
+  if (eqtune_cfg_source_text(&src, text, "--set", &local) == EQTUNE_OK) {
     parsed = config_read_string(tmp, src.text) == CONFIG_TRUE;
-  else {
+    if (!parsed && config_error_text(tmp))
+      snprintf(why, why_size,
+               "cannot parse the value: %s (a string needs \"quotes\" unless it is one word)",
+               config_error_text(tmp));
+  } else {
     /* local.msg reads "--set:1: syntax error: WHY"; the prefix would only repeat "--set". */
     const char *tail = strstr(local.msg, "syntax error: ");
-    snprintf(why, why_size, "cannot parse the value: %s", tail ? tail + 14 : local.msg);
+    snprintf(why, why_size, "cannot parse the value: %.200s", tail ? tail + 14 : local.msg);
   }
   eqtune_cfg_source_free(&src);
-  free(text);
 
+  const config_setting_t *result = NULL;
   config_setting_t *root = config_root_setting(tmp);
-  if (!parsed) {
-    if (!bare_word(value)) {
-      if (config_error_text(tmp))
-        snprintf(why, why_size, "cannot parse the value: %s (a string needs \"quotes\" unless it "
-                 "is one word)", config_error_text(tmp));
-      return NULL;
-    }
+  if (parsed) {
+    if (config_setting_length(root) == 1 && config_setting_get_member(root, "v"))
+      result = config_setting_get_member(root, "v");
+    else
+      snprintf(why, why_size, "expected one value, found several settings");
+  } else if (bare_word(plain)) {
     /* A bare word (quantity=velocity): the shell ate the quotes, take it as a string. */
     config_destroy(tmp);
     config_init(tmp);
-    root = config_root_setting(tmp);
-    config_setting_t *s = config_setting_add(root, "v", CONFIG_TYPE_STRING);
-    if (!s || !config_setting_set_string(s, value)) {
+    config_setting_t *s = config_setting_add(config_root_setting(tmp), "v", CONFIG_TYPE_STRING);
+    if (s && config_setting_set_string(s, plain))
+      result = s;
+    else
       snprintf(why, why_size, "out of memory");
-      return NULL;
-    }
-    return s;
   }
-  if (config_setting_length(root) != 1 || !config_setting_get_member(root, "v")) {
-    snprintf(why, why_size, "expected one value, found several settings");
-    return NULL;
-  }
-  return config_setting_get_member(root, "v");
+  free(text);
+  return result;
 }
 
 static eqtune_status fail(eqtune_error *err, const char *text, const char *fmt, ...)
@@ -314,14 +317,16 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
   while (k0 < k1 && (*k0 == ' ' || *k0 == '\t')) k0++;
   while (k1 > k0 && (k1[-1] == ' ' || k1[-1] == '\t')) k1--;
   if (k0 == k1) return fail(err, text, "empty key, expected KEY=VALUE, e.g. body.length_m=25");
-  if ((size_t)(k1 - k0) >= sizeof key) return fail(err, text, "key longer than %zu characters",
-                                                  sizeof key - 1);
+  if ((size_t)(k1 - k0) >= sizeof key)
+    return fail(err, text, "key longer than %zu characters", sizeof key - 1);
   memcpy(key, k0, (size_t)(k1 - k0));
   key[k1 - k0] = '\0';
   const int n = split_key(key, comp);
   if (n == 0)
-    return fail(err, text, "expected a dotted key such as body.length_m (empty component or "
-                "more than %d levels)", MAX_COMPONENTS);
+    return fail(err, text,
+                "expected a dotted key such as body.length_m (empty component or "
+                "more than %d levels)",
+                MAX_COMPONENTS);
   const char *value = eq + 1;
   while (*value == ' ' || *value == '\t') value++;
 
@@ -367,17 +372,20 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
   const char *leaf = comp[n - 1];
   path_of(comp, n - 1, where, sizeof where);
   if (is_equipment_list(cur))
-    return fail(err, text, "a whole unit cannot be replaced; set its keys one by one, "
-                "e.g. %s.%s.mass_kg=1200", where, leaf);
+    return fail(err, text,
+                "a whole unit cannot be replaced; set its keys one by one, "
+                "e.g. %s.%s.mass_kg=1200",
+                where, leaf);
   if (!config_setting_is_group(cur)) {
     if (parse_index(leaf, &index))
-      return fail(err, text, "one element of %s cannot be replaced; set the whole of it, "
-                  "e.g. %s=[...]", where, where);
-    return fail(err, text, "%s is a list of %d elements; address one as %s.[N], N from 0",
-                where, config_setting_length(cur), where);
+      return fail(err, text,
+                  "one element of %s cannot be replaced; set the whole of it, "
+                  "e.g. %s=[...]",
+                  where, where);
+    return fail(err, text, "%s is a list of %d elements; address one as %s.[N], N from 0", where,
+                config_setting_length(cur), where);
   }
-  if (!valid_setting_name(leaf))
-    return fail(err, text, "\"%.64s\" is not a valid key name", leaf);
+  if (!valid_setting_name(leaf)) return fail(err, text, "\"%.64s\" is not a valid key name", leaf);
 
   config_t tmp;
   const config_setting_t *parsed = parse_value(value, &tmp, why, sizeof why);
@@ -387,15 +395,16 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
   }
   if (config_setting_get_member(cur, leaf)) config_setting_remove(cur, leaf);
   config_setting_t *made = copy_setting(cur, leaf, parsed);
-  const int is_true = config_setting_type(parsed) == CONFIG_TYPE_BOOL &&
-                      config_setting_get_bool(parsed);
+  const int is_true =
+      config_setting_type(parsed) == CONFIG_TYPE_BOOL && config_setting_get_bool(parsed);
   config_destroy(&tmp);
   if (!made) return eqtune_error_set(err, EQTUNE_ENOMEM, "--set %.200s: out of memory", text);
   mark(made, text);
 
   /* The coherent/speed swap (see the top of this file). */
   const config_setting_t *parent = config_setting_parent(cur);
-  if (parent && config_setting_is_root(parent) && strcmp(config_setting_name(cur), "excitation") == 0) {
+  if (parent && config_setting_is_root(parent) &&
+      strcmp(config_setting_name(cur), "excitation") == 0) {
     if (strcmp(leaf, "speed_kmh") == 0 && config_setting_get_member(cur, "coherent"))
       config_setting_remove(cur, "coherent");
     else if (strcmp(leaf, "coherent") == 0 && is_true &&

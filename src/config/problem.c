@@ -18,7 +18,7 @@
 
 #include "config/config_internal.h"
 
-enum { MAX_INCLUDE_DEPTH = 10 }; /* libconfig's own limit */
+enum { MAX_INCLUDE_DEPTH = 10 };            /* libconfig's own limit */
 #define MAX_SOURCE_BYTES ((size_t)64 << 20) /* a problem file is a few kB; this stops runaways */
 
 /* ---- small helpers ------------------------------------------------------------------------ */
@@ -88,8 +88,8 @@ static eqtune_cfg_origin source_origin(const eqtune_cfg_source *s, unsigned line
 }
 
 /* "FILE:LINE" and, for included files, " (in a file included from TOP:LINE)". */
-static void origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc,
-                        size_t loc_size, char *suffix, size_t suffix_size) {
+static void origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc, size_t loc_size,
+                        char *suffix, size_t suffix_size) {
   const char *file = o.file < s->file_count ? s->files[o.file] : "?";
   if (o.line)
     snprintf(loc, loc_size, "%s:%u", file, o.line);
@@ -256,8 +256,7 @@ typedef enum { ST_INITIAL, ST_STRING, ST_BLOCK_COMMENT, ST_LINE_COMMENT } lex_st
 static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, unsigned file,
                             unsigned site, int depth, eqtune_error *err);
 
-static eqtune_status too_large(const eqtune_cfg_source *s, eqtune_cfg_origin o,
-                               eqtune_error *err) {
+static eqtune_status too_large(const eqtune_cfg_source *s, eqtune_cfg_origin o, eqtune_error *err) {
   if (s->len + 2 > MAX_SOURCE_BYTES)
     return source_error(s, o, err, "the problem text (with its @include files) exceeds %zu MiB",
                         MAX_SOURCE_BYTES >> 20);
@@ -303,8 +302,8 @@ static read_result read_stream(FILE *fp, char **out, size_t *out_len, int *error
 
 /* @include "NAME" at the start of a line (libconfig: ^[ \t]*@include[ \t]+\"). Returns the
  * offset after the closing quote, or 0 if this line is not an include. */
-static size_t include_directive(const char *buf, size_t len, size_t i, char *name,
-                                size_t name_size, int *bad) {
+static size_t include_directive(const char *buf, size_t len, size_t i, char *name, size_t name_size,
+                                int *bad) {
   size_t j = i, k, used = 0;
   *bad = 0;
   while (j < len && (buf[j] == ' ' || buf[j] == '\t')) j++;
@@ -346,8 +345,8 @@ static eqtune_status include_file(eqtune_cfg_source *s, const char *name, eqtune
     const char *why = strerror(errno);
     if (strcmp(path, name) == 0)
       return source_error(s, at, err, "cannot open include file \"%.200s\": %s", name, why);
-    return source_error(s, at, err, "cannot open include file \"%.200s\" (%.200s): %s", name,
-                        path, why);
+    return source_error(s, at, err, "cannot open include file \"%.200s\" (%.200s): %s", name, path,
+                        why);
   }
   read_result r = read_stream(fp, &data, &len, &error_number);
   fclose(fp);
@@ -376,6 +375,7 @@ static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, u
                             unsigned site, int depth, eqtune_error *err) {
   eqtune_cfg_origin o = {file, 1, site};
   lex_state state = ST_INITIAL;
+  unsigned opened = 0; /* line where the current string or comment began */
   int line_start = 1;
   const char *nul = memchr(buf, '\0', len);
   if (nul) {
@@ -388,7 +388,8 @@ static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, u
       char name[1024];
       int bad;
       size_t next = include_directive(buf, len, i, name, sizeof name, &bad);
-      if (bad) return source_error(s, o, err, "@include needs a file name in \"quotes\" on one line");
+      if (bad)
+        return source_error(s, o, err, "@include needs a file name in \"quotes\" on one line");
       if (next) {
         eqtune_status st = include_file(s, name, o, depth, err);
         if (st != EQTUNE_OK) return st;
@@ -423,12 +424,14 @@ static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, u
       size_t n;
       if (c == '"') {
         state = ST_STRING;
+        opened = o.line;
       } else if (c == '#' || (c == '/' && next == '/')) {
         state = ST_LINE_COMMENT;
       } else if (c == '/' && next == '*') {
         if (!put(s, c, o)) return too_large(s, o, err);
         c = buf[++i];
         state = ST_BLOCK_COMMENT;
+        opened = o.line;
       } else if (c == '[') {
         s->bracket_depth++;
       } else if (c == ']') {
@@ -436,8 +439,8 @@ static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, u
       } else if (is_alpha(c) || c == '*') {
         /* A name ([A-Za-z*][-A-Za-z0-9_*]*): its digits and '-' are not numbers. */
         size_t j = i + 1;
-        while (j < len && (is_alpha(buf[j]) || is_digit(buf[j]) || buf[j] == '-' ||
-                           buf[j] == '_' || buf[j] == '*'))
+        while (j < len && (is_alpha(buf[j]) || is_digit(buf[j]) || buf[j] == '-' || buf[j] == '_' ||
+                           buf[j] == '*'))
           j++;
         if (!put_text(s, buf + i, j - i, o)) return too_large(s, o, err);
         i = j;
@@ -464,9 +467,13 @@ static eqtune_status expand(eqtune_cfg_source *s, const char *buf, size_t len, u
     }
     i++;
   }
-  if (depth > 0 && (state == ST_STRING || state == ST_BLOCK_COMMENT))
-    return source_error(s, o, err, "unterminated %s at the end of an included file",
-                        state == ST_STRING ? "string" : "comment");
+  /* libconfig would take an unclosed comment as the end of the file, silently dropping what
+   * follows, and an unclosed string spills into the including file. */
+  if (state == ST_STRING || state == ST_BLOCK_COMMENT) {
+    o.line = opened;
+    return source_error(s, o, err, "%s opened here is never closed",
+                        state == ST_STRING ? "the string" : "the /* comment");
+  }
   return EQTUNE_OK;
 }
 
@@ -514,7 +521,8 @@ eqtune_status eqtune_cfg_source_load(eqtune_cfg_source *s, const char *path, con
     s->include_dir[n] = '\0';
   }
   FILE *fp = is_stdin ? stdin : fopen(path, "rb");
-  if (!fp) return eqtune_error_set(err, EQTUNE_EIO, "%s: cannot read: %s", display, strerror(errno));
+  if (!fp)
+    return eqtune_error_set(err, EQTUNE_EIO, "%s: cannot read: %s", display, strerror(errno));
   read_result r = read_stream(fp, &data, &len, &error_number);
   if (!is_stdin) fclose(fp);
   switch (r) {
@@ -577,10 +585,10 @@ static int vfail_at(const reader *rd, const config_setting_t *at, const char *ke
 #endif
 
 /* Report at setting `at`; always returns 0 (= failed) so callers can `return fail_at(...)`. */
-static int fail_at(const reader *rd, const config_setting_t *at, const char *key,
-                   const char *found, const char *fmt, ...) EQTUNE_PRINTF(5, 6);
-static int fail_at(const reader *rd, const config_setting_t *at, const char *key,
-                   const char *found, const char *fmt, ...) {
+static int fail_at(const reader *rd, const config_setting_t *at, const char *key, const char *found,
+                   const char *fmt, ...) EQTUNE_PRINTF(5, 6);
+static int fail_at(const reader *rd, const config_setting_t *at, const char *key, const char *found,
+                   const char *fmt, ...) {
   va_list ap;
   va_start(ap, fmt);
   vfail_at(rd, at, key, found, fmt, ap);
@@ -594,7 +602,9 @@ static void describe(const config_setting_t *s, char *buf, size_t size) {
   case CONFIG_TYPE_INT: snprintf(buf, size, "%d", config_setting_get_int(s)); break;
   case CONFIG_TYPE_INT64: snprintf(buf, size, "%lld", config_setting_get_int64(s)); break;
   case CONFIG_TYPE_FLOAT: eqtune_cfg_format_real(buf, size, config_setting_get_float(s)); break;
-  case CONFIG_TYPE_BOOL: snprintf(buf, size, "%s", config_setting_get_bool(s) ? "true" : "false"); break;
+  case CONFIG_TYPE_BOOL:
+    snprintf(buf, size, "%s", config_setting_get_bool(s) ? "true" : "false");
+    break;
   case CONFIG_TYPE_STRING: {
     const char *str = config_setting_get_string(s);
     char text[48];
@@ -650,31 +660,50 @@ static int edit_distance(const char *a, const char *b) {
 typedef struct {
   const reader *rd;
   const config_setting_t *group; /* NULL when the section is absent */
-  char prefix[192];              /* dotted key of the group; "" for the top level */
+  char prefix[256];              /* dotted key of the group; "" for the top level */
 } section;
 
+/* prefix.name into buf, cut at `size` (a key from a hostile file may be any length). */
 static void join_key(char *buf, size_t size, const char *prefix, const char *name) {
-  if (prefix[0])
-    snprintf(buf, size, "%s.%s", prefix, name);
-  else
-    snprintf(buf, size, "%s", name);
+  size_t used = 0;
+  const char *parts[3] = {prefix, prefix[0] ? "." : "", name};
+  for (int i = 0; i < 3; i++)
+    for (const char *c = parts[i]; *c && used + 1 < size; c++) buf[used++] = *c;
+  buf[used] = '\0';
 }
 
 static const config_setting_t *member(const section *sec, const char *name) {
   return sec->group ? config_setting_get_member(sec->group, name) : NULL;
 }
 
+static int vsec_fail(const section *sec, const char *name, const char *near, const char *found,
+                     const char *fmt, va_list ap) {
+  char key[256];
+  const config_setting_t *at = member(sec, near);
+  join_key(key, sizeof key, sec->prefix, name);
+  return vfail_at(sec->rd, at ? at : sec->group ? sec->group : sec->rd->root, key, found, fmt, ap);
+}
+
 /* Fail at member `name` (or at the group when the member is absent). */
 static int sec_fail(const section *sec, const char *name, const char *found, const char *fmt, ...)
     EQTUNE_PRINTF(4, 5);
-static int sec_fail(const section *sec, const char *name, const char *found, const char *fmt,
-                    ...) {
-  char key[256];
-  const config_setting_t *at = member(sec, name);
+static int sec_fail(const section *sec, const char *name, const char *found, const char *fmt, ...) {
   va_list ap;
-  join_key(key, sizeof key, sec->prefix, name);
   va_start(ap, fmt);
-  vfail_at(sec->rd, at ? at : sec->group ? sec->group : sec->rd->root, key, found, fmt, ap);
+  vsec_fail(sec, name, name, found, fmt, ap);
+  va_end(ap);
+  return 0;
+}
+
+/* A key that is missing because of member `cause` (mount = "elastic" needs frequency_Hz):
+ * name the missing key, point at the cause, which may be a --set. */
+static int sec_fail_missing(const section *sec, const char *name, const char *cause,
+                            const char *fmt, ...) EQTUNE_PRINTF(4, 5);
+static int sec_fail_missing(const section *sec, const char *name, const char *cause,
+                            const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsec_fail(sec, name, cause, "nothing", fmt, ap);
   va_end(ap);
   return 0;
 }
@@ -831,8 +860,8 @@ static int get_string_buf(const section *sec, const char *name, const char *what
 }
 
 /* One of `names[0..count)`; *present tells whether it was given. */
-static int get_enum(const section *sec, const char *name, int required,
-                    const char *const *names, int count, int *present, int *out) {
+static int get_enum(const section *sec, const char *name, int required, const char *const *names,
+                    int count, int *present, int *out) {
   const char *v = NULL;
   char list[200], found[96];
   size_t used = 0;
@@ -872,8 +901,8 @@ static int get_integer(const section *sec, const char *name, long long lo, long 
   case CONFIG_TYPE_INT64: v = config_setting_get_int64(s); break;
   case CONFIG_TYPE_FLOAT: {
     const double d = config_setting_get_float(s);
-    if (!(d == floor(d) && d >= (double)lo && d <= (double)hi))
-      return sec_fail(sec, name, found, "%s", what);
+    /* 9e18 < 2^63: the cast below stays defined; the range check follows. */
+    if (!(d == floor(d) && fabs(d) < 9e18)) return sec_fail(sec, name, found, "%s", what);
     v = (long long)d;
     break;
   }
@@ -932,14 +961,18 @@ static int read_body(const section *top, eqtune_body *b) {
     return 0;
   b->damping_model = (eqtune_damping_model)model;
   const char *value_unit = model == EQTUNE_DAMPING_KELVIN_VOIGT ? " (mu*I, N*m^2*s)"
-                           : model == EQTUNE_DAMPING_LOSS_FACTOR ? " (loss factor, dimensionless)"
-                                                                 : " (damping ratio, dimensionless)";
+                           : model == EQTUNE_DAMPING_LOSS_FACTOR
+                               ? " (loss factor, dimensionless)"
+                               : " (damping ratio, dimensionless)";
   if (!get_real(&d, "value", 1, value_unit, &b->damping_value)) return 0;
   /* reference_Hz belongs to modal_ratio; with another model it is type-checked and ignored, so
    * that `--set body.damping.model=loss_factor` works on a modal_ratio file. */
-  if (model == EQTUNE_DAMPING_MODAL_RATIO)
-    return get_real(&d, "reference_Hz", 1, " (Hz), required with model = \"modal_ratio\"",
-                    &b->damping_reference_Hz);
+  if (model == EQTUNE_DAMPING_MODAL_RATIO) {
+    if (!member(&d, "reference_Hz"))
+      return sec_fail_missing(&d, "reference_Hz", "model",
+                              "a number (Hz), required with model = \"modal_ratio\"");
+    return get_real(&d, "reference_Hz", 1, " (Hz)", &b->damping_reference_Hz);
+  }
   b->damping_reference_Hz = 0.0;
   return get_real(&d, "reference_Hz", 0, " (Hz)", &ignored);
 }
@@ -948,16 +981,16 @@ static int read_suspension(const section *bogies, const char *name, eqtune_suspe
   static const char *const known[] = {"stiffness_N_m", "damping_Ns_m", NULL};
   section sec;
   char expected[160];
-  snprintf(expected, sizeof expected,
-           "a group %s = { stiffness_N_m = ...; damping_Ns_m = ...; }", name);
+  snprintf(expected, sizeof expected, "a group %s = { stiffness_N_m = ...; damping_Ns_m = ...; }",
+           name);
   return sec_open(&sec, bogies, name, 1, expected) && sec_known(&sec, known) &&
          get_real(&sec, "stiffness_N_m", 1, " (N/m)", &s->stiffness_N_m) &&
          get_real(&sec, "damping_Ns_m", 1, " (N*s/m)", &s->damping_Ns_m);
 }
 
 static int read_bogies(const section *top, eqtune_bogies *b) {
-  static const char *const known[] = {"positions_m", "mass_kg", "wheelset_half_spacing_m",
-                                      "primary", "secondary", NULL};
+  static const char *const known[] = {"positions_m", "mass_kg",   "wheelset_half_spacing_m",
+                                      "primary",     "secondary", NULL};
   section sec;
   return sec_open(&sec, top, "bogies", 1,
                   "a group bogies = { positions_m = [..., ...]; mass_kg = ...; "
@@ -975,7 +1008,7 @@ static const char UNIT_NAME_RULE[] = "a name of 1 to 63 letters, digits, '_' or 
 
 static int read_unit(const reader *rd, const config_setting_t *s, unsigned index,
                      eqtune_equipment *e) {
-  static const char *const known[] = {"name", "mass_kg", "position_m", "length_m",
+  static const char *const known[] = {"name",  "mass_kg",      "position_m",    "length_m",
                                       "mount", "frequency_Hz", "damping_ratio", NULL};
   const char *mounts[2] = {eqtune_mount_name(EQTUNE_MOUNT_RIGID),
                            eqtune_mount_name(EQTUNE_MOUNT_ELASTIC)};
@@ -1013,14 +1046,16 @@ static int read_unit(const reader *rd, const config_setting_t *s, unsigned index
   const int has_frequency = member(&sec, "frequency_Hz") != NULL;
   /* mount defaults to "rigid". A unit that gives elastic parameters without saying how it is
    * mounted is ambiguous (forgot mount = "elastic"?), so it is refused rather than guessed. */
-  if (!mount_given && (has_frequency || member(&sec, "damping_ratio")))
-    return sec_fail(&sec, "mount", "nothing",
-                    "mount = \"elastic\" or \"rigid\" stated, since %s is given (mount defaults "
-                    "to \"rigid\", which has no spring)",
-                    has_frequency ? "frequency_Hz" : "damping_ratio");
+  if (!mount_given && (has_frequency || member(&sec, "damping_ratio"))) {
+    const char *cause = has_frequency ? "frequency_Hz" : "damping_ratio";
+    return sec_fail_missing(&sec, "mount", cause,
+                            "mount = \"elastic\" or \"rigid\" stated, since %s is given (mount "
+                            "defaults to \"rigid\", which has no spring)",
+                            cause);
+  }
   e->mount = (eqtune_mount)mount;
   if (e->mount == EQTUNE_MOUNT_ELASTIC && !has_frequency)
-    return sec_fail(&sec, "frequency_Hz", "nothing", "a number (Hz) for an elastic mount");
+    return sec_fail_missing(&sec, "frequency_Hz", "mount", "a number (Hz) for an elastic mount");
   return 1;
 }
 
@@ -1064,19 +1099,18 @@ static int read_excitation(const section *top, eqtune_excitation *x) {
   const int has_speed = member(&sec, "speed_kmh") != NULL;
   if (has_coherent && coherent && has_speed) {
     eqtune_cfg_format_real(found, sizeof found, speed);
-    return sec_fail(&sec, "speed_kmh", found,
-                    "either coherent = true or speed_kmh, not both");
+    return sec_fail(&sec, "speed_kmh", found, "either coherent = true or speed_kmh, not both");
   }
   if (has_coherent && !coherent && !has_speed)
-    return sec_fail(&sec, "speed_kmh", "nothing", "a number (km/h) when coherent = false");
+    return sec_fail_missing(&sec, "speed_kmh", "coherent", "a number (km/h) when coherent = false");
   x->coherent = !has_speed; /* default: coherent */
   x->speed_kmh = has_speed ? speed : 0.0;
   return 1;
 }
 
 static int read_analysis(const section *top, eqtune_analysis *a) {
-  static const char *const known[] = {"band_Hz", "step_Hz", "response_step_m", "quantity",
-                                      "min_prominence", NULL};
+  static const char *const known[] = {"band_Hz",  "step_Hz",        "response_step_m",
+                                      "quantity", "min_prominence", NULL};
   const char *quantities[EQTUNE_QUANTITY_COUNT];
   section sec;
   int q = (int)a->quantity;
@@ -1161,8 +1195,10 @@ static int parse_target(const section *var, const eqtune_vehicle *v, const char 
       any = 1;
     }
     if (!any)
-      return sec_fail(var, "target", found, "a target that matches at least one %s unit (%s has "
-                      "none)", elastic_only ? "elastic" : "equipment", "the problem");
+      return sec_fail(var, "target", found,
+                      "a target that matches at least one %s unit (%s has "
+                      "none)",
+                      elastic_only ? "elastic" : "equipment", "the problem");
     return 1;
   }
   for (const char *p = target; p < dot;) {
@@ -1175,8 +1211,7 @@ static int parse_target(const section *var, const eqtune_vehicle *v, const char 
       return sec_fail(var, "target", found, "unit names separated by commas before the '.'");
     const int u = find_unit_index(v, a, (size_t)(b - a));
     if (u < 0)
-      return sec_fail(var, "target", found, "equipment names from %s (or *) before the '.'",
-                      units);
+      return sec_fail(var, "target", found, "equipment names from %s (or *) before the '.'", units);
     if (hit[u])
       return sec_fail(var, "target", found, "each unit named once (%s is repeated)",
                       v->equipment[u].name);
@@ -1240,7 +1275,7 @@ static int read_variables(const section *opt, eqtune_problem *p) {
     eqtune_variable_spec *var = &o->variables[o->variable_count];
     const char *target = NULL;
     section vs;
-    int param;
+    int param = 0;
     snprintf(prefix, sizeof prefix, "optimize.variables.[%zu]", i);
     if (!config_setting_is_group(s)) {
       describe(s, found, sizeof found);
@@ -1342,12 +1377,12 @@ static int read_keep_out(const section *con, eqtune_optimize_spec *o) {
 
 static int read_optimize(const section *top, eqtune_problem *p) {
   static const char *const known[] = {"objective", "weights", "variables", "constraints",
-                                      "algorithm", "pareto", NULL};
+                                      "algorithm", "pareto",  NULL};
   static const char *const objectives[] = {"envelope_max", "peak1", "peak2", "weighted"};
-  static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m",
-                                                  "keep_out_m", "total_mass_kg", NULL};
-  static const char *const algorithm_known[] = {"global", "local", "max_evaluations",
-                                                "max_time_s", "seed", NULL};
+  static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
+                                                  "total_mass_kg", NULL};
+  static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
+                                                "max_time_s", "seed",  NULL};
   static const char *const pareto_known[] = {"points", NULL};
   eqtune_optimize_spec *o = &p->optimize;
   section sec, con, alg, par;
@@ -1355,8 +1390,7 @@ static int read_optimize(const section *top, eqtune_problem *p) {
   long long evaluations = o->max_evaluations, seed = (long long)o->seed, points = o->pareto_points;
   char found[96];
 
-  if (!sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }"))
-    return 0;
+  if (!sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }")) return 0;
   o->present = sec.group != NULL;
   if (!o->present) return 1;
   if (!sec_known(&sec, known) || !get_enum(&sec, "objective", 0, objectives, 4, NULL, &objective) ||
@@ -1378,7 +1412,8 @@ static int read_optimize(const section *top, eqtune_problem *p) {
       !get_real(&con, "balance_tolerance_m", 0, " (m)", &o->balance_tolerance_m) ||
       !get_real(&con, "total_mass_kg", 0, " (kg)", &o->total_mass_kg) || !read_keep_out(&con, o))
     return 0;
-  if (o->min_gap_m < 0.0) return sec_fail_real(&con, "min_gap_m", o->min_gap_m, "a number >= 0 (m)");
+  if (o->min_gap_m < 0.0)
+    return sec_fail_real(&con, "min_gap_m", o->min_gap_m, "a number >= 0 (m)");
   if (o->balance_tolerance_m < 0.0)
     return sec_fail_real(&con, "balance_tolerance_m", o->balance_tolerance_m, "a number >= 0 (m)");
   if (o->total_mass_kg <= 0.0)
@@ -1427,7 +1462,7 @@ static void optimize_default(eqtune_optimize_spec *o) {
 /* The whole mapping, in file order: vehicle sections, their physical check, analysis and its
  * check, optimize. */
 static int read_problem(const reader *rd, eqtune_problem *p) {
-  static const char *const known[] = {"body", "bogies", "equipment", "excitation",
+  static const char *const known[] = {"body",     "bogies",   "equipment", "excitation",
                                       "analysis", "optimize", NULL};
   section top;
   eqtune_issue is;
