@@ -51,12 +51,15 @@ add_library(eqtune
   src/fe/fe.c
   src/envelope/envelope.c
   src/envelope/peaks.c
+  src/objective/objective.c
+  src/optimizer/design.c
+  src/optimizer/optimizer.c
   src/config/problem.c
   src/config/overrides.c
   src/config/analysis.c
 )
 target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PUBLIC ${MATH_LIBRARY})
+target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC ${MATH_LIBRARY})
 target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSION}")
 # The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
 # recovery of complex multiply/divide is not needed there (all values are finite and, with

@@ -13,16 +13,13 @@
 #include "eqtune/envelope.h"
 #include "eqtune/error.h"
 #include "eqtune/model.h"
+#include "eqtune/optimizer.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
 
-/* One design variable of the `optimize` section. */
-typedef struct {
-  char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */
-  double min, max;  /* bounds, min < max */
-} eqtune_variable_spec;
+/* One design variable of the `optimize` section: eqtune_variable_spec (optimizer.h). */
 
 typedef struct {
   int present;                  /* 1 if the file has an `optimize` section */

@@ -1,0 +1,164 @@
+/* eqtune: the optimiser — design variables, layout constraints, and the NLopt search.
+ *
+ * A design is a vector x of the variables of the problem file's `optimize.variables`; each
+ * variable sets one parameter (position_m, mass_kg, frequency_Hz, damping_ratio) of one or
+ * more equipment units (`NAME.param`, `*.param`, `a,b.param`), within [min, max]. Units and
+ * parameters not named stay as in the base vehicle.
+ *
+ * Constraints are functions c_k(vehicle) with the convention "slack >= 0 is satisfied"
+ * (equalities: |slack| <= tolerance). They are evaluated on the vehicle the design produces, so
+ * they can be re-checked independently of the optimiser.
+ */
+#ifndef EQTUNE_OPTIMIZER_H
+#define EQTUNE_OPTIMIZER_H
+
+#include <stddef.h>
+
+#include "eqtune/envelope.h"
+#include "eqtune/error.h"
+#include "eqtune/model.h"
+#include "eqtune/objective.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* ---- design variables ------------------------------------------------------------------ */
+
+typedef enum {
+  EQTUNE_PARAM_POSITION = 0, /* position_m */
+  EQTUNE_PARAM_MASS = 1,     /* mass_kg */
+  EQTUNE_PARAM_FREQUENCY = 2,/* frequency_Hz (elastic units only) */
+  EQTUNE_PARAM_DAMPING = 3,  /* damping_ratio (elastic units only) */
+  EQTUNE_PARAM_COUNT
+} eqtune_param;
+
+const char *eqtune_param_name(eqtune_param p); /* "position_m", ... */
+
+typedef struct {
+  char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */
+  double min, max;  /* bounds, min < max */
+} eqtune_variable_spec;
+
+typedef struct eqtune_design eqtune_design;
+
+/* Resolve the targets against `base` (copied). Errors name the target. */
+eqtune_status eqtune_design_create(const eqtune_vehicle *base, size_t variable_count,
+                                   const eqtune_variable_spec *variables, eqtune_design **out,
+                                   eqtune_error *err);
+void eqtune_design_destroy(eqtune_design *d); /* NULL does nothing */
+
+size_t eqtune_design_dimension(const eqtune_design *d);
+const eqtune_variable_spec *eqtune_design_variable(const eqtune_design *d, size_t i);
+eqtune_param eqtune_design_param(const eqtune_design *d, size_t i);
+/* The units (indices into the base vehicle's equipment) that variable i sets. */
+const size_t *eqtune_design_units(const eqtune_design *d, size_t i, size_t *count);
+const eqtune_vehicle *eqtune_design_base(const eqtune_design *d);
+
+/* The base vehicle's values (the first unit of each target), clamped into the bounds. */
+void eqtune_design_start(const eqtune_design *d, double *x);
+
+/* The vehicle a design x produces: `vehicle` gets the base with x applied; its equipment
+ * points to `equipment`, which must hold the base's equipment_count entries. */
+void eqtune_design_apply(const eqtune_design *d, const double *x, eqtune_vehicle *vehicle,
+                         eqtune_equipment *equipment);
+
+/* ---- constraints --------------------------------------------------------------------- */
+
+typedef struct {
+  double min_gap_m;           /* footprints at least this far apart; NAN = no constraint */
+  double balance_tolerance_m; /* |centre of mass of the equipment − bogie midpoint| <= this; NAN */
+  double total_mass_kg;       /* Σ equipment mass == this (equality); NAN */
+  size_t keep_out_count;
+  const double (*keep_out_m)[2]; /* intervals no footprint may overlap */
+  int footprints_on_body;     /* nonzero: every footprint lies on [0, L] (default on) */
+} eqtune_constraint_spec;
+
+/* A constraint spec with nothing but footprints_on_body. */
+eqtune_constraint_spec eqtune_constraint_spec_default(void);
+
+#define EQTUNE_CONSTRAINT_NAME_SIZE 128
+
+typedef struct {
+  char name[EQTUNE_CONSTRAINT_NAME_SIZE]; /* e.g. "gap eq1-eq2 >= 0.5 m", "eq1 outside keep-out [1.9, 5.1] m" */
+  double slack;   /* >= 0 satisfied (equality: the signed residual, satisfied if |slack| <= tol) */
+  int equality;
+  double tolerance; /* equality tolerance (in the constraint's unit); 0 for inequalities */
+  char unit[8];   /* "m", "kg" */
+} eqtune_constraint_value;
+
+/* Number of scalar constraints the spec produces for a vehicle with n units (fixed by the
+ * spec and n, so NLopt can be told once). */
+size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_count);
+
+/* Evaluate every constraint on `vehicle`: writes eqtune_constraint_count() values. */
+void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
+                             eqtune_constraint_value *values);
+
+/* 1 if every value is satisfied. */
+int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values);
+
+/* Conflicts that no design within the bounds can resolve, found before searching (e.g. the
+ * footprints and gaps are longer than the free length of the body; a fixed unit inside a
+ * keep-out zone; total_mass_kg outside the range the mass variables reach). Writes one
+ * sentence per conflict into `msg` (up to msg_size) and returns their number. */
+size_t eqtune_constraints_precheck(const eqtune_constraint_spec *spec, const eqtune_design *d,
+                                   char *msg, size_t msg_size);
+
+/* ---- the search ------------------------------------------------------------------------ */
+
+typedef struct {
+  eqtune_objective_spec objective;
+  eqtune_constraint_spec constraints;
+  double peak2_max;            /* extra constraint peak2 <= this (Pareto ε-constraint); NAN = none */
+  char global_algorithm[64];   /* NLopt name without "NLOPT_", e.g. "GN_ISRES"; "" = none */
+  char local_algorithm[64];    /* e.g. "LN_COBYLA"; "" = none */
+  long max_evaluations;        /* total over both stages, > 0 */
+  double max_time_s;           /* 0 = no limit */
+  unsigned long seed;
+  size_t alternatives;         /* how many distinct good designs to keep besides the best */
+  /* Asynchronous stop (Ctrl-C): when *stop becomes nonzero the search stops and reports the
+   * best design so far, marked interrupted. NULL = never. */
+  volatile const int *stop;
+  /* Progress, called after each evaluation: (user, evaluations, best value so far). Returning
+   * nonzero stops like *stop. */
+  int (*progress)(void *user, size_t evaluations, double best_value);
+  void *progress_user;
+} eqtune_optimizer_settings;
+
+eqtune_optimizer_settings eqtune_optimizer_settings_default(void);
+
+/* 1 if NLopt knows the algorithm name (without the NLOPT_ prefix). */
+int eqtune_algorithm_known(const char *name);
+
+typedef struct {
+  double *x;                   /* [dimension] */
+  double value;                /* objective */
+  eqtune_objective_result result;
+  int feasible;
+} eqtune_design_point;
+
+typedef struct {
+  size_t dimension;
+  eqtune_design_point best;    /* the best feasible design (or the least infeasible) */
+  eqtune_design_point start;   /* the base design, evaluated */
+  size_t alternative_count;
+  eqtune_design_point *alternatives; /* distinct feasible designs, best first */
+  size_t constraint_count;
+  eqtune_constraint_value *constraints; /* at best.x, re-evaluated */
+  size_t evaluations;
+  int interrupted;
+  char stages[256];            /* what ran, e.g. "GN_ISRES (AUGLAG) 2400 evaluations, LN_COBYLA 600" */
+} eqtune_optimizer_outcome;
+
+/* Search. Returns EQTUNE_OK also when no feasible design was found (outcome.best.feasible == 0;
+ * the caller reports exit 3) and when interrupted (outcome.interrupted). */
+eqtune_status eqtune_optimize(const eqtune_design *design, const eqtune_analysis *analysis,
+                              const eqtune_optimizer_settings *settings,
+                              eqtune_optimizer_outcome *outcome, eqtune_error *err);
+void eqtune_optimizer_outcome_free(eqtune_optimizer_outcome *outcome);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* EQTUNE_OPTIMIZER_H */
