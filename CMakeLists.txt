@@ -53,6 +53,7 @@ add_library(eqtune
   src/envelope/peaks.c
   src/objective/objective.c
   src/optimizer/design.c
+  src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/config/problem.c
   src/config/overrides.c
@@ -71,7 +72,10 @@ set_source_files_properties(src/solver/green.c src/solver/solver.c src/solver/mo
 add_executable(eqtune_cli
   src/cli/main.c
   src/cli/output.c
+  src/cli/report.c
+  src/cli/session.c
   src/cli/commands.c
+  src/cli/optimize_cmds.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)
 target_include_directories(eqtune_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)

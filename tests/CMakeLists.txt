@@ -42,3 +42,12 @@ eqtune_unit_test(test_config)
 eqtune_unit_test(test_config_mutation)
 # A hang in the reader must fail the test, not stall the run.
 set_tests_properties(test_config test_config_mutation PROPERTIES TIMEOUT 60)
+
+# optimizer constraints
+
+# optimizer (the search against brute force)
+eqtune_unit_test(test_optimizer)
+
+# report module (report.c and the number formatting it borrows from output.c are CLI sources,
+# not library ones, so they are compiled into the test)
+eqtune_unit_test(test_report ${PROJECT_SOURCE_DIR}/src/cli/report.c ${PROJECT_SOURCE_DIR}/src/cli/output.c)

@@ -12,6 +12,7 @@
 #ifndef EQTUNE_OPTIMIZER_H
 #define EQTUNE_OPTIMIZER_H
 
+#include <signal.h>
 #include <stddef.h>
 
 #include "eqtune/envelope.h"
@@ -70,7 +71,8 @@ typedef struct {
   double balance_tolerance_m; /* |centre of mass of the equipment − bogie midpoint| <= this; NAN */
   double total_mass_kg;       /* Σ equipment mass == this (equality); NAN */
   size_t keep_out_count;
-  const double (*keep_out_m)[2]; /* intervals no footprint may overlap */
+  const double (*keep_out_m)[2]; /* [keep_out_count] intervals [a, b] no footprint may overlap
+                                  * (touching allowed); NULL = none; borrowed, not copied */
   int footprints_on_body;     /* nonzero: every footprint lies on [0, L] (default on) */
 } eqtune_constraint_spec;
 
@@ -88,20 +90,32 @@ typedef struct {
 } eqtune_constraint_value;
 
 /* Number of scalar constraints the spec produces for a vehicle with n units (fixed by the
- * spec and n, so NLopt can be told once). */
+ * spec and n, so NLopt can be told once). In this order (docs/constraints.md):
+ *   footprints_on_body: n        "eq1 footprint within the body [0, 25] m"
+ *   min_gap_m: n(n−1)/2, i < j   "gap eq1-eq2 >= 0.5 m"
+ *   keep-out: n × zones, by unit then zone   "eq1 outside keep-out [1.9, 5.1] m"
+ *   balance_tolerance_m: 1       "centre of mass within 0.3 m of bogie midpoint 12.5 m"
+ *   total_mass_kg: 1 (equality)  "total equipment mass = 7000 kg"
+ * NULL spec: 0. */
 size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_count);
 
-/* Evaluate every constraint on `vehicle`: writes eqtune_constraint_count() values. */
+/* Evaluate every constraint on `vehicle`: writes eqtune_constraint_count(spec,
+ * vehicle->equipment_count) values, names included (distinct, NUL-terminated). Slacks are
+ * finite: an overflow saturates at ±DBL_MAX and a NaN (non-finite input) is reported as −DBL_MAX,
+ * violated. Allocates nothing; safe to call from several threads. */
 void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                              eqtune_constraint_value *values);
 
-/* 1 if every value is satisfied. */
+/* 1 if every value is satisfied (slack >= 0; equalities |slack| <= tolerance; NaN never). */
 int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values);
 
 /* Conflicts that no design within the bounds can resolve, found before searching (e.g. the
  * footprints and gaps are longer than the free length of the body; a fixed unit inside a
- * keep-out zone; total_mass_kg outside the range the mass variables reach). Writes one
- * sentence per conflict into `msg` (up to msg_size) and returns their number. */
+ * keep-out zone; total_mass_kg outside the range the mass variables reach; a centre of mass
+ * that cannot reach the tolerance band). Writes one sentence per conflict, "; " between, into
+ * `msg` (cut to msg_size, always NUL-terminated when msg_size > 0; msg may be NULL) and returns
+ * their number, 0 for NULL spec or design. Necessary conditions only: 0 does not promise a
+ * feasible design, but a conflict means there is none. */
 size_t eqtune_constraints_precheck(const eqtune_constraint_spec *spec, const eqtune_design *d,
                                    char *msg, size_t msg_size);
 
@@ -119,7 +133,7 @@ typedef struct {
   size_t alternatives;         /* how many distinct good designs to keep besides the best */
   /* Asynchronous stop (Ctrl-C): when *stop becomes nonzero the search stops and reports the
    * best design so far, marked interrupted. NULL = never. */
-  volatile const int *stop;
+  volatile const sig_atomic_t *stop;
   /* Progress, called after each evaluation: (user, evaluations, best value so far). Returning
    * nonzero stops like *stop. */
   int (*progress)(void *user, size_t evaluations, double best_value);

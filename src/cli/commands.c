@@ -2,347 +2,12 @@
  * loads the problem (with --set overrides), computes, and writes one document in the chosen
  * format; every error is one message on stderr and an exit status. */
 #define _POSIX_C_SOURCE 200809L
-#include "cli/commands.h"
-
-#include <errno.h>
-#include <getopt.h>
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
-#include <unistd.h>
 
-#include "cli/output.h"
-#include "eqtune/config.h"
-#include "eqtune/envelope.h"
+#include "cli/session.h"
 #include "eqtune/solver.h"
-
-#if defined(__GNUC__)
-__attribute__((format(printf, 1, 2)))
-#endif
-static void error_msg(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fputs("eqtune: error: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
-}
-
-/* ---- options shared by the commands -------------------------------------------------- */
-
-enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ };
-
-typedef struct {
-  const char *command;
-  const char *problem;
-  const char **sets;
-  size_t set_count;
-  output_format format;
-  const char *output_path;
-  const char *at;
-  const char *freq;
-  long count;
-  double max_Hz;
-  int components;
-  int quiet;
-} cli_options;
-
-typedef struct {
-  const char *name;
-  const char *usage; /* after "eqtune NAME PROBLEM.cfg" */
-  const char *description;
-  const char *extra_help;
-  int allow_at, allow_freq, allow_count, allow_components;
-} command_info;
-
-static void print_help(FILE *f, const command_info *ci) {
-  fprintf(f,
-          "usage: eqtune %s PROBLEM.cfg %s\n\n%s\n\n"
-          "options:\n"
-          "  --set KEY=VALUE        override a problem-file value before validation (repeatable);\n"
-          "                         KEY is a dotted path, equipment by name:\n"
-          "                         equipment.eq1.position_m=17, excitation.speed_kmh=250\n"
-          "  --format table|csv|json  output format (default table, for people)\n"
-          "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
-          "  --quiet                no progress on stderr\n"
-          "%s"
-          "  --help                 this help\n\n"
-          "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
-          "Exit status: 0 success, 2 bad command line or problem file, 1 other failure.\n",
-          ci->name, ci->usage, ci->description, ci->extra_help);
-}
-
-/* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
-static int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
-                         int *done) {
-  static const struct option longopts[] = {
-      {"set", required_argument, NULL, 's'},     {"format", required_argument, NULL, 'f'},
-      {"output", required_argument, NULL, 'o'},  {"help", no_argument, NULL, 'h'},
-      {"at", required_argument, NULL, OPT_AT},   {"freq", required_argument, NULL, OPT_FREQ},
-      {"count", required_argument, NULL, OPT_COUNT},
-      {"max-Hz", required_argument, NULL, OPT_MAX_HZ},
-      {"components", no_argument, NULL, OPT_COMPONENTS},
-      {"quiet", no_argument, NULL, OPT_QUIET},   {NULL, 0, NULL, 0}};
-  memset(o, 0, sizeof *o);
-  o->command = ci->name;
-  o->count = 10;
-  *done = 0;
-  o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
-  if (!o->sets) {
-    error_msg("out of memory");
-    return EXIT_FAILURE_OTHER;
-  }
-  opterr = 0;
-  optind = 1;
-  int c;
-  while ((c = getopt_long(argc, argv, ":s:f:o:h", longopts, NULL)) != -1) {
-    switch (c) {
-    case 's': o->sets[o->set_count++] = optarg; break;
-    case 'f':
-      if (strcmp(optarg, "table") == 0) o->format = FORMAT_TABLE;
-      else if (strcmp(optarg, "csv") == 0) o->format = FORMAT_CSV;
-      else if (strcmp(optarg, "json") == 0) o->format = FORMAT_JSON;
-      else {
-        error_msg("eqtune %s: --format: found '%s', expected table, csv or json", ci->name, optarg);
-        return EXIT_USAGE;
-      }
-      break;
-    case 'o':
-      if (!optarg[0]) {
-        error_msg("eqtune %s: --output: found an empty file name, expected a path", ci->name);
-        return EXIT_USAGE;
-      }
-      o->output_path = optarg;
-      break;
-    case 'h':
-      print_help(stdout, ci);
-      *done = 1;
-      return 0;
-    case OPT_AT:
-    case OPT_FREQ:
-    case OPT_COUNT:
-    case OPT_MAX_HZ:
-    case OPT_COMPONENTS: {
-      const int allowed = (c == OPT_AT && ci->allow_at) || (c == OPT_FREQ && ci->allow_freq) ||
-                          ((c == OPT_COUNT || c == OPT_MAX_HZ) && ci->allow_count) ||
-                          (c == OPT_COMPONENTS && ci->allow_components);
-      if (!allowed) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
-        return EXIT_USAGE;
-      }
-      if (c == OPT_AT) o->at = optarg;
-      if (c == OPT_FREQ) o->freq = optarg;
-      if (c == OPT_COMPONENTS) o->components = 1;
-      if (c == OPT_COUNT) {
-        char *end;
-        errno = 0;
-        const long v = strtol(optarg, &end, 10);
-        if (errno || end == optarg || *end || v < 1 || v > 1000) {
-          error_msg("eqtune %s: --count: found '%s', expected an integer from 1 to 1000", ci->name,
-                    optarg);
-          return EXIT_USAGE;
-        }
-        o->count = v;
-      }
-      if (c == OPT_MAX_HZ) {
-        char *end;
-        const double v = strtod(optarg, &end);
-        if (end == optarg || *end || !isfinite(v) || v <= 0) {
-          error_msg("eqtune %s: --max-Hz: found '%s', expected a frequency > 0", ci->name, optarg);
-          return EXIT_USAGE;
-        }
-        o->max_Hz = v;
-      }
-      break;
-    }
-    case OPT_QUIET: o->quiet = 1; break;
-    case ':':
-      error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
-                argv[optind - 1], ci->name);
-      return EXIT_USAGE;
-    default:
-      error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name,
-                argv[optind - 1], ci->name);
-      return EXIT_USAGE;
-    }
-  }
-  if (optind >= argc) {
-    error_msg("eqtune %s: no problem file given (usage: eqtune %s PROBLEM.cfg %s)", ci->name,
-              ci->name, ci->usage);
-    return EXIT_USAGE;
-  }
-  if (optind + 1 < argc) {
-    error_msg("eqtune %s: unexpected argument '%s' after the problem file", ci->name,
-              argv[optind + 1]);
-    return EXIT_USAGE;
-  }
-  o->problem = argv[optind];
-  return 0;
-}
-
-/* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
-static int parse_list(const char *command, const char *option, const char *text, double lo,
-                      double hi, const char *what, double **out, size_t *n_out) {
-  size_t cap = 1;
-  for (const char *p = text; *p; p++) cap += *p == ',';
-  double *v = malloc(cap * sizeof *v);
-  if (!v) {
-    error_msg("out of memory");
-    return EXIT_FAILURE_OTHER;
-  }
-  size_t n = 0;
-  const char *p = text;
-  for (;;) {
-    char *end;
-    errno = 0;
-    const double x = strtod(p, &end);
-    const char *stop = strchr(p, ',');
-    const size_t len = stop ? (size_t)(stop - p) : strlen(p);
-    if (end == p || (size_t)(end - p) != len || errno == ERANGE || !isfinite(x)) {
-      error_msg("eqtune %s: %s: found '%.*s', expected a comma-separated list of numbers (%s)",
-                command, option, (int)len, p, what);
-      free(v);
-      return EXIT_USAGE;
-    }
-    if (!(x >= lo && x <= hi)) {
-      error_msg("eqtune %s: %s: found %g, expected %s (%g to %g)", command, option, x, what, lo,
-                hi);
-      free(v);
-      return EXIT_USAGE;
-    }
-    v[n++] = x;
-    if (!stop) break;
-    p = stop + 1;
-  }
-  *out = v;
-  *n_out = n;
-  return 0;
-}
-
-/* ---- progress on a terminal ---------------------------------------------------------- */
-
-typedef struct {
-  const char *what;
-  struct timespec start;
-  int shown;
-} progress_state;
-
-static double elapsed_s(const struct timespec *t0) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)(t.tv_sec - t0->tv_sec) + 1e-9 * (double)(t.tv_nsec - t0->tv_nsec);
-}
-
-static int progress_cb(void *user, size_t done, size_t total) {
-  progress_state *p = user;
-  const double t = elapsed_s(&p->start);
-  if (t < 0.5) return 0; /* short runs stay silent */
-  const double eta = done ? t * (double)(total - done) / (double)done : 0.0;
-  fprintf(stderr, "\reqtune: %s %zu/%zu, %.1f s elapsed, %.1f s left   ", p->what, done, total, t,
-          eta);
-  p->shown = 1;
-  return 0;
-}
-
-static void progress_end(progress_state *p) {
-  if (p->shown) fputs("\r\033[K", stderr);
-}
-
-/* ---- the shared set-up ------------------------------------------------------------------ */
-
-typedef struct {
-  cli_options opt;
-  eqtune_problem *problem;
-  eqtune_model *model;
-  eqtune_envelope_ws *ws;
-  progress_state progress;
-} session;
-
-static void session_end(session *s) {
-  eqtune_envelope_ws_destroy(s->ws);
-  eqtune_model_destroy(s->model);
-  eqtune_problem_destroy(s->problem);
-  free(s->opt.sets);
-}
-
-/* Parse options, load and validate the problem, build the model and the envelope workspace.
- * Returns -1 to go on, else the exit status (after --help or an error). */
-static int session_begin(session *s, int argc, char **argv, const command_info *ci) {
-  memset(s, 0, sizeof *s);
-  int done;
-  int rc = parse_options(argc, argv, ci, &s->opt, &done);
-  if (rc != 0) return rc;
-  if (done) return EXIT_OK;
-  eqtune_error err;
-  eqtune_error_clear(&err);
-  eqtune_status st =
-      eqtune_problem_load(s->opt.problem, s->opt.set_count, s->opt.sets, &s->problem, &err);
-  if (st != EQTUNE_OK) {
-    error_msg("%s", err.msg);
-    return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
-  }
-  if ((st = eqtune_model_create(&s->problem->vehicle, &s->model, &err)) != EQTUNE_OK) {
-    error_msg("%s: %s", s->opt.problem, err.msg);
-    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
-  }
-  if ((st = eqtune_envelope_ws_create(s->model, &s->problem->analysis, &s->ws, &err)) != EQTUNE_OK) {
-    error_msg("%s: %s", s->opt.problem, err.msg);
-    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
-  }
-  clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
-  if (!s->opt.quiet && isatty(STDERR_FILENO))
-    eqtune_envelope_ws_set_progress(s->ws, progress_cb, &s->progress);
-  return -1;
-}
-
-static int finish(session *s, output *o) {
-  char msg[512];
-  progress_end(&s->progress);
-  if (output_commit(o, s->opt.output_path, msg, sizeof msg) != 0) {
-    error_msg("%s", msg);
-    return EXIT_FAILURE_OTHER;
-  }
-  return EXIT_OK;
-}
-
-static int compute_failed(session *s, output *o, const eqtune_error *err) {
-  progress_end(&s->progress);
-  output_discard(o);
-  error_msg("%s: %s", s->opt.problem, err->msg);
-  return EXIT_FAILURE_OTHER;
-}
-
-static const char *quantity_unit(eqtune_quantity q) {
-  switch (q) {
-  case EQTUNE_QUANTITY_VELOCITY: return "1/s";
-  case EQTUNE_QUANTITY_ACCELERATION: return "1/s^2";
-  default: return "-";
-  }
-}
-
-/* The frequencies of --freq, or the band grid. */
-static int frequencies(session *s, double **f, size_t *n) {
-  if (s->opt.freq)
-    return parse_list(s->opt.command, "--freq", s->opt.freq, 1e-3, 1e4, "frequencies in Hz", f, n);
-  size_t count;
-  const double *grid = eqtune_envelope_ws_grid(s->ws, &count);
-  *f = malloc(count * sizeof **f);
-  if (!*f) {
-    error_msg("out of memory");
-    return EXIT_FAILURE_OTHER;
-  }
-  memcpy(*f, grid, count * sizeof **f);
-  *n = count;
-  return 0;
-}
-
-static double phase_deg(double re, double im) {
-  return atan2(im, re) * (180.0 / 3.14159265358979323846);
-}
 
 /* ---- frf ------------------------------------------------------------------------------- */
 
@@ -354,7 +19,7 @@ static const command_info FRF_INFO = {
     "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n"
     "  --components           also the bogie frames and equipment units, and their motion\n"
     "                         relative to the body where they are attached\n",
-    1, 1, 0, 1};
+    1, 1, 0, 1, 0, 0};
 
 typedef struct {
   const char *kind; /* "bogie" or "equipment" */
@@ -573,7 +238,7 @@ static const command_info ENVELOPE_INFO = {
     "Upper envelope E(f) = max over the response points of |H(x_k, f)|, with the position of\n"
     "the maximum; response points every analysis.response_step_m, both ends included.",
     "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n", 0, 1,
-    0, 0};
+    0, 0, 0, 0};
 
 static int cmd_envelope(int argc, char **argv) {
   session s;
@@ -639,20 +304,7 @@ static const command_info PEAKS_INFO = {
     "Peaks of the envelope inside the band, each refined to 1e-4 Hz or better, with its\n"
     "topographic prominence; peak1 and peak2 (the two most prominent, by frequency) and\n"
     "envelope_max (the maximum over the closed band).",
-    "", 0, 0, 0, 0};
-
-static void json_peak(output *o, const eqtune_peak *p) {
-  FILE *m = o->mem;
-  fputs("{\"frequency_Hz\": ", m); out_num(o, p->frequency_Hz);
-  fputs(", \"value\": ", m); out_num(o, p->value);
-  fputs(", \"position_m\": ", m); out_num(o, p->position_m);
-  fputs(", \"prominence\": ", m); out_num(o, p->prominence);
-  fputc('}', m);
-}
-
-static int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
-  return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
-}
+    "", 0, 0, 0, 0, 0, 0};
 
 static int cmd_peaks(int argc, char **argv) {
   session s;
@@ -738,7 +390,7 @@ static const command_info MODES_INFO = {
     "determinant, bracketed by an independent finite-element model.",
     "  --count N              how many (default 10, at most 1000)\n"
     "  --max-Hz F             only frequencies up to F Hz\n",
-    0, 0, 1, 0};
+    0, 0, 1, 0, 0, 0};
 
 static int cmd_modes(int argc, char **argv) {
   session s;
@@ -788,5 +440,9 @@ const command eqtune_commands[] = {
     {"envelope", "upper envelope of the response over the body", cmd_envelope},
     {"peaks", "envelope peaks, peak1/peak2, envelope_max", cmd_peaks},
     {"modes", "undamped natural frequencies", cmd_modes},
+    {"optimize", "best design under the layout constraints, with alternatives", cmd_optimize},
+    {"tune", "recommended suspension frequencies for the layout as given", cmd_tune},
+    {"pareto", "trade-off between peak1 and peak2 (epsilon-constraint sweep)", cmd_pareto},
+    {"whatif", "the same evaluation before and after --set changes", cmd_whatif},
 };
 const int eqtune_command_count = (int)(sizeof eqtune_commands / sizeof eqtune_commands[0]);

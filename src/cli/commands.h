@@ -11,6 +11,12 @@ typedef struct {
   int (*run)(int argc, char **argv);
 } command;
 
+/* optimize_cmds.c */
+int cmd_optimize(int argc, char **argv);
+int cmd_tune(int argc, char **argv);
+int cmd_pareto(int argc, char **argv);
+int cmd_whatif(int argc, char **argv);
+
 extern const command eqtune_commands[];
 extern const int eqtune_command_count;
 

@@ -248,7 +248,7 @@ static eqtune_status mesh_build(double L, double rho, double EI, size_t target, 
   }
   free(ex);
   /* gaps → element counts */
-  per_gap = malloc((B - 1) * sizeof *per_gap);
+  per_gap = malloc((B > 1 ? B - 1 : 1) * sizeof *per_gap); /* B >= 2: both ends */
   if (!per_gap) {
     free(bp);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "fe: out of memory");
@@ -321,7 +321,7 @@ static eqtune_status mesh_build_vehicle(const eqtune_model *model, size_t target
                                         eqtune_error *err) {
   const eqtune_vehicle *v = &model->vehicle;
   const size_t A = model->attachment_count;
-  int *has_dof = malloc(A * sizeof *has_dof);
+  int *has_dof = calloc(A, sizeof *has_dof);
   if (!has_dof) return eqtune_error_set(err, EQTUNE_ENOMEM, "fe: out of memory");
   for (size_t a = 0; a < A; a++)
     has_dof[a] = a < EQTUNE_BOGIE_COUNT ||

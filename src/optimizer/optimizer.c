@@ -115,6 +115,7 @@ typedef struct {
   const eqtune_analysis *analysis;
   const eqtune_optimizer_settings *set;
   size_t n, n_ineq, n_eq, n_cons;
+  int layout_varies; /* the layout constraints go to NLopt only if positions or masses vary */
   eqtune_vehicle vehicle;
   eqtune_equipment *equipment;
   eqtune_constraint_value *cvals;
@@ -233,7 +234,7 @@ static void inequality_cb(unsigned m, double *result, unsigned n, const double *
     return;
   }
   unsigned k = 0;
-  for (size_t i = 0; i < c->n_cons; i++)
+  for (size_t i = 0; i < c->n_cons && c->layout_varies; i++)
     if (!c->cvals[i].equality) result[k++] = -c->cvals[i].slack;
   if (!isnan(c->set->peak2_max)) {
     const eqtune_objective_result *r = &c->archive[c->last].result;
@@ -252,7 +253,7 @@ static void equality_cb(unsigned m, double *result, unsigned n, const double *x,
     return;
   }
   unsigned k = 0;
-  for (size_t i = 0; i < c->n_cons; i++)
+  for (size_t i = 0; i < c->n_cons && c->layout_varies; i++)
     if (c->cvals[i].equality) result[k++] = c->cvals[i].slack;
 }
 
@@ -286,7 +287,7 @@ static nlopt_opt make_opt(run_ctx *c, nlopt_algorithm alg, const char *local_nam
     nlopt_set_ftol_rel(sub, 1e-9);
     /* each subproblem gets a bounded share, so that AUGLAG and MLSL iterate */
     nlopt_set_maxeval(sub, (int)(stage_budget / 5 > 50 ? stage_budget / 5 : 50));
-    if (needs_local(sub_alg) && sub_alg != alg) {
+    if (needs_local(sub_alg)) { /* e.g. MLSL inside AUGLAG needs its own local optimiser */
       nlopt_opt subsub = nlopt_create(NLOPT_LN_BOBYQA, n);
       nlopt_set_local_optimizer(sub, subsub);
       nlopt_destroy(subsub);
@@ -421,7 +422,15 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
   /* how many of each kind NLopt is told about */
   eqtune_design_apply(d, (eqtune_design_start(d, x), x), &c.vehicle, c.equipment);
   eqtune_constraints_eval(&set->constraints, &c.vehicle, c.cvals);
-  for (size_t k = 0; k < c.n_cons; k++) {
+  /* Layout constraints depend on positions and masses only: when no variable moves or weighs a
+   * unit they are constants, checked for feasibility but not handed to NLopt (which would
+   * otherwise wrap every bound-only algorithm in AUGLAG for nothing). */
+  c.layout_varies = 0;
+  for (size_t i = 0; i < c.n; i++) {
+    const eqtune_param p = eqtune_design_param(d, i);
+    if (p == EQTUNE_PARAM_POSITION || p == EQTUNE_PARAM_MASS) c.layout_varies = 1;
+  }
+  for (size_t k = 0; k < c.n_cons && c.layout_varies; k++) {
     if (c.cvals[k].equality) c.n_eq++;
     else c.n_ineq++;
   }

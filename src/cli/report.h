@@ -1,0 +1,33 @@
+/* --report DIR: a self-contained report of an optimize / tune / pareto / whatif run.
+ *
+ * Writes into DIR (created if missing; files replaced whole, each through a temporary file and
+ * a rename): result.json (the command's JSON document as given), envelope.csv (frequency_Hz,
+ * envelope before, position before, envelope after, position after), envelope.svg (both
+ * envelope curves over the band with peak1/peak2 marked), layout.svg (the body drawn along x
+ * with the bogies and wheelsets, the keep-out zones and every unit's footprint, before and
+ * after), and pareto.svg when a front is given. No plotting program is needed. */
+#ifndef EQTUNE_CLI_REPORT_H
+#define EQTUNE_CLI_REPORT_H
+
+#include <stddef.h>
+
+#include "eqtune/envelope.h"
+#include "eqtune/model.h"
+#include "eqtune/optimizer.h"
+
+typedef struct {
+  const char *title;                     /* e.g. "eqtune optimize problems/paper.cfg" */
+  const eqtune_vehicle *before;          /* the vehicle as given */
+  const eqtune_vehicle *after;           /* the proposed vehicle (may equal before) */
+  const eqtune_analysis *analysis;       /* band, step, response points, quantity */
+  const eqtune_constraint_spec *constraints; /* keep-out zones, for layout.svg; may be NULL */
+  size_t pareto_count;                   /* 0: no pareto.svg */
+  const double *pareto_peak1, *pareto_peak2; /* [pareto_count] */
+  const double *reference_point;         /* [2] for pareto.svg, may be NULL */
+  const char *json;                      /* the command's JSON document (NUL-terminated) */
+} report_input;
+
+/* Returns 0, or -1 with a one-sentence message in msg. */
+int report_write(const char *dir, const report_input *in, char *msg, size_t msg_size);
+
+#endif

@@ -1,0 +1,338 @@
+/* What every command shares: option parsing, loading the problem, progress on a terminal,
+ * and the output document (session.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/session.h"
+
+#include <errno.h>
+#include <getopt.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "cli/output.h"
+#include "eqtune/config.h"
+#include "eqtune/envelope.h"
+#include "eqtune/solver.h"
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 1, 2)))
+#endif
+void error_msg(const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fputs("eqtune: error: ", stderr);
+  vfprintf(stderr, fmt, ap);
+  fputc('\n', stderr);
+  va_end(ap);
+}
+
+/* ---- options shared by the commands -------------------------------------------------- */
+
+void print_help(FILE *f, const command_info *ci) {
+  fprintf(f,
+          "usage: eqtune %s PROBLEM.cfg %s\n\n%s\n\n"
+          "options:\n"
+          "  --set KEY=VALUE        override a problem-file value before validation (repeatable);\n"
+          "                         KEY is a dotted path, equipment by name:\n"
+          "                         equipment.eq1.position_m=17, excitation.speed_kmh=250\n"
+          "  --format table|csv|json  output format (default table, for people)\n"
+          "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
+          "  --quiet                no progress on stderr\n"
+          "%s"
+          "  --help                 this help\n\n"
+          "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
+          "Exit status: 0 success, 2 bad command line or problem file, 1 other failure.\n",
+          ci->name, ci->usage, ci->description, ci->extra_help);
+}
+
+/* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
+int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
+                         int *done) {
+  static const struct option longopts[] = {
+      {"set", required_argument, NULL, 's'},     {"format", required_argument, NULL, 'f'},
+      {"output", required_argument, NULL, 'o'},  {"help", no_argument, NULL, 'h'},
+      {"at", required_argument, NULL, OPT_AT},   {"freq", required_argument, NULL, OPT_FREQ},
+      {"count", required_argument, NULL, OPT_COUNT},
+      {"max-Hz", required_argument, NULL, OPT_MAX_HZ},
+      {"components", no_argument, NULL, OPT_COMPONENTS},
+      {"quiet", no_argument, NULL, OPT_QUIET},
+      {"report", required_argument, NULL, OPT_REPORT},
+      {"optimize", no_argument, NULL, OPT_OPTIMIZE},   {NULL, 0, NULL, 0}};
+  memset(o, 0, sizeof *o);
+  o->command = ci->name;
+  o->count = 10;
+  *done = 0;
+  o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
+  if (!o->sets) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  opterr = 0;
+  optind = 1;
+  int c;
+  while ((c = getopt_long(argc, argv, ":s:f:o:h", longopts, NULL)) != -1) {
+    switch (c) {
+    case 's': o->sets[o->set_count++] = optarg; break;
+    case 'f':
+      if (strcmp(optarg, "table") == 0) o->format = FORMAT_TABLE;
+      else if (strcmp(optarg, "csv") == 0) o->format = FORMAT_CSV;
+      else if (strcmp(optarg, "json") == 0) o->format = FORMAT_JSON;
+      else {
+        error_msg("eqtune %s: --format: found '%s', expected table, csv or json", ci->name, optarg);
+        return EXIT_USAGE;
+      }
+      break;
+    case 'o':
+      if (!optarg[0]) {
+        error_msg("eqtune %s: --output: found an empty file name, expected a path", ci->name);
+        return EXIT_USAGE;
+      }
+      o->output_path = optarg;
+      break;
+    case 'h':
+      print_help(stdout, ci);
+      *done = 1;
+      return 0;
+    case OPT_AT:
+    case OPT_FREQ:
+    case OPT_COUNT:
+    case OPT_MAX_HZ:
+    case OPT_COMPONENTS: {
+      const int allowed = (c == OPT_AT && ci->allow_at) || (c == OPT_FREQ && ci->allow_freq) ||
+                          ((c == OPT_COUNT || c == OPT_MAX_HZ) && ci->allow_count) ||
+                          (c == OPT_COMPONENTS && ci->allow_components);
+      if (!allowed) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, argv[optind - 1], ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_AT) o->at = optarg;
+      if (c == OPT_FREQ) o->freq = optarg;
+      if (c == OPT_COMPONENTS) o->components = 1;
+      if (c == OPT_COUNT) {
+        char *end;
+        errno = 0;
+        const long v = strtol(optarg, &end, 10);
+        if (errno || end == optarg || *end || v < 1 || v > 1000) {
+          error_msg("eqtune %s: --count: found '%s', expected an integer from 1 to 1000", ci->name,
+                    optarg);
+          return EXIT_USAGE;
+        }
+        o->count = v;
+      }
+      if (c == OPT_MAX_HZ) {
+        char *end;
+        const double v = strtod(optarg, &end);
+        if (end == optarg || *end || !isfinite(v) || v <= 0) {
+          error_msg("eqtune %s: --max-Hz: found '%s', expected a frequency > 0", ci->name, optarg);
+          return EXIT_USAGE;
+        }
+        o->max_Hz = v;
+      }
+      break;
+    }
+    case OPT_QUIET: o->quiet = 1; break;
+    case OPT_REPORT:
+    case OPT_OPTIMIZE:
+      if ((c == OPT_REPORT && !ci->allow_report) || (c == OPT_OPTIMIZE && !ci->allow_optimize)) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, argv[optind - 1], ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_REPORT) {
+        if (!optarg[0]) {
+          error_msg("eqtune %s: --report: found an empty directory name, expected a path", ci->name);
+          return EXIT_USAGE;
+        }
+        o->report_dir = optarg;
+      } else {
+        o->optimize = 1;
+      }
+      break;
+    case ':':
+      error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
+                argv[optind - 1], ci->name);
+      return EXIT_USAGE;
+    default:
+      error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name,
+                argv[optind - 1], ci->name);
+      return EXIT_USAGE;
+    }
+  }
+  if (optind >= argc) {
+    error_msg("eqtune %s: no problem file given (usage: eqtune %s PROBLEM.cfg %s)", ci->name,
+              ci->name, ci->usage);
+    return EXIT_USAGE;
+  }
+  if (optind + 1 < argc) {
+    error_msg("eqtune %s: unexpected argument '%s' after the problem file", ci->name,
+              argv[optind + 1]);
+    return EXIT_USAGE;
+  }
+  o->problem = argv[optind];
+  return 0;
+}
+
+/* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
+int parse_list(const char *command, const char *option, const char *text, double lo,
+                      double hi, const char *what, double **out, size_t *n_out) {
+  size_t cap = 1;
+  for (const char *p = text; *p; p++) cap += *p == ',';
+  double *v = malloc(cap * sizeof *v);
+  if (!v) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  size_t n = 0;
+  const char *p = text;
+  for (;;) {
+    char *end;
+    errno = 0;
+    const double x = strtod(p, &end);
+    const char *stop = strchr(p, ',');
+    const size_t len = stop ? (size_t)(stop - p) : strlen(p);
+    if (end == p || (size_t)(end - p) != len || errno == ERANGE || !isfinite(x)) {
+      error_msg("eqtune %s: %s: found '%.*s', expected a comma-separated list of numbers (%s)",
+                command, option, (int)len, p, what);
+      free(v);
+      return EXIT_USAGE;
+    }
+    if (!(x >= lo && x <= hi)) {
+      error_msg("eqtune %s: %s: found %g, expected %s (%g to %g)", command, option, x, what, lo,
+                hi);
+      free(v);
+      return EXIT_USAGE;
+    }
+    v[n++] = x;
+    if (!stop) break;
+    p = stop + 1;
+  }
+  *out = v;
+  *n_out = n;
+  return 0;
+}
+
+/* ---- progress on a terminal ---------------------------------------------------------- */
+
+double elapsed_s(const struct timespec *t0) {
+  struct timespec t;
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)(t.tv_sec - t0->tv_sec) + 1e-9 * (double)(t.tv_nsec - t0->tv_nsec);
+}
+
+int progress_cb(void *user, size_t done, size_t total) {
+  progress_state *p = user;
+  const double t = elapsed_s(&p->start);
+  if (t < 0.5) return 0; /* short runs stay silent */
+  const double eta = done ? t * (double)(total - done) / (double)done : 0.0;
+  fprintf(stderr, "\reqtune: %s %zu/%zu, %.1f s elapsed, %.1f s left   ", p->what, done, total, t,
+          eta);
+  p->shown = 1;
+  return 0;
+}
+
+void progress_end(progress_state *p) {
+  if (p->shown) fputs("\r\033[K", stderr);
+}
+
+/* ---- the shared set-up ------------------------------------------------------------------ */
+
+void session_end(session *s) {
+  eqtune_envelope_ws_destroy(s->ws);
+  eqtune_model_destroy(s->model);
+  eqtune_problem_destroy(s->problem);
+  free(s->opt.sets);
+}
+
+/* Parse options, load and validate the problem, build the model and the envelope workspace.
+ * Returns -1 to go on, else the exit status (after --help or an error). */
+int session_begin(session *s, int argc, char **argv, const command_info *ci) {
+  memset(s, 0, sizeof *s);
+  int done;
+  int rc = parse_options(argc, argv, ci, &s->opt, &done);
+  if (rc != 0) return rc;
+  if (done) return EXIT_OK;
+  eqtune_error err;
+  eqtune_error_clear(&err);
+  eqtune_status st =
+      eqtune_problem_load(s->opt.problem, s->opt.set_count, s->opt.sets, &s->problem, &err);
+  if (st != EQTUNE_OK) {
+    error_msg("%s", err.msg);
+    return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
+  }
+  if ((st = eqtune_model_create(&s->problem->vehicle, &s->model, &err)) != EQTUNE_OK) {
+    error_msg("%s: %s", s->opt.problem, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  if ((st = eqtune_envelope_ws_create(s->model, &s->problem->analysis, &s->ws, &err)) != EQTUNE_OK) {
+    error_msg("%s: %s", s->opt.problem, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
+  if (!s->opt.quiet && isatty(STDERR_FILENO))
+    eqtune_envelope_ws_set_progress(s->ws, progress_cb, &s->progress);
+  return -1;
+}
+
+int finish(session *s, output *o) {
+  char msg[512];
+  progress_end(&s->progress);
+  if (output_commit(o, s->opt.output_path, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  return EXIT_OK;
+}
+
+int compute_failed(session *s, output *o, const eqtune_error *err) {
+  progress_end(&s->progress);
+  output_discard(o);
+  error_msg("%s: %s", s->opt.problem, err->msg);
+  return EXIT_FAILURE_OTHER;
+}
+
+const char *quantity_unit(eqtune_quantity q) {
+  switch (q) {
+  case EQTUNE_QUANTITY_VELOCITY: return "1/s";
+  case EQTUNE_QUANTITY_ACCELERATION: return "1/s^2";
+  default: return "-";
+  }
+}
+
+/* The frequencies of --freq, or the band grid. */
+int frequencies(session *s, double **f, size_t *n) {
+  if (s->opt.freq)
+    return parse_list(s->opt.command, "--freq", s->opt.freq, 1e-3, 1e4, "frequencies in Hz", f, n);
+  size_t count;
+  const double *grid = eqtune_envelope_ws_grid(s->ws, &count);
+  *f = malloc(count * sizeof **f);
+  if (!*f) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  memcpy(*f, grid, count * sizeof **f);
+  *n = count;
+  return 0;
+}
+
+double phase_deg(double re, double im) {
+  return atan2(im, re) * (180.0 / 3.14159265358979323846);
+}
+
+void json_peak(output *o, const eqtune_peak *p) {
+  FILE *m = o->mem;
+  fputs("{\"frequency_Hz\": ", m); out_num(o, p->frequency_Hz);
+  fputs(", \"value\": ", m); out_num(o, p->value);
+  fputs(", \"position_m\": ", m); out_num(o, p->position_m);
+  fputs(", \"prominence\": ", m); out_num(o, p->prominence);
+  fputc('}', m);
+}
+
+int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
+  return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
+}
+

@@ -1,0 +1,80 @@
+/* The set-up every command shares: options, the problem, progress, output. */
+#ifndef EQTUNE_CLI_SESSION_H
+#define EQTUNE_CLI_SESSION_H
+
+#include <stdio.h>
+#include <time.h>
+
+#include "cli/commands.h"
+#include "cli/output.h"
+#include "eqtune/config.h"
+#include "eqtune/envelope.h"
+
+enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE };
+
+typedef struct {
+  const char *command;
+  const char *problem;
+  const char **sets;
+  size_t set_count;
+  output_format format;
+  const char *output_path;
+  const char *at;
+  const char *freq;
+  long count;
+  double max_Hz;
+  int components;
+  int quiet;
+  const char *report_dir; /* --report DIR */
+  int optimize;           /* whatif --optimize */
+} cli_options;
+
+typedef struct {
+  const char *name;
+  const char *usage; /* after "eqtune NAME PROBLEM.cfg" */
+  const char *description;
+  const char *extra_help;
+  int allow_at, allow_freq, allow_count, allow_components, allow_report, allow_optimize;
+} command_info;
+
+typedef struct {
+  const char *what;
+  struct timespec start;
+  int shown;
+} progress_state;
+
+typedef struct {
+  cli_options opt;
+  eqtune_problem *problem;
+  eqtune_model *model;
+  eqtune_envelope_ws *ws;
+  progress_state progress;
+} session;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 1, 2)))
+#endif
+void error_msg(const char *fmt, ...);
+void print_help(FILE *f, const command_info *ci);
+/* 0 on success, EXIT_USAGE after printing a message; *done set after --help. */
+int parse_options(int argc, char **argv, const command_info *ci, cli_options *o, int *done);
+/* Parse "a,b,c" into a new array within [lo, hi]; EXIT_USAGE with a message on failure. */
+int parse_list(const char *command, const char *option, const char *text, double lo, double hi,
+               const char *what, double **out, size_t *n_out);
+double elapsed_s(const struct timespec *t0);
+int progress_cb(void *user, size_t done, size_t total);
+void progress_end(progress_state *p);
+void session_end(session *s);
+/* Parse options, load and validate the problem, build the model and the envelope workspace.
+ * Returns -1 to go on, else the exit status (after --help or an error). */
+int session_begin(session *s, int argc, char **argv, const command_info *ci);
+int finish(session *s, output *o);
+int compute_failed(session *s, output *o, const eqtune_error *err);
+const char *quantity_unit(eqtune_quantity q);
+/* The frequencies of --freq, or the band grid. */
+int frequencies(session *s, double **f, size_t *n);
+double phase_deg(double re, double im);
+void json_peak(output *o, const eqtune_peak *p);
+int same_peak(const eqtune_peak *a, const eqtune_peak *b);
+
+#endif

@@ -1,0 +1,586 @@
+/* Layout constraints (docs/constraints.md): footprints on the body, gaps between footprints,
+ * keep-out zones, balance over the bogies, total equipment mass; and the check, before a
+ * search, for conflicts that no design within the variable bounds can resolve.
+ *
+ * Every constraint is a slack in its own unit (m or kg), >= 0 when satisfied. Evaluation fills
+ * in the names too, so a report of the violated constraints needs nothing but the values. No
+ * function here allocates: the optimiser calls eqtune_constraints_eval once per evaluation, and
+ * the precheck has no way to report an allocation failure. */
+#include <float.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eqtune/optimizer.h"
+
+/* total_mass_kg is an equality; it holds to this relative tolerance (plus rounding). */
+static const double TOTAL_MASS_RTOL = 1e-6;
+
+/* The precheck ignores conflicts smaller than this times max(1, L) (metres): they are rounding
+ * in the arithmetic of the check, not in the problem. */
+static const double PRECHECK_RTOL = 1e-9;
+
+/* Unit names in pair names are cut to this many bytes so that "gap A-B >= g m" fits in
+ * EQTUNE_CONSTRAINT_NAME_SIZE. */
+#define PAIR_NAME_MAX 45
+
+eqtune_constraint_spec eqtune_constraint_spec_default(void) {
+  eqtune_constraint_spec s;
+  memset(&s, 0, sizeof s);
+  s.min_gap_m = NAN;
+  s.balance_tolerance_m = NAN;
+  s.total_mass_kg = NAN;
+  s.keep_out_count = 0;
+  s.keep_out_m = NULL;
+  s.footprints_on_body = 1;
+  return s;
+}
+
+/* A NULL interval array counts as no intervals, in the count and in the evaluation alike. */
+static size_t zone_count(const eqtune_constraint_spec *s) {
+  return s->keep_out_m ? s->keep_out_count : 0;
+}
+
+size_t eqtune_constraint_count(const eqtune_constraint_spec *s, size_t n) {
+  if (!s) return 0;
+  size_t c = 0;
+  if (s->footprints_on_body) c += n;
+  if (!isnan(s->min_gap_m) && n > 1) c += n * (n - 1) / 2;
+  c += n * zone_count(s);
+  if (!isnan(s->balance_tolerance_m)) c++;
+  if (!isnan(s->total_mass_kg)) c++;
+  return c;
+}
+
+/* ---- evaluation ------------------------------------------------------------------------ */
+
+/* Slacks reach NLopt, which must never see NaN or Inf: an overflow saturates at ±DBL_MAX and a
+ * NaN (only from non-finite input, or Inf − Inf after an overflow) becomes −DBL_MAX, violated. */
+static double finite_slack(double s) {
+  if (isnan(s)) return -DBL_MAX;
+  if (s > DBL_MAX) return DBL_MAX;
+  if (s < -DBL_MAX) return -DBL_MAX;
+  return s;
+}
+
+/* min/max that propagate NaN (fmin/fmax would drop it and hide a bad input). */
+static double min2(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a < b ? a : b); }
+static double max2(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a > b ? a : b); }
+
+/* Shortest of %.15g, %.16g, %.17g that reads back as x: "0.5", "1.9", yet distinct numbers
+ * give distinct text, which keeps the constraint names distinct. */
+#define REAL_TEXT_SIZE 32
+static const char *real_text(char buf[REAL_TEXT_SIZE], double x) {
+  for (int p = 15; p <= 17; p++) {
+    snprintf(buf, REAL_TEXT_SIZE, "%.*g", p, x);
+    if (strtod(buf, NULL) == x) break;
+  }
+  return buf;
+}
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 6, 7)))
+#endif
+static void set_value(eqtune_constraint_value *v, double slack, const char *unit, int equality,
+                      double tolerance, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(v->name, sizeof v->name, fmt, ap);
+  va_end(ap);
+  v->slack = finite_slack(slack);
+  v->equality = equality;
+  v->tolerance = tolerance;
+  snprintf(v->unit, sizeof v->unit, "%s", unit);
+}
+
+/* The keep-out interval k with its ends in order (NaN stays NaN). */
+static void zone(const eqtune_constraint_spec *s, size_t k, double *lo, double *hi) {
+  const double a = s->keep_out_m[k][0], b = s->keep_out_m[k][1];
+  *lo = min2(a, b);
+  *hi = max2(a, b);
+}
+
+/* 1 if an earlier zone is written the same as zone k: listing an interval twice must still give
+ * distinct names, so the repeats get their number. */
+static int earlier_duplicate(const eqtune_constraint_spec *s, size_t k) {
+  for (size_t i = 0; i < k; i++)
+    if (s->keep_out_m[i][0] == s->keep_out_m[k][0] && s->keep_out_m[i][1] == s->keep_out_m[k][1])
+      return 1;
+  return 0;
+}
+
+/* Equality tolerance of the total mass: relative, plus the rounding of an n-term sum (a few
+ * ulps for a handful of units). A non-finite target gets 0, so it is never satisfied. */
+static double total_mass_tolerance(double total, double sum_abs, size_t n) {
+  if (!isfinite(total)) return 0.0;
+  const double t = TOTAL_MASS_RTOL * fabs(total) + (double)(n + 2) * DBL_EPSILON * (sum_abs + fabs(total));
+  return isfinite(t) ? t : DBL_MAX;
+}
+
+void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                             eqtune_constraint_value *out) {
+  if (!s || !v || !out) return;
+  const size_t n = v->equipment_count, nz = zone_count(s);
+  const eqtune_equipment *e = v->equipment;
+  const double L = v->body.length_m;
+  const int NAME = EQTUNE_NAME_SIZE - 1; /* names need not be NUL-terminated to be printed */
+  char t1[REAL_TEXT_SIZE], t2[REAL_TEXT_SIZE];
+  size_t k = 0;
+
+  if (s->footprints_on_body) {
+    real_text(t1, L);
+    for (size_t j = 0; j < n; j++) {
+      const double half = 0.5 * e[j].length_m;
+      const double left = e[j].position_m - half, right = e[j].position_m + half;
+      set_value(&out[k++], min2(left, L - right), "m", 0, 0.0,
+                "%.*s footprint within the body [0, %s] m", NAME, e[j].name, t1);
+    }
+  }
+  if (!isnan(s->min_gap_m)) {
+    const double g = s->min_gap_m;
+    real_text(t1, g);
+    for (size_t i = 0; i < n; i++)
+      for (size_t j = i + 1; j < n; j++) {
+        const double gap = fabs(e[i].position_m - e[j].position_m) -
+                           0.5 * (e[i].length_m + e[j].length_m);
+        set_value(&out[k++], gap - g, "m", 0, 0.0, "gap %.*s-%.*s >= %s m", PAIR_NAME_MAX,
+                  e[i].name, PAIR_NAME_MAX, e[j].name, t1);
+      }
+  }
+  for (size_t j = 0; j < n; j++) {
+    const double half = 0.5 * e[j].length_m;
+    const double left = e[j].position_m - half, right = e[j].position_m + half;
+    for (size_t z = 0; z < nz; z++) {
+      double a, b;
+      zone(s, z, &a, &b);
+      /* Entirely left of the zone, or entirely right of it; touching is allowed. */
+      const double slack = max2(a - right, left - b);
+      char number[32] = "";
+      if (earlier_duplicate(s, z)) snprintf(number, sizeof number, " (zone %zu)", z + 1);
+      set_value(&out[k++], slack, "m", 0, 0.0, "%.*s outside keep-out [%s, %s] m%s", NAME,
+                e[j].name, real_text(t1, s->keep_out_m[z][0]), real_text(t2, s->keep_out_m[z][1]),
+                number);
+    }
+  }
+  if (!isnan(s->balance_tolerance_m)) {
+    const double tol = s->balance_tolerance_m;
+    const double mid = 0.5 * (v->bogies.positions_m[0] + v->bogies.positions_m[1]);
+    double m = 0.0, mp = 0.0;
+    for (size_t j = 0; j < n; j++) {
+      m += e[j].mass_kg;
+      mp += e[j].mass_kg * e[j].position_m;
+    }
+    /* No equipment (or no mass): nothing to balance. */
+    const double slack = m == 0.0 ? tol : tol - fabs(mp / m - mid);
+    set_value(&out[k++], slack, "m", 0, 0.0, "centre of mass within %s m of bogie midpoint %s m",
+              real_text(t1, tol), real_text(t2, mid));
+  }
+  if (!isnan(s->total_mass_kg)) {
+    const double total = s->total_mass_kg;
+    double m = 0.0, m_abs = 0.0;
+    for (size_t j = 0; j < n; j++) {
+      m += e[j].mass_kg;
+      m_abs += fabs(e[j].mass_kg);
+    }
+    set_value(&out[k++], m - total, "kg", 1, total_mass_tolerance(total, m_abs, n),
+              "total equipment mass = %s kg", real_text(t1, total));
+  }
+}
+
+int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values) {
+  for (size_t k = 0; k < n; k++) {
+    const eqtune_constraint_value *v = &values[k];
+    /* Written so that NaN fails either test. */
+    if (v->equality ? !(fabs(v->slack) <= v->tolerance) : !(v->slack >= 0.0)) return 0;
+  }
+  return 1;
+}
+
+/* ---- precheck -------------------------------------------------------------------------- */
+
+/* The conflicts found so far, as "sentence; sentence" in a caller buffer (cut, still
+ * NUL-terminated, when full). */
+typedef struct {
+  char *msg;
+  size_t size, used, count;
+} conflicts;
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 2, 3)))
+#endif
+static void conflict(conflicts *c, const char *fmt, ...) {
+  if (c->msg && c->size > 0 && c->used + 1 < c->size) {
+    if (c->count > 0) {
+      int w = snprintf(c->msg + c->used, c->size - c->used, "; ");
+      c->used += (size_t)w < c->size - c->used ? (size_t)w : c->size - 1 - c->used;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    int w = vsnprintf(c->msg + c->used, c->size - c->used, fmt, ap);
+    va_end(ap);
+    if (w > 0) c->used += (size_t)w < c->size - c->used ? (size_t)w : c->size - 1 - c->used;
+  }
+  c->count++;
+}
+
+/* Numbers in the sentences: 12 significant digits, enough for the input values ("0.5", "6.2")
+ * without the noise of computed ones (5.1 - 4.9 = 0.1999999999999993 prints as 0.2). */
+#define R "%.12g"
+
+/* What the variables can do to one parameter of one unit: the hull [lo, hi] of the bounds of
+ * every variable that sets it (the unit's base value if none does), how many do, and the last
+ * of them. When two variables set the same unit, eqtune_design_apply lets the last one win;
+ * the hull is then wider than what can happen, which keeps the precheck a necessary check. */
+typedef struct {
+  double lo, hi;
+  size_t vars, var;
+} reach;
+
+static reach unit_reach(const eqtune_design *d, size_t j, eqtune_param p, double base_value) {
+  reach r = {base_value, base_value, 0, 0};
+  for (size_t i = 0; i < eqtune_design_dimension(d); i++) {
+    if (eqtune_design_param(d, i) != p) continue;
+    size_t count = 0;
+    const size_t *units = eqtune_design_units(d, i, &count);
+    for (size_t u = 0; u < count; u++) {
+      if (units[u] != j) continue;
+      const eqtune_variable_spec *b = eqtune_design_variable(d, i);
+      const double lo = fmin(b->min, b->max), hi = fmax(b->min, b->max);
+      r.lo = r.vars ? fmin(r.lo, lo) : lo;
+      r.hi = r.vars ? fmax(r.hi, hi) : hi;
+      r.vars++;
+      r.var = i;
+      break;
+    }
+  }
+  return r;
+}
+
+/* Zone k clipped to the body [0, L]; 0 if it has no effect there (NaN, or wholly beyond an end:
+ * a zone that merely touches an end cannot be overlapped by a footprint on the body). */
+static int body_zone(const eqtune_constraint_spec *s, size_t k, double L, double *a, double *b) {
+  zone(s, k, a, b);
+  if (isnan(*a) || isnan(*b) || *b <= 0.0 || *a >= L) return 0;
+  *a = fmax(*a, 0.0);
+  *b = fmin(*b, L);
+  return 1;
+}
+
+/* The stretches of the body outside the keep-out zones: the closed intervals between zones
+ * (touching zones leave a stretch of length 0 between them: a unit of length 0 fits there). Only
+ * stretches at least `min_len` long ("usable": can hold the shortest unit) count. */
+typedef struct {
+  double free_m;       /* total length of all stretches: L minus the zones */
+  double usable_m;     /* total length of the usable ones */
+  double longest_m;    /* the longest stretch */
+  double barrier_m;    /* between the first and the last usable stretch, what is not usable */
+  size_t usable_count; /* how many usable stretches */
+  size_t zones_on_body;
+} stretches;
+
+static void add_stretch(stretches *st, double from, double to, double min_len, double eps,
+                        double *first, double *last) {
+  const double len = to - from;
+  st->free_m += len;
+  if (len > st->longest_m) st->longest_m = len;
+  if (len + eps < min_len) return;
+  st->usable_m += len;
+  st->usable_count++;
+  if (st->usable_count == 1) *first = from;
+  *last = to;
+}
+
+/* Sweep the zones in order of their lower ends (selection by (lower end, index), O(K²) and no
+ * allocation; K is a handful). */
+static stretches body_stretches(const eqtune_constraint_spec *s, double L, double min_len,
+                                double eps) {
+  stretches st = {0.0, 0.0, 0.0, 0.0, 0, 0};
+  const size_t nz = zone_count(s);
+  double cursor = 0.0, first = 0.0, last = 0.0;
+  int have_prev = 0;
+  double prev_a = 0.0;
+  size_t prev_k = 0;
+  for (;;) {
+    int found = 0;
+    double best_a = 0.0, best_b = 0.0;
+    size_t best_k = 0;
+    for (size_t k = 0; k < nz; k++) {
+      double a, b;
+      if (!body_zone(s, k, L, &a, &b)) continue;
+      if (have_prev && (a < prev_a || (a == prev_a && k <= prev_k))) continue;
+      if (!found || a < best_a || (a == best_a && k < best_k)) {
+        found = 1;
+        best_a = a;
+        best_b = b;
+        best_k = k;
+      }
+    }
+    if (!found) break;
+    st.zones_on_body++;
+    if (best_a >= cursor) add_stretch(&st, cursor, best_a, min_len, eps, &first, &last);
+    if (best_b > cursor) cursor = best_b;
+    have_prev = 1;
+    prev_a = best_a;
+    prev_k = best_k;
+  }
+  add_stretch(&st, cursor, L, min_len, eps, &first, &last);
+  if (st.usable_count > 0) st.barrier_m = fmax(0.0, (last - first) - st.usable_m);
+  return st;
+}
+
+/* Is there a position p in [lo, hi] where a footprint of length len lies on the body (if
+ * on_body) and overlaps no keep-out zone? Moves p right past each zone that blocks it. */
+static int placeable(const eqtune_constraint_spec *s, double L, int on_body, double len, double lo,
+                     double hi, double eps) {
+  const double half = 0.5 * len;
+  double p = lo, p_max = hi;
+  if (on_body) {
+    p = fmax(p, half);
+    p_max = fmin(p_max, L - half);
+  }
+  const size_t nz = zone_count(s);
+  for (int moved = 1; moved && p <= p_max + eps;) {
+    moved = 0;
+    for (size_t k = 0; k < nz; k++) {
+      double a, b;
+      zone(s, k, &a, &b);
+      if (isnan(a) || isnan(b)) continue;
+      if (a - half + eps < p && p < b + half - eps) {
+        p = b + half;
+        moved = 1;
+      }
+    }
+  }
+  return p <= p_max + eps;
+}
+
+/* A fixed unit against the body ends and the zones: one sentence per violation. */
+static void check_fixed_unit(const eqtune_constraint_spec *s, double L, const eqtune_equipment *e,
+                             double eps, conflicts *c) {
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  const double half = 0.5 * e->length_m;
+  const double left = e->position_m - half, right = e->position_m + half;
+  if (s->footprints_on_body && left < -eps)
+    conflict(c, "%.*s is fixed at " R " m and its footprint [" R ", " R "] m extends past the "
+             "left end of the body (0 m)", NAME, e->name, e->position_m, left, right);
+  if (s->footprints_on_body && right > L + eps)
+    conflict(c, "%.*s is fixed at " R " m and its footprint [" R ", " R "] m extends past the "
+             "right end of the body (" R " m)", NAME, e->name, e->position_m, left, right, L);
+  for (size_t k = 0; k < zone_count(s); k++) {
+    double a, b;
+    zone(s, k, &a, &b);
+    if (isnan(a) || isnan(b)) continue;
+    if (a - right < -eps && left - b < -eps)
+      conflict(c, "%.*s is fixed at " R " m and its footprint [" R ", " R "] m overlaps the "
+               "keep-out zone [" R ", " R "] m", NAME, e->name, e->position_m, left, right, a, b);
+  }
+}
+
+/* The extreme centre of mass of the equipment over the variable bounds (positions and masses
+ * independent in their hulls, ties between units ignored: an outer bound). For the minimum,
+ * every position at its lower bound; the mass is then at its upper bound for units left of the
+ * optimum and at its lower bound right of it (a linear-fractional function is extreme at a
+ * vertex, and this one at a threshold vertex), so trying every threshold finds it. */
+static double centre_of_mass_extreme(const eqtune_design *d, int want_max) {
+  const eqtune_vehicle *v = eqtune_design_base(d);
+  const size_t n = v->equipment_count;
+  double best = want_max ? -INFINITY : INFINITY;
+  for (size_t t = 0; t <= n; t++) {
+    /* threshold t == n: no unit heavy; else units at or beyond position of unit t are heavy */
+    double tau = 0.0;
+    if (t < n) {
+      const reach p = unit_reach(d, t, EQTUNE_PARAM_POSITION, v->equipment[t].position_m);
+      tau = want_max ? p.hi : p.lo;
+    }
+    double num = 0.0, den = 0.0;
+    for (size_t j = 0; j < n; j++) {
+      const reach p = unit_reach(d, j, EQTUNE_PARAM_POSITION, v->equipment[j].position_m);
+      const reach m = unit_reach(d, j, EQTUNE_PARAM_MASS, v->equipment[j].mass_kg);
+      const double x = want_max ? p.hi : p.lo;
+      const int heavy = t < n && (want_max ? x >= tau : x <= tau);
+      const double mass = heavy ? m.hi : m.lo;
+      num += mass * x;
+      den += mass;
+    }
+    const double cm = num / den;
+    if (want_max ? cm > best : cm < best) best = cm;
+  }
+  return best;
+}
+
+size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune_design *d,
+                                   char *msg, size_t msg_size) {
+  conflicts c = {msg, msg_size, 0, 0};
+  if (msg && msg_size > 0) msg[0] = '\0';
+  if (!s || !d) return 0;
+  const eqtune_vehicle *v = eqtune_design_base(d);
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  const double L = v->body.length_m;
+  const double eps = PRECHECK_RTOL * fmax(1.0, fabs(L));
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  const int gap_set = !isnan(s->min_gap_m);
+  const double g = s->min_gap_m;
+  double longest = INFINITY; /* the longest stretch of the body clear of the zones */
+
+  /* 1. Lengths: each footprint in one stretch of the body free of keep-out zones, and all of
+   *    them with their gaps in the free length. Lengths are never variables, so this holds for
+   *    every design. */
+  if (s->footprints_on_body && n > 0) {
+    double min_len = INFINITY, sum_len = 0.0;
+    for (size_t j = 0; j < n; j++) {
+      min_len = fmin(min_len, fmax(0.0, e[j].length_m));
+      sum_len += fmax(0.0, e[j].length_m);
+    }
+    const stretches st = body_stretches(s, L, min_len, eps);
+    longest = st.longest_m;
+    for (size_t j = 0; j < n; j++)
+      if (e[j].length_m > st.longest_m + eps)
+        conflict(&c, "the footprint of %.*s (" R " m) is longer than the longest stretch of the "
+                 "body %s(" R " m)", NAME, e[j].name, e[j].length_m,
+                 st.zones_on_body ? "outside the keep-out zones " : "", st.longest_m);
+    /* Sorted along the body, consecutive units are >= g apart. A gap between units in one
+     * stretch uses g of it; one that spans a zone uses g minus what it spans, and the spanned
+     * parts add up to at most `barrier_m`, at most g each, one per crossing
+     * (docs/constraints.md). A necessary condition; for g < 0 footprints may overlap and it
+     * says nothing. */
+    if (gap_set && g >= 0.0 && st.usable_count > 0) {
+      const size_t gaps = n - 1, crossings = n - 1 < st.usable_count - 1 ? n - 1 : st.usable_count - 1;
+      const double saved = fmin((double)crossings * g, st.barrier_m);
+      const double need = sum_len + (double)gaps * g - saved;
+      if (need > st.usable_m + eps) {
+        char room[160];
+        if (!st.zones_on_body)
+          snprintf(room, sizeof room, "the body is " R " m long", L);
+        else if (st.usable_m < st.free_m)
+          snprintf(room, sizeof room, "the body has " R " m outside the keep-out zones in "
+                   "stretches long enough for a unit", st.usable_m);
+        else
+          snprintf(room, sizeof room, "the body has " R " m outside the keep-out zones",
+                   st.usable_m);
+        if (saved > 0.0)
+          conflict(&c, "the %zu footprints (" R " m) and %zu gap%s of " R " m need " R " m, of "
+                   "which at most " R " m can lie over keep-out zones, but %s", n, sum_len, gaps,
+                   gaps == 1 ? "" : "s", g, sum_len + (double)gaps * g, saved, room);
+        else
+          conflict(&c, "the %zu footprint%s (" R " m) and %zu gap%s of " R " m need " R " m but %s",
+                   n, n == 1 ? "" : "s", sum_len, gaps, gaps == 1 ? "" : "s", g, need, room);
+      }
+    }
+  }
+
+  /* 2. Each unit on its own: a fixed one where it is; a movable one somewhere in its bounds.
+   *    (A unit too long for any stretch is reported once, above.) */
+  for (size_t j = 0; j < n; j++) {
+    if (s->footprints_on_body && e[j].length_m > longest + eps) continue;
+    const reach p = unit_reach(d, j, EQTUNE_PARAM_POSITION, e[j].position_m);
+    if (p.vars == 0) {
+      check_fixed_unit(s, L, &e[j], eps, &c);
+      continue;
+    }
+    int ok = 0;
+    for (size_t i = 0; i < eqtune_design_dimension(d) && !ok; i++) {
+      if (eqtune_design_param(d, i) != EQTUNE_PARAM_POSITION) continue;
+      size_t count = 0;
+      const size_t *units = eqtune_design_units(d, i, &count);
+      for (size_t u = 0; u < count && !ok; u++) {
+        if (units[u] != j) continue;
+        const eqtune_variable_spec *b = eqtune_design_variable(d, i);
+        ok = placeable(s, L, s->footprints_on_body, e[j].length_m, fmin(b->min, b->max),
+                       fmax(b->min, b->max), eps);
+      }
+    }
+    if (!ok)
+      conflict(&c, "%.*s cannot be placed: no position in its bounds [" R ", " R "] m puts its "
+               R " m footprint %s", NAME, e[j].name, p.lo, p.hi, e[j].length_m,
+               s->footprints_on_body ? (zone_count(s) ? "on the body clear of the keep-out zones"
+                                                      : "on the body")
+                                     : "clear of the keep-out zones");
+  }
+
+  /* 3. Pairs: the farthest apart two units can be against what their footprints and the gap
+   *    need between their centres. */
+  if (gap_set) {
+    for (size_t i = 0; i < n; i++)
+      for (size_t j = i + 1; j < n; j++) {
+        const reach pi = unit_reach(d, i, EQTUNE_PARAM_POSITION, e[i].position_m);
+        const reach pj = unit_reach(d, j, EQTUNE_PARAM_POSITION, e[j].position_m);
+        const double need = 0.5 * (e[i].length_m + e[j].length_m) + g;
+        if (pi.vars == 0 && pj.vars == 0) {
+          const double gap = fabs(e[i].position_m - e[j].position_m) -
+                             0.5 * (e[i].length_m + e[j].length_m);
+          if (gap < g - eps)
+            conflict(&c, "the fixed units %.*s (at " R " m) and %.*s (at " R " m) leave " R " m "
+                     "between their footprints, less than min_gap_m = " R " m", NAME, e[i].name,
+                     e[i].position_m, NAME, e[j].name, e[j].position_m, gap, g);
+        } else if (pi.vars == 1 && pj.vars == 1 && pi.var == pj.var) {
+          if (need > eps)
+            conflict(&c, "%.*s and %.*s are both placed by \"%s\", so always at one position, "
+                     "but their footprints and min_gap_m need " R " m between their centres",
+                     NAME, e[i].name, NAME, e[j].name, eqtune_design_variable(d, pi.var)->target,
+                     need);
+        } else {
+          const double reach_m = fmax(pi.hi - pj.lo, pj.hi - pi.lo);
+          if (reach_m < need - eps)
+            conflict(&c, "%.*s and %.*s can be at most " R " m apart within their position "
+                     "bounds, but their footprints and min_gap_m need " R " m between their "
+                     "centres", NAME, e[i].name, NAME, e[j].name, reach_m, need);
+        }
+      }
+  }
+
+  /* 4. Total mass: the fixed masses plus each mass variable's range times its units. */
+  if (!isnan(s->total_mass_kg)) {
+    const double total = s->total_mass_kg;
+    double lo = 0.0, hi = 0.0;
+    size_t varied = 0;
+    for (size_t j = 0; j < n; j++) {
+      const reach m = unit_reach(d, j, EQTUNE_PARAM_MASS, e[j].mass_kg);
+      lo += m.lo;
+      hi += m.hi;
+      varied += m.vars > 0;
+    }
+    const double tol = total_mass_tolerance(total, fmax(fabs(lo), fabs(hi)), n);
+    if (!isfinite(total) || total < lo - tol || total > hi + tol) {
+      if (varied == 0)
+        conflict(&c, "the equipment mass is fixed at " R " kg (no mass variable), not "
+                 "total_mass_kg = " R " kg", lo, total);
+      else
+        conflict(&c, "total_mass_kg = " R " kg is outside [" R ", " R "] kg, the range the mass "
+                 "variables reach", total, lo, hi);
+    }
+  }
+
+  /* 5. Balance: the reachable range of the centre of mass (each unit's position and mass
+   *    independently in its bounds) must meet [mid − tol, mid + tol]. Necessary, not
+   *    sufficient: the other constraints may leave only part of that range. */
+  if (!isnan(s->balance_tolerance_m)) {
+    const double tol = s->balance_tolerance_m;
+    const double mid = 0.5 * (v->bogies.positions_m[0] + v->bogies.positions_m[1]);
+    int positive = 1, varied = 0;
+    for (size_t j = 0; j < n; j++) {
+      const reach p = unit_reach(d, j, EQTUNE_PARAM_POSITION, e[j].position_m);
+      const reach m = unit_reach(d, j, EQTUNE_PARAM_MASS, e[j].mass_kg);
+      positive = positive && m.lo > 0.0 && isfinite(m.hi);
+      varied = varied || p.vars > 0 || m.vars > 0;
+    }
+    if (tol < 0.0) {
+      conflict(&c, "balance_tolerance_m = " R " m is negative", tol);
+    } else if (n > 0 && positive) {
+      const double lo = centre_of_mass_extreme(d, 0), hi = centre_of_mass_extreme(d, 1);
+      if (hi < mid - tol - eps || lo > mid + tol + eps) {
+        if (!varied)
+          conflict(&c, "the equipment centre of mass is fixed at " R " m, " R " m from the bogie "
+                   "midpoint " R " m, more than balance_tolerance_m = " R " m", lo,
+                   fabs(lo - mid), mid, tol);
+        else
+          conflict(&c, "within the variable bounds the equipment centre of mass stays in [" R
+                   ", " R "] m, which misses the bogie midpoint " R " m by more than "
+                   "balance_tolerance_m = " R " m", lo, hi, mid, tol);
+      }
+    }
+  }
+  return c.count;
+}
