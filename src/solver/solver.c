@@ -245,28 +245,39 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
     (r) = t_;                             \
   } while (0)
 
-/* A uniform run of `n` points in one direction: z ← z·α at each point, the sum of the two
- * running sums stored at out[0], out[±2], ... (stride in doubles). The multiplications of one
- * sum form a dependency chain, so even and odd points advance in two independent chains by α²:
- * the loop is bound by the latency of a multiply-add, and two chains halve it. */
-static inline void uniform_run(size_t n, double *z, const double *alpha, double *out,
-                               ptrdiff_t stride) {
+/* What a pass does at a response point: store the sum of its two running sums (`store`, two
+ * doubles per event), or, in the right-to-left pass of an envelope, add the left-to-right part
+ * `fwd` and keep only |Z/c0|² (`m2`, one double per event). Inlined with constant NULLs, so
+ * each call site compiles to one branch-free loop. */
+static inline void emit(size_t e, double re, double im, double *store, const double *fwd,
+                        double *m2) {
+  if (store) {
+    store[2 * e] = re;
+    store[2 * e + 1] = im;
+  } else {
+    const double zr = fwd[2 * e] + re, zi = fwd[2 * e + 1] + im;
+    m2[e] = zr * zr + zi * zi;
+  }
+}
+
+/* A uniform run of `n` point events starting at event e0 and going in direction dir (+1 or
+ * −1): at each, z ← z·α and emit. The multiplications of one sum form a dependency chain, so
+ * even and odd points advance in two independent chains by α²: the loop is bound by the
+ * latency of a multiply-add, and two chains halve it. */
+static inline void uniform_run(size_t n, double *z, const double *alpha, size_t e0, int dir,
+                               double *store, const double *fwd, double *m2) {
   /* z[0..3]: (re, im) of the two sums; alpha[0..3]: their step factors */
   double a1r = z[0], a1i = z[1], a2r = z[2], a2i = z[3];
   const double g1r = alpha[0], g1i = alpha[1], g2r = alpha[2], g2i = alpha[3];
-  /* first point */
   EQTUNE_CMUL_INPLACE(a1r, a1i, g1r, g1i);
   EQTUNE_CMUL_INPLACE(a2r, a2i, g2r, g2i);
-  out[0] = a1r + a2r;
-  out[1] = a1i + a2i;
+  emit(e0, a1r + a2r, a1i + a2i, store, fwd, m2);
   if (n >= 2) {
     /* odd chain one step ahead, both then step by α² */
     double b1r = a1r, b1i = a1i, b2r = a2r, b2i = a2i;
     EQTUNE_CMUL_INPLACE(b1r, b1i, g1r, g1i);
     EQTUNE_CMUL_INPLACE(b2r, b2i, g2r, g2i);
-    double *o = out + stride;
-    o[0] = b1r + b2r;
-    o[1] = b1i + b2i;
+    emit(e0 + (size_t)dir, b1r + b2r, b1i + b2i, store, fwd, m2);
     double h1r = g1r, h1i = g1i, h2r = g2r, h2i = g2i;
     EQTUNE_CMUL_INPLACE(h1r, h1i, g1r, g1i);
     EQTUNE_CMUL_INPLACE(h2r, h2i, g2r, g2i);
@@ -276,18 +287,14 @@ static inline void uniform_run(size_t n, double *z, const double *alpha, double 
       EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
       EQTUNE_CMUL_INPLACE(b1r, b1i, h1r, h1i);
       EQTUNE_CMUL_INPLACE(b2r, b2i, h2r, h2i);
-      o = out + (ptrdiff_t)k * stride;
-      o[0] = a1r + a2r;
-      o[1] = a1i + a2i;
-      o[stride] = b1r + b2r;
-      o[stride + 1] = b1i + b2i;
+      const size_t e = e0 + (size_t)dir * k; /* wraps correctly for dir = −1 */
+      emit(e, a1r + a2r, a1i + a2i, store, fwd, m2);
+      emit(e + (size_t)dir, b1r + b2r, b1i + b2i, store, fwd, m2);
     }
     if (k < n) { /* one more even point: the last */
       EQTUNE_CMUL_INPLACE(a1r, a1i, h1r, h1i);
       EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
-      o = out + (ptrdiff_t)k * stride;
-      o[0] = a1r + a2r;
-      o[1] = a1i + a2i;
+      emit(e0 + (size_t)dir * k, a1r + a2r, a1i + a2i, store, fwd, m2);
     } else { /* the odd chain holds the last point */
       a1r = b1r; a1i = b1i; a2r = b2r; a2i = b2i;
     }
@@ -295,9 +302,10 @@ static inline void uniform_run(size_t n, double *z, const double *alpha, double 
   z[0] = a1r; z[1] = a1i; z[2] = a2r; z[3] = a2i;
 }
 
-/* The sweep (see the file comment). Leaves, for every response-point event e,
- * forward[e] + backward[e] = Z(x)/c0. */
-static void sweep(eqtune_solver *s) {
+/* The sweep (see the file comment). With m2 == NULL it leaves, for every response-point event
+ * e, forward[e] + backward[e] = Z(x)/c0; with m2 it leaves m2[e] = |Z(x)/c0|² instead of
+ * backward[e] (−1 at source events). */
+static void sweep(eqtune_solver *s, double *m2) {
   const eqtune_green_freq *g = &s->green;
   const size_t ne = s->event_count;
   const eqtune_sweep_event *ev = s->events;
@@ -325,7 +333,7 @@ static void sweep(eqtune_solver *s) {
   for (size_t e = 0; e < ne;) {
     if (ev[e].forward_run > 0) {
       const size_t n = ev[e].forward_run;
-      uniform_run(n, z, alpha, &fwd[2 * e], 2);
+      uniform_run(n, z, alpha, e, +1, fwd, NULL, NULL);
       e += n;
       continue;
     }
@@ -341,8 +349,7 @@ static void sweep(eqtune_solver *s) {
       z[0] += fr; z[1] += fi;
       z[2] -= fi; z[3] += fr; /* + i·F */
     } else {
-      fwd[2 * e] = z[0] + z[2];
-      fwd[2 * e + 1] = z[1] + z[3];
+      emit(e, z[0] + z[2], z[1] + z[3], fwd, NULL, NULL);
     }
     e++;
   }
@@ -358,7 +365,8 @@ static void sweep(eqtune_solver *s) {
   for (size_t e = ne; e-- > 0;) {
     if (ev[e].backward_run > 0) {
       const size_t n = ev[e].backward_run;
-      uniform_run(n, z, alpha, &bwd[2 * e], -2);
+      if (m2) uniform_run(n, z, alpha, e, -1, NULL, fwd, m2);
+      else uniform_run(n, z, alpha, e, -1, bwd, NULL, NULL);
       e -= n - 1;
       continue;
     }
@@ -376,16 +384,18 @@ static void sweep(eqtune_solver *s) {
       const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
       z[0] += fr; z[1] += fi;
       z[2] -= fi; z[3] += fr;
+      if (m2) m2[e] = -1.0;
+    } else if (m2) {
+      emit(e, z[0] + z[2], z[1] + z[3], NULL, fwd, m2);
     } else {
-      bwd[2 * e] = z[0] + z[2];
-      bwd[2 * e + 1] = z[1] + z[3];
+      emit(e, z[0] + z[2], z[1] + z[3], bwd, NULL, NULL);
     }
   }
 }
 
 /* Body displacement at every response point into s->response (in the order given). */
 static void sweep_response(eqtune_solver *s) {
-  sweep(s);
+  sweep(s, NULL);
   const double c0r = creal(s->green.c0), c0i = cimag(s->green.c0);
   const double *fwd = (const double *)s->forward, *bwd = (const double *)s->backward;
   double *resp = (double *)s->response;
@@ -438,20 +448,17 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   if (s->point_count == 0) return eqtune_error_set(err, EQTUNE_EINVAL, "no response points");
   const double omega = TWO_PI * f_Hz;
   if ((st = solve_attachments(s, omega, err)) != EQTUNE_OK) return st;
-  sweep(s);
-  /* |Z| = |c0|·|forward + backward|: compare squared sums, scale once. Values within 1e-12
-   * (relative) of the best so far are ties, and a tie goes to the point met first along the
-   * body: on a symmetric vehicle the two ends are equal up to rounding, and the reported
-   * position must not depend on it. */
-  const double *fwd = (const double *)s->forward, *bwd = (const double *)s->backward;
+  /* |Z| = |c0|·|forward + backward|: the sweep leaves |Z/c0|² per event (−1 at sources);
+   * scale once at the end. Values within 1e-12 (relative) of the best so far are ties, and a
+   * tie goes to the point met first along the body: on a symmetric vehicle the two ends are
+   * equal up to rounding, and the reported position must not depend on it. */
+  double *m2 = (double *)s->backward; /* reused as |Z/c0|² per event */
+  sweep(s, m2);
   double best = -1.0;
-  size_t best_k = 0;
-  for (size_t e = 0; e < s->event_count; e++) {
-    if (s->events[e].is_source) continue;
-    const double zr = fwd[2 * e] + bwd[2 * e], zi = fwd[2 * e + 1] + bwd[2 * e + 1];
-    const double m2 = zr * zr + zi * zi;
-    if (m2 > best * (1.0 + 2e-12)) { best = m2; best_k = s->events[e].index; }
-  }
+  size_t best_e = 0;
+  for (size_t e = 0; e < s->event_count; e++)
+    if (m2[e] > best * (1.0 + 2e-12)) { best = m2[e]; best_e = e; }
+  const size_t best_k = s->events[best_e].index;
   best *= creal(s->green.c0) * creal(s->green.c0) + cimag(s->green.c0) * cimag(s->green.c0);
   const double scale = q == EQTUNE_QUANTITY_DISPLACEMENT ? 1.0
                        : q == EQTUNE_QUANTITY_VELOCITY   ? omega
