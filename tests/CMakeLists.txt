@@ -9,6 +9,8 @@ function(eqtune_unit_test name)
   target_link_libraries(${name} PRIVATE eqtune)
   target_compile_definitions(${name} PRIVATE EQTUNE_TEST_DATA_DIR="${EQTUNE_TEST_DATA_DIR}")
   add_test(NAME ${name} COMMAND ${name})
+  # a hang must fail the test, not stall CI
+  set_tests_properties(${name} PROPERTIES TIMEOUT 300)
 endfunction()
 
 # ---- library unit tests ----
@@ -25,6 +27,7 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME cli
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(reference_cases cli PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()
@@ -44,6 +47,7 @@ eqtune_unit_test(test_config_mutation)
 set_tests_properties(test_config test_config_mutation PROPERTIES TIMEOUT 60)
 
 # optimizer constraints
+eqtune_unit_test(test_constraints)
 
 # optimizer (the search against brute force)
 eqtune_unit_test(test_optimizer)

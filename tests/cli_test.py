@@ -149,6 +149,62 @@ def main():
               "%s: exit %d, stdout %r, stderr %r (want exit 2, one line with %r, no file)" % (args, rc, out[:60], err, needle))
     rc, out, err = run("peaks", paper, "--format")
     check(rc == 2 and out == "" and "needs a value" in err, "an option without its value: %r" % err)
+    # ---- optimize, tune, pareto, whatif (small budgets: the search is tested elsewhere) ----
+    layout = os.path.join(src, "problems", "paper-layout.cfg")
+    small = ["--set", "optimize.algorithm.max_evaluations=120"]
+    rc, out1, err = run("optimize", layout, "--format", "json", *small)
+    doc = json.loads(out1) if rc == 0 else {}
+    check(rc == 0 and {"objective", "value", "design", "envelope_max", "peak1", "peak2", "feasible",
+                       "evaluations"} <= set(doc), "optimize json has the spec's keys (%d: %s)" % (rc, err))
+    check(doc.get("feasible") is True and list(doc.get("design", {})) == ["eq1.position_m", "eq3.position_m"]
+          and doc.get("evaluations", 999) <= 120, "optimize: feasible, design keyed by target, within budget")
+    check(all(c["satisfied"] for c in doc.get("constraints", [])), "optimize: every constraint satisfied")
+    rc, out2, _ = run("optimize", layout, "--format", "json", *small)
+    check(rc == 0 and out1 == out2, "optimize: the same file gives the same JSON byte for byte")
+    rc, out, err = run("optimize", layout, "--format", "json", *small, "--set", "optimize.constraints.min_gap_m=30")
+    doc = json.loads(out) if out else {}
+    check(rc == 3 and doc.get("feasible") is False and "min_gap_m" in err and doc.get("conflicts"),
+          "infeasible: exit 3, JSON with feasible false, the conflict named (%d: %s)" % (rc, err))
+    rc, out, err = run("optimize", layout, *small)
+    check(rc == 0 and "constraints (slack >= 0 is satisfied)" in out and "before" in out and "after" in out,
+          "optimize table shows the design, the peaks before and after and the slacks")
+    rep = os.path.join(tmp, "report")
+    rc, out, err = run("optimize", layout, "--quiet", "--report", rep, *small)
+    check(rc == 0 and sorted(os.listdir(rep)) == ["envelope.csv", "envelope.svg", "layout.svg", "result.json"],
+          "--report writes the report files: %s" % (os.listdir(rep) if os.path.isdir(rep) else None))
+    rc, out, err = run("optimize", paper)
+    check(rc == 2 and "optimize" in err and out == "", "optimize without an optimize section: exit 2 (%r)" % err)
+    rc, out, err = run("optimize", layout, "--set", "optimize.algorithm.global=GN_NOPE")
+    check(rc == 2 and "GN_NOPE" in err and out == "", "unknown algorithm: exit 2 (%r)" % err)
+    rc, out, err = run("optimize", layout, "--set", "optimize.algorithm.global=LD_MMA", *small)
+    check(rc == 2 and "gradient" in err and out == "", "gradient-based algorithm refused: exit 2 (%r)" % err)
+    tune = os.path.join(src, "problems", "paper-tune.cfg")
+    rc, out, err = run("tune", tune, "--format", "json", "--set", "optimize.algorithm.max_evaluations=80")
+    doc = json.loads(out) if rc == 0 else {}
+    r = doc.get("ranges", {}).get("*.frequency_Hz", {})
+    check(rc == 0 and r and r["low"] <= r["recommended"] <= r["high"] and r["high"] > r["low"],
+          "tune: recommended frequency inside its 5 %% range (%s)" % r)
+    rc, out, err = run("whatif", layout, "--format", "json", "--set", "equipment.eq1.position_m=17")
+    doc = json.loads(out) if rc == 0 else {}
+    check(rc == 0 and {"before", "after", "difference"} <= set(doc)
+          and abs(doc["difference"]["envelope_max"] - (doc["after"]["envelope_max"] - doc["before"]["envelope_max"])) < 1e-12,
+          "whatif: before, after and their difference")
+    rc, out, err = run("whatif", layout)
+    check(rc == 2 and "--set" in err and out == "", "whatif without --set: exit 2")
+    par = os.path.join(src, "problems", "paper-pareto.cfg")
+    pset = ["--set", "optimize.pareto.points=4", "--set", "optimize.algorithm.max_evaluations=60"]
+    rc, out, err = run("pareto", par, "--format", "json", *pset)
+    doc = json.loads(out) if rc == 0 else {}
+    front = doc.get("front", [])
+    nondominated = all(not (b["peak1"] <= a["peak1"] and b["peak2"] <= a["peak2"] and (b["peak1"] < a["peak1"] or b["peak2"] < a["peak2"]))
+                       for a in front for b in front)
+    check(rc == 0 and len(front) >= 2 and nondominated and doc["hypervolume"] > 0 and len(doc["reference_point"]) == 2,
+          "pareto: a non-dominated front with its hypervolume (%d: %s)" % (rc, err))
+    rc, out, err = run("optimize", par, "--format", "json", "--set", "optimize.objective=peak1", "--set", "optimize.algorithm.max_evaluations=60")
+    single = json.loads(out) if rc == 0 else {}
+    check(front and single and abs(min(p["peak1"] for p in front) - single["peak1"]["value"]) <= 1e-12 * single["peak1"]["value"],
+          "pareto: the peak1 extreme is the single-objective optimum")
+
     # libconfig's own test inputs: none is an eqtune problem
     lt = os.path.join(src, "tests", "data", "libconfig-testdata")
     if os.path.isdir(lt):

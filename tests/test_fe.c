@@ -405,7 +405,7 @@ static void check_printed(double got, const char *printed, const char *what) {
   round_to(got, 3, three, sizeof three);
   round_to(atof(three) + (atof(three) >= 0 ? 1e-12 : -1e-12), decimals, via3, sizeof via3);
   const int ok = strcmp(direct, printed) == 0 || strcmp(via3, printed) == 0;
-  char d[160];
+  char d[320];
   snprintf(d, sizeof d, "%s: %.6f Hz prints as %s (direct %s, via 3 decimals %s)", what, got,
            printed, direct, via3);
   TEST_COND(d, ok);
