@@ -19,10 +19,11 @@ int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, in
   }
 #define AT(r, c) M[(r) + (size_t)n * (c)]
   for (int k = 0; k < n; k++) {
+    /* pivot by |re| + |im|, as LAPACK's izamax does: the same choice in practice, no hypot */
     int p = k;
-    double best = cabs(AT(k, k));
+    double best = fabs(creal(AT(k, k))) + fabs(cimag(AT(k, k)));
     for (int r = k + 1; r < n; r++) {
-      const double v = cabs(AT(r, k));
+      const double v = fabs(creal(AT(r, k))) + fabs(cimag(AT(r, k)));
       if (v > best) { best = v; p = r; }
     }
     ipiv[k] = p;

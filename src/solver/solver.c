@@ -261,45 +261,51 @@ static inline void emit(size_t e, double re, double im, double *store, const dou
 }
 
 /* A uniform run of `n` point events starting at event e0 and going in direction dir (+1 or
- * −1): at each, z ← z·α and emit. The multiplications of one sum form a dependency chain, so
- * even and odd points advance in two independent chains by α²: the loop is bound by the
- * latency of a multiply-add, and two chains halve it. */
+ * −1): at each, z ← z·α and emit. The two running sums are advanced together as 2-lane
+ * vectors (re of both, im of both: GCC/Clang vector extensions, plain SSE2 on x86-64), which
+ * halves the multiplications. The multiplications of one sum form a dependency chain, so even
+ * and odd points advance in two independent chains by α²: the loop is bound by the latency of
+ * a multiply-add, and two chains halve it. */
+typedef double eqtune_v2 __attribute__((vector_size(16)));
+
 static inline void uniform_run(size_t n, double *z, const double *alpha, size_t e0, int dir,
                                double *store, const double *fwd, double *m2) {
-  /* z[0..3]: (re, im) of the two sums; alpha[0..3]: their step factors */
-  double a1r = z[0], a1i = z[1], a2r = z[2], a2i = z[3];
-  const double g1r = alpha[0], g1i = alpha[1], g2r = alpha[2], g2i = alpha[3];
-  EQTUNE_CMUL_INPLACE(a1r, a1i, g1r, g1i);
-  EQTUNE_CMUL_INPLACE(a2r, a2i, g2r, g2i);
-  emit(e0, a1r + a2r, a1i + a2i, store, fwd, m2);
+  /* lanes: [0] the e^{−κ·} sum, [1] the e^{−iκ·} sum */
+  eqtune_v2 ar = {z[0], z[2]}, ai = {z[1], z[3]};
+  const eqtune_v2 gr = {alpha[0], alpha[2]}, gi = {alpha[1], alpha[3]};
+#define EQTUNE_V2_STEP(xr, xi, fr, fi)              \
+  do {                                              \
+    const eqtune_v2 t_ = (xr) * (fr) - (xi) * (fi); \
+    (xi) = (xr) * (fi) + (xi) * (fr);               \
+    (xr) = t_;                                      \
+  } while (0)
+  EQTUNE_V2_STEP(ar, ai, gr, gi);
+  emit(e0, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
   if (n >= 2) {
     /* odd chain one step ahead, both then step by α² */
-    double b1r = a1r, b1i = a1i, b2r = a2r, b2i = a2i;
-    EQTUNE_CMUL_INPLACE(b1r, b1i, g1r, g1i);
-    EQTUNE_CMUL_INPLACE(b2r, b2i, g2r, g2i);
-    emit(e0 + (size_t)dir, b1r + b2r, b1i + b2i, store, fwd, m2);
-    double h1r = g1r, h1i = g1i, h2r = g2r, h2i = g2i;
-    EQTUNE_CMUL_INPLACE(h1r, h1i, g1r, g1i);
-    EQTUNE_CMUL_INPLACE(h2r, h2i, g2r, g2i);
+    eqtune_v2 br = ar, bi = ai;
+    EQTUNE_V2_STEP(br, bi, gr, gi);
+    emit(e0 + (size_t)dir, br[0] + br[1], bi[0] + bi[1], store, fwd, m2);
+    eqtune_v2 hr = gr, hi = gi;
+    EQTUNE_V2_STEP(hr, hi, gr, gi);
     size_t k = 2;
     for (; k + 1 < n; k += 2) {
-      EQTUNE_CMUL_INPLACE(a1r, a1i, h1r, h1i);
-      EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
-      EQTUNE_CMUL_INPLACE(b1r, b1i, h1r, h1i);
-      EQTUNE_CMUL_INPLACE(b2r, b2i, h2r, h2i);
+      EQTUNE_V2_STEP(ar, ai, hr, hi);
+      EQTUNE_V2_STEP(br, bi, hr, hi);
       const size_t e = e0 + (size_t)dir * k; /* wraps correctly for dir = −1 */
-      emit(e, a1r + a2r, a1i + a2i, store, fwd, m2);
-      emit(e + (size_t)dir, b1r + b2r, b1i + b2i, store, fwd, m2);
+      emit(e, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
+      emit(e + (size_t)dir, br[0] + br[1], bi[0] + bi[1], store, fwd, m2);
     }
     if (k < n) { /* one more even point: the last */
-      EQTUNE_CMUL_INPLACE(a1r, a1i, h1r, h1i);
-      EQTUNE_CMUL_INPLACE(a2r, a2i, h2r, h2i);
-      emit(e0 + (size_t)dir * k, a1r + a2r, a1i + a2i, store, fwd, m2);
+      EQTUNE_V2_STEP(ar, ai, hr, hi);
+      emit(e0 + (size_t)dir * k, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
     } else { /* the odd chain holds the last point */
-      a1r = b1r; a1i = b1i; a2r = b2r; a2i = b2i;
+      ar = br;
+      ai = bi;
     }
   }
-  z[0] = a1r; z[1] = a1i; z[2] = a2r; z[3] = a2i;
+#undef EQTUNE_V2_STEP
+  z[0] = ar[0]; z[1] = ai[0]; z[2] = ar[1]; z[3] = ai[1];
 }
 
 /* The sweep (see the file comment). With m2 == NULL it leaves, for every response-point event
