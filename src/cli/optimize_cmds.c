@@ -392,7 +392,7 @@ int cmd_optimize(int argc, char **argv) {
         fputc('\n', m);
       }
     }
-    fprintf(m, "algorithm: %s\n", out.stages);
+    fprintf(m, "algorithm: %s\n", n_conflicts ? "not run (the conflicts above)" : out.stages);
   }
   if ((rc = maybe_report(&os, out.best.x, &js, 0, NULL, NULL, NULL)) != 0) {
     output_discard(&js);
