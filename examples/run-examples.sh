@@ -19,3 +19,10 @@ run peaks-metro peaks problems/metro-19m.cfg
 run peaks-emu-trailer peaks problems/emu-trailer.cfg
 run whatif-stiffer-mounts peaks problems/paper.cfg --set equipment.eq1.frequency_Hz=10 --set equipment.eq2.frequency_Hz=10 --set equipment.eq3.frequency_Hz=10
 run error-bad-value peaks problems/paper.cfg --set body.mass_kg=-30000
+run tune-paper tune problems/paper-tune.cfg --quiet
+run optimize-paper-layout optimize problems/paper-layout.cfg --quiet
+run optimize-infeasible optimize problems/paper-layout.cfg --quiet --set optimize.constraints.min_gap_m=30
+run whatif-paper-layout whatif problems/paper-layout.cfg --set equipment.eq1.position_m=17
+run whatif-paper-layout-optimized whatif problems/paper-layout.cfg --quiet --optimize --set equipment.eq2.mass_kg=7000
+run pareto-paper pareto problems/paper-pareto.cfg --quiet --set optimize.pareto.points=5 --set optimize.algorithm.max_evaluations=150
+"$exe" optimize problems/paper-layout.cfg --quiet --report examples/report-paper-layout > /dev/null

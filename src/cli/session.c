@@ -33,6 +33,10 @@ void error_msg(const char *fmt, ...) {
 /* ---- options shared by the commands -------------------------------------------------- */
 
 void print_help(FILE *f, const command_info *ci) {
+  /* extra_help: the command's own option lines, then (after a blank line) notes */
+  const char *extra = ci->extra_help ? ci->extra_help : "";
+  const char *notes = strstr(extra, "\n\n");
+  const int option_len = notes ? (int)(notes - extra + 1) : (int)strlen(extra);
   fprintf(f,
           "usage: eqtune %s PROBLEM.cfg %s\n\n%s\n\n"
           "options:\n"
@@ -42,11 +46,11 @@ void print_help(FILE *f, const command_info *ci) {
           "  --format table|csv|json  output format (default table, for people)\n"
           "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
           "  --quiet                no progress on stderr\n"
-          "%s"
-          "  --help                 this help\n\n"
+          "%.*s"
+          "  --help                 this help\n%s\n"
           "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
           "Exit status: 0 success, 2 bad command line or problem file, 1 other failure.\n",
-          ci->name, ci->usage, ci->description, ci->extra_help);
+          ci->name, ci->usage, ci->description, option_len, extra, notes ? notes + 1 : "");
 }
 
 /* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
