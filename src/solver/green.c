@@ -72,34 +72,53 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
   const double complex k3 = g->kappa * g->kappa * g->kappa;
   g->c0 = -1.0 / (4.0 * k3 * D);
 
-  /* Free-end conditions G'' = G''' = 0 at x = 0 and x = L, divided by κ² and κ³ (for the
-   * correction coefficients b = P E(ξ)): M b = S E(ξ). Column-major 4x4. */
+  /* Free-end conditions G'' = G''' = 0 at x = 0 and x = L, divided by κ² and κ³, for the
+   * correction coefficients b = P E(ξ):
+   *   (1)  b1 −   b2 + e b3 −    f b4 = −(E1 − iE2)      G''(0)
+   *   (2) −b1 +  ib2 + e b3 −  i f b4 = −(E1 + E2)       G'''(0)
+   *   (3) e b1 −  f b2 +  b3 −     b4 = −(E3 − iE4)      G''(L)
+   *   (4) −e b1 + i f b2 + b3 −   i b4 =   E3 + E4        G'''(L)
+   * with e = e^{−κL}, f = e^{−iκL}. The body's mirror symmetry splits it: with S = b1 + b3,
+   * b2 + b4 and D = b1 − b3, b2 − b4, (1)±(3) and (2)∓(4) are two 2×2 systems,
+   *   (1+e) S1 − (1+f) S2 = r1 + r3,   −(1−e) S1 + i(1−f) S2 = r2 − r4,
+   *   (1−e) D1 − (1−f) D2 = r1 − r3,   −(1+e) D1 + i(1+f) D2 = r2 + r4,
+   * solved in closed form. 1 − e and 1 − f are formed with expm1, so the small-κL end (low
+   * frequency, where the system approaches the rigid-body singularity) keeps its digits. */
   double complex e, f;
   eqtune_exp_pair(g->kappa, L, &e, &f);
   g->eL = e;
   g->fL = f;
-  const double complex I1 = I;
-  const double complex M[16] = {
-      /* column b1 */ 1.0, -1.0, e, -e,
-      /* column b2 */ -1.0, I1, -f, I1 * f,
-      /* column b3 */ e, e, 1.0, 1.0,
-      /* column b4 */ -f, -I1 * f, -1.0, -I1};
-  /* S maps E(ξ) to the right-hand side (infinite-beam derivatives at the ends). */
-  double complex B[16] = {
-      /* column E1 */ -1.0, -1.0, 0.0, 0.0,
-      /* column E2 */ I1, -1.0, 0.0, 0.0,
-      /* column E3 */ 0.0, 0.0, -1.0, 1.0,
-      /* column E4 */ 0.0, 0.0, I1, 1.0};
-  double complex Mlu[16];
-  for (int i = 0; i < 16; i++) Mlu[i] = M[i];
-  int ipiv[4];
-  const int info = eqtune_dense_solve(4, 4, Mlu, B, ipiv);
-  if (info != 0)
+  const double a = creal(g->kappa) * L, b = cimag(g->kappa) * L; /* κL = a + ib, b <= 0 */
+  /* 1 − e^{−a−ib} and 1 − e^{b−ia}, without cancellation */
+  const double sb = sin(0.5 * b), sa = sin(0.5 * a);
+  const double complex one_minus_e =
+      CMPLX(-expm1(-a) * cos(b) + 2.0 * sb * sb, exp(-a) * sin(b));
+  const double complex one_minus_f =
+      CMPLX(-expm1(b) * cos(a) + 2.0 * sa * sa, exp(b) * sin(a));
+  const double complex one_plus_e = 2.0 - one_minus_e, one_plus_f = 2.0 - one_minus_f;
+  const double complex det_S = I * one_plus_e * one_minus_f - one_plus_f * one_minus_e;
+  const double complex det_D = I * one_minus_e * one_plus_f - one_minus_f * one_plus_e;
+  if (det_S == 0.0 || det_D == 0.0 || !isfinite(creal(det_S * det_D)) || !isfinite(cimag(det_S * det_D)))
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
-                            "free-free boundary system is singular at %g Hz (zgesv info %d)",
-                            omega / TWO_PI, (int)info);
-  for (int r = 0; r < 4; r++)
-    for (int c = 0; c < 4; c++) g->P[r][c] = B[r + 4 * c];
+                            "free-free boundary system is singular at %g Hz", omega / TWO_PI);
+  /* The right-hand side is linear in E(ξ): r = R E with the columns below; P = M⁻¹ R. */
+  const double complex R[4][4] = {/* column E1 */ {-1.0, -1.0, 0.0, 0.0},
+                                  /* column E2 */ {I, -1.0, 0.0, 0.0},
+                                  /* column E3 */ {0.0, 0.0, -1.0, 1.0},
+                                  /* column E4 */ {0.0, 0.0, I, 1.0}};
+  for (int c = 0; c < 4; c++) {
+    const double complex *r = R[c];
+    const double complex rs1 = r[0] + r[2], rs2 = r[1] - r[3];
+    const double complex rd1 = r[0] - r[2], rd2 = r[1] + r[3];
+    const double complex S1 = (rs1 * I * one_minus_f + one_plus_f * rs2) / det_S;
+    const double complex S2 = (one_plus_e * rs2 + one_minus_e * rs1) / det_S;
+    const double complex D1 = (rd1 * I * one_plus_f + one_minus_f * rd2) / det_D;
+    const double complex D2 = (one_minus_e * rd2 + one_plus_e * rd1) / det_D;
+    g->P[0][c] = 0.5 * (S1 + D1);
+    g->P[2][c] = 0.5 * (S1 - D1);
+    g->P[1][c] = 0.5 * (S2 + D2);
+    g->P[3][c] = 0.5 * (S2 - D2);
+  }
   return EQTUNE_OK;
 }
 
