@@ -401,7 +401,12 @@ int cmd_optimize(int argc, char **argv) {
   }
   output_discard(&js);
   rc = finish(&os.s, &o);
-  if (rc == EXIT_OK && !feasible) {
+  if (rc == EXIT_OK && out.interrupted) {
+    /* the document is complete and says "interrupted": true, but the search is not */
+    error_msg("%s: interrupted after %zu evaluations: the output is the best design so far",
+              os.s.problem->path, out.evaluations);
+    rc = EXIT_FAILURE_OTHER;
+  } else if (rc == EXIT_OK && !feasible) {
     error_msg("%s: no design satisfies the constraints%s%s", os.s.problem->path,
               n_conflicts ? ": " : "", n_conflicts ? conflicts : "");
     rc = EXIT_INFEASIBLE;
