@@ -590,9 +590,10 @@ typedef struct {
   double p1, p2;
 } front_point;
 
+/* peak1 or peak2 as the objectives count them (a missing peak is envelope_max) */
 static double peak_or_max(const eqtune_objective_result *r, int which) {
-  if (which == 1) return r->has_peak1 ? r->peak1.value : r->envelope_max;
-  return r->has_peak2 ? r->peak2.value : r->envelope_max;
+  const eqtune_objective_spec spec = {.kind = which == 1 ? EQTUNE_OBJECTIVE_PEAK1 : EQTUNE_OBJECTIVE_PEAK2};
+  return eqtune_objective_value(&spec, r);
 }
 
 int cmd_pareto(int argc, char **argv) {

@@ -135,6 +135,12 @@ typedef struct {
   nlopt_opt running;
 } run_ctx;
 
+/* peak2 as the objectives count it (a missing peak2 is envelope_max) */
+static double peak2_of(const eqtune_objective_result *r) {
+  const eqtune_objective_spec peak2 = {.kind = EQTUNE_OBJECTIVE_PEAK2};
+  return eqtune_objective_value(&peak2, r);
+}
+
 static int better(const record *a, const record *b) {
   if (a->feasible != b->feasible) return a->feasible;
   if (!a->feasible) return a->violation < b->violation;
@@ -174,8 +180,7 @@ static int evaluate(run_ctx *c, const double *x) {
   }
   r.feasible = eqtune_constraints_satisfied(c->n_cons, c->cvals);
   if (!isnan(c->set->peak2_max)) {
-    const double p2 = r.result.has_peak2 ? r.result.peak2.value : r.result.envelope_max;
-    const double over = p2 - c->set->peak2_max;
+    const double over = peak2_of(&r.result) - c->set->peak2_max;
     if (over > 0) {
       r.feasible = 0;
       /* in the unit of the response, scaled to be comparable with metres */
@@ -237,9 +242,8 @@ static void inequality_cb(unsigned m, double *result, unsigned n, const double *
   for (size_t i = 0; i < c->n_cons && c->layout_varies; i++)
     if (!c->cvals[i].equality) result[k++] = -c->cvals[i].slack;
   if (!isnan(c->set->peak2_max)) {
-    const eqtune_objective_result *r = &c->archive[c->last].result;
-    const double p2 = r->has_peak2 ? r->peak2.value : r->envelope_max;
-    result[k++] = (p2 - c->set->peak2_max) / fmax(c->set->peak2_max, 1e-300);
+    result[k++] = (peak2_of(&c->archive[c->last].result) - c->set->peak2_max) /
+                  fmax(c->set->peak2_max, 1e-300);
   }
 }
 
