@@ -136,7 +136,34 @@ static void test_modes(void) {
   }
 }
 
+/* Units a millimetre apart (closer than the FE mesh accepts): modes still bracket and find
+ * the exact roots, next to those of the vehicle with the units merged. */
+static void test_modes_close_units(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eq[0].position_m = 21.5 + 1e-3; /* 1 mm from bogie 1 */
+  eqtune_model *m;
+  eqtune_model_create(&v, &m, NULL);
+  double f[10], g[10];
+  size_t n = 0, k = 0;
+  eqtune_error err;
+  double fe_f[10];
+  size_t fe_n = 0;
+  TEST_COND("the FE mesh refuses it (so the fallback is what is tested)",
+            eqtune_fe_modes(m, 100, 10, fe_f, &fe_n, NULL) == EQTUNE_EINVAL);
+  TEST_COND("modes of a vehicle with a unit 1 mm from a bogie",
+            eqtune_modes(m, 10, 0.0, f, &n, &err) == EQTUNE_OK && n == 10);
+  eqtune_model_destroy(m);
+  eq[0].position_m = 21.5;
+  eqtune_model_create(&v, &m, NULL);
+  eqtune_modes(m, 10, 0.0, g, &k, NULL);
+  for (size_t i = 0; i < n && i < k; i++)
+    CHECK_CLOSE(f[i], g[i], 1e-3, 0.0, "mode %zu moves little when the unit moves 1 mm", i + 1);
+  eqtune_model_destroy(m);
+}
+
 int main(void) {
+  test_modes_close_units();
   test_paper_vehicle();
   test_generated_vehicles();
   test_modes();

@@ -21,6 +21,7 @@
 #include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "eqtune/fe.h"
 #include "solver/solver_internal.h"
@@ -105,6 +106,38 @@ static double zeroin(chi_ctx *c, double a, double b, double fa, double fb) {
   return b;
 }
 
+/* FE eigenvalues for the brackets. The FE mesh refuses attachments closer than a few mm (its
+ * elements would be too short to converge, fe.h); the brackets do not need that precision, so
+ * such a vehicle is bracketed with its close units moved onto their neighbour (by at most
+ * 1e-3 L, which moves the frequencies far less than the distance between them). */
+static eqtune_status fe_brackets(const eqtune_model *model, size_t count, double *fe,
+                                 size_t *n_fe, eqtune_error *err) {
+  eqtune_status st = eqtune_fe_modes(model, MODES_FE_ELEMENTS, count, fe, n_fe, err);
+  if (st != EQTUNE_EINVAL) return st;
+  const eqtune_vehicle *v = &model->vehicle;
+  eqtune_equipment *eq = malloc((v->equipment_count ? v->equipment_count : 1) * sizeof *eq);
+  if (!eq) return eqtune_error_set(err, EQTUNE_ENOMEM, "modes: out of memory");
+  if (v->equipment_count) memcpy(eq, v->equipment, v->equipment_count * sizeof *eq);
+  const double snap = 1e-3 * v->body.length_m;
+  for (size_t j = 0; j < v->equipment_count; j++) {
+    for (size_t a = 0; a < EQTUNE_BOGIE_COUNT + j; a++) {
+      const double xa = a < EQTUNE_BOGIE_COUNT ? v->bogies.positions_m[a] : eq[a - EQTUNE_BOGIE_COUNT].position_m;
+      if (fabs(eq[j].position_m - xa) < snap) {
+        eq[j].position_m = xa;
+        break;
+      }
+    }
+  }
+  eqtune_vehicle snapped = *v;
+  snapped.equipment = eq;
+  eqtune_model *m2 = NULL;
+  st = eqtune_model_create(&snapped, &m2, err);
+  if (st == EQTUNE_OK) st = eqtune_fe_modes(m2, MODES_FE_ELEMENTS, count, fe, n_fe, err);
+  eqtune_model_destroy(m2);
+  free(eq);
+  return st;
+}
+
 eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_Hz,
                            double *freq, size_t *found, eqtune_error *err) {
   if (!model || !found || (count && !freq))
@@ -114,7 +147,7 @@ eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_H
   double *fe = malloc((count + 1) * sizeof *fe);
   if (!fe) return eqtune_error_set(err, EQTUNE_ENOMEM, "modes: out of memory");
   size_t n_fe = 0;
-  eqtune_status st = eqtune_fe_modes(model, MODES_FE_ELEMENTS, count + 1, fe, &n_fe, err);
+  eqtune_status st = fe_brackets(model, count + 1, fe, &n_fe, err);
   eqtune_solver *s = NULL;
   if (st == EQTUNE_OK) st = eqtune_solver_create(model, 0, NULL, &s, err);
   if (st != EQTUNE_OK) {
