@@ -156,16 +156,18 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
     for (int r = 0; r < 4; r++)
       PE[r] = g->P[r][0] * E[0] + g->P[r][1] * E[1] + g->P[r][2] * E[2] + g->P[r][3] * E[3];
   }
-  /* G(l_a, l_b): the infinite-beam part from ratios of the basis (e^{−κ|l_a−l_b|} =
-   * E1(a)/E1(b) for l_a >= l_b), exact in relative terms and free of new exponentials. */
+  /* G(l_a, l_b): the infinite-beam part from the basis itself: for l_a >= l_b,
+   * e^{−κ(l_a−l_b)} = E1(a)/E1(b) = E1(a)·E3(b)/e^{−κL} (E3 = e^{−κL}/E1), exact in relative
+   * terms, with no new exponential and no division per pair. */
+  const double complex inv_eL = 1.0 / g->eL, inv_fL = 1.0 / g->fL;
   for (size_t b = 0; b < A; b++) {
     for (size_t a = b; a < A; a++) {
       const double complex *Ea = &s->E[4 * a], *Eb = &s->E[4 * b];
       double complex inf_part;
       if (m->attachment_x_m[a] >= m->attachment_x_m[b])
-        inf_part = Ea[0] / Eb[0] + I * (Ea[1] / Eb[1]);
+        inf_part = Ea[0] * Eb[2] * inv_eL + I * (Ea[1] * Eb[3] * inv_fL);
       else
-        inf_part = Eb[0] / Ea[0] + I * (Eb[1] / Ea[1]);
+        inf_part = Eb[0] * Ea[2] * inv_eL + I * (Eb[1] * Ea[3] * inv_fL);
       const double complex *PEb = &s->PE[4 * b];
       const double complex corr = Ea[0] * PEb[0] + Ea[1] * PEb[1] + Ea[2] * PEb[2] + Ea[3] * PEb[3];
       const double complex gab = g->c0 * (inf_part + corr);
