@@ -55,6 +55,7 @@ add_library(eqtune
   src/optimizer/design.c
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
+  src/sweep/sweep.c
   src/config/problem.c
   src/config/overrides.c
   src/config/analysis.c
@@ -68,6 +69,18 @@ target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSI
 set_source_files_properties(src/solver/green.c src/solver/solver.c src/solver/modes.c
   PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
 
+# Threads for sweeps (src/sweep/sweep.c, issue 4). Without OpenMP the library builds all the
+# same and `eqtune sweep --threads N` runs on one thread (docs/cli.md).
+option(EQTUNE_OPENMP "Run sweeps on OpenMP threads when OpenMP is found" ON)
+if(EQTUNE_OPENMP)
+  find_package(OpenMP COMPONENTS C)
+endif()
+if(OpenMP_C_FOUND)
+  target_link_libraries(eqtune PRIVATE OpenMP::OpenMP_C)
+else()
+  message(STATUS "eqtune: building without OpenMP: sweeps run on one thread")
+endif()
+
 # ---- the command -----------------------------------------------------------------------------
 add_executable(eqtune_cli
   src/cli/main.c
@@ -76,6 +89,7 @@ add_executable(eqtune_cli
   src/cli/session.c
   src/cli/commands.c
   src/cli/optimize_cmds.c
+  src/cli/sweep_cmd.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)
 target_include_directories(eqtune_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -55,3 +55,17 @@ eqtune_unit_test(test_optimizer)
 # report module (report.c and the number formatting it borrows from output.c are CLI sources,
 # not library ones, so they are compiled into the test)
 eqtune_unit_test(test_report ${PROJECT_SOURCE_DIR}/src/cli/report.c ${PROJECT_SOURCE_DIR}/src/cli/output.c)
+
+# sweep
+eqtune_unit_test(test_sweep)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME sweep_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/sweep_cli_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(sweep_cli PROPERTIES TIMEOUT 300)
+endif()
+# benchmark (not a test: run build/tests/bench/eqtune_bench_sweep)
+add_executable(eqtune_bench_sweep bench/bench_sweep.c)
+target_link_libraries(eqtune_bench_sweep PRIVATE eqtune)
+target_compile_definitions(eqtune_bench_sweep PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+set_target_properties(eqtune_bench_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)

@@ -444,5 +444,6 @@ const command eqtune_commands[] = {
     {"tune", "recommended suspension frequencies for the layout as given", cmd_tune},
     {"pareto", "trade-off between peak1 and peak2 (epsilon-constraint sweep)", cmd_pareto},
     {"whatif", "the same evaluation before and after --set changes", cmd_whatif},
+    {"sweep", "envelope peaks over a grid of designs (streamed, threads)", cmd_sweep},
 };
 const int eqtune_command_count = (int)(sizeof eqtune_commands / sizeof eqtune_commands[0]);

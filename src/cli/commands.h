@@ -16,6 +16,8 @@ int cmd_optimize(int argc, char **argv);
 int cmd_tune(int argc, char **argv);
 int cmd_pareto(int argc, char **argv);
 int cmd_whatif(int argc, char **argv);
+/* sweep_cmd.c */
+int cmd_sweep(int argc, char **argv);
 
 extern const command eqtune_commands[];
 extern const int eqtune_command_count;

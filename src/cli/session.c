@@ -56,6 +56,11 @@ void print_help(FILE *f, const command_info *ci) {
 /* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
 int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
                          int *done) {
+  return parse_options_ext(argc, argv, ci, 0, o, done);
+}
+
+int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned extra,
+                      cli_options *o, int *done) {
   static const struct option longopts[] = {
       {"set", required_argument, NULL, 's'},     {"format", required_argument, NULL, 'f'},
       {"output", required_argument, NULL, 'o'},  {"help", no_argument, NULL, 'h'},
@@ -65,13 +70,17 @@ int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
       {"components", no_argument, NULL, OPT_COMPONENTS},
       {"quiet", no_argument, NULL, OPT_QUIET},
       {"report", required_argument, NULL, OPT_REPORT},
-      {"optimize", no_argument, NULL, OPT_OPTIMIZE},   {NULL, 0, NULL, 0}};
+      {"optimize", no_argument, NULL, OPT_OPTIMIZE},
+      {"vary", required_argument, NULL, OPT_VARY},
+      {"threads", required_argument, NULL, OPT_THREADS},   {NULL, 0, NULL, 0}};
   memset(o, 0, sizeof *o);
   o->command = ci->name;
   o->count = 10;
   *done = 0;
+  o->threads = 1;
   o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
-  if (!o->sets) {
+  o->varies = calloc((size_t)argc + 1, sizeof *o->varies);
+  if (!o->sets || !o->varies) {
     error_msg("out of memory");
     return EXIT_FAILURE_OTHER;
   }
@@ -155,6 +164,27 @@ int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
         o->report_dir = optarg;
       } else {
         o->optimize = 1;
+      }
+      break;
+    case OPT_VARY:
+    case OPT_THREADS:
+      if ((c == OPT_VARY && !(extra & ALLOW_VARY)) || (c == OPT_THREADS && !(extra & ALLOW_THREADS))) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, argv[optind - 1], ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_VARY) {
+        o->varies[o->vary_count++] = optarg;
+      } else {
+        char *end;
+        errno = 0;
+        const long v = strtol(optarg, &end, 10);
+        if (errno || end == optarg || *end || v < 0 || v > 1024) {
+          error_msg("eqtune %s: --threads: found '%s', expected an integer from 0 (every "
+                    "processor) to 1024", ci->name, optarg);
+          return EXIT_USAGE;
+        }
+        o->threads = v;
       }
       break;
     case ':':
@@ -250,14 +280,19 @@ void session_end(session *s) {
   eqtune_model_destroy(s->model);
   eqtune_problem_destroy(s->problem);
   free(s->opt.sets);
+  free(s->opt.varies);
 }
 
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
 int session_begin(session *s, int argc, char **argv, const command_info *ci) {
+  return session_begin_ext(s, argc, argv, ci, 0);
+}
+
+int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra) {
   memset(s, 0, sizeof *s);
   int done;
-  int rc = parse_options(argc, argv, ci, &s->opt, &done);
+  int rc = parse_options_ext(argc, argv, ci, extra, &s->opt, &done);
   if (rc != 0) return rc;
   if (done) return EXIT_OK;
   eqtune_error err;

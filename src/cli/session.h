@@ -10,7 +10,13 @@
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 
-enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE };
+enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
+       OPT_VARY, OPT_THREADS };
+
+/* Options beyond command_info's allow_* flags, passed to parse_options_ext/session_begin_ext as
+ * a bit set (a new command_info field would leave every existing positional initializer one
+ * short: -Wmissing-field-initializers). */
+enum { ALLOW_VARY = 1u << 0, ALLOW_THREADS = 1u << 1 };
 
 typedef struct {
   const char *command;
@@ -27,6 +33,9 @@ typedef struct {
   int quiet;
   const char *report_dir; /* --report DIR */
   int optimize;           /* whatif --optimize */
+  const char **varies;    /* --vary TARGET=VALUES as given, in order (sweep) */
+  size_t vary_count;
+  long threads;           /* --threads N (sweep): default 1; 0 = every processor */
 } cli_options;
 
 typedef struct {
@@ -58,6 +67,9 @@ void error_msg(const char *fmt, ...);
 void print_help(FILE *f, const command_info *ci);
 /* 0 on success, EXIT_USAGE after printing a message; *done set after --help. */
 int parse_options(int argc, char **argv, const command_info *ci, cli_options *o, int *done);
+/* The same, also accepting the options of `extra` (ALLOW_VARY, ALLOW_THREADS). */
+int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned extra,
+                      cli_options *o, int *done);
 /* Parse "a,b,c" into a new array within [lo, hi]; EXIT_USAGE with a message on failure. */
 int parse_list(const char *command, const char *option, const char *text, double lo, double hi,
                const char *what, double **out, size_t *n_out);
@@ -68,6 +80,8 @@ void session_end(session *s);
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
 int session_begin(session *s, int argc, char **argv, const command_info *ci);
+/* The same, with parse_options_ext's `extra` options. */
+int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra);
 int finish(session *s, output *o);
 int compute_failed(session *s, output *o, const eqtune_error *err);
 const char *quantity_unit(eqtune_quantity q);

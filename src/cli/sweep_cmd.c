@@ -1,0 +1,471 @@
+/* The sweep command (interface spec §3 `sweep`, issue 4): the envelope peaks on every point of
+ * a grid of designs, streamed out in grid order.
+ *
+ * A sweep can have a million rows, so unlike the other commands it does not build its document
+ * in memory: it validates everything first (options, targets, values, grid size, problem), so
+ * that bad input still exits 2 with nothing on stdout, then computes the grid block by block
+ * (eqtune_sweep_eval, on --threads threads) and writes each block, in order, before computing
+ * the next. Memory stays bounded by the block, and the bytes do not depend on the number of
+ * threads. With --output the rows go to a temporary file beside FILE that is renamed when the
+ * last row is written and removed on any failure: the file is written whole or not at all.
+ *
+ * compute_block and write_rows are separate so that a distributed run (MPI, issue 4 item 3)
+ * can compute blocks on other ranks and hand them to the same writer on rank 0. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "cli/session.h"
+#include "eqtune/sweep.h"
+
+/* Rows per block and thread: a block of the paper's vehicle takes about 0.4 s, short enough
+ * for Ctrl-C and progress, long enough that the threads rarely wait for each other. */
+enum { ROWS_PER_THREAD = 64 };
+
+static const command_info SWEEP_INFO = {
+    "sweep", "--vary TARGET=START:STOP:STEP [--vary ...] [--at X,...] [--threads N] [options]",
+    "The envelope peaks on every point of a grid of designs: envelope_max, peak1 and peak2\n"
+    "(frequency, value, position, prominence) and whether the point satisfies the problem's\n"
+    "layout constraints, one row per grid point, in grid order (the last --vary fastest).",
+    "  --vary TARGET=START:STOP:STEP  vary TARGET over START, START+STEP, ... up to STOP\n"
+    "                         (within 1e-9 STEP; repeatable, at most 5; TARGET as in the\n"
+    "                         optimize section: eq1.position_m, *.frequency_Hz,\n"
+    "                         eq1,eq3.mass_kg)\n"
+    "  --vary TARGET=v1,v2,...  vary TARGET over the values listed\n"
+    "  --at X,...             also the largest response at these body positions (m) over the\n"
+    "                         band grid, and its frequency\n"
+    "  --threads N            compute on N threads (default 1; 0 = every processor); the\n"
+    "                         output is the same for any N\n"
+    "\nThe grid has at most 1e9 points (1e7 values per axis). Rows are streamed: memory stays\n"
+    "bounded for any grid, --output FILE is still written whole or not at all. feasible is\n"
+    "true when the problem has no optimize section. Ctrl-C stops after the current block of\n"
+    "rows (exit 1; the output is then incomplete, and --output leaves no file).\n"
+    "Example: eqtune sweep problems/paper.cfg --vary eq1.position_m=13.5:20.5:0.5 \\\n"
+    "           --vary '*.frequency_Hz=6,8,10' --format csv --threads 0\n",
+    1, 0, 0, 0, 0, 0};
+
+/* Ctrl-C (and SIGTERM) ask the sweep to stop after the current block. The flag is the one piece
+ * of global state: a signal handler can reach nothing else. */
+static volatile sig_atomic_t stop_requested = 0;
+
+static void on_signal(int sig) {
+  (void)sig;
+  stop_requested = 1;
+}
+
+static void install_handlers(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
+
+/* ---- the streamed document ----------------------------------------------------------------- */
+
+typedef struct {
+  output o;                 /* o.mem is the stream (stdout or the temporary file) */
+  output_format format;
+  const eqtune_sweep *sweep;
+  int width[EQTUNE_SWEEP_MAX_AXES]; /* table: the variable columns */
+  size_t written;           /* rows written so far */
+} writer;
+
+/* A CSV field: quoted when it holds a comma, a quote or a line break (RFC 4180). */
+static void csv_field(FILE *f, const char *s) {
+  if (!strpbrk(s, ",\"\r\n")) {
+    fputs(s, f);
+    return;
+  }
+  fputc('"', f);
+  for (; *s; s++) {
+    if (*s == '"') fputc('"', f);
+    fputc(*s, f);
+  }
+  fputc('"', f);
+}
+
+static void write_header(writer *w, const eqtune_problem *pb) {
+  FILE *f = w->o.mem;
+  const eqtune_sweep *sw = w->sweep;
+  const size_t na = eqtune_sweep_axis_count(sw), nat = eqtune_sweep_at_count(sw);
+  const double *at = eqtune_sweep_at_points(sw);
+  char num[40];
+  if (w->format == FORMAT_JSON) {
+    fputs("{\"variables\": [", f);
+    for (size_t a = 0; a < na; a++) {
+      if (a) fputs(", ", f);
+      out_json_string(&w->o, eqtune_sweep_axis_at(sw, a)->target);
+    }
+    fputs("], \"rows\": [", f);
+  } else if (w->format == FORMAT_CSV) {
+    for (size_t a = 0; a < na; a++) {
+      csv_field(f, eqtune_sweep_axis_at(sw, a)->target);
+      fputc(',', f);
+    }
+    fputs("envelope_max,peak1_frequency_Hz,peak1,peak1_position_m,"
+          "peak2_frequency_Hz,peak2,peak2_position_m,feasible", f);
+    for (size_t k = 0; k < nat; k++) {
+      format_number(num, sizeof num, at[k]);
+      fprintf(f, ",at_%s_max,at_%s_frequency_Hz", num, num);
+    }
+    fputc('\n', f);
+  } else {
+    const eqtune_quantity q = pb->analysis.quantity;
+    fprintf(f, "# eqtune sweep %s: %zu rows (grid ", pb->path, eqtune_sweep_row_count(sw));
+    for (size_t a = 0; a < na; a++)
+      fprintf(f, "%s%zu", a ? " x " : "", eqtune_sweep_axis_at(sw, a)->count);
+    fprintf(f, "); envelope %s [%s], peaks: Hz, value, x_m", eqtune_quantity_name(q),
+            quantity_unit(q));
+    if (eqtune_sweep_has_constraints(sw)) fputs("; feasible: the optimize constraints", f);
+    fputc('\n', f);
+    for (size_t a = 0; a < na; a++) {
+      const int len = (int)strlen(eqtune_sweep_axis_at(sw, a)->target);
+      w->width[a] = len > 12 ? len : 12;
+      fprintf(f, "%*s ", w->width[a], eqtune_sweep_axis_at(sw, a)->target);
+    }
+    fprintf(f, "%13s %9s %13s %8s %9s %13s %8s %8s", "envelope_max", "peak1_Hz", "peak1",
+            "peak1_x", "peak2_Hz", "peak2", "peak2_x", "feasible");
+    for (size_t k = 0; k < nat; k++) {
+      char head[64];
+      snprintf(head, sizeof head, "at_%.10g_max", at[k]);
+      fprintf(f, " %13s", head);
+      snprintf(head, sizeof head, "at_%.10g_Hz", at[k]);
+      fprintf(f, " %9s", head);
+    }
+    fputc('\n', f);
+  }
+}
+
+static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
+                       const eqtune_sweep_at *at) {
+  FILE *f = w->o.mem;
+  output *o = &w->o;
+  const eqtune_sweep *sw = w->sweep;
+  const size_t na = eqtune_sweep_axis_count(sw), nat = eqtune_sweep_at_count(sw);
+  const double *xs = eqtune_sweep_at_points(sw);
+  for (size_t i = 0; i < n; i++) {
+    const eqtune_sweep_row *r = &rows[i];
+    const eqtune_objective_result *res = &r->result;
+    const eqtune_sweep_at *ra = nat ? &at[i * nat] : NULL;
+    if (w->format == FORMAT_JSON) {
+      fputs(w->written ? ",\n{\"values\": [" : "\n{\"values\": [", f);
+      for (size_t a = 0; a < na; a++) {
+        if (a) fputs(", ", f);
+        out_num(o, r->values[a]);
+      }
+      fputs("], \"envelope_max\": ", f);
+      out_num(o, res->envelope_max);
+      fputs(", \"peak1\": ", f);
+      if (res->has_peak1) json_peak(o, &res->peak1); else fputs("null", f);
+      fputs(", \"peak2\": ", f);
+      if (res->has_peak2) json_peak(o, &res->peak2); else fputs("null", f);
+      fprintf(f, ", \"feasible\": %s", r->feasible ? "true" : "false");
+      if (nat) {
+        fputs(", \"at\": [", f);
+        for (size_t k = 0; k < nat; k++) {
+          fputs(k ? ", {\"x_m\": " : "{\"x_m\": ", f);
+          out_num(o, xs[k]);
+          fputs(", \"max\": ", f);
+          out_num(o, ra[k].max);
+          fputs(", \"frequency_Hz\": ", f);
+          out_num(o, ra[k].frequency_Hz);
+          fputc('}', f);
+        }
+        fputc(']', f);
+      }
+      fputc('}', f);
+    } else if (w->format == FORMAT_CSV) {
+      for (size_t a = 0; a < na; a++) {
+        out_num(o, r->values[a]);
+        fputc(',', f);
+      }
+      out_num(o, res->envelope_max);
+      const eqtune_peak *pk[2] = {res->has_peak1 ? &res->peak1 : NULL,
+                                  res->has_peak2 ? &res->peak2 : NULL};
+      for (int p = 0; p < 2; p++) {
+        if (!pk[p]) {
+          fputs(",,,", f);
+          continue;
+        }
+        fputc(',', f); out_num(o, pk[p]->frequency_Hz);
+        fputc(',', f); out_num(o, pk[p]->value);
+        fputc(',', f); out_num(o, pk[p]->position_m);
+      }
+      fputs(r->feasible ? ",true" : ",false", f);
+      for (size_t k = 0; k < nat; k++) {
+        fputc(',', f); out_num(o, ra[k].max);
+        fputc(',', f); out_num(o, ra[k].frequency_Hz);
+      }
+      fputc('\n', f);
+    } else {
+      for (size_t a = 0; a < na; a++) fprintf(f, "%*.6g ", w->width[a], r->values[a]);
+      fprintf(f, "%13.6e", res->envelope_max);
+      const eqtune_peak *pk[2] = {res->has_peak1 ? &res->peak1 : NULL,
+                                  res->has_peak2 ? &res->peak2 : NULL};
+      for (int p = 0; p < 2; p++) {
+        if (pk[p]) fprintf(f, " %9.4f %13.6e %8.3f", pk[p]->frequency_Hz, pk[p]->value, pk[p]->position_m);
+        else fprintf(f, " %9s %13s %8s", "-", "-", "-");
+      }
+      fprintf(f, " %8s", r->feasible ? "yes" : "no");
+      for (size_t k = 0; k < nat; k++) fprintf(f, " %13.6e %9.4f", ra[k].max, ra[k].frequency_Hz);
+      fputc('\n', f);
+    }
+    w->written++;
+  }
+}
+
+static void write_footer(writer *w) {
+  if (w->format == FORMAT_JSON) fputs("\n]}\n", w->o.mem);
+}
+
+/* ---- validation: everything before the first byte of output ------------------------------- */
+
+/* The layout constraints of the optimize section, as optimize uses them (optimize_cmds.c). */
+static eqtune_constraint_spec constraints_of(const eqtune_problem *pb) {
+  const eqtune_optimize_spec *o = &pb->optimize;
+  eqtune_constraint_spec c = eqtune_constraint_spec_default();
+  c.min_gap_m = o->min_gap_m;
+  c.balance_tolerance_m = o->balance_tolerance_m;
+  c.total_mass_kg = o->total_mass_kg;
+  c.keep_out_count = o->keep_out_count;
+  c.keep_out_m = (const double (*)[2])o->keep_out_m;
+  return c;
+}
+
+typedef struct {
+  eqtune_sweep_axis axes[EQTUNE_SWEEP_MAX_AXES];
+  size_t axis_count;
+  double *at;
+  size_t at_count;
+  eqtune_sweep *sweep;
+  int threads;              /* resolved */
+} sweep_job;
+
+static void job_free(sweep_job *j) {
+  for (size_t a = 0; a < j->axis_count; a++) eqtune_sweep_axis_free(&j->axes[a]);
+  free(j->at);
+  eqtune_sweep_destroy(j->sweep);
+}
+
+static int prepare(session *s, sweep_job *j) {
+  const cli_options *opt = &s->opt;
+  const eqtune_problem *pb = s->problem;
+  eqtune_error err;
+  if (opt->vary_count == 0) {
+    error_msg("eqtune sweep: no --vary given, expected at least one --vary TARGET=START:STOP:STEP "
+              "(e.g. --vary eq1.position_m=13.5:20.5:0.5)");
+    return EXIT_USAGE;
+  }
+  if (opt->vary_count > EQTUNE_SWEEP_MAX_AXES) {
+    error_msg("eqtune sweep: --vary given %zu times, expected at most %d varied targets",
+              opt->vary_count, EQTUNE_SWEEP_MAX_AXES);
+    return EXIT_USAGE;
+  }
+  for (size_t a = 0; a < opt->vary_count; a++) {
+    const eqtune_status st = eqtune_sweep_axis_parse(opt->varies[a], &j->axes[a], &err);
+    if (st != EQTUNE_OK) {
+      error_msg("eqtune sweep: --vary %s: %s", opt->varies[a], err.msg);
+      return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
+    }
+    j->axis_count = a + 1;
+  }
+  if (opt->at) {
+    const int rc = parse_list("sweep", "--at", opt->at, 0.0, pb->vehicle.body.length_m,
+                              "positions on the body in m", &j->at, &j->at_count);
+    if (rc) return rc;
+  }
+  eqtune_constraint_spec cons = constraints_of(pb);
+  eqtune_sweep_spec spec = eqtune_sweep_spec_default();
+  spec.vehicle = &pb->vehicle;
+  spec.analysis = &pb->analysis;
+  spec.constraints = pb->optimize.present ? &cons : NULL;
+  spec.axis_count = j->axis_count;
+  spec.axes = j->axes;
+  spec.at_count = j->at_count;
+  spec.at_m = j->at;
+  const eqtune_status st = eqtune_sweep_create(&spec, &j->sweep, &err);
+  if (st != EQTUNE_OK) {
+    error_msg("%s: eqtune sweep: --vary: %s", pb->path, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  j->threads = eqtune_sweep_threads((int)opt->threads);
+  if (opt->threads != 1 && eqtune_sweep_threads(2) == 1 && !opt->quiet)
+    fputs("eqtune: note: this eqtune was built without OpenMP: the sweep runs on one thread\n",
+          stderr);
+  return 0;
+}
+
+/* ---- the run ----------------------------------------------------------------------------- */
+
+/* Where the rows go: stdout, or a temporary file beside `path`, renamed at the end. */
+typedef struct {
+  const char *path;         /* NULL: stdout */
+  char *tmp;
+  FILE *f;
+} destination;
+
+static int open_destination(destination *d, const char *path) {
+  memset(d, 0, sizeof *d);
+  if (!path || strcmp(path, "-") == 0) {
+    d->f = stdout;
+    /* a pipe or file gets big writes; a terminal keeps its line buffering */
+    if (!isatty(STDOUT_FILENO)) setvbuf(stdout, NULL, _IOFBF, 1 << 16);
+    return 0;
+  }
+  d->path = path;
+  const size_t n = strlen(path) + 16;
+  d->tmp = malloc(n);
+  if (!d->tmp) {
+    error_msg("%s: out of memory", path);
+    return EXIT_FAILURE_OTHER;
+  }
+  snprintf(d->tmp, n, "%s.tmpXXXXXX", path);
+  const int fd = mkstemp(d->tmp);
+  if (fd < 0) {
+    error_msg("%s: cannot create: %s", path, strerror(errno));
+    free(d->tmp);
+    d->tmp = NULL;
+    return EXIT_FAILURE_OTHER;
+  }
+  d->f = fdopen(fd, "wb");
+  if (!d->f) {
+    error_msg("%s: cannot create: %s", path, strerror(errno));
+    close(fd);
+    unlink(d->tmp);
+    free(d->tmp);
+    d->tmp = NULL;
+    return EXIT_FAILURE_OTHER;
+  }
+  return 0;
+}
+
+/* Finish: flush and, for a file, close and rename (ok) or close and remove (!ok). A failure
+ * here is reported only when the caller had none to report already. Returns 0 or 1. */
+static int close_destination(destination *d, int ok) {
+  if (!d->path) {
+    if ((fflush(stdout) != 0 || ferror(stdout)) && ok) {
+      error_msg("cannot write to standard output: %s", strerror(errno));
+      return EXIT_FAILURE_OTHER;
+    }
+    return ok ? 0 : EXIT_FAILURE_OTHER;
+  }
+  int saved = 0;
+  if (fflush(d->f) != 0 || ferror(d->f)) saved = errno ? errno : EIO;
+  if (fclose(d->f) != 0 && !saved) saved = errno ? errno : EIO;
+  if (ok && !saved && rename(d->tmp, d->path) != 0) saved = errno;
+  int rc = 0;
+  if (!ok || saved) {
+    unlink(d->tmp);
+    if (ok) error_msg("%s: cannot write: %s", d->path, strerror(saved));
+    rc = EXIT_FAILURE_OTHER;
+  } else {
+    /* mkstemp creates 0600; give the file the usual permissions of a new file */
+    const mode_t mask = umask(0);
+    umask(mask);
+    chmod(d->path, 0666 & ~mask);
+  }
+  free(d->tmp);
+  d->tmp = NULL;
+  return rc;
+}
+
+/* Compute rows [i0, i1) (the part a distributed run would farm out). */
+static eqtune_status compute_block(const sweep_job *j, size_t i0, size_t i1, eqtune_sweep_row *rows,
+                                   eqtune_sweep_at *at, eqtune_error *err) {
+  return eqtune_sweep_eval(j->sweep, i0, i1, j->threads, rows, at, err);
+}
+
+static int run(session *s, sweep_job *j) {
+  const eqtune_sweep *sw = j->sweep;
+  const size_t total = eqtune_sweep_row_count(sw);
+  const size_t nat = eqtune_sweep_at_count(sw);
+  const size_t block = ROWS_PER_THREAD * (size_t)j->threads;
+  eqtune_sweep_row *rows = malloc(block * sizeof *rows);
+  eqtune_sweep_at *at = nat ? malloc(block * nat * sizeof *at) : NULL;
+  if (!rows || (nat && !at)) {
+    free(rows);
+    free(at);
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  install_handlers(); /* before the temporary file exists: a Ctrl-C must not leave it behind */
+  destination d;
+  int rc = open_destination(&d, s->opt.output_path);
+  if (rc) {
+    free(rows);
+    free(at);
+    return rc;
+  }
+  writer w;
+  memset(&w, 0, sizeof w);
+  w.o.mem = d.f;
+  w.format = s->opt.format;
+  w.sweep = sw;
+  const int show = !s->opt.quiet && isatty(STDERR_FILENO);
+  s->progress.what = "sweep, row";
+  clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
+
+  write_header(&w, s->problem);
+  int ok = 1;
+  for (size_t i0 = 0; i0 < total && ok; i0 += block) {
+    const size_t i1 = total - i0 < block ? total : i0 + block;
+    eqtune_error err;
+    if (compute_block(j, i0, i1, rows, at, &err) != EQTUNE_OK) {
+      progress_end(&s->progress);
+      error_msg("%s: %s%s", s->problem->path, err.msg,
+                d.path ? "" : " (the output on standard output is incomplete)");
+      ok = 0;
+      break;
+    }
+    write_rows(&w, i1 - i0, rows, at);
+    if (ferror(d.f)) {
+      progress_end(&s->progress);
+      if (d.path) error_msg("%s: cannot write: %s", d.path, strerror(errno));
+      else error_msg("cannot write to standard output: %s", strerror(errno));
+      ok = 0;
+      break;
+    }
+    if (show) progress_cb(&s->progress, i1, total);
+    if (stop_requested && i1 < total) {
+      progress_end(&s->progress);
+      if (d.path)
+        error_msg("sweep interrupted after %zu of %zu rows: %s not written", i1, total, d.path);
+      else
+        error_msg("sweep interrupted after %zu of %zu rows: the output on standard output is "
+                  "incomplete", i1, total);
+      ok = 0;
+    }
+  }
+  if (ok) {
+    write_footer(&w);
+    progress_end(&s->progress);
+  }
+  rc = close_destination(&d, ok);
+  free(rows);
+  free(at);
+  return rc;
+}
+
+int cmd_sweep(int argc, char **argv) {
+  session s;
+  int rc = session_begin_ext(&s, argc, argv, &SWEEP_INFO, ALLOW_VARY | ALLOW_THREADS);
+  if (rc >= 0) {
+    session_end(&s);
+    return rc;
+  }
+  sweep_job j;
+  memset(&j, 0, sizeof j);
+  rc = prepare(&s, &j);
+  if (rc == 0) rc = run(&s, &j);
+  job_free(&j);
+  session_end(&s);
+  return rc;
+}
