@@ -22,6 +22,43 @@ void output_discard(output *o) {
   o->buf = NULL;
 }
 
+char *output_write_temporary(const char *path, const char *buf, size_t len, char *msg,
+                             size_t msg_size) {
+  const mode_t mask = umask(0);
+  umask(mask);
+  const mode_t mode = 0666 & ~mask;
+  const size_t n = strlen(path) + sizeof ".tmpXXXXXX";
+  char *tmp = malloc(n);
+  if (!tmp) {
+    snprintf(msg, msg_size, "%s: out of memory", path);
+    return NULL;
+  }
+  snprintf(tmp, n, "%s.tmpXXXXXX", path);
+  const int fd = mkstemp(tmp);
+  if (fd < 0) {
+    snprintf(msg, msg_size, "%s: cannot create: %s", path, strerror(errno));
+    free(tmp);
+    return NULL;
+  }
+  /* mkstemp creates 0600; give the file the permissions of any new file */
+  int ok = fchmod(fd, mode) == 0;
+  FILE *f = ok ? fdopen(fd, "wb") : NULL;
+  ok = f && fwrite(buf, 1, len, f) == len && fflush(f) == 0;
+  int saved = errno;
+  if (f) {
+    if (fclose(f) != 0 && ok) ok = 0, saved = errno;
+  } else {
+    close(fd);
+  }
+  if (!ok) {
+    snprintf(msg, msg_size, "%s: cannot write: %s", path, strerror(saved));
+    unlink(tmp);
+    free(tmp);
+    return NULL;
+  }
+  return tmp;
+}
+
 int output_commit(output *o, const char *path, char *msg, size_t msg_size) {
   if (fclose(o->mem) != 0) {
     o->mem = NULL;
@@ -37,37 +74,18 @@ int output_commit(output *o, const char *path, char *msg, size_t msg_size) {
       rc = -1;
     }
   } else {
-    /* temporary file in the same directory, then rename: readers never see half a file */
-    const size_t n = strlen(path) + 16;
-    char *tmp = malloc(n);
+    /* a temporary file in the same directory, then rename: readers never see half a file */
+    char *tmp = output_write_temporary(path, o->buf, o->len, msg, msg_size);
     if (!tmp) {
-      snprintf(msg, msg_size, "%s: out of memory", path);
-      output_discard(o);
-      return -1;
-    }
-    snprintf(tmp, n, "%s.tmpXXXXXX", path);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-      snprintf(msg, msg_size, "%s: cannot create: %s", path, strerror(errno));
       rc = -1;
     } else {
-      FILE *f = fdopen(fd, "wb");
-      int ok = f && fwrite(o->buf, 1, o->len, f) == o->len && fflush(f) == 0;
-      int saved = errno;
-      if (f) { if (fclose(f) != 0) ok = 0; } else close(fd);
-      if (ok && rename(tmp, path) != 0) { ok = 0; saved = errno; }
-      if (!ok) {
-        snprintf(msg, msg_size, "%s: cannot write: %s", path, strerror(saved));
+      if (rename(tmp, path) != 0) {
+        snprintf(msg, msg_size, "%s: cannot write: %s", path, strerror(errno));
         unlink(tmp);
         rc = -1;
-      } else {
-        /* mkstemp creates 0600; give the file the usual permissions of a new file */
-        mode_t mask = umask(0);
-        umask(mask);
-        chmod(path, 0666 & ~mask);
       }
+      free(tmp);
     }
-    free(tmp);
   }
   free(o->buf);
   o->buf = NULL;

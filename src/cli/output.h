@@ -22,6 +22,12 @@ int output_open(output *o);
 int output_commit(output *o, const char *path, char *msg, size_t msg_size);
 void output_discard(output *o);
 
+/* Write buf into a new temporary file beside `path` (path.tmpXXXXXX, with the permissions of
+ * any new file, not mkstemp's 0600); returns its name (free it) for the caller to rename over
+ * `path`, or NULL with a message and nothing left behind. */
+char *output_write_temporary(const char *path, const char *buf, size_t len, char *msg,
+                             size_t msg_size);
+
 /* Shortest round-trip decimal for a finite double; "null" for NaN/Inf (never expected). */
 void format_number(char *buf, size_t size, double x);
 void out_num(output *o, double x);

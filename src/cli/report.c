@@ -768,41 +768,6 @@ static int prepare_dir(const char *dir, char *msg, size_t msg_size) {
   return 0;
 }
 
-/* Write buf to a new temporary beside `path`; returns its name (to free), or NULL with msg. */
-static char *write_temporary(const char *path, const char *buf, size_t len, mode_t mode,
-                             char *msg, size_t msg_size) {
-  const size_t n = strlen(path) + sizeof ".tmpXXXXXX";
-  char *tmp = malloc(n);
-  if (!tmp) {
-    set_msg(msg, msg_size, "%s: out of memory", path);
-    return NULL;
-  }
-  snprintf(tmp, n, "%s.tmpXXXXXX", path);
-  const int fd = mkstemp(tmp);
-  if (fd < 0) {
-    set_msg(msg, msg_size, "%s: cannot create: %s", path, strerror(errno));
-    free(tmp);
-    return NULL;
-  }
-  /* mkstemp creates 0600; give the file the permissions of any new file */
-  int ok = fchmod(fd, mode) == 0;
-  FILE *f = ok ? fdopen(fd, "wb") : NULL;
-  ok = f && fwrite(buf, 1, len, f) == len && fflush(f) == 0;
-  int saved = errno;
-  if (f) {
-    if (fclose(f) != 0 && ok) ok = 0, saved = errno;
-  } else {
-    close(fd);
-  }
-  if (!ok) {
-    set_msg(msg, msg_size, "%s: cannot write: %s", path, strerror(saved));
-    unlink(tmp);
-    free(tmp);
-    return NULL;
-  }
-  return tmp;
-}
-
 int report_write(const char *dir, const report_input *in, char *msg, size_t msg_size) {
   if (!dir || !dir[0]) {
     set_msg(msg, msg_size, "report: found an empty directory name, expected a path");
@@ -848,14 +813,12 @@ int report_write(const char *dir, const report_input *in, char *msg, size_t msg_
   }
 
   if (prepare_dir(dir, msg, msg_size) != 0) goto done;
-  const mode_t mask = umask(0);
-  umask(mask);
   for (int d = 0; d < ndocs; d++) {
     if (!(path[d] = join(dir, doc_names[d]))) {
       set_msg(msg, msg_size, "%s: out of memory", dir);
       goto done;
     }
-    if (!(tmp[d] = write_temporary(path[d], buf[d], len[d], 0666 & ~mask, msg, msg_size)))
+    if (!(tmp[d] = output_write_temporary(path[d], buf[d], len[d], msg, msg_size)))
       goto done;
   }
   for (int d = 0; d < ndocs; d++) {
