@@ -90,10 +90,24 @@ add_executable(eqtune_cli
   src/cli/commands.c
   src/cli/optimize_cmds.c
   src/cli/sweep_cmd.c
+  src/cli/mpi_support.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)
 target_include_directories(eqtune_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eqtune_cli PRIVATE eqtune)
+
+# Sweeps over many machines (issue 4): `mpirun -n N eqtune sweep ...` splits the grid over the
+# ranks (docs/cli.md, MPI). Only the command links MPI; the library stays MPI-free.
+option(EQTUNE_MPI "Build eqtune sweep for mpirun (needs an MPI: Open MPI from Debian)" OFF)
+if(EQTUNE_MPI)
+  find_package(MPI COMPONENTS C)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "EQTUNE_MPI=ON needs MPI for C: install it with "
+                        "`apt-get install libopenmpi-dev openmpi-bin`")
+  endif()
+  target_link_libraries(eqtune_cli PRIVATE MPI::MPI_C)
+  target_compile_definitions(eqtune_cli PRIVATE EQTUNE_HAVE_MPI)
+endif()
 
 if(EQTUNE_BUILD_TESTS)
   enable_testing()

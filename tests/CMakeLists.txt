@@ -69,3 +69,13 @@ add_executable(eqtune_bench_sweep bench/bench_sweep.c)
 target_link_libraries(eqtune_bench_sweep PRIVATE eqtune)
 target_compile_definitions(eqtune_bench_sweep PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(eqtune_bench_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+
+# mpi
+if(EQTUNE_MPI)
+  # mpirun -n 3 against the serial run of the same binary (tests/mpi_sweep_test.sh)
+  find_program(BASH_PROGRAM bash REQUIRED)
+  add_test(NAME mpi_sweep
+           COMMAND ${BASH_PROGRAM} ${CMAKE_CURRENT_SOURCE_DIR}/mpi_sweep_test.sh
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi_sweep PROPERTIES TIMEOUT 300)
+endif()

@@ -1,9 +1,12 @@
 /* eqtune: where to put the equipment under a car body and how stiffly to suspend it.
- * The command-line entry point: dispatches to the commands of commands.c. */
+ * The command-line entry point: dispatches to the commands of commands.c. Under mpirun (an
+ * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid; any other command runs
+ * on rank 0 only, and every rank exits with rank 0's status (mpi_support.h). */
 #include <stdio.h>
 #include <string.h>
 
 #include "cli/commands.h"
+#include "cli/mpi_support.h"
 #include "eqtune/error.h"
 
 static void usage(FILE *f) {
@@ -14,7 +17,7 @@ static void usage(FILE *f) {
   fputs("\n'eqtune COMMAND --help' describes each command; docs/cli.md has them all.\n", f);
 }
 
-int main(int argc, char **argv) {
+static int dispatch(int argc, char **argv) {
   if (argc < 2) {
     usage(stderr);
     return EXIT_USAGE;
@@ -35,4 +38,11 @@ int main(int argc, char **argv) {
     fprintf(stderr, "%s%s", i ? ", " : "", eqtune_commands[i].name);
   fputs("; see eqtune --help)\n", stderr);
   return EXIT_USAGE;
+}
+
+int main(int argc, char **argv) {
+  cli_mpi_init(&argc, &argv);
+  const int everywhere = argc >= 2 && strcmp(argv[1], "sweep") == 0;
+  const int rc = everywhere || cli_mpi_rank() == 0 ? dispatch(argc, argv) : EXIT_OK;
+  return cli_mpi_finish(rc);
 }

@@ -9,8 +9,9 @@
  * threads. With --output the rows go to a temporary file beside FILE that is renamed when the
  * last row is written and removed on any failure: the file is written whole or not at all.
  *
- * compute_block and write_rows are separate so that a distributed run (MPI, issue 4 item 3)
- * can compute blocks on other ranks and hand them to the same writer on rank 0. */
+ * compute_block and write_rows are separate so that a distributed run (MPI, issue 4 item 3,
+ * "many ranks" below) computes blocks on other ranks and hands them to the same writer on
+ * rank 0. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
 #include <math.h>
@@ -21,6 +22,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "cli/mpi_support.h"
 #include "cli/session.h"
 #include "eqtune/sweep.h"
 
@@ -377,94 +379,249 @@ static int close_destination(destination *d, int ok) {
   return rc;
 }
 
-/* Compute rows [i0, i1) (the part a distributed run would farm out). */
+/* Compute rows [i0, i1) (the part a distributed run farms out). */
 static eqtune_status compute_block(const sweep_job *j, size_t i0, size_t i1, eqtune_sweep_row *rows,
                                    eqtune_sweep_at *at, eqtune_error *err) {
   return eqtune_sweep_eval(j->sweep, i0, i1, j->threads, rows, at, err);
 }
 
-static int run(session *s, sweep_job *j) {
-  const eqtune_sweep *sw = j->sweep;
-  const size_t total = eqtune_sweep_row_count(sw);
-  const size_t nat = eqtune_sweep_at_count(sw);
-  const size_t block = ROWS_PER_THREAD * (size_t)j->threads;
-  eqtune_sweep_row *rows = malloc(block * sizeof *rows);
-  eqtune_sweep_at *at = nat ? malloc(block * nat * sizeof *at) : NULL;
-  if (!rows || (nat && !at)) {
-    free(rows);
-    free(at);
+/* ---- many ranks (MPI, -DEQTUNE_MPI=ON, issue 4 item 3) -------------------------------------
+ *
+ * Under mpirun with N > 1 ranks every rank runs this command on the same arguments and builds
+ * the same sweep (creation is deterministic, sweep.h). The grid is cut into blocks of B rows as
+ * in the serial run, B taken from rank 0 (--threads 0 may resolve differently on each machine);
+ * the blocks go round-robin: in round k, rank r computes block k·N + r (on its --threads
+ * threads) and sends it to rank 0, which writes its own block and then receives and writes the
+ * others in rank order, i.e. in grid order, through the writer of the serial run: the bytes are
+ * the serial ones. After every round the ranks agree (one MPI_Allreduce) whether to go on, so a
+ * failing row, a write error or a Ctrl-C on any rank stops all of them after the same round;
+ * rank 0 keeps one block in memory, the others one each.
+ *
+ * Failures before the first row: every rank validates the same input and decides alike; the
+ * ranks then compare their decisions (agree) so that one rank's different view (a problem file
+ * missing on its machine, memory) stops all of them instead of leaving them waiting. Only rank
+ * 0 prints (the other ranks' stderr is /dev/null, mpi_support.h); every rank exits with rank
+ * 0's status. */
+
+typedef struct {
+  int rc;                   /* -1: ready, else the exit status this rank stopped with */
+  int unused;               /* zeroed: the struct goes out as bytes */
+  unsigned long long rows;  /* the grid size this rank built (0 if none) */
+  unsigned long long block; /* rows per block this rank would use */
+} rank_state;
+
+/* Compare every rank's state; returns -1 when all are ready (and sets *block to rank 0's),
+ * else the status to stop with, after rank 0 has said why when it was another rank's doing. */
+static int agree(int rc, const sweep_job *j, size_t *block, const char *stage) {
+  const int n = cli_mpi_size(), me = cli_mpi_rank();
+  rank_state mine, *all = malloc((size_t)n * sizeof *all);
+  if (!all) {
+    /* this rank cannot take part in the decision; stopping alone would leave the rest waiting */
+    error_msg("out of memory");
+    cli_mpi_abort(EXIT_FAILURE_OTHER);
+  }
+  memset(&mine, 0, sizeof mine);
+  mine.rc = rc;
+  mine.rows = j->sweep ? eqtune_sweep_row_count(j->sweep) : 0;
+  mine.block = *block;
+  cli_mpi_allgather(&mine, all, sizeof mine);
+  int out = all[0].rc;
+  if (out < 0) {
+    for (int r = 1; r < n && out < 0; r++) {
+      if (all[r].rc >= 0) {
+        out = all[r].rc;
+        if (me == 0)
+          error_msg("eqtune sweep: rank %d of %d stopped %s with exit status %d where rank 0 "
+                    "went on (its messages are not shown): every rank must read the same "
+                    "problem file (a path every machine sees; not '-': stdin reaches rank 0 "
+                    "only) and have the memory for a block", r, n, stage, out);
+      } else if (all[r].rows != all[0].rows) {
+        out = EXIT_FAILURE_OTHER;
+        if (me == 0)
+          error_msg("eqtune sweep: rank %d of %d built a grid of %llu rows, rank 0 one of %llu: "
+                    "the problem file differs between the machines", r, n, all[r].rows,
+                    all[0].rows);
+      }
+    }
+  }
+  if (out < 0) *block = (size_t)all[0].block;
+  free(all);
+  return out;
+}
+
+/* What rank r sends rank 0 before each block: whether the block was computed, and if not why. */
+typedef struct {
+  eqtune_status status;
+  eqtune_error err;
+} block_header;
+
+/* ---- the run ----------------------------------------------------------------------------- */
+
+/* Buffers and destination of a run, set up before the first row (run_begin) so that a failure
+ * there is known, on every rank, before anything is written. */
+typedef struct {
+  size_t block;             /* rows per block */
+  eqtune_sweep_row *rows;   /* [block] */
+  eqtune_sweep_at *at;      /* [block · at_count], NULL without --at */
+  destination d;            /* rank 0 only */
+  int open;                 /* d is open */
+} run_state;
+
+static void run_free(run_state *r) {
+  free(r->rows);
+  free(r->at);
+  r->rows = NULL;
+  r->at = NULL;
+}
+
+/* Allocate and open the destination (rank 0). Returns -1 when ready, else the exit status. */
+static int run_begin(session *s, const sweep_job *j, run_state *r) {
+  const size_t nat = eqtune_sweep_at_count(j->sweep);
+  r->rows = malloc(r->block * sizeof *r->rows);
+  r->at = nat ? malloc(r->block * nat * sizeof *r->at) : NULL;
+  if (!r->rows || (nat && !r->at)) {
+    run_free(r);
     error_msg("out of memory");
     return EXIT_FAILURE_OTHER;
   }
   install_handlers(); /* before the temporary file exists: a Ctrl-C must not leave it behind */
-  destination d;
-  int rc = open_destination(&d, s->opt.output_path);
-  if (rc) {
-    free(rows);
-    free(at);
-    return rc;
+  if (cli_mpi_rank() == 0) {
+    const int rc = open_destination(&r->d, s->opt.output_path);
+    if (rc) {
+      run_free(r);
+      return rc;
+    }
+    r->open = 1;
   }
+  return -1;
+}
+
+/* Abandon a run that run_begin readied (another rank failed): no output, no file. */
+static void run_abandon(run_state *r) {
+  if (r->open) close_destination(&r->d, 0);
+  r->open = 0;
+  run_free(r);
+}
+
+static int run(session *s, const sweep_job *j, run_state *r) {
+  const eqtune_sweep *sw = j->sweep;
+  const size_t total = eqtune_sweep_row_count(sw);
+  const size_t nat = eqtune_sweep_at_count(sw);
+  const size_t block = r->block;
+  const size_t nblocks = total / block + (total % block != 0);
+  const int n_ranks = cli_mpi_size(), me = cli_mpi_rank();
+  destination *d = &r->d;
   writer w;
   memset(&w, 0, sizeof w);
-  w.o.mem = d.f;
-  w.format = s->opt.format;
-  w.sweep = sw;
-  const int show = !s->opt.quiet && isatty(STDERR_FILENO);
-  s->progress.what = "sweep, row";
-  clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
-
-  write_header(&w, s->problem);
+  const int show = me == 0 && !s->opt.quiet && isatty(STDERR_FILENO);
+  if (me == 0) {
+    w.o.mem = d->f;
+    w.format = s->opt.format;
+    w.sweep = sw;
+    s->progress.what = "sweep, row";
+    clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
+    write_header(&w, s->problem);
+  }
   int ok = 1;
-  for (size_t i0 = 0; i0 < total && ok; i0 += block) {
-    const size_t i1 = total - i0 < block ? total : i0 + block;
-    eqtune_error err;
-    if (compute_block(j, i0, i1, rows, at, &err) != EQTUNE_OK) {
-      progress_end(&s->progress);
-      error_msg("%s: %s%s", s->problem->path, err.msg,
-                d.path ? "" : " (the output on standard output is incomplete)");
-      ok = 0;
-      break;
+  for (size_t round = 0; round * (size_t)n_ranks < nblocks; round++) {
+    /* this rank's block of the round */
+    const size_t b = round * (size_t)n_ranks + (size_t)me;
+    block_header mine;
+    memset(&mine, 0, sizeof mine);
+    if (b < nblocks) {
+      const size_t i0 = b * block, i1 = total - i0 < block ? total : i0 + block;
+      mine.status = compute_block(j, i0, i1, r->rows, r->at, &mine.err);
+      if (me > 0) {
+        cli_mpi_send(0, &mine, sizeof mine);
+        if (mine.status == EQTUNE_OK) {
+          cli_mpi_send(0, r->rows, (i1 - i0) * sizeof *r->rows);
+          if (nat) cli_mpi_send(0, r->at, (i1 - i0) * nat * sizeof *r->at);
+        }
+      }
     }
-    write_rows(&w, i1 - i0, rows, at);
-    if (ferror(d.f)) {
-      progress_end(&s->progress);
-      if (d.path) error_msg("%s: cannot write: %s", d.path, strerror(errno));
-      else error_msg("cannot write to standard output: %s", strerror(errno));
-      ok = 0;
-      break;
+    if (me == 0) {
+      /* the round's blocks in grid order: rank 0's own, then those of ranks 1, 2, ...; all
+       * of them are received even after a failure, so that no rank waits in a send */
+      for (int q = 0; q < n_ranks && round * (size_t)n_ranks + (size_t)q < nblocks; q++) {
+        const size_t i0 = (round * (size_t)n_ranks + (size_t)q) * block;
+        const size_t i1 = total - i0 < block ? total : i0 + block;
+        block_header h = mine;
+        if (q > 0) {
+          cli_mpi_recv(q, &h, sizeof h);
+          if (h.status == EQTUNE_OK) {
+            cli_mpi_recv(q, r->rows, (i1 - i0) * sizeof *r->rows);
+            if (nat) cli_mpi_recv(q, r->at, (i1 - i0) * nat * sizeof *r->at);
+          }
+        }
+        if (!ok) continue;
+        if (h.status != EQTUNE_OK) {
+          progress_end(&s->progress);
+          error_msg("%s: %s%s", s->problem->path, h.err.msg,
+                    d->path ? "" : " (the output on standard output is incomplete)");
+          ok = 0;
+          continue;
+        }
+        write_rows(&w, i1 - i0, r->rows, r->at);
+        if (ferror(d->f)) {
+          progress_end(&s->progress);
+          if (d->path) error_msg("%s: cannot write: %s", d->path, strerror(errno));
+          else error_msg("cannot write to standard output: %s", strerror(errno));
+          ok = 0;
+          continue;
+        }
+        if (show) progress_cb(&s->progress, i1, total);
+      }
     }
-    if (show) progress_cb(&s->progress, i1, total);
-    if (stop_requested && i1 < total) {
+    /* go on only if every rank can: a failure on rank 0 or a Ctrl-C on any rank stops all */
+    const int stop = cli_mpi_max(!ok || stop_requested);
+    if (stop && ok && me == 0 && w.written < total) {
       progress_end(&s->progress);
-      if (d.path)
-        error_msg("sweep interrupted after %zu of %zu rows: %s not written", i1, total, d.path);
+      if (d->path)
+        error_msg("sweep interrupted after %zu of %zu rows: %s not written", w.written, total,
+                  d->path);
       else
         error_msg("sweep interrupted after %zu of %zu rows: the output on standard output is "
-                  "incomplete", i1, total);
+                  "incomplete", w.written, total);
       ok = 0;
     }
+    if (stop) break;
   }
-  if (ok) {
-    write_footer(&w);
-    progress_end(&s->progress);
+  int rc = 0;
+  if (me == 0) {
+    if (ok) {
+      write_footer(&w);
+      progress_end(&s->progress);
+    }
+    rc = close_destination(d, ok);
+    r->open = 0;
+  } else {
+    rc = ok ? 0 : EXIT_FAILURE_OTHER; /* not used: every rank exits with rank 0's status */
   }
-  rc = close_destination(&d, ok);
-  free(rows);
-  free(at);
+  run_free(r);
   return rc;
 }
 
 int cmd_sweep(int argc, char **argv) {
   session s;
+  const int distributed = cli_mpi_size() > 1;
   int rc = session_begin_ext(&s, argc, argv, &SWEEP_INFO, ALLOW_VARY | ALLOW_THREADS);
-  if (rc >= 0) {
-    session_end(&s);
-    return rc;
-  }
   sweep_job j;
   memset(&j, 0, sizeof j);
-  rc = prepare(&s, &j);
-  if (rc == 0) rc = run(&s, &j);
+  if (rc < 0) {
+    rc = prepare(&s, &j);
+    if (rc == 0) rc = -1;
+  }
+  run_state r;
+  memset(&r, 0, sizeof r);
+  r.block = ROWS_PER_THREAD * (size_t)(j.threads > 0 ? j.threads : 1);
+  if (distributed) rc = agree(rc, &j, &r.block, "validating the input");
+  if (rc < 0) rc = run_begin(&s, &j, &r);
+  if (distributed) {
+    const int was = rc;
+    rc = agree(rc, &j, &r.block, "setting up its block buffers");
+    if (was < 0 && rc >= 0) run_abandon(&r);
+  }
+  if (rc < 0) rc = run(&s, &j, &r);
   job_free(&j);
   session_end(&s);
   return rc;

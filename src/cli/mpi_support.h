@@ -1,0 +1,46 @@
+/* The command line's use of MPI (issue 4 item 3): only the CLI links MPI, the library stays
+ * MPI-free. Without EQTUNE_HAVE_MPI (the normal build) every function here is a stub of a
+ * run with one rank, so callers need no #ifdef.
+ *
+ * A run is distributed when the program was started by an MPI launcher (mpirun, srun: its
+ * environment variables are set) with more than one rank. Started any other way, MPI is not
+ * initialised at all (Open MPI's singleton start costs half a second and spawns a daemon), and
+ * the MPI build behaves exactly as the normal one; mpirun -n 1 does too.
+ *
+ * In a distributed run the ranks other than 0 write nothing: their stdout and stderr are sent to
+ * /dev/null by cli_mpi_init, so that messages of the validation that every rank repeats appear
+ * once (rank 0's). Only `sweep` spreads its work over the ranks; every other command runs on rank
+ * 0 alone while the other ranks wait (asleep, not spinning) for its exit status. Every rank exits
+ * with rank 0's status (cli_mpi_finish). */
+#ifndef EQTUNE_CLI_MPI_SUPPORT_H
+#define EQTUNE_CLI_MPI_SUPPORT_H
+
+#include <stddef.h>
+
+/* Initialise MPI when started by a launcher; silence the output of ranks > 0 when distributed.
+ * Call first thing in main. Exits with status 1 (and a message) if MPI_Init fails. */
+void cli_mpi_init(int *argc, char ***argv);
+
+/* This process' rank and the number of ranks: 0 and 1 when not distributed. */
+int cli_mpi_rank(void);
+int cli_mpi_size(void);
+
+/* Finish: in a distributed run, give every rank rank 0's `status` (rank 0 passes its own; the
+ * others wait for it without spinning), then MPI_Finalize. Returns the status to exit with. */
+int cli_mpi_finish(int status);
+
+/* Collectives and messages of raw bytes over all ranks (distributed runs only; every call must
+ * be made by the ranks in the same order). They abort the MPI job on an MPI error: MPI's default
+ * error handler does the same, and a rank that returned could only leave the others waiting. */
+
+/* End the whole job (every rank) with `status`: MPI_Abort. */
+_Noreturn void cli_mpi_abort(int status);
+/* Every rank's `n` bytes at `mine`, gathered in rank order into all[size · n] on every rank. */
+void cli_mpi_allgather(const void *mine, void *all, size_t n);
+/* The largest `value` of all ranks, on every rank. */
+int cli_mpi_max(int value);
+/* Send / receive `n` bytes (any size: sent in pieces of at most 1 GiB) to / from `rank`. */
+void cli_mpi_send(int rank, const void *buf, size_t n);
+void cli_mpi_recv(int rank, void *buf, size_t n);
+
+#endif
