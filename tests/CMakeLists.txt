@@ -79,3 +79,11 @@ if(EQTUNE_MPI)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi_sweep PROPERTIES TIMEOUT 300)
 endif()
+
+# the paper's trends (examples/paper/check_trends.py) on coarse grids
+if(Python3_Interpreter_FOUND)
+  add_test(NAME paper_trends
+           COMMAND bash ${PROJECT_SOURCE_DIR}/examples/paper/run-all.sh --quick
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick $<TARGET_FILE:eqtune_cli>)
+  set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
+endif()
