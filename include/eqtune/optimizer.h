@@ -35,6 +35,8 @@ typedef enum {
 } eqtune_param;
 
 const char *eqtune_param_name(eqtune_param p); /* "position_m", ... */
+/* The field of `unit` that parameter p sets (p < EQTUNE_PARAM_COUNT). */
+double *eqtune_equipment_param(eqtune_equipment *unit, eqtune_param p);
 
 typedef struct {
   char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */

@@ -12,23 +12,6 @@
 #include "eqtune/objective.h"
 #include "eqtune/optimizer.h"
 
-/* Ctrl-C asks the search to stop and report the best design so far. The flag is the one piece
- * of global state: a signal handler can reach nothing else. */
-static volatile sig_atomic_t interrupt_requested = 0;
-
-static void on_sigint(int sig) {
-  (void)sig;
-  interrupt_requested = 1;
-}
-
-static void install_sigint(void) {
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_sigint;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-}
-
 typedef struct {
   progress_state *state;
   long max_evaluations;
@@ -68,7 +51,7 @@ static int settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_sett
   s->max_evaluations = o->max_evaluations;
   s->max_time_s = o->max_time_s;
   s->seed = o->seed;
-  s->stop = &interrupt_requested;
+  s->stop = &cli_stop_requested;
   return 0;
 }
 
@@ -205,7 +188,7 @@ static int opt_begin(opt_session *os, int argc, char **argv, const command_info 
     os->set.progress = opt_progress_cb;
     os->set.progress_user = &os->progress;
   }
-  install_sigint();
+  cli_install_stop_handlers();
   return -1;
 }
 
@@ -887,7 +870,7 @@ int cmd_whatif(int argc, char **argv) {
     os.set.progress = opt_progress_cb;
     os.set.progress_user = &os.progress;
   }
-  install_sigint();
+  cli_install_stop_handlers();
   if ((rc = whatif_side_run(&os, before, os.s.opt.optimize, &wb)) != 0) goto done;
   if ((rc = whatif_side_run(&os, after, os.s.opt.optimize, &wa)) != 0) goto done;
   const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";

@@ -6,6 +6,7 @@
 #include <errno.h>
 #include <getopt.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,6 +32,22 @@ void error_msg(const char *fmt, ...) {
 }
 
 /* ---- options shared by the commands -------------------------------------------------- */
+
+volatile sig_atomic_t cli_stop_requested = 0;
+
+static void on_stop_signal(int sig) {
+  (void)sig;
+  cli_stop_requested = 1;
+}
+
+void cli_install_stop_handlers(void) {
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, NULL);
+  sigaction(SIGTERM, &sa, NULL);
+}
 
 void print_help(FILE *f, const command_info *ci) {
   /* extra_help: the command's own option lines, then (after a blank line) notes */

@@ -2,6 +2,7 @@
 #ifndef EQTUNE_CLI_SESSION_H
 #define EQTUNE_CLI_SESSION_H
 
+#include <signal.h>
 #include <stdio.h>
 #include <time.h>
 
@@ -64,6 +65,12 @@ typedef struct {
 __attribute__((format(printf, 1, 2)))
 #endif
 void error_msg(const char *fmt, ...);
+
+/* Ctrl-C (SIGINT) and SIGTERM set cli_stop_requested: long commands (optimize, sweep) stop
+ * cleanly and report what they have. The flag is the CLI's one piece of global state: a signal
+ * handler can reach nothing else. */
+extern volatile sig_atomic_t cli_stop_requested;
+void cli_install_stop_handlers(void);
 void print_help(FILE *f, const command_info *ci);
 /* 0 on success, EXIT_USAGE after printing a message; *done set after --help. */
 int parse_options(int argc, char **argv, const command_info *ci, cli_options *o, int *done);

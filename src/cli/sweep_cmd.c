@@ -52,23 +52,6 @@ static const command_info SWEEP_INFO = {
     "           --vary '*.frequency_Hz=6,8,10' --format csv --threads 0\n",
     1, 0, 0, 0, 0, 0};
 
-/* Ctrl-C (and SIGTERM) ask the sweep to stop after the current block. The flag is the one piece
- * of global state: a signal handler can reach nothing else. */
-static volatile sig_atomic_t stop_requested = 0;
-
-static void on_signal(int sig) {
-  (void)sig;
-  stop_requested = 1;
-}
-
-static void install_handlers(void) {
-  struct sigaction sa;
-  memset(&sa, 0, sizeof sa);
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
-}
 
 /* ---- the streamed document ----------------------------------------------------------------- */
 
@@ -484,7 +467,7 @@ static int run_begin(session *s, const sweep_job *j, run_state *r) {
     error_msg("out of memory");
     return EXIT_FAILURE_OTHER;
   }
-  install_handlers(); /* before the temporary file exists: a Ctrl-C must not leave it behind */
+  cli_install_stop_handlers(); /* before the temporary file exists: a Ctrl-C must not leave it behind */
   if (cli_mpi_rank() == 0) {
     const int rc = open_destination(&r->d, s->opt.output_path);
     if (rc) {
@@ -573,7 +556,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
       }
     }
     /* go on only if every rank can: a failure on rank 0 or a Ctrl-C on any rank stops all */
-    const int stop = cli_mpi_max(!ok || stop_requested);
+    const int stop = cli_mpi_max(!ok || cli_stop_requested);
     if (stop && ok && me == 0 && w.written < total) {
       progress_end(&s->progress);
       if (d->path)

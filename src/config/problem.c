@@ -1131,17 +1131,14 @@ static int read_analysis(const section *top, eqtune_analysis *a) {
 
 /* ---- optimize ------------------------------------------------------------------------------ */
 
-enum { PARAM_POSITION, PARAM_MASS, PARAM_FREQUENCY, PARAM_DAMPING, PARAM_COUNT };
-static const char *const PARAM_NAMES[PARAM_COUNT] = {"position_m", "mass_kg", "frequency_Hz",
-                                                     "damping_ratio"};
+/* the design parameters, spelled as in targets (optimizer.h) */
+enum { PARAM_POSITION = EQTUNE_PARAM_POSITION, PARAM_MASS = EQTUNE_PARAM_MASS,
+       PARAM_FREQUENCY = EQTUNE_PARAM_FREQUENCY, PARAM_DAMPING = EQTUNE_PARAM_DAMPING,
+       PARAM_COUNT = EQTUNE_PARAM_COUNT };
+#define PARAM_NAME(p) eqtune_param_name((eqtune_param)(p))
 
 static double *param_field(eqtune_equipment *e, int param) {
-  switch (param) {
-  case PARAM_POSITION: return &e->position_m;
-  case PARAM_MASS: return &e->mass_kg;
-  case PARAM_FREQUENCY: return &e->frequency_Hz;
-  default: return &e->damping_ratio;
-  }
+  return eqtune_equipment_param(e, (eqtune_param)param);
 }
 
 static int find_unit_index(const eqtune_vehicle *v, const char *name, size_t len) {
@@ -1175,7 +1172,7 @@ static int parse_target(const section *var, const eqtune_vehicle *v, const char 
     return sec_fail(var, "target", found,
                     "NAME.param, *.param or NAME1,NAME2.param with param one of position_m, "
                     "mass_kg, frequency_Hz, damping_ratio");
-  for (*param = 0; *param < PARAM_COUNT && strcmp(dot + 1, PARAM_NAMES[*param]) != 0; ++*param) {
+  for (*param = 0; *param < PARAM_COUNT && strcmp(dot + 1, PARAM_NAME(*param)) != 0; ++*param) {
   }
   if (*param == PARAM_COUNT)
     return sec_fail(var, "target", found,
@@ -1218,7 +1215,7 @@ static int parse_target(const section *var, const eqtune_vehicle *v, const char 
     if (elastic_only && v->equipment[u].mount != EQTUNE_MOUNT_ELASTIC)
       return sec_fail(var, "target", found,
                       "elastic units for %s (%s is rigid; the elastic ones are %s)",
-                      PARAM_NAMES[*param], v->equipment[u].name, units);
+                      PARAM_NAME(*param), v->equipment[u].name, units);
     hit[u] = 1;
     p = comma ? comma + 1 : dot;
     if (comma && p == dot)
@@ -1312,7 +1309,7 @@ static int read_variables(const section *opt, eqtune_problem *p) {
         sec_fail(&vs, "target", found,
                  "a parameter no other variable sets (%s.%s is already set by "
                  "optimize.variables.[%d])",
-                 v->equipment[u].name, PARAM_NAMES[param], *who - 1);
+                 v->equipment[u].name, PARAM_NAME(param), *who - 1);
         goto done;
       }
       *who = (int)i + 1;

@@ -133,7 +133,7 @@ const size_t *eqtune_design_units(const eqtune_design *d, size_t i, size_t *coun
 }
 const eqtune_vehicle *eqtune_design_base(const eqtune_design *d) { return &d->base; }
 
-static double *param_field(eqtune_equipment *e, eqtune_param p) {
+double *eqtune_equipment_param(eqtune_equipment *e, eqtune_param p) {
   switch (p) {
   case EQTUNE_PARAM_POSITION: return &e->position_m;
   case EQTUNE_PARAM_MASS: return &e->mass_kg;
@@ -145,7 +145,7 @@ static double *param_field(eqtune_equipment *e, eqtune_param p) {
 void eqtune_design_start(const eqtune_design *d, double *x) {
   for (size_t i = 0; i < d->count; i++) {
     const variable *v = &d->vars[i];
-    double value = *param_field(&d->equipment[v->units[0]], v->param);
+    double value = *eqtune_equipment_param(&d->equipment[v->units[0]], v->param);
     if (value < v->spec.min) value = v->spec.min;
     if (value > v->spec.max) value = v->spec.max;
     x[i] = value;
@@ -160,5 +160,5 @@ void eqtune_design_apply(const eqtune_design *d, const double *x, eqtune_vehicle
   vehicle->equipment = equipment;
   for (size_t i = 0; i < d->count; i++)
     for (size_t k = 0; k < d->vars[i].unit_count; k++)
-      *param_field(&equipment[d->vars[i].units[k]], d->vars[i].param) = x[i];
+      *eqtune_equipment_param(&equipment[d->vars[i].units[k]], d->vars[i].param) = x[i];
 }

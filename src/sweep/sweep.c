@@ -210,15 +210,6 @@ void eqtune_sweep_destroy(eqtune_sweep *sw) {
   free(sw);
 }
 
-static double *param_field(eqtune_equipment *e, eqtune_param p) {
-  switch (p) {
-  case EQTUNE_PARAM_POSITION: return &e->position_m;
-  case EQTUNE_PARAM_MASS: return &e->mass_kg;
-  case EQTUNE_PARAM_FREQUENCY: return &e->frequency_Hz;
-  default: return &e->damping_ratio;
-  }
-}
-
 /* Axis a at `value` with everything else as in the base: is the vehicle valid? The vehicle
  * rules (model.h) bound each field to an interval (> 0, >= 0, within [0, L]), and no two axes
  * set the same field, so checking every axis at its lowest and highest value alone checks
@@ -233,7 +224,7 @@ static eqtune_status check_axis_value(const eqtune_sweep *sw, size_t a, double v
   size_t nu;
   const size_t *units = eqtune_design_units(sw->design, a, &nu);
   const eqtune_param p = eqtune_design_param(sw->design, a);
-  for (size_t k = 0; k < nu; k++) *param_field(&equipment[units[k]], p) = value;
+  for (size_t k = 0; k < nu; k++) *eqtune_equipment_param(&equipment[units[k]], p) = value;
   eqtune_issue is;
   if (!eqtune_vehicle_check(&v, &is))
     return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": value %.17g: %s: found %s, expected %s",
