@@ -87,6 +87,16 @@ def main():
     doc = json.loads(out) if rc == 0 else {}
     check(rc == 0 and len(doc.get("bogies", [])) == 2 and [e["name"] for e in doc.get("equipment", [])] == ["eq1", "eq2", "eq3"],
           "frf --components lists bogies and equipment")
+    # peaks --at: the envelope over the given points; over every response point it is the default
+    pts = ",".join(repr(k * 0.1) for k in range(250)) + ",25.0"
+    rc, out, err = run("peaks", paper, "--format", "json", "--at", pts)
+    _, default, _ = run("peaks", paper, "--format", "json")
+    check(rc == 0 and out == default, "peaks --at every response point equals the default peaks")
+    rc, out, err = run("peaks", paper, "--format", "json", "--at", "12.5")
+    one = json.loads(out) if rc == 0 else {}
+    env = json.loads(default)
+    check(rc == 0 and one["envelope_max"] < env["envelope_max"] and all(p["position_m"] == 12.5 for p in one["peaks"]),
+          "peaks --at 12.5: the centre's own peaks, below the envelope's")
     # --set changes the result; stdin works
     _, a, _ = run("peaks", paper, "--format", "json")
     _, b, _ = run("peaks", paper, "--format", "json", "--set", "equipment.eq2.frequency_Hz=10")
@@ -113,7 +123,7 @@ def main():
         (["peaks", paper, "extra"], "unexpected argument"),
         (["peaks", paper, "--bogus"], "unknown option"),
         (["peaks", paper, "--format", "xml"], "--format"),
-        (["peaks", paper, "--at", "1"], "does not apply"),
+        (["peaks", paper, "--count", "1"], "does not apply"),
         (["frf", paper, "--at", "abc"], "--at"),
         (["frf", paper, "--at", "30"], "--at"),
         (["frf", paper, "--at", "1,,2"], "--at"),

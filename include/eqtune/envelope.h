@@ -61,6 +61,13 @@ typedef struct eqtune_envelope_ws eqtune_envelope_ws;
 eqtune_status eqtune_envelope_ws_create(const eqtune_model *model,
                                         const eqtune_analysis *analysis,
                                         eqtune_envelope_ws **out, eqtune_error *err);
+/* The same over `n_points` given response points x_m (copied, each in [0, L]) instead of the
+ * analysis' response_step_m grid: with one point, the "envelope" is that point's |H| and its
+ * peaks are the peaks of a single response curve (the paper's Figures 2-5). */
+eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model,
+                                           const eqtune_analysis *analysis, size_t n_points,
+                                           const double *x_m, eqtune_envelope_ws **out,
+                                           eqtune_error *err);
 void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws);
 
 /* Optional progress report during long computations: called with (done, total) from the

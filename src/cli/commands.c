@@ -300,11 +300,14 @@ done:
 /* ---- peaks ------------------------------------------------------------------------------- */
 
 static const command_info PEAKS_INFO = {
-    "peaks", "[options]",
+    "peaks", "[--at X,...] [options]",
     "Peaks of the envelope inside the band, each refined to 1e-4 Hz or better, with its\n"
     "topographic prominence; peak1 and peak2 (the two most prominent, by frequency) and\n"
     "envelope_max (the maximum over the closed band).",
-    "", 0, 0, 0, 0, 0, 0};
+    "  --at X,...             the envelope over these positions (m) only, instead of every\n"
+    "                         analysis.response_step_m; one position gives the peaks of that\n"
+    "                         point's own response curve\n",
+    1, 0, 0, 0, 0, 0};
 
 static int cmd_peaks(int argc, char **argv) {
   session s;
@@ -317,12 +320,29 @@ static int cmd_peaks(int argc, char **argv) {
   eqtune_error err;
   eqtune_objective_result r;
   const eqtune_peak *peaks;
+  eqtune_envelope_ws *ws = s.ws;
+  double *at = NULL;
+  size_t n_at = 0;
   s.progress.what = "envelope, frequency";
+  if (s.opt.at) {
+    /* the envelope over the given points only */
+    if ((rc = parse_list("peaks", "--at", s.opt.at, 0.0, s.problem->vehicle.body.length_m,
+                         "positions on the body in m", &at, &n_at)) != 0)
+      goto done;
+    eqtune_envelope_ws *w = NULL;
+    if (eqtune_envelope_ws_create_at(s.model, &s.problem->analysis, n_at, at, &w, &err) != EQTUNE_OK) {
+      error_msg("%s: %s", s.opt.problem, err.msg);
+      rc = EXIT_FAILURE_OTHER;
+      goto done;
+    }
+    eqtune_envelope_ws_destroy(s.ws);
+    s.ws = ws = w;
+  }
   if (output_open(&o) != 0) {
     rc = EXIT_FAILURE_OTHER;
     goto done;
   }
-  if (eqtune_objective_eval(s.ws, &r, &peaks, &err) != EQTUNE_OK) {
+  if (eqtune_objective_eval(ws, &r, &peaks, &err) != EQTUNE_OK) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }
@@ -377,6 +397,7 @@ static int cmd_peaks(int argc, char **argv) {
   }
   rc = finish(&s, &o);
 done:
+  free(at);
   session_end(&s);
   return rc;
 }

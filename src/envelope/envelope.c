@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 size_t eqtune_response_points(double L, double step, double *x) {
   /* x_k = k·step for k·step < L (by more than a rounding margin), then L itself: both ends are
@@ -46,7 +47,14 @@ void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws) {
 
 eqtune_status eqtune_envelope_ws_create(const eqtune_model *model, const eqtune_analysis *an,
                                         eqtune_envelope_ws **out, eqtune_error *err) {
-  if (!model || !an || !out) return eqtune_error_set(err, EQTUNE_EINVAL, "envelope: NULL argument");
+  return eqtune_envelope_ws_create_at(model, an, 0, NULL, out, err);
+}
+
+eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model, const eqtune_analysis *an,
+                                           size_t n_points, const double *x_m,
+                                           eqtune_envelope_ws **out, eqtune_error *err) {
+  if (!model || !an || !out || (n_points && !x_m))
+    return eqtune_error_set(err, EQTUNE_EINVAL, "envelope: NULL argument");
   const double L = eqtune_model_vehicle(model)->body.length_m;
   eqtune_issue is;
   if (!eqtune_analysis_check(an, L, &is))
@@ -64,7 +72,7 @@ eqtune_status eqtune_envelope_ws_create(const eqtune_model *model, const eqtune_
   if (!ws) return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   ws->model = model;
   ws->analysis = *an;
-  ws->point_count = eqtune_response_points(L, an->response_step_m, NULL);
+  ws->point_count = n_points ? n_points : eqtune_response_points(L, an->response_step_m, NULL);
   ws->grid_count = eqtune_band_grid(an->band_Hz, an->step_Hz, NULL);
   ws->points_m = malloc(ws->point_count * sizeof *ws->points_m);
   ws->grid_Hz = malloc(ws->grid_count * sizeof *ws->grid_Hz);
@@ -79,7 +87,8 @@ eqtune_status eqtune_envelope_ws_create(const eqtune_model *model, const eqtune_
     eqtune_envelope_ws_destroy(ws);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   }
-  eqtune_response_points(L, an->response_step_m, ws->points_m);
+  if (n_points) memcpy(ws->points_m, x_m, n_points * sizeof *x_m);
+  else eqtune_response_points(L, an->response_step_m, ws->points_m);
   eqtune_band_grid(an->band_Hz, an->step_Hz, ws->grid_Hz);
   eqtune_status st = eqtune_solver_create(model, ws->point_count, ws->points_m, &ws->solver, err);
   if (st != EQTUNE_OK) {
