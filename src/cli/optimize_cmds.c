@@ -87,6 +87,23 @@ static void json_point(output *o, const eqtune_design *d, const eqtune_design_po
   fprintf(o->mem, ", \"feasible\": %s}", p->feasible ? "true" : "false");
 }
 
+/* The interface spec's keys of an optimisation result, in its order: {"objective", "value",
+ * "design", "envelope_max", "peak1", "peak2", "feasible", "evaluations" (+ "interrupted");
+ * the caller adds its own keys and the closing brace. */
+static void json_outcome_head(output *o, const char *objective, const eqtune_design *d,
+                              const eqtune_optimizer_outcome *out, int feasible) {
+  fputs("{\"objective\": ", o->mem);
+  out_json_string(o, objective);
+  fputs(", \"value\": ", o->mem);
+  out_num(o, out->best.value);
+  fputs(", \"design\": ", o->mem);
+  json_design(o, d, out->best.x);
+  fputs(", ", o->mem);
+  json_peaks_of(o, &out->best.result);
+  fprintf(o->mem, ", \"feasible\": %s, \"evaluations\": %zu, \"interrupted\": %s",
+          feasible ? "true" : "false", out->evaluations, out->interrupted ? "true" : "false");
+}
+
 static void json_constraints(output *o, size_t n, const eqtune_constraint_value *c) {
   fputc('[', o->mem);
   for (size_t k = 0; k < n; k++) {
@@ -300,16 +317,7 @@ int cmd_optimize(int argc, char **argv) {
   }
   {
     FILE *j = js.mem;
-    fputs("{\"objective\": ", j);
-    out_json_string(&js, objective);
-    fputs(", \"value\": ", j);
-    out_num(&js, out.best.value);
-    fputs(", \"design\": ", j);
-    json_design(&js, d, out.best.x);
-    fputs(", ", j);
-    json_peaks_of(&js, &out.best.result);
-    fprintf(j, ", \"feasible\": %s, \"evaluations\": %zu, \"interrupted\": %s", feasible ? "true" : "false",
-            out.evaluations, out.interrupted ? "true" : "false");
+    json_outcome_head(&js, objective, d, &out, feasible);
     fputs(", \"constraints\": ", j);
     json_constraints(&js, out.constraint_count, out.constraints);
     fputs(", \"violated\": [", j);
@@ -490,16 +498,8 @@ int cmd_tune(int argc, char **argv) {
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     FILE *j = js.mem;
-    fputs("{\"objective\": ", j);
-    out_json_string(&js, objective);
-    fputs(", \"value\": ", j);
-    out_num(&js, out.best.value);
-    fputs(", \"design\": ", j);
-    json_design(&js, d, out.best.x);
-    fputs(", ", j);
-    json_peaks_of(&js, &out.best.result);
-    fprintf(j, ", \"feasible\": %s, \"evaluations\": %zu, \"interrupted\": %s, \"tolerance\": 0.05",
-            out.best.feasible ? "true" : "false", out.evaluations, out.interrupted ? "true" : "false");
+    json_outcome_head(&js, objective, d, &out, out.best.feasible);
+    fputs(", \"tolerance\": 0.05", j);
     fputs(", \"ranges\": {", j);
     for (size_t i = 0; i < n; i++) {
       if (i) fputs(", ", j);
