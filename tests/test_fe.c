@@ -27,30 +27,13 @@
 #include "eqtune/model.h"
 #include "fe/fe_internal.h"
 #include "test_util.h"
+#include "test_vehicles.h" /* paper_vehicle: Table 2 */
 
 static const double TWO_PI = 6.283185307179586476925286766559;
 
 typedef long double complex lcx;
 
 /* ---- the paper's vehicle (Table 2) ------------------------------------------------------- */
-
-static eqtune_vehicle paper_vehicle(eqtune_equipment eq[3], int elastic) {
-  eqtune_vehicle v = eqtune_vehicle_default();
-  const char *names[3] = {"eq1", "eq2", "eq3"};
-  const double mass[3] = {1000.0, 5000.0, 1000.0}, pos[3] = {15.0, 12.5, 10.0};
-  for (int j = 0; j < 3; j++) {
-    eq[j] = eqtune_equipment_default();
-    strcpy(eq[j].name, names[j]);
-    eq[j].mass_kg = mass[j];
-    eq[j].position_m = pos[j];
-    eq[j].mount = elastic ? EQTUNE_MOUNT_ELASTIC : EQTUNE_MOUNT_RIGID;
-    eq[j].frequency_Hz = 8.0;
-    eq[j].damping_ratio = 0.06;
-  }
-  v.equipment = eq;
-  v.equipment_count = 3;
-  return v;
-}
 
 static eqtune_model *make_model(const eqtune_vehicle *v) {
   eqtune_model *m = NULL;

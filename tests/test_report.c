@@ -15,39 +15,13 @@
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
 #include "test_util.h"
+#include "test_vehicles.h"
 
-/* problems/paper.cfg: Table 2 of the seed paper with the units' footprints. */
+/* problems/paper.cfg: Table 2 of the seed paper (test_vehicles.h) with the units' footprints. */
 static eqtune_vehicle paper(eqtune_equipment eq[3]) {
-  eqtune_vehicle v = eqtune_vehicle_default();
-  v.body.length_m = 25.0;
-  v.body.mass_kg = 30000.0;
-  v.body.bending_stiffness_Nm2 = 3.96e9;
-  v.body.damping_model = EQTUNE_DAMPING_LOSS_FACTOR;
-  v.body.damping_value = 0.015;
-  v.bogies.positions_m[0] = 21.5;
-  v.bogies.positions_m[1] = 3.5;
-  v.bogies.mass_kg = 2200.0;
-  v.bogies.wheelset_half_spacing_m = 1.25;
-  v.bogies.primary.stiffness_N_m = 2.0e6;
-  v.bogies.primary.damping_Ns_m = 2.0e4;
-  v.bogies.secondary.stiffness_N_m = 2.6e5;
-  v.bogies.secondary.damping_Ns_m = 2.0e4;
-  const char *names[3] = {"eq1", "eq2", "eq3"};
-  const double mass[3] = {1000.0, 5000.0, 1000.0}, pos[3] = {15.0, 12.5, 10.0},
-               len[3] = {2.0, 3.0, 2.0};
-  for (int i = 0; i < 3; i++) {
-    eq[i] = eqtune_equipment_default();
-    snprintf(eq[i].name, sizeof eq[i].name, "%s", names[i]);
-    eq[i].mass_kg = mass[i];
-    eq[i].position_m = pos[i];
-    eq[i].length_m = len[i];
-    eq[i].mount = EQTUNE_MOUNT_ELASTIC;
-    eq[i].frequency_Hz = 8.0;
-    eq[i].damping_ratio = 0.06;
-  }
-  v.equipment = eq;
-  v.equipment_count = 3;
-  v.excitation.coherent = 1;
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  const double len[3] = {2.0, 3.0, 2.0};
+  for (int i = 0; i < 3; i++) eq[i].length_m = len[i];
   return v;
 }
 
