@@ -14,7 +14,7 @@ independent implementation. Runs the eqtune command on each and compares:
                      docs/model.md): ours must be >= the reference's (a lower true valley can
                      only raise the prominence) and within 1e-3 of envelope_max of it
   envelope_max       1e-4 relative
-  modes              each reference frequency matched by ours to 1e-5 relative
+  modes              one for one and in order (same count below 100 Hz), each to 1e-5 relative
 
 usage: reference_cases.py EQTUNE_BINARY DATA_DIR
 Prints "N passed, N failed"; exit status 1 on any failure.
@@ -100,12 +100,14 @@ def main():
                 r, g = ref[key], got[key]
                 check((r is None) == (g is None) and (r is None or abs(r["frequency_Hz"] - g["frequency_Hz"]) <= 1e-4),
                       "%s: %s %s vs reference %s" % (name, key, g and g["frequency_Hz"], r and r["frequency_Hz"]))
-        # modes
+        # modes: one for one, count included. The reference lists the lowest eight modes below
+        # 100 Hz (case08 has only seven there; its eighth is at 133.7 Hz), so ours are cut the
+        # same way before they are paired in order.
         want = ref["modes_Hz"]
-        got = run(exe, "modes", cfg, "--count", str(len(want) + 4))["frequencies_Hz"]
-        for f in want:
-            best = min(got, key=lambda g: abs(g - f)) if got else float("nan")
-            check(abs(best - f) <= 1e-5 * f, "%s: mode %.8f Hz matched by %.8f" % (name, f, best))
+        got = [g for g in run(exe, "modes", cfg, "--count", "8")["frequencies_Hz"] if g < 100.0]
+        check(len(got) == len(want), "%s: %d modes below 100 Hz, reference %d" % (name, len(got), len(want)))
+        for f, g in zip(want, got):
+            check(abs(g - f) <= 1e-5 * f, "%s: mode %.8f Hz matched by %.8f" % (name, f, g))
     print("%d passed, %d failed" % (passed, failed))
     return 1 if failed else 0
 
