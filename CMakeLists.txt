@@ -44,11 +44,13 @@ find_library(MATH_LIBRARY m REQUIRED)
 # ---- the library -----------------------------------------------------------------------------
 add_library(eqtune
   src/error/error.c
+  src/util/format.c
   src/model/model.c
   src/solver/green.c
   src/solver/solver.c
-  src/solver/modes.c
+  src/modes/modes.c
   src/fe/fe.c
+  src/envelope/analysis.c
   src/envelope/envelope.c
   src/envelope/peaks.c
   src/objective/objective.c
@@ -58,7 +60,6 @@ add_library(eqtune
   src/sweep/sweep.c
   src/config/problem.c
   src/config/overrides.c
-  src/config/analysis.c
 )
 target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC ${MATH_LIBRARY})
@@ -66,7 +67,7 @@ target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSI
 # The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
 # recovery of complex multiply/divide is not needed there (all values are finite and, with
 # kappa*L <= 300, far from overflow/underflow) and costs a library call per operation.
-set_source_files_properties(src/solver/green.c src/solver/solver.c src/solver/modes.c
+set_source_files_properties(src/solver/green.c src/solver/solver.c src/modes/modes.c
   PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
 
 # Threads for sweeps (src/sweep/sweep.c, issue 4). Without OpenMP the library builds all the

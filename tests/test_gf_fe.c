@@ -9,6 +9,7 @@
 #include <stdlib.h>
 
 #include "eqtune/fe.h"
+#include "eqtune/modes.h"
 #include "eqtune/solver.h"
 #include "test_util.h"
 #include "test_vehicles.h"

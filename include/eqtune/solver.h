@@ -63,13 +63,6 @@ eqtune_status eqtune_green_derivatives(const eqtune_model *model, double frequen
                                        double x_m, double xi_m, double *g_reim,
                                        eqtune_error *err);
 
-/* Undamped natural frequencies of the whole system (body, bogies, elastic equipment;
- * wheelsets fixed), ascending: the roots of the characteristic determinant of the undamped
- * Green's-function system. Writes min(count, available below max_Hz) values to
- * frequencies_Hz and their number to *found. */
-eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_Hz,
-                           double *frequencies_Hz, size_t *found, eqtune_error *err);
-
 #ifdef __cplusplus
 }
 #endif

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "cli/session.h"
+#include "eqtune/modes.h"
 #include "eqtune/solver.h"
 
 /* ---- frf ------------------------------------------------------------------------------- */

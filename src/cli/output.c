@@ -1,6 +1,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "cli/output.h"
 
+#include "util/format.h"
+
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -97,11 +99,7 @@ void format_number(char *buf, size_t size, double x) {
     snprintf(buf, size, "null");
     return;
   }
-  if (x == 0.0) x = 0.0; /* no "-0" */
-  for (int prec = 15; prec <= 17; prec++) {
-    snprintf(buf, size, "%.*g", prec, x);
-    if (prec == 17 || strtod(buf, NULL) == x) return;
-  }
+  eqtune_format_number(buf, size, x);
 }
 
 void out_num(output *o, double x) {

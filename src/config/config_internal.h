@@ -8,6 +8,7 @@
 #include <stddef.h>
 
 #include "eqtune/config.h"
+#include "util/format.h"
 
 /* ---- source text (problem.c) ------------------------------------------------------------
  *
@@ -70,11 +71,5 @@ const config_setting_t *eqtune_cfg_resolve_key(const config_setting_t *root, con
 /* Equipment names: 1 to EQTUNE_NAME_SIZE-1 letters, digits, '_' or '-', so that every unit
  * can be addressed in targets ("eq1,eq3.mass_kg") and --set keys ("equipment.eq1.mass_kg"). */
 int eqtune_cfg_valid_unit_name(const char *name);
-
-/* ---- messages (problem.c) ---------------------------------------------------------------- */
-
-/* The shortest text that reads back as `x` ("0.1", not "0.10000000000000001"), with every
- * integer digit below 1e6 ("300", not "3e+02"). */
-void eqtune_cfg_format_real(char *buf, size_t size, double x);
 
 #endif /* EQTUNE_CONFIG_INTERNAL_H */

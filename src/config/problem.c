@@ -30,22 +30,6 @@ static char *dup_string(const char *s) {
   return d;
 }
 
-void eqtune_cfg_format_real(char *buf, size_t size, double x) {
-  int digits = 1;
-  for (; digits < 17; digits++) {
-    snprintf(buf, size, "%.*g", digits, x);
-    if (!isfinite(x) || strtod(buf, NULL) == x) break;
-  }
-  /* %g would write 300 as "3e+02": keep every integer digit of moderate numbers. */
-  const double a = fabs(x);
-  if (a >= 1.0 && a < 1e6) {
-    int integer_digits = 1;
-    for (double t = a; t >= 10.0; t /= 10.0) integer_digits++;
-    if (integer_digits > digits) digits = integer_digits;
-  }
-  snprintf(buf, size, "%.*g", digits, x);
-}
-
 static int is_alpha(int c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z'); }
 static int is_digit(int c) { return c >= '0' && c <= '9'; }
 static int is_xdigit(int c) {
@@ -601,7 +585,7 @@ static void describe(const config_setting_t *s, char *buf, size_t size) {
   switch (config_setting_type(s)) {
   case CONFIG_TYPE_INT: snprintf(buf, size, "%d", config_setting_get_int(s)); break;
   case CONFIG_TYPE_INT64: snprintf(buf, size, "%lld", config_setting_get_int64(s)); break;
-  case CONFIG_TYPE_FLOAT: eqtune_cfg_format_real(buf, size, config_setting_get_float(s)); break;
+  case CONFIG_TYPE_FLOAT: eqtune_format_real(buf, size, config_setting_get_float(s)); break;
   case CONFIG_TYPE_BOOL:
     snprintf(buf, size, "%s", config_setting_get_bool(s) ? "true" : "false");
     break;
@@ -779,7 +763,7 @@ static int read_number_at(const reader *rd, const config_setting_t *s, const cha
     return fail_at(rd, s, key, found, "a number%s", unit);
   }
   if (!isfinite(v)) {
-    eqtune_cfg_format_real(found, sizeof found, v);
+    eqtune_format_real(found, sizeof found, v);
     return fail_at(rd, s, key, found, "a finite number%s", unit);
   }
   *out = v;
@@ -916,7 +900,7 @@ static int get_integer(const section *sec, const char *name, long long lo, long 
 /* A number rule the config module owns (optimize section): report `v` at member `name`. */
 static int sec_fail_real(const section *sec, const char *name, double v, const char *expected) {
   char found[40];
-  eqtune_cfg_format_real(found, sizeof found, v);
+  eqtune_format_real(found, sizeof found, v);
   return sec_fail(sec, name, found, "%s", expected);
 }
 
@@ -928,7 +912,7 @@ static int fail_issue(const reader *rd, const eqtune_issue *is) {
   /* model.c prints reals with %.17g; show the shortest form, as for everything else. */
   const double v = strtod(is->found, &end);
   if (end != is->found && *end == '\0')
-    eqtune_cfg_format_real(found, sizeof found, v);
+    eqtune_format_real(found, sizeof found, v);
   else
     snprintf(found, sizeof found, "%s", is->found);
   return fail_at(rd, at, is->key, found, "%s", is->expected);
@@ -1098,7 +1082,7 @@ static int read_excitation(const section *top, eqtune_excitation *x) {
     return 0;
   const int has_speed = member(&sec, "speed_kmh") != NULL;
   if (has_coherent && coherent && has_speed) {
-    eqtune_cfg_format_real(found, sizeof found, speed);
+    eqtune_format_real(found, sizeof found, speed);
     return sec_fail(&sec, "speed_kmh", found, "either coherent = true or speed_kmh, not both");
   }
   if (has_coherent && !coherent && !has_speed)
@@ -1237,7 +1221,7 @@ static int check_bound(const section *var, const char *which, const eqtune_vehic
     if (hit[i]) *param_field(&scratch[i], param) = bound;
   trial.equipment = scratch;
   if (eqtune_vehicle_check(&trial, &is)) return 1;
-  eqtune_cfg_format_real(found, sizeof found, bound);
+  eqtune_format_real(found, sizeof found, bound);
   return sec_fail(var, which, found, "%s, as it sets %s", is.expected, is.key);
 }
 
@@ -1296,8 +1280,8 @@ static int read_variables(const section *opt, eqtune_problem *p) {
     memcpy(var->target, target, strlen(target) + 1);
     if (!(var->min < var->max)) {
       char lo[32];
-      eqtune_cfg_format_real(found, sizeof found, var->max);
-      eqtune_cfg_format_real(lo, sizeof lo, var->min);
+      eqtune_format_real(found, sizeof found, var->max);
+      eqtune_format_real(lo, sizeof lo, var->min);
       sec_fail(&vs, "max", found, "a number greater than min = %s", lo);
       goto done;
     }
@@ -1360,8 +1344,8 @@ static int read_keep_out(const section *con, eqtune_optimize_spec *o) {
     }
     if (!(pair[0] < pair[1])) {
       char lo[32], hi[32];
-      eqtune_cfg_format_real(lo, sizeof lo, pair[0]);
-      eqtune_cfg_format_real(hi, sizeof hi, pair[1]);
+      eqtune_format_real(lo, sizeof lo, pair[0]);
+      eqtune_format_real(hi, sizeof hi, pair[1]);
       snprintf(found, sizeof found, "[%s, %s]", lo, hi);
       return fail_at(con->rd, s, key, found, "an interval [lo, hi] with lo < hi (m)");
     }
@@ -1396,8 +1380,8 @@ static int read_optimize(const section *top, eqtune_problem *p) {
   snprintf(o->objective, sizeof o->objective, "%s", objectives[objective]);
   if (!(o->weights[0] >= 0.0 && o->weights[1] >= 0.0 && o->weights[0] + o->weights[1] > 0.0)) {
     char a[32], b[32];
-    eqtune_cfg_format_real(a, sizeof a, o->weights[0]);
-    eqtune_cfg_format_real(b, sizeof b, o->weights[1]);
+    eqtune_format_real(a, sizeof a, o->weights[0]);
+    eqtune_format_real(b, sizeof b, o->weights[1]);
     snprintf(found, sizeof found, "[%s, %s]", a, b);
     return sec_fail(&sec, "weights", found, "two numbers >= 0, not both 0");
   }

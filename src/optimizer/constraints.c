@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "util/format.h"
 
 /* total_mass_kg is an equality; it holds to this relative tolerance (plus rounding). */
 static const double TOTAL_MASS_RTOL = 1e-6;
@@ -69,14 +70,11 @@ static double finite_slack(double s) {
 static double min2(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a < b ? a : b); }
 static double max2(double a, double b) { return (isnan(a) || isnan(b)) ? NAN : (a > b ? a : b); }
 
-/* Shortest of %.15g, %.16g, %.17g that reads back as x: "0.5", "1.9", yet distinct numbers
- * give distinct text, which keeps the constraint names distinct. */
+/* Shortest round-trip text ("0.5", "1.9"); distinct numbers give distinct text, which keeps
+ * the constraint names distinct. */
 #define REAL_TEXT_SIZE 32
 static const char *real_text(char buf[REAL_TEXT_SIZE], double x) {
-  for (int p = 15; p <= 17; p++) {
-    snprintf(buf, REAL_TEXT_SIZE, "%.*g", p, x);
-    if (strtod(buf, NULL) == x) break;
-  }
+  eqtune_format_number(buf, REAL_TEXT_SIZE, x);
   return buf;
 }
 

@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "eqtune/fe.h"
+#include "eqtune/modes.h"
 #include "solver/solver_internal.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
