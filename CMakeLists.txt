@@ -58,6 +58,10 @@ add_library(eqtune
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/sweep/sweep.c
+  src/config/source.c
+  src/config/reader.c
+  src/config/vehicle.c
+  src/config/optimize_section.c
   src/config/problem.c
   src/config/overrides.c
 )

@@ -5,6 +5,7 @@
 #define EQTUNE_CONFIG_INTERNAL_H
 
 #include <libconfig.h>
+#include <stdarg.h>
 #include <stddef.h>
 
 #include "eqtune/config.h"
@@ -71,5 +72,98 @@ const config_setting_t *eqtune_cfg_resolve_key(const config_setting_t *root, con
 /* Equipment names: 1 to EQTUNE_NAME_SIZE-1 letters, digits, '_' or '-', so that every unit
  * can be addressed in targets ("eq1,eq3.mass_kg") and --set keys ("equipment.eq1.mass_kg"). */
 int eqtune_cfg_valid_unit_name(const char *name);
+
+
+/* ---- the typed reader (reader.c), shared by the section readers ------------------------------
+ *
+ * A reader is one problem being read: its source (for line numbers), libconfig's tree and the
+ * error record that receives the one message. A section is one group of the tree with its
+ * dotted key ("bogies.primary"). Every eqtune_cfg_get_* reads member `name` of a section:
+ * absent and not required leaves *out at its default; wrong type, non-finite number or an
+ * out-of-range integer fails with FILE:LINE: KEY: found X, expected Y. All return 1 on success
+ * and 0 after filling the error, so that readers chain them with &&. */
+
+#if defined(__GNUC__)
+#define EQTUNE_PRINTF(a, b) __attribute__((format(printf, a, b)))
+#else
+#define EQTUNE_PRINTF(a, b)
+#endif
+
+typedef struct {
+  const eqtune_cfg_source *src;
+  const config_setting_t *root;
+  eqtune_error *err;
+} eqtune_cfg_reader;
+
+typedef struct {
+  const eqtune_cfg_reader *rd;
+  const config_setting_t *group; /* NULL when the section is absent */
+  char prefix[256];              /* dotted key of the group; "" for the top level */
+} eqtune_cfg_section;
+
+/* "FILE:LINE" of line `line` of the combined text, and the " (in a file included from ...)"
+ * suffix (source.c). */
+eqtune_cfg_origin eqtune_cfg_source_origin(const eqtune_cfg_source *s, unsigned line);
+void eqtune_cfg_origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc,
+                            size_t loc_size, char *suffix, size_t suffix_size);
+
+/* Where setting `at` comes from ("FILE:LINE", "FILE: --set K=V", or its nearest ancestor). */
+void eqtune_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, char *loc,
+                       size_t loc_size, char *suffix, size_t suffix_size);
+int eqtune_cfg_vfail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
+                        const char *found, const char *fmt, va_list ap);
+/* Report at setting `at`; returns 0. */
+int eqtune_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
+                       const char *found, const char *fmt, ...) EQTUNE_PRINTF(5, 6);
+/* What a setting is, for "found ...": the number, "true", "\"text\"" (control characters
+ * escaped), "a group", "an array of 3 elements". */
+void eqtune_cfg_describe(const config_setting_t *s, char *buf, size_t size);
+/* prefix.name into buf, cut at `size`. */
+void eqtune_cfg_join_key(char *buf, size_t size, const char *prefix, const char *name);
+const config_setting_t *eqtune_cfg_member(const eqtune_cfg_section *sec, const char *name);
+int eqtune_cfg_sec_fail(const eqtune_cfg_section *sec, const char *name, const char *found,
+                        const char *fmt, ...) EQTUNE_PRINTF(4, 5);
+/* A key missing because of member `cause` (mount = "elastic" needs frequency_Hz). */
+int eqtune_cfg_sec_fail_missing(const eqtune_cfg_section *sec, const char *name,
+                                const char *cause, const char *fmt, ...) EQTUNE_PRINTF(4, 5);
+int eqtune_cfg_sec_fail_real(const eqtune_cfg_section *sec, const char *name, double v,
+                             const char *expected);
+void eqtune_cfg_sec_init(eqtune_cfg_section *sec, const eqtune_cfg_reader *rd,
+                         const config_setting_t *group, const char *prefix);
+/* Child section `name` of `parent` (must be a group when present). */
+int eqtune_cfg_sec_open(eqtune_cfg_section *child, const eqtune_cfg_section *parent,
+                        const char *name, int required, const char *expected);
+/* Every member must be one of `known` (NULL-terminated); else name the nearest. */
+int eqtune_cfg_sec_known(const eqtune_cfg_section *sec, const char *const *known);
+int eqtune_cfg_read_number_at(const eqtune_cfg_reader *rd, const config_setting_t *s,
+                              const char *key, const char *unit, double *out);
+int eqtune_cfg_get_real(const eqtune_cfg_section *sec, const char *name, int required,
+                        const char *unit, double *out);
+int eqtune_cfg_get_pair(const eqtune_cfg_section *sec, const char *name, int required,
+                        const char *what, double out[2]);
+int eqtune_cfg_get_bool(const eqtune_cfg_section *sec, const char *name, int *present, int *out);
+int eqtune_cfg_get_string(const eqtune_cfg_section *sec, const char *name, int required,
+                          const char *what, const char **out);
+int eqtune_cfg_get_string_buf(const eqtune_cfg_section *sec, const char *name, const char *what,
+                              char *buf, size_t size);
+int eqtune_cfg_get_enum(const eqtune_cfg_section *sec, const char *name, int required,
+                        const char *const *names, int count, int *present, int *out);
+int eqtune_cfg_get_integer(const eqtune_cfg_section *sec, const char *name, long long lo,
+                           long long hi, const char *what, long long *out);
+/* Point a finding of a module's own check (eqtune_vehicle_check, eqtune_analysis_check, ...)
+ * at its line. */
+int eqtune_cfg_fail_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is);
+
+/* ---- the sections (vehicle.c, optimize_section.c) ------------------------------------------ */
+
+/* body, bogies, equipment, excitation into p->vehicle; analysis into p->analysis. */
+int eqtune_cfg_read_vehicle(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                            eqtune_problem *p);
+int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                             eqtune_problem *p);
+/* The optimize section, after the vehicle (targets are resolved against it). */
+void eqtune_cfg_optimize_default(eqtune_optimize_spec *o);
+int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                             eqtune_problem *p);
 
 #endif /* EQTUNE_CONFIG_INTERNAL_H */

@@ -1,0 +1,340 @@
+/* The optimize section of a problem file: objective, design variables (targets resolved
+ * against the vehicle just read), layout constraints, algorithm, pareto
+ * (docs/problem-format.md, docs/constraints.md). */
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config/config_internal.h"
+
+/* ---- optimize ------------------------------------------------------------------------------ */
+
+/* the design parameters, spelled as in targets (optimizer.h) */
+enum { PARAM_POSITION = EQTUNE_PARAM_POSITION, PARAM_MASS = EQTUNE_PARAM_MASS,
+       PARAM_FREQUENCY = EQTUNE_PARAM_FREQUENCY, PARAM_DAMPING = EQTUNE_PARAM_DAMPING,
+       PARAM_COUNT = EQTUNE_PARAM_COUNT };
+#define PARAM_NAME(p) eqtune_param_name((eqtune_param)(p))
+
+static double *param_field(eqtune_equipment *e, int param) {
+  return eqtune_equipment_param(e, (eqtune_param)param);
+}
+
+static int find_unit_index(const eqtune_vehicle *v, const char *name, size_t len) {
+  for (size_t i = 0; i < v->equipment_count; i++)
+    if (strlen(v->equipment[i].name) == len && memcmp(v->equipment[i].name, name, len) == 0)
+      return (int)i;
+  return -1;
+}
+
+static void list_units(const eqtune_vehicle *v, int elastic_only, char *buf, size_t size) {
+  size_t used = 0;
+  buf[0] = '\0';
+  for (size_t i = 0; i < v->equipment_count && used + 1 < size; i++) {
+    if (elastic_only && v->equipment[i].mount != EQTUNE_MOUNT_ELASTIC) continue;
+    int w = snprintf(buf + used, size - used, "%s%s", used ? ", " : "", v->equipment[i].name);
+    if (w < 0) break;
+    used += (size_t)w;
+  }
+  if (used >= size && size > 4) memcpy(buf + size - 4, "...", 4);
+  if (!buf[0]) snprintf(buf, size, "none");
+}
+
+/* Parse a target (NAME.param, *.param, a,b.param) into the units it sets (hit[i] = 1) and
+ * the parameter. */
+static int parse_target(const eqtune_cfg_section *var, const eqtune_vehicle *v, const char *target,
+                        unsigned char *hit, int *param) {
+  char found[300], units[200];
+  const char *dot = strchr(target, '.');
+  snprintf(found, sizeof found, "\"%.200s\"", target);
+  if (!dot || strchr(dot + 1, '.'))
+    return eqtune_cfg_sec_fail(var, "target", found,
+                    "NAME.param, *.param or NAME1,NAME2.param with param one of position_m, "
+                    "mass_kg, frequency_Hz, damping_ratio");
+  for (*param = 0; *param < PARAM_COUNT && strcmp(dot + 1, PARAM_NAME(*param)) != 0; ++*param) {
+  }
+  if (*param == PARAM_COUNT)
+    return eqtune_cfg_sec_fail(var, "target", found,
+                    "a parameter after the '.' that is one of position_m, mass_kg, frequency_Hz, "
+                    "damping_ratio");
+  if (v->equipment_count == 0)
+    return eqtune_cfg_sec_fail(var, "target", found, "a target that names equipment (the problem has none)");
+  const int elastic_only = *param == PARAM_FREQUENCY || *param == PARAM_DAMPING;
+  memset(hit, 0, v->equipment_count);
+  list_units(v, elastic_only, units, sizeof units);
+  if (dot - target == 1 && target[0] == '*') {
+    /* Every unit that has the parameter (spec §2). */
+    int any = 0;
+    for (size_t i = 0; i < v->equipment_count; i++) {
+      if (elastic_only && v->equipment[i].mount != EQTUNE_MOUNT_ELASTIC) continue;
+      hit[i] = 1;
+      any = 1;
+    }
+    if (!any)
+      return eqtune_cfg_sec_fail(var, "target", found,
+                      "a target that matches at least one %s unit (%s has "
+                      "none)",
+                      elastic_only ? "elastic" : "equipment", "the problem");
+    return 1;
+  }
+  for (const char *p = target; p < dot;) {
+    const char *comma = memchr(p, ',', (size_t)(dot - p));
+    const char *end = comma ? comma : dot;
+    const char *a = p, *b = end;
+    while (a < b && *a == ' ') a++;
+    while (b > a && b[-1] == ' ') b--;
+    if (a == b)
+      return eqtune_cfg_sec_fail(var, "target", found, "unit names separated by commas before the '.'");
+    const int u = find_unit_index(v, a, (size_t)(b - a));
+    if (u < 0)
+      return eqtune_cfg_sec_fail(var, "target", found, "equipment names from %s (or *) before the '.'", units);
+    if (hit[u])
+      return eqtune_cfg_sec_fail(var, "target", found, "each unit named once (%s is repeated)",
+                      v->equipment[u].name);
+    if (elastic_only && v->equipment[u].mount != EQTUNE_MOUNT_ELASTIC)
+      return eqtune_cfg_sec_fail(var, "target", found,
+                      "elastic units for %s (%s is rigid; the elastic ones are %s)",
+                      PARAM_NAME(*param), v->equipment[u].name, units);
+    hit[u] = 1;
+    p = comma ? comma + 1 : dot;
+    if (comma && p == dot)
+      return eqtune_cfg_sec_fail(var, "target", found, "unit names separated by commas before the '.'");
+  }
+  return 1;
+}
+
+/* A bound must be a value the vehicle accepts; eqtune_vehicle_check decides, on a copy with the
+ * targeted parameter set to the bound. */
+static int check_bound(const eqtune_cfg_section *var, const char *which, const eqtune_vehicle *v,
+                       eqtune_equipment *scratch, const unsigned char *hit, int param,
+                       double bound) {
+  eqtune_issue is;
+  char found[40];
+  eqtune_vehicle trial = *v;
+  memcpy(scratch, v->equipment, v->equipment_count * sizeof *scratch);
+  for (size_t i = 0; i < v->equipment_count; i++)
+    if (hit[i]) *param_field(&scratch[i], param) = bound;
+  trial.equipment = scratch;
+  if (eqtune_vehicle_check(&trial, &is)) return 1;
+  eqtune_format_real(found, sizeof found, bound);
+  return eqtune_cfg_sec_fail(var, which, found, "%s, as it sets %s", is.expected, is.key);
+}
+
+static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
+  static const char *const known[] = {"target", "min", "max", NULL};
+  const eqtune_vehicle *v = &p->vehicle;
+  eqtune_optimize_spec *o = &p->optimize;
+  const config_setting_t *list = eqtune_cfg_member(opt, "variables");
+  char found[96], prefix[64];
+  int ok = 0;
+  if (!list) return 1;
+  if (!(config_setting_is_list(list) ||
+        (config_setting_is_array(list) && config_setting_length(list) == 0))) {
+    eqtune_cfg_describe(list, found, sizeof found);
+    return eqtune_cfg_sec_fail(opt, "variables", found,
+                    "a list ( { target = \"eq1.position_m\"; min = ...; max = ...; }, ... )");
+  }
+  const size_t n = (size_t)config_setting_length(list), units = v->equipment_count;
+  if (n == 0) return 1;
+  /* owner[u * PARAM_COUNT + param]: 1 + the variable that sets it, so that two variables
+   * cannot fight over one parameter. */
+  o->variables = calloc(n, sizeof *o->variables);
+  int *owner = calloc(units * PARAM_COUNT + 1, sizeof *owner);
+  unsigned char *hit = malloc(units + 1);
+  eqtune_equipment *scratch = malloc((units + 1) * sizeof *scratch);
+  if (!o->variables || !owner || !hit || !scratch) {
+    eqtune_error_set(opt->rd->err, EQTUNE_ENOMEM, "%s: out of memory", opt->rd->src->files[0]);
+    goto done;
+  }
+  for (size_t i = 0; i < n; i++) {
+    const config_setting_t *s = config_setting_get_elem(list, (unsigned)i);
+    eqtune_variable_spec *var = &o->variables[o->variable_count];
+    const char *target = NULL;
+    eqtune_cfg_section vs;
+    int param = 0;
+    snprintf(prefix, sizeof prefix, "optimize.variables.[%zu]", i);
+    if (!config_setting_is_group(s)) {
+      eqtune_cfg_describe(s, found, sizeof found);
+      eqtune_cfg_fail_at(opt->rd, s, prefix, found, "a group { target = \"...\"; min = ...; max = ...; }");
+      goto done;
+    }
+    eqtune_cfg_sec_init(&vs, opt->rd, s, prefix);
+    var->min = var->max = NAN;
+    if (!eqtune_cfg_sec_known(&vs, known) ||
+        !eqtune_cfg_get_string(&vs, "target", 1, "a target string such as \"eq1.position_m\"", &target))
+      goto done;
+    if (strlen(target) >= sizeof var->target) {
+      snprintf(found, sizeof found, "a string of %zu characters", strlen(target));
+      eqtune_cfg_sec_fail(&vs, "target", found, "a target of at most %zu characters", sizeof var->target - 1);
+      goto done;
+    }
+    if (!parse_target(&vs, v, target, hit, &param) ||
+        !eqtune_cfg_get_real(&vs, "min", 1, " (the lower bound)", &var->min) ||
+        !eqtune_cfg_get_real(&vs, "max", 1, " (the upper bound)", &var->max))
+      goto done;
+    memcpy(var->target, target, strlen(target) + 1);
+    if (!(var->min < var->max)) {
+      char lo[32];
+      eqtune_format_real(found, sizeof found, var->max);
+      eqtune_format_real(lo, sizeof lo, var->min);
+      eqtune_cfg_sec_fail(&vs, "max", found, "a number greater than min = %s", lo);
+      goto done;
+    }
+    for (size_t u = 0; u < units; u++) {
+      int *who = &owner[u * PARAM_COUNT + (size_t)param];
+      if (!hit[u]) continue;
+      if (*who) {
+        snprintf(found, sizeof found, "\"%.60s\"", target);
+        eqtune_cfg_sec_fail(&vs, "target", found,
+                 "a parameter no other variable sets (%s.%s is already set by "
+                 "optimize.variables.[%d])",
+                 v->equipment[u].name, PARAM_NAME(param), *who - 1);
+        goto done;
+      }
+      *who = (int)i + 1;
+    }
+    if (!check_bound(&vs, "min", v, scratch, hit, param, var->min) ||
+        !check_bound(&vs, "max", v, scratch, hit, param, var->max))
+      goto done;
+    o->variable_count++;
+  }
+  ok = 1;
+done:
+  free(owner);
+  free(hit);
+  free(scratch);
+  return ok;
+}
+
+static int read_keep_out(const eqtune_cfg_section *con, eqtune_optimize_spec *o) {
+  const config_setting_t *list = eqtune_cfg_member(con, "keep_out_m");
+  char found[96], key[64];
+  static const char what[] = "a list of [lo, hi] intervals (m), e.g. ( [1.9, 5.1], [19.9, 23.1] )";
+  if (!list) return 1;
+  if (!(config_setting_is_list(list) ||
+        (config_setting_is_array(list) && config_setting_length(list) == 0))) {
+    eqtune_cfg_describe(list, found, sizeof found);
+    return eqtune_cfg_sec_fail(con, "keep_out_m", found, "%s", what);
+  }
+  const size_t n = (size_t)config_setting_length(list);
+  if (n == 0) return 1;
+  if (!(o->keep_out_m = calloc(n, sizeof *o->keep_out_m))) {
+    eqtune_error_set(con->rd->err, EQTUNE_ENOMEM, "%s: out of memory", con->rd->src->files[0]);
+    return 0;
+  }
+  for (size_t i = 0; i < n; i++) {
+    const config_setting_t *s = config_setting_get_elem(list, (unsigned)i);
+    double pair[2];
+    snprintf(key, sizeof key, "optimize.constraints.keep_out_m.[%zu]", i);
+    if (!(config_setting_is_array(s) || config_setting_is_list(s)) ||
+        config_setting_length(s) != 2) {
+      eqtune_cfg_describe(s, found, sizeof found);
+      return eqtune_cfg_fail_at(con->rd, s, key, found, "an interval [lo, hi] of 2 numbers (m)");
+    }
+    for (unsigned k = 0; k < 2; k++) {
+      char elem_key[80];
+      snprintf(elem_key, sizeof elem_key, "%s.[%u]", key, k);
+      if (!eqtune_cfg_read_number_at(con->rd, config_setting_get_elem(s, k), elem_key, " (m)", &pair[k]))
+        return 0;
+    }
+    if (!(pair[0] < pair[1])) {
+      char lo[32], hi[32];
+      eqtune_format_real(lo, sizeof lo, pair[0]);
+      eqtune_format_real(hi, sizeof hi, pair[1]);
+      snprintf(found, sizeof found, "[%s, %s]", lo, hi);
+      return eqtune_cfg_fail_at(con->rd, s, key, found, "an interval [lo, hi] with lo < hi (m)");
+    }
+    o->keep_out_m[i][0] = pair[0];
+    o->keep_out_m[i][1] = pair[1];
+    o->keep_out_count++;
+  }
+  return 1;
+}
+
+int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                             eqtune_problem *p) {
+  (void)rd;
+  static const char *const known[] = {"objective", "weights", "variables", "constraints",
+                                      "algorithm", "pareto",  NULL};
+  static const char *const objectives[] = {"envelope_max", "peak1", "peak2", "weighted"};
+  static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
+                                                  "total_mass_kg", NULL};
+  static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
+                                                "max_time_s", "seed",  NULL};
+  static const char *const pareto_known[] = {"points", NULL};
+  eqtune_optimize_spec *o = &p->optimize;
+  eqtune_cfg_section sec, con, alg, par;
+  int objective = 0;
+  long long evaluations = o->max_evaluations, seed = (long long)o->seed, points = o->pareto_points;
+  char found[96];
+
+  if (!eqtune_cfg_sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }")) return 0;
+  o->present = sec.group != NULL;
+  if (!o->present) return 1;
+  if (!eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_enum(&sec, "objective", 0, objectives, 4, NULL, &objective) ||
+      !eqtune_cfg_get_pair(&sec, "weights", 0, "an array of exactly 2 numbers [w1, w2]", o->weights))
+    return 0;
+  snprintf(o->objective, sizeof o->objective, "%s", objectives[objective]);
+  if (!(o->weights[0] >= 0.0 && o->weights[1] >= 0.0 && o->weights[0] + o->weights[1] > 0.0)) {
+    char a[32], b[32];
+    eqtune_format_real(a, sizeof a, o->weights[0]);
+    eqtune_format_real(b, sizeof b, o->weights[1]);
+    snprintf(found, sizeof found, "[%s, %s]", a, b);
+    return eqtune_cfg_sec_fail(&sec, "weights", found, "two numbers >= 0, not both 0");
+  }
+  if (!read_variables(&sec, p)) return 0;
+
+  if (!eqtune_cfg_sec_open(&con, &sec, "constraints", 0, "a group constraints = { min_gap_m = ...; ... }") ||
+      !eqtune_cfg_sec_known(&con, constraints_known) ||
+      !eqtune_cfg_get_real(&con, "min_gap_m", 0, " (m)", &o->min_gap_m) ||
+      !eqtune_cfg_get_real(&con, "balance_tolerance_m", 0, " (m)", &o->balance_tolerance_m) ||
+      !eqtune_cfg_get_real(&con, "total_mass_kg", 0, " (kg)", &o->total_mass_kg) || !read_keep_out(&con, o))
+    return 0;
+  if (o->min_gap_m < 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "min_gap_m", o->min_gap_m, "a number >= 0 (m)");
+  if (o->balance_tolerance_m < 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "balance_tolerance_m", o->balance_tolerance_m, "a number >= 0 (m)");
+  if (o->total_mass_kg <= 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "total_mass_kg", o->total_mass_kg, "a number > 0 (kg)");
+
+  /* Algorithm names are checked by the optimizer module, which knows NLopt's list. */
+  if (!eqtune_cfg_sec_open(&alg, &sec, "algorithm", 0, "a group algorithm = { global = \"GN_ISRES\"; ... }") ||
+      !eqtune_cfg_sec_known(&alg, algorithm_known) ||
+      !eqtune_cfg_get_string_buf(&alg, "global", "an NLopt algorithm name such as \"GN_ISRES\", or \"\"",
+                      o->global_algorithm, sizeof o->global_algorithm) ||
+      !eqtune_cfg_get_string_buf(&alg, "local", "an NLopt algorithm name such as \"LN_COBYLA\", or \"\"",
+                      o->local_algorithm, sizeof o->local_algorithm) ||
+      !eqtune_cfg_get_integer(&alg, "max_evaluations", 1, LONG_MAX, "an integer >= 1", &evaluations) ||
+      !eqtune_cfg_get_real(&alg, "max_time_s", 0, " (s)", &o->max_time_s) ||
+      !eqtune_cfg_get_integer(&alg, "seed", 0, LLONG_MAX, "an integer >= 0", &seed))
+    return 0;
+  if (!o->global_algorithm[0] && !o->local_algorithm[0])
+    return eqtune_cfg_sec_fail(&alg, eqtune_cfg_member(&alg, "local") ? "local" : "global", "\"\"",
+                    "a global or a local algorithm (both are empty)");
+  if (o->max_time_s < 0.0)
+    return eqtune_cfg_sec_fail_real(&alg, "max_time_s", o->max_time_s, "a number >= 0 (s), 0 = no limit");
+  o->max_evaluations = (long)evaluations;
+  o->seed = (unsigned long)seed;
+
+  if (!eqtune_cfg_sec_open(&par, &sec, "pareto", 0, "a group pareto = { points = 15; }") ||
+      !eqtune_cfg_sec_known(&par, pareto_known) ||
+      !eqtune_cfg_get_integer(&par, "points", 2, INT_MAX, "an integer >= 2", &points))
+    return 0;
+  o->pareto_points = (int)points;
+  return 1;
+}
+
+void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
+  memset(o, 0, sizeof *o);
+  snprintf(o->objective, sizeof o->objective, "envelope_max");
+  o->weights[0] = o->weights[1] = 1.0;
+  o->min_gap_m = o->balance_tolerance_m = o->total_mass_kg = NAN;
+  snprintf(o->global_algorithm, sizeof o->global_algorithm, "GN_ISRES");
+  snprintf(o->local_algorithm, sizeof o->local_algorithm, "LN_COBYLA");
+  o->max_evaluations = 3000;
+  o->max_time_s = 0.0;
+  o->seed = 1;
+  o->pareto_points = 15;
+}
+

@@ -1,0 +1,392 @@
+/* The typed reader of problem files: where a setting comes from, the one message
+ * FILE:LINE: KEY: found WHAT, expected WHAT, and typed access to the members of a group
+ * (config_internal.h). The section readers (vehicle.c, optimize_section.c, ...) are built
+ * from these. */
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config/config_internal.h"
+
+/* ---- validation messages ------------------------------------------------------------------ */
+
+
+/* Where a setting comes from: "FILE:LINE", "FILE: --set KEY=VALUE", or the nearest enclosing
+ * setting that has a line (a missing key is reported at its group). */
+void eqtune_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, char *loc, size_t loc_size,
+                   char *suffix, size_t suffix_size) {
+  suffix[0] = '\0';
+  for (const config_setting_t *s = at; s; s = config_setting_parent(s)) {
+    const char *override = eqtune_cfg_override_origin(s);
+    if (override) {
+      snprintf(loc, loc_size, "%s: --set %.160s", rd->src->files[0], override);
+      return;
+    }
+    const unsigned line = config_setting_source_line(s);
+    if (line > 0) {
+      eqtune_cfg_origin_text(rd->src, eqtune_cfg_source_origin(rd->src, line), loc, loc_size, suffix, suffix_size);
+      return;
+    }
+  }
+  snprintf(loc, loc_size, "%s", rd->src->files[0]);
+}
+
+int eqtune_cfg_vfail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
+                    const char *found, const char *fmt, va_list ap) {
+  char loc[320], suffix[320], expected[400];
+  vsnprintf(expected, sizeof expected, fmt, ap);
+  eqtune_cfg_locate(rd, at, loc, sizeof loc, suffix, sizeof suffix);
+  eqtune_error_set(rd->err, EQTUNE_EINVAL, "%s: %s: found %s, expected %s%s", loc, key, found,
+                   expected, suffix);
+  return 0;
+}
+
+
+/* Report at setting `at`; always returns 0 (= failed) so callers can `return eqtune_cfg_fail_at(...)`. */
+int eqtune_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key, const char *found,
+                   const char *fmt, ...) EQTUNE_PRINTF(5, 6);
+int eqtune_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key, const char *found,
+                   const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  eqtune_cfg_vfail_at(rd, at, key, found, fmt, ap);
+  va_end(ap);
+  return 0;
+}
+
+/* What a setting is, for "found ...": the number, "true", "\"text\"", "a group", ... */
+void eqtune_cfg_describe(const config_setting_t *s, char *buf, size_t size) {
+  switch (config_setting_type(s)) {
+  case CONFIG_TYPE_INT: snprintf(buf, size, "%d", config_setting_get_int(s)); break;
+  case CONFIG_TYPE_INT64: snprintf(buf, size, "%lld", config_setting_get_int64(s)); break;
+  case CONFIG_TYPE_FLOAT: eqtune_format_real(buf, size, config_setting_get_float(s)); break;
+  case CONFIG_TYPE_BOOL:
+    snprintf(buf, size, "%s", config_setting_get_bool(s) ? "true" : "false");
+    break;
+  case CONFIG_TYPE_STRING: {
+    const char *str = config_setting_get_string(s);
+    char text[48];
+    size_t n = 0;
+    for (; str[n] && n < 40; n++)
+      text[n] = ((unsigned char)str[n] < 0x20 || str[n] == 0x7f) ? '?' : str[n];
+    text[n] = '\0';
+    snprintf(buf, size, "\"%s%s\"", text, str[n] ? "..." : "");
+    break;
+  }
+  case CONFIG_TYPE_GROUP: snprintf(buf, size, "a group"); break;
+  case CONFIG_TYPE_ARRAY:
+  case CONFIG_TYPE_LIST: {
+    const int n = config_setting_length(s);
+    const char *kind = config_setting_is_array(s) ? "array" : "list";
+    if (n == 0)
+      snprintf(buf, size, "an empty %s", kind);
+    else
+      snprintf(buf, size, "a%s %s of %d element%s", kind[0] == 'a' ? "n" : "", kind, n,
+               n == 1 ? "" : "s");
+    break;
+  }
+  default: snprintf(buf, size, "a value of unknown type"); break;
+  }
+}
+
+/* Optimal-string-alignment distance (Levenshtein plus adjacent transposition: "lenght" is one
+ * edit from "length"). Names are compared on their first 63 characters. */
+static int edit_distance(const char *a, const char *b) {
+  enum { N = 64 };
+  int d[N][N];
+  size_t m = strlen(a), n = strlen(b);
+  if (m > N - 1) m = N - 1;
+  if (n > N - 1) n = N - 1;
+  for (size_t i = 0; i <= m; i++) d[i][0] = (int)i;
+  for (size_t j = 0; j <= n; j++) d[0][j] = (int)j;
+  for (size_t i = 1; i <= m; i++) {
+    for (size_t j = 1; j <= n; j++) {
+      const int cost = a[i - 1] != b[j - 1];
+      int v = d[i - 1][j] + 1;
+      if (d[i][j - 1] + 1 < v) v = d[i][j - 1] + 1;
+      if (d[i - 1][j - 1] + cost < v) v = d[i - 1][j - 1] + cost;
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
+        v = d[i - 2][j - 2] + 1;
+      d[i][j] = v;
+    }
+  }
+  return d[m][n];
+}
+
+/* ---- typed access, one group ("section") at a time ------------------------------------------ */
+
+
+/* prefix.name into buf, cut at `size` (a key from a hostile file may be any length). */
+void eqtune_cfg_join_key(char *buf, size_t size, const char *prefix, const char *name) {
+  size_t used = 0;
+  const char *parts[3] = {prefix, prefix[0] ? "." : "", name};
+  for (int i = 0; i < 3; i++)
+    for (const char *c = parts[i]; *c && used + 1 < size; c++) buf[used++] = *c;
+  buf[used] = '\0';
+}
+
+const config_setting_t *eqtune_cfg_member(const eqtune_cfg_section *sec, const char *name) {
+  return sec->group ? config_setting_get_member(sec->group, name) : NULL;
+}
+
+static int vsec_fail(const eqtune_cfg_section *sec, const char *name, const char *near, const char *found,
+                     const char *fmt, va_list ap) {
+  char key[256];
+  const config_setting_t *at = eqtune_cfg_member(sec, near);
+  eqtune_cfg_join_key(key, sizeof key, sec->prefix, name);
+  return eqtune_cfg_vfail_at(sec->rd, at ? at : sec->group ? sec->group : sec->rd->root, key, found, fmt, ap);
+}
+
+/* Fail at member `name` (or at the group when the member is absent). */
+int eqtune_cfg_sec_fail(const eqtune_cfg_section *sec, const char *name, const char *found, const char *fmt, ...)
+    EQTUNE_PRINTF(4, 5);
+int eqtune_cfg_sec_fail(const eqtune_cfg_section *sec, const char *name, const char *found, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsec_fail(sec, name, name, found, fmt, ap);
+  va_end(ap);
+  return 0;
+}
+
+/* A key that is missing because of member `cause` (mount = "elastic" needs frequency_Hz):
+ * name the missing key, point at the cause, which may be a --set. */
+int eqtune_cfg_sec_fail_missing(const eqtune_cfg_section *sec, const char *name, const char *cause,
+                            const char *fmt, ...) EQTUNE_PRINTF(4, 5);
+int eqtune_cfg_sec_fail_missing(const eqtune_cfg_section *sec, const char *name, const char *cause,
+                            const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsec_fail(sec, name, cause, "nothing", fmt, ap);
+  va_end(ap);
+  return 0;
+}
+
+void eqtune_cfg_sec_init(eqtune_cfg_section *sec, const eqtune_cfg_reader *rd, const config_setting_t *group,
+                     const char *prefix) {
+  sec->rd = rd;
+  sec->group = group;
+  snprintf(sec->prefix, sizeof sec->prefix, "%s", prefix);
+}
+
+/* Child section `name` of `parent`: must be a group when present. */
+int eqtune_cfg_sec_open(eqtune_cfg_section *child, const eqtune_cfg_section *parent, const char *name, int required,
+                    const char *expected) {
+  char key[256], found[96];
+  const config_setting_t *s = eqtune_cfg_member(parent, name);
+  eqtune_cfg_join_key(key, sizeof key, parent->prefix, name);
+  eqtune_cfg_sec_init(child, parent->rd, NULL, key);
+  if (!s) return required ? eqtune_cfg_sec_fail(parent, name, "nothing", "%s", expected) : 1;
+  if (!config_setting_is_group(s)) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_sec_fail(parent, name, found, "%s", expected);
+  }
+  child->group = s;
+  return 1;
+}
+
+/* Every member must be one of `known` (NULL-terminated); else name the nearest. */
+int eqtune_cfg_sec_known(const eqtune_cfg_section *sec, const char *const *known) {
+  if (!sec->group) return 1;
+  const int n = config_setting_length(sec->group);
+  for (int i = 0; i < n; i++) {
+    const config_setting_t *m = config_setting_get_elem(sec->group, (unsigned)i);
+    const char *name = config_setting_name(m);
+    size_t k;
+    for (k = 0; known[k] && strcmp(known[k], name) != 0; k++) {
+    }
+    if (known[k]) continue;
+    char list[320], key[256];
+    size_t used = 0;
+    const char *nearest = known[0];
+    int best = INT_MAX;
+    list[0] = '\0';
+    for (k = 0; known[k]; k++) {
+      const int dist = edit_distance(name, known[k]);
+      if (dist < best) best = dist, nearest = known[k];
+      int w = snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", known[k]);
+      if (w > 0 && (size_t)w < sizeof list - used) used += (size_t)w;
+    }
+    eqtune_cfg_join_key(key, sizeof key, sec->prefix, name);
+    return eqtune_cfg_fail_at(sec->rd, m, key, "an unknown key", "one of %s (did you mean %s?)", list,
+                   nearest);
+  }
+  return 1;
+}
+
+static int number_value(const config_setting_t *s, double *out) {
+  switch (config_setting_type(s)) {
+  case CONFIG_TYPE_INT: *out = config_setting_get_int(s); return 1;
+  case CONFIG_TYPE_INT64: *out = (double)config_setting_get_int64(s); return 1;
+  case CONFIG_TYPE_FLOAT: *out = config_setting_get_float(s); return 1;
+  default: return 0; /* booleans are not numbers */
+  }
+}
+
+/* A finite number at `s` (whose key is `key`). */
+int eqtune_cfg_read_number_at(const eqtune_cfg_reader *rd, const config_setting_t *s, const char *key,
+                          const char *unit, double *out) {
+  char found[96];
+  double v;
+  if (!number_value(s, &v)) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_fail_at(rd, s, key, found, "a number%s", unit);
+  }
+  if (!isfinite(v)) {
+    eqtune_format_real(found, sizeof found, v);
+    return eqtune_cfg_fail_at(rd, s, key, found, "a finite number%s", unit);
+  }
+  *out = v;
+  return 1;
+}
+
+/* Member `name` as a finite real (integers accepted). Absent: error if required, else *out
+ * keeps its default. `unit` is appended to "a number", e.g. " (kg)". */
+int eqtune_cfg_get_real(const eqtune_cfg_section *sec, const char *name, int required, const char *unit,
+                    double *out) {
+  char key[256];
+  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  if (!s) return required ? eqtune_cfg_sec_fail(sec, name, "nothing", "a number%s", unit) : 1;
+  eqtune_cfg_join_key(key, sizeof key, sec->prefix, name);
+  return eqtune_cfg_read_number_at(sec->rd, s, key, unit, out);
+}
+
+/* Member `name` as [a, b] (array or list of exactly two finite numbers). */
+int eqtune_cfg_get_pair(const eqtune_cfg_section *sec, const char *name, int required, const char *what,
+                    double out[2]) {
+  char key[256], elem_key[270], found[96];
+  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  if (!s) return required ? eqtune_cfg_sec_fail(sec, name, "nothing", "%s", what) : 1;
+  eqtune_cfg_join_key(key, sizeof key, sec->prefix, name);
+  if (!(config_setting_is_array(s) || config_setting_is_list(s)) || config_setting_length(s) != 2) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_fail_at(sec->rd, s, key, found, "%s", what);
+  }
+  double v[2];
+  for (unsigned i = 0; i < 2; i++) {
+    snprintf(elem_key, sizeof elem_key, "%s.[%u]", key, i);
+    if (!eqtune_cfg_read_number_at(sec->rd, config_setting_get_elem(s, i), elem_key, "", &v[i])) return 0;
+  }
+  out[0] = v[0];
+  out[1] = v[1];
+  return 1;
+}
+
+int eqtune_cfg_get_bool(const eqtune_cfg_section *sec, const char *name, int *present, int *out) {
+  char found[96];
+  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  *present = s != NULL;
+  if (!s) return 1;
+  if (config_setting_type(s) != CONFIG_TYPE_BOOL) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_sec_fail(sec, name, found, "true or false");
+  }
+  *out = config_setting_get_bool(s);
+  return 1;
+}
+
+int eqtune_cfg_get_string(const eqtune_cfg_section *sec, const char *name, int required, const char *what,
+                      const char **out) {
+  char found[96];
+  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  if (!s) return required ? eqtune_cfg_sec_fail(sec, name, "nothing", "%s", what) : 1;
+  if (config_setting_type(s) != CONFIG_TYPE_STRING) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_sec_fail(sec, name, found, "%s", what);
+  }
+  *out = config_setting_get_string(s);
+  return 1;
+}
+
+/* A string into a fixed buffer; too long is an error, not a silent cut. */
+int eqtune_cfg_get_string_buf(const eqtune_cfg_section *sec, const char *name, const char *what, char *buf,
+                          size_t size) {
+  const char *v = NULL;
+  char found[96];
+  if (!eqtune_cfg_get_string(sec, name, 0, what, &v)) return 0;
+  if (!v) return 1;
+  if (strlen(v) >= size) {
+    snprintf(found, sizeof found, "a string of %zu characters", strlen(v));
+    return eqtune_cfg_sec_fail(sec, name, found, "%s of at most %zu characters", what, size - 1);
+  }
+  memcpy(buf, v, strlen(v) + 1);
+  return 1;
+}
+
+/* One of `names[0..count)`; *present tells whether it was given. */
+int eqtune_cfg_get_enum(const eqtune_cfg_section *sec, const char *name, int required, const char *const *names,
+                    int count, int *present, int *out) {
+  const char *v = NULL;
+  char list[200], found[96];
+  size_t used = 0;
+  list[0] = '\0';
+  for (int i = 0; i < count; i++) {
+    int w = snprintf(list + used, sizeof list - used, "%s\"%s\"", i ? ", " : "", names[i]);
+    if (w > 0 && (size_t)w < sizeof list - used) used += (size_t)w;
+  }
+  if (!eqtune_cfg_get_string(sec, name, required, "one of", &v)) {
+    /* Rewrite the message with the list of allowed values. */
+    const config_setting_t *s = eqtune_cfg_member(sec, name);
+    if (s) eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_sec_fail(sec, name, s ? found : "nothing", "one of %s", list);
+  }
+  if (present) *present = v != NULL;
+  if (!v) return 1;
+  for (int i = 0; i < count; i++) {
+    if (strcmp(v, names[i]) == 0) {
+      *out = i;
+      return 1;
+    }
+  }
+  eqtune_cfg_describe(eqtune_cfg_member(sec, name), found, sizeof found);
+  return eqtune_cfg_sec_fail(sec, name, found, "one of %s", list);
+}
+
+/* An integer in [lo, hi]; a real with an integral value (3000.0, 3e3) is accepted too. */
+int eqtune_cfg_get_integer(const eqtune_cfg_section *sec, const char *name, long long lo, long long hi,
+                       const char *what, long long *out) {
+  char found[96];
+  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  long long v;
+  if (!s) return 1;
+  eqtune_cfg_describe(s, found, sizeof found);
+  switch (config_setting_type(s)) {
+  case CONFIG_TYPE_INT: v = config_setting_get_int(s); break;
+  case CONFIG_TYPE_INT64: v = config_setting_get_int64(s); break;
+  case CONFIG_TYPE_FLOAT: {
+    const double d = config_setting_get_float(s);
+    /* 9e18 < 2^63: the cast below stays defined; the range check follows. */
+    if (!(d == floor(d) && fabs(d) < 9e18)) return eqtune_cfg_sec_fail(sec, name, found, "%s", what);
+    v = (long long)d;
+    break;
+  }
+  default: return eqtune_cfg_sec_fail(sec, name, found, "%s", what);
+  }
+  if (v < lo || v > hi) return eqtune_cfg_sec_fail(sec, name, found, "%s", what);
+  *out = v;
+  return 1;
+}
+
+/* A number rule the config module owns (optimize section): report `v` at member `name`. */
+int eqtune_cfg_sec_fail_real(const eqtune_cfg_section *sec, const char *name, double v, const char *expected) {
+  char found[40];
+  eqtune_format_real(found, sizeof found, v);
+  return eqtune_cfg_sec_fail(sec, name, found, "%s", expected);
+}
+
+/* Point a finding of eqtune_vehicle_check / eqtune_analysis_check at its line. */
+int eqtune_cfg_fail_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is) {
+  char found[96];
+  char *end;
+  const config_setting_t *at = eqtune_cfg_resolve_key(rd->root, is->key);
+  /* model.c prints reals with %.17g; show the shortest form, as for everything else. */
+  const double v = strtod(is->found, &end);
+  if (end != is->found && *end == '\0')
+    eqtune_format_real(found, sizeof found, v);
+  else
+    snprintf(found, sizeof found, "%s", is->found);
+  return eqtune_cfg_fail_at(rd, at, is->key, found, "%s", is->expected);
+}
+

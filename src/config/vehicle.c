@@ -1,0 +1,225 @@
+/* The vehicle and analysis sections of a problem file: body, bogies, equipment, excitation,
+ * analysis (docs/problem-format.md). Types and presence are checked here; the physical rules
+ * are eqtune_vehicle_check's (model.c) and eqtune_analysis_check's (envelope/analysis.c), whose
+ * findings are pointed at their line. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "config/config_internal.h"
+
+/* ---- the sections ------------------------------------------------------------------------ */
+
+static int read_body(const eqtune_cfg_section *top, eqtune_body *b) {
+  static const char *const known[] = {"length_m", "mass_kg", "bending_stiffness_Nm2", "damping",
+                                      NULL};
+  static const char *const damping_known[] = {"model", "value", "reference_Hz", NULL};
+  const char *models[EQTUNE_DAMPING_COUNT];
+  eqtune_cfg_section sec, d;
+  int model = 0;
+  double ignored = 0.0;
+  for (int i = 0; i < EQTUNE_DAMPING_COUNT; i++)
+    models[i] = eqtune_damping_model_name((eqtune_damping_model)i);
+  if (!eqtune_cfg_sec_open(&sec, top, "body", 1,
+                "a group body = { length_m = ...; mass_kg = ...; bending_stiffness_Nm2 = ...; "
+                "damping = { ... }; }") ||
+      !eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_real(&sec, "length_m", 1, " (m)", &b->length_m) ||
+      !eqtune_cfg_get_real(&sec, "mass_kg", 1, " (kg)", &b->mass_kg) ||
+      !eqtune_cfg_get_real(&sec, "bending_stiffness_Nm2", 1, " (N*m^2)", &b->bending_stiffness_Nm2))
+    return 0;
+  /* Required: a body without a stated damping reading would be ambiguous. */
+  if (!eqtune_cfg_sec_open(&d, &sec, "damping", 1,
+                "a group such as damping = { model = \"loss_factor\"; value = 0.015; }") ||
+      !eqtune_cfg_sec_known(&d, damping_known) ||
+      !eqtune_cfg_get_enum(&d, "model", 1, models, EQTUNE_DAMPING_COUNT, NULL, &model))
+    return 0;
+  b->damping_model = (eqtune_damping_model)model;
+  const char *value_unit = model == EQTUNE_DAMPING_KELVIN_VOIGT ? " (mu*I, N*m^2*s)"
+                           : model == EQTUNE_DAMPING_LOSS_FACTOR
+                               ? " (loss factor, dimensionless)"
+                               : " (damping ratio, dimensionless)";
+  if (!eqtune_cfg_get_real(&d, "value", 1, value_unit, &b->damping_value)) return 0;
+  /* reference_Hz belongs to modal_ratio; with another model it is type-checked and ignored, so
+   * that `--set body.damping.model=loss_factor` works on a modal_ratio file. */
+  if (model == EQTUNE_DAMPING_MODAL_RATIO) {
+    if (!eqtune_cfg_member(&d, "reference_Hz"))
+      return eqtune_cfg_sec_fail_missing(&d, "reference_Hz", "model",
+                              "a number (Hz), required with model = \"modal_ratio\"");
+    return eqtune_cfg_get_real(&d, "reference_Hz", 1, " (Hz)", &b->damping_reference_Hz);
+  }
+  b->damping_reference_Hz = 0.0;
+  return eqtune_cfg_get_real(&d, "reference_Hz", 0, " (Hz)", &ignored);
+}
+
+static int read_suspension(const eqtune_cfg_section *bogies, const char *name, eqtune_suspension *s) {
+  static const char *const known[] = {"stiffness_N_m", "damping_Ns_m", NULL};
+  eqtune_cfg_section sec;
+  char expected[160];
+  snprintf(expected, sizeof expected, "a group %s = { stiffness_N_m = ...; damping_Ns_m = ...; }",
+           name);
+  return eqtune_cfg_sec_open(&sec, bogies, name, 1, expected) && eqtune_cfg_sec_known(&sec, known) &&
+         eqtune_cfg_get_real(&sec, "stiffness_N_m", 1, " (N/m)", &s->stiffness_N_m) &&
+         eqtune_cfg_get_real(&sec, "damping_Ns_m", 1, " (N*s/m)", &s->damping_Ns_m);
+}
+
+static int read_bogies(const eqtune_cfg_section *top, eqtune_bogies *b) {
+  static const char *const known[] = {"positions_m", "mass_kg",   "wheelset_half_spacing_m",
+                                      "primary",     "secondary", NULL};
+  eqtune_cfg_section sec;
+  return eqtune_cfg_sec_open(&sec, top, "bogies", 1,
+                  "a group bogies = { positions_m = [..., ...]; mass_kg = ...; "
+                  "wheelset_half_spacing_m = ...; primary = { ... }; secondary = { ... }; }") &&
+         eqtune_cfg_sec_known(&sec, known) &&
+         eqtune_cfg_get_pair(&sec, "positions_m", 1, "an array of exactly 2 numbers (m), e.g. [21.5, 3.5]",
+                  b->positions_m) &&
+         eqtune_cfg_get_real(&sec, "mass_kg", 1, " (kg)", &b->mass_kg) &&
+         eqtune_cfg_get_real(&sec, "wheelset_half_spacing_m", 1, " (m)", &b->wheelset_half_spacing_m) &&
+         read_suspension(&sec, "primary", &b->primary) &&
+         read_suspension(&sec, "secondary", &b->secondary);
+}
+
+static const char UNIT_NAME_RULE[] = "a name of 1 to 63 letters, digits, '_' or '-'";
+
+static int read_unit(const eqtune_cfg_reader *rd, const config_setting_t *s, unsigned index,
+                     eqtune_equipment *e) {
+  static const char *const known[] = {"name",  "mass_kg",      "position_m",    "length_m",
+                                      "mount", "frequency_Hz", "damping_ratio", NULL};
+  const char *mounts[2] = {eqtune_mount_name(EQTUNE_MOUNT_RIGID),
+                           eqtune_mount_name(EQTUNE_MOUNT_ELASTIC)};
+  char prefix[96], found[96];
+  const char *name = NULL;
+  eqtune_cfg_section sec;
+  int mount = EQTUNE_MOUNT_RIGID, mount_given = 0;
+  /* Keys name the unit when it has a usable name, else its 0-based index. */
+  if (config_setting_is_group(s) && config_setting_lookup_string(s, "name", &name) &&
+      eqtune_cfg_valid_unit_name(name))
+    snprintf(prefix, sizeof prefix, "equipment.%s", name);
+  else
+    snprintf(prefix, sizeof prefix, "equipment.[%u]", index);
+  if (!config_setting_is_group(s)) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_fail_at(rd, s, prefix, found,
+                   "a group { name = \"...\"; mass_kg = ...; position_m = ...; }");
+  }
+  eqtune_cfg_sec_init(&sec, rd, s, prefix);
+  *e = eqtune_equipment_default();
+  e->mass_kg = 0.0;
+  if (!eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_string(&sec, "name", 1, UNIT_NAME_RULE, &name)) return 0;
+  if (!eqtune_cfg_valid_unit_name(name)) {
+    eqtune_cfg_describe(eqtune_cfg_member(&sec, "name"), found, sizeof found);
+    return eqtune_cfg_sec_fail(&sec, "name", found, "%s", UNIT_NAME_RULE);
+  }
+  memcpy(e->name, name, strlen(name) + 1);
+  if (!eqtune_cfg_get_real(&sec, "mass_kg", 1, " (kg)", &e->mass_kg) ||
+      !eqtune_cfg_get_real(&sec, "position_m", 1, " (m)", &e->position_m) ||
+      !eqtune_cfg_get_real(&sec, "length_m", 0, " (m)", &e->length_m) ||
+      !eqtune_cfg_get_enum(&sec, "mount", 0, mounts, 2, &mount_given, &mount) ||
+      !eqtune_cfg_get_real(&sec, "frequency_Hz", 0, " (Hz)", &e->frequency_Hz) ||
+      !eqtune_cfg_get_real(&sec, "damping_ratio", 0, " (dimensionless)", &e->damping_ratio))
+    return 0;
+  const int has_frequency = eqtune_cfg_member(&sec, "frequency_Hz") != NULL;
+  /* mount defaults to "rigid". A unit that gives elastic parameters without saying how it is
+   * mounted is ambiguous (forgot mount = "elastic"?), so it is refused rather than guessed. */
+  if (!mount_given && (has_frequency || eqtune_cfg_member(&sec, "damping_ratio"))) {
+    const char *cause = has_frequency ? "frequency_Hz" : "damping_ratio";
+    return eqtune_cfg_sec_fail_missing(&sec, "mount", cause,
+                            "mount = \"elastic\" or \"rigid\" stated, since %s is given (mount "
+                            "defaults to \"rigid\", which has no spring)",
+                            cause);
+  }
+  e->mount = (eqtune_mount)mount;
+  if (e->mount == EQTUNE_MOUNT_ELASTIC && !has_frequency)
+    return eqtune_cfg_sec_fail_missing(&sec, "frequency_Hz", "mount", "a number (Hz) for an elastic mount");
+  return 1;
+}
+
+static int read_equipment(const eqtune_cfg_reader *rd, eqtune_problem *p) {
+  const config_setting_t *list = config_setting_get_member(rd->root, "equipment");
+  char found[96];
+  if (!list) return 1;
+  /* `equipment = []` (an empty array) is accepted as well as `()`. */
+  if (!(config_setting_is_list(list) ||
+        (config_setting_is_array(list) && config_setting_length(list) == 0))) {
+    eqtune_cfg_describe(list, found, sizeof found);
+    return eqtune_cfg_fail_at(rd, list, "equipment", found,
+                   "a list of units ( { name = \"eq1\"; mass_kg = ...; position_m = ...; }, ... ),"
+                   " or () for none");
+  }
+  const unsigned n = (unsigned)config_setting_length(list);
+  if (n == 0) return 1;
+  eqtune_equipment *units = calloc(n, sizeof *units);
+  if (!units) {
+    eqtune_error_set(rd->err, EQTUNE_ENOMEM, "%s: out of memory", rd->src->files[0]);
+    return 0;
+  }
+  p->vehicle.equipment = units;
+  p->vehicle.equipment_count = n;
+  for (unsigned i = 0; i < n; i++)
+    if (!read_unit(rd, config_setting_get_elem(list, i), i, &units[i])) return 0;
+  return 1;
+}
+
+static int read_excitation(const eqtune_cfg_section *top, eqtune_excitation *x) {
+  static const char *const known[] = {"coherent", "speed_kmh", NULL};
+  eqtune_cfg_section sec;
+  int has_coherent = 0, coherent = 1;
+  double speed = 0.0;
+  char found[40];
+  if (!eqtune_cfg_sec_open(&sec, top, "excitation", 0,
+                "a group excitation = { coherent = true; } or { speed_kmh = ...; }") ||
+      !eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_bool(&sec, "coherent", &has_coherent, &coherent) ||
+      !eqtune_cfg_get_real(&sec, "speed_kmh", 0, " (km/h)", &speed))
+    return 0;
+  const int has_speed = eqtune_cfg_member(&sec, "speed_kmh") != NULL;
+  if (has_coherent && coherent && has_speed) {
+    eqtune_format_real(found, sizeof found, speed);
+    return eqtune_cfg_sec_fail(&sec, "speed_kmh", found, "either coherent = true or speed_kmh, not both");
+  }
+  if (has_coherent && !coherent && !has_speed)
+    return eqtune_cfg_sec_fail_missing(&sec, "speed_kmh", "coherent", "a number (km/h) when coherent = false");
+  x->coherent = !has_speed; /* default: coherent */
+  x->speed_kmh = has_speed ? speed : 0.0;
+  return 1;
+}
+
+static int read_analysis_keys(const eqtune_cfg_section *top, eqtune_analysis *a) {
+  static const char *const known[] = {"band_Hz",  "step_Hz",        "response_step_m",
+                                      "quantity", "min_prominence", NULL};
+  const char *quantities[EQTUNE_QUANTITY_COUNT];
+  eqtune_cfg_section sec;
+  int q = (int)a->quantity;
+  for (int i = 0; i < EQTUNE_QUANTITY_COUNT; i++)
+    quantities[i] = eqtune_quantity_name((eqtune_quantity)i);
+  if (!eqtune_cfg_sec_open(&sec, top, "analysis", 0, "a group analysis = { band_Hz = [3.0, 25.0]; ... }") ||
+      !eqtune_cfg_sec_known(&sec, known) ||
+      !eqtune_cfg_get_pair(&sec, "band_Hz", 0, "an array of exactly 2 numbers (Hz), e.g. [3.0, 25.0]",
+                a->band_Hz) ||
+      !eqtune_cfg_get_real(&sec, "step_Hz", 0, " (Hz)", &a->step_Hz) ||
+      !eqtune_cfg_get_real(&sec, "response_step_m", 0, " (m)", &a->response_step_m) ||
+      !eqtune_cfg_get_enum(&sec, "quantity", 0, quantities, EQTUNE_QUANTITY_COUNT, NULL, &q) ||
+      !eqtune_cfg_get_real(&sec, "min_prominence", 0, " (fraction of envelope_max)", &a->min_prominence))
+    return 0;
+  a->quantity = (eqtune_quantity)q;
+  return 1;
+}
+
+
+int eqtune_cfg_read_vehicle(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                            eqtune_problem *p) {
+  eqtune_issue is;
+  if (!read_body(top, &p->vehicle.body) || !read_bogies(top, &p->vehicle.bogies) ||
+      !read_equipment(rd, p) || !read_excitation(top, &p->vehicle.excitation))
+    return 0;
+  if (!eqtune_vehicle_check(&p->vehicle, &is)) return eqtune_cfg_fail_issue(rd, &is);
+  return 1;
+}
+
+int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                             eqtune_problem *p) {
+  eqtune_issue is;
+  if (!read_analysis_keys(top, &p->analysis)) return 0;
+  if (!eqtune_analysis_check(&p->analysis, p->vehicle.body.length_m, &is))
+    return eqtune_cfg_fail_issue(rd, &is);
+  return 1;
+}
