@@ -165,11 +165,11 @@ static eqtune_status make(const char *const *texts, size_t n, int elastic,
 
 static void test_refused(void) {
   struct { const char *axes[7]; size_t n; int elastic; const char *needle; } bad[] = {
-      {{"eqX.position_m=1,2"}, 1, 1, "no unit named \"eqX\""},
-      {{"eq1.height_m=1,2"}, 1, 1, "unknown parameter"},
-      {{"eq1position_m=1,2"}, 1, 1, "NAME.parameter"},
+      {{"eqX.position_m=1,2"}, 1, 1, "equipment names from eq1, eq2, eq3"},
+      {{"eq1.height_m=1,2"}, 1, 1, "a parameter after the '.' that is one of"},
+      {{"eq1position_m=1,2"}, 1, 1, "NAME.param, *.param"},
       {{"eq1.frequency_Hz=6,8"}, 1, 0, "rigid"},
-      {{"*.frequency_Hz=6,8"}, 1, 0, "no unit has frequency_Hz"},
+      {{"*.frequency_Hz=6,8"}, 1, 0, "at least one elastic unit"},
       {{"eq1.position_m=14,15", "*.position_m=1,2"}, 2, 1, "both set eq1.position_m"},
       {{"eq1,eq3.mass_kg=1,2", "eq3.mass_kg=1,2"}, 2, 1, "both set eq3.mass_kg"},
       {{"eq1.position_m=20:30:1"}, 1, 1, "equipment.eq1.position_m: found 30"},

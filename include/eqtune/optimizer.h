@@ -38,6 +38,20 @@ const char *eqtune_param_name(eqtune_param p); /* "position_m", ... */
 /* The field of `unit` that parameter p sets (p < EQTUNE_PARAM_COUNT). */
 double *eqtune_equipment_param(eqtune_equipment *unit, eqtune_param p);
 
+/* The target grammar, in one place (the problem-file reader, the optimiser and sweeps all
+ * resolve targets here):
+ *     TARGET = UNITS "." PARAM        PARAM one of position_m, mass_kg, frequency_Hz, damping_ratio
+ *     UNITS  = "*" | NAME { "," NAME }
+ * Blanks (spaces, tabs) are allowed around every NAME, "*" and PARAM: "eq1, eq3.mass_kg" is
+ * "eq1,eq3.mass_kg". "*" is every unit that has the parameter (frequency_Hz and damping_ratio:
+ * the elastic units). Each unit may be named once; frequency_Hz and damping_ratio need elastic
+ * units. `units` receives the indices (into v->equipment, in the order named; v->equipment_count
+ * entries must fit) and *unit_count their number. On failure returns 0 and, when `issue` is not
+ * NULL, fills issue->found (the target, quoted, control characters escaped) and
+ * issue->expected; issue->key is "target". */
+int eqtune_target_resolve(const eqtune_vehicle *v, const char *target, eqtune_param *param,
+                          size_t *units, size_t *unit_count, eqtune_issue *issue);
+
 typedef struct {
   char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */
   double min, max;  /* bounds, min < max */

@@ -21,86 +21,18 @@ static double *param_field(eqtune_equipment *e, int param) {
   return eqtune_equipment_param(e, (eqtune_param)param);
 }
 
-static int find_unit_index(const eqtune_vehicle *v, const char *name, size_t len) {
-  for (size_t i = 0; i < v->equipment_count; i++)
-    if (strlen(v->equipment[i].name) == len && memcmp(v->equipment[i].name, name, len) == 0)
-      return (int)i;
-  return -1;
-}
-
-static void list_units(const eqtune_vehicle *v, int elastic_only, char *buf, size_t size) {
-  size_t used = 0;
-  buf[0] = '\0';
-  for (size_t i = 0; i < v->equipment_count && used + 1 < size; i++) {
-    if (elastic_only && v->equipment[i].mount != EQTUNE_MOUNT_ELASTIC) continue;
-    int w = snprintf(buf + used, size - used, "%s%s", used ? ", " : "", v->equipment[i].name);
-    if (w < 0) break;
-    used += (size_t)w;
-  }
-  if (used >= size && size > 4) memcpy(buf + size - 4, "...", 4);
-  if (!buf[0]) snprintf(buf, size, "none");
-}
-
-/* Parse a target (NAME.param, *.param, a,b.param) into the units it sets (hit[i] = 1) and
- * the parameter. */
+/* A target (optimizer.h's grammar, eqtune_target_resolve) into the units it sets (hit[i] = 1)
+ * and the parameter; the message points at the variable's target line. */
 static int parse_target(const eqtune_cfg_section *var, const eqtune_vehicle *v, const char *target,
-                        unsigned char *hit, int *param) {
-  char found[300], units[200];
-  const char *dot = strchr(target, '.');
-  snprintf(found, sizeof found, "\"%.200s\"", target);
-  if (!dot || strchr(dot + 1, '.'))
-    return eqtune_cfg_sec_fail(var, "target", found,
-                    "NAME.param, *.param or NAME1,NAME2.param with param one of position_m, "
-                    "mass_kg, frequency_Hz, damping_ratio");
-  for (*param = 0; *param < PARAM_COUNT && strcmp(dot + 1, PARAM_NAME(*param)) != 0; ++*param) {
-  }
-  if (*param == PARAM_COUNT)
-    return eqtune_cfg_sec_fail(var, "target", found,
-                    "a parameter after the '.' that is one of position_m, mass_kg, frequency_Hz, "
-                    "damping_ratio");
-  if (v->equipment_count == 0)
-    return eqtune_cfg_sec_fail(var, "target", found, "a target that names equipment (the problem has none)");
-  const int elastic_only = *param == PARAM_FREQUENCY || *param == PARAM_DAMPING;
+                        unsigned char *hit, size_t *units, int *param) {
+  eqtune_issue is;
+  eqtune_param p;
+  size_t n = 0;
+  if (!eqtune_target_resolve(v, target, &p, units, &n, &is))
+    return eqtune_cfg_sec_fail(var, "target", is.found, "%s", is.expected);
   memset(hit, 0, v->equipment_count);
-  list_units(v, elastic_only, units, sizeof units);
-  if (dot - target == 1 && target[0] == '*') {
-    /* Every unit that has the parameter (spec §2). */
-    int any = 0;
-    for (size_t i = 0; i < v->equipment_count; i++) {
-      if (elastic_only && v->equipment[i].mount != EQTUNE_MOUNT_ELASTIC) continue;
-      hit[i] = 1;
-      any = 1;
-    }
-    if (!any)
-      return eqtune_cfg_sec_fail(var, "target", found,
-                      "a target that matches at least one %s unit (%s has "
-                      "none)",
-                      elastic_only ? "elastic" : "equipment", "the problem");
-    return 1;
-  }
-  for (const char *p = target; p < dot;) {
-    const char *comma = memchr(p, ',', (size_t)(dot - p));
-    const char *end = comma ? comma : dot;
-    const char *a = p, *b = end;
-    while (a < b && *a == ' ') a++;
-    while (b > a && b[-1] == ' ') b--;
-    if (a == b)
-      return eqtune_cfg_sec_fail(var, "target", found, "unit names separated by commas before the '.'");
-    const int u = find_unit_index(v, a, (size_t)(b - a));
-    if (u < 0)
-      return eqtune_cfg_sec_fail(var, "target", found, "equipment names from %s (or *) before the '.'", units);
-    if (hit[u])
-      return eqtune_cfg_sec_fail(var, "target", found, "each unit named once (%s is repeated)",
-                      v->equipment[u].name);
-    if (elastic_only && v->equipment[u].mount != EQTUNE_MOUNT_ELASTIC)
-      return eqtune_cfg_sec_fail(var, "target", found,
-                      "elastic units for %s (%s is rigid; the elastic ones are %s)",
-                      PARAM_NAME(*param), v->equipment[u].name, units);
-    hit[u] = 1;
-    p = comma ? comma + 1 : dot;
-    if (comma && p == dot)
-      return eqtune_cfg_sec_fail(var, "target", found, "unit names separated by commas before the '.'");
-  }
+  for (size_t k = 0; k < n; k++) hit[units[k]] = 1;
+  *param = (int)p;
   return 1;
 }
 
@@ -142,8 +74,9 @@ static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
   o->variables = calloc(n, sizeof *o->variables);
   int *owner = calloc(units * PARAM_COUNT + 1, sizeof *owner);
   unsigned char *hit = malloc(units + 1);
+  size_t *unit_list = malloc((units + 1) * sizeof *unit_list);
   eqtune_equipment *scratch = malloc((units + 1) * sizeof *scratch);
-  if (!o->variables || !owner || !hit || !scratch) {
+  if (!o->variables || !owner || !hit || !unit_list || !scratch) {
     eqtune_error_set(opt->rd->err, EQTUNE_ENOMEM, "%s: out of memory", opt->rd->src->files[0]);
     goto done;
   }
@@ -169,7 +102,7 @@ static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
       eqtune_cfg_sec_fail(&vs, "target", found, "a target of at most %zu characters", sizeof var->target - 1);
       goto done;
     }
-    if (!parse_target(&vs, v, target, hit, &param) ||
+    if (!parse_target(&vs, v, target, hit, unit_list, &param) ||
         !eqtune_cfg_get_real(&vs, "min", 1, " (the lower bound)", &var->min) ||
         !eqtune_cfg_get_real(&vs, "max", 1, " (the upper bound)", &var->max))
       goto done;
@@ -203,6 +136,7 @@ static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
 done:
   free(owner);
   free(hit);
+  free(unit_list);
   free(scratch);
   return ok;
 }

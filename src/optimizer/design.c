@@ -1,5 +1,7 @@
 /* Design variables: targets resolved against the base vehicle, and applied to copies of it. */
 #include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -38,52 +40,130 @@ static int has_param(const eqtune_equipment *e, eqtune_param p) {
   return p == EQTUNE_PARAM_POSITION || p == EQTUNE_PARAM_MASS || e->mount == EQTUNE_MOUNT_ELASTIC;
 }
 
+static int is_blank(char c) { return c == ' ' || c == '\t'; }
+
+/* [a, b) without the blanks around it. */
+static void trim(const char **a, const char **b) {
+  while (*a < *b && is_blank(**a)) (*a)++;
+  while (*b > *a && is_blank((*b)[-1])) (*b)--;
+}
+
+/* The target as "found" text: quoted, cut, control characters escaped (a target is echoed in
+ * messages and must not be able to move the user's cursor). */
+static void quote_target(char *buf, size_t size, const char *t) {
+  size_t used = 0;
+  if (size < 8) { if (size) buf[0] = '\0'; return; }
+  buf[used++] = '"';
+  for (; *t && used + 6 < size; t++) {
+    const unsigned char c = (unsigned char)*t;
+    if (c < 0x20 || c == 0x7f) used += (size_t)snprintf(buf + used, size - used, "\\x%02x", c);
+    else if (c == '"' || c == '\\') { buf[used++] = '\\'; buf[used++] = (char)c; }
+    else buf[used++] = (char)c;
+  }
+  if (*t) { memcpy(buf + used, "...", 3); used += 3; }
+  buf[used++] = '"';
+  buf[used] = '\0';
+}
+
+/* "eq1, eq2" (the units that have the parameter when elastic_only), or "none". */
+static void list_units(const eqtune_vehicle *v, int elastic_only, char *buf, size_t size) {
+  size_t used = 0;
+  buf[0] = '\0';
+  for (size_t i = 0; i < v->equipment_count && used + 1 < size; i++) {
+    if (elastic_only && v->equipment[i].mount != EQTUNE_MOUNT_ELASTIC) continue;
+    int w = snprintf(buf + used, size - used, "%s%s", used ? ", " : "", v->equipment[i].name);
+    if (w < 0) break;
+    used += (size_t)w;
+  }
+  if (used >= size && size > 4) memcpy(buf + size - 4, "...", 4);
+  if (!buf[0]) snprintf(buf, size, "none");
+}
+
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int target_issue(eqtune_issue *is, const char *target, const char *fmt, ...) {
+  if (is) {
+    va_list ap;
+    snprintf(is->key, sizeof is->key, "target");
+    quote_target(is->found, sizeof is->found, target);
+    va_start(ap, fmt);
+    vsnprintf(is->expected, sizeof is->expected, fmt, ap);
+    va_end(ap);
+  }
+  return 0;
+}
+
+static const char PARAM_LIST[] = "position_m, mass_kg, frequency_Hz, damping_ratio";
+
+int eqtune_target_resolve(const eqtune_vehicle *v, const char *target, eqtune_param *param,
+                          size_t *units, size_t *unit_count, eqtune_issue *issue) {
+  char names[120];
+  const char *dot = strchr(target, '.');
+  if (!dot || strchr(dot + 1, '.'))
+    return target_issue(issue, target, "NAME.param, *.param or NAME1,NAME2.param with param one of %s",
+                        PARAM_LIST);
+  const char *pa = dot + 1, *pb = dot + strlen(dot);
+  trim(&pa, &pb);
+  int p = -1;
+  for (int k = 0; k < EQTUNE_PARAM_COUNT; k++)
+    if (strlen(PARAM_NAMES[k]) == (size_t)(pb - pa) && strncmp(pa, PARAM_NAMES[k], (size_t)(pb - pa)) == 0)
+      p = k;
+  if (p < 0)
+    return target_issue(issue, target, "a parameter after the '.' that is one of %s", PARAM_LIST);
+  if (v->equipment_count == 0)
+    return target_issue(issue, target, "a target that names equipment (the problem has none)");
+  const int elastic_only = p == EQTUNE_PARAM_FREQUENCY || p == EQTUNE_PARAM_DAMPING;
+  size_t n = 0;
+  const char *ua = target, *ub = dot;
+  trim(&ua, &ub);
+  if (ub - ua == 1 && *ua == '*') {
+    for (size_t j = 0; j < v->equipment_count; j++)
+      if (has_param(&v->equipment[j], (eqtune_param)p)) units[n++] = j;
+    if (n == 0)
+      return target_issue(issue, target, "a target that matches at least one %s unit (the problem has none)",
+                          elastic_only ? "elastic" : "equipment");
+  } else {
+    list_units(v, elastic_only, names, sizeof names);
+    for (const char *s = target; s <= dot;) {
+      const char *comma = memchr(s, ',', (size_t)(dot - s));
+      const char *a = s, *b = comma ? comma : dot;
+      trim(&a, &b);
+      if (a == b)
+        return target_issue(issue, target, "unit names separated by commas before the '.'");
+      size_t found = v->equipment_count;
+      for (size_t j = 0; j < v->equipment_count; j++)
+        if (strlen(v->equipment[j].name) == (size_t)(b - a) &&
+            strncmp(v->equipment[j].name, a, (size_t)(b - a)) == 0)
+          found = j;
+      if (found == v->equipment_count)
+        return target_issue(issue, target, "equipment names from %s (or *) before the '.'", names);
+      for (size_t k = 0; k < n; k++)
+        if (units[k] == found)
+          return target_issue(issue, target, "each unit named once (%s is repeated)",
+                              v->equipment[found].name);
+      if (!has_param(&v->equipment[found], (eqtune_param)p))
+        return target_issue(issue, target, "elastic units for %s (%s is rigid; the elastic ones are %s)",
+                            PARAM_NAMES[p], v->equipment[found].name, names);
+      units[n++] = found;
+      if (!comma) break;
+      s = comma + 1;
+    }
+  }
+  *param = (eqtune_param)p;
+  *unit_count = n;
+  return 1;
+}
+
 /* Resolve one target into its parameter and units. */
 static eqtune_status resolve(const eqtune_vehicle *v, const char *target, variable *var,
                              eqtune_error *err) {
-  const char *dot = strrchr(target, '.');
-  if (!dot)
-    return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": expected NAME.parameter", target);
-  int p = -1;
-  for (int k = 0; k < EQTUNE_PARAM_COUNT; k++)
-    if (strcmp(dot + 1, PARAM_NAMES[k]) == 0) p = k;
-  if (p < 0)
-    return eqtune_error_set(err, EQTUNE_EINVAL,
-                            "target \"%s\": unknown parameter \"%s\", expected position_m, "
-                            "mass_kg, frequency_Hz or damping_ratio",
-                            target, dot + 1);
-  var->param = (eqtune_param)p;
+  eqtune_issue is;
   var->units = malloc((v->equipment_count ? v->equipment_count : 1) * sizeof *var->units);
   if (!var->units) return eqtune_error_set(err, EQTUNE_ENOMEM, "design: out of memory");
   var->unit_count = 0;
-  const size_t names_len = (size_t)(dot - target);
-  if (names_len == 1 && target[0] == '*') {
-    for (size_t j = 0; j < v->equipment_count; j++)
-      if (has_param(&v->equipment[j], var->param)) var->units[var->unit_count++] = j;
-    if (var->unit_count == 0)
-      return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": no unit has %s", target,
-                              PARAM_NAMES[p]);
-    return EQTUNE_OK;
-  }
-  for (const char *s = target; s < dot;) {
-    const char *comma = memchr(s, ',', (size_t)(dot - s));
-    const size_t len = (size_t)((comma ? comma : dot) - s);
-    size_t found = v->equipment_count;
-    for (size_t j = 0; j < v->equipment_count; j++)
-      if (strlen(v->equipment[j].name) == len && strncmp(v->equipment[j].name, s, len) == 0) found = j;
-    if (found == v->equipment_count)
-      return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": no unit named \"%.*s\"", target,
-                              (int)len, s);
-    if (!has_param(&v->equipment[found], var->param))
-      return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": unit \"%.*s\" is rigid and has no %s",
-                              target, (int)len, s, PARAM_NAMES[p]);
-    for (size_t k = 0; k < var->unit_count; k++)
-      if (var->units[k] == found)
-        return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": unit \"%.*s\" named twice",
-                                target, (int)len, s);
-    var->units[var->unit_count++] = found;
-    s = comma ? comma + 1 : dot;
-  }
+  if (!eqtune_target_resolve(v, target, &var->param, var->units, &var->unit_count, &is))
+    return eqtune_error_set(err, EQTUNE_EINVAL, "target %s: expected %s", is.found, is.expected);
   return EQTUNE_OK;
 }
 
