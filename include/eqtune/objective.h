@@ -28,6 +28,24 @@ typedef struct {
   double weights[2]; /* WEIGHTED only, >= 0 */
 } eqtune_objective_spec;
 
+/* What an objective needs computed for a vehicle (bit set). */
+enum { EQTUNE_NEEDS_ENVELOPE = 1u << 0 };
+
+/* The objective kinds, in one table: the problem-file reader, the optimiser, sweeps, reports
+ * and the help texts all take their names and values from here (docs/architecture.md: a new
+ * kind is one entry of this table plus its evaluation). */
+typedef struct {
+  eqtune_objective_kind kind;
+  const char *name;        /* the problem-file spelling, e.g. "peak1" */
+  const char *description; /* one line for help texts */
+  unsigned needs;          /* EQTUNE_NEEDS_* */
+  /* The value for an evaluated vehicle (spec: weights of WEIGHTED). */
+  double (*value)(const eqtune_objective_spec *spec, const eqtune_objective_result *result);
+} eqtune_objective_kind_info;
+
+/* The table entry of `kind`; NULL when out of range. Entries are indexed by kind. */
+const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind);
+
 /* Problem-file spelling <-> kind; returns 0 / NULL when unknown. */
 int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kind);
 const char *eqtune_objective_kind_name(eqtune_objective_kind kind);

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "config/config_internal.h"
+#include "eqtune/objective.h"
 
 /* ---- optimize ------------------------------------------------------------------------------ */
 
@@ -191,7 +192,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
   (void)rd;
   static const char *const known[] = {"objective", "weights", "variables", "constraints",
                                       "algorithm", "pareto",  NULL};
-  static const char *const objectives[] = {"envelope_max", "peak1", "peak2", "weighted"};
+  const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
                                                   "total_mass_kg", NULL};
   static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
@@ -203,10 +204,12 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
   long long evaluations = o->max_evaluations, seed = (long long)o->seed, points = o->pareto_points;
   char found[96];
 
+  for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
+    objectives[k] = eqtune_objective_kind_name((eqtune_objective_kind)k);
   if (!eqtune_cfg_sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }")) return 0;
   o->present = sec.group != NULL;
   if (!o->present) return 1;
-  if (!eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_enum(&sec, "objective", 0, objectives, 4, NULL, &objective) ||
+  if (!eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_enum(&sec, "objective", 0, objectives, EQTUNE_OBJECTIVE_COUNT, NULL, &objective) ||
       !eqtune_cfg_get_pair(&sec, "weights", 0, "an array of exactly 2 numbers [w1, w2]", o->weights))
     return 0;
   snprintf(o->objective, sizeof o->objective, "%s", objectives[objective]);

@@ -44,14 +44,67 @@ static size_t zone_count(const eqtune_constraint_spec *s) {
   return s->keep_out_m ? s->keep_out_count : 0;
 }
 
+static size_t count_footprints(const eqtune_constraint_spec *s, size_t n) {
+  return s->footprints_on_body ? n : 0;
+}
+static size_t count_gaps(const eqtune_constraint_spec *s, size_t n) {
+  return !isnan(s->min_gap_m) && n > 1 ? n * (n - 1) / 2 : 0;
+}
+static size_t count_keep_out(const eqtune_constraint_spec *s, size_t n) { return n * zone_count(s); }
+static size_t count_balance(const eqtune_constraint_spec *s, size_t n) {
+  (void)n;
+  return !isnan(s->balance_tolerance_m);
+}
+static size_t count_total_mass(const eqtune_constraint_spec *s, size_t n) {
+  (void)n;
+  return !isnan(s->total_mass_kg);
+}
+
+/* ---- the kinds of constraint, in one table ------------------------------------------------
+ *
+ * Each kind says how many scalar constraints it contributes (fixed by the spec and the unit
+ * count, so NLopt is told once), evaluates them in that order, and checks before a search for
+ * conflicts no design can resolve. The order of the table is the order of the values
+ * (optimizer.h, docs/constraints.md); a new kind is one entry (docs/architecture.md). The
+ * precheck of the footprints covers the keep-out zones too: where a unit can lie depends on
+ * both at once. */
+typedef struct precheck_ctx precheck_ctx;
+typedef struct {
+  const char *name; /* the problem-file key (optimize.constraints.*) or the built-in rule */
+  size_t (*count)(const eqtune_constraint_spec *s, size_t unit_count);
+  size_t (*eval)(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                 eqtune_constraint_value *out);
+  void (*precheck)(precheck_ctx *x);
+} constraint_kind;
+
+static size_t eval_footprints(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out);
+static size_t eval_gaps(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                        eqtune_constraint_value *out);
+static size_t eval_keep_out(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                            eqtune_constraint_value *out);
+static size_t eval_balance(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                           eqtune_constraint_value *out);
+static size_t eval_total_mass(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out);
+static void precheck_placement(precheck_ctx *x);
+static void precheck_pairs(precheck_ctx *x);
+static void precheck_balance(precheck_ctx *x);
+static void precheck_total_mass(precheck_ctx *x);
+
+static const constraint_kind KINDS[] = {
+    {"footprints on the body", count_footprints, eval_footprints, precheck_placement},
+    {"min_gap_m", count_gaps, eval_gaps, precheck_pairs},
+    {"keep_out_m", count_keep_out, eval_keep_out, NULL}, /* checked with the footprints */
+    {"balance_tolerance_m", count_balance, eval_balance, precheck_balance},
+    {"total_mass_kg", count_total_mass, eval_total_mass, precheck_total_mass},
+};
+enum { KIND_COUNT = sizeof KINDS / sizeof KINDS[0] };
+
 size_t eqtune_constraint_count(const eqtune_constraint_spec *s, size_t n) {
   if (!s) return 0;
   size_t c = 0;
-  if (s->footprints_on_body) c += n;
-  if (!isnan(s->min_gap_m) && n > 1) c += n * (n - 1) / 2;
-  c += n * zone_count(s);
-  if (!isnan(s->balance_tolerance_m)) c++;
-  if (!isnan(s->total_mass_kg)) c++;
+  for (size_t i = 0; i < KIND_COUNT; i++) c += KINDS[i].count(s, n);
   return c;
 }
 
@@ -117,16 +170,14 @@ static double total_mass_tolerance(double total, double sum_abs, size_t n) {
   return isfinite(t) ? t : DBL_MAX;
 }
 
-void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
-                             eqtune_constraint_value *out) {
-  if (!s || !v || !out) return;
-  const size_t n = v->equipment_count, nz = zone_count(s);
+static size_t eval_footprints(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out) {
+  const size_t n = v->equipment_count;
   const eqtune_equipment *e = v->equipment;
   const double L = v->body.length_m;
   const int NAME = EQTUNE_NAME_SIZE - 1; /* names need not be NUL-terminated to be printed */
-  char t1[REAL_TEXT_SIZE], t2[REAL_TEXT_SIZE];
+  char t1[REAL_TEXT_SIZE];
   size_t k = 0;
-
   if (s->footprints_on_body) {
     real_text(t1, L);
     for (size_t j = 0; j < n; j++) {
@@ -136,6 +187,15 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehic
                 "%.*s footprint within the body [0, %s] m", NAME, e[j].name, t1);
     }
   }
+  return k;
+}
+
+static size_t eval_gaps(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                        eqtune_constraint_value *out) {
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  char t1[REAL_TEXT_SIZE];
+  size_t k = 0;
   if (!isnan(s->min_gap_m)) {
     const double g = s->min_gap_m;
     real_text(t1, g);
@@ -147,6 +207,16 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehic
                   e[i].name, PAIR_NAME_MAX, e[j].name, t1);
       }
   }
+  return k;
+}
+
+static size_t eval_keep_out(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                            eqtune_constraint_value *out) {
+  const size_t n = v->equipment_count, nz = zone_count(s);
+  const eqtune_equipment *e = v->equipment;
+  const int NAME = EQTUNE_NAME_SIZE - 1; /* names need not be NUL-terminated to be printed */
+  char t1[REAL_TEXT_SIZE], t2[REAL_TEXT_SIZE];
+  size_t k = 0;
   for (size_t j = 0; j < n; j++) {
     const double half = 0.5 * e[j].length_m;
     const double left = e[j].position_m - half, right = e[j].position_m + half;
@@ -162,6 +232,15 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehic
                 number);
     }
   }
+  return k;
+}
+
+static size_t eval_balance(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                           eqtune_constraint_value *out) {
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  char t1[REAL_TEXT_SIZE], t2[REAL_TEXT_SIZE];
+  size_t k = 0;
   if (!isnan(s->balance_tolerance_m)) {
     const double tol = s->balance_tolerance_m;
     const double mid = 0.5 * (v->bogies.positions_m[0] + v->bogies.positions_m[1]);
@@ -175,6 +254,15 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehic
     set_value(&out[k++], slack, "m", 0, 0.0, "centre of mass within %s m of bogie midpoint %s m",
               real_text(t1, tol), real_text(t2, mid));
   }
+  return k;
+}
+
+static size_t eval_total_mass(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out) {
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  char t1[REAL_TEXT_SIZE];
+  size_t k = 0;
   if (!isnan(s->total_mass_kg)) {
     const double total = s->total_mass_kg;
     double m = 0.0, m_abs = 0.0;
@@ -185,6 +273,14 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehic
     set_value(&out[k++], m - total, "kg", 1, total_mass_tolerance(total, m_abs, n),
               "total equipment mass = %s kg", real_text(t1, total));
   }
+  return k;
+}
+
+void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                             eqtune_constraint_value *out) {
+  if (!s || !v || !out) return;
+  size_t k = 0;
+  for (size_t i = 0; i < KIND_COUNT; i++) k += KINDS[i].eval(s, v, out + k);
 }
 
 int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values) {
@@ -408,21 +504,27 @@ static double centre_of_mass_extreme(const eqtune_design *d, int want_max) {
   return best;
 }
 
-size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune_design *d,
-                                   char *msg, size_t msg_size) {
-  conflicts c = {msg, msg_size, 0, 0};
-  if (msg && msg_size > 0) msg[0] = '\0';
-  if (!s || !d) return 0;
-  const eqtune_vehicle *v = eqtune_design_base(d);
+/* What every precheck sees. `longest` is the longest stretch of the body clear of the zones,
+ * found by the length check and used by the unit check. */
+struct precheck_ctx {
+  const eqtune_constraint_spec *s;
+  const eqtune_design *d;
+  double eps;
+  double longest;
+  conflicts *c;
+};
+
+static void precheck_lengths(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
   const size_t n = v->equipment_count;
   const eqtune_equipment *e = v->equipment;
   const double L = v->body.length_m;
-  const double eps = PRECHECK_RTOL * fmax(1.0, fabs(L));
-  const int NAME = EQTUNE_NAME_SIZE - 1;
+  const double eps = x->eps;
   const int gap_set = !isnan(s->min_gap_m);
   const double g = s->min_gap_m;
-  double longest = INFINITY; /* the longest stretch of the body clear of the zones */
-
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  conflicts *cp = x->c;
   /* 1. Lengths: each footprint in one stretch of the body free of keep-out zones, and all of
    *    them with their gaps in the free length. Lengths are never variables, so this holds for
    *    every design. */
@@ -433,10 +535,10 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
       sum_len += fmax(0.0, e[j].length_m);
     }
     const stretches st = body_stretches(s, L, min_len, eps);
-    longest = st.longest_m;
+    x->longest = st.longest_m;
     for (size_t j = 0; j < n; j++)
       if (e[j].length_m > st.longest_m + eps)
-        conflict(&c, "the footprint of %.*s (" R " m) is longer than the longest stretch of the "
+        conflict(cp, "the footprint of %.*s (" R " m) is longer than the longest stretch of the "
                  "body %s(" R " m)", NAME, e[j].name, e[j].length_m,
                  st.zones_on_body ? "outside the keep-out zones " : "", st.longest_m);
     /* Sorted along the body, consecutive units are >= g apart. A gap between units in one
@@ -459,23 +561,34 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
           snprintf(room, sizeof room, "the body has " R " m outside the keep-out zones",
                    st.usable_m);
         if (saved > 0.0)
-          conflict(&c, "the %zu footprints (" R " m) and %zu gap%s of " R " m need " R " m, of "
+          conflict(cp, "the %zu footprints (" R " m) and %zu gap%s of " R " m need " R " m, of "
                    "which at most " R " m can lie over keep-out zones, but %s", n, sum_len, gaps,
                    gaps == 1 ? "" : "s", g, sum_len + (double)gaps * g, saved, room);
         else
-          conflict(&c, "the %zu footprint%s (" R " m) and %zu gap%s of " R " m need " R " m but %s",
+          conflict(cp, "the %zu footprint%s (" R " m) and %zu gap%s of " R " m need " R " m but %s",
                    n, n == 1 ? "" : "s", sum_len, gaps, gaps == 1 ? "" : "s", g, need, room);
       }
     }
   }
+}
 
+static void precheck_units(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  const eqtune_design *d = x->d;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  const double L = v->body.length_m;
+  const double eps = x->eps;
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  conflicts *cp = x->c;
   /* 2. Each unit on its own: a fixed one where it is; a movable one somewhere in its bounds.
    *    (A unit too long for any stretch is reported once, above.) */
   for (size_t j = 0; j < n; j++) {
-    if (s->footprints_on_body && e[j].length_m > longest + eps) continue;
+    if (s->footprints_on_body && e[j].length_m > x->longest + eps) continue;
     const reach p = unit_reach(d, j, EQTUNE_PARAM_POSITION, e[j].position_m);
     if (p.vars == 0) {
-      check_fixed_unit(s, L, &e[j], eps, &c);
+      check_fixed_unit(s, L, &e[j], eps, cp);
       continue;
     }
     int ok = 0;
@@ -491,13 +604,25 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
       }
     }
     if (!ok)
-      conflict(&c, "%.*s cannot be placed: no position in its bounds [" R ", " R "] m puts its "
+      conflict(cp, "%.*s cannot be placed: no position in its bounds [" R ", " R "] m puts its "
                R " m footprint %s", NAME, e[j].name, p.lo, p.hi, e[j].length_m,
                s->footprints_on_body ? (zone_count(s) ? "on the body clear of the keep-out zones"
                                                       : "on the body")
                                      : "clear of the keep-out zones");
   }
+}
 
+static void precheck_pairs(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  const eqtune_design *d = x->d;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  const double eps = x->eps;
+  const int gap_set = !isnan(s->min_gap_m);
+  const double g = s->min_gap_m;
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  conflicts *cp = x->c;
   /* 3. Pairs: the farthest apart two units can be against what their footprints and the gap
    *    need between their centres. */
   if (gap_set) {
@@ -510,25 +635,33 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
           const double gap = fabs(e[i].position_m - e[j].position_m) -
                              0.5 * (e[i].length_m + e[j].length_m);
           if (gap < g - eps)
-            conflict(&c, "the fixed units %.*s (at " R " m) and %.*s (at " R " m) leave " R " m "
+            conflict(cp, "the fixed units %.*s (at " R " m) and %.*s (at " R " m) leave " R " m "
                      "between their footprints, less than min_gap_m = " R " m", NAME, e[i].name,
                      e[i].position_m, NAME, e[j].name, e[j].position_m, gap, g);
         } else if (pi.vars == 1 && pj.vars == 1 && pi.var == pj.var) {
           if (need > eps)
-            conflict(&c, "%.*s and %.*s are both placed by \"%s\", so always at one position, "
+            conflict(cp, "%.*s and %.*s are both placed by \"%s\", so always at one position, "
                      "but their footprints and min_gap_m need " R " m between their centres",
                      NAME, e[i].name, NAME, e[j].name, eqtune_design_variable(d, pi.var)->target,
                      need);
         } else {
           const double reach_m = fmax(pi.hi - pj.lo, pj.hi - pi.lo);
           if (reach_m < need - eps)
-            conflict(&c, "%.*s and %.*s can be at most " R " m apart within their position "
+            conflict(cp, "%.*s and %.*s can be at most " R " m apart within their position "
                      "bounds, but their footprints and min_gap_m need " R " m between their "
                      "centres", NAME, e[i].name, NAME, e[j].name, reach_m, need);
         }
       }
   }
+}
 
+static void precheck_total_mass(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  const eqtune_design *d = x->d;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  conflicts *cp = x->c;
   /* 4. Total mass: the fixed masses plus each mass variable's range times its units. */
   if (!isnan(s->total_mass_kg)) {
     const double total = s->total_mass_kg;
@@ -543,14 +676,23 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
     const double tol = total_mass_tolerance(total, fmax(fabs(lo), fabs(hi)), n);
     if (!isfinite(total) || total < lo - tol || total > hi + tol) {
       if (varied == 0)
-        conflict(&c, "the equipment mass is fixed at " R " kg (no mass variable), not "
+        conflict(cp, "the equipment mass is fixed at " R " kg (no mass variable), not "
                  "total_mass_kg = " R " kg", lo, total);
       else
-        conflict(&c, "total_mass_kg = " R " kg is outside [" R ", " R "] kg, the range the mass "
+        conflict(cp, "total_mass_kg = " R " kg is outside [" R ", " R "] kg, the range the mass "
                  "variables reach", total, lo, hi);
     }
   }
+}
 
+static void precheck_balance(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  const eqtune_design *d = x->d;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
+  const size_t n = v->equipment_count;
+  const eqtune_equipment *e = v->equipment;
+  const double eps = x->eps;
+  conflicts *cp = x->c;
   /* 5. Balance: the reachable range of the centre of mass (each unit's position and mass
    *    independently in its bounds) must meet [mid − tol, mid + tol]. Necessary, not
    *    sufficient: the other constraints may leave only part of that range. */
@@ -565,20 +707,37 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune
       varied = varied || p.vars > 0 || m.vars > 0;
     }
     if (tol < 0.0) {
-      conflict(&c, "balance_tolerance_m = " R " m is negative", tol);
+      conflict(cp, "balance_tolerance_m = " R " m is negative", tol);
     } else if (n > 0 && positive) {
       const double lo = centre_of_mass_extreme(d, 0), hi = centre_of_mass_extreme(d, 1);
       if (hi < mid - tol - eps || lo > mid + tol + eps) {
         if (!varied)
-          conflict(&c, "the equipment centre of mass is fixed at " R " m, " R " m from the bogie "
+          conflict(cp, "the equipment centre of mass is fixed at " R " m, " R " m from the bogie "
                    "midpoint " R " m, more than balance_tolerance_m = " R " m", lo,
                    fabs(lo - mid), mid, tol);
         else
-          conflict(&c, "within the variable bounds the equipment centre of mass stays in [" R
+          conflict(cp, "within the variable bounds the equipment centre of mass stays in [" R
                    ", " R "] m, which misses the bogie midpoint " R " m by more than "
                    "balance_tolerance_m = " R " m", lo, hi, mid, tol);
       }
     }
   }
+}
+
+/* Where the units can lie: the lengths against the free stretches, then each unit. */
+static void precheck_placement(precheck_ctx *x) {
+  precheck_lengths(x);
+  precheck_units(x);
+}
+
+size_t eqtune_constraints_precheck(const eqtune_constraint_spec *s, const eqtune_design *d,
+                                   char *msg, size_t msg_size) {
+  conflicts c = {msg, msg_size, 0, 0};
+  if (msg && msg_size > 0) msg[0] = '\0';
+  if (!s || !d) return 0;
+  const double L = eqtune_design_base(d)->body.length_m;
+  precheck_ctx x = {s, d, PRECHECK_RTOL * fmax(1.0, fabs(L)), INFINITY, &c};
+  for (size_t i = 0; i < KIND_COUNT; i++)
+    if (KINDS[i].precheck) KINDS[i].precheck(&x);
   return c.count;
 }
