@@ -90,10 +90,19 @@ endif()
 add_executable(eqtune_cli
   src/cli/main.c
   src/cli/output.c
+  src/cli/record.c
   src/cli/report.c
   src/cli/session.c
   src/cli/commands.c
-  src/cli/optimize_cmds.c
+  src/cli/frf_cmd.c
+  src/cli/envelope_cmd.c
+  src/cli/peaks_cmd.c
+  src/cli/modes_cmd.c
+  src/cli/opt_common.c
+  src/cli/optimize_cmd.c
+  src/cli/tune_cmd.c
+  src/cli/pareto_cmd.c
+  src/cli/whatif_cmd.c
   src/cli/sweep_cmd.c
   src/cli/mpi_support.c
 )

@@ -11,12 +11,15 @@ typedef struct {
   int (*run)(int argc, char **argv);
 } command;
 
-/* optimize_cmds.c */
+/* one file per command: cli/NAME_cmd.c */
+int cmd_frf(int argc, char **argv);
+int cmd_envelope(int argc, char **argv);
+int cmd_peaks(int argc, char **argv);
+int cmd_modes(int argc, char **argv);
 int cmd_optimize(int argc, char **argv);
 int cmd_tune(int argc, char **argv);
 int cmd_pareto(int argc, char **argv);
 int cmd_whatif(int argc, char **argv);
-/* sweep_cmd.c */
 int cmd_sweep(int argc, char **argv);
 
 extern const command eqtune_commands[];

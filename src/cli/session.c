@@ -379,16 +379,30 @@ double phase_deg(double re, double im) {
   return atan2(im, re) * (180.0 / 3.14159265358979323846);
 }
 
-void json_peak(output *o, const eqtune_peak *p) {
-  FILE *m = o->mem;
-  fputs("{\"frequency_Hz\": ", m); out_num(o, p->frequency_Hz);
-  fputs(", \"value\": ", m); out_num(o, p->value);
-  fputs(", \"position_m\": ", m); out_num(o, p->position_m);
-  fputs(", \"prominence\": ", m); out_num(o, p->prominence);
-  fputc('}', m);
+void json_write_peak(json_writer *w, const eqtune_peak *p) {
+  json_begin_object(w);
+  json_key_number(w, "frequency_Hz", p->frequency_Hz);
+  json_key_number(w, "value", p->value);
+  json_key_number(w, "position_m", p->position_m);
+  json_key_number(w, "prominence", p->prominence);
+  json_end_object(w);
 }
 
-int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
+void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r) {
+  json_key(w, "peak1");
+  if (r->has_peak1) json_write_peak(w, &r->peak1);
+  else json_null(w);
+  json_key(w, "peak2");
+  if (r->has_peak2) json_write_peak(w, &r->peak2);
+  else json_null(w);
+}
+
+static int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
   return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
 }
 
+const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p) {
+  if (r->has_peak1 && same_peak(p, &r->peak1)) return "peak1";
+  if (r->has_peak2 && same_peak(p, &r->peak2)) return "peak2";
+  return "";
+}

@@ -8,6 +8,7 @@
 
 #include "cli/commands.h"
 #include "cli/output.h"
+#include "cli/record.h"
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 
@@ -95,7 +96,11 @@ const char *quantity_unit(eqtune_quantity q);
 /* The frequencies of --freq, or the band grid. */
 int frequencies(session *s, double **f, size_t *n);
 double phase_deg(double re, double im);
-void json_peak(output *o, const eqtune_peak *p);
-int same_peak(const eqtune_peak *a, const eqtune_peak *b);
+/* A peak as {"frequency_Hz", "value", "position_m", "prominence"}. */
+void json_write_peak(json_writer *w, const eqtune_peak *p);
+/* "peak1": {...}|null, "peak2": {...}|null of an evaluation. */
+void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r);
+/* "peak1", "peak2" or "" for one of the listed peaks of r. */
+const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p);
 
 #endif

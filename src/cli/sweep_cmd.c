@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "cli/mpi_support.h"
+#include "cli/record.h"
 #include "cli/session.h"
 #include "eqtune/sweep.h"
 
@@ -55,54 +56,62 @@ static const command_info SWEEP_INFO = {
 
 /* ---- the streamed document ----------------------------------------------------------------- */
 
+enum { SWEEP_MAX_COLUMNS = EQTUNE_SWEEP_MAX_AXES + 8 + 2 * 64 };
+
+/* The rows go out through the record writer as they are computed: JSON as an array with a row
+ * per line, CSV and the table as streamed records (the table's widths fixed by the header). */
 typedef struct {
   output o;                 /* o.mem is the stream (stdout or the temporary file) */
   output_format format;
   const eqtune_sweep *sweep;
-  int width[EQTUNE_SWEEP_MAX_AXES]; /* table: the variable columns */
+  json_writer json;
+  record_table table;
+  record_column cols[SWEEP_MAX_COLUMNS];
+  char names[2 * 64][64];   /* --at column names */
   size_t written;           /* rows written so far */
 } writer;
-
-/* A CSV field: quoted when it holds a comma, a quote or a line break (RFC 4180). */
-static void csv_field(FILE *f, const char *s) {
-  if (!strpbrk(s, ",\"\r\n")) {
-    fputs(s, f);
-    return;
-  }
-  fputc('"', f);
-  for (; *s; s++) {
-    if (*s == '"') fputc('"', f);
-    fputc(*s, f);
-  }
-  fputc('"', f);
-}
 
 static void write_header(writer *w, const eqtune_problem *pb) {
   FILE *f = w->o.mem;
   const eqtune_sweep *sw = w->sweep;
-  const size_t na = eqtune_sweep_axis_count(sw), nat = eqtune_sweep_at_count(sw);
+  const size_t na = eqtune_sweep_axis_count(sw);
+  size_t nat = eqtune_sweep_at_count(sw);
+  if (nat > 64) nat = 64; /* the command refuses more (parse_list is bounded by the body) */
   const double *at = eqtune_sweep_at_points(sw);
-  char num[40];
   if (w->format == FORMAT_JSON) {
-    fputs("{\"variables\": [", f);
-    for (size_t a = 0; a < na; a++) {
-      if (a) fputs(", ", f);
-      out_json_string(&w->o, eqtune_sweep_axis_at(sw, a)->target);
-    }
-    fputs("], \"rows\": [", f);
-  } else if (w->format == FORMAT_CSV) {
-    for (size_t a = 0; a < na; a++) {
-      csv_field(f, eqtune_sweep_axis_at(sw, a)->target);
-      fputc(',', f);
-    }
-    fputs("envelope_max,peak1_frequency_Hz,peak1,peak1_position_m,"
-          "peak2_frequency_Hz,peak2,peak2_position_m,feasible", f);
-    for (size_t k = 0; k < nat; k++) {
-      format_number(num, sizeof num, at[k]);
-      fprintf(f, ",at_%s_max,at_%s_frequency_Hz", num, num);
-    }
-    fputc('\n', f);
-  } else {
+    json_init(&w->json, &w->o);
+    json_begin_object(&w->json);
+    json_key(&w->json, "variables");
+    json_begin_array(&w->json);
+    for (size_t a = 0; a < na; a++) json_string(&w->json, eqtune_sweep_axis_at(sw, a)->target);
+    json_end_array(&w->json);
+    json_key(&w->json, "rows");
+    json_begin_array_lines(&w->json);
+    return;
+  }
+  const int csv = w->format == FORMAT_CSV;
+  size_t c = 0;
+  for (size_t a = 0; a < na; a++)
+    w->cols[c++] = (record_column){eqtune_sweep_axis_at(sw, a)->target, "%.6g", 0, 12};
+  static const record_column csv_cols[] = {
+      {"envelope_max", NULL, 0, 0}, {"peak1_frequency_Hz", NULL, 0, 0}, {"peak1", NULL, 0, 0},
+      {"peak1_position_m", NULL, 0, 0}, {"peak2_frequency_Hz", NULL, 0, 0}, {"peak2", NULL, 0, 0},
+      {"peak2_position_m", NULL, 0, 0}, {"feasible", NULL, 0, 0}};
+  static const record_column table_cols[] = {
+      {"envelope_max", "%.6e", 0, 13}, {"peak1_Hz", "%.4f", 0, 9}, {"peak1", "%.6e", 0, 13},
+      {"peak1_x", "%.3f", 0, 8},       {"peak2_Hz", "%.4f", 0, 9}, {"peak2", "%.6e", 0, 13},
+      {"peak2_x", "%.3f", 0, 8},       {"feasible", NULL, 0, 8}};
+  for (size_t k = 0; k < 8; k++) w->cols[c++] = csv ? csv_cols[k] : table_cols[k];
+  for (size_t k = 0; k < nat; k++) {
+    char num[40];
+    if (csv) format_number(num, sizeof num, at[k]);
+    else snprintf(num, sizeof num, "%.10g", at[k]);
+    snprintf(w->names[2 * k], sizeof w->names[0], "at_%s_max", num);
+    snprintf(w->names[2 * k + 1], sizeof w->names[0], csv ? "at_%s_frequency_Hz" : "at_%s_Hz", num);
+    w->cols[c++] = (record_column){w->names[2 * k], "%.6e", 0, 13};
+    w->cols[c++] = (record_column){w->names[2 * k + 1], "%.4f", 0, 9};
+  }
+  if (!csv) {
     const eqtune_quantity q = pb->analysis.quantity;
     fprintf(f, "# eqtune sweep %s: %zu rows (grid ", pb->path, eqtune_sweep_row_count(sw));
     for (size_t a = 0; a < na; a++)
@@ -111,28 +120,12 @@ static void write_header(writer *w, const eqtune_problem *pb) {
             quantity_unit(q));
     if (eqtune_sweep_has_constraints(sw)) fputs("; feasible: the optimize constraints", f);
     fputc('\n', f);
-    for (size_t a = 0; a < na; a++) {
-      const int len = (int)strlen(eqtune_sweep_axis_at(sw, a)->target);
-      w->width[a] = len > 12 ? len : 12;
-      fprintf(f, "%*s ", w->width[a], eqtune_sweep_axis_at(sw, a)->target);
-    }
-    fprintf(f, "%13s %9s %13s %8s %9s %13s %8s %8s", "envelope_max", "peak1_Hz", "peak1",
-            "peak1_x", "peak2_Hz", "peak2", "peak2_x", "feasible");
-    for (size_t k = 0; k < nat; k++) {
-      char head[64];
-      snprintf(head, sizeof head, "at_%.10g_max", at[k]);
-      fprintf(f, " %13s", head);
-      snprintf(head, sizeof head, "at_%.10g_Hz", at[k]);
-      fprintf(f, " %9s", head);
-    }
-    fputc('\n', f);
   }
+  record_begin(&w->table, &w->o, w->format, c, w->cols, 1);
 }
 
 static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
                        const eqtune_sweep_at *at) {
-  FILE *f = w->o.mem;
-  output *o = &w->o;
   const eqtune_sweep *sw = w->sweep;
   const size_t na = eqtune_sweep_axis_count(sw), nat = eqtune_sweep_at_count(sw);
   const double *xs = eqtune_sweep_at_points(sw);
@@ -141,74 +134,57 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
     const eqtune_objective_result *res = &r->result;
     const eqtune_sweep_at *ra = nat ? &at[i * nat] : NULL;
     if (w->format == FORMAT_JSON) {
-      fputs(w->written ? ",\n{\"values\": [" : "\n{\"values\": [", f);
-      for (size_t a = 0; a < na; a++) {
-        if (a) fputs(", ", f);
-        out_num(o, r->values[a]);
-      }
-      fputs("], \"envelope_max\": ", f);
-      out_num(o, res->envelope_max);
-      fputs(", \"peak1\": ", f);
-      if (res->has_peak1) json_peak(o, &res->peak1); else fputs("null", f);
-      fputs(", \"peak2\": ", f);
-      if (res->has_peak2) json_peak(o, &res->peak2); else fputs("null", f);
-      fprintf(f, ", \"feasible\": %s", r->feasible ? "true" : "false");
+      json_writer *j = &w->json;
+      json_begin_object(j);
+      json_key(j, "values");
+      json_numbers(j, na, r->values, 1);
+      json_key_number(j, "envelope_max", res->envelope_max);
+      json_write_peak_pair(j, res);
+      json_key_bool(j, "feasible", r->feasible);
       if (nat) {
-        fputs(", \"at\": [", f);
+        json_key(j, "at");
+        json_begin_array(j);
         for (size_t k = 0; k < nat; k++) {
-          fputs(k ? ", {\"x_m\": " : "{\"x_m\": ", f);
-          out_num(o, xs[k]);
-          fputs(", \"max\": ", f);
-          out_num(o, ra[k].max);
-          fputs(", \"frequency_Hz\": ", f);
-          out_num(o, ra[k].frequency_Hz);
-          fputc('}', f);
+          json_begin_object(j);
+          json_key_number(j, "x_m", xs[k]);
+          json_key_number(j, "max", ra[k].max);
+          json_key_number(j, "frequency_Hz", ra[k].frequency_Hz);
+          json_end_object(j);
         }
-        fputc(']', f);
+        json_end_array(j);
       }
-      fputc('}', f);
-    } else if (w->format == FORMAT_CSV) {
-      for (size_t a = 0; a < na; a++) {
-        out_num(o, r->values[a]);
-        fputc(',', f);
-      }
-      out_num(o, res->envelope_max);
-      const eqtune_peak *pk[2] = {res->has_peak1 ? &res->peak1 : NULL,
-                                  res->has_peak2 ? &res->peak2 : NULL};
-      for (int p = 0; p < 2; p++) {
-        if (!pk[p]) {
-          fputs(",,,", f);
-          continue;
-        }
-        fputc(',', f); out_num(o, pk[p]->frequency_Hz);
-        fputc(',', f); out_num(o, pk[p]->value);
-        fputc(',', f); out_num(o, pk[p]->position_m);
-      }
-      fputs(r->feasible ? ",true" : ",false", f);
-      for (size_t k = 0; k < nat; k++) {
-        fputc(',', f); out_num(o, ra[k].max);
-        fputc(',', f); out_num(o, ra[k].frequency_Hz);
-      }
-      fputc('\n', f);
+      json_end_object(j);
     } else {
-      for (size_t a = 0; a < na; a++) fprintf(f, "%*.6g ", w->width[a], r->values[a]);
-      fprintf(f, "%13.6e", res->envelope_max);
+      record_table *t = &w->table;
+      for (size_t a = 0; a < na; a++) record_number(t, r->values[a]);
+      record_number(t, res->envelope_max);
       const eqtune_peak *pk[2] = {res->has_peak1 ? &res->peak1 : NULL,
                                   res->has_peak2 ? &res->peak2 : NULL};
       for (int p = 0; p < 2; p++) {
-        if (pk[p]) fprintf(f, " %9.4f %13.6e %8.3f", pk[p]->frequency_Hz, pk[p]->value, pk[p]->position_m);
-        else fprintf(f, " %9s %13s %8s", "-", "-", "-");
+        record_number(t, pk[p] ? pk[p]->frequency_Hz : NAN);
+        record_number(t, pk[p] ? pk[p]->value : NAN);
+        record_number(t, pk[p] ? pk[p]->position_m : NAN);
       }
-      fprintf(f, " %8s", r->feasible ? "yes" : "no");
-      for (size_t k = 0; k < nat; k++) fprintf(f, " %13.6e %9.4f", ra[k].max, ra[k].frequency_Hz);
-      fputc('\n', f);
+      record_text(t, w->format == FORMAT_CSV ? (r->feasible ? "true" : "false")
+                                             : (r->feasible ? "yes" : "no"));
+      for (size_t k = 0; k < nat && k < 64; k++) {
+        record_number(t, ra[k].max);
+        record_number(t, ra[k].frequency_Hz);
+      }
+      record_end_row(t);
     }
     w->written++;
   }
 }
 
 static void write_footer(writer *w) {
-  if (w->format == FORMAT_JSON) fputs("\n]}\n", w->o.mem);
+  if (w->format == FORMAT_JSON) {
+    json_end_array(&w->json);
+    json_end_object(&w->json);
+    json_finish(&w->json);
+  } else {
+    record_end(&w->table);
+  }
 }
 
 /* ---- validation: everything before the first byte of output ------------------------------- */
@@ -266,6 +242,10 @@ static int prepare(session *s, sweep_job *j) {
     const int rc = parse_list("sweep", "--at", opt->at, 0.0, pb->vehicle.body.length_m,
                               "positions on the body in m", &j->at, &j->at_count);
     if (rc) return rc;
+    if (j->at_count > 64) {
+      error_msg("eqtune sweep: --at: found %zu positions, expected at most 64", j->at_count);
+      return EXIT_USAGE;
+    }
   }
   eqtune_constraint_spec cons = constraints_of(pb);
   eqtune_sweep_spec spec = eqtune_sweep_spec_default();

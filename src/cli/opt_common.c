@@ -1,0 +1,266 @@
+/* The shared set-up of the optimisation commands (opt_common.h). */
+#define _POSIX_C_SOURCE 200809L
+#include "cli/opt_common.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli/report.h"
+
+const char *const OPT_ALGORITHM_HELP =
+    "  --report DIR           also write a report: JSON, CSV of the envelopes before and after,\n"
+    "                         SVG plots of the envelopes and of the layout\n"
+    "\nAlgorithms (optimize.algorithm.global / .local): any NLopt derivative-free algorithm by\n"
+    "name, e.g. GN_ISRES, GN_DIRECT_L, GN_CRS2_LM, GN_MLSL_LDS, GN_ESCH, LN_COBYLA, LN_BOBYQA,\n"
+    "LN_SBPLX, LN_NELDERMEAD, AUGLAG. ISRES and COBYLA take the constraints directly; every\n"
+    "other algorithm is run inside AUGLAG when the problem has constraints. Gradient-based\n"
+    "algorithms (LD_*, GD_*) are refused (eqtune computes no gradients), and so is GN_AGS,\n"
+    "which Debian's NLopt does not compile. Default: GN_ISRES then LN_COBYLA from its best\n"
+    "point, 4/5 and 1/5 of optimize.algorithm.max_evaluations. Runs are seeded\n"
+    "(optimize.algorithm.seed): the same file gives the same output. Ctrl-C stops and reports\n"
+    "the best design so far, marked interrupted (exit status 1).\n"
+    "Exit status 3: no design satisfies the constraints (the output still says why).\n";
+
+static int opt_progress_cb(void *user, size_t evaluations, double best) {
+  opt_progress *p = user;
+  if (evaluations % 10 != 0) return 0;
+  const double t = elapsed_s(&p->state->start);
+  if (t < 0.5) return 0;
+  const double eta = t * (double)((long)p->max_evaluations - (long)evaluations) / (double)evaluations;
+  fprintf(stderr, "\reqtune: %s %zu/%ld evaluations, best %.6g, %.1f s elapsed, ~%.1f s left   ",
+          p->what, evaluations, p->max_evaluations, best, t, eta > 0 ? eta : 0.0);
+  p->state->shown = 1;
+  return 0;
+}
+
+void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what) {
+  os->progress.state = &os->s.progress;
+  os->progress.max_evaluations = set->max_evaluations;
+  os->progress.what = what;
+  if (!os->s.opt.quiet && isatty(STDERR_FILENO)) {
+    set->progress = opt_progress_cb;
+    set->progress_user = &os->progress;
+  }
+}
+
+int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s) {
+  const eqtune_optimize_spec *o = &pb->optimize;
+  *s = eqtune_optimizer_settings_default();
+  /* the reader accepts only the names of the objective table */
+  if (!eqtune_objective_kind_from_name(o->objective, &s->objective.kind)) {
+    error_msg("%s: optimize.objective: found \"%s\", expected a name of the objective table",
+              pb->path, o->objective);
+    return EXIT_USAGE;
+  }
+  s->objective.weights[0] = o->weights[0];
+  s->objective.weights[1] = o->weights[1];
+  s->constraints.min_gap_m = o->min_gap_m;
+  s->constraints.balance_tolerance_m = o->balance_tolerance_m;
+  s->constraints.total_mass_kg = o->total_mass_kg;
+  s->constraints.keep_out_count = o->keep_out_count;
+  s->constraints.keep_out_m = (const double (*)[2])o->keep_out_m;
+  snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
+  snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
+  s->max_evaluations = o->max_evaluations;
+  s->max_time_s = o->max_time_s;
+  s->seed = o->seed;
+  s->stop = &cli_stop_requested;
+  return 0;
+}
+
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
+              int frequencies_only) {
+  memset(os, 0, sizeof *os);
+  int rc = session_begin(&os->s, argc, argv, ci);
+  if (rc >= 0) return rc;
+  const eqtune_problem *pb = os->s.problem;
+  if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
+  /* variables: all of them, or the frequency ones (tune) */
+  size_t n = 0;
+  eqtune_variable_spec *vars = calloc(pb->optimize.variable_count + 1, sizeof *vars);
+  if (!vars) return EXIT_FAILURE_OTHER;
+  for (size_t i = 0; i < pb->optimize.variable_count; i++) {
+    eqtune_param p;
+    size_t units[1], count = 0;
+    /* the reader resolved every target already; only its parameter matters here */
+    const eqtune_vehicle *v = &pb->vehicle;
+    size_t *buf = v->equipment_count > 1 ? malloc(v->equipment_count * sizeof *buf) : units;
+    const int ok = buf && eqtune_target_resolve(v, pb->optimize.variables[i].target, &p, buf, &count, NULL);
+    if (buf != units) free(buf);
+    if (!frequencies_only || (ok && p == EQTUNE_PARAM_FREQUENCY)) vars[n++] = pb->optimize.variables[i];
+  }
+  if (n == 0 && frequencies_only) {
+    /* no frequency variable given: tune one shared frequency of every elastic unit */
+    int elastic = 0;
+    for (size_t j = 0; j < pb->vehicle.equipment_count; j++)
+      elastic |= pb->vehicle.equipment[j].mount == EQTUNE_MOUNT_ELASTIC;
+    if (!elastic) {
+      free(vars);
+      error_msg("%s: tune: the vehicle has no elastically mounted unit to tune", pb->path);
+      return EXIT_USAGE;
+    }
+    snprintf(vars[0].target, sizeof vars[0].target, "*.frequency_Hz");
+    vars[0].min = 2.0;
+    vars[0].max = 20.0;
+    n = 1;
+  }
+  if (n == 0) {
+    free(vars);
+    error_msg("%s: optimize.variables: found none, expected at least one design variable, e.g. "
+              "variables = ( { target = \"eq1.position_m\"; min = 13.5; max = 20.5; } );",
+              pb->path);
+    return EXIT_USAGE;
+  }
+  eqtune_error err;
+  eqtune_status st = eqtune_design_create(&pb->vehicle, n, vars, &os->design, &err);
+  free(vars);
+  if (st != EQTUNE_OK) {
+    error_msg("%s: optimize.variables: %s", pb->path, err.msg);
+    return EXIT_USAGE;
+  }
+  if (os->set.global_algorithm[0] && !eqtune_algorithm_known(os->set.global_algorithm)) {
+    error_msg("%s: optimize.algorithm.global: found \"%s\", expected an NLopt algorithm name (see "
+              "eqtune %s --help)", pb->path, os->set.global_algorithm, ci->name);
+    return EXIT_USAGE;
+  }
+  if (os->set.local_algorithm[0] && !eqtune_algorithm_known(os->set.local_algorithm)) {
+    error_msg("%s: optimize.algorithm.local: found \"%s\", expected an NLopt algorithm name (see "
+              "eqtune %s --help)", pb->path, os->set.local_algorithm, ci->name);
+    return EXIT_USAGE;
+  }
+  opt_progress_install(os, &os->set, ci->name);
+  cli_install_stop_handlers();
+  return -1;
+}
+
+void opt_end(opt_session *os) {
+  eqtune_design_destroy(os->design);
+  session_end(&os->s);
+}
+
+int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
+                   eqtune_optimizer_outcome *out) {
+  eqtune_error err;
+  eqtune_status st = eqtune_optimize(os->design, &os->s.problem->analysis, set, out, &err);
+  progress_end(&os->s.progress);
+  if (st != EQTUNE_OK) {
+    error_msg("%s: %s", os->s.problem->path, err.msg);
+    return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+  }
+  return 0;
+}
+
+int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
+               const double *p1, const double *p2, const double *ref) {
+  if (!os->s.opt.report_dir) return 0;
+  const eqtune_vehicle *base = eqtune_design_base(os->design);
+  eqtune_vehicle after = *base;
+  eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
+  if (!eq) return EXIT_FAILURE_OTHER;
+  if (x_after) eqtune_design_apply(os->design, x_after, &after, eq);
+  char title[1200];
+  snprintf(title, sizeof title, "eqtune %s %s", os->s.opt.command, os->s.problem->path);
+  report_input in = {.title = title, .before = base, .after = &after,
+                     .analysis = &os->s.problem->analysis, .constraints = &os->set.constraints,
+                     .pareto_count = pareto_count, .pareto_peak1 = p1, .pareto_peak2 = p2,
+                     .reference_point = ref, .json = json};
+  char msg[512];
+  const int rc = report_write(os->s.opt.report_dir, &in, msg, sizeof msg);
+  free(eq);
+  if (rc != 0) {
+    error_msg("%s", msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  return 0;
+}
+
+/* ---- document pieces ----------------------------------------------------------------------- */
+
+void json_write_design(json_writer *w, const eqtune_design *d, const double *x) {
+  json_begin_object(w);
+  for (size_t i = 0; i < eqtune_design_dimension(d); i++)
+    json_key_number(w, eqtune_design_variable(d, i)->target, x[i]);
+  json_end_object(w);
+}
+
+void json_write_peaks_of(json_writer *w, const eqtune_objective_result *r) {
+  json_key_number(w, "envelope_max", r->envelope_max);
+  json_write_peak_pair(w, r);
+}
+
+void json_write_point(json_writer *w, const eqtune_design *d, const eqtune_design_point *p) {
+  json_begin_object(w);
+  json_key_number(w, "value", p->value);
+  json_key(w, "design");
+  json_write_design(w, d, p->x);
+  json_write_peaks_of(w, &p->result);
+  json_key_bool(w, "feasible", p->feasible);
+  json_end_object(w);
+}
+
+void json_write_constraints(json_writer *w, size_t n, const eqtune_constraint_value *c) {
+  json_begin_array(w);
+  for (size_t k = 0; k < n; k++) {
+    json_begin_object(w);
+    json_key_string(w, "name", c[k].name);
+    json_key_number(w, "slack", c[k].slack);
+    json_key_string(w, "unit", c[k].unit);
+    json_key_bool(w, "satisfied", eqtune_constraints_satisfied(1, &c[k]));
+    json_end_object(w);
+  }
+  json_end_array(w);
+}
+
+void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value *c) {
+  json_begin_array(w);
+  for (size_t k = 0; k < n; k++)
+    if (!eqtune_constraints_satisfied(1, &c[k])) json_string(w, c[k].name);
+  json_end_array(w);
+}
+
+void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r) {
+  fprintf(m, "  %-8s envelope_max %.6e", label, r->envelope_max);
+  if (r->has_peak1) fprintf(m, "  peak1 %.6e @ %.3f Hz", r->peak1.value, r->peak1.frequency_Hz);
+  else fputs("  peak1 null", m);
+  if (r->has_peak2) fprintf(m, "  peak2 %.6e @ %.3f Hz", r->peak2.value, r->peak2.frequency_Hz);
+  else fputs("  peak2 null", m);
+  fputc('\n', m);
+}
+
+void table_constraints(output *o, size_t n, const eqtune_constraint_value *c) {
+  if (n == 0) return;
+  static const record_column cols[] = {
+      {"constraints (slack >= 0 is satisfied)", NULL, 1, 0}, {"slack", "%.6g", 0, 12},
+      {"unit", NULL, 1, 4}, {"status", NULL, 1, 0}};
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 4, cols, 0);
+  for (size_t k = 0; k < n; k++) {
+    record_text(&t, c[k].name);
+    record_number(&t, c[k].slack);
+    record_text(&t, c[k].unit);
+    record_text(&t, eqtune_constraints_satisfied(1, &c[k]) ? "ok" : "VIOLATED");
+    record_end_row(&t);
+  }
+  record_end(&t);
+}
+
+void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c) {
+  char list[1024];
+  size_t used = 0, count = 0;
+  list[0] = '\0';
+  for (size_t k = 0; k < n; k++) {
+    if (eqtune_constraints_satisfied(1, &c[k])) continue;
+    count++;
+    if (used + 1 < sizeof list) {
+      char num[40];
+      format_number(num, sizeof num, c[k].slack);
+      const int w = snprintf(list + used, sizeof list - used, "%s%s (slack %s %s)",
+                             count > 1 ? "; " : "", c[k].name, num, c[k].unit);
+      if (w > 0) used += (size_t)w < sizeof list - used ? (size_t)w : sizeof list - 1 - used;
+    }
+  }
+  if (count) error_msg("%s: %s violates %zu constraint%s: %s", path, what, count, count == 1 ? "" : "s", list);
+}

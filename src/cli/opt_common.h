@@ -1,0 +1,69 @@
+/* What the optimisation commands (optimize, tune, pareto, whatif) share: the settings taken
+ * from the problem's optimize section, the design variables, progress on a terminal, the
+ * search itself, the --report, and the pieces of their documents (designs, peaks, constraint
+ * slacks) in JSON and as records. */
+#ifndef EQTUNE_CLI_OPT_COMMON_H
+#define EQTUNE_CLI_OPT_COMMON_H
+
+#include "cli/record.h"
+#include "cli/session.h"
+#include "eqtune/objective.h"
+#include "eqtune/optimizer.h"
+
+typedef struct {
+  progress_state *state;
+  long max_evaluations;
+  const char *what;
+} opt_progress;
+
+typedef struct {
+  session s;
+  eqtune_design *design;
+  eqtune_optimizer_settings set;
+  opt_progress progress;
+} opt_session;
+
+/* The algorithm help shared by optimize, tune, pareto (their --help). */
+extern const char *const OPT_ALGORITHM_HELP;
+
+/* Settings from the problem's optimize section (objective from the objective table). Returns 0
+ * or EXIT_USAGE after a message. */
+int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s);
+
+/* session_begin, then the settings and the design of the optimize section: every variable, or
+ * with frequencies_only the frequency_Hz ones (tune; none given: one shared frequency of every
+ * elastic unit, 2-20 Hz). Installs the stop handlers. Returns -1 to go on, else the status. */
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
+void opt_end(opt_session *os);
+/* Progress for the search on a terminal (unless --quiet). */
+void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
+
+/* Run the search of os->design; exit status 2 if NLopt refuses the algorithm, 1 on another
+ * failure (after a message), else 0. */
+int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
+                   eqtune_optimizer_outcome *out);
+
+/* --report DIR for a before/after pair (x_after NULL: after = before); 0 or EXIT_FAILURE_OTHER. */
+int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
+               const double *p1, const double *p2, const double *ref);
+
+/* JSON pieces. */
+void json_write_design(json_writer *w, const eqtune_design *d, const double *x);
+/* "envelope_max", "peak1", "peak2" of an evaluation (keys and values). */
+void json_write_peaks_of(json_writer *w, const eqtune_objective_result *r);
+/* {"value", "design", envelope_max/peak1/peak2, "feasible"} */
+void json_write_point(json_writer *w, const eqtune_design *d, const eqtune_design_point *p);
+/* [{"name", "slack", "unit", "satisfied"}, ...] */
+void json_write_constraints(json_writer *w, size_t n, const eqtune_constraint_value *c);
+/* ["name", ...] of the violated constraints */
+void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value *c);
+
+/* Table lines for people. */
+void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r);
+/* The constraint slacks as an aligned table (record writer). */
+void table_constraints(output *o, size_t n, const eqtune_constraint_value *c);
+
+/* One line on stderr naming the violated constraints of `c` ("" when none). */
+void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c);
+
+#endif

@@ -1,0 +1,167 @@
+/* eqtune optimize (interface spec §3): the best design of the problem's optimize section. */
+#define _POSIX_C_SOURCE 200809L
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/opt_common.h"
+
+static const command_info OPTIMIZE_INFO = {
+    "optimize", "[--report DIR] [options]",
+    "The best design of the problem's optimize section (variables, constraints, objective),\n"
+    "with the envelope peaks before and after, every constraint's slack, and a few distinct\n"
+    "alternative designs.",
+    NULL, 0, 0, 0, 0, 1, 0};
+
+int cmd_optimize(int argc, char **argv) {
+  command_info ci = OPTIMIZE_INFO;
+  ci.extra_help = OPT_ALGORITHM_HELP;
+  opt_session os;
+  int rc = opt_begin(&os, argc, argv, &ci, 0);
+  if (rc >= 0) {
+    opt_end(&os);
+    return rc;
+  }
+  eqtune_optimizer_outcome out;
+  memset(&out, 0, sizeof out);
+  output o = {0}, js = {0};
+  eqtune_constraint_value *start_c = NULL;
+  char conflicts[2048] = "";
+  const size_t n_conflicts =
+      eqtune_constraints_precheck(&os.set.constraints, os.design, conflicts, sizeof conflicts);
+  eqtune_optimizer_settings set = os.set;
+  if (n_conflicts > 0) {
+    /* no search can help: evaluate the start design only, and say why */
+    set.global_algorithm[0] = '\0';
+    snprintf(set.local_algorithm, sizeof set.local_algorithm, "LN_COBYLA");
+    set.max_evaluations = 1;
+  }
+  if ((rc = opt_run_search(&os, &set, &out)) != 0) goto done;
+  const eqtune_design *d = os.design;
+  const size_t nv = eqtune_design_dimension(d);
+  const int feasible = out.best.feasible && n_conflicts == 0;
+  const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
+  /* the start design's own constraint values: reported as such when it violates any */
+  start_c = malloc((out.constraint_count ? out.constraint_count : 1) * sizeof *start_c);
+  if (!start_c) { rc = EXIT_FAILURE_OTHER; goto done; }
+  {
+    eqtune_vehicle v;
+    const eqtune_vehicle *base = eqtune_design_base(d);
+    eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
+    if (!eq) { rc = EXIT_FAILURE_OTHER; goto done; }
+    eqtune_design_apply(d, out.start.x, &v, eq);
+    eqtune_constraints_eval(&os.set.constraints, &v, start_c);
+    free(eq);
+  }
+  if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
+  {
+    /* the JSON document is always built: it is also the report's result.json */
+    json_writer w;
+    json_init(&w, &js);
+    json_begin_object(&w);
+    json_key_string(&w, "objective", objective);
+    json_key_number(&w, "value", out.best.value);
+    json_key(&w, "design");
+    json_write_design(&w, d, out.best.x);
+    json_write_peaks_of(&w, &out.best.result);
+    json_key_bool(&w, "feasible", feasible);
+    json_key_integer(&w, "evaluations", (long long)out.evaluations);
+    json_key_bool(&w, "interrupted", out.interrupted);
+    json_key(&w, "constraints");
+    json_write_constraints(&w, out.constraint_count, out.constraints);
+    json_key(&w, "violated");
+    json_write_violated(&w, out.constraint_count, out.constraints);
+    json_key(&w, "conflicts");
+    if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
+    json_key(&w, "start");
+    json_write_point(&w, d, &out.start);
+    json_key(&w, "start_violated");
+    json_write_violated(&w, out.constraint_count, start_c);
+    json_key(&w, "alternatives");
+    json_begin_array(&w);
+    for (size_t a = 0; a < out.alternative_count; a++) json_write_point(&w, d, &out.alternatives[a]);
+    json_end_array(&w);
+    json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
+    json_end_object(&w);
+    json_finish(&w);
+    fflush(js.mem);
+  }
+  FILE *m = o.mem;
+  if (os.s.opt.format == FORMAT_JSON) {
+    fwrite(js.buf, 1, js.len, m);
+  } else if (os.s.opt.format == FORMAT_CSV) {
+    static const record_column cols[] = {{"design", NULL, 1, 0}, {"target", NULL, 1, 0}, {"value", NULL, 0, 0}};
+    record_table t;
+    record_begin(&t, &o, FORMAT_CSV, 3, cols, 1);
+    for (size_t i = 0; i < nv; i++) {
+      record_text(&t, "start"); record_text(&t, eqtune_design_variable(d, i)->target);
+      record_number(&t, out.start.x[i]); record_end_row(&t);
+      record_text(&t, "best"); record_text(&t, eqtune_design_variable(d, i)->target);
+      record_number(&t, out.best.x[i]); record_end_row(&t);
+    }
+    for (size_t a = 0; a < out.alternative_count; a++)
+      for (size_t i = 0; i < nv; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "alternative%zu", a + 1);
+        record_text(&t, name); record_text(&t, eqtune_design_variable(d, i)->target);
+        record_number(&t, out.alternatives[a].x[i]); record_end_row(&t);
+      }
+    record_text(&t, "start"); record_text(&t, objective); record_number(&t, out.start.value); record_end_row(&t);
+    record_text(&t, "best"); record_text(&t, objective); record_number(&t, out.best.value); record_end_row(&t);
+    record_end(&t);
+  } else {
+    fprintf(m, "# eqtune optimize %s: objective %s, %zu evaluations%s\n", os.s.problem->path,
+            objective, out.evaluations, out.interrupted ? " (INTERRUPTED: best so far)" : "");
+    fprintf(m, "%s\n", feasible ? "feasible design found" : "NO DESIGN SATISFIES THE CONSTRAINTS");
+    if (n_conflicts) fprintf(m, "conflicts: %s\n", conflicts);
+    static const record_column cols[] = {{"variable", NULL, 1, 32}, {"start", "%.6g", 0, 14}, {"best", "%.6g", 0, 14}};
+    record_table t;
+    record_begin(&t, &o, FORMAT_TABLE, 3, cols, 0);
+    for (size_t i = 0; i < nv; i++) {
+      record_text(&t, eqtune_design_variable(d, i)->target);
+      record_number(&t, out.start.x[i]);
+      record_number(&t, out.best.x[i]);
+      record_end_row(&t);
+    }
+    record_text(&t, objective);
+    record_number(&t, out.start.value);
+    record_number(&t, out.best.value);
+    record_end_row(&t);
+    record_end(&t);
+    fputs("envelope peaks:\n", m);
+    table_peak_line(m, "before", &out.start.result);
+    table_peak_line(m, "after", &out.best.result);
+    table_constraints(&o, out.constraint_count, out.constraints);
+    if (out.alternative_count) {
+      fputs("alternatives (distinct feasible designs):\n", m);
+      for (size_t a = 0; a < out.alternative_count; a++) {
+        fprintf(m, "  %zu. %s %.6e:", a + 1, objective, out.alternatives[a].value);
+        for (size_t i = 0; i < nv; i++)
+          fprintf(m, " %s=%.6g", eqtune_design_variable(d, i)->target, out.alternatives[a].x[i]);
+        fputc('\n', m);
+      }
+    }
+    fprintf(m, "algorithm: %s\n", n_conflicts ? "not run (the conflicts above)" : out.stages);
+  }
+  if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
+  rc = finish(&os.s, &o);
+  if (rc == EXIT_OK && out.interrupted) {
+    /* the document is complete and says "interrupted": true, but the search is not */
+    error_msg("%s: interrupted after %zu evaluations: the output is the best design so far",
+              os.s.problem->path, out.evaluations);
+    rc = EXIT_FAILURE_OTHER;
+  } else if (rc == EXIT_OK && !feasible) {
+    if (n_conflicts)
+      error_msg("%s: no design satisfies the constraints: %s", os.s.problem->path, conflicts);
+    else
+      opt_say_violated(os.s.problem->path, "no design satisfies the constraints; the best found", out.constraint_count, out.constraints);
+    opt_say_violated(os.s.problem->path, "the start design", out.constraint_count, start_c);
+    rc = EXIT_INFEASIBLE;
+  }
+done:
+  free(start_c);
+  output_discard(&js);
+  if (o.mem) output_discard(&o);
+  eqtune_optimizer_outcome_free(&out);
+  opt_end(&os);
+  return rc;
+}

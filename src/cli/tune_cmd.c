@@ -1,0 +1,222 @@
+/* eqtune tune: recommended suspension frequencies for the layout as given, with the range
+ * around each within which the objective stays within 5 % of the optimum. */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/opt_common.h"
+
+static const command_info TUNE_INFO = {
+    "tune", "[--report DIR] [options]",
+    "Recommended suspension frequencies for the layout as given: optimises only the\n"
+    "frequency_Hz variables of the optimize section (or, if there are none, one frequency\n"
+    "shared by every elastic unit, 2-20 Hz), then scans each around its optimum and reports\n"
+    "the range within which the objective stays within 5 % of the optimum. The layout\n"
+    "constraints are those of the layout as given: if it violates one, no frequency helps\n"
+    "(exit status 3, the constraint named).",
+    NULL, 0, 0, 0, 0, 1, 0};
+
+/* Objective with variable i set to v, the others at x. */
+static int eval_at(opt_session *os, const double *x, size_t i, double v, double *value) {
+  const eqtune_vehicle *base = eqtune_design_base(os->design);
+  const size_t n = eqtune_design_dimension(os->design);
+  double *y = malloc(n * sizeof *y);
+  eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
+  int rc = 0;
+  if (!y || !eq) rc = -1;
+  if (!rc) {
+    memcpy(y, x, n * sizeof *y);
+    y[i] = v;
+    eqtune_vehicle veh;
+    eqtune_design_apply(os->design, y, &veh, eq);
+    eqtune_error err;
+    if (eqtune_objective_evaluate(&veh, &os->s.problem->analysis, &os->set.objective, value, NULL, &err) != EQTUNE_OK) {
+      error_msg("%s: %s", os->s.problem->path, err.msg);
+      rc = -1;
+    }
+  }
+  free(y);
+  free(eq);
+  return rc;
+}
+
+/* The edge of the 5 % band on one side: the last v (from the optimum toward `limit`) with
+ * f(v) <= threshold, located to 1e-3 of the variable's range by stepping then bisection.
+ * Returns 1 when interrupted (Ctrl-C), -1 on failure, else 0. */
+static int band_edge(opt_session *os, const double *x, size_t i, double limit, double threshold,
+                     double *edge) {
+  const eqtune_variable_spec *var = eqtune_design_variable(os->design, i);
+  const double range = var->max - var->min, step = 0.02 * range * (limit > x[i] ? 1 : -1);
+  double inside = x[i], outside = NAN, f;
+  for (;;) {
+    if (cli_stop_requested) return 1;
+    double v = inside + step;
+    if ((step > 0 && v >= limit) || (step < 0 && v <= limit)) v = limit;
+    if (eval_at(os, x, i, v, &f) != 0) return -1;
+    if (f > threshold) { outside = v; break; }
+    inside = v;
+    if (v == limit) break;
+  }
+  if (!isnan(outside)) {
+    while (fabs(outside - inside) > 1e-3 * range) {
+      if (cli_stop_requested) return 1;
+      const double mid = 0.5 * (inside + outside);
+      if (eval_at(os, x, i, mid, &f) != 0) return -1;
+      if (f > threshold) outside = mid; else inside = mid;
+    }
+  }
+  *edge = inside;
+  return 0;
+}
+
+int cmd_tune(int argc, char **argv) {
+  command_info ci = TUNE_INFO;
+  ci.extra_help = OPT_ALGORITHM_HELP;
+  opt_session os;
+  int rc = opt_begin(&os, argc, argv, &ci, 1);
+  if (rc >= 0) {
+    opt_end(&os);
+    return rc;
+  }
+  eqtune_optimizer_outcome out;
+  memset(&out, 0, sizeof out);
+  const eqtune_design *d = os.design;
+  const size_t n = eqtune_design_dimension(d);
+  double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
+  output o = {0}, js = {0};
+  if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
+  /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
+  char conflicts[2048] = "";
+  const size_t n_conflicts =
+      eqtune_constraints_precheck(&os.set.constraints, d, conflicts, sizeof conflicts);
+  eqtune_optimizer_settings set = os.set;
+  if (n_conflicts > 0) {
+    set.global_algorithm[0] = '\0';
+    snprintf(set.local_algorithm, sizeof set.local_algorithm, "LN_COBYLA");
+    set.max_evaluations = 1;
+  }
+  if ((rc = opt_run_search(&os, &set, &out)) != 0) goto done;
+  const int feasible = out.best.feasible && n_conflicts == 0;
+  /* ranges only around a feasible optimum that the search reached */
+  int have_ranges = feasible && !out.interrupted;
+  const double threshold = 1.05 * out.best.value;
+  for (size_t i = 0; i < n && have_ranges; i++) {
+    const eqtune_variable_spec *v = eqtune_design_variable(d, i);
+    int r = band_edge(&os, out.best.x, i, v->min, threshold, &lo[i]);
+    if (r == 0) r = band_edge(&os, out.best.x, i, v->max, threshold, &hi[i]);
+    if (r < 0) { rc = EXIT_FAILURE_OTHER; goto done; }
+    if (r > 0) { out.interrupted = 1; have_ranges = 0; }
+  }
+  const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
+  if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
+  {
+    json_writer w;
+    json_init(&w, &js);
+    json_begin_object(&w);
+    json_key_string(&w, "objective", objective);
+    json_key_number(&w, "value", out.best.value);
+    json_key(&w, "design");
+    json_write_design(&w, d, out.best.x);
+    json_write_peaks_of(&w, &out.best.result);
+    json_key_bool(&w, "feasible", feasible);
+    json_key_integer(&w, "evaluations", (long long)out.evaluations);
+    json_key_bool(&w, "interrupted", out.interrupted);
+    json_key_number(&w, "tolerance", 0.05);
+    json_key(&w, "ranges");
+    if (have_ranges) {
+      json_begin_object(&w);
+      for (size_t i = 0; i < n; i++) {
+        json_key(&w, eqtune_design_variable(d, i)->target);
+        json_begin_object(&w);
+        json_key_number(&w, "recommended", out.best.x[i]);
+        json_key_number(&w, "low", lo[i]);
+        json_key_number(&w, "high", hi[i]);
+        json_end_object(&w);
+      }
+      json_end_object(&w);
+    } else {
+      json_null(&w); /* no recommendation: infeasible or interrupted */
+    }
+    json_key(&w, "constraints");
+    json_write_constraints(&w, out.constraint_count, out.constraints);
+    json_key(&w, "violated");
+    json_write_violated(&w, out.constraint_count, out.constraints);
+    json_key(&w, "conflicts");
+    if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
+    json_key(&w, "start");
+    json_write_point(&w, d, &out.start);
+    json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
+    json_end_object(&w);
+    json_finish(&w);
+    fflush(js.mem);
+  }
+  FILE *m = o.mem;
+  if (os.s.opt.format == FORMAT_JSON) {
+    fwrite(js.buf, 1, js.len, m);
+  } else if (os.s.opt.format == FORMAT_CSV) {
+    static const record_column cols[] = {{"target", NULL, 1, 0}, {"recommended", NULL, 0, 0},
+                                         {"low", NULL, 0, 0}, {"high", NULL, 0, 0}};
+    record_table t;
+    record_begin(&t, &o, FORMAT_CSV, 4, cols, 1);
+    for (size_t i = 0; i < n; i++) {
+      record_text(&t, eqtune_design_variable(d, i)->target);
+      if (have_ranges) {
+        record_number(&t, out.best.x[i]);
+        record_number(&t, lo[i]);
+        record_number(&t, hi[i]);
+      }
+      record_end_row(&t);
+    }
+    record_end(&t);
+  } else {
+    fprintf(m, "# eqtune tune %s: objective %s, %zu evaluations%s\n", os.s.problem->path, objective,
+            out.evaluations, out.interrupted ? " (INTERRUPTED: no recommendation)" : "");
+    if (!feasible) {
+      fputs("NO RECOMMENDATION: the layout as given violates its constraints\n", m);
+      if (n_conflicts) fprintf(m, "conflicts: %s\n", conflicts);
+    }
+    static const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
+                                         {"recommended [Hz]", "%.3f", 0, 12},
+                                         {"5 % range low [Hz]", "%.3f", 0, 0},
+                                         {"high [Hz]", "%.3f", 0, 0}};
+    record_table t;
+    record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
+    for (size_t i = 0; i < n; i++) {
+      record_text(&t, eqtune_design_variable(d, i)->target);
+      if (have_ranges) {
+        record_number(&t, out.best.x[i]);
+        record_number(&t, lo[i]);
+        record_number(&t, hi[i]);
+      }
+      record_end_row(&t);
+    }
+    record_end(&t);
+    fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
+    table_peak_line(m, "as given", &out.start.result);
+    table_peak_line(m, "tuned", &out.best.result);
+    if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
+  }
+  if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
+  rc = finish(&os.s, &o);
+  if (rc == EXIT_OK && out.interrupted) {
+    error_msg("%s: interrupted after %zu evaluations: no recommendation (the output shows the best "
+              "design so far)", os.s.problem->path, out.evaluations);
+    rc = EXIT_FAILURE_OTHER;
+  } else if (rc == EXIT_OK && !feasible) {
+    if (n_conflicts)
+      error_msg("%s: no design satisfies the constraints: %s", os.s.problem->path, conflicts);
+    else
+      opt_say_violated(os.s.problem->path, "no design satisfies the constraints; the layout as given",
+                       out.constraint_count, out.constraints);
+    rc = EXIT_INFEASIBLE;
+  }
+done:
+  output_discard(&js);
+  if (o.mem) output_discard(&o);
+  free(lo);
+  free(hi);
+  eqtune_optimizer_outcome_free(&out);
+  opt_end(&os);
+  return rc;
+}
