@@ -35,6 +35,10 @@ endif()
 # fe module
 eqtune_unit_test(test_fe)
 
+# envelope and objective modules
+eqtune_unit_test(test_envelope)
+eqtune_unit_test(test_objective)
+
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)
@@ -86,4 +90,19 @@ if(Python3_Interpreter_FOUND)
            COMMAND bash ${PROJECT_SOURCE_DIR}/examples/paper/run-all.sh --quick
                    --out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick $<TARGET_FILE:eqtune_cli>)
   set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
+endif()
+
+# the module order (docs/architecture.md), by includes and by calls (nm on the objects)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME module_order
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/module_order.py
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+endif()
+
+# every command's CSV and JSON read back by standard parsers, targets with commas and blanks
+if(Python3_Interpreter_FOUND)
+  add_test(NAME formats
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/formats_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(formats PROPERTIES TIMEOUT 300)
 endif()

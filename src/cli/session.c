@@ -103,8 +103,14 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
   }
   opterr = 0;
   optind = 1;
-  int c;
-  while ((c = getopt_long(argc, argv, ":s:f:o:h", longopts, NULL)) != -1) {
+  int c, index = -1;
+  /* The option as the user wrote it, for messages: argv[optind - 1] is the option's value
+   * when the value was given as the next argument ("--report out"). */
+  char shown[64];
+#define OPTION_NAME()                                                                         \
+  (index >= 0 ? (snprintf(shown, sizeof shown, "--%s", longopts[index].name), shown)          \
+              : argv[optind - 1])
+  while ((index = -1, c = getopt_long(argc, argv, ":s:f:o:h", longopts, &index)) != -1) {
     switch (c) {
     case 's': o->sets[o->set_count++] = optarg; break;
     case 'f':
@@ -137,7 +143,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
                           (c == OPT_COMPONENTS && ci->allow_components);
       if (!allowed) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_AT) o->at = optarg;
@@ -170,7 +176,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
     case OPT_OPTIMIZE:
       if ((c == OPT_REPORT && !ci->allow_report) || (c == OPT_OPTIMIZE && !ci->allow_optimize)) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_REPORT) {
@@ -187,7 +193,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
     case OPT_THREADS:
       if ((c == OPT_VARY && !(extra & ALLOW_VARY)) || (c == OPT_THREADS && !(extra & ALLOW_THREADS))) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_VARY) {
@@ -226,6 +232,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
   }
   o->problem = argv[optind];
   return 0;
+#undef OPTION_NAME
 }
 
 /* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
