@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "eqtune/sweep.h"
 #include "test_util.h"
 
 /* ---- fixtures -------------------------------------------------------------------------- */
@@ -163,7 +164,7 @@ static void test_small_vehicle(void) {
     const int is_mass = k == 19;
     TEST_COND("unit m for lengths, kg for the mass", strcmp(c[k].unit, is_mass ? "kg" : "m") == 0);
     TEST_COND("only the total mass is an equality", c[k].equality == is_mass);
-    if (!is_mass) TEST_COND("inequalities have tolerance 0", c[k].tolerance == 0.0);
+    if (!is_mass) TEST_COND("length inequalities hold to 1e-9 * max(1, L) m (L = 25 m)", c[k].tolerance == 1e-9 * 25.0);
   }
   CHECK_CLOSE(c[19].tolerance, 7e-3, 1e-8, 0.0, "total mass tolerance 1e-6 * 7000 kg");
   TEST_COND("this layout is not satisfied", !eqtune_constraints_satisfied(20, c));
@@ -894,7 +895,73 @@ static void test_precheck_no_false_conflicts(void) {
          feasible_problems, flagged);
 }
 
+
+/* Issue 9: a layout exactly at min_gap_m is feasible for any decimal positions (its slack comes
+ * out as -4e-16 and the like in binary), 1e-4 m inside it is not; in the constraint evaluation
+ * and in the sweep's feasibility column alike. */
+static void test_exactly_at_the_gap_limit(void) {
+  eqtune_equipment eq[2];
+  eqtune_vehicle v = eqtune_vehicle_default();
+  for (int i = 0; i < 2; i++) {
+    eq[i] = eqtune_equipment_default();
+    snprintf(eq[i].name, sizeof eq[i].name, "u%d", i + 1);
+  }
+  eq[0].length_m = 3.0;
+  eq[1].length_m = 2.0;
+  v.equipment = eq;
+  v.equipment_count = 2;
+  eqtune_constraint_spec s = eqtune_constraint_spec_default();
+  s.min_gap_m = 0.5;
+  eqtune_constraint_value c[8];
+  const size_t n = eqtune_constraint_count(&s, 2);
+  int at_limit_ok = 1, inside_refused = 1, rounding_seen = 0;
+  for (int k = 0; k <= 1500; k++) {
+    const double p = 3.0 + 0.01 * k; /* 3.00, 3.01, ..., 18.00 */
+    eq[0].position_m = p;
+    eq[1].position_m = p + 3.0; /* 1.5 + 0.5 + 1.0: exactly at the limit in decimal */
+    eqtune_constraints_eval(&s, &v, c);
+    rounding_seen |= c[2].slack < 0.0;
+    at_limit_ok &= eqtune_constraints_satisfied(n, c);
+    eq[1].position_m = p + 3.0 - 1e-4;
+    eqtune_constraints_eval(&s, &v, c);
+    inside_refused &= !eqtune_constraints_satisfied(n, c);
+  }
+  TEST_COND("binary rounding makes some slacks at the limit negative (the case matters)", rounding_seen);
+  TEST_COND("layouts exactly at min_gap_m are feasible, for 1501 decimal positions", at_limit_ok);
+  TEST_COND("1e-4 m inside min_gap_m is infeasible, for every position", inside_refused);
+  /* the issue's own case: units at 13.15 m and 16.15 m */
+  eq[0].position_m = 13.15;
+  eq[1].position_m = 16.15;
+  eqtune_constraints_eval(&s, &v, c);
+  TEST_COND("13.15 m and 16.15 m with 3 m + 2 m footprints and a 0.5 m gap are feasible",
+            eqtune_constraints_satisfied(n, c));
+  /* the sweep's feasible column: positions of u2 exactly at the limit of u1 at 13.15 m */
+  eq[0].position_m = 13.15;
+  eq[1].position_m = 20.0;
+  eqtune_sweep_axis axis;
+  TEST_COND("axis", eqtune_sweep_axis_parse("u2.position_m=16.15,16.1499", &axis, NULL) == EQTUNE_OK);
+  eqtune_analysis an = eqtune_analysis_default();
+  an.band_Hz[0] = 5.0;
+  an.band_Hz[1] = 6.0;
+  an.step_Hz = 0.5;
+  an.response_step_m = 5.0;
+  eqtune_sweep_spec spec = eqtune_sweep_spec_default();
+  spec.vehicle = &v;
+  spec.analysis = &an;
+  spec.constraints = &s;
+  spec.axis_count = 1;
+  spec.axes = &axis;
+  eqtune_sweep *sw = NULL;
+  eqtune_sweep_row rows[2];
+  TEST_COND("sweep", eqtune_sweep_create(&spec, &sw, NULL) == EQTUNE_OK &&
+                         eqtune_sweep_eval(sw, 0, 2, 1, rows, NULL, NULL) == EQTUNE_OK);
+  TEST_COND("sweep: at the limit feasible, 1e-4 m inside infeasible", sw && rows[0].feasible && !rows[1].feasible);
+  eqtune_sweep_destroy(sw);
+  eqtune_sweep_axis_free(&axis);
+}
+
 int main(void) {
+  test_exactly_at_the_gap_limit();
   test_default_spec();
   test_small_vehicle();
   test_exact_zeros();

@@ -110,11 +110,12 @@ static void test_layout_2d(void) {
   TEST_COND("reported design satisfies every constraint", out.best.feasible && eqtune_constraints_satisfied(nc, cv));
   double m = 0, mx = 0;
   for (int j = 0; j < 3; j++) { m += weq[j].mass_kg; mx += weq[j].mass_kg * weq[j].position_m; }
-  TEST_COND("balance re-checked by hand", fabs(mx / m - 12.5) <= 0.3 + 1e-9);
+  /* lengths hold to the stated tolerance 1e-9 * max(1, L) = 2.5e-8 m (docs/constraints.md) */
+  TEST_COND("balance re-checked by hand", fabs(mx / m - 12.5) <= 0.3 + 2.5e-8);
   for (int j = 0; j < 3; j++)
     for (int k = 0; k < 2; k++)
-      TEST_COND("keep-out re-checked by hand", weq[j].position_m + 0.5 * weq[j].length_m <= keep[k][0] + 1e-9 ||
-                                                 weq[j].position_m - 0.5 * weq[j].length_m >= keep[k][1] - 1e-9);
+      TEST_COND("keep-out re-checked by hand", weq[j].position_m + 0.5 * weq[j].length_m <= keep[k][0] + 2.5e-8 ||
+                                                 weq[j].position_m - 0.5 * weq[j].length_m >= keep[k][1] - 2.5e-8);
   for (size_t a = 0; a < out.alternative_count; a++) {
     eqtune_design_apply(d, out.alternatives[a].x, &w, weq);
     eqtune_constraints_eval(&s.constraints, &w, cv);

@@ -99,9 +99,11 @@ eqtune_constraint_spec eqtune_constraint_spec_default(void);
 
 typedef struct {
   char name[EQTUNE_CONSTRAINT_NAME_SIZE]; /* e.g. "gap eq1-eq2 >= 0.5 m", "eq1 outside keep-out [1.9, 5.1] m" */
-  double slack;   /* >= 0 satisfied (equality: the signed residual, satisfied if |slack| <= tol) */
+  double slack;   /* >= -tolerance satisfied (equality: the signed residual, satisfied if
+                   * |slack| <= tolerance) */
   int equality;
-  double tolerance; /* equality tolerance (in the constraint's unit); 0 for inequalities */
+  double tolerance; /* in the constraint's unit: lengths 1e-9 * max(1, L) m (rounding of a
+                     * layout exactly at its limit), total mass relative (docs/constraints.md) */
   char unit[8];   /* "m", "kg" */
 } eqtune_constraint_value;
 
@@ -122,7 +124,8 @@ size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_c
 void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                              eqtune_constraint_value *values);
 
-/* 1 if every value is satisfied (slack >= 0; equalities |slack| <= tolerance; NaN never). */
+/* 1 if every value is satisfied (slack >= -tolerance; equalities |slack| <= tolerance; NaN
+ * never). */
 int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values);
 
 /* Conflicts that no design within the bounds can resolve, found before searching (e.g. the

@@ -19,9 +19,13 @@
 /* total_mass_kg is an equality; it holds to this relative tolerance (plus rounding). */
 static const double TOTAL_MASS_RTOL = 1e-6;
 
-/* The precheck ignores conflicts smaller than this times max(1, L) (metres): they are rounding
- * in the arithmetic of the check, not in the problem. */
+/* Length comparisons hold to this times max(1, L) metres (2.5e-8 m on a 25 m body): a layout
+ * exactly at a limit (units at 13.15 m and 16.15 m with 3 m + 2 m footprints and a 0.5 m gap)
+ * computes its slack as -4e-16 in binary arithmetic and must still be feasible. The same
+ * tolerance decides everywhere: the search's feasibility record, the re-check at the reported
+ * design, the precheck and the sweep's feasible column (docs/constraints.md). */
 static const double PRECHECK_RTOL = 1e-9;
+#define LENGTH_TOLERANCE(L) (PRECHECK_RTOL * fmax(1.0, fabs(L)))
 
 /* Unit names in pair names are cut to this many bytes so that "gap A-B >= g m" fits in
  * EQTUNE_CONSTRAINT_NAME_SIZE. */
@@ -183,7 +187,7 @@ static size_t eval_footprints(const eqtune_constraint_spec *s, const eqtune_vehi
     for (size_t j = 0; j < n; j++) {
       const double half = 0.5 * e[j].length_m;
       const double left = e[j].position_m - half, right = e[j].position_m + half;
-      set_value(&out[k++], min2(left, L - right), "m", 0, 0.0,
+      set_value(&out[k++], min2(left, L - right), "m", 0, LENGTH_TOLERANCE(v->body.length_m),
                 "%.*s footprint within the body [0, %s] m", NAME, e[j].name, t1);
     }
   }
@@ -203,7 +207,7 @@ static size_t eval_gaps(const eqtune_constraint_spec *s, const eqtune_vehicle *v
       for (size_t j = i + 1; j < n; j++) {
         const double gap = fabs(e[i].position_m - e[j].position_m) -
                            0.5 * (e[i].length_m + e[j].length_m);
-        set_value(&out[k++], gap - g, "m", 0, 0.0, "gap %.*s-%.*s >= %s m", PAIR_NAME_MAX,
+        set_value(&out[k++], gap - g, "m", 0, LENGTH_TOLERANCE(v->body.length_m), "gap %.*s-%.*s >= %s m", PAIR_NAME_MAX,
                   e[i].name, PAIR_NAME_MAX, e[j].name, t1);
       }
   }
@@ -227,7 +231,7 @@ static size_t eval_keep_out(const eqtune_constraint_spec *s, const eqtune_vehicl
       const double slack = max2(a - right, left - b);
       char number[32] = "";
       if (earlier_duplicate(s, z)) snprintf(number, sizeof number, " (zone %zu)", z + 1);
-      set_value(&out[k++], slack, "m", 0, 0.0, "%.*s outside keep-out [%s, %s] m%s", NAME,
+      set_value(&out[k++], slack, "m", 0, LENGTH_TOLERANCE(v->body.length_m), "%.*s outside keep-out [%s, %s] m%s", NAME,
                 e[j].name, real_text(t1, s->keep_out_m[z][0]), real_text(t2, s->keep_out_m[z][1]),
                 number);
     }
@@ -251,7 +255,7 @@ static size_t eval_balance(const eqtune_constraint_spec *s, const eqtune_vehicle
     }
     /* No equipment (or no mass): nothing to balance. */
     const double slack = m == 0.0 ? tol : tol - fabs(mp / m - mid);
-    set_value(&out[k++], slack, "m", 0, 0.0, "centre of mass within %s m of bogie midpoint %s m",
+    set_value(&out[k++], slack, "m", 0, LENGTH_TOLERANCE(v->body.length_m), "centre of mass within %s m of bogie midpoint %s m",
               real_text(t1, tol), real_text(t2, mid));
   }
   return k;
@@ -287,7 +291,7 @@ int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values
   for (size_t k = 0; k < n; k++) {
     const eqtune_constraint_value *v = &values[k];
     /* Written so that NaN fails either test. */
-    if (v->equality ? !(fabs(v->slack) <= v->tolerance) : !(v->slack >= 0.0)) return 0;
+    if (v->equality ? !(fabs(v->slack) <= v->tolerance) : !(v->slack >= -v->tolerance)) return 0;
   }
   return 1;
 }
