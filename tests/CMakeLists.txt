@@ -106,3 +106,11 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(formats PROPERTIES TIMEOUT 300)
 endif()
+
+# issue 9: impossible problems, SIGINT, unwritable destinations, peak warnings (CLI)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME results
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/results_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(results PROPERTIES TIMEOUT 600)
+endif()

@@ -264,3 +264,64 @@ void opt_say_violated(const char *path, const char *what, size_t n, const eqtune
   }
   if (count) error_msg("%s: %s violates %zu constraint%s: %s", path, what, count, count == 1 ? "" : "s", list);
 }
+
+int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
+                        const char *path, opt_design_peaks *out) {
+  memset(out, 0, sizeof *out);
+  eqtune_model *m = NULL;
+  eqtune_envelope_ws *ws = NULL;
+  eqtune_objective_result r;
+  const eqtune_peak *peaks = NULL;
+  eqtune_error err;
+  eqtune_status st = eqtune_model_create(vehicle, &m, &err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(m, an, &ws, &err);
+  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, &peaks, &err);
+  if (st == EQTUNE_OK) {
+    out->peaks = malloc((r.peak_count ? r.peak_count : 1) * sizeof *out->peaks);
+    if (!out->peaks) st = eqtune_error_set(&err, EQTUNE_ENOMEM, "out of memory");
+  }
+  if (st == EQTUNE_OK) {
+    if (r.peak_count) memcpy(out->peaks, peaks, r.peak_count * sizeof *peaks);
+    out->count = r.peak_count;
+    out->warning_count = envelope_warnings(an, &r, peaks, out->warnings, 8);
+  }
+  eqtune_envelope_ws_destroy(ws);
+  eqtune_model_destroy(m);
+  if (st != EQTUNE_OK) {
+    error_msg("%s: %s", path, err.msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  return 0;
+}
+
+void opt_design_peaks_free(opt_design_peaks *p) {
+  free(p->peaks);
+  p->peaks = NULL;
+  p->count = 0;
+}
+
+void json_write_design_peaks(json_writer *w, const opt_design_peaks *p) {
+  json_key(w, "peaks");
+  json_begin_array(w);
+  for (size_t i = 0; i < p->count; i++) json_write_peak(w, &p->peaks[i]);
+  json_end_array(w);
+  json_write_warnings(w, p->warning_count, (char (*)[WARNING_SIZE])p->warnings);
+}
+
+void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r) {
+  static const record_column cols[] = {{"peaks of the design", NULL, 1, 20}, {"frequency_Hz", "%.4f", 0, 12},
+                                       {"value", "%.6e", 0, 14}, {"position_m", "%.3f", 0, 10},
+                                       {"prominence", "%.6e", 0, 14}};
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 5, cols, 0);
+  for (size_t i = 0; i < p->count; i++) {
+    record_text(&t, peak_label(r, &p->peaks[i]));
+    record_number(&t, p->peaks[i].frequency_Hz);
+    record_number(&t, p->peaks[i].value);
+    record_number(&t, p->peaks[i].position_m);
+    record_number(&t, p->peaks[i].prominence);
+    record_end_row(&t);
+  }
+  record_end(&t);
+  for (size_t i = 0; i < p->warning_count; i++) fprintf(o->mem, "warning: %s\n", p->warnings[i]);
+}

@@ -47,6 +47,23 @@ int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
 int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
                const double *p1, const double *p2, const double *ref);
 
+/* Every kept peak of design x (a new array, free it) and its warnings (envelope_warnings):
+ * optimize, tune and whatif list them for the reported design. Returns 0 or EXIT_FAILURE_OTHER
+ * after a message. */
+typedef struct {
+  eqtune_peak *peaks;
+  size_t count;
+  char warnings[8][WARNING_SIZE];
+  size_t warning_count;
+} opt_design_peaks;
+int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
+                        const char *path, opt_design_peaks *out);
+void opt_design_peaks_free(opt_design_peaks *p);
+/* "peaks": [...] and "warnings": [...] */
+void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);
+/* The peaks as a table for people (peak1/peak2 labelled). */
+void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r);
+
 /* JSON pieces. */
 void json_write_design(json_writer *w, const eqtune_design *d, const double *x);
 /* "envelope_max", "peak1", "peak2" of an evaluation (keys and values). */

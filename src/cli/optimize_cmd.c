@@ -25,6 +25,7 @@ int cmd_optimize(int argc, char **argv) {
   memset(&out, 0, sizeof out);
   output o = {0}, js = {0};
   eqtune_constraint_value *start_c = NULL;
+  opt_design_peaks bp = {0};
   char conflicts[2048] = "";
   const size_t n_conflicts =
       eqtune_constraints_precheck(&os.set.constraints, os.design, conflicts, sizeof conflicts);
@@ -52,6 +53,16 @@ int cmd_optimize(int argc, char **argv) {
     eqtune_constraints_eval(&os.set.constraints, &v, start_c);
     free(eq);
   }
+  {
+    eqtune_vehicle bv;
+    const eqtune_vehicle *base = eqtune_design_base(d);
+    eqtune_equipment *beq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *beq);
+    if (!beq) { rc = EXIT_FAILURE_OTHER; goto done; }
+    eqtune_design_apply(d, out.best.x, &bv, beq);
+    rc = opt_design_peaks_of(&bv, &os.s.problem->analysis, os.s.problem->path, &bp);
+    free(beq);
+    if (rc) goto done;
+  }
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     /* the JSON document is always built: it is also the report's result.json */
@@ -72,6 +83,7 @@ int cmd_optimize(int argc, char **argv) {
     json_write_violated(&w, out.constraint_count, out.constraints);
     json_key(&w, "conflicts");
     if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
+    json_write_design_peaks(&w, &bp);
     json_key(&w, "start");
     json_write_point(&w, d, &out.start);
     json_key(&w, "start_violated");
@@ -130,6 +142,7 @@ int cmd_optimize(int argc, char **argv) {
     fputs("envelope peaks:\n", m);
     table_peak_line(m, "before", &out.start.result);
     table_peak_line(m, "after", &out.best.result);
+    table_design_peaks(&o, &bp, &out.best.result);
     table_constraints(&o, out.constraint_count, out.constraints);
     if (out.alternative_count) {
       fputs("alternatives (distinct feasible designs):\n", m);
@@ -144,6 +157,7 @@ int cmd_optimize(int argc, char **argv) {
   }
   if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
+  if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {
     /* the document is complete and says "interrupted": true, but the search is not */
     error_msg("%s: interrupted after %zu evaluations: the output is the best design so far",
@@ -158,6 +172,7 @@ int cmd_optimize(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  opt_design_peaks_free(&bp);
   free(start_c);
   output_discard(&js);
   if (o.mem) output_discard(&o);

@@ -52,6 +52,8 @@ int cmd_peaks(int argc, char **argv) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }
+  char warnings[8][WARNING_SIZE];
+  const size_t nw = envelope_warnings(&s.problem->analysis, &r, peaks, warnings, 8);
   if (s.opt.format == FORMAT_JSON) {
     json_writer w;
     json_init(&w, &o);
@@ -62,6 +64,7 @@ int cmd_peaks(int argc, char **argv) {
     json_end_array(&w);
     json_write_peak_pair(&w, &r);
     json_key_number(&w, "envelope_max", r.envelope_max);
+    json_write_warnings(&w, nw, warnings);
     json_end_object(&w);
     json_finish(&w);
   } else {
@@ -100,6 +103,7 @@ int cmd_peaks(int argc, char **argv) {
     }
   }
   rc = finish(&s, &o);
+  if (rc == EXIT_OK) print_warnings(s.opt.problem, nw, warnings);
 done:
   free(at);
   session_end(&s);

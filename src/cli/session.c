@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -299,6 +300,55 @@ void progress_end(progress_state *p) {
 
 /* ---- the shared set-up ------------------------------------------------------------------ */
 
+/* The directory part of a path ("." for a bare name). */
+static void dir_of(const char *path, char *dir, size_t size) {
+  const char *slash = strrchr(path, '/');
+  if (!slash) snprintf(dir, size, ".");
+  else if (slash == path) snprintf(dir, size, "/");
+  else snprintf(dir, size, "%.*s", (int)(slash - path), path);
+}
+
+/* Refuse, before any computation, an --output or --report destination that cannot be written
+ * (issue 9: a search of minutes must not end in "cannot write"). A file: an existing directory
+ * is refused, an existing file must be writable (a FIFO or a device is written directly), a new
+ * one needs a writable directory. A report directory: an existing one must be a writable
+ * directory, a new one needs a writable parent. Returns 0 or EXIT_USAGE after a message. */
+static int check_destination(const char *command, const char *option, const char *path, int is_dir) {
+  struct stat st;
+  char dir[4096];
+  if (!is_dir && strcmp(path, "-") == 0) return 0;
+  if (stat(path, &st) == 0) {
+    if (!is_dir && S_ISDIR(st.st_mode)) {
+      error_msg("eqtune %s: %s %s: is a directory, expected a file to write", command, option, path);
+      return EXIT_USAGE;
+    }
+    if (is_dir && !S_ISDIR(st.st_mode)) {
+      error_msg("eqtune %s: %s %s: exists and is not a directory", command, option, path);
+      return EXIT_USAGE;
+    }
+    if (access(path, W_OK | (is_dir ? X_OK : 0)) != 0) {
+      error_msg("eqtune %s: %s %s: cannot write: %s", command, option, path, strerror(errno));
+      return EXIT_USAGE;
+    }
+    return 0;
+  }
+  if (errno != ENOENT) {
+    error_msg("eqtune %s: %s %s: %s", command, option, path, strerror(errno));
+    return EXIT_USAGE;
+  }
+  dir_of(path, dir, sizeof dir);
+  if (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)) {
+    error_msg("eqtune %s: %s %s: cannot create: the directory %s does not exist", command, option,
+              path, dir);
+    return EXIT_USAGE;
+  }
+  if (access(dir, W_OK | X_OK) != 0) {
+    error_msg("eqtune %s: %s %s: cannot create in %s: %s", command, option, path, dir, strerror(errno));
+    return EXIT_USAGE;
+  }
+  return 0;
+}
+
 void session_end(session *s) {
   eqtune_envelope_ws_destroy(s->ws);
   eqtune_model_destroy(s->model);
@@ -319,6 +369,10 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
   int rc = parse_options_ext(argc, argv, ci, extra, &s->opt, &done);
   if (rc != 0) return rc;
   if (done) return EXIT_OK;
+  if (s->opt.output_path && (rc = check_destination(ci->name, "--output", s->opt.output_path, 0)))
+    return rc;
+  if (s->opt.report_dir && (rc = check_destination(ci->name, "--report", s->opt.report_dir, 1)))
+    return rc;
   eqtune_error err;
   eqtune_error_clear(&err);
   eqtune_status st =
@@ -412,4 +466,39 @@ const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p) {
   if (r->has_peak1 && same_peak(p, &r->peak1)) return "peak1";
   if (r->has_peak2 && same_peak(p, &r->peak2)) return "peak2";
   return "";
+}
+
+size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
+                         const eqtune_peak *peaks, char (*warnings)[WARNING_SIZE], size_t max) {
+  size_t n = 0;
+  const double f = r->envelope_max_frequency_Hz;
+  if (n < max && (f == an->band_Hz[0] || f == an->band_Hz[1]))
+    snprintf(warnings[n++], WARNING_SIZE,
+             "envelope_max %.6g lies at the band edge %g Hz: it belongs to a resonance outside "
+             "the band (an objective set by it hardly depends on the layout)",
+             r->envelope_max, f);
+  for (size_t p = 0; p < r->peak_count && n < max; p++) {
+    const char *label = peak_label(r, &peaks[p]);
+    if (label[0]) continue;
+    const int over1 = r->has_peak1 && peaks[p].value > r->peak1.value;
+    const int over2 = r->has_peak2 && peaks[p].value > r->peak2.value;
+    if (!over1 && !over2) continue;
+    snprintf(warnings[n++], WARNING_SIZE,
+             "the peak at %.4f Hz (%.6g) is higher than %s but less prominent, so it is not "
+             "counted as peak1/peak2 (prominence %.3g)",
+             peaks[p].frequency_Hz, peaks[p].value,
+             over1 && over2 ? "peak1 and peak2" : over1 ? "peak1" : "peak2", peaks[p].prominence);
+  }
+  return n;
+}
+
+void print_warnings(const char *path, size_t n, char (*warnings)[WARNING_SIZE]) {
+  for (size_t i = 0; i < n; i++) fprintf(stderr, "eqtune: warning: %s: %s\n", path, warnings[i]);
+}
+
+void json_write_warnings(json_writer *w, size_t n, char (*warnings)[WARNING_SIZE]) {
+  json_key(w, "warnings");
+  json_begin_array(w);
+  for (size_t i = 0; i < n; i++) json_string(w, warnings[i]);
+  json_end_array(w);
 }

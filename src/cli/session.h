@@ -100,6 +100,16 @@ double phase_deg(double re, double im);
 void json_write_peak(json_writer *w, const eqtune_peak *p);
 /* "peak1": {...}|null, "peak2": {...}|null of an evaluation. */
 void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r);
+/* Warnings about an evaluation that an engineer must see (interface spec §1): envelope_max at a
+ * band edge (set by a resonance outside the band), and a kept peak that is not peak1/peak2 but
+ * higher than one of them (the prominence ranking passed it over). Writes up to `max` sentences
+ * into warnings[i] and returns how many. */
+enum { WARNING_SIZE = 320 };
+size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
+                         const eqtune_peak *peaks, char (*warnings)[WARNING_SIZE], size_t max);
+/* Each warning on stderr ("eqtune: warning: ...") and as the JSON key "warnings". */
+void print_warnings(const char *path, size_t n, char (*warnings)[WARNING_SIZE]);
+void json_write_warnings(json_writer *w, size_t n, char (*warnings)[WARNING_SIZE]);
 /* "peak1", "peak2" or "" for one of the listed peaks of r. */
 const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p);
 

@@ -85,6 +85,7 @@ int cmd_tune(int argc, char **argv) {
   const size_t n = eqtune_design_dimension(d);
   double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
   output o = {0}, js = {0};
+  opt_design_peaks bp = {0};
   if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
   /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
   char conflicts[2048] = "";
@@ -109,6 +110,16 @@ int cmd_tune(int argc, char **argv) {
     if (r > 0) { out.interrupted = 1; have_ranges = 0; }
   }
   const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
+  {
+    eqtune_vehicle bv;
+    const eqtune_vehicle *base = eqtune_design_base(d);
+    eqtune_equipment *beq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *beq);
+    if (!beq) { rc = EXIT_FAILURE_OTHER; goto done; }
+    eqtune_design_apply(d, out.best.x, &bv, beq);
+    rc = opt_design_peaks_of(&bv, &os.s.problem->analysis, os.s.problem->path, &bp);
+    free(beq);
+    if (rc) goto done;
+  }
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
@@ -144,6 +155,7 @@ int cmd_tune(int argc, char **argv) {
     json_write_violated(&w, out.constraint_count, out.constraints);
     json_key(&w, "conflicts");
     if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
+    json_write_design_peaks(&w, &bp);
     json_key(&w, "start");
     json_write_point(&w, d, &out.start);
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
@@ -195,10 +207,12 @@ int cmd_tune(int argc, char **argv) {
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);
+    table_design_peaks(&o, &bp, &out.best.result);
     if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
   }
   if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
+  if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {
     error_msg("%s: interrupted after %zu evaluations: no recommendation (the output shows the best "
               "design so far)", os.s.problem->path, out.evaluations);
@@ -212,6 +226,7 @@ int cmd_tune(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  opt_design_peaks_free(&bp);
   output_discard(&js);
   if (o.mem) output_discard(&o);
   free(lo);

@@ -51,6 +51,13 @@ static int whatif_side_run(opt_session *os, const eqtune_problem *pb, int optimi
   eqtune_optimizer_outcome out;
   eqtune_status st = eqtune_optimize(d, &pb->analysis, &set, &out, &err);
   progress_end(&os->s.progress);
+  if (st == EQTUNE_EINTERRUPTED) {
+    /* stopped before even the start design was evaluated */
+    eqtune_design_destroy(d);
+    w->interrupted = 1;
+    w->value = NAN;
+    return 0;
+  }
   if (st != EQTUNE_OK) {
     eqtune_design_destroy(d);
     error_msg("%s: %s", pb->path, err.msg);
@@ -126,7 +133,13 @@ int cmd_whatif(int argc, char **argv) {
   opt_progress_install(&os, &os.set, "whatif");
   cli_install_stop_handlers();
   if ((rc = whatif_side_run(&os, before, os.s.opt.optimize, &wb)) != 0) goto done;
-  if ((rc = whatif_side_run(&os, after, os.s.opt.optimize, &wa)) != 0) goto done;
+  if (wb.interrupted) {
+    wa.interrupted = 1; /* Ctrl-C during the first search: the second is not run */
+    wa.value = NAN;
+    wa.result.envelope_max = NAN;
+  } else if ((rc = whatif_side_run(&os, after, os.s.opt.optimize, &wa)) != 0) {
+    goto done;
+  }
   const int interrupted = wb.interrupted || wa.interrupted;
   const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
