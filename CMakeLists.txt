@@ -49,6 +49,7 @@ add_library(eqtune
   src/solver/green.c
   src/solver/solver.c
   src/modes/modes.c
+  src/modes/shapes.c
   src/fe/fe.c
   src/envelope/analysis.c
   src/envelope/envelope.c

@@ -106,3 +106,7 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(formats PROPERTIES TIMEOUT 300)
 endif()
+
+# mode shapes, energy shares and labels (src/modes/shapes.c)
+eqtune_unit_test(test_mode_labels)
+target_link_libraries(test_mode_labels PRIVATE PkgConfig::LAPACKE)
