@@ -25,6 +25,8 @@ int cmd_modes(int argc, char **argv) {
   output o = {0};
   eqtune_error err;
   double *fr = malloc((size_t)s.opt.count * sizeof *fr);
+  eqtune_mode_info *info = NULL;
+  double *unit_energy = NULL;
   size_t n = 0;
   if (!fr || output_open(&o) != 0) {
     rc = EXIT_FAILURE_OTHER;
@@ -34,29 +36,73 @@ int cmd_modes(int argc, char **argv) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }
+  /* each mode labelled from its shape, with the kinetic-energy shares (modes.h) */
+  const eqtune_vehicle *v = &s.problem->vehicle;
+  const size_t nu = v->equipment_count;
+  info = calloc(n ? n : 1, sizeof *info);
+  unit_energy = calloc((n ? n : 1) * (nu ? nu : 1), sizeof *unit_energy);
+  if (!info || !unit_energy) { rc = EXIT_FAILURE_OTHER; goto done; }
+  if (n && eqtune_modes_describe(s.model, n, fr, info, unit_energy, &err) != EQTUNE_OK) {
+    rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
   if (s.opt.format == FORMAT_JSON) {
     json_writer w;
     json_init(&w, &o);
     json_begin_object(&w);
     json_key(&w, "frequencies_Hz");
     json_numbers(&w, n, fr, 1);
+    json_key(&w, "modes");
+    json_begin_array(&w);
+    for (size_t i = 0; i < n; i++) {
+      json_begin_object(&w);
+      json_key_number(&w, "frequency_Hz", fr[i]);
+      json_key_string(&w, "kind", eqtune_mode_kind_name(info[i].kind));
+      json_key_integer(&w, "order", info[i].order);
+      json_key(&w, "unit");
+      if (info[i].unit >= 0) json_string(&w, v->equipment[info[i].unit].name);
+      else json_null(&w);
+      json_key(&w, "energy_share");
+      json_begin_object(&w);
+      json_key_number(&w, "body", info[i].energy_body);
+      json_key_number(&w, "bogie1", info[i].energy_bogie[0]);
+      json_key_number(&w, "bogie2", info[i].energy_bogie[1]);
+      for (size_t j = 0; j < nu; j++) json_key_number(&w, v->equipment[j].name, info[i].energy_unit[j]);
+      json_end_object(&w);
+      json_end_object(&w);
+    }
+    json_end_array(&w);
     json_end_object(&w);
     json_finish(&w);
   } else {
-    static const record_column cols[] = {{"mode", NULL, 0, 4}, {"frequency_Hz", "%.6f", 0, 14}};
+    static const record_column cols[] = {{"mode", NULL, 0, 4},       {"frequency_Hz", "%.6f", 0, 14},
+                                         {"kind", NULL, 1, 12},      {"order", NULL, 0, 5},
+                                         {"unit", NULL, 1, 4},       {"body_share", "%.3f", 0, 10},
+                                         {"bogie_share", "%.3f", 0, 11}, {"unit_share", "%.3f", 0, 10}};
     if (s.opt.format == FORMAT_TABLE)
-      fputs("# undamped natural frequencies (wheelsets fixed)\n", o.mem);
+      fputs("# undamped natural frequencies (wheelsets fixed), labelled from the mode shape; shares\n"
+            "# of the kinetic energy: body (with rigid units), both bogie frames, the elastic units\n", o.mem);
     record_table t;
-    record_begin(&t, &o, s.opt.format, 2, cols, 1);
+    record_begin(&t, &o, s.opt.format, 8, cols, 0);
     for (size_t i = 0; i < n; i++) {
+      double units = 0.0;
+      for (size_t j = 0; j < nu; j++) units += info[i].energy_unit[j];
       record_integer(&t, (long long)(i + 1));
       record_number(&t, fr[i]);
+      record_text(&t, eqtune_mode_kind_name(info[i].kind));
+      record_integer(&t, info[i].order);
+      record_text(&t, info[i].unit >= 0 ? v->equipment[info[i].unit].name : "");
+      record_number(&t, info[i].energy_body);
+      record_number(&t, info[i].energy_bogie[0] + info[i].energy_bogie[1]);
+      record_number(&t, units);
       record_end_row(&t);
     }
     record_end(&t);
   }
   rc = finish(&s, &o);
 done:
+  free(info);
+  free(unit_energy);
   free(fr);
   session_end(&s);
   return rc;
