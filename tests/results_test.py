@@ -130,6 +130,24 @@ def main():
     check(rc == 0 and doc and any("higher than peak2" in w for w in doc.get("warnings", [])),
           "peaks case06: JSON warnings name the higher, less prominent peak")
     check("warning" in err and "higher than peak2" in err, "peaks case06: the warning on stderr")
+    # 5. modes labelled: Table 2 with rigid units (ERRATA: bounce, pitch, two bogie modes, first
+    # bending at 9.235 Hz), and with the units elastic at 8 Hz (equipment modes near 8 Hz)
+    paper = os.path.join(problems, "paper.cfg")
+    rigid = ["--set", "equipment.eq1.mount=rigid", "--set", "equipment.eq2.mount=rigid",
+             "--set", "equipment.eq3.mount=rigid"]
+    rc, out, err = run(exe, "modes", paper, "--count", "6", "--format", "json", *rigid)
+    doc = parse(out)
+    kinds = [(m["kind"], m["order"]) for m in doc["modes"]] if doc else []
+    check(rc == 0 and [k for k, _ in kinds[:5]] == ["body_bounce", "body_pitch", "bogie", "bogie", "body_bending"]
+          and kinds[4][1] == 1 and abs(doc["modes"][4]["frequency_Hz"] - 9.235) < 1e-3,
+          "modes (rigid units): bounce, pitch, bogie, bogie, first bending at 9.235 Hz (%s)" % kinds)
+    check(doc and all(abs(sum(m["energy_share"].values()) - 1.0) < 1e-9 for m in doc["modes"]),
+          "modes: the energy shares of each mode sum to 1")
+    rc, out, err = run(exe, "modes", paper, "--count", "8", "--format", "json")
+    doc = parse(out)
+    eqm = [m for m in doc["modes"] if m["kind"] == "equipment"] if doc else []
+    check(len(eqm) == 3 and all(7.4 < m["frequency_Hz"] < 8.1 and m["unit"] for m in eqm),
+          "modes (elastic at 8 Hz): three equipment modes near 8 Hz, each with its unit (%s)" % eqm)
     print("%d passed, %d failed" % (passed, failed))
     return 1 if failed else 0
 
