@@ -118,3 +118,10 @@ endif()
 # mode shapes, energy shares and labels (src/modes/shapes.c)
 eqtune_unit_test(test_mode_labels)
 target_link_libraries(test_mode_labels PRIVATE PkgConfig::LAPACKE)
+
+# issue 13: work limits up front, escaped user strings, algorithm names at their line
+if(Python3_Interpreter_FOUND)
+  add_test(NAME limits
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/limits_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+endif()

@@ -589,9 +589,10 @@ static void test_io_and_edges(void) {
             st == EQTUNE_EPARSE && strstr(err.msg, "config-nul.cfg:2: syntax error"));
   remove("config-nul.cfg");
 
-  /* A huge list is fine: 5000 units, each with a long but valid name. */
+  /* A long list is fine up to EQTUNE_MAX_UNITS (1000) units, each with a long but valid name;
+   * one more is refused with the key named (issue 13: a hard bound on units). */
+  for (size_t n = EQTUNE_MAX_UNITS; n <= EQTUNE_MAX_UNITS + 1; n++)
   {
-    const size_t n = 5000;
     size_t cap = 4096 + n * 160, len = 0;
     char *text = malloc(cap);
     FILE *base = fopen(DATA "/good/minimal.cfg", "rb");
@@ -605,11 +606,18 @@ static void test_io_and_edges(void) {
       len += (size_t)snprintf(text + len, cap - len, ");\n");
       write_file("config-huge.cfg", text, len);
       st = load("config-huge.cfg", 0, NULL, &p, &err);
-      TEST_COND("5000 units load", st == EQTUNE_OK && p && p->vehicle.equipment_count == n);
-      if (p)
-        TEST_COND("the last one is there",
-                  strcmp(p->vehicle.equipment[n - 1].name,
-                         "unit_0000000000000000000000000000000000000000000000000004999") == 0);
+      if (n == EQTUNE_MAX_UNITS) {
+        TEST_COND("1000 units load", st == EQTUNE_OK && p && p->vehicle.equipment_count == n);
+        if (p)
+          TEST_COND("the last one is there",
+                    strcmp(p->vehicle.equipment[n - 1].name,
+                           "unit_0000000000000000000000000000000000000000000000000000999") == 0);
+      } else {
+        TEST_COND("1001 units refused, naming the key and the bound",
+                  st == EQTUNE_EINVAL && !p && strstr(err.msg, "equipment: found 1001 units") &&
+                      strstr(err.msg, "at most 1000 units"));
+        if (st != EQTUNE_EINVAL) printf("  %s\n", err.msg);
+      }
       eqtune_problem_destroy(p);
       remove("config-huge.cfg");
     }

@@ -75,6 +75,10 @@ typedef enum {
   EQTUNE_QUANTITY_COUNT
 } eqtune_quantity;
 
+/* At most this many equipment units: the attachment system is dense, (2+n)^3 work per
+ * frequency, which at 1000 units is already seconds per frequency (docs/performance.md). */
+#define EQTUNE_MAX_UNITS 1000
+
 /* The whole vehicle. `equipment` points to `equipment_count` entries owned by the caller;
  * eqtune_model_create copies them. */
 typedef struct {

@@ -131,6 +131,9 @@ int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               "eqtune %s --help)", pb->path, os->set.local_algorithm, ci->name);
     return EXIT_USAGE;
   }
+  if (strcmp(ci->name, "pareto") != 0 && /* pareto checks its whole budget itself */
+      (rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
+    return rc;
   opt_progress_install(os, &os->set, ci->name);
   cli_install_stop_handlers();
   return -1;

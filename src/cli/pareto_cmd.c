@@ -38,6 +38,11 @@ int cmd_pareto(int argc, char **argv) {
   const eqtune_design *d = os.design;
   const size_t n = eqtune_design_dimension(d);
   const int points = os.s.problem->optimize.pareto_points;
+  if ((rc = check_work(&os.s, (double)points * (double)os.set.max_evaluations,
+                       "optimize.pareto.points x optimize.algorithm.max_evaluations")) != 0) {
+    opt_end(&os);
+    return rc;
+  }
   front_point *pts = calloc((size_t)points + 2, sizeof *pts);
   size_t np = 0, infeasible_runs = 0, evaluations = 0;
   int interrupted = 0, feasible = 1;

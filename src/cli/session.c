@@ -19,6 +19,7 @@
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/solver.h"
+#include "util/format.h"
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 1, 2)))
@@ -64,6 +65,7 @@ void print_help(FILE *f, const command_info *ci) {
           "  --format table|csv|json  output format (default table, for people)\n"
           "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
           "  --quiet                no progress on stderr\n"
+          "  --max-work SECONDS     refuse work estimated beyond this on one core (default 1800)\n"
           "%.*s"
           "  --help                 this help\n%s\n"
           "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
@@ -90,12 +92,14 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       {"report", required_argument, NULL, OPT_REPORT},
       {"optimize", no_argument, NULL, OPT_OPTIMIZE},
       {"vary", required_argument, NULL, OPT_VARY},
-      {"threads", required_argument, NULL, OPT_THREADS},   {NULL, 0, NULL, 0}};
+      {"threads", required_argument, NULL, OPT_THREADS},
+      {"max-work", required_argument, NULL, OPT_MAX_WORK},   {NULL, 0, NULL, 0}};
   memset(o, 0, sizeof *o);
   o->command = ci->name;
   o->count = 10;
   *done = 0;
   o->threads = 1;
+  o->max_work_s = 1800.0;
   o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
   o->varies = calloc((size_t)argc + 1, sizeof *o->varies);
   if (!o->sets || !o->varies) {
@@ -173,6 +177,18 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       break;
     }
     case OPT_QUIET: o->quiet = 1; break;
+    case OPT_MAX_WORK: {
+      char *end;
+      errno = 0;
+      const double v = strtod(optarg, &end);
+      if (end == optarg || *end || errno || !isfinite(v) || v <= 0) {
+        error_msg("eqtune %s: --max-work: found '%s', expected a number of seconds > 0", ci->name,
+                  optarg);
+        return EXIT_USAGE;
+      }
+      o->max_work_s = v;
+      break;
+    }
     case OPT_REPORT:
     case OPT_OPTIMIZE:
       if ((c == OPT_REPORT && !ci->allow_report) || (c == OPT_OPTIMIZE && !ci->allow_optimize)) {
@@ -389,10 +405,37 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
     error_msg("%s: %s", s->opt.problem, err.msg);
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
   }
+  if ((rc = check_work(s, 1.0, "analysis.step_Hz, analysis.response_step_m")) != 0) return rc;
   clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
   if (!s->opt.quiet && isatty(STDERR_FILENO))
     eqtune_envelope_ws_set_progress(s->ws, progress_cb, &s->progress);
   return -1;
+}
+
+/* Seconds of one objective evaluation on the analysis grid, from the measured growth
+ * (docs/performance.md): ~1 us per frequency, 25 ns per response point and frequency (a large
+ * grid's own figure; 6 ns on the paper vehicle), and the
+ * (2+n)^3 attachment solve. An upper estimate: the adaptive scan needs fewer frequencies. */
+static double evaluation_seconds(const session *s) {
+  const eqtune_problem *p = s->problem;
+  const double L = p->vehicle.body.length_m;
+  const double freqs = (p->analysis.band_Hz[1] - p->analysis.band_Hz[0]) / p->analysis.step_Hz + 2.0;
+  const double points = L / p->analysis.response_step_m + 2.0;
+  const double A = 2.0 + (double)p->vehicle.equipment_count;
+  return freqs * (1.0e-6 + 25e-9 * points + 3e-9 * A * A * A);
+}
+
+int check_work(const session *s, double evaluations, const char *keys) {
+  const double per = evaluation_seconds(s), total = per * evaluations;
+  if (total <= s->opt.max_work_s) return 0;
+  char est[40], lim[40];
+  eqtune_format_real(est, sizeof est, total < 1e6 ? round(total) : total);
+  eqtune_format_real(lim, sizeof lim, s->opt.max_work_s);
+  error_msg("%s: %s: found work of about %s s on one core (%.3g evaluations of %.3g s: "
+            "analysis.band_Hz / step_Hz, analysis.response_step_m, %zu units), expected at most "
+            "%s s; reduce it, or raise the limit with --max-work SECONDS",
+            s->problem->path, keys, est, evaluations, per, s->problem->vehicle.equipment_count, lim);
+  return EXIT_USAGE;
 }
 
 int finish(session *s, output *o) {

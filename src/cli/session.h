@@ -13,7 +13,7 @@
 #include "eqtune/envelope.h"
 
 enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
-       OPT_VARY, OPT_THREADS };
+       OPT_VARY, OPT_THREADS, OPT_MAX_WORK };
 
 /* Options beyond command_info's allow_* flags, passed to parse_options_ext/session_begin_ext as
  * a bit set (a new command_info field would leave every existing positional initializer one
@@ -38,6 +38,7 @@ typedef struct {
   const char **varies;    /* --vary TARGET=VALUES as given, in order (sweep) */
   size_t vary_count;
   long threads;           /* --threads N (sweep): default 1; 0 = every processor */
+  double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
 } cli_options;
 
 typedef struct {
@@ -90,6 +91,11 @@ void session_end(session *s);
 int session_begin(session *s, int argc, char **argv, const command_info *ci);
 /* The same, with parse_options_ext's `extra` options. */
 int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra);
+/* Refuse, before computing, work estimated beyond --max-work (default an hour on one core):
+ * `evaluations` objective evaluations of the problem's analysis. `keys` names what sets the
+ * count ("optimize.algorithm.max_evaluations"). Returns 0 or EXIT_USAGE after a message naming
+ * the keys, the estimate and how to raise the limit. */
+int check_work(const session *s, double evaluations, const char *keys);
 int finish(session *s, output *o);
 int compute_failed(session *s, output *o, const eqtune_error *err);
 const char *quantity_unit(eqtune_quantity q);

@@ -261,6 +261,10 @@ static int prepare(session *s, sweep_job *j) {
     error_msg("%s: eqtune sweep: --vary: %s", pb->path, err.msg);
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
   }
+  {
+    const int rc = check_work(s, (double)eqtune_sweep_row_count(j->sweep), "--vary (the grid's points)");
+    if (rc) return rc;
+  }
   j->threads = eqtune_sweep_threads((int)opt->threads);
   if (opt->threads != 1 && eqtune_sweep_threads(2) == 1 && !opt->quiet)
     fputs("eqtune: note: this eqtune was built without OpenMP: the sweep runs on one thread\n",

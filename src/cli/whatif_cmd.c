@@ -130,6 +130,9 @@ int cmd_whatif(int argc, char **argv) {
     goto done;
   }
   if ((rc = opt_settings_from_problem(after, &os.set)) != 0) goto done;
+  if (os.s.opt.optimize &&
+      (rc = check_work(&os.s, 2.0 * (double)os.set.max_evaluations, "optimize.algorithm.max_evaluations (twice)")))
+    goto done;
   opt_progress_install(&os, &os.set, "whatif");
   cli_install_stop_handlers();
   if ((rc = whatif_side_run(&os, before, os.s.opt.optimize, &wb)) != 0) goto done;

@@ -246,6 +246,18 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
       !eqtune_cfg_get_real(&alg, "max_time_s", 0, " (s)", &o->max_time_s) ||
       !eqtune_cfg_get_integer(&alg, "seed", 0, LLONG_MAX, "an integer >= 0", &seed))
     return 0;
+  /* the names NLopt knows (with the line: a typo is the file's fault, not the search's) */
+  for (int role = 0; role < 2; role++) {
+    const char *name = role ? o->local_algorithm : o->global_algorithm;
+    const char *key = role ? "local" : "global";
+    if (name[0] && strcmp(name, "auto") != 0 && !eqtune_algorithm_known(name)) {
+      char found[96];
+      eqtune_cfg_describe(eqtune_cfg_member(&alg, key), found, sizeof found);
+      return eqtune_cfg_sec_fail(&alg, key, found,
+                                 "an NLopt algorithm name such as GN_ISRES, GN_DIRECT_L, GN_CRS2_LM, "
+                                 "GN_MLSL_LDS, LN_COBYLA, LN_BOBYQA, LN_SBPLX or AUGLAG, or \"\"");
+    }
+  }
   if (!o->global_algorithm[0] && !o->local_algorithm[0])
     return eqtune_cfg_sec_fail(&alg, eqtune_cfg_member(&alg, "local") ? "local" : "global", "\"\"",
                     "a global or a local algorithm (both are empty)");

@@ -270,12 +270,13 @@ static eqtune_status fail(eqtune_error *err, const char *text, const char *fmt, 
     ;
 
 static eqtune_status fail(eqtune_error *err, const char *text, const char *fmt, ...) {
-  char why[400];
+  char why[400], shown[220];
   va_list ap;
   va_start(ap, fmt);
   vsnprintf(why, sizeof why, fmt, ap);
   va_end(ap);
-  return eqtune_error_set(err, EQTUNE_EINVAL, "--set %.200s: %s", text, why);
+  eqtune_escape_text(shown, sizeof shown, text);
+  return eqtune_error_set(err, EQTUNE_EINVAL, "--set %s: %s", shown, why);
 }
 
 /* "eq1, eq2" for messages (truncated). */

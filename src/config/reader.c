@@ -22,7 +22,9 @@ void eqtune_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, 
   for (const config_setting_t *s = at; s; s = config_setting_parent(s)) {
     const char *override = eqtune_cfg_override_origin(s);
     if (override) {
-      snprintf(loc, loc_size, "%s: --set %.160s", rd->src->files[0], override);
+      char shown[170];
+      eqtune_escape_text(shown, sizeof shown, override);
+      snprintf(loc, loc_size, "%s: --set %s", rd->src->files[0], shown);
       return;
     }
     const unsigned line = config_setting_source_line(s);
@@ -67,12 +69,21 @@ void eqtune_cfg_describe(const config_setting_t *s, char *buf, size_t size) {
     snprintf(buf, size, "%s", config_setting_get_bool(s) ? "true" : "false");
     break;
   case CONFIG_TYPE_STRING: {
+    /* Escaped as in C (\n, \t, \x1b): a string echoed in a message must not be able to
+     * move the user's cursor or clear the screen. */
     const char *str = config_setting_get_string(s);
-    char text[48];
-    size_t n = 0;
-    for (; str[n] && n < 40; n++)
-      text[n] = ((unsigned char)str[n] < 0x20 || str[n] == 0x7f) ? '?' : str[n];
-    text[n] = '\0';
+    char text[200];
+    size_t n = 0, used = 0;
+    for (; str[n] && n < 40; n++) {
+      const unsigned char c = (unsigned char)str[n];
+      if (c == '\n') used += (size_t)snprintf(text + used, sizeof text - used, "\\n");
+      else if (c == '\t') used += (size_t)snprintf(text + used, sizeof text - used, "\\t");
+      else if (c == '\r') used += (size_t)snprintf(text + used, sizeof text - used, "\\r");
+      else if (c < 0x20 || c == 0x7f) used += (size_t)snprintf(text + used, sizeof text - used, "\\x%02x", c);
+      else if (c == '"' || c == '\\') used += (size_t)snprintf(text + used, sizeof text - used, "\\%c", c);
+      else text[used++] = (char)c;
+    }
+    text[used] = '\0';
     snprintf(buf, size, "\"%s%s\"", text, str[n] ? "..." : "");
     break;
   }

@@ -137,6 +137,16 @@ int eqtune_vehicle_check(const eqtune_vehicle *v, eqtune_issue *out) {
                       "N*s/m"))
     return 0;
 
+  if (v->equipment_count > EQTUNE_MAX_UNITS) {
+    if (out) {
+      snprintf(out->key, sizeof out->key, "equipment");
+      snprintf(out->found, sizeof out->found, "%zu units", v->equipment_count);
+      snprintf(out->expected, sizeof out->expected,
+               "at most %d units (the dense attachment system costs (2+n)^3 per frequency)",
+               EQTUNE_MAX_UNITS);
+    }
+    return 0;
+  }
   if (v->equipment_count > 0 && !v->equipment)
     return issue(out, "equipment", (double)v->equipment_count, "an equipment array");
   for (size_t j = 0; j < v->equipment_count; j++) {

@@ -31,3 +31,17 @@ void eqtune_format_real(char *buf, size_t size, double x) {
   }
   snprintf(buf, size, "%.*g", digits, x);
 }
+
+void eqtune_escape_text(char *buf, size_t size, const char *s) {
+  size_t used = 0;
+  if (size == 0) return;
+  for (; *s && used + 5 < size; s++) {
+    const unsigned char c = (unsigned char)*s;
+    if (c == '\n') used += (size_t)snprintf(buf + used, size - used, "\\n");
+    else if (c == '\t') used += (size_t)snprintf(buf + used, size - used, "\\t");
+    else if (c == '\r') used += (size_t)snprintf(buf + used, size - used, "\\r");
+    else if (c < 0x20 || c == 0x7f) used += (size_t)snprintf(buf + used, size - used, "\\x%02x", c);
+    else buf[used++] = (char)c;
+  }
+  buf[used] = '\0';
+}

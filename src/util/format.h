@@ -13,4 +13,8 @@ void eqtune_format_number(char *buf, size_t size, double x);
  * numbers kept ("300", not "3e+02"; "0.1", not "0.10000000000000001"). */
 void eqtune_format_real(char *buf, size_t size, double x);
 
+/* `s` for a message, control characters escaped as in C ("\n", "\t", "\x1b"), cut to fit
+ * `size` (a user's string echoed in a message must not move the cursor or clear the screen). */
+void eqtune_escape_text(char *buf, size_t size, const char *s);
+
 #endif
