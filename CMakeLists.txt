@@ -53,6 +53,8 @@ add_library(eqtune
   src/envelope/analysis.c
   src/envelope/envelope.c
   src/envelope/peaks.c
+  src/track/track.c
+  src/comfort/comfort.c
   src/objective/objective.c
   src/optimizer/design.c
   src/optimizer/constraints.c

@@ -87,3 +87,6 @@ if(Python3_Interpreter_FOUND)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick $<TARGET_FILE:eqtune_cli>)
   set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
 endif()
+
+# track spectra and ride comfort (issue 11, interface spec §4)
+eqtune_unit_test(test_track)

@@ -1,0 +1,133 @@
+/* eqtune: ride comfort of the car body under track irregularity (interface spec §4).
+ *
+ * At speed v (m/s) a wheel sees the temporal spectrum S_t(f) = S_n(f/v)/v (m²/Hz); the body's
+ * acceleration PSD at a response point x is S_a(x, f) = |H_a(x, f)|² S_t(f), H_a the
+ * acceleration FRF of the solver with the wheelset delays at v. Four indices per point:
+ *   a_rms_m_s2  = sqrt(∫ S_a df)
+ *   wb_rms_m_s2 = sqrt(∫ |W_b|² S_a df)              EN 12299 W_b
+ *   wk_rms_m_s2 = sqrt(∫ |W_k|² S_a df)              ISO 2631-1 W_k
+ *   sperling_wz = (2 ∫ (100 B)² S_a df)^0.15         Sperling, vertical B(f), 0.5–30 Hz
+ * over the comfort band (Sperling: over 0.5–30 Hz within it). Formulas, sources and the
+ * integration accuracy: docs/comfort.md.
+ *
+ * The spectrum comes in as a callback, so that this module does not depend on track.h (the two
+ * are peers); eqtune_track_psd_cb (track.h) has the right signature.
+ *
+ * Life cycle: eqtune_comfort_ws_create (spec, speeds, points, spectrum: the spectrum and the
+ * weightings are sampled once per speed per frequency here), then eqtune_comfort_eval for any
+ * number of vehicles (one model and one FRF per frequency per speed, reused for every point),
+ * eqtune_comfort_ws_destroy. A workspace is used by one thread at a time.
+ */
+#ifndef EQTUNE_COMFORT_H
+#define EQTUNE_COMFORT_H
+
+#include <stddef.h>
+
+#include "eqtune/error.h"
+#include "eqtune/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* One-sided spatial PSD S_n(n) in m²/(cycle/m) at n cycles/m (>= 0, finite; 0 where the
+ * spectrum is not defined). Must not fail. */
+typedef double (*eqtune_spatial_psd_fn)(const void *user, double n_cycles_per_m);
+
+/* The comfort indices, in the order of the `results` arrays of §4. */
+typedef enum {
+  EQTUNE_COMFORT_A_RMS = 0,    /* m/s² */
+  EQTUNE_COMFORT_WB_RMS = 1,   /* m/s², EN 12299 W_b */
+  EQTUNE_COMFORT_WK_RMS = 2,   /* m/s², ISO 2631-1 W_k */
+  EQTUNE_COMFORT_SPERLING = 3, /* dimensionless Wz */
+  EQTUNE_COMFORT_INDEX_COUNT
+} eqtune_comfort_index;
+
+/* "a_rms_m_s2", "wb_rms_m_s2", "wk_rms_m_s2", "sperling_wz"; NULL when out of range. */
+const char *eqtune_comfort_index_name(eqtune_comfort_index index);
+
+/* Frequency weightings of §4, as complex values (re, im) and magnitudes. */
+typedef enum {
+  EQTUNE_WEIGHTING_WB = 0,       /* EN 12299 W_b (complex transfer function) */
+  EQTUNE_WEIGHTING_WK = 1,       /* ISO 2631-1 W_k (complex transfer function) */
+  EQTUNE_WEIGHTING_SPERLING = 2, /* Sperling's vertical B(f) (a real gain) */
+  EQTUNE_WEIGHTING_COUNT
+} eqtune_weighting;
+
+/* |W(f)| at f > 0 Hz; 0 for f <= 0 or an unknown weighting. */
+double eqtune_weighting_gain(eqtune_weighting w, double f_Hz);
+/* W(i2πf) as (re, im); Sperling's B is returned with im = 0. */
+void eqtune_weighting_value(eqtune_weighting w, double f_Hz, double reim[2]);
+
+typedef struct {
+  double band_Hz[2];         /* 0 < lo < hi; default [0.5, 40] */
+  double step_Hz;            /* trapezoid grid step, > 0, at most the band width; default 0.01 */
+  size_t speed_count;        /* 0: the excitation's speed_kmh (coherent → EQTUNE_EINVAL) */
+  const double *speeds_kmh;  /* speed_count entries, each > 0 (borrowed; the ws copies) */
+} eqtune_comfort_spec;
+
+/* band [0.5, 40] Hz, step 0.01 Hz, no speeds (use the excitation's). */
+eqtune_comfort_spec eqtune_comfort_spec_default(void);
+
+/* Returns 1 if `spec` is valid and, with `excitation` as the fallback when it lists no speed,
+ * gives at least one speed; else 0 and fills `issue` (keys "comfort.band_Hz",
+ * "comfort.step_Hz", "comfort.speeds_kmh"). `excitation` may be NULL (no fallback). */
+int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
+                         eqtune_issue *issue);
+
+/* The worst seat of one index: its value, where, and at which speed. */
+typedef struct {
+  double value;
+  double position_m;
+  double speed_kmh;
+} eqtune_comfort_worst;
+
+/* Everything one evaluation gives. Arrays are owned by the workspace (borrowed, valid until
+ * the next eqtune_comfort_eval on it or its destruction). */
+typedef struct {
+  size_t point_count, speed_count;
+  const double *points_m;   /* [point_count] */
+  const double *speeds_kmh; /* [speed_count], in the order given */
+  /* index i at speed s, point k: values[(s * EQTUNE_COMFORT_INDEX_COUNT + i) * point_count + k] */
+  const double *values;
+  /* worst point of index i at speed s: per_speed[s * EQTUNE_COMFORT_INDEX_COUNT + i] */
+  const eqtune_comfort_worst *per_speed;
+  /* worst over points and speeds; ties go to the smaller x, then the earlier speed */
+  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT];
+} eqtune_comfort_result;
+
+/* The value of index i at speed s and point k of `r`. */
+static inline double eqtune_comfort_value(const eqtune_comfort_result *r, size_t s,
+                                          eqtune_comfort_index i, size_t k) {
+  return r->values[(s * EQTUNE_COMFORT_INDEX_COUNT + (size_t)i) * r->point_count + k];
+}
+
+typedef struct eqtune_comfort_ws eqtune_comfort_ws;
+
+/* Build a workspace: the speeds (spec's, else excitation->speed_kmh), the frequency grid of
+ * each speed, the spectrum psd(user, f/v)/v and the weightings on it. `psd` is called here
+ * only (`psd_user` need not outlive the call). `support_n_per_m` (may be NULL = [0, ∞)) is
+ * where the spectrum is nonzero: its edges f = v·n become grid nodes so that the trapezoid
+ * rule does not straddle the cut-off (docs/comfort.md, "Integration"). `x_m`: point_count
+ * response positions (copied). Errors: EQTUNE_EINVAL ("comfort.speeds_kmh: ..." etc.),
+ * EQTUNE_ENOMEM. */
+eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
+                                       const eqtune_excitation *excitation, size_t point_count,
+                                       const double *x_m, eqtune_spatial_psd_fn psd,
+                                       const void *psd_user, const double *support_n_per_m,
+                                       eqtune_comfort_ws **out, eqtune_error *err);
+void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws); /* NULL does nothing */
+
+/* Number of frequencies (FRF evaluations) one eqtune_comfort_eval costs, over all speeds. */
+size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws);
+
+/* The indices of `vehicle` (its excitation is ignored: the workspace's speeds are used, with
+ * the wheelset delays of §1). Every response position must lie on the body. Errors: those of
+ * eqtune_model_create / eqtune_solver_*; on failure *result is untouched. */
+eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *vehicle,
+                                  const eqtune_comfort_result **result, eqtune_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* EQTUNE_COMFORT_H */
