@@ -64,6 +64,7 @@ add_library(eqtune
   src/config/reader.c
   src/config/vehicle.c
   src/config/optimize_section.c
+  src/config/comfort_section.c
   src/config/problem.c
   src/config/overrides.c
 )

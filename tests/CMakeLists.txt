@@ -88,5 +88,6 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
 endif()
 
-# track spectra and ride comfort (issue 11, interface spec §4)
+# track spectra and ride comfort (issue 11, interface spec §4; cases in tests/data/comfort)
 eqtune_unit_test(test_track)
+eqtune_unit_test(test_comfort)

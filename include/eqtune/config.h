@@ -10,10 +10,12 @@
 
 #include <stddef.h>
 
+#include "eqtune/comfort.h"
 #include "eqtune/envelope.h"
 #include "eqtune/error.h"
 #include "eqtune/model.h"
 #include "eqtune/optimizer.h"
+#include "eqtune/track.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -47,6 +49,12 @@ typedef struct eqtune_problem {
   eqtune_vehicle vehicle;       /* vehicle.equipment points into the problem (owned) */
   eqtune_analysis analysis;
   eqtune_optimize_spec optimize;
+  /* Ride comfort (interface spec §4), src/config/comfort_section.c. Both sections are
+   * optional; a comfort command or objective needs has_track and at least one speed. */
+  int has_track;                /* 1 if the file has a `track` section */
+  eqtune_track_spec track;      /* table arrays owned by the problem */
+  int has_comfort;              /* 1 if the file has a `comfort` section */
+  eqtune_comfort_spec comfort;  /* speeds_kmh owned by the problem; none = excitation's */
 } eqtune_problem;
 
 /* Load and validate `path` ("-" reads standard input), after applying `override_count`

@@ -166,4 +166,11 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o);
 int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p);
 
+/* The track and comfort sections (comfort_section.c), after the vehicle (the comfort speeds
+ * fall back on its excitation). _default before reading; _free from eqtune_problem_destroy. */
+void eqtune_cfg_comfort_default(eqtune_problem *p);
+int eqtune_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                            eqtune_problem *p);
+void eqtune_cfg_comfort_free(eqtune_problem *p);
+
 #endif /* EQTUNE_CONFIG_INTERNAL_H */

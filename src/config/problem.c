@@ -7,6 +7,7 @@
  *   reader.c            typed access and the one message FILE:LINE: KEY: found X, expected Y
  *   vehicle.c           body, bogies, equipment, excitation, analysis
  *   optimize_section.c  objective, variables, constraints, algorithm, pareto
+ *   comfort_section.c   track, comfort (spec §4)
  *   overrides.c         --set KEY=VALUE on the parsed tree
  * Physical rules of the vehicle and the analysis are not repeated here: eqtune_vehicle_check
  * (model.c) and eqtune_analysis_check (envelope/analysis.c) decide, and this module only points
@@ -23,12 +24,13 @@
  * (later sections refer to its units), then the analysis (checked against the body length),
  * then the optimize section. A new top-level section is one key here and one reader. */
 static const char *const TOP_KEYS[] = {"body",     "bogies",   "equipment", "excitation",
-                                       "analysis", "optimize", NULL};
+                                       "analysis", "optimize", "track",    "comfort",
+                                       NULL};
 
 typedef int (*section_reader)(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                               eqtune_problem *p);
 static const section_reader READERS[] = {eqtune_cfg_read_vehicle, eqtune_cfg_read_analysis,
-                                         eqtune_cfg_read_optimize};
+                                         eqtune_cfg_read_optimize, eqtune_cfg_read_comfort};
 
 static int read_problem(const eqtune_cfg_reader *rd, eqtune_problem *p) {
   eqtune_cfg_section top;
@@ -47,6 +49,7 @@ void eqtune_problem_destroy(eqtune_problem *p) {
   free((void *)(uintptr_t)p->vehicle.equipment);
   free(p->optimize.variables);
   free(p->optimize.keep_out_m);
+  eqtune_cfg_comfort_free(p);
   free(p);
 }
 
@@ -101,6 +104,7 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
   p->vehicle = eqtune_vehicle_default();
   p->analysis = eqtune_analysis_default();
   eqtune_cfg_optimize_default(&p->optimize);
+  eqtune_cfg_comfort_default(p);
   eqtune_cfg_reader rd = {&src, config_root_setting(&cfg), err};
   if (!read_problem(&rd, p)) {
     st = err->code;

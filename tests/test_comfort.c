@@ -1,0 +1,634 @@
+/* Ride-comfort indices (include/eqtune/comfort.h, interface spec §4):
+ *   - the weightings against the EN 12299 values quoted in §4 and an independent evaluation;
+ *   - every case of tests/data/comfort (an independent implementation): each index at each
+ *     point and speed within 2e-3 relative, the worst seat and speed exact;
+ *   - the quadrature: a finer grid, and composite Simpson done here on the solver's FRF;
+ *   - a rigid-body limit with a closed-form FRF;
+ *   - the speed rules (coherent excitation without speeds) and the problem-file errors.
+ */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime, for the cost figures */
+#include <complex.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "eqtune/comfort.h"
+#include "eqtune/config.h"
+#include "eqtune/envelope.h"
+#include "eqtune/solver.h"
+#include "eqtune/track.h"
+#include "test_util.h"
+
+#define DATA EQTUNE_TEST_DATA_DIR
+#define TWO_PI 6.283185307179586476925286766559
+#define NI EQTUNE_COMFORT_INDEX_COUNT
+
+static double now_s(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* ---- weightings ----------------------------------------------------------------------------- */
+
+static void test_weightings(void) {
+  /* §4: |W_b| = 0.3911, 0.8218, 1.0559, 0.9183 at 1, 4, 8, 16 Hz (4 decimals) */
+  const double f[4] = {1, 4, 8, 16}, wb[4] = {0.3911, 0.8218, 1.0559, 0.9183};
+  for (int i = 0; i < 4; i++)
+    CHECK_CLOSE(eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f[i]), wb[i], 0, 5.1e-5, "|W_b| at %g Hz", f[i]);
+  /* evaluated independently (Python complex arithmetic on the §4 formulas); the W_k values
+   * agree with the ISO 2631-1 Table 3 factors 0.418, 0.482, 0.531, 0.967, 1.054, 1.036, 0.768,
+   * 0.405 to their 3 decimals */
+  const double g[8] = {0.5, 1, 2, 4, 6.3, 8, 16, 31.5};
+  const double wb8[8] = {0.335405, 0.391077, 0.436675, 0.821789, 1.030930, 1.055925, 0.918252, 0.530900};
+  const double wk8[8] = {0.418246, 0.482473, 0.531411, 0.967181, 1.054377, 1.036366, 0.768699, 0.404751};
+  const double b8[8] = {0.336594, 0.489125, 0.610080, 0.772803, 0.775144, 0.639335, 0.276777, 0.130531};
+  for (int i = 0; i < 8; i++) {
+    CHECK_CLOSE(eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, g[i]), wb8[i], 0, 1e-6, "W_b at %g", g[i]);
+    CHECK_CLOSE(eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, g[i]), wk8[i], 0, 1e-6, "W_k at %g", g[i]);
+    CHECK_CLOSE(eqtune_weighting_gain(EQTUNE_WEIGHTING_SPERLING, g[i]), b8[i], 0, 1e-6, "B at %g", g[i]);
+  }
+  double reim[2];
+  eqtune_weighting_value(EQTUNE_WEIGHTING_WK, 4.0, reim);
+  CHECK_CLOSE(hypot(reim[0], reim[1]), wk8[3], 0, 1e-6, "complex W_k magnitude");
+  TEST_COND("gain 0 at f <= 0", eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, 0.0) == 0.0);
+  TEST_COND("index names", strcmp(eqtune_comfort_index_name(EQTUNE_COMFORT_SPERLING), "sperling_wz") == 0 &&
+                               eqtune_comfort_index_name(NI) == NULL);
+}
+
+/* ---- the expected files (a tiny reader for their fixed layout) ------------------------------ */
+
+typedef struct {
+  size_t point_count, speed_count;
+  double points[256];
+  double speeds[8];
+  double v[8][NI][256];
+} expected;
+
+static char *slurp(const char *path) {
+  FILE *f = fopen(path, "rb");
+  if (!f) return NULL;
+  fseek(f, 0, SEEK_END);
+  long n = ftell(f);
+  fseek(f, 0, SEEK_SET);
+  char *s = malloc((size_t)n + 1);
+  if (s && fread(s, 1, (size_t)n, f) != (size_t)n) {
+    free(s);
+    s = NULL;
+  }
+  if (s) s[n] = '\0';
+  fclose(f);
+  return s;
+}
+
+/* After "key": at or after *pos, read a number or an array of numbers. */
+static size_t read_key(const char *text, const char **pos, const char *key, double *out, size_t max) {
+  char pat[64];
+  snprintf(pat, sizeof pat, "\"%s\"", key);
+  const char *p = strstr(*pos, pat);
+  if (!p) return 0;
+  p = strchr(p + strlen(pat), ':') + 1;
+  while (*p == ' ' || *p == '\n') p++;
+  size_t n = 0;
+  if (*p == '[') {
+    p++;
+    for (;;) {
+      char *end;
+      const double x = strtod(p, &end);
+      if (end == p) break;
+      if (n < max) out[n] = x;
+      n++;
+      p = end;
+      while (*p == ' ' || *p == '\n' || *p == ',') p++;
+      if (*p == ']') break;
+    }
+  } else {
+    char *end;
+    out[0] = strtod(p, &end);
+    n = end != p;
+    p = end;
+  }
+  (void)text;
+  *pos = p;
+  return n;
+}
+
+static int load_expected(const char *path, expected *e) {
+  char *s = slurp(path);
+  if (!s) return 0;
+  const char *p = s;
+  e->point_count = read_key(s, &p, "points_m", e->points, 256);
+  e->speed_count = 0;
+  while (e->speed_count < 8) {
+    const char *q = p;
+    double sp;
+    if (!read_key(s, &q, "speed_kmh", &sp, 1)) break;
+    p = q;
+    e->speeds[e->speed_count] = sp;
+    for (int i = 0; i < NI; i++)
+      if (read_key(s, &p, eqtune_comfort_index_name((eqtune_comfort_index)i),
+                   e->v[e->speed_count][i], 256) != e->point_count) {
+        free(s);
+        return 0;
+      }
+    e->speed_count++;
+  }
+  free(s);
+  return e->point_count > 0 && e->speed_count > 0;
+}
+
+/* ---- evaluation from a problem ---------------------------------------------------------------- */
+
+typedef struct {
+  eqtune_problem *problem;
+  eqtune_track *track;
+  eqtune_comfort_ws *ws;
+  size_t point_count;
+  double *points;
+} setup;
+
+static void setup_free(setup *s) {
+  eqtune_comfort_ws_destroy(s->ws);
+  eqtune_track_destroy(s->track);
+  eqtune_problem_destroy(s->problem);
+  free(s->points);
+  memset(s, 0, sizeof *s);
+}
+
+/* Load `path`, build its track and a comfort workspace over the analysis' response points;
+ * `step_Hz` > 0 overrides the comfort grid step. `use_support`: pass the spectrum's support
+ * (its cut-offs become grid nodes); 0: sample the spectrum on the plain grid, as the
+ * reference implementation does. */
+static int setup_load(setup *s, const char *path, double step_Hz, int use_support) {
+  eqtune_error err;
+  memset(s, 0, sizeof *s);
+  if (eqtune_problem_load(path, 0, NULL, &s->problem, &err) != EQTUNE_OK) {
+    printf("load %s: %s\n", path, err.msg);
+    return 0;
+  }
+  const eqtune_problem *p = s->problem;
+  const double L = p->vehicle.body.length_m;
+  s->point_count = eqtune_response_points(L, p->analysis.response_step_m, NULL);
+  s->points = malloc(s->point_count * sizeof *s->points);
+  eqtune_response_points(L, p->analysis.response_step_m, s->points);
+  if (eqtune_track_create(&p->track, &s->track, &err) != EQTUNE_OK) {
+    printf("track %s: %s\n", path, err.msg);
+    return 0;
+  }
+  eqtune_comfort_spec spec = p->comfort;
+  if (step_Hz > 0) spec.step_Hz = step_Hz;
+  double support[2];
+  eqtune_track_support_n_per_m(s->track, support);
+  if (eqtune_comfort_ws_create(&spec, &p->vehicle.excitation, s->point_count, s->points,
+                               eqtune_track_psd_cb, s->track, use_support ? support : NULL, &s->ws, &err) != EQTUNE_OK) {
+    printf("ws %s: %s\n", path, err.msg);
+    return 0;
+  }
+  return 1;
+}
+
+static double worst_dev[2][NI];
+
+/* One reference case. With the support (the library's way) every value within 2e-3 of the
+ * reference (the agreement §4 and the reference README promise); without it the quadrature is
+ * the reference's own (trapezoid on the plain 0.01 Hz grid, zero outside the wavelength
+ * range), so the values must agree to rounding: this checks the FRF, the spectrum, the
+ * weightings and the units apart from the quadrature. */
+static void test_reference_case(int c, int use_support) {
+  const double rtol = use_support ? 2e-3 : 1e-10;
+  char cfg[1024], js[1024];
+  snprintf(cfg, sizeof cfg, "%s/comfort/case%02d.cfg", DATA, c);
+  snprintf(js, sizeof js, "%s/comfort/case%02d.expected.json", DATA, c);
+  static expected e;
+  TEST_COND("expected file read", load_expected(js, &e));
+  setup s;
+  if (!setup_load(&s, cfg, 0, use_support)) {
+    TEST_COND("case loads", 0);
+    setup_free(&s);
+    return;
+  }
+  eqtune_error err;
+  const eqtune_comfort_result *r = NULL;
+  const double t0 = now_s();
+  const eqtune_status st = eqtune_comfort_eval(s.ws, &s.problem->vehicle, &r, &err);
+  const double t1 = now_s();
+  TEST_COND("comfort eval", st == EQTUNE_OK);
+  if (st != EQTUNE_OK) {
+    printf("  %s\n", err.msg);
+    setup_free(&s);
+    return;
+  }
+  TEST_COND("point count", r->point_count == e.point_count);
+  TEST_COND("speed count", r->speed_count == e.speed_count);
+  if (r->point_count != e.point_count || r->speed_count != e.speed_count) {
+    setup_free(&s);
+    return;
+  }
+  double dev[NI] = {0};
+  for (size_t k = 0; k < e.point_count; k++)
+    CHECK_CLOSE(r->points_m[k], e.points[k], 1e-12, 1e-12, "case%02d point %zu", c, k);
+  double best[NI] = {-1, -1, -1, -1}, best_x[NI], best_v[NI];
+  for (size_t sp = 0; sp < e.speed_count; sp++) {
+    CHECK_CLOSE(r->speeds_kmh[sp], e.speeds[sp], 0, 0, "case%02d speed %zu", c, sp);
+    for (int i = 0; i < NI; i++) {
+      size_t kmax = 0;
+      for (size_t k = 0; k < e.point_count; k++) {
+        const double want = e.v[sp][i][k], got = eqtune_comfort_value(r, sp, (eqtune_comfort_index)i, k);
+        CHECK_CLOSE(got, want, rtol, 0, "case%02d (%s) %.0f km/h %s at x = %g", c,
+                    use_support ? "support" : "plain grid", e.speeds[sp],
+                    eqtune_comfort_index_name((eqtune_comfort_index)i), e.points[k]);
+        const double d = fabs(got - want) / fabs(want);
+        if (d > dev[i]) dev[i] = d;
+        if (want > e.v[sp][i][kmax]) kmax = k;
+      }
+      const eqtune_comfort_worst *w = &r->per_speed[sp * NI + i];
+      TEST_COND("worst seat per speed is the reference's", w->position_m == e.points[kmax]);
+      if (w->position_m != e.points[kmax])
+        printf("  case%02d %s: worst at %g, reference %g\n", c,
+               eqtune_comfort_index_name((eqtune_comfort_index)i), w->position_m, e.points[kmax]);
+      TEST_COND("worst value is the point's", w->value == eqtune_comfort_value(r, sp, (eqtune_comfort_index)i, kmax) ||
+                                                  w->position_m != e.points[kmax]);
+      if (e.v[sp][i][kmax] > best[i]) {
+        best[i] = e.v[sp][i][kmax];
+        best_x[i] = e.points[kmax];
+        best_v[i] = e.speeds[sp];
+      }
+    }
+  }
+  for (int i = 0; i < NI; i++) {
+    TEST_COND("worst over speeds: position and speed exact",
+              r->worst[i].position_m == best_x[i] && r->worst[i].speed_kmh == best_v[i]);
+    if (dev[i] > worst_dev[use_support][i]) worst_dev[use_support][i] = dev[i];
+  }
+  printf("case%02d %s (%s, %zu points x %zu speeds, %zu FRFs, %.3f s): max rel dev a %.2e wb %.2e "
+         "wk %.2e wz %.2e\n",
+         c, use_support ? "support   " : "plain grid", eqtune_spectrum_name(s.problem->track.kind), r->point_count, r->speed_count,
+         eqtune_comfort_ws_frequency_count(s.ws), t1 - t0, dev[0], dev[1], dev[2], dev[3]);
+
+  if (c == 1 && use_support) {
+    /* cost against one envelope evaluation (objective_eval: the envelope over the analysis
+     * band and the peak refinement) of the same vehicle; best of 5 of each */
+    eqtune_envelope_ws *ews = NULL;
+    eqtune_objective_result o;
+    eqtune_model *m = NULL;
+    double tc = 1e9, te = 1e9;
+    for (int rep = 0; rep < 5; rep++) {
+      const double a0 = now_s();
+      eqtune_comfort_eval(s.ws, &s.problem->vehicle, &r, &err);
+      const double a1 = now_s();
+      if (a1 - a0 < tc) tc = a1 - a0;
+    }
+    if (eqtune_model_create(&s.problem->vehicle, &m, &err) == EQTUNE_OK &&
+        eqtune_envelope_ws_create(m, &s.problem->analysis, &ews, &err) == EQTUNE_OK) {
+      for (int rep = 0; rep < 5; rep++) {
+        const double e0 = now_s();
+        eqtune_objective_eval(ews, &o, NULL, &err);
+        const double e1 = now_s();
+        if (e1 - e0 < te) te = e1 - e0;
+      }
+      size_t ng = 0;
+      eqtune_envelope_ws_grid(ews, &ng);
+      printf("cost (case01, %zu points): comfort %.2f ms for %zu FRFs (%zu speeds) vs envelope+peaks "
+             "%.2f ms for a %zu-frequency band: ratio %.1f\n",
+             r->point_count, 1e3 * tc, eqtune_comfort_ws_frequency_count(s.ws), r->speed_count, 1e3 * te, ng, tc / te);
+    }
+    eqtune_envelope_ws_destroy(ews);
+    eqtune_model_destroy(m);
+  }
+  setup_free(&s);
+}
+
+/* ---- quadrature: a finer trapezoid grid and an independent Simpson --------------------------- */
+
+/* Composite Simpson of the §4 integrals at every point over [a, b] for one speed, done here
+ * from the solver's FRF, the track and the weightings (not the workspace). */
+static void simpson_indices(eqtune_solver *solver, size_t np, const eqtune_track *track, double v,
+                            double a, double b, double h_target, int sperling_only, double *acc) {
+  size_t m = (size_t)ceil((b - a) / h_target);
+  if (m % 2) m++;
+  const double h = (b - a) / m;
+  double sup[2];
+  eqtune_track_support_n_per_m(track, sup);
+  double *hr = malloc(2 * np * sizeof *hr);
+  for (size_t j = 0; j <= m; j++) {
+    const double f = j == m ? b : a + j * h;
+    double n = f / v;
+    if (n < sup[0]) n = sup[0]; /* the edges of the support are included */
+    if (n > sup[1]) n = sup[1];
+    const double st = eqtune_track_psd(track, n) / v;
+    const double wsimp = (j == 0 || j == m ? 1.0 : (j % 2 ? 4.0 : 2.0)) * h / 3.0;
+    const double wb = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f);
+    const double wk = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f);
+    const double bs = 100.0 * eqtune_weighting_gain(EQTUNE_WEIGHTING_SPERLING, f);
+    eqtune_solver_frf(solver, f, EQTUNE_QUANTITY_ACCELERATION, hr, NULL);
+    for (size_t k = 0; k < np; k++) {
+      const double sa = (hr[2 * k] * hr[2 * k] + hr[2 * k + 1] * hr[2 * k + 1]) * st * wsimp;
+      if (sperling_only) {
+        acc[3 * np + k] += 2.0 * bs * bs * sa;
+      } else {
+        acc[0 * np + k] += sa;
+        acc[1 * np + k] += wb * wb * sa;
+        acc[2 * np + k] += wk * wk * sa;
+      }
+    }
+  }
+  free(hr);
+}
+
+static void test_quadrature(void) {
+  char cfg[1024];
+  /* case02: german_high with wavelength_m = [3.28, 185]: the short-wave cut-off 337/3.6/3.28
+   * = 28.5 Hz lies inside the band and inside Sperling's range */
+  snprintf(cfg, sizeof cfg, "%s/comfort/case02.cfg", DATA);
+  setup s, fine;
+  eqtune_error err;
+  if (!setup_load(&s, cfg, 0, 1) || !setup_load(&fine, cfg, 0.0025, 1)) {
+    TEST_COND("quadrature setups", 0);
+    return;
+  }
+  const eqtune_comfort_result *r = NULL, *rf = NULL;
+  TEST_COND("eval", eqtune_comfort_eval(s.ws, &s.problem->vehicle, &r, &err) == EQTUNE_OK);
+  TEST_COND("eval fine", eqtune_comfort_eval(fine.ws, &fine.problem->vehicle, &rf, &err) == EQTUNE_OK);
+  const size_t np = s.point_count;
+  double conv = 0, simp = 0;
+  for (size_t k = 0; k < np; k++)
+    for (int i = 0; i < NI; i++) {
+      const double a = eqtune_comfort_value(r, 0, i, k), b = eqtune_comfort_value(rf, 0, i, k);
+      CHECK_CLOSE(a, b, 1e-4, 0, "0.01 vs 0.0025 Hz grid, %s at %g",
+                  eqtune_comfort_index_name(i), s.points[k]);
+      if (fabs(a - b) / b > conv) conv = fabs(a - b) / b;
+    }
+  /* Simpson, h ≈ 0.005 Hz, split at the cut-off f_c = v/λ_min and at 30 Hz */
+  const double v = s.problem->comfort.speeds_kmh[0] / 3.6;
+  double sup[2];
+  eqtune_track_support_n_per_m(s.track, sup);
+  const double lo = fmax(s.problem->comfort.band_Hz[0], v * sup[0]);
+  const double hi = fmin(s.problem->comfort.band_Hz[1], v * sup[1]);
+  eqtune_vehicle veh = s.problem->vehicle;
+  veh.excitation.coherent = 0;
+  veh.excitation.speed_kmh = s.problem->comfort.speeds_kmh[0];
+  eqtune_model *m = NULL;
+  eqtune_solver *sol = NULL;
+  double *acc = calloc(NI * np, sizeof *acc);
+  if (eqtune_model_create(&veh, &m, &err) == EQTUNE_OK &&
+      eqtune_solver_create(m, np, s.points, &sol, &err) == EQTUNE_OK) {
+    simpson_indices(sol, np, s.track, v, lo, hi, 0.005, 0, acc);
+    simpson_indices(sol, np, s.track, v, fmax(lo, 0.5), fmin(hi, 30.0), 0.005, 1, acc);
+    for (size_t k = 0; k < np; k++)
+      for (int i = 0; i < NI; i++) {
+        const double want = i == 3 ? pow(acc[3 * np + k], 0.15) : sqrt(acc[i * np + k]);
+        const double got = eqtune_comfort_value(r, 0, i, k);
+        CHECK_CLOSE(got, want, 1e-4, 0, "trapezoid vs Simpson, %s at %g",
+                    eqtune_comfort_index_name(i), s.points[k]);
+        if (fabs(got - want) / want > simp) simp = fabs(got - want) / want;
+      }
+  }
+  /* the plain-grid trapezoid (the reference's quadrature) straddles the cut-off: its error is
+   * about 1e-3 here, which is why the library puts the cut-off on a node */
+  setup plain;
+  double plain_dev = 0;
+  const eqtune_comfort_result *rp = NULL;
+  if (setup_load(&plain, cfg, 0, 0) &&
+      eqtune_comfort_eval(plain.ws, &plain.problem->vehicle, &rp, &err) == EQTUNE_OK)
+    for (size_t k = 0; k < np; k++)
+      for (int i = 0; i < NI; i++) {
+        const double want = i == 3 ? pow(acc[3 * np + k], 0.15) : sqrt(acc[i * np + k]);
+        const double d = fabs(eqtune_comfort_value(rp, 0, i, k) - want) / want;
+        if (d > plain_dev) plain_dev = d;
+      }
+  TEST_COND("plain grid within the 2e-3 of the reference agreement", plain_dev < 2e-3);
+  setup_free(&plain);
+  printf("quadrature (case02): 0.01 vs 0.0025 Hz max rel %.2e; vs Simpson max rel %.2e "
+         "(plain 0.01 Hz grid, as the reference: %.2e)\n", conv, simp, plain_dev);
+  free(acc);
+  eqtune_solver_destroy(sol);
+  eqtune_model_destroy(m);
+  setup_free(&s);
+  setup_free(&fine);
+}
+
+/* ---- rigid-body limit ---------------------------------------------------------------------------
+ * A very stiff body (first bending mode near 2 kHz) without damping, nearly massless bogies on
+ * very stiff primary suspensions, no equipment, bogies symmetric about the body centre. At the
+ * centre (the centre of mass) pitch does not show, and the body is one mass M on the two
+ * secondary suspensions driven by the bogies, each the mean of its two wheelsets:
+ *   H(L/2) = (2k + 2iωc)/(2k − ω²M + 2iωc) · (1/4) Σ_w exp(−iω τ_w),  τ_w = (x_lead − x_w)/v.
+ * The indices at the centre are then integrated here with this closed form (Simpson, fine). */
+static void test_rigid_limit(void) {
+  eqtune_vehicle veh = eqtune_vehicle_default();
+  const double L = 24.0, M = 30000.0, k2 = 3.0e5, c2 = 2.5e4, a = 8.75, hs = 1.25;
+  veh.body.length_m = L;
+  veh.body.mass_kg = M;
+  veh.body.bending_stiffness_Nm2 = 1e14;
+  veh.body.damping_model = EQTUNE_DAMPING_LOSS_FACTOR;
+  veh.body.damping_value = 0.0;
+  veh.bogies.positions_m[0] = L / 2 + a;
+  veh.bogies.positions_m[1] = L / 2 - a;
+  veh.bogies.mass_kg = 1e-3;
+  veh.bogies.wheelset_half_spacing_m = hs;
+  veh.bogies.primary.stiffness_N_m = 1e10;
+  veh.bogies.primary.damping_Ns_m = 0.0;
+  veh.bogies.secondary.stiffness_N_m = k2;
+  veh.bogies.secondary.damping_Ns_m = c2;
+  veh.equipment_count = 0;
+  veh.excitation.coherent = 1; /* ignored: comfort uses the speeds */
+  const double speed_kmh = 250.0, v = speed_kmh / 3.6;
+  eqtune_track_spec ts = eqtune_track_spec_default(); /* german_low, 3–150 m */
+  eqtune_track *track = NULL;
+  eqtune_error err;
+  if (eqtune_track_create(&ts, &track, &err) != EQTUNE_OK) return;
+  double sup[2];
+  eqtune_track_support_n_per_m(track, sup);
+  eqtune_comfort_spec spec = eqtune_comfort_spec_default();
+  spec.speed_count = 1;
+  spec.speeds_kmh = &speed_kmh;
+  const double x[3] = {L / 2, 0.0, L};
+  eqtune_comfort_ws *ws = NULL;
+  const eqtune_comfort_result *r = NULL;
+  TEST_COND("rigid ws", eqtune_comfort_ws_create(&spec, &veh.excitation, 3, x, eqtune_track_psd_cb,
+                                                 track, sup, &ws, &err) == EQTUNE_OK);
+  TEST_COND("rigid eval", ws && eqtune_comfort_eval(ws, &veh, &r, &err) == EQTUNE_OK);
+  if (!r) {
+    printf("  %s\n", err.msg);
+    eqtune_comfort_ws_destroy(ws);
+    eqtune_track_destroy(track);
+    return;
+  }
+  const double xw[4] = {L / 2 + a + hs, L / 2 + a - hs, L / 2 - a + hs, L / 2 - a - hs};
+  double acc[NI] = {0};
+  const double lo = fmax(0.5, v * sup[0]), hi = fmin(40.0, v * sup[1]);
+  for (int part = 0; part < 2; part++) {
+    const double pa = part ? fmax(lo, 0.5) : lo, pb = part ? fmin(hi, 30.0) : hi;
+    const size_t m = 40000;
+    const double h = (pb - pa) / m;
+    for (size_t j = 0; j <= m; j++) {
+      const double f = pa + j * h, w = TWO_PI * f;
+      double complex sum = 0;
+      for (int q = 0; q < 4; q++) sum += cexp(-I * w * (xw[0] - xw[q]) / v);
+      const double complex hz = (2 * k2 + 2 * I * w * c2) / (2 * k2 - w * w * M + 2 * I * w * c2) * sum / 4.0;
+      const double ha2 = w * w * w * w * creal(hz * conj(hz)); /* |−ω² H|² */
+      double n = f / v;
+      n = fmin(fmax(n, sup[0]), sup[1]);
+      const double sa = ha2 * eqtune_track_psd(track, n) / v *
+                        (j == 0 || j == m ? 1.0 : (j % 2 ? 4.0 : 2.0)) * h / 3.0;
+      if (part) {
+        const double b = 100.0 * eqtune_weighting_gain(EQTUNE_WEIGHTING_SPERLING, f);
+        acc[3] += 2.0 * b * b * sa;
+      } else {
+        const double wb = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f);
+        const double wk = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f);
+        acc[0] += sa;
+        acc[1] += wb * wb * sa;
+        acc[2] += wk * wk * sa;
+      }
+    }
+  }
+  for (int i = 0; i < NI; i++) {
+    const double want = i == 3 ? pow(acc[3], 0.15) : sqrt(acc[i]);
+    CHECK_CLOSE(eqtune_comfort_value(r, 0, i, 0), want, 1e-4, 0, "rigid limit %s at the centre",
+                eqtune_comfort_index_name(i));
+    printf("rigid limit %s: %.6g (closed form %.6g)\n", eqtune_comfort_index_name(i),
+           eqtune_comfort_value(r, 0, i, 0), want);
+  }
+  /* pitch adds at the ends */
+  TEST_COND("ends ride worse than the centre",
+            eqtune_comfort_value(r, 0, EQTUNE_COMFORT_A_RMS, 1) > eqtune_comfort_value(r, 0, EQTUNE_COMFORT_A_RMS, 0));
+  eqtune_comfort_ws_destroy(ws);
+  eqtune_track_destroy(track);
+}
+
+/* ---- speeds and errors ------------------------------------------------------------------------- */
+
+static double flat_psd(const void *user, double n) {
+  (void)user;
+  return n > 0 ? 1e-6 : 0.0;
+}
+
+static void test_speed_rules(void) {
+  eqtune_comfort_spec spec = eqtune_comfort_spec_default();
+  eqtune_excitation coherent = {1, 0.0}, moving = {0, 200.0};
+  eqtune_issue is;
+  eqtune_error err;
+  eqtune_comfort_ws *ws = NULL;
+  const double x[2] = {0.0, 12.0};
+  TEST_COND("coherent and no speeds refused", !eqtune_comfort_check(&spec, &coherent, &is) &&
+                                                  strcmp(is.key, "comfort.speeds_kmh") == 0);
+  TEST_COND("ws refuses it too", eqtune_comfort_ws_create(&spec, &coherent, 2, x, flat_psd, NULL, NULL,
+                                                          &ws, &err) == EQTUNE_EINVAL &&
+                                     !ws && strstr(err.msg, "comfort.speeds_kmh") == err.msg);
+  TEST_COND("no excitation and no speeds refused", !eqtune_comfort_check(&spec, NULL, &is));
+  TEST_COND("the excitation's speed is the default", eqtune_comfort_check(&spec, &moving, &is));
+  const double bad_speed = -5.0;
+  spec.speed_count = 1;
+  spec.speeds_kmh = &bad_speed;
+  TEST_COND("negative speed refused", !eqtune_comfort_check(&spec, &moving, &is) &&
+                                          strcmp(is.key, "comfort.speeds_kmh.[0]") == 0);
+  spec = eqtune_comfort_spec_default();
+  spec.band_Hz[0] = 40;
+  spec.band_Hz[1] = 0.5;
+  TEST_COND("inverted band refused", !eqtune_comfort_check(&spec, &moving, &is) &&
+                                         strcmp(is.key, "comfort.band_Hz") == 0);
+  spec = eqtune_comfort_spec_default();
+  spec.step_Hz = 0;
+  TEST_COND("zero step refused", !eqtune_comfort_check(&spec, &moving, &is) &&
+                                     strcmp(is.key, "comfort.step_Hz") == 0);
+  /* with the excitation's speed: one result at that speed */
+  spec = eqtune_comfort_spec_default();
+  eqtune_vehicle veh = eqtune_vehicle_default();
+  veh.excitation = coherent; /* the vehicle's own excitation is ignored by eval */
+  const eqtune_comfort_result *r = NULL;
+  TEST_COND("ws with the excitation's speed",
+            eqtune_comfort_ws_create(&spec, &moving, 2, x, flat_psd, NULL, NULL, &ws, &err) == EQTUNE_OK);
+  TEST_COND("eval", ws && eqtune_comfort_eval(ws, &veh, &r, &err) == EQTUNE_OK);
+  TEST_COND("one speed, the excitation's", r && r->speed_count == 1 && r->speeds_kmh[0] == 200.0);
+  if (r) {
+    int positive = 1;
+    for (int i = 0; i < NI; i++)
+      for (size_t k = 0; k < 2; k++) positive &= eqtune_comfort_value(r, 0, i, k) > 0;
+    TEST_COND("all indices positive", positive);
+    /* the same vehicle with a coherent excitation declared gives the same numbers: the
+     * speed's delays are used whatever it says (§4) */
+    const double a0 = eqtune_comfort_value(r, 0, EQTUNE_COMFORT_WB_RMS, 1);
+    veh.excitation = moving;
+    eqtune_comfort_eval(ws, &veh, &r, &err);
+    CHECK_CLOSE(eqtune_comfort_value(r, 0, EQTUNE_COMFORT_WB_RMS, 1), a0, 0, 0, "excitation ignored");
+  }
+  eqtune_comfort_ws_destroy(ws);
+  eqtune_comfort_ws_destroy(NULL);
+}
+
+/* Problem files with bad track/comfort sections: exit-2 errors naming the key and the line. */
+static void test_bad_files(void) {
+  static const struct {
+    const char *file, *key, *line;
+  } bad[] = {
+      {"comfort-unknown-spectrum.cfg", "track.spectrum", ":"},
+      {"comfort-table-not-ascending.cfg", "track.table_n_per_m", ":"},
+      {"comfort-table-non-positive.cfg", "track.table_psd_m2_per_cycle_m", ":"},
+      {"comfort-table-lengths.cfg", "track.table_psd_m2_per_cycle_m", ":"},
+      {"comfort-wavelength-inverted.cfg", "track.wavelength_m", ":"},
+      {"comfort-coherent-no-speed.cfg", "comfort.speeds_kmh", ":"},
+      {"comfort-negative-speed.cfg", "comfort.speeds_kmh.[1]", ":"},
+      {"comfort-unknown-key.cfg", "comfort.speed_kmh", ":"},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    char path[1024], head[1100];
+    snprintf(path, sizeof path, "%s/bad/comfort/%s", DATA, bad[i].file);
+    eqtune_problem *p = NULL;
+    eqtune_error err;
+    const eqtune_status st = eqtune_problem_load(path, 0, NULL, &p, &err);
+    snprintf(head, sizeof head, "%s:", path);
+    /* FILE:LINE: KEY: found X, expected Y */
+    const char *after = strncmp(err.msg, head, strlen(head)) == 0 ? err.msg + strlen(head) : NULL;
+    int line_ok = 0;
+    if (after) {
+      char *end;
+      const long line = strtol(after, &end, 10);
+      line_ok = line > 0 && strncmp(end, ": ", 2) == 0 && strncmp(end + 2, bad[i].key, strlen(bad[i].key)) == 0 &&
+                strstr(end, ": found ") && strstr(end, ", expected ");
+    }
+    TEST_COND(bad[i].file, st == EQTUNE_EINVAL && !p && line_ok);
+    if (!(st == EQTUNE_EINVAL && line_ok)) printf("  %s: status %d: %s\n", bad[i].file, (int)st, err.msg);
+    eqtune_problem_destroy(p);
+  }
+  /* and the good ones read back their keys */
+  char path[1024];
+  snprintf(path, sizeof path, "%s/comfort/case06.cfg", DATA);
+  eqtune_problem *p = NULL;
+  TEST_COND("case06 loads", eqtune_problem_load(path, 0, NULL, &p, NULL) == EQTUNE_OK);
+  if (p) {
+    TEST_COND("track present, table of 25", p->has_track && p->track.kind == EQTUNE_SPECTRUM_TABLE &&
+                                                p->track.table_count == 25);
+    TEST_COND("comfort present, one speed", p->has_comfort && p->comfort.speed_count == 1 &&
+                                                p->comfort.speeds_kmh[0] == 181.0);
+    TEST_COND("default wavelength range", p->track.wavelength_m[0] == 0 && p->track.wavelength_m[1] == 0);
+  }
+  eqtune_problem_destroy(p);
+  snprintf(path, sizeof path, "%s/comfort/case02.cfg", DATA);
+  const char *ov[] = {"comfort.band_Hz=[1.0, 20.0]"};
+  p = NULL;
+  TEST_COND("--set of a comfort key", eqtune_problem_load(path, 1, ov, &p, NULL) == EQTUNE_OK && p &&
+                                          p->comfort.band_Hz[0] == 1.0 && p->comfort.band_Hz[1] == 20.0);
+  if (p) CHECK_CLOSE(p->track.wavelength_m[0], 3.28, 0, 0, "wavelength read");
+  eqtune_problem_destroy(p);
+}
+
+int main(void) {
+  test_weightings();
+  test_speed_rules();
+  test_bad_files();
+  for (int c = 1; c <= 6; c++) {
+    test_reference_case(c, 1);
+    test_reference_case(c, 0);
+  }
+  for (int u = 1; u >= 0; u--)
+    printf("worst relative deviation over all cases (%s): a_rms %.2e, wb_rms %.2e, "
+           "wk_rms %.2e, sperling %.2e\n",
+           u ? "support" : "plain grid", worst_dev[u][0], worst_dev[u][1], worst_dev[u][2],
+           worst_dev[u][3]);
+  test_quadrature();
+  test_rigid_limit();
+  return test_report();
+}
