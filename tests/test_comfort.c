@@ -506,6 +506,11 @@ static double flat_psd(const void *user, double n) {
   return n > 0 ? 1e-6 : 0.0;
 }
 
+static double nan_psd(const void *user, double n) {
+  (void)user;
+  return n > 0.1 ? NAN : 1e-6;
+}
+
 static void test_speed_rules(void) {
   eqtune_comfort_spec spec = eqtune_comfort_spec_default();
   eqtune_excitation coherent = {1, 0.0}, moving = {0, 200.0};
@@ -557,21 +562,26 @@ static void test_speed_rules(void) {
   }
   eqtune_comfort_ws_destroy(ws);
   eqtune_comfort_ws_destroy(NULL);
+  ws = NULL;
+  TEST_COND("a spectrum giving NaN is refused, nothing built",
+            eqtune_comfort_ws_create(&spec, &moving, 2, x, nan_psd, NULL, NULL, &ws, &err) == EQTUNE_EINVAL &&
+                !ws && strstr(err.msg, "track spectrum: found nan"));
 }
 
 /* Problem files with bad track/comfort sections: exit-2 errors naming the key and the line. */
 static void test_bad_files(void) {
   static const struct {
-    const char *file, *key, *line;
+    const char *file, *key;
+    long line; /* the line of the offending key (or of its group when the key is missing) */
   } bad[] = {
-      {"comfort-unknown-spectrum.cfg", "track.spectrum", ":"},
-      {"comfort-table-not-ascending.cfg", "track.table_n_per_m", ":"},
-      {"comfort-table-non-positive.cfg", "track.table_psd_m2_per_cycle_m", ":"},
-      {"comfort-table-lengths.cfg", "track.table_psd_m2_per_cycle_m", ":"},
-      {"comfort-wavelength-inverted.cfg", "track.wavelength_m", ":"},
-      {"comfort-coherent-no-speed.cfg", "comfort.speeds_kmh", ":"},
-      {"comfort-negative-speed.cfg", "comfort.speeds_kmh.[1]", ":"},
-      {"comfort-unknown-key.cfg", "comfort.speed_kmh", ":"},
+      {"comfort-unknown-spectrum.cfg", "track.spectrum", 22},
+      {"comfort-table-not-ascending.cfg", "track.table_n_per_m", 23},
+      {"comfort-table-non-positive.cfg", "track.table_psd_m2_per_cycle_m", 24},
+      {"comfort-table-lengths.cfg", "track.table_psd_m2_per_cycle_m", 24},
+      {"comfort-wavelength-inverted.cfg", "track.wavelength_m", 23},
+      {"comfort-coherent-no-speed.cfg", "comfort.speeds_kmh", 22},
+      {"comfort-negative-speed.cfg", "comfort.speeds_kmh.[1]", 23},
+      {"comfort-unknown-key.cfg", "comfort.speed_kmh", 23},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     char path[1024], head[1100];
@@ -586,7 +596,7 @@ static void test_bad_files(void) {
     if (after) {
       char *end;
       const long line = strtol(after, &end, 10);
-      line_ok = line > 0 && strncmp(end, ": ", 2) == 0 && strncmp(end + 2, bad[i].key, strlen(bad[i].key)) == 0 &&
+      line_ok = line == bad[i].line && strncmp(end, ": ", 2) == 0 && strncmp(end + 2, bad[i].key, strlen(bad[i].key)) == 0 &&
                 strstr(end, ": found ") && strstr(end, ", expected ");
     }
     TEST_COND(bad[i].file, st == EQTUNE_EINVAL && !p && line_ok);

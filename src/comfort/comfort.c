@@ -284,17 +284,19 @@ static eqtune_status build_grid(speed_grid *g, const eqtune_comfort_spec *spec, 
     double nn = f[j] / v_m_s;
     if (nn < support[0]) nn = support[0];
     if (nn > support[1]) nn = support[1];
-    st[j] = psd(user, nn) / v_m_s;
-    if (!(isfinite(st[j]) && st[j] >= 0.0)) {
+    const double sn = psd(user, nn);
+    if (!(isfinite(sn) && sn >= 0.0)) {
+      char t1[40], t2[40];
       free(f);
       free(coef);
       free(gv);
       free(st);
       return eqtune_error_set(err, EQTUNE_EINVAL,
-                              "track spectrum: found %.17g at n = %.17g cycle/m, expected a "
-                              "finite value >= 0 (m^2/(cycle/m))",
-                              st[j] * v_m_s, nn);
+                              "track spectrum: found %s at n = %s cycle/m, expected a finite "
+                              "value >= 0 (m^2/(cycle/m))",
+                              num(t1, sizeof t1, sn), num(t2, sizeof t2, nn));
     }
+    st[j] = sn / v_m_s;
   }
   /* a_rms: unweighted */
   for (size_t j = 0; j < n; j++) gv[j] = st[j];
