@@ -159,9 +159,10 @@ static void setup_free(setup *s) {
 
 /* Load `path`, build its track and a comfort workspace over the analysis' response points;
  * `step_Hz` > 0 overrides the comfort grid step. `use_support`: pass the spectrum's support
- * (its cut-offs become grid nodes); 0: sample the spectrum on the plain grid, as the
- * reference implementation does. */
-static int setup_load(setup *s, const char *path, double step_Hz, int use_support) {
+ * (its cut-offs become grid nodes), with the default quadrature unless `rule` >= 0 sets it;
+ * 0: sample the spectrum on the plain grid with the trapezoid rule, as the reference
+ * implementation does. */
+static int setup_load_rule(setup *s, const char *path, double step_Hz, int use_support, int rule) {
   eqtune_error err;
   memset(s, 0, sizeof *s);
   if (eqtune_problem_load(path, 0, NULL, &s->problem, &err) != EQTUNE_OK) {
@@ -179,6 +180,8 @@ static int setup_load(setup *s, const char *path, double step_Hz, int use_suppor
   }
   eqtune_comfort_spec spec = p->comfort;
   if (step_Hz > 0) spec.step_Hz = step_Hz;
+  if (!use_support) spec.quadrature = EQTUNE_COMFORT_QUADRATURE_TRAPEZOID;
+  if (rule >= 0) spec.quadrature = (eqtune_comfort_quadrature)rule;
   double support[2];
   eqtune_track_support_n_per_m(s->track, support);
   if (eqtune_comfort_ws_create(&spec, &p->vehicle.excitation, s->point_count, s->points,
@@ -189,11 +192,15 @@ static int setup_load(setup *s, const char *path, double step_Hz, int use_suppor
   return 1;
 }
 
+static int setup_load(setup *s, const char *path, double step_Hz, int use_support) {
+  return setup_load_rule(s, path, step_Hz, use_support, -1);
+}
+
 static double worst_dev[2][NI];
 
-/* One reference case. With the support (the library's way) every value within 2e-3 of the
- * reference (the agreement §4 and the reference README promise); without it the quadrature is
- * the reference's own (trapezoid on the plain 0.01 Hz grid, zero outside the wavelength
+/* One reference case. The library's way (cut-offs as nodes, Simpson): every value within 2e-3
+ * of the reference (the agreement §4 and the reference README promise); with the plain grid
+ * and the trapezoid rule the quadrature is the reference's own (zero outside the wavelength
  * range), so the values must agree to rounding: this checks the FRF, the spectrum, the
  * weightings and the units apart from the quadrature. */
 static void test_reference_case(int c, int use_support) {
@@ -356,11 +363,12 @@ static void test_quadrature(void) {
   for (size_t k = 0; k < np; k++)
     for (int i = 0; i < NI; i++) {
       const double a = eqtune_comfort_value(r, 0, i, k), b = eqtune_comfort_value(rf, 0, i, k);
-      CHECK_CLOSE(a, b, 1e-4, 0, "0.01 vs 0.0025 Hz grid, %s at %g",
+      CHECK_CLOSE(a, b, 1e-5, 0, "0.01 vs 0.0025 Hz grid, %s at %g",
                   eqtune_comfort_index_name(i), s.points[k]);
       if (fabs(a - b) / b > conv) conv = fabs(a - b) / b;
     }
-  /* Simpson, h ≈ 0.005 Hz, split at the cut-off f_c = v/λ_min and at 30 Hz */
+  /* Simpson on a uniform grid per piece, h ≈ 0.005 Hz, split at the cut-off f_c = v/λ_min and
+   * at 30 Hz */
   const double v = s.problem->comfort.speeds_kmh[0] / 3.6;
   double sup[2];
   eqtune_track_support_n_per_m(s.track, sup);
@@ -380,7 +388,7 @@ static void test_quadrature(void) {
       for (int i = 0; i < NI; i++) {
         const double want = i == 3 ? pow(acc[3 * np + k], 0.15) : sqrt(acc[i * np + k]);
         const double got = eqtune_comfort_value(r, 0, i, k);
-        CHECK_CLOSE(got, want, 1e-4, 0, "trapezoid vs Simpson, %s at %g",
+        CHECK_CLOSE(got, want, 1e-5, 0, "library vs Simpson here, %s at %g",
                     eqtune_comfort_index_name(i), s.points[k]);
         if (fabs(got - want) / want > simp) simp = fabs(got - want) / want;
       }
@@ -400,8 +408,21 @@ static void test_quadrature(void) {
       }
   TEST_COND("plain grid within the 2e-3 of the reference agreement", plain_dev < 2e-3);
   setup_free(&plain);
-  printf("quadrature (case02): 0.01 vs 0.0025 Hz max rel %.2e; vs Simpson max rel %.2e "
-         "(plain 0.01 Hz grid, as the reference: %.2e)\n", conv, simp, plain_dev);
+  /* the trapezoid rule with the cut-offs as nodes: §4's 1e-4, with less margin */
+  double trap_dev = 0;
+  if (setup_load_rule(&plain, cfg, 0, 1, EQTUNE_COMFORT_QUADRATURE_TRAPEZOID) &&
+      eqtune_comfort_eval(plain.ws, &plain.problem->vehicle, &rp, &err) == EQTUNE_OK)
+    for (size_t k = 0; k < np; k++)
+      for (int i = 0; i < NI; i++) {
+        const double want = i == 3 ? pow(acc[3 * np + k], 0.15) : sqrt(acc[i * np + k]);
+        const double d = fabs(eqtune_comfort_value(rp, 0, i, k) - want) / want;
+        if (d > trap_dev) trap_dev = d;
+      }
+  TEST_COND("trapezoid with the cut-offs as nodes within 1e-4", trap_dev < 1e-4);
+  setup_free(&plain);
+  printf("quadrature (case02): library 0.01 vs 0.0025 Hz max rel %.2e; vs Simpson here %.2e; "
+         "trapezoid, cut-offs as nodes %.2e; plain 0.01 Hz trapezoid, as the reference %.2e\n",
+         conv, simp, trap_dev, plain_dev);
   free(acc);
   eqtune_solver_destroy(sol);
   eqtune_model_destroy(m);
@@ -602,6 +623,19 @@ static void test_bad_files(void) {
     TEST_COND(bad[i].file, st == EQTUNE_EINVAL && !p && line_ok);
     if (!(st == EQTUNE_EINVAL && line_ok)) printf("  %s: status %d: %s\n", bad[i].file, (int)st, err.msg);
     eqtune_problem_destroy(p);
+  }
+  /* without the sections: absent, and the defaults of the modules */
+  {
+    char path0[1024];
+    snprintf(path0, sizeof path0, "%s/good/base.cfg", DATA);
+    eqtune_problem *p0 = NULL;
+    TEST_COND("a problem without track/comfort loads", eqtune_problem_load(path0, 0, NULL, &p0, NULL) == EQTUNE_OK);
+    if (p0)
+      TEST_COND("sections absent, defaults", !p0->has_track && !p0->has_comfort &&
+                                                 p0->track.kind == EQTUNE_SPECTRUM_GERMAN_LOW &&
+                                                 p0->comfort.band_Hz[0] == 0.5 && p0->comfort.band_Hz[1] == 40.0 &&
+                                                 p0->comfort.step_Hz == 0.01 && p0->comfort.speed_count == 0);
+    eqtune_problem_destroy(p0);
   }
   /* and the good ones read back their keys */
   char path[1024];

@@ -59,19 +59,31 @@ double eqtune_weighting_gain(eqtune_weighting w, double f_Hz);
 /* W(i2πf) as (re, im); Sperling's B is returned with im = 0. */
 void eqtune_weighting_value(eqtune_weighting w, double f_Hz, double reim[2]);
 
+/* The quadrature on the frequency grid (docs/comfort.md, "Integration"). */
+typedef enum {
+  EQTUNE_COMFORT_QUADRATURE_SIMPSON = 0,   /* three-point rule on pairs of panels (default) */
+  EQTUNE_COMFORT_QUADRATURE_TRAPEZOID = 1, /* the reference implementation's rule (§4) */
+  EQTUNE_COMFORT_QUADRATURE_COUNT
+} eqtune_comfort_quadrature;
+
+/* "simpson", "trapezoid" (the problem-file spelling of comfort.quadrature); NULL if unknown. */
+const char *eqtune_comfort_quadrature_name(eqtune_comfort_quadrature q);
+
 typedef struct {
   double band_Hz[2];         /* 0 < lo < hi; default [0.5, 40] */
-  double step_Hz;            /* trapezoid grid step, > 0, at most the band width; default 0.01 */
+  double step_Hz;            /* grid step, > 0, at most the band width; default 0.01 */
+  eqtune_comfort_quadrature quadrature; /* default Simpson */
   size_t speed_count;        /* 0: the excitation's speed_kmh (coherent → EQTUNE_EINVAL) */
   const double *speeds_kmh;  /* speed_count entries, each > 0 (borrowed; the ws copies) */
 } eqtune_comfort_spec;
 
-/* band [0.5, 40] Hz, step 0.01 Hz, no speeds (use the excitation's). */
+/* band [0.5, 40] Hz, step 0.01 Hz, Simpson, no speeds (use the excitation's). */
 eqtune_comfort_spec eqtune_comfort_spec_default(void);
 
 /* Returns 1 if `spec` is valid and, with `excitation` as the fallback when it lists no speed,
  * gives at least one speed; else 0 and fills `issue` (keys "comfort.band_Hz",
- * "comfort.step_Hz", "comfort.speeds_kmh"). `excitation` may be NULL (no fallback). */
+ * "comfort.step_Hz", "comfort.quadrature", "comfort.speeds_kmh"). `excitation` may be NULL
+ * (no fallback). */
 int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
                          eqtune_issue *issue);
 
@@ -107,8 +119,8 @@ typedef struct eqtune_comfort_ws eqtune_comfort_ws;
 /* Build a workspace: the speeds (spec's, else excitation->speed_kmh), the frequency grid of
  * each speed, the spectrum psd(user, f/v)/v and the weightings on it. `psd` is called here
  * only (`psd_user` need not outlive the call). `support_n_per_m` (may be NULL = [0, ∞)) is
- * where the spectrum is nonzero: its edges f = v·n become grid nodes so that the trapezoid
- * rule does not straddle the cut-off (docs/comfort.md, "Integration"). `x_m`: point_count
+ * where the spectrum is nonzero: its edges f = v·n become grid nodes so that no quadrature
+ * panel straddles the cut-off (docs/comfort.md, "Integration"). `x_m`: point_count
  * response positions (copied). Errors: EQTUNE_EINVAL ("comfort.speeds_kmh: ..." etc.),
  * EQTUNE_ENOMEM. */
 eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,

@@ -4,7 +4,7 @@
  * Cost model: for each speed, one model and one solver; one acceleration FRF per frequency of
  * the speed's grid, reused for every point. The spectrum and the weightings do not depend on
  * the vehicle, so the workspace samples them once (at creation) per speed per frequency,
- * folded with the trapezoid weights into one coefficient per index per node: an evaluation
+ * folded with the quadrature weights into one coefficient per index per node: an evaluation
  * is then sum_j c[i][j] |H_a(x_k, f_j)|².
  */
 #include "eqtune/comfort.h"
@@ -26,6 +26,13 @@
 /* Sperling's weighting is defined over 0.5–30 Hz (§4). */
 #define SPERLING_LO_HZ 0.5
 #define SPERLING_HI_HZ 30.0
+
+static const char *const quadrature_names[EQTUNE_COMFORT_QUADRATURE_COUNT] = {"simpson",
+                                                                             "trapezoid"};
+
+const char *eqtune_comfort_quadrature_name(eqtune_comfort_quadrature q) {
+  return (q >= 0 && q < EQTUNE_COMFORT_QUADRATURE_COUNT) ? quadrature_names[q] : NULL;
+}
 
 static const char *const index_names[NI] = {"a_rms_m_s2", "wb_rms_m_s2", "wk_rms_m_s2",
                                             "sperling_wz"};
@@ -96,7 +103,8 @@ eqtune_comfort_spec eqtune_comfort_spec_default(void) {
   memset(&s, 0, sizeof s);
   s.band_Hz[0] = 0.5; /* §4: comfort.band_Hz default [0.5, 40.0] */
   s.band_Hz[1] = 40.0;
-  s.step_Hz = 0.01;   /* the reference's trapezoid grid (§4) */
+  s.step_Hz = 0.01;   /* the reference's grid (§4) */
+  s.quadrature = EQTUNE_COMFORT_QUADRATURE_SIMPSON;
   return s;
 }
 
@@ -138,6 +146,10 @@ int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitatio
     return issue_set(issue, "comfort.step_Hz", found,
                      "a number > 0, at most the band width and at least 1e-7 of it (Hz)");
   }
+  if (!(spec->quadrature >= 0 && spec->quadrature < EQTUNE_COMFORT_QUADRATURE_COUNT)) {
+    snprintf(found, sizeof found, "%d", (int)spec->quadrature);
+    return issue_set(issue, "comfort.quadrature", found, "\"simpson\" or \"trapezoid\"");
+  }
   if (spec->speed_count > 0) {
     if (!spec->speeds_kmh) return issue_set(issue, "comfort.speeds_kmh", "nothing", "speeds > 0 (km/h)");
     for (size_t i = 0; i < spec->speed_count; i++) {
@@ -168,7 +180,7 @@ typedef struct {
   double speed_kmh;
   size_t count;   /* nodes of this speed's grid (0: the spectrum misses the band) */
   double *f_Hz;   /* [count] */
-  double *coef;   /* [NI][count]: trapezoid weight × weighting² × S_t (× 2·100² for Sperling) */
+  double *coef;   /* [NI][count]: quadrature weight × weighting² × S_t (× 2·100² for Sperling) */
 } speed_grid;
 
 struct eqtune_comfort_ws {
@@ -219,22 +231,42 @@ static size_t nearest_node(const double *f, size_t n, double x) {
   return best;
 }
 
-/* Trapezoid weights of the nodes a..b (inclusive) of the grid f, added times `scale`·g[j]
- * to coef[j]. */
-static void add_trapezoid(const double *f, size_t a, size_t b, const double *g, double scale,
-                          double *coef) {
+/* Quadrature weights of the nodes a..b (inclusive) of the sorted grid f, times `scale`·g[j],
+ * added to coef[j]. Trapezoid: the reference's rule (§4). Simpson: the three-point rule on
+ * pairs of panels, for unequal panels h0, h1 the interpolating-parabola weights
+ *   (h0+h1)/6·(2 − h1/h0),  (h0+h1)³/(6 h0 h1),  (h0+h1)/6·(2 − h0/h1),
+ * used only when the panels differ by at most a factor 2 (else the weights grow without
+ * bound); a panel left over (an odd count, or next to a short panel at an inserted node)
+ * takes the trapezoid rule, whose O(h³) local error is negligible for one panel. On the
+ * uniform 0.01 Hz grid this takes the h² error of the trapezoid (≈ 7e-5 on case02) to ≈ 1e-6
+ * at the same number of FRFs (docs/comfort.md, "Integration"). */
+static void add_quadrature(const double *f, size_t a, size_t b, const double *g, double scale,
+                           eqtune_comfort_quadrature rule, double *coef) {
   if (b <= a) return; /* one node or none: a zero-width range integrates to 0 */
-  for (size_t j = a; j <= b; j++) {
-    const double left = j > a ? f[j] - f[j - 1] : 0.0;
-    const double right = j < b ? f[j + 1] - f[j] : 0.0;
-    coef[j] += scale * 0.5 * (left + right) * g[j];
+  size_t j = a;
+  while (j < b) {
+    const double h0 = f[j + 1] - f[j];
+    if (rule == EQTUNE_COMFORT_QUADRATURE_SIMPSON && j + 2 <= b) {
+      const double h1 = f[j + 2] - f[j + 1];
+      if (h1 <= 2.0 * h0 && h0 <= 2.0 * h1) {
+        const double w = (h0 + h1) / 6.0;
+        coef[j] += scale * w * (2.0 - h1 / h0) * g[j];
+        coef[j + 1] += scale * w * (h0 + h1) * (h0 + h1) / (h0 * h1) * g[j + 1];
+        coef[j + 2] += scale * w * (2.0 - h0 / h1) * g[j + 2];
+        j += 2;
+        continue;
+      }
+    }
+    coef[j] += scale * 0.5 * h0 * g[j];
+    coef[j + 1] += scale * 0.5 * h0 * g[j + 1];
+    j += 1;
   }
 }
 
 /* The grid of one speed and its coefficients (see the file comment). Nodes: the band grid
  * f_lo + i·step (eqtune_band_grid) restricted to where the spectrum is nonzero, with the
  * support edges v·n_lo, v·n_hi and Sperling's 0.5 and 30 Hz added as nodes, so that no
- * trapezoid panel straddles a discontinuity (docs/comfort.md, "Integration"). */
+ * quadrature panel straddles a discontinuity (docs/comfort.md, "Integration"). */
 static eqtune_status build_grid(speed_grid *g, const eqtune_comfort_spec *spec, double v_m_s,
                                 const double support[2], eqtune_spatial_psd_fn psd,
                                 const void *user, eqtune_error *err) {
@@ -300,17 +332,17 @@ static eqtune_status build_grid(speed_grid *g, const eqtune_comfort_spec *spec, 
   }
   /* a_rms: unweighted */
   for (size_t j = 0; j < n; j++) gv[j] = st[j];
-  add_trapezoid(f, 0, n - 1, gv, 1.0, coef + EQTUNE_COMFORT_A_RMS * n);
+  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_A_RMS * n);
   for (size_t j = 0; j < n; j++) {
     const double w = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f[j]);
     gv[j] = w * w * st[j];
   }
-  add_trapezoid(f, 0, n - 1, gv, 1.0, coef + EQTUNE_COMFORT_WB_RMS * n);
+  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_WB_RMS * n);
   for (size_t j = 0; j < n; j++) {
     const double w = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f[j]);
     gv[j] = w * w * st[j];
   }
-  add_trapezoid(f, 0, n - 1, gv, 1.0, coef + EQTUNE_COMFORT_WK_RMS * n);
+  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_WK_RMS * n);
   /* Sperling: (2 ∫ (100 B)² S_a df)^0.15 over 0.5–30 Hz within the band (§4) */
   if (shi > flo && slo < fhi) {
     const size_t a = slo > flo ? nearest_node(f, n, slo) : 0;
@@ -319,7 +351,7 @@ static eqtune_status build_grid(speed_grid *g, const eqtune_comfort_spec *spec, 
       const double bw = 100.0 * sperling_b(f[j]);
       gv[j] = bw * bw * st[j];
     }
-    add_trapezoid(f, a, b, gv, 2.0, coef + EQTUNE_COMFORT_SPERLING * n);
+    add_quadrature(f, a, b, gv, 2.0, spec->quadrature, coef + EQTUNE_COMFORT_SPERLING * n);
   }
   free(gv);
   free(st);

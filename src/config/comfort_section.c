@@ -1,7 +1,8 @@
 /* The `track` and `comfort` sections (interface spec §4):
  *   track   = { spectrum = "german_low"; wavelength_m = [3.0, 150.0];
  *               table_n_per_m = [...]; table_psd_m2_per_cycle_m = [...]; };
- *   comfort = { band_Hz = [0.5, 40.0]; step_Hz = 0.01; speeds_kmh = [250.0, 300.0]; };
+ *   comfort = { band_Hz = [0.5, 40.0]; speeds_kmh = [250.0, 300.0];
+ *               step_Hz = 0.01; quadrature = "simpson"; };      # the last two: extensions
  * Both are optional. The rules of the values are the track and comfort modules' own
  * (eqtune_track_check, eqtune_comfort_check); this file reads the keys and points their
  * findings at a line. Runs after the vehicle (the comfort speeds fall back on its excitation).
@@ -101,9 +102,13 @@ static int read_track(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
 
 static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                         eqtune_problem *p) {
-  static const char *const known[] = {"band_Hz", "step_Hz", "speeds_kmh", NULL};
+  static const char *const known[] = {"band_Hz", "step_Hz", "quadrature", "speeds_kmh", NULL};
+  const char *rules[EQTUNE_COMFORT_QUADRATURE_COUNT];
   eqtune_cfg_section sec;
   eqtune_issue is;
+  int rule = (int)p->comfort.quadrature;
+  for (int i = 0; i < EQTUNE_COMFORT_QUADRATURE_COUNT; i++)
+    rules[i] = eqtune_comfort_quadrature_name((eqtune_comfort_quadrature)i);
   if (!eqtune_cfg_sec_open(&sec, top, "comfort", 0,
                            "a group comfort = { band_Hz = [0.5, 40.0]; speeds_kmh = [...]; }"))
     return 0;
@@ -116,8 +121,11 @@ static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
                            "an array [lo, hi] of 2 numbers (Hz), e.g. [0.5, 40.0]",
                            p->comfort.band_Hz) ||
       !eqtune_cfg_get_real(&sec, "step_Hz", 0, " (Hz)", &p->comfort.step_Hz) ||
+      !eqtune_cfg_get_enum(&sec, "quadrature", 0, rules, EQTUNE_COMFORT_QUADRATURE_COUNT, NULL,
+                           &rule) ||
       !get_real_array(&sec, "speeds_kmh", " (km/h)", &v, &n))
     return 0;
+  p->comfort.quadrature = (eqtune_comfort_quadrature)rule;
   p->comfort.speeds_kmh = v;
   p->comfort.speed_count = n;
   /* §4: without speeds_kmh the excitation's speed is used; a coherent one has none (exit 2
