@@ -103,8 +103,14 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
   }
   opterr = 0;
   optind = 1;
-  int c;
-  while ((c = getopt_long(argc, argv, ":s:f:o:h", longopts, NULL)) != -1) {
+  int c, index = -1;
+  /* The option as the user wrote it, for messages: argv[optind - 1] is the option's value
+   * when the value was given as the next argument ("--report out"). */
+  char shown[64];
+#define OPTION_NAME()                                                                         \
+  (index >= 0 ? (snprintf(shown, sizeof shown, "--%s", longopts[index].name), shown)          \
+              : argv[optind - 1])
+  while ((index = -1, c = getopt_long(argc, argv, ":s:f:o:h", longopts, &index)) != -1) {
     switch (c) {
     case 's': o->sets[o->set_count++] = optarg; break;
     case 'f':
@@ -137,7 +143,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
                           (c == OPT_COMPONENTS && ci->allow_components);
       if (!allowed) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_AT) o->at = optarg;
@@ -170,7 +176,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
     case OPT_OPTIMIZE:
       if ((c == OPT_REPORT && !ci->allow_report) || (c == OPT_OPTIMIZE && !ci->allow_optimize)) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_REPORT) {
@@ -187,7 +193,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
     case OPT_THREADS:
       if ((c == OPT_VARY && !(extra & ALLOW_VARY)) || (c == OPT_THREADS && !(extra & ALLOW_THREADS))) {
         error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, argv[optind - 1], ci->name);
+                  ci->name, OPTION_NAME(), ci->name);
         return EXIT_USAGE;
       }
       if (c == OPT_VARY) {
@@ -226,6 +232,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
   }
   o->problem = argv[optind];
   return 0;
+#undef OPTION_NAME
 }
 
 /* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
@@ -379,16 +386,30 @@ double phase_deg(double re, double im) {
   return atan2(im, re) * (180.0 / 3.14159265358979323846);
 }
 
-void json_peak(output *o, const eqtune_peak *p) {
-  FILE *m = o->mem;
-  fputs("{\"frequency_Hz\": ", m); out_num(o, p->frequency_Hz);
-  fputs(", \"value\": ", m); out_num(o, p->value);
-  fputs(", \"position_m\": ", m); out_num(o, p->position_m);
-  fputs(", \"prominence\": ", m); out_num(o, p->prominence);
-  fputc('}', m);
+void json_write_peak(json_writer *w, const eqtune_peak *p) {
+  json_begin_object(w);
+  json_key_number(w, "frequency_Hz", p->frequency_Hz);
+  json_key_number(w, "value", p->value);
+  json_key_number(w, "position_m", p->position_m);
+  json_key_number(w, "prominence", p->prominence);
+  json_end_object(w);
 }
 
-int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
+void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r) {
+  json_key(w, "peak1");
+  if (r->has_peak1) json_write_peak(w, &r->peak1);
+  else json_null(w);
+  json_key(w, "peak2");
+  if (r->has_peak2) json_write_peak(w, &r->peak2);
+  else json_null(w);
+}
+
+static int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
   return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
 }
 
+const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p) {
+  if (r->has_peak1 && same_peak(p, &r->peak1)) return "peak1";
+  if (r->has_peak2 && same_peak(p, &r->peak2)) return "peak2";
+  return "";
+}
