@@ -104,7 +104,8 @@ typedef struct {
   const double *values;
   /* worst point of index i at speed s: per_speed[s * EQTUNE_COMFORT_INDEX_COUNT + i] */
   const eqtune_comfort_worst *per_speed;
-  /* worst over points and speeds; ties go to the smaller x, then the earlier speed */
+  /* worst over points and speeds; ties: to the smaller x within a speed, to the earlier speed
+   * across speeds */
   eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT];
 } eqtune_comfort_result;
 
@@ -135,7 +136,9 @@ size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws);
 
 /* The indices of `vehicle` (its excitation is ignored: the workspace's speeds are used, with
  * the wheelset delays of §1). Every response position must lie on the body. Errors: those of
- * eqtune_model_create / eqtune_solver_*; on failure *result is untouched. */
+ * eqtune_model_create / eqtune_solver_*; on failure *result is untouched, but a result
+ * borrowed from an earlier call on this ws is no longer valid. Cost: one model and solver per
+ * speed, one FRF per frequency (eqtune_comfort_ws_frequency_count) for all points. */
 eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *vehicle,
                                   const eqtune_comfort_result **result, eqtune_error *err);
 
