@@ -141,6 +141,38 @@ static void test_fra(void) {
   }
 }
 
+/* The per-rad/m → per-cycle/m conversion keeps the variance: ∫ S_n dn over the stated range
+ * (Simpson in log n, here) equals ∫ S_Ω dΩ over [2π/λ_max, 2π/λ_min] in closed form:
+ *   german: A Ωc²/(Ωc² − Ωr²) [atan(Ω/Ωr)/Ωr − atan(Ω/Ωc)/Ωc]
+ *   fra:    0.25 A [−1/Ω − atan(Ω/Ωc)/Ωc]   (Ωc²/(Ω²(Ω²+Ωc²)) = 1/Ω² − 1/(Ω²+Ωc²)), cm² */
+static double german_prim(double a, double om) {
+  const double oc = 0.8246, orr = 0.0206;
+  return a * oc * oc / (oc * oc - orr * orr) * (atan(om / orr) / orr - atan(om / oc) / oc);
+}
+static double fra_prim_cm2(double a, double om) {
+  const double oc = 0.8245;
+  return 0.25 * a * (-1.0 / om - atan(om / oc) / oc);
+}
+
+static void test_variance(void) {
+  eqtune_track *g = make_kind(EQTUNE_SPECTRUM_GERMAN_HIGH);
+  eqtune_track *f = make_kind(EQTUNE_SPECTRUM_FRA5);
+  if (g) {
+    const double e[2] = {1.0 / 150.0, 1.0 / 3.0};
+    const double want = german_prim(1.080e-6, TWO_PI * e[1]) - german_prim(1.080e-6, TWO_PI * e[0]);
+    CHECK_CLOSE(integrate_log(g, e, 1), want, 1e-10, 0, "german_high variance 3-150 m (m^2)");
+    printf("german_high rms over 3-150 m: %.4f mm\n", 1e3 * sqrt(want));
+  }
+  if (f) {
+    const double e[2] = {1.0 / 304.8, 1.0 / 1.524};
+    const double want = 1e-4 * (fra_prim_cm2(0.2095, TWO_PI * e[1]) - fra_prim_cm2(0.2095, TWO_PI * e[0]));
+    CHECK_CLOSE(integrate_log(f, e, 1), want, 1e-10, 0, "fra5 variance 1.524-304.8 m (m^2)");
+    printf("fra5 rms over 1.524-304.8 m: %.4f mm\n", 1e3 * sqrt(want));
+  }
+  eqtune_track_destroy(g);
+  eqtune_track_destroy(f);
+}
+
 static void test_table_and_ranges(void) {
   const double n[3] = {0.01, 0.1, 1.0}, s[3] = {1e-4, 1e-6, 1e-9};
   eqtune_track_spec spec = eqtune_track_spec_default();
@@ -231,6 +263,7 @@ int main(void) {
   test_german();
   test_china();
   test_fra();
+  test_variance();
   test_table_and_ranges();
   test_validation();
   return test_report();
