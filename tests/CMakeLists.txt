@@ -110,3 +110,9 @@ endif()
 # track spectra and ride comfort (issue 11, interface spec §4; cases in tests/data/comfort)
 eqtune_unit_test(test_track)
 eqtune_unit_test(test_comfort)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME comfort_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/comfort_cli_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(comfort_cli PROPERTIES TIMEOUT 300)
+endif()

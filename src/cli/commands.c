@@ -11,5 +11,6 @@ const command eqtune_commands[] = {
     {"pareto", "trade-off between peak1 and peak2 (epsilon-constraint sweep)", cmd_pareto},
     {"whatif", "the same evaluation before and after --set changes", cmd_whatif},
     {"sweep", "envelope peaks over a grid of designs (streamed, threads)", cmd_sweep},
+    {"comfort", "ride comfort under track irregularity (a_rms, W_b, W_k, Sperling)", cmd_comfort},
 };
 const int eqtune_command_count = (int)(sizeof eqtune_commands / sizeof eqtune_commands[0]);

@@ -21,6 +21,7 @@ int cmd_tune(int argc, char **argv);
 int cmd_pareto(int argc, char **argv);
 int cmd_whatif(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
+int cmd_comfort(int argc, char **argv);
 
 extern const command eqtune_commands[];
 extern const int eqtune_command_count;

@@ -1,0 +1,264 @@
+/* eqtune comfort (interface spec §4): ride-comfort indices under track irregularity at every
+ * response point and speed, their worst seats, and the worst over speeds.
+ *
+ * The command connects the track spectrum (track.h) to the comfort indices (comfort.h), which
+ * are peers in the module order. `--speeds V,...` is the same as
+ * `--set comfort.speeds_kmh=[V,...]` (given last, so it wins over an earlier --set).
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "cli/record.h"
+#include "cli/session.h"
+#include "eqtune/comfort.h"
+#include "eqtune/track.h"
+
+#define NI EQTUNE_COMFORT_INDEX_COUNT
+
+static const command_info COMFORT_INFO = {
+    "comfort", "[--speeds V,...] [options]",
+    "Ride comfort under the track irregularity of the `track` section: at every response\n"
+    "point and running speed the body's acceleration rms, the EN 12299 W_b and ISO 2631-1\n"
+    "W_k weighted rms (m/s^2) and Sperling's Wz, over comfort.band_Hz (default 0.5-40 Hz),\n"
+    "with the wheelset delays at each speed; per speed the worst seat of each index, and\n"
+    "the worst over speeds. Formulas: docs/comfort.md.",
+    "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
+    "                         excitation.speed_kmh)\n",
+    0, 0, 0, 0, 0, 0};
+
+/* argv without --speeds, plus "--set comfort.speeds_kmh=[...]" when it was given. Returns -1
+ * to go on, else the exit status. */
+static int take_speeds(int argc, char **argv, char ***out_argv, int *out_argc, char **set_text) {
+  char **av = calloc((size_t)argc + 3, sizeof *av);
+  const char *text = NULL;
+  int n = 0;
+  if (!av) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  for (int i = 0; i < argc; i++) {
+    if (strcmp(argv[i], "--") == 0) { /* the rest is operands */
+      while (i < argc) av[n++] = argv[i++];
+      break;
+    }
+    if (strcmp(argv[i], "--speeds") == 0) {
+      if (i + 1 >= argc) {
+        error_msg("eqtune comfort: --speeds: found nothing, expected a comma-separated list of "
+                  "speeds in km/h");
+        free(av);
+        return EXIT_USAGE;
+      }
+      text = argv[++i];
+    } else if (strncmp(argv[i], "--speeds=", 9) == 0) {
+      text = argv[i] + 9;
+    } else {
+      av[n++] = argv[i];
+    }
+  }
+  *set_text = NULL;
+  if (text) {
+    double *v = NULL;
+    size_t count = 0;
+    const int rc = parse_list("comfort", "--speeds", text, 1e-3, 1e4, "speeds in km/h", &v, &count);
+    free(v);
+    if (rc != 0) {
+      free(av);
+      return rc;
+    }
+    const size_t len = strlen(text) + 32;
+    if (!(*set_text = malloc(len))) {
+      free(av);
+      error_msg("out of memory");
+      return EXIT_FAILURE_OTHER;
+    }
+    snprintf(*set_text, len, "comfort.speeds_kmh=[%s]", text);
+    static char set_option[] = "--set";
+    av[n++] = set_option;
+    av[n++] = *set_text;
+  }
+  av[n] = NULL;
+  *out_argv = av;
+  *out_argc = n;
+  return -1;
+}
+
+static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r) {
+  json_writer w;
+  json_init(&w, o);
+  json_begin_object(&w);
+  json_key_string(&w, "spectrum", spectrum);
+  json_key(&w, "points_m");
+  json_numbers(&w, r->point_count, r->points_m, 1);
+  json_key(&w, "results");
+  json_begin_array_lines(&w);
+  for (size_t s = 0; s < r->speed_count; s++) {
+    json_begin_object(&w);
+    json_key_number(&w, "speed_kmh", r->speeds_kmh[s]);
+    for (int i = 0; i < NI; i++) {
+      json_key(&w, eqtune_comfort_index_name((eqtune_comfort_index)i));
+      json_numbers(&w, r->point_count, r->values + (s * NI + (size_t)i) * r->point_count, 1);
+    }
+    json_key(&w, "worst");
+    json_begin_object(&w);
+    for (int i = 0; i < NI; i++) {
+      const eqtune_comfort_worst *x = &r->per_speed[s * NI + (size_t)i];
+      json_key(&w, eqtune_comfort_index_name((eqtune_comfort_index)i));
+      json_begin_object(&w);
+      json_key_number(&w, "value", x->value);
+      json_key_number(&w, "position_m", x->position_m);
+      json_end_object(&w);
+    }
+    json_end_object(&w);
+    json_end_object(&w);
+  }
+  json_end_array(&w);
+  json_key(&w, "worst");
+  json_begin_object(&w);
+  for (int i = 0; i < NI; i++) {
+    json_key(&w, eqtune_comfort_index_name((eqtune_comfort_index)i));
+    json_begin_object(&w);
+    json_key_number(&w, "value", r->worst[i].value);
+    json_key_number(&w, "position_m", r->worst[i].position_m);
+    json_key_number(&w, "speed_kmh", r->worst[i].speed_kmh);
+    json_end_object(&w);
+  }
+  json_end_object(&w);
+  json_end_object(&w);
+  json_finish(&w);
+}
+
+/* CSV: one row per speed and point. */
+static void write_csv(output *o, const eqtune_comfort_result *r) {
+  static const record_column cols[] = {{"speed_kmh", NULL, 0, 0}, {"x_m", NULL, 0, 0},
+                                       {"a_rms_m_s2", NULL, 0, 0}, {"wb_rms_m_s2", NULL, 0, 0},
+                                       {"wk_rms_m_s2", NULL, 0, 0}, {"sperling_wz", NULL, 0, 0}};
+  record_table t;
+  record_begin(&t, o, FORMAT_CSV, 6, cols, 1);
+  for (size_t s = 0; s < r->speed_count; s++)
+    for (size_t k = 0; k < r->point_count; k++) {
+      record_number(&t, r->speeds_kmh[s]);
+      record_number(&t, r->points_m[k]);
+      for (int i = 0; i < NI; i++) record_number(&t, eqtune_comfort_value(r, s, (eqtune_comfort_index)i, k));
+      record_end_row(&t);
+    }
+  record_end(&t);
+}
+
+/* Table for people: per speed the worst seat of each index and the value at the response
+ * point nearest the body centre; then the worst over speeds. */
+static void write_table(output *o, const char *spectrum, double length_m,
+                        const eqtune_comfort_result *r) {
+  static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"index", NULL, 1, 12},
+                                       {"worst", "%.5g", 0, 10},   {"at_m", "%.3f", 0, 8},
+                                       {"centre", "%.5g", 0, 10}};
+  size_t kc = 0;
+  for (size_t k = 1; k < r->point_count; k++)
+    if (fabs(r->points_m[k] - 0.5 * length_m) < fabs(r->points_m[kc] - 0.5 * length_m)) kc = k;
+  fprintf(o->mem, "# ride comfort, track spectrum %s; centre = x %.3f m\n", spectrum,
+          r->points_m[kc]);
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 5, cols, 0);
+  for (size_t s = 0; s < r->speed_count; s++)
+    for (int i = 0; i < NI; i++) {
+      const eqtune_comfort_worst *x = &r->per_speed[s * NI + (size_t)i];
+      record_number(&t, r->speeds_kmh[s]);
+      record_text(&t, eqtune_comfort_index_name((eqtune_comfort_index)i));
+      record_number(&t, x->value);
+      record_number(&t, x->position_m);
+      record_number(&t, eqtune_comfort_value(r, s, (eqtune_comfort_index)i, kc));
+      record_end_row(&t);
+    }
+  record_end(&t);
+  fputs("# worst over speeds\n", o->mem);
+  static const record_column wcols[] = {{"index", NULL, 1, 12}, {"worst", "%.5g", 0, 10},
+                                        {"at_m", "%.3f", 0, 8}, {"speed_kmh", "%.1f", 0, 9}};
+  record_begin(&t, o, FORMAT_TABLE, 4, wcols, 0);
+  for (int i = 0; i < NI; i++) {
+    record_text(&t, eqtune_comfort_index_name((eqtune_comfort_index)i));
+    record_number(&t, r->worst[i].value);
+    record_number(&t, r->worst[i].position_m);
+    record_number(&t, r->worst[i].speed_kmh);
+    record_end_row(&t);
+  }
+  record_end(&t);
+}
+
+int cmd_comfort(int argc, char **argv) {
+  char **av = NULL, *set_text = NULL;
+  int ac = 0;
+  int rc = take_speeds(argc, argv, &av, &ac, &set_text);
+  if (rc >= 0) return rc;
+  session s;
+  rc = session_begin(&s, ac, av, &COMFORT_INFO);
+  if (rc >= 0) {
+    session_end(&s);
+    free(av);
+    free(set_text);
+    return rc;
+  }
+  output o = {0};
+  eqtune_error err;
+  eqtune_issue is;
+  eqtune_track *track = NULL;
+  eqtune_comfort_ws *ws = NULL;
+  double *x = NULL;
+  const eqtune_problem *p = s.problem;
+  /* §4: a comfort command needs a track and a speed (exit 2) */
+  if (!p->has_track) {
+    error_msg("%s: track: found nothing, expected a section track = { spectrum = \"german_low\"; } "
+              "for the comfort command",
+              s.opt.problem);
+    rc = EXIT_USAGE;
+    goto done;
+  }
+  if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is)) {
+    error_msg("%s: %s: found %s, expected %s", s.opt.problem, is.key, is.found, is.expected);
+    rc = EXIT_USAGE;
+    goto done;
+  }
+  const double L = p->vehicle.body.length_m;
+  const size_t np = eqtune_response_points(L, p->analysis.response_step_m, NULL);
+  double support[2];
+  if (!(x = malloc(np * sizeof *x))) {
+    error_msg("out of memory");
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  eqtune_response_points(L, p->analysis.response_step_m, x);
+  const eqtune_comfort_result *r = NULL;
+  if (eqtune_track_create(&p->track, &track, &err) != EQTUNE_OK ||
+      (eqtune_track_support_n_per_m(track, support),
+       eqtune_comfort_ws_create(&p->comfort, &p->vehicle.excitation, np, x, eqtune_track_psd_cb,
+                                track, support, &ws, &err)) != EQTUNE_OK) {
+    error_msg("%s: %s", s.opt.problem, err.msg);
+    rc = err.code == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (output_open(&o) != 0) {
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
+  if (eqtune_comfort_eval(ws, &p->vehicle, &r, &err) != EQTUNE_OK) {
+    rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
+  const char *spectrum = eqtune_spectrum_name(p->track.kind);
+  if (s.opt.format == FORMAT_JSON)
+    write_json(&o, spectrum, r);
+  else if (s.opt.format == FORMAT_CSV)
+    write_csv(&o, r);
+  else
+    write_table(&o, spectrum, L, r);
+  rc = finish(&s, &o);
+done:
+  eqtune_comfort_ws_destroy(ws);
+  eqtune_track_destroy(track);
+  free(x);
+  session_end(&s);
+  free(av);
+  free(set_text);
+  return rc;
+}
