@@ -107,6 +107,18 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(formats PROPERTIES TIMEOUT 300)
 endif()
 
+# issue 9: impossible problems, SIGINT, unwritable destinations, peak warnings (CLI)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME results
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/results_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(results PROPERTIES TIMEOUT 600)
+endif()
+
+# mode shapes, energy shares and labels (src/modes/shapes.c)
+eqtune_unit_test(test_mode_labels)
+target_link_libraries(test_mode_labels PRIVATE PkgConfig::LAPACKE)
+
 # track spectra and ride comfort (issue 11, interface spec §4; cases in tests/data/comfort)
 eqtune_unit_test(test_track)
 eqtune_unit_test(test_comfort)
