@@ -54,6 +54,8 @@ add_library(eqtune
   src/envelope/analysis.c
   src/envelope/envelope.c
   src/envelope/peaks.c
+  src/track/track.c
+  src/comfort/comfort.c
   src/objective/objective.c
   src/optimizer/design.c
   src/optimizer/constraints.c
@@ -63,6 +65,7 @@ add_library(eqtune
   src/config/reader.c
   src/config/vehicle.c
   src/config/optimize_section.c
+  src/config/comfort_section.c
   src/config/problem.c
   src/config/overrides.c
 )
@@ -105,6 +108,7 @@ add_executable(eqtune_cli
   src/cli/pareto_cmd.c
   src/cli/whatif_cmd.c
   src/cli/sweep_cmd.c
+  src/cli/comfort_cmd.c
   src/cli/mpi_support.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)
