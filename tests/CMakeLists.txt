@@ -38,6 +38,7 @@ eqtune_unit_test(test_fe)
 # envelope and objective modules
 eqtune_unit_test(test_envelope)
 eqtune_unit_test(test_objective)
+target_compile_definitions(test_objective PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)

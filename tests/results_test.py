@@ -89,7 +89,7 @@ def main():
         check(rc == 0 and doc and doc["feasible"], "optimize with a tight balance: feasible or exit 3 (%d)" % rc)
 
     # 2. SIGINT to each long command
-    long_budget = ["--set", "optimize.algorithm.max_evaluations=200000"]
+    long_budget = ["--set", "optimize.algorithm.max_evaluations=200000", "--max-work", "1e9"]
     cases = [("optimize", [layout] + long_budget),
              ("tune", [layout] + long_budget),
              ("pareto", [pareto] + long_budget),

@@ -4,7 +4,9 @@
 #include <math.h>
 #include <string.h>
 
+#include "eqtune/config.h"
 #include "eqtune/objective.h"
+#include "eqtune/optimizer.h"
 #include "test_util.h"
 #include "test_vehicles.h"
 
@@ -58,6 +60,8 @@ static void test_evaluate(void) {
   eqtune_analysis an = eqtune_analysis_default();
   an.response_step_m = 0.5;
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++) {
+    if (eqtune_objective_kind_info_of((eqtune_objective_kind)k)->needs & EQTUNE_NEEDS_COMFORT)
+      continue; /* the comfort kinds: test_comfort_tuning */
     const eqtune_objective_spec spec = {.kind = (eqtune_objective_kind)k, .weights = {1.0, 0.5}};
     double value = NAN;
     eqtune_objective_result r;
@@ -94,8 +98,69 @@ static void test_evaluate(void) {
                 strstr(err.msg, "body.length_m") && value == 42.0);
 }
 
+
+/* A comfort objective through the optimiser: tune the shared suspension frequency of
+ * problems/paper-comfort-tune.cfg for sperling_max, against a brute-force scan (issue 11). */
+static void test_comfort_tuning(void) {
+  eqtune_problem *p = NULL;
+  eqtune_error err;
+  if (eqtune_problem_load(SOURCE_DIR "/problems/paper-comfort-tune.cfg", 0, NULL, &p, &err) != EQTUNE_OK) {
+    printf("  %s\n", err.msg);
+    TEST_COND("the comfort tuning problem loads", 0);
+    return;
+  }
+  eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_SPERLING_MAX, .track = &p->track, .comfort = &p->comfort};
+  TEST_COND("the problem names sperling_max", strcmp(p->optimize.objective, "sperling_max") == 0);
+  /* brute force: every 0.05 Hz from 4 to 14 Hz */
+  eqtune_equipment eq[3];
+  double best = INFINITY, best_f = NAN, values[201];
+  for (int i = 0; i <= 200; i++) {
+    const double f = 4.0 + 0.05 * i;
+    eqtune_vehicle v = p->vehicle;
+    memcpy(eq, p->vehicle.equipment, 3 * sizeof *eq);
+    for (int j = 0; j < 3; j++) eq[j].frequency_Hz = f;
+    v.equipment = eq;
+    TEST_COND("comfort evaluation", eqtune_objective_evaluate(&v, &p->analysis, &spec, &values[i], NULL, &err) == EQTUNE_OK);
+    if (values[i] < best) { best = values[i]; best_f = f; }
+  }
+  TEST_COND("Sperling Wz is a plausible number (1 to 4.5 scale)", best > 1.0 && best < 4.5);
+  /* the optimiser on the same objective */
+  eqtune_design *d = NULL;
+  const eqtune_variable_spec var = {"*.frequency_Hz", 4.0, 14.0};
+  TEST_COND("design", eqtune_design_create(&p->vehicle, 1, &var, &d, &err) == EQTUNE_OK);
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  s.objective = spec;
+  snprintf(s.global_algorithm, sizeof s.global_algorithm, "%s", p->optimize.global_algorithm);
+  snprintf(s.local_algorithm, sizeof s.local_algorithm, "%s", p->optimize.local_algorithm);
+  s.max_evaluations = p->optimize.max_evaluations;
+  eqtune_optimizer_outcome out;
+  TEST_COND("search", eqtune_optimize(d, &p->analysis, &s, &out, &err) == EQTUNE_OK);
+  printf("  sperling_max: scan best %.6f at %.2f Hz, optimiser %.6f at %.3f Hz (%zu evaluations)\n", best,
+         best_f, out.best.value, out.best.x[0], out.evaluations);
+  TEST_COND("the optimiser is at least as good as the 0.05 Hz scan", out.best.value <= best * (1.0 + 1e-9));
+  /* ... and sits where the scan's values are within 1e-3 of its minimum */
+  int near = 0;
+  for (int i = 0; i <= 200; i++)
+    if (values[i] <= best * (1.0 + 1e-3) && fabs(4.0 + 0.05 * i - out.best.x[0]) <= 0.05) near = 1;
+  TEST_COND("the optimum lies where the scan is near its minimum", near);
+  /* the same search twice: the same answer */
+  eqtune_optimizer_outcome again;
+  eqtune_optimize(d, &p->analysis, &s, &again, &err);
+  TEST_COND("deterministic", again.best.value == out.best.value && again.best.x[0] == out.best.x[0]);
+  eqtune_optimizer_outcome_free(&again);
+  eqtune_optimizer_outcome_free(&out);
+  eqtune_design_destroy(d);
+  /* no track: refused */
+  eqtune_objective_spec bare = {.kind = EQTUNE_OBJECTIVE_SPERLING_MAX};
+  double value;
+  TEST_COND("a comfort objective without a track is EINVAL",
+            eqtune_objective_evaluate(&p->vehicle, &p->analysis, &bare, &value, NULL, &err) == EQTUNE_EINVAL);
+  eqtune_problem_destroy(p);
+}
+
 int main(void) {
   test_table();
+  test_comfort_tuning();
   test_values();
   test_evaluate();
   return test_report();

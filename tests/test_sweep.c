@@ -273,7 +273,7 @@ static void test_rows_direct(void) {
   TEST_COND("6 rows evaluated", n == 6 && eqtune_sweep_eval(sw, 0, n, 1, rows, at, &err) == EQTUNE_OK);
 
   const eqtune_analysis an = small_analysis();
-  const eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1, 1}};
+  const eqtune_objective_spec obj = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX, .weights = {1, 1}};
   const size_t nf = eqtune_band_grid(an.band_Hz, an.step_Hz, NULL);
   double *grid = malloc(nf * sizeof *grid);
   eqtune_band_grid(an.band_Hz, an.step_Hz, grid);

@@ -1,15 +1,18 @@
 /* eqtune: objectives — one number that says how much a vehicle's body vibrates.
  *
  * The objective module is one entry point over the solver: a vehicle and its analysis in, the
- * envelope/peak evaluation and the objective value out. Objectives that need more than the
- * envelope peaks (ride comfort under a track spectrum, later) slot in beside these kinds.
+ * envelope/peak evaluation and the objective value out. Ride-comfort objectives (interface spec
+ * §4) also evaluate the comfort indices under the track spectrum at the comfort speeds; the
+ * objective module is where the track (spectra) and comfort (indices) modules meet.
  */
 #ifndef EQTUNE_OBJECTIVE_H
 #define EQTUNE_OBJECTIVE_H
 
+#include "eqtune/comfort.h"
 #include "eqtune/envelope.h"
 #include "eqtune/error.h"
 #include "eqtune/model.h"
+#include "eqtune/track.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -20,16 +23,30 @@ typedef enum {
   EQTUNE_OBJECTIVE_PEAK1 = 1,        /* height of peak1 */
   EQTUNE_OBJECTIVE_PEAK2 = 2,        /* height of peak2 */
   EQTUNE_OBJECTIVE_WEIGHTED = 3,     /* w1·peak1 + w2·peak2 */
+  EQTUNE_OBJECTIVE_SPERLING_MAX = 4, /* the worst Sperling Wz over points and speeds (spec §4) */
+  EQTUNE_OBJECTIVE_WB_RMS_MAX = 5,   /* the worst EN 12299 W_b rms, m/s² */
+  EQTUNE_OBJECTIVE_WK_RMS_MAX = 6,   /* the worst ISO 2631-1 W_k rms, m/s² */
   EQTUNE_OBJECTIVE_COUNT
 } eqtune_objective_kind;
 
 typedef struct {
   eqtune_objective_kind kind;
   double weights[2]; /* WEIGHTED only, >= 0 */
+  /* Comfort kinds only (EQTUNE_NEEDS_COMFORT): the track spectrum and the comfort settings,
+   * borrowed for the duration of each call; NULL otherwise. */
+  const eqtune_track_spec *track;
+  const eqtune_comfort_spec *comfort;
 } eqtune_objective_spec;
 
 /* What an objective needs computed for a vehicle (bit set). */
-enum { EQTUNE_NEEDS_ENVELOPE = 1u << 0 };
+enum { EQTUNE_NEEDS_ENVELOPE = 1u << 0, EQTUNE_NEEDS_COMFORT = 1u << 1 };
+
+/* What one evaluation computed: the envelope and its peaks, and with a comfort kind the worst
+ * value of each comfort index over the response points and speeds. */
+typedef struct {
+  const eqtune_objective_result *envelope;
+  const eqtune_comfort_worst *comfort_worst; /* [EQTUNE_COMFORT_INDEX_COUNT] or NULL */
+} eqtune_objective_inputs;
 
 /* The objective kinds, in one table: the problem-file reader, the optimiser, sweeps, reports
  * and the help texts all take their names and values from here (docs/architecture.md: a new
@@ -40,7 +57,7 @@ typedef struct {
   const char *description; /* one line for help texts */
   unsigned needs;          /* EQTUNE_NEEDS_* */
   /* The value for an evaluated vehicle (spec: weights of WEIGHTED). */
-  double (*value)(const eqtune_objective_spec *spec, const eqtune_objective_result *result);
+  double (*value)(const eqtune_objective_spec *spec, const eqtune_objective_inputs *in);
 } eqtune_objective_kind_info;
 
 /* The table entry of `kind`; NULL when out of range. Entries are indexed by kind. */
@@ -50,14 +67,18 @@ const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective
 int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kind);
 const char *eqtune_objective_kind_name(eqtune_objective_kind kind);
 
-/* The value of an objective for an evaluated envelope. A missing peak (reported as null) counts
- * as envelope_max: an optimiser must not be able to win by making a peak disappear into a
- * shoulder of the other one. */
+/* The value of an envelope objective for an evaluated envelope. A missing peak (reported as null)
+ * counts as envelope_max: an optimiser must not be able to win by making a peak disappear into
+ * a shoulder of the other one. A comfort kind needs the comfort evaluation: NAN here (use
+ * eqtune_objective_evaluate). */
 double eqtune_objective_value(const eqtune_objective_spec *spec,
                               const eqtune_objective_result *result);
 
 /* Evaluate a vehicle: build its model, compute the envelope over the analysis band, its peaks,
- * and the objective. `result` may be NULL. Thread-safe (no shared state). */
+ * (comfort kinds: the comfort indices at the analysis' response points, under spec->track at
+ * spec->comfort's speeds) and the objective. `result` (the envelope's) may be NULL.
+ * Thread-safe (no shared state). A comfort kind without spec->track or spec->comfort, or with
+ * no speed, is EQTUNE_EINVAL. */
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle,
                                         const eqtune_analysis *analysis,
                                         const eqtune_objective_spec *spec, double *value,

@@ -57,6 +57,9 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   }
   s->objective.weights[0] = o->weights[0];
   s->objective.weights[1] = o->weights[1];
+  /* the comfort objectives' track and speeds (the reader has checked they are there) */
+  s->objective.track = pb->has_track ? &pb->track : NULL;
+  s->objective.comfort = &pb->comfort;
   s->constraints.min_gap_m = o->min_gap_m;
   s->constraints.balance_tolerance_m = o->balance_tolerance_m;
   s->constraints.total_mass_kg = o->total_mass_kg;

@@ -165,6 +165,9 @@ int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
 void eqtune_cfg_optimize_default(eqtune_optimize_spec *o);
 int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p);
+/* After every section: an objective's needs (a comfort objective: the track and a speed). */
+int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                                     eqtune_problem *p);
 
 /* The track and comfort sections (comfort_section.c), after the vehicle (the comfort speeds
  * fall back on its excitation). _default before reading; _free from eqtune_problem_destroy. */

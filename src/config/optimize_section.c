@@ -287,3 +287,24 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
   o->pareto_points = 15;
 }
 
+
+int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                                     eqtune_problem *p) {
+  eqtune_objective_kind kind;
+  if (!p->optimize.present || !eqtune_objective_kind_from_name(p->optimize.objective, &kind))
+    return 1;
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
+  if (!(k->needs & EQTUNE_NEEDS_COMFORT)) return 1;
+  eqtune_cfg_section opt;
+  char found[96];
+  if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
+  snprintf(found, sizeof found, "\"%s\"", k->name);
+  if (!p->has_track)
+    return eqtune_cfg_sec_fail(&opt, "objective", found,
+                               "a track section (track = { spectrum = \"german_low\"; }) for the "
+                               "comfort objective, or an envelope objective");
+  eqtune_issue is;
+  if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
+    return eqtune_cfg_fail_issue(rd, &is);
+  return 1;
+}

@@ -30,7 +30,8 @@ static const char *const TOP_KEYS[] = {"body",     "bogies",   "equipment", "exc
 typedef int (*section_reader)(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                               eqtune_problem *p);
 static const section_reader READERS[] = {eqtune_cfg_read_vehicle, eqtune_cfg_read_analysis,
-                                         eqtune_cfg_read_optimize, eqtune_cfg_read_comfort};
+                                         eqtune_cfg_read_optimize, eqtune_cfg_read_comfort,
+                                         eqtune_cfg_check_objective_needs};
 
 static int read_problem(const eqtune_cfg_reader *rd, eqtune_problem *p) {
   eqtune_cfg_section top;

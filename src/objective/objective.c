@@ -2,6 +2,8 @@
  * the one evaluation entry point. */
 #include "eqtune/objective.h"
 
+#include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 /* peak1/peak2 as the objectives count them: a missing peak is envelope_max (objective.h). */
@@ -12,20 +14,35 @@ static double peak2_of(const eqtune_objective_result *r) {
   return r->has_peak2 ? r->peak2.value : r->envelope_max;
 }
 
-static double value_envelope_max(const eqtune_objective_spec *s, const eqtune_objective_result *r) {
+static double value_envelope_max(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
   (void)s;
-  return r->envelope_max;
+  return in->envelope->envelope_max;
 }
-static double value_peak1(const eqtune_objective_spec *s, const eqtune_objective_result *r) {
+static double value_peak1(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
   (void)s;
-  return peak1_of(r);
+  return peak1_of(in->envelope);
 }
-static double value_peak2(const eqtune_objective_spec *s, const eqtune_objective_result *r) {
+static double value_peak2(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
   (void)s;
-  return peak2_of(r);
+  return peak2_of(in->envelope);
 }
-static double value_weighted(const eqtune_objective_spec *s, const eqtune_objective_result *r) {
-  return s->weights[0] * peak1_of(r) + s->weights[1] * peak2_of(r);
+static double value_weighted(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  return s->weights[0] * peak1_of(in->envelope) + s->weights[1] * peak2_of(in->envelope);
+}
+static double comfort_worst(const eqtune_objective_inputs *in, eqtune_comfort_index i) {
+  return in->comfort_worst ? in->comfort_worst[i].value : NAN;
+}
+static double value_sperling(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  (void)s;
+  return comfort_worst(in, EQTUNE_COMFORT_SPERLING);
+}
+static double value_wb(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  (void)s;
+  return comfort_worst(in, EQTUNE_COMFORT_WB_RMS);
+}
+static double value_wk(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  (void)s;
+  return comfort_worst(in, EQTUNE_COMFORT_WK_RMS);
 }
 
 static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
@@ -37,6 +54,16 @@ static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
      EQTUNE_NEEDS_ENVELOPE, value_peak2},
     {EQTUNE_OBJECTIVE_WEIGHTED, "weighted", "w1*peak1 + w2*peak2 (optimize.weights = [w1, w2])",
      EQTUNE_NEEDS_ENVELOPE, value_weighted},
+    /* ride comfort (spec §4): the envelope too, so that reports keep the design's peaks */
+    {EQTUNE_OBJECTIVE_SPERLING_MAX, "sperling_max",
+     "the worst Sperling Wz over the response points and comfort speeds (track, comfort sections)",
+     EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_sperling},
+    {EQTUNE_OBJECTIVE_WB_RMS_MAX, "wb_rms_max",
+     "the worst EN 12299 W_b weighted rms acceleration (m/s^2) over points and speeds",
+     EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_wb},
+    {EQTUNE_OBJECTIVE_WK_RMS_MAX, "wk_rms_max",
+     "the worst ISO 2631-1 W_k weighted rms acceleration (m/s^2) over points and speeds",
+     EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_wk},
 };
 
 const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind) {
@@ -59,7 +86,39 @@ const char *eqtune_objective_kind_name(eqtune_objective_kind kind) {
 
 double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_objective_result *r) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
-  return k ? k->value(spec, r) : r->envelope_max;
+  const eqtune_objective_inputs in = {r, NULL};
+  return k ? k->value(spec, &in) : r->envelope_max;
+}
+
+/* The comfort indices of a vehicle at the analysis' response points: the worst of each. */
+static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis *an,
+                                  const eqtune_objective_spec *spec,
+                                  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
+                                  eqtune_error *err) {
+  if (!spec->track || !spec->comfort)
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "optimize.objective: a comfort objective needs a track section and "
+                            "comfort speeds");
+  eqtune_track *track = NULL;
+  eqtune_comfort_ws *ws = NULL;
+  const eqtune_comfort_result *r = NULL;
+  const size_t n = eqtune_response_points(v->body.length_m, an->response_step_m, NULL);
+  double *x = malloc(n * sizeof *x);
+  if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
+  eqtune_response_points(v->body.length_m, an->response_step_m, x);
+  eqtune_status st = eqtune_track_create(spec->track, &track, err);
+  if (st == EQTUNE_OK) {
+    double support[2];
+    eqtune_track_support_n_per_m(track, support);
+    st = eqtune_comfort_ws_create(spec->comfort, &v->excitation, n, x, eqtune_track_psd_cb, track,
+                                  support, &ws, err);
+  }
+  if (st == EQTUNE_OK) st = eqtune_comfort_eval(ws, v, &r, err);
+  if (st == EQTUNE_OK) memcpy(worst, r->worst, sizeof r->worst);
+  eqtune_comfort_ws_destroy(ws);
+  eqtune_track_destroy(track);
+  free(x);
+  return st;
 }
 
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
@@ -76,8 +135,11 @@ eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqt
     st = eqtune_envelope_ws_create(m, an, &ws, err);
     if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, NULL, err);
   }
+  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT];
+  if (st == EQTUNE_OK && (k->needs & EQTUNE_NEEDS_COMFORT)) st = comfort_eval(vehicle, an, spec, worst, err);
   if (st == EQTUNE_OK) {
-    if (value) *value = k->value(spec, &r);
+    const eqtune_objective_inputs in = {&r, (k->needs & EQTUNE_NEEDS_COMFORT) ? worst : NULL};
+    if (value) *value = k->value(spec, &in);
     if (result) *result = r;
   }
   eqtune_envelope_ws_destroy(ws);
