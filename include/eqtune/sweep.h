@@ -41,6 +41,7 @@
 #include "eqtune/envelope.h"
 #include "eqtune/error.h"
 #include "eqtune/model.h"
+#include "eqtune/objective.h"
 #include "eqtune/optimizer.h"
 
 #ifdef __cplusplus
@@ -95,6 +96,10 @@ typedef struct {
   const eqtune_sweep_axis *axes;   /* [axis_count] (copied) */
   size_t at_count;                 /* body positions for eqtune_sweep_at; 0 = none */
   const double *at_m;              /* [at_count], each in [0, L] (copied) */
+  /* An objective of the objective table to evaluate on every row (eqtune_sweep_row.objective;
+   * copied; a comfort kind's track and comfort settings are borrowed and must outlive the
+   * sweep); NULL: none (the row's objective is NaN). */
+  const eqtune_objective_spec *objective;
 } eqtune_sweep_spec;
 
 /* All zero / NULL: fill in vehicle, analysis and the axes. */
@@ -133,6 +138,8 @@ typedef struct {
   eqtune_objective_result result;        /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
   int feasible;                          /* 1 if the row's vehicle satisfies the constraints
                                           * (always 1 without constraints), else 0 */
+  double objective;                      /* the spec's objective (eqtune_objective_evaluate),
+                                          * NaN without one */
 } eqtune_sweep_row;
 
 /* The largest response at one --at position: max over the band grid (not refined) of

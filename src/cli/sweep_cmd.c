@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "cli/mpi_support.h"
+#include "cli/opt_common.h"
 #include "cli/record.h"
 #include "cli/session.h"
 #include "eqtune/sweep.h"
@@ -68,6 +69,7 @@ typedef struct {
   record_table table;
   record_column cols[SWEEP_MAX_COLUMNS];
   char names[2 * 64][64];   /* --at column names */
+  const char *objective;    /* the objective column's name (its kind), NULL without one */
   size_t written;           /* rows written so far */
 } writer;
 
@@ -85,6 +87,7 @@ static void write_header(writer *w, const eqtune_problem *pb) {
     json_begin_array(&w->json);
     for (size_t a = 0; a < na; a++) json_string(&w->json, eqtune_sweep_axis_at(sw, a)->target);
     json_end_array(&w->json);
+    if (w->objective) json_key_string(&w->json, "objective", w->objective);
     json_key(&w->json, "rows");
     json_begin_array_lines(&w->json);
     return;
@@ -111,6 +114,7 @@ static void write_header(writer *w, const eqtune_problem *pb) {
     w->cols[c++] = (record_column){w->names[2 * k], "%.6e", 0, 13};
     w->cols[c++] = (record_column){w->names[2 * k + 1], "%.4f", 0, 9};
   }
+  if (w->objective) w->cols[c++] = (record_column){w->objective, "%.6e", 0, 13};
   if (!csv) {
     const eqtune_quantity q = pb->analysis.quantity;
     fprintf(f, "# eqtune sweep %s: %zu rows (grid ", pb->path, eqtune_sweep_row_count(sw));
@@ -141,6 +145,7 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
       json_key_number(j, "envelope_max", res->envelope_max);
       json_write_peak_pair(j, res);
       json_key_bool(j, "feasible", r->feasible);
+      if (w->objective) json_key_number(j, "objective", r->objective);
       if (nat) {
         json_key(j, "at");
         json_begin_array(j);
@@ -171,6 +176,7 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
         record_number(t, ra[k].max);
         record_number(t, ra[k].frequency_Hz);
       }
+      if (w->objective) record_number(t, r->objective);
       record_end_row(t);
     }
     w->written++;
@@ -208,6 +214,8 @@ typedef struct {
   size_t at_count;
   eqtune_sweep *sweep;
   int threads;              /* resolved */
+  int has_objective;
+  eqtune_objective_spec objective;
 } sweep_job;
 
 static void job_free(sweep_job *j) {
@@ -256,6 +264,15 @@ static int prepare(session *s, sweep_job *j) {
   spec.axes = j->axes;
   spec.at_count = j->at_count;
   spec.at_m = j->at;
+  /* with an optimize section, the row's objective too (any kind of the objective table) */
+  if (pb->optimize.present) {
+    eqtune_optimizer_settings set;
+    const int rc = opt_settings_from_problem(pb, &set);
+    if (rc) return rc;
+    j->objective = set.objective;
+    j->has_objective = 1;
+    spec.objective = &j->objective;
+  }
   const eqtune_status st = eqtune_sweep_create(&spec, &j->sweep, &err);
   if (st != EQTUNE_OK) {
     error_msg("%s: eqtune sweep: --vary: %s", pb->path, err.msg);
@@ -485,6 +502,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
     w.o.mem = d->f;
     w.format = s->opt.format;
     w.sweep = sw;
+    w.objective = j->has_objective ? eqtune_objective_kind_name(j->objective.kind) : NULL;
     s->progress.what = "sweep, row";
     clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
     write_header(&w, s->problem);

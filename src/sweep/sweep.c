@@ -192,6 +192,8 @@ struct eqtune_sweep {
   double *at_m;                /* [at_count] */
   size_t grid_count;
   double *grid_Hz;             /* the band grid, for the --at maxima */
+  int has_objective;
+  eqtune_objective_spec objective;
 };
 
 eqtune_sweep_spec eqtune_sweep_spec_default(void) {
@@ -381,6 +383,14 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
     eqtune_band_grid(sw->analysis.band_Hz, sw->analysis.step_Hz, sw->grid_Hz);
   }
 
+  if (spec->objective) {
+    if (!eqtune_objective_kind_info_of(spec->objective->kind)) {
+      st = eqtune_error_set(err, EQTUNE_EINVAL, "sweep: unknown objective kind %d", (int)spec->objective->kind);
+      goto fail;
+    }
+    sw->has_objective = 1;
+    sw->objective = *spec->objective;
+  }
   /* constraints: a deep copy (keep-out zones are borrowed by the spec type) */
   if (spec->constraints) {
     sw->has_constraints = 1;
@@ -474,10 +484,16 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
   eqtune_envelope_ws *ws = NULL;
   eqtune_solver *solver = NULL;
   eqtune_objective_result r;
-  /* the steps of eqtune_objective_evaluate, keeping the model for the --at solver */
+  /* the steps of eqtune_objective_evaluate, keeping the model for the --at solver; with an
+   * objective, eqtune_objective_evaluate itself (its kind may need more than the envelope) */
   eqtune_status st = eqtune_model_create(&v, &m, &e);
-  if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(m, &sw->analysis, &ws, &e);
-  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, NULL, &e);
+  row->objective = NAN;
+  if (st == EQTUNE_OK && sw->has_objective)
+    st = eqtune_objective_evaluate(&v, &sw->analysis, &sw->objective, &row->objective, &r, &e);
+  else if (st == EQTUNE_OK) {
+    st = eqtune_envelope_ws_create(m, &sw->analysis, &ws, &e);
+    if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, NULL, &e);
+  }
   if (st == EQTUNE_OK) {
     row->result = r;
     row->feasible = 1;
