@@ -147,20 +147,41 @@ static void write_csv(output *o, const eqtune_comfort_result *r) {
   record_end(&t);
 }
 
+/* A verdict where a standard gives one (only in the table, for people):
+ *  - Sperling Wz, ride quality: 1 very good, 2 good, 3 satisfactory, 4 acceptable for running,
+ *    4.5 not acceptable, 5 dangerous (Sperling; as in UIC 513 background and GB 5599), split at
+ *    the midpoints between the grades;
+ *  - W_k rms, ISO 2631-1:1997 Annex C.2.3 comfort reactions: < 0.315 m/s² not uncomfortable,
+ *    0.315-0.63 a little, 0.5-1 fairly, 0.8-1.6 uncomfortable, 1.25-2.5 very, > 2 extremely
+ *    (overlapping bands: the lower grade until the next band's midpoint);
+ *  - a_rms and W_b rms: none (EN 12299's comfort indices are statistics over 5 minutes of
+ *    running, not one spectral rms). */
+static const char *verdict(eqtune_comfort_index i, double v) {
+  if (i == EQTUNE_COMFORT_SPERLING)
+    return v < 1.5 ? "very good" : v < 2.5 ? "good" : v < 3.5 ? "satisfactory"
+         : v < 4.25 ? "acceptable" : v < 4.75 ? "not acceptable" : "dangerous";
+  if (i == EQTUNE_COMFORT_WK_RMS)
+    return v < 0.315 ? "not uncomfortable" : v < 0.5 ? "a little uncomfortable"
+         : v < 0.9 ? "fairly uncomfortable" : v < 1.4 ? "uncomfortable"
+         : v < 2.25 ? "very uncomfortable" : "extremely uncomfortable";
+  return "";
+}
+
 /* Table for people: per speed the worst seat of each index and the value at the response
- * point nearest the body centre; then the worst over speeds. */
+ * point nearest the body centre, with a verdict where a standard gives one; then the worst
+ * over speeds. */
 static void write_table(output *o, const char *spectrum, double length_m,
                         const eqtune_comfort_result *r) {
   static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"index", NULL, 1, 12},
                                        {"worst", "%.5g", 0, 10},   {"at_m", "%.3f", 0, 8},
-                                       {"centre", "%.5g", 0, 10}};
+                                       {"centre", "%.5g", 0, 10}, {"verdict (worst)", NULL, 1, 0}};
   size_t kc = 0;
   for (size_t k = 1; k < r->point_count; k++)
     if (fabs(r->points_m[k] - 0.5 * length_m) < fabs(r->points_m[kc] - 0.5 * length_m)) kc = k;
   fprintf(o->mem, "# ride comfort, track spectrum %s; centre = x %.3f m\n", spectrum,
           r->points_m[kc]);
   record_table t;
-  record_begin(&t, o, FORMAT_TABLE, 5, cols, 0);
+  record_begin(&t, o, FORMAT_TABLE, 6, cols, 0);
   for (size_t s = 0; s < r->speed_count; s++)
     for (int i = 0; i < NI; i++) {
       const eqtune_comfort_worst *x = &r->per_speed[s * NI + (size_t)i];
@@ -169,18 +190,21 @@ static void write_table(output *o, const char *spectrum, double length_m,
       record_number(&t, x->value);
       record_number(&t, x->position_m);
       record_number(&t, eqtune_comfort_value(r, s, (eqtune_comfort_index)i, kc));
+      record_text(&t, verdict((eqtune_comfort_index)i, x->value));
       record_end_row(&t);
     }
   record_end(&t);
   fputs("# worst over speeds\n", o->mem);
   static const record_column wcols[] = {{"index", NULL, 1, 12}, {"worst", "%.5g", 0, 10},
-                                        {"at_m", "%.3f", 0, 8}, {"speed_kmh", "%.1f", 0, 9}};
-  record_begin(&t, o, FORMAT_TABLE, 4, wcols, 0);
+                                        {"at_m", "%.3f", 0, 8}, {"speed_kmh", "%.1f", 0, 9},
+                                        {"verdict", NULL, 1, 0}};
+  record_begin(&t, o, FORMAT_TABLE, 5, wcols, 0);
   for (int i = 0; i < NI; i++) {
     record_text(&t, eqtune_comfort_index_name((eqtune_comfort_index)i));
     record_number(&t, r->worst[i].value);
     record_number(&t, r->worst[i].position_m);
     record_number(&t, r->worst[i].speed_kmh);
+    record_text(&t, verdict((eqtune_comfort_index)i, r->worst[i].value));
     record_end_row(&t);
   }
   record_end(&t);
