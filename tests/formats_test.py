@@ -112,6 +112,19 @@ def main():
                 check(all(set(p["design"]) == {TARGET, TARGET2} for p in doc["front"]) and doc["front"],
                       "pareto json: front designs keyed by the targets")
                 check(TARGET in rows[0] and TARGET2 in rows[0], "pareto csv: the targets are header fields (%s)" % rows[0])
+        # comfort: the spec's JSON and a CSV row per speed and point
+        comfort = os.path.abspath(os.path.join(src, "problems", "paper-comfort.cfg"))
+        for fmt in ("csv", "json"):
+            rc, out, err = run(exe, "comfort", comfort, "--format", fmt, "--speeds", "250,300",
+                               "--set", "analysis.response_step_m=2.5")
+            check(rc == 0, "comfort %s: exit 0 (%s)" % (fmt, err.strip()))
+            if fmt == "csv":
+                rows = check_csv("comfort", out)
+                check(len(rows) == 1 + 2 * 11, "comfort csv: a record per speed and point (%d)" % len(rows))
+            else:
+                doc = check_json("comfort", out)
+                check(doc is not None and [r["speed_kmh"] for r in doc["results"]] == [250, 300],
+                      "comfort json: one result per speed, in order")
         # sweep: a varied target with a comma and blanks
         for fmt in ("csv", "json"):
             rc, out, err = run(exe, "sweep", cfg, "--format", fmt, "--vary", TARGET + "=800,1200",

@@ -10,7 +10,7 @@
 
 #include "cli/report.h"
 
-const char *const OPT_ALGORITHM_HELP =
+static const char *const OPT_ALGORITHM_HELP =
     "  --report DIR           also write a report: JSON, CSV of the envelopes before and after,\n"
     "                         SVG plots of the envelopes and of the layout\n"
     "\nAlgorithms (optimize.algorithm.global / .local): any NLopt derivative-free algorithm by\n"
@@ -23,6 +23,15 @@ const char *const OPT_ALGORITHM_HELP =
     "(optimize.algorithm.seed): the same file gives the same output. Ctrl-C stops and reports\n"
     "the best design so far, marked interrupted (exit status 1).\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
+
+const char *opt_extra_help(char *buf, size_t size) {
+  size_t used = (size_t)snprintf(buf, size, "%s\nObjectives (optimize.objective):\n", OPT_ALGORITHM_HELP);
+  for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT && used < size; k++) {
+    const eqtune_objective_kind_info *info = eqtune_objective_kind_info_of((eqtune_objective_kind)k);
+    used += (size_t)snprintf(buf + used, size - used, "  %-14s %s\n", info->name, info->description);
+  }
+  return buf;
+}
 
 static int opt_progress_cb(void *user, size_t evaluations, double best) {
   opt_progress *p = user;

@@ -23,8 +23,9 @@ typedef struct {
   opt_progress progress;
 } opt_session;
 
-/* The algorithm help shared by optimize, tune, pareto (their --help). */
-extern const char *const OPT_ALGORITHM_HELP;
+/* The help shared by optimize, tune, pareto (their --help): the --report option, the
+ * algorithms, and the objectives listed from the objective table. Writes into buf. */
+const char *opt_extra_help(char *buf, size_t size);
 
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */

@@ -14,7 +14,8 @@ static const command_info OPTIMIZE_INFO = {
 
 int cmd_optimize(int argc, char **argv) {
   command_info ci = OPTIMIZE_INFO;
-  ci.extra_help = OPT_ALGORITHM_HELP;
+  char help[4096];
+  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &ci, 0);
   if (rc >= 0) {

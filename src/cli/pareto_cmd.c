@@ -28,7 +28,8 @@ static double peak_or_max(const eqtune_objective_result *r, int which) {
 
 int cmd_pareto(int argc, char **argv) {
   command_info ci = PARETO_INFO;
-  ci.extra_help = OPT_ALGORITHM_HELP;
+  char help[4096];
+  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &ci, 0);
   if (rc >= 0) {

@@ -72,7 +72,8 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
 
 int cmd_tune(int argc, char **argv) {
   command_info ci = TUNE_INFO;
-  ci.extra_help = OPT_ALGORITHM_HELP;
+  char help[4096];
+  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &ci, 1);
   if (rc >= 0) {

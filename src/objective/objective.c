@@ -56,7 +56,7 @@ static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
      EQTUNE_NEEDS_ENVELOPE, value_weighted},
     /* ride comfort (spec §4): the envelope too, so that reports keep the design's peaks */
     {EQTUNE_OBJECTIVE_SPERLING_MAX, "sperling_max",
-     "the worst Sperling Wz over the response points and comfort speeds (track, comfort sections)",
+     "the worst Sperling Wz over points and comfort speeds (needs track, comfort)",
      EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_sperling},
     {EQTUNE_OBJECTIVE_WB_RMS_MAX, "wb_rms_max",
      "the worst EN 12299 W_b weighted rms acceleration (m/s^2) over points and speeds",
