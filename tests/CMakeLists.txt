@@ -35,6 +35,9 @@ endif()
 # fe module
 eqtune_unit_test(test_fe)
 
+# the adaptive band scan against a fine grid (issue 8)
+eqtune_unit_test(test_scan)
+
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)

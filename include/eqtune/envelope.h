@@ -14,15 +14,34 @@
 extern "C" {
 #endif
 
+/* How eqtune_objective_eval finds the envelope's peaks (docs/model.md §3.1). */
+typedef enum {
+  /* Samples spaced by the narrowest possible resonance (a fraction of f·η_min(f), the modal
+   * strain-energy bound on the half-power width, capped by the running-speed delays), bisected
+   * where the samples suggest a hidden extremum; independent of step_Hz except for the floor
+   * of the spacing. The default: ~10x fewer envelope evaluations than the grid. */
+  EQTUNE_SCAN_ADAPTIVE = 0,
+  /* Every frequency of the step_Hz band grid (the behaviour before issue 8, bit for bit). */
+  EQTUNE_SCAN_GRID = 1,
+  EQTUNE_SCAN_COUNT
+} eqtune_scan;
+
+/* "adaptive", "grid"; NULL when out of range. */
+const char *eqtune_scan_name(eqtune_scan scan);
+/* The inverse; returns 0 when the name is unknown. */
+int eqtune_scan_from_name(const char *name, eqtune_scan *scan);
+
 typedef struct {
   double band_Hz[2];      /* 0 < band_Hz[0] < band_Hz[1] */
   double step_Hz;         /* > 0, at most the band width */
   double response_step_m; /* > 0, at most the body length */
   eqtune_quantity quantity;
   double min_prominence;  /* >= 0, fraction of envelope_max */
+  eqtune_scan scan;       /* how eqtune_objective_eval samples the band (envelope and frf
+                           * output, eqtune_envelope_compute, always use the step_Hz grid) */
 } eqtune_analysis;
 
-/* band 3–25 Hz, 0.01 Hz, 0.1 m, displacement, min_prominence 0. */
+/* band 3–25 Hz, 0.01 Hz, 0.1 m, displacement, min_prominence 0, adaptive scan. */
 eqtune_analysis eqtune_analysis_default(void);
 
 /* Returns 1 if valid for a body of the given length, else 0 and fills `issue` (keys
@@ -53,6 +72,8 @@ typedef struct {
   int has_peak1, has_peak2;    /* 0 when the peak does not exist (reported as null) */
   eqtune_peak peak1, peak2;    /* the two most prominent peaks, peak1 the lower frequency */
   size_t peak_count;           /* all peaks kept after the prominence filter */
+  size_t evaluations;          /* envelope evaluations E(f) this result took (scan, peak and
+                                * valley refinement): the cost measure of the scan */
 } eqtune_objective_result;
 
 typedef struct eqtune_envelope_ws eqtune_envelope_ws;
@@ -92,9 +113,10 @@ eqtune_status eqtune_envelope_compute(eqtune_envelope_ws *ws, const double **fre
 eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double *frequency_Hz,
                                  double *value, double *position_m, eqtune_error *err);
 
-/* Envelope over the band, then its peaks refined to 1e-4 Hz, prominences, peak1/peak2 and
- * envelope_max. `peaks` (borrowed, valid until the next call on ws) lists every kept peak in
- * ascending frequency; either pointer may be NULL. */
+/* Envelope over the band (sampled as analysis.scan says), then its peaks refined to 1e-4 Hz,
+ * prominences, peak1/peak2 and envelope_max. `peaks` (borrowed, valid until the next call on
+ * ws) lists every kept peak in ascending frequency; either pointer may be NULL. After an
+ * adaptive scan the envelope arrays of eqtune_envelope_compute are not touched. */
 eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *result,
                                     const eqtune_peak **peaks, eqtune_error *err);
 

@@ -5,6 +5,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "eqtune/envelope.h"
 #include "util/format.h"
@@ -22,7 +23,23 @@ eqtune_analysis eqtune_analysis_default(void) {
   a.response_step_m = 0.1;
   a.quantity = EQTUNE_QUANTITY_DISPLACEMENT;
   a.min_prominence = 0.0;
+  a.scan = EQTUNE_SCAN_ADAPTIVE;
   return a;
+}
+
+static const char *const SCAN_NAMES[EQTUNE_SCAN_COUNT] = {"adaptive", "grid"};
+
+const char *eqtune_scan_name(eqtune_scan scan) {
+  return (unsigned)scan < EQTUNE_SCAN_COUNT ? SCAN_NAMES[scan] : NULL;
+}
+
+int eqtune_scan_from_name(const char *name, eqtune_scan *scan) {
+  for (int k = 0; name && k < EQTUNE_SCAN_COUNT; k++)
+    if (strcmp(name, SCAN_NAMES[k]) == 0) {
+      if (scan) *scan = (eqtune_scan)k;
+      return 1;
+    }
+  return 0;
 }
 
 static int issue(eqtune_issue *out, const char *key, const char *found, const char *expected) {
@@ -84,6 +101,10 @@ int eqtune_analysis_check(const eqtune_analysis *a, double body_length_m, eqtune
     snprintf(found, sizeof found, "quantity %d", (int)a->quantity);
     return issue(out, "analysis.quantity", found,
                  "one of \"displacement\", \"velocity\", \"acceleration\"");
+  }
+  if ((unsigned)a->scan >= EQTUNE_SCAN_COUNT) {
+    snprintf(found, sizeof found, "scan %d", (int)a->scan);
+    return issue(out, "analysis.scan", found, "one of \"adaptive\", \"grid\"");
   }
   /* A fraction of envelope_max: above 1 it would drop every peak, which is never meant. */
   if (!(isfinite(a->min_prominence) && a->min_prominence >= 0.0 && a->min_prominence <= 1.0))

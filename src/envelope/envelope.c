@@ -42,6 +42,10 @@ void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws) {
   free(ws->valley);
   free(ws->peaks);
   free(ws->peak_index);
+  free(ws->scan);
+  free(ws->scan_f);
+  free(ws->scan_value);
+  free(ws->scan_position);
   free(ws);
 }
 
@@ -78,6 +82,7 @@ eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model, const eqtu
   ws->grid_Hz = malloc(ws->grid_count * sizeof *ws->grid_Hz);
   ws->value = malloc(ws->grid_count * sizeof *ws->value);
   ws->position_m = malloc(ws->grid_count * sizeof *ws->position_m);
+  ws->scratch_count = ws->grid_count;
   ws->work = malloc(ws->grid_count * sizeof *ws->work);
   ws->valley = malloc(ws->grid_count * sizeof *ws->valley);
   ws->peaks = malloc((ws->grid_count / 2 + 1) * sizeof *ws->peaks);

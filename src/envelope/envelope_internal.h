@@ -13,13 +13,27 @@ struct eqtune_envelope_ws {
   double *grid_Hz;
   double *value;      /* [grid_count] E(f_i) */
   double *position_m; /* [grid_count] */
-  double *work;       /* [grid_count] scratch for prominence */
-  double *valley;     /* [grid_count] refined minima by grid index, scratch */
-  eqtune_peak *peaks; /* [grid_count / 2 + 1] */
-  size_t *peak_index; /* grid index of each peak */
+  /* scratch of the peak search, indexed like the samples it runs on (the band grid or the
+   * adaptive scan's samples); sized for `scratch_count` samples, grown on demand */
+  size_t scratch_count;
+  double *work;       /* [scratch_count] heights for prominence */
+  double *valley;     /* [scratch_count] refined minima by sample index */
+  eqtune_peak *peaks; /* [scratch_count / 2 + 1] */
+  size_t *peak_index; /* sample index of each peak */
   size_t peak_count;
+  /* the adaptive scan's samples (EQTUNE_SCAN_ADAPTIVE), grown on demand and kept between
+   * evaluations so that an optimiser's calls do not allocate */
+  size_t scan_capacity;
+  struct eqtune_scan_sample *scan; /* [scan_capacity] */
+  double *scan_f, *scan_value, *scan_position; /* [scan_capacity] the samples, sorted by f */
+  size_t evaluations; /* envelope evaluations since the objective evaluation started */
   eqtune_progress_fn progress;
   void *progress_user;
+};
+
+/* One envelope sample of the adaptive scan. */
+struct eqtune_scan_sample {
+  double f, value, position;
 };
 
 /* E(f) and its position at one frequency. */

@@ -1,7 +1,9 @@
-/* Peaks of the envelope: detection on the band grid, refinement to 1e-4 Hz, topographic
- * prominence, and the objective evaluation (interface spec §1, "Peaks", "envelope_max"). */
+/* Peaks of the envelope: sampling of the band (the step_Hz grid or the adaptive scan),
+ * refinement to 1e-4 Hz, topographic prominence, and the objective evaluation (interface spec
+ * §1, "Peaks", "envelope_max"; docs/model.md §3 and §3.1). */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "envelope/envelope_internal.h"
 
@@ -9,25 +11,71 @@
  * absolute tolerance in ~15–25 evaluations, so we ask for 100x better at little cost. */
 static const double PEAK_TOL_HZ = 1e-6;
 
+/* ---- the adaptive scan's constants (docs/model.md §3.1 gives the reasoning) ---------------- */
+
+/* Initial spacing as a fraction of f·η_min(f), the narrowest half-power width any resonance
+ * can have. At 1.0 a resonance of exactly that width still gets two samples within its
+ * half-power band (one on each side, both above 1/√2 of the peak) and so shows as a local
+ * maximum of the samples; the bisection below takes care of peaks that sit on a shoulder. */
+static const double SCAN_ALPHA = 1.0;
+/* With a running speed the input is a sum of wheelset terms e^{−iωτ_w}: it is modulated with
+ * period 1/τ_max in f (τ_max the lead-to-trailing wheelset delay). At most this fraction of a
+ * period between samples, so that every lobe between two interference minima gets samples. */
+static const double SCAN_DELAY_FRACTION = 0.125;
+/* No spacing wider than this (Hz), whatever the damping: heavily damped vehicles still get a
+ * few dozen samples over a 22 Hz band. */
+static const double SCAN_MAX_SPACING_HZ = 0.5;
+/* The floor on the loss factor the spacing assumes: an undamped body (η = 0) or undamped
+ * mounts would otherwise ask for a zero spacing. Below this the spacing is that of
+ * η = 1e-3, or step_Hz when that is finer: the scan is then at least as dense as the grid. */
+static const double SCAN_ETA_FLOOR = 1e-3;
+/* Bisection of intervals that may hide an extremum stops at this fraction of the local
+ * initial spacing (two halvings). */
+static const double SCAN_REFINE_FRACTION = 0.25;
+/* Intervals where the maximising response point changes are bisected down to this fraction of
+ * the local spacing: the kink is located to within it, so that a peak of the curve on one side
+ * just before the other takes over shows as a fall of the samples into the kink. */
+static const double SCAN_KINK_FRACTION = 1.0 / 64.0;
+/* More samples than this is a problem file that should use the grid (a walking-pace speed
+ * with a fine band): refuse rather than allocate without bound. */
+static const double SCAN_MAX_SAMPLES = 4e6;
+
+typedef struct eqtune_scan_sample sample;
+
+/* The samples the peak search runs on: the band grid or the adaptive scan's. */
 typedef struct {
-  double f, value, position;
-} sample;
+  size_t n;
+  const double *f, *E, *pos;
+} samples;
 
 static eqtune_status eval(eqtune_envelope_ws *ws, double f, sample *s, eqtune_error *err) {
   s->f = f;
+  ws->evaluations++;
   return eqtune_envelope_point(ws, f, &s->value, &s->position, err);
 }
 
-/* Maximise (sign = +1) or minimise (sign = −1) E on [a, b] around the grid extremum `best`
- * (a < best.f < b) by Brent's minimisation of −sign·E (golden section with parabolic steps;
+/* Maximise (sign = +1) or minimise (sign = −1) E on [a, b] around the sampled extremum `best`
+ * (a <= best.f <= b) by Brent's minimisation of −sign·E (golden section with parabolic steps;
  * R. P. Brent, Algorithms for Minimization without Derivatives, 1973, ch. 5). E is continuous
  * but has kinks where the maximising response point changes; Brent's method falls back to
- * golden-section steps there. The result is never worse than the grid value. */
+ * golden-section steps there. The result is never worse than the sampled value.
+ * `lo`, `hi` (may be NULL): the samples at a and b. The grid passes NULL (the original start:
+ * a golden-section first step). The adaptive scan's brackets are up to ~0.5 Hz wide, so it
+ * starts Brent with the parabola through the three samples it already has: the state
+ * (x, w, v) = (best, better end, other end) with the last two steps as long as the bracket,
+ * which is a valid Brent state and saves the first few golden steps. */
 static eqtune_status refine_extremum(eqtune_envelope_ws *ws, double a, double b, double sign,
-                                     sample *best, eqtune_error *err) {
+                                     sample *best, const sample *lo, const sample *hi,
+                                     eqtune_error *err) {
   const double golden = 0.3819660112501051;
   sample x = *best, w = *best, v = *best, u;
   double d = 0.0, e = 0.0;
+  if (lo && hi && lo->f < x.f && x.f < hi->f) {
+    const int lo_better = sign * lo->value >= sign * hi->value;
+    w = lo_better ? *lo : *hi;
+    v = lo_better ? *hi : *lo;
+    d = e = b - a;
+  }
   for (int iter = 0; iter < 100; iter++) {
     const double m = 0.5 * (a + b);
     const double tol = PEAK_TOL_HZ + 1e-12 * fabs(x.f), tol2 = 2.0 * tol;
@@ -74,17 +122,36 @@ static eqtune_status refine_extremum(eqtune_envelope_ws *ws, double a, double b,
   return EQTUNE_OK;
 }
 
-/* The lowest envelope value near grid index j, refined between the neighbouring grid points
- * (at a band edge, between the edge and its neighbour: the minimum may be the edge itself).
- * Valleys are often kinks where the maximising point changes, so the grid value can sit well
- * above the true minimum. `valley` caches refined minima by grid index (NAN = not yet). */
-static eqtune_status valley_value(eqtune_envelope_ws *ws, size_t j, double *valley, double *out,
-                                  eqtune_error *err) {
-  const size_t n = ws->grid_count;
+/* Scratch arrays of the peak search for `n` samples. */
+static eqtune_status ensure_scratch(eqtune_envelope_ws *ws, size_t n, eqtune_error *err) {
+  if (n <= ws->scratch_count) return EQTUNE_OK;
+  double *work = realloc(ws->work, n * sizeof *work);
+  if (work) ws->work = work;
+  double *valley = realloc(ws->valley, n * sizeof *valley);
+  if (valley) ws->valley = valley;
+  eqtune_peak *peaks = realloc(ws->peaks, (n / 2 + 1) * sizeof *peaks);
+  if (peaks) ws->peaks = peaks;
+  size_t *index = realloc(ws->peak_index, (n / 2 + 1) * sizeof *index);
+  if (index) ws->peak_index = index;
+  if (!work || !valley || !peaks || !index)
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
+  ws->scratch_count = n;
+  return EQTUNE_OK;
+}
+
+/* The lowest envelope value near sample j, refined between the neighbouring samples (at a band
+ * edge, between the edge and its neighbour: the minimum may be the edge itself). Valleys are
+ * often kinks where the maximising point changes, so the sampled value can sit well above the
+ * true minimum. `valley` caches refined minima by sample index (NAN = not yet). */
+static eqtune_status valley_value(eqtune_envelope_ws *ws, const samples *S, size_t j,
+                                  int seeded, double *valley, double *out, eqtune_error *err) {
+  const size_t n = S->n;
   if (isnan(valley[j])) {
-    sample low = {ws->grid_Hz[j], ws->value[j], ws->position_m[j]};
-    const double a = ws->grid_Hz[j > 0 ? j - 1 : 0], b = ws->grid_Hz[j + 1 < n ? j + 1 : n - 1];
-    eqtune_status st = refine_extremum(ws, a, b, -1.0, &low, err);
+    sample low = {S->f[j], S->E[j], S->pos[j]};
+    const size_t ja = j > 0 ? j - 1 : 0, jb = j + 1 < n ? j + 1 : n - 1;
+    const sample lo = {S->f[ja], S->E[ja], S->pos[ja]}, hi = {S->f[jb], S->E[jb], S->pos[jb]};
+    eqtune_status st = refine_extremum(ws, S->f[ja], S->f[jb], -1.0, &low, seeded ? &lo : NULL,
+                                       seeded ? &hi : NULL, err);
     if (st != EQTUNE_OK) return st;
     valley[j] = low.value;
   }
@@ -92,71 +159,301 @@ static eqtune_status valley_value(eqtune_envelope_ws *ws, size_t j, double *vall
   return EQTUNE_OK;
 }
 
+/* How far below sample j (a local minimum of the samples) the envelope can reach between its
+ * neighbours if it is convex there (valleys are: each |H(x_k, f)| is smooth and the maximum
+ * over k only adds convex kinks): the secant through the left neighbour and j, extended over
+ * the right interval, bounds it from below, and vice versa. At a band edge, with one
+ * neighbour, the drop to that neighbour mirrored. */
+static double valley_lower_bound(const double *f, const double *h, size_t n, size_t j) {
+  if (j == 0) return h[0] - (h[1] - h[0]);
+  if (j + 1 >= n) return h[j] - (h[j - 1] - h[j]);
+  const double wl = f[j] - f[j - 1], wr = f[j + 1] - f[j];
+  return h[j] - fmax((h[j - 1] - h[j]) * wr / wl, (h[j + 1] - h[j]) * wl / wr);
+}
+
+/* The lowest point on one side of a peak, samples j in [from, to] (the walk from the peak up
+ * to the first sample above it, or the band edge). Grid: the lowest sample, refined (the
+ * original rule; on a 0.01 Hz grid the sample nearest the true minimum is nearly always the
+ * lowest). Adaptive: samples are up to ~0.5 Hz apart, so a basin whose lowest sample is
+ * higher may still hold the lowest point: every sampled local minimum whose lower bound is
+ * below the best refined minimum so far is refined too (branch and bound). */
+static eqtune_status side_low(eqtune_envelope_ws *ws, const samples *S, const double *h,
+                              size_t from, size_t to, size_t lowest, int adaptive,
+                              double *valley, double *out, eqtune_error *err) {
+  eqtune_status st = valley_value(ws, S, lowest, adaptive, valley, out, err);
+  if (st != EQTUNE_OK || !adaptive) return st;
+  const size_t n = S->n;
+  for (size_t j = from; j <= to; j++) {
+    if (j == lowest) continue;
+    const int local_min = (j == 0 || h[j] <= h[j - 1]) && (j + 1 >= n || h[j] <= h[j + 1]);
+    if (!local_min || valley_lower_bound(S->f, h, n, j) >= *out) continue;
+    double v;
+    if ((st = valley_value(ws, S, j, 1, valley, &v, err)) != EQTUNE_OK) return st;
+    if (v < *out) *out = v;
+  }
+  return EQTUNE_OK;
+}
+
 /* Topographic prominence of each peak within the band: its height above the higher of the two
  * lowest points reached, on either side, before E rises above the peak (or the band edge).
  * "Rises above" compares with the refined heights of the other peaks. */
-static eqtune_status prominences(eqtune_envelope_ws *ws, eqtune_error *err) {
-  const size_t n = ws->grid_count;
+static eqtune_status prominences(eqtune_envelope_ws *ws, const samples *S, int adaptive,
+                                 eqtune_error *err) {
+  const size_t n = S->n;
   double *h = ws->work;
-  for (size_t i = 0; i < n; i++) h[i] = ws->value[i];
+  for (size_t i = 0; i < n; i++) h[i] = S->E[i];
   for (size_t p = 0; p < ws->peak_count; p++) h[ws->peak_index[p]] = ws->peaks[p].value;
   double *valley = ws->valley;
   for (size_t i = 0; i < n; i++) valley[i] = NAN;
   for (size_t p = 0; p < ws->peak_count; p++) {
     const size_t ip = ws->peak_index[p];
     const double top = ws->peaks[p].value;
-    size_t jl = ip, jr = ip;
+    size_t jl = ip, jr = ip, left_end = 0, right_end = n - 1;
     for (size_t j = ip; j-- > 0;) {
-      if (h[j] > top) break;
+      if (h[j] > top) { left_end = j + 1; break; }
       if (h[j] < h[jl]) jl = j;
     }
     for (size_t j = ip + 1; j < n; j++) {
-      if (h[j] > top) break;
+      if (h[j] > top) { right_end = j - 1; break; }
       if (h[j] < h[jr]) jr = j;
     }
     double low_left = top, low_right = top;
     eqtune_status st;
-    if (jl != ip && (st = valley_value(ws, jl, valley, &low_left, err)) != EQTUNE_OK) return st;
-    if (jr != ip && (st = valley_value(ws, jr, valley, &low_right, err)) != EQTUNE_OK) return st;
+    if (jl != ip &&
+        (st = side_low(ws, S, h, left_end, ip - 1, jl, adaptive, valley, &low_left, err)) != EQTUNE_OK)
+      return st;
+    if (jr != ip &&
+        (st = side_low(ws, S, h, ip + 1, right_end, jr, adaptive, valley, &low_right, err)) != EQTUNE_OK)
+      return st;
     ws->peaks[p].prominence = top - fmax(low_left, low_right);
   }
   return EQTUNE_OK;
 }
 
-eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *res,
-                                    const eqtune_peak **peaks_out, eqtune_error *err) {
-  eqtune_status st = eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, err);
-  if (st != EQTUNE_OK) return st;
-  const size_t n = ws->grid_count;
-  const double *E = ws->value;
+/* Interior local maxima of the samples, each refined between its neighbours; a plateau counts
+ * once, refined over its whole extent. */
+static eqtune_status find_peaks(eqtune_envelope_ws *ws, const samples *S, int seeded,
+                                eqtune_error *err) {
+  const size_t n = S->n;
+  const double *E = S->E;
   ws->peak_count = 0;
-
-  /* Interior local maxima of the grid envelope; a plateau counts once, refined over its whole
-   * extent. */
   for (size_t i = 1; i + 1 < n;) {
     if (!(E[i] > E[i - 1])) { i++; continue; }
     size_t j = i;
     while (j + 1 < n && E[j + 1] == E[i]) j++;
     if (j + 1 < n && E[j + 1] < E[i]) {
-      sample best = {ws->grid_Hz[i], E[i], ws->position_m[i]};
-      if ((st = refine_extremum(ws, ws->grid_Hz[i - 1], ws->grid_Hz[j + 1], 1.0, &best, err)) != EQTUNE_OK)
-        return st;
+      sample best = {S->f[i], E[i], S->pos[i]};
+      const sample lo = {S->f[i - 1], E[i - 1], S->pos[i - 1]};
+      const sample hi = {S->f[j + 1], E[j + 1], S->pos[j + 1]};
+      eqtune_status st = refine_extremum(ws, S->f[i - 1], S->f[j + 1], 1.0, &best,
+                                         seeded && j == i ? &lo : NULL,
+                                         seeded && j == i ? &hi : NULL, err);
+      if (st != EQTUNE_OK) return st;
       ws->peak_index[ws->peak_count] = i;
       ws->peaks[ws->peak_count++] =
           (eqtune_peak){.frequency_Hz = best.f, .value = best.value, .position_m = best.position};
     }
     i = j + 1;
   }
-  if ((st = prominences(ws, err)) != EQTUNE_OK) return st;
+  return EQTUNE_OK;
+}
+
+/* ---- the adaptive scan ---------------------------------------------------------------------- */
+
+/* The spacing rule's ingredients for one vehicle: η_min(f) = min(eta_const, eta_slope·f)
+ * (every loss factor of the model is either constant or proportional to f), and the cap from
+ * the wheelset delays. */
+typedef struct {
+  double eta_const, eta_slope, delay_cap_Hz, step_Hz;
+} scan_rule;
+
+static scan_rule make_rule(const eqtune_envelope_ws *ws) {
+  const eqtune_vehicle *v = eqtune_model_vehicle(ws->model);
+  const double two_pi = 6.283185307179586;
+  scan_rule r = {INFINITY, INFINITY, INFINITY, ws->analysis.step_Hz};
+  const eqtune_body *b = &v->body;
+  switch (b->damping_model) {
+  case EQTUNE_DAMPING_KELVIN_VOIGT: /* η = ω μI / EI */
+    r.eta_slope = fmin(r.eta_slope, two_pi * b->damping_value / b->bending_stiffness_Nm2);
+    break;
+  case EQTUNE_DAMPING_MODAL_RATIO: /* η = ω 2ζ / (2π f_ref) */
+    r.eta_slope = fmin(r.eta_slope, 2.0 * b->damping_value / b->damping_reference_Hz);
+    break;
+  case EQTUNE_DAMPING_LOSS_FACTOR:
+  default:
+    r.eta_const = b->damping_value;
+    break;
+  }
+  /* a viscous damper on a spring: η = c ω / k */
+  r.eta_slope = fmin(r.eta_slope, two_pi * v->bogies.primary.damping_Ns_m / v->bogies.primary.stiffness_N_m);
+  r.eta_slope = fmin(r.eta_slope, two_pi * v->bogies.secondary.damping_Ns_m / v->bogies.secondary.stiffness_N_m);
+  for (size_t j = 0; j < v->equipment_count; j++) {
+    const eqtune_equipment *e = &v->equipment[j];
+    if (e->mount == EQTUNE_MOUNT_ELASTIC) /* c ω / k = 2ζ f / f_j */
+      r.eta_slope = fmin(r.eta_slope, 2.0 * e->damping_ratio / e->frequency_Hz);
+  }
+  if (!v->excitation.coherent) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < 2; k++)
+      for (int s = -1; s <= 1; s += 2) {
+        const double x = v->bogies.positions_m[k] + s * v->bogies.wheelset_half_spacing_m;
+        lo = fmin(lo, x);
+        hi = fmax(hi, x);
+      }
+    const double tau_max = (hi - lo) / (v->excitation.speed_kmh / 3.6);
+    if (tau_max > 0.0) r.delay_cap_Hz = SCAN_DELAY_FRACTION / tau_max;
+  }
+  return r;
+}
+
+/* Initial spacing at f (Hz): α·f·η_min(f), floored (zero damping) and capped. f·η_min(f) never
+ * decreases with f, so the spacing taken at the left end of an interval holds across it. */
+static double spacing(const scan_rule *r, double f) {
+  const double eta = fmin(r->eta_const, r->eta_slope * f);
+  double h = SCAN_ALPHA * f * eta;
+  h = fmax(h, fmin(r->step_Hz, SCAN_ALPHA * f * SCAN_ETA_FLOOR));
+  return fmin(h, fmin(SCAN_MAX_SPACING_HZ, r->delay_cap_Hz));
+}
+
+static int by_frequency(const void *a, const void *b) {
+  const double x = ((const sample *)a)->f, y = ((const sample *)b)->f;
+  return (x > y) - (x < y);
+}
+
+static eqtune_status reserve_scan(eqtune_envelope_ws *ws, size_t n, eqtune_error *err) {
+  if (n <= ws->scan_capacity) return EQTUNE_OK;
+  size_t cap = ws->scan_capacity ? ws->scan_capacity : 256;
+  while (cap < n) cap *= 2;
+  sample *s = realloc(ws->scan, cap * sizeof *s);
+  if (s) ws->scan = s;
+  double *f = realloc(ws->scan_f, cap * sizeof *f);
+  if (f) ws->scan_f = f;
+  double *v = realloc(ws->scan_value, cap * sizeof *v);
+  if (v) ws->scan_value = v;
+  double *p = realloc(ws->scan_position, cap * sizeof *p);
+  if (p) ws->scan_position = p;
+  if (!s || !f || !v || !p) return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
+  ws->scan_capacity = cap;
+  return EQTUNE_OK;
+}
+
+/* Evaluate E at samples [from, to) of ws->scan (their f already set), reporting progress. */
+static eqtune_status eval_samples(eqtune_envelope_ws *ws, size_t from, size_t to, size_t total,
+                                  eqtune_error *err) {
+  for (size_t i = from; i < to; i++) {
+    eqtune_status st = eval(ws, ws->scan[i].f, &ws->scan[i], err);
+    if (st != EQTUNE_OK) return st;
+    if (ws->progress && (i + 1) % 256 == 0 && ws->progress(ws->progress_user, i + 1, total))
+      return eqtune_error_set(err, EQTUNE_EINTERRUPTED, "interrupted");
+  }
+  return EQTUNE_OK;
+}
+
+/* Samples of E over the band such that every local maximum is a local maximum of the samples
+ * (docs/model.md §3.1): the spacing rule, two probes next to the band edges, then bisection of
+ * the intervals where the samples suggest a hidden extremum. Leaves them sorted in ws->scan,
+ * and their count in *count. */
+static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqtune_error *err) {
+  const scan_rule rule = make_rule(ws);
+  const double f_lo = ws->analysis.band_Hz[0], f_hi = ws->analysis.band_Hz[1];
+  /* size the initial samples first: refuse the absurd before allocating */
+  double n_est = 3.0;
+  for (double f = f_lo; f < f_hi && n_est <= SCAN_MAX_SAMPLES; f += spacing(&rule, f)) n_est += 1.0;
+  if (n_est > SCAN_MAX_SAMPLES)
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "adaptive scan: more than %.0f samples for this damping and speed "
+                            "(use the grid scan)", SCAN_MAX_SAMPLES);
+  eqtune_status st = reserve_scan(ws, (size_t)n_est + 2, err);
+  if (st != EQTUNE_OK) return st;
+  size_t n = 0;
+  /* f_i + h(f_i) while short of f_hi by more than a quarter spacing (else the last interval
+   * would be a sliver), then f_hi itself */
+  for (double f = f_lo; f < f_hi;) {
+    ws->scan[n++].f = f;
+    const double h = spacing(&rule, f);
+    if (f + 1.25 * h >= f_hi) break;
+    f += h;
+  }
+  ws->scan[n++].f = f_hi;
+  /* A peak between the band edge and the first sample inside would show only as a fall from
+   * the edge. A probe very near each edge turns it into a local maximum of the samples; what
+   * remains hidden (within the probe distance of the edge) rises less than the edge's slope
+   * times 1e-3 of a spacing. */
+  const double probe_lo = 1e-3 * spacing(&rule, f_lo), probe_hi = 1e-3 * spacing(&rule, f_hi);
+  if (n >= 2 && ws->scan[1].f - f_lo > 2.0 * probe_lo) ws->scan[n++].f = f_lo + probe_lo;
+  if (n >= 2 && f_hi - ws->scan[n - 2].f > 2.0 * probe_hi) ws->scan[n++].f = f_hi - probe_hi;
+  const size_t total = n;
+  if ((st = eval_samples(ws, 0, n, total, err)) != EQTUNE_OK) return st;
+  qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
+
+  /* Bisection. Along a monotone run of samples the slope |ΔE/Δf| of a resolved curve rises
+   * and falls once (steepest between a valley and a peak); a hidden peak-and-valley pair, or a
+   * shoulder, makes the run's slope dip and recover: an interval whose slope is below both
+   * neighbours' (same direction) gets its midpoint, until it is narrower than
+   * SCAN_REFINE_FRACTION of the local spacing. */
+  for (int pass = 0; pass < 64; pass++) {
+    const size_t before = n;
+    for (size_t i = 1; i + 2 < before; i++) {
+      const sample *a = &ws->scan[i - 1], *b = &ws->scan[i], *c = &ws->scan[i + 1],
+                   *d = &ws->scan[i + 2];
+      const double s0 = (b->value - a->value) / (b->f - a->f);
+      const double s1 = (c->value - b->value) / (c->f - b->f);
+      const double s2 = (d->value - c->value) / (d->f - c->f);
+      const int monotone = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+      const int dip = monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
+      const double width = c->f - b->f, local = spacing(&rule, b->f);
+      const int kink = b->position != c->position;
+      if (!((dip && width > SCAN_REFINE_FRACTION * local) ||
+            (kink && width > SCAN_KINK_FRACTION * local)))
+        continue;
+      if ((st = reserve_scan(ws, n + 1, err)) != EQTUNE_OK) return st;
+      ws->scan[n++].f = 0.5 * (ws->scan[i].f + ws->scan[i + 1].f);
+    }
+    if (n == before) break;
+    if ((st = eval_samples(ws, before, n, total, err)) != EQTUNE_OK) return st;
+    qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
+  }
+  *count = n;
+  return EQTUNE_OK;
+}
+
+/* ---- the objective evaluation ---------------------------------------------------------------- */
+
+eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *res,
+                                    const eqtune_peak **peaks_out, eqtune_error *err) {
+  eqtune_status st;
+  samples S;
+  const int adaptive = ws->analysis.scan == EQTUNE_SCAN_ADAPTIVE;
+  ws->evaluations = 0;
+  if (adaptive) {
+    size_t n = 0;
+    if ((st = adaptive_samples(ws, &n, err)) != EQTUNE_OK) return st;
+    if ((st = ensure_scratch(ws, n, err)) != EQTUNE_OK) return st;
+    for (size_t i = 0; i < n; i++) {
+      ws->scan_f[i] = ws->scan[i].f;
+      ws->scan_value[i] = ws->scan[i].value;
+      ws->scan_position[i] = ws->scan[i].position;
+    }
+    S = (samples){n, ws->scan_f, ws->scan_value, ws->scan_position};
+  } else {
+    if ((st = eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, err)) != EQTUNE_OK) return st;
+    ws->evaluations = ws->grid_count;
+    S = (samples){ws->grid_count, ws->grid_Hz, ws->value, ws->position_m};
+  }
+  const size_t n = S.n;
+  const double *E = S.E;
+
+  if ((st = find_peaks(ws, &S, adaptive, err)) != EQTUNE_OK) return st;
+  if ((st = prominences(ws, &S, adaptive, err)) != EQTUNE_OK) return st;
 
   /* envelope_max over the closed band: the band edges or a refined interior peak. */
   res->envelope_max = E[0];
-  res->envelope_max_frequency_Hz = ws->grid_Hz[0];
-  res->envelope_max_position_m = ws->position_m[0];
+  res->envelope_max_frequency_Hz = S.f[0];
+  res->envelope_max_position_m = S.pos[0];
   if (E[n - 1] > res->envelope_max) {
     res->envelope_max = E[n - 1];
-    res->envelope_max_frequency_Hz = ws->grid_Hz[n - 1];
-    res->envelope_max_position_m = ws->position_m[n - 1];
+    res->envelope_max_frequency_Hz = S.f[n - 1];
+    res->envelope_max_position_m = S.pos[n - 1];
   }
   for (size_t p = 0; p < ws->peak_count; p++) {
     if (ws->peaks[p].value > res->envelope_max) {
@@ -201,6 +498,7 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
   if (first >= 0) res->peak1 = ws->peaks[first];
   if (second >= 0) res->peak2 = ws->peaks[second];
   res->peak_count = kept;
+  res->evaluations = ws->evaluations;
   if (peaks_out) *peaks_out = ws->peaks;
   return EQTUNE_OK;
 }
