@@ -36,6 +36,9 @@ static const double SCAN_REFINE_FRACTION = 0.25;
  * the local spacing: the kink is located to within it, so that a peak of the curve on one side
  * just before the other takes over shows as a fall of the samples into the kink. */
 static const double SCAN_KINK_FRACTION = 1.0 / 64.0;
+/* The slope probes beside a located kink, at this fraction of the local spacing outside it
+ * (4x less than the kink's location: the probe and its sample stay on the same curve). */
+static const double SCAN_PROBE_FRACTION = 1.0 / 256.0;
 /* More samples than this is a problem file that should use the grid (a walking-pace speed
  * with a fine band): refuse rather than allocate without bound. */
 static const double SCAN_MAX_SAMPLES = 4e6;
@@ -393,25 +396,41 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
    * SCAN_REFINE_FRACTION of the local spacing. */
   for (int pass = 0; pass < 64; pass++) {
     const size_t before = n;
-    for (size_t i = 1; i + 2 < before; i++) {
-      const sample *a = &ws->scan[i - 1], *b = &ws->scan[i], *c = &ws->scan[i + 1],
-                   *d = &ws->scan[i + 2];
-      const double s0 = (b->value - a->value) / (b->f - a->f);
-      const double s1 = (c->value - b->value) / (c->f - b->f);
-      const double s2 = (d->value - c->value) / (d->f - c->f);
-      const int monotone = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
-      const int dip = monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
+    for (size_t i = 0; i + 1 < before; i++) {
+      if ((st = reserve_scan(ws, n + 3, err)) != EQTUNE_OK) return st;
+      const sample *S = ws->scan, *b = &S[i], *c = &S[i + 1];
       const double width = c->f - b->f, local = spacing(&rule, b->f);
+      int dip = 0;
+      if (i >= 1 && i + 2 < before) {
+        const sample *a = &S[i - 1], *d = &S[i + 2];
+        const double s0 = (b->value - a->value) / (b->f - a->f);
+        const double s1 = (c->value - b->value) / width;
+        const double s2 = (d->value - c->value) / (d->f - c->f);
+        const int monotone = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+        dip = monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
+      }
       const int kink = b->position != c->position;
-      if (!((dip && width > SCAN_REFINE_FRACTION * local) ||
-            (kink && width > SCAN_KINK_FRACTION * local)))
-        continue;
-      if ((st = reserve_scan(ws, n + 1, err)) != EQTUNE_OK) return st;
-      ws->scan[n++].f = 0.5 * (ws->scan[i].f + ws->scan[i + 1].f);
+      if ((dip && width > SCAN_REFINE_FRACTION * local) ||
+          (kink && width > SCAN_KINK_FRACTION * local)) {
+        ws->scan[n++].f = 0.5 * (b->f + c->f);
+      } else if (kink) {
+        /* The kink is located. A peak of the curve on either side close to it (the curve
+         * still rising toward the kink, or rising away from it) is a local maximum the
+         * samples only show if they see that slope: one probe a little outside each side. */
+        const double eps = SCAN_PROBE_FRACTION * local;
+        if (i >= 1 && b->f - S[i - 1].f > 2.0 * eps) ws->scan[n++].f = b->f - eps;
+        if (i + 2 < before && S[i + 2].f - c->f > 2.0 * eps) ws->scan[n++].f = c->f + eps;
+      }
     }
     if (n == before) break;
     if ((st = eval_samples(ws, before, n, total, err)) != EQTUNE_OK) return st;
     qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
+    /* two refinements may ask for the same frequency: keep one (a zero-width interval would
+     * divide by zero above) */
+    size_t kept = 1;
+    for (size_t k = 1; k < n; k++)
+      if (ws->scan[k].f > ws->scan[kept - 1].f) ws->scan[kept++] = ws->scan[k];
+    n = kept;
   }
   *count = n;
   return EQTUNE_OK;
