@@ -27,6 +27,9 @@ typedef struct {
   size_t vehicles, peaks_compared, fragile, evals_adaptive, evals_grid;
   double worst_df, worst_dh, worst_dmax, worst_dprom;
   size_t max_evals_adaptive;
+  /* peaks below MIN_COMPARED_PROMINENCE (not a failure): how many of the fine grid's the
+   * adaptive scan misses, and how many the default 0.01 Hz grid misses */
+  size_t small_fine, small_missed_adaptive, small_missed_coarse;
 } tally;
 
 typedef struct {
@@ -85,6 +88,21 @@ static void peaks_contained(const evaluation *a, const evaluation *b, const char
   }
 }
 
+/* Peaks of `fine` (any prominence) with no peak of `b` within 1e-4 Hz. */
+static size_t missed(const evaluation *fine, const evaluation *b, size_t *small) {
+  size_t count = 0;
+  for (size_t i = 0; i < fine->r.peak_count; i++) {
+    const eqtune_peak *p = &fine->peaks[i];
+    if (p->prominence >= MIN_COMPARED_PROMINENCE * fine->r.envelope_max) continue;
+    if (small) (*small)++;
+    int found = 0;
+    for (size_t j = 0; j < b->r.peak_count && !found; j++)
+      found = fabs(b->peaks[j].frequency_Hz - p->frequency_Hz) <= 1e-4;
+    count += !found;
+  }
+  return count;
+}
+
 /* Is the choice of peak1/peak2 fragile: the 2nd and 3rd prominences within 10 %? */
 static int fragile(const evaluation *e) {
   double p[3] = {-1, -1, -1};
@@ -119,6 +137,15 @@ static void compare(const eqtune_model *m, const eqtune_analysis *an, double fin
   CHECK_CLOSE(A.r.envelope_max, G.r.envelope_max, 1e-6, 0.0, "%s: envelope_max", label);
   peaks_contained(&G, &A, "grid", label, t);
   peaks_contained(&A, &G, "adaptive", label, t);
+  eqtune_analysis co = *an;
+  co.scan = EQTUNE_SCAN_GRID;
+  co.step_Hz = 0.01;
+  evaluation C;
+  if (an->min_prominence == 0.0 && evaluate(m, co, n_at, at, &C)) {
+    t->small_missed_adaptive += missed(&G, &A, &t->small_fine);
+    t->small_missed_coarse += missed(&G, &C, NULL);
+    free(C.peaks);
+  }
   if (fragile(&G) || fragile(&A)) {
     t->fragile++;
   } else {
@@ -308,6 +335,10 @@ static void print_tally(const char *what, const tally *t) {
          t->vehicles ? (double)t->evals_adaptive / (double)t->vehicles : 0.0,
          t->max_evals_adaptive, t->vehicles ? (double)t->evals_grid / (double)t->vehicles : 0.0,
          t->worst_df, t->worst_dh, t->worst_dmax, t->worst_dprom);
+  printf("  peaks of prominence below %.0e envelope_max on the fine grid: %zu; missed by the "
+         "adaptive scan %zu, by the 0.01 Hz grid %zu\n",
+         MIN_COMPARED_PROMINENCE, t->small_fine, t->small_missed_adaptive,
+         t->small_missed_coarse);
 }
 
 int main(int argc, char **argv) {

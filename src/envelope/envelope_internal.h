@@ -23,7 +23,7 @@ struct eqtune_envelope_ws {
   size_t peak_count;
   /* the adaptive scan's samples (EQTUNE_SCAN_ADAPTIVE), grown on demand and kept between
    * evaluations so that an optimiser's calls do not allocate */
-  size_t scan_capacity;
+  size_t scan_capacity, scan_count; /* scan_count: samples of the last adaptive scan */
   struct eqtune_scan_sample *scan; /* [scan_capacity] */
   double *scan_f, *scan_value, *scan_position; /* [scan_capacity] the samples, sorted by f */
   size_t evaluations; /* envelope evaluations since the objective evaluation started */

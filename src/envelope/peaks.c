@@ -447,6 +447,7 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
   if (adaptive) {
     size_t n = 0;
     if ((st = adaptive_samples(ws, &n, err)) != EQTUNE_OK) return st;
+    ws->scan_count = n;
     if ((st = ensure_scratch(ws, n, err)) != EQTUNE_OK) return st;
     for (size_t i = 0; i < n; i++) {
       ws->scan_f[i] = ws->scan[i].f;
