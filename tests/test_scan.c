@@ -30,6 +30,7 @@ typedef struct {
   /* peaks below MIN_COMPARED_PROMINENCE (not a failure): how many of the fine grid's the
    * adaptive scan misses, and how many the default 0.01 Hz grid misses */
   size_t small_fine, small_missed_adaptive, small_missed_coarse;
+  size_t only_adaptive; /* genuine peaks (>= 1e-3) the fine grid steps over */
 } tally;
 
 typedef struct {
@@ -55,9 +56,20 @@ static int evaluate(const eqtune_model *m, eqtune_analysis an, size_t n_at, cons
   return 1;
 }
 
-/* Every peak of `a` with prominence >= MIN_COMPARED_PROMINENCE·emax is in `b`. */
+/* Is p a genuine local maximum of E (higher than E 1e-5 Hz either side)? The fine grid's
+ * 0.002 Hz can step over a peak that sits between two kinks; the adaptive scan, which locates
+ * kinks to 1/64 of its spacing, then finds a peak the grid does not. */
+static int genuine_peak(eqtune_envelope_ws *ws, const eqtune_peak *p) {
+  const double f[2] = {p->frequency_Hz - 1e-5, p->frequency_Hz + 1e-5};
+  double v[2], x[2];
+  return ws && eqtune_envelope_at(ws, 2, f, v, x, NULL) == EQTUNE_OK && v[0] < p->value &&
+         v[1] < p->value;
+}
+
+/* Every peak of `a` with prominence >= MIN_COMPARED_PROMINENCE·emax is in `b`; with `ws` (a
+ * is the adaptive scan) a peak of `a` that `b` lacks passes if it is a genuine maximum. */
 static void peaks_contained(const evaluation *a, const evaluation *b, const char *what,
-                            const char *label, tally *t) {
+                            const char *label, eqtune_envelope_ws *ws, tally *t) {
   const double emax = a->r.envelope_max;
   for (size_t i = 0; i < a->r.peak_count; i++) {
     const eqtune_peak *p = &a->peaks[i];
@@ -69,6 +81,11 @@ static void peaks_contained(const evaluation *a, const evaluation *b, const char
         best = &b->peaks[j];
     const double df = best ? fabs(best->frequency_Hz - p->frequency_Hz) : INFINITY;
     const double dh = best ? fabs(best->value - p->value) / p->value : INFINITY;
+    if (ws && !(df <= 1e-4 && dh <= 1e-6) && genuine_peak(ws, p)) {
+      t->only_adaptive++;
+      test_passed_count++;
+      continue;
+    }
     t->peaks_compared++;
     if (df > t->worst_df) t->worst_df = df;
     if (dh > t->worst_dh) t->worst_dh = dh;
@@ -135,8 +152,11 @@ static void compare(const eqtune_model *m, const eqtune_analysis *an, double fin
   const double dmax = fabs(A.r.envelope_max - G.r.envelope_max) / G.r.envelope_max;
   if (dmax > t->worst_dmax) t->worst_dmax = dmax;
   CHECK_CLOSE(A.r.envelope_max, G.r.envelope_max, 1e-6, 0.0, "%s: envelope_max", label);
-  peaks_contained(&G, &A, "grid", label, t);
-  peaks_contained(&A, &G, "adaptive", label, t);
+  eqtune_envelope_ws *ws = NULL;
+  eqtune_envelope_ws_create_at(m, &ad, n_at, at, &ws, NULL);
+  peaks_contained(&G, &A, "grid", label, NULL, t);
+  peaks_contained(&A, &G, "adaptive", label, ws, t);
+  eqtune_envelope_ws_destroy(ws);
   eqtune_analysis co = *an;
   co.scan = EQTUNE_SCAN_GRID;
   co.step_Hz = 0.01;
@@ -281,8 +301,8 @@ static void test_reference_cases(tally *t) {
   if (found) globfree(&g);
 }
 
-static void test_generated(int count, tally *t, tally *t_at) {
-  uint64_t rng = 0x5ca9e11ab1e5eedULL;
+static void test_generated(int count, uint64_t seed, tally *t, tally *t_at) {
+  uint64_t rng = seed;
   for (int i = 0; i < count; i++) {
     eqtune_equipment eq[10];
     eqtune_analysis an;
@@ -335,6 +355,8 @@ static void print_tally(const char *what, const tally *t) {
          t->vehicles ? (double)t->evals_adaptive / (double)t->vehicles : 0.0,
          t->max_evals_adaptive, t->vehicles ? (double)t->evals_grid / (double)t->vehicles : 0.0,
          t->worst_df, t->worst_dh, t->worst_dmax, t->worst_dprom);
+  printf("  genuine peaks (prominence >= %.0e) found by the adaptive scan only: %zu\n",
+         MIN_COMPARED_PROMINENCE, t->only_adaptive);
   printf("  peaks of prominence below %.0e envelope_max on the fine grid: %zu; missed by the "
          "adaptive scan %zu, by the 0.01 Hz grid %zu\n",
          MIN_COMPARED_PROMINENCE, t->small_fine, t->small_missed_adaptive,
@@ -342,12 +364,14 @@ static void print_tally(const char *what, const tally *t) {
 }
 
 int main(int argc, char **argv) {
+  /* test_scan [COUNT [SEED]]: more or other generated vehicles (ctest runs the default) */
   const int count = argc > 1 ? atoi(argv[1]) : 240;
+  const uint64_t seed = argc > 2 ? strtoull(argv[2], NULL, 0) : 0x5ca9e11ab1e5eedULL;
   tally paper = {0}, ref = {0}, gen = {0}, at = {0};
   test_names_and_checks();
   test_paper_budget(&paper);
   test_reference_cases(&ref);
-  test_generated(count, &gen, &at);
+  test_generated(count, seed, &gen, &at);
   test_zero_damping();
   print_tally("paper vehicle (grid 0.001 Hz)", &paper);
   print_tally("reference cases (grid 0.001 Hz)", &ref);

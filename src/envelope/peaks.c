@@ -352,6 +352,16 @@ static eqtune_status eval_samples(eqtune_envelope_ws *ws, size_t from, size_t to
   return EQTUNE_OK;
 }
 
+/* Along a monotone run of samples, is interval [i, i+1] flatter than both neighbours? */
+static int slope_dip(const sample *S, size_t n, size_t i) {
+  if (i < 1 || i + 2 >= n) return 0;
+  const double s0 = (S[i].value - S[i - 1].value) / (S[i].f - S[i - 1].f);
+  const double s1 = (S[i + 1].value - S[i].value) / (S[i + 1].f - S[i].f);
+  const double s2 = (S[i + 2].value - S[i + 1].value) / (S[i + 2].f - S[i + 1].f);
+  const int monotone = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
+  return monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
+}
+
 /* Samples of E over the band such that every local maximum is a local maximum of the samples
  * (docs/model.md §3.1): the spacing rule, two probes next to the band edges, then bisection of
  * the intervals where the samples suggest a hidden extremum. Leaves them sorted in ws->scan,
@@ -377,14 +387,16 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
     if (f + 1.25 * h >= f_hi) break;
     f += h;
   }
+  if (n == 1) ws->scan[n++].f = 0.5 * (f_lo + f_hi); /* a band narrower than the spacing */
   ws->scan[n++].f = f_hi;
   /* A peak between the band edge and the first sample inside would show only as a fall from
    * the edge. A probe very near each edge turns it into a local maximum of the samples; what
    * remains hidden (within the probe distance of the edge) rises less than the edge's slope
    * times 1e-3 of a spacing. */
   const double probe_lo = 1e-3 * spacing(&rule, f_lo), probe_hi = 1e-3 * spacing(&rule, f_hi);
-  if (n >= 2 && ws->scan[1].f - f_lo > 2.0 * probe_lo) ws->scan[n++].f = f_lo + probe_lo;
-  if (n >= 2 && f_hi - ws->scan[n - 2].f > 2.0 * probe_hi) ws->scan[n++].f = f_hi - probe_hi;
+  const double first_inside = ws->scan[1].f, last_inside = ws->scan[n - 2].f;
+  if (n >= 3 && first_inside - f_lo > 2.0 * probe_lo) ws->scan[n++].f = f_lo + probe_lo;
+  if (n >= 3 && f_hi - last_inside > 2.0 * probe_hi) ws->scan[n++].f = f_hi - probe_hi;
   const size_t total = n;
   if ((st = eval_samples(ws, 0, n, total, err)) != EQTUNE_OK) return st;
   qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
@@ -400,17 +412,16 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
       if ((st = reserve_scan(ws, n + 3, err)) != EQTUNE_OK) return st;
       const sample *S = ws->scan, *b = &S[i], *c = &S[i + 1];
       const double width = c->f - b->f, local = spacing(&rule, b->f);
-      int dip = 0;
-      if (i >= 1 && i + 2 < before) {
-        const sample *a = &S[i - 1], *d = &S[i + 2];
-        const double s0 = (b->value - a->value) / (b->f - a->f);
-        const double s1 = (c->value - b->value) / width;
-        const double s2 = (d->value - c->value) / (d->f - c->f);
-        const int monotone = (s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0);
-        dip = monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
-      }
+      /* a dip of the slope, or next to one: the hidden bump that flattens the run may sit
+       * in the flattest interval or beside it */
+      const int dip = slope_dip(S, before, i) || (i >= 1 && slope_dip(S, before, i - 1)) ||
+                      slope_dip(S, before, i + 1);
+      /* beside a sampled valley: another curve may poke above there (E is the maximum of
+       * curves, and a valley is where the top one dips) */
+      const int valley = (i >= 1 && b->value < S[i - 1].value && b->value <= c->value) ||
+                         (i + 2 < before && c->value <= b->value && c->value < S[i + 2].value);
       const int kink = b->position != c->position;
-      if ((dip && width > SCAN_REFINE_FRACTION * local) ||
+      if (((dip || valley) && width > SCAN_REFINE_FRACTION * local) ||
           (kink && width > SCAN_KINK_FRACTION * local)) {
         ws->scan[n++].f = 0.5 * (b->f + c->f);
       } else if (kink) {
