@@ -365,7 +365,14 @@ static void print_tally(const char *what, const tally *t) {
 
 int main(int argc, char **argv) {
   /* test_scan [COUNT [SEED]]: more or other generated vehicles (ctest runs the default) */
-  const int count = argc > 1 ? atoi(argv[1]) : 240;
+#ifdef __SANITIZE_ADDRESS__
+  /* an AddressSanitizer build (EQTUNE_SANITIZE, unoptimised) runs ~10x slower: a quarter of
+   * the vehicles keeps it inside the ctest timeout; the Release build runs them all */
+  const int default_count = 60;
+#else
+  const int default_count = 240;
+#endif
+  const int count = argc > 1 ? atoi(argv[1]) : default_count;
   const uint64_t seed = argc > 2 ? strtoull(argv[2], NULL, 0) : 0x5ca9e11ab1e5eedULL;
   tally paper = {0}, ref = {0}, gen = {0}, at = {0};
   test_names_and_checks();
@@ -377,6 +384,6 @@ int main(int argc, char **argv) {
   print_tally("reference cases (grid 0.001 Hz)", &ref);
   print_tally("generated vehicles (grid 0.002 Hz)", &gen);
   print_tally("generated, single response point (grid 0.002 Hz)", &at);
-  TEST_COND("at least 200 generated vehicles compared", gen.vehicles >= 200 || count < 200);
+  TEST_COND("every generated vehicle compared", gen.vehicles == (size_t)count);
   return test_report();
 }

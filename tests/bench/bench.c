@@ -1,8 +1,12 @@
 /* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
  * objective evaluation, and how both grow with the number of units and response points;
+ * the objective evaluation with the grid and the adaptive scan (issue 8) on problem files;
  * with --process, the whole-process time of `eqtune envelope PROBLEM`.
  * Prints medians of repeated runs.
- * Usage: eqtune_bench [repeats] | eqtune_bench --process path/to/eqtune PROBLEM [repeats] */
+ * Usage: eqtune_bench [repeats] | eqtune_bench --scan [repeats [PROBLEM.cfg ...]]
+ *        | eqtune_bench --process path/to/eqtune PROBLEM [repeats]
+ * (--scan's default problems are problems/paper.cfg and problems/paper-pareto.cfg, relative to
+ * the working directory: run it from the repository root) */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -18,12 +22,21 @@ extern char **environ;
 /* Whole-process time of `exe envelope problem` (stdout to /dev/null), median of `repeats`. */
 static void process_time(const char *exe, const char *problem, int repeats);
 
+#include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
 
 static double now_s(void) {
   struct timespec t;
   clock_gettime(CLOCK_MONOTONIC, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+/* CPU time of this thread: on a shared machine less disturbed by the other processes than the
+ * wall clock (not by their cache traffic) */
+static double cpu_s(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -60,6 +73,7 @@ static void run(int units, double step_m, int repeats, int objective) {
   eqtune_envelope_ws *ws;
   eqtune_analysis an = eqtune_analysis_default(); /* 3-25 Hz at 0.01 Hz */
   an.response_step_m = step_m;
+  an.scan = EQTUNE_SCAN_GRID; /* the per-frequency figures of issue 2 (scan_compare for both) */
   if (eqtune_model_create(&v, &m, NULL) != EQTUNE_OK || eqtune_envelope_ws_create(m, &an, &ws, NULL) != EQTUNE_OK) {
     fprintf(stderr, "bench: setup failed\n");
     exit(1);
@@ -85,6 +99,68 @@ static void run(int units, double step_m, int repeats, int objective) {
   free(t);
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
+}
+
+/* One problem file's vehicle at its own analysis: eqtune_objective_eval with the grid and with
+ * the adaptive scan, alternating (grid, adaptive, grid, ...) so that both see the same load on
+ * this shared machine; medians, evaluations per scan and the ratio. */
+static void scan_compare(const char *path, int repeats) {
+  eqtune_problem *p = NULL;
+  eqtune_error err;
+  eqtune_model *m = NULL;
+  eqtune_envelope_ws *ws[2] = {NULL, NULL};
+  if (eqtune_problem_load(path, 0, NULL, &p, &err) != EQTUNE_OK ||
+      eqtune_model_create(&p->vehicle, &m, &err) != EQTUNE_OK) {
+    fprintf(stderr, "bench: %s: %s\n", path, err.msg);
+    eqtune_problem_destroy(p);
+    return;
+  }
+  const eqtune_scan scans[2] = {EQTUNE_SCAN_GRID, EQTUNE_SCAN_ADAPTIVE};
+  for (int k = 0; k < 2; k++) {
+    eqtune_analysis an = p->analysis;
+    an.scan = scans[k];
+    if (eqtune_envelope_ws_create(m, &an, &ws[k], &err) != EQTUNE_OK) {
+      fprintf(stderr, "bench: %s: %s\n", path, err.msg);
+      exit(1);
+    }
+  }
+  double *t[2], *c[2];
+  for (int k = 0; k < 2; k++) {
+    t[k] = malloc((size_t)repeats * sizeof(double));
+    c[k] = malloc((size_t)repeats * sizeof(double));
+  }
+  eqtune_objective_result r[2];
+  for (int i = 0; i < repeats; i++)
+    for (int k = 0; k < 2; k++) {
+      const double t0 = now_s(), c0 = cpu_s();
+      if (eqtune_objective_eval(ws[k], &r[k], NULL, &err) != EQTUNE_OK) {
+        fprintf(stderr, "bench: %s: %s\n", path, err.msg);
+        exit(1);
+      }
+      c[k][i] = cpu_s() - c0;
+      t[k][i] = now_s() - t0;
+    }
+  const double med[2] = {median(t[0], repeats), median(t[1], repeats)};
+  const double cmed[2] = {median(c[0], repeats), median(c[1], repeats)};
+  size_t np;
+  eqtune_envelope_ws_points(ws[0], &np);
+  printf("scan       %s (%zu units, %zu points, step %g Hz):\n", path, p->vehicle.equipment_count,
+         np, p->analysis.step_Hz);
+  for (int k = 0; k < 2; k++)
+    printf("             %-8s %8.3f ms per evaluation (cpu %8.3f ms), %5zu envelope evaluations "
+           "(%.2f us each), envelope_max %.9e\n",
+           eqtune_scan_name(scans[k]), 1e3 * med[k], 1e3 * cmed[k], r[k].evaluations,
+           1e6 * cmed[k] / (double)r[k].evaluations, r[k].envelope_max);
+  printf("             adaptive/grid: %.1fx faster (cpu %.1fx), %.1fx fewer evaluations\n",
+         med[0] / med[1], cmed[0] / cmed[1], (double)r[0].evaluations / (double)r[1].evaluations);
+  for (int k = 0; k < 2; k++) {
+    free(t[k]);
+    free(c[k]);
+  }
+  eqtune_envelope_ws_destroy(ws[0]);
+  eqtune_envelope_ws_destroy(ws[1]);
+  eqtune_model_destroy(m);
+  eqtune_problem_destroy(p);
 }
 
 static void process_time(const char *exe, const char *problem, int repeats) {
@@ -115,10 +191,24 @@ int main(int argc, char **argv) {
     process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21);
     return 0;
   }
+  if (argc > 1 && strcmp(argv[1], "--scan") == 0) {
+    const int repeats = argc > 2 ? atoi(argv[2]) : 21;
+    printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
+    if (argc > 3)
+      for (int i = 3; i < argc; i++) scan_compare(argv[i], repeats);
+    else {
+      scan_compare("problems/paper.cfg", repeats);
+      scan_compare("problems/paper-pareto.cfg", repeats);
+    }
+    return 0;
+  }
   const int repeats = argc > 1 ? atoi(argv[1]) : 21;
   printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
   run(3, 0.1, repeats, 0);
   run(3, 0.1, repeats, 1);
+  printf("-- grid vs adaptive scan (eqtune_bench --scan for other problem files)\n");
+  scan_compare("problems/paper.cfg", repeats);
+  scan_compare("problems/paper-pareto.cfg", repeats);
   printf("-- growth with the number of units (0.1 m points)\n");
   const int units[] = {0, 1, 3, 6, 12, 24};
   for (size_t i = 0; i < sizeof units / sizeof *units; i++) run(units[i], 0.1, repeats, 0);
