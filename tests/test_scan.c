@@ -26,6 +26,7 @@ static const double MIN_COMPARED_PROMINENCE = 1e-3;
 typedef struct {
   size_t vehicles, peaks_compared, fragile, evals_adaptive, evals_grid;
   double worst_df, worst_dh, worst_dmax, worst_dprom;
+  double worst_prom_below; /* how much smaller an adaptive prominence is than the grid's */
   size_t max_evals_adaptive;
   /* peaks below MIN_COMPARED_PROMINENCE (not a failure): how many of the fine grid's the
    * adaptive scan misses, and how many the default 0.01 Hz grid misses */
@@ -92,6 +93,20 @@ static void peaks_contained(const evaluation *a, const evaluation *b, const char
     if (best) {
       const double dp = fabs(best->prominence - p->prominence) / emax;
       if (dp > t->worst_dprom) t->worst_dprom = dp;
+    }
+    if (best && !ws && df <= 1e-4) {
+      /* the grid's valley is a refined minimum of E on the walk, so the adaptive scan's
+       * lowest point there is no higher: its prominence is not smaller (beyond the Brent
+       * tolerance on a V-shaped kink, slope x 1e-6 Hz; seen: < 1e-6) */
+      const double below = (p->prominence - best->prominence) / emax;
+      if (below > t->worst_prom_below) t->worst_prom_below = below;
+      if (below > 1e-5) {
+        printf("FAIL %s: peak at %.6f Hz: prominence %.9e with the adaptive scan, %.9e on the "
+               "grid\n", label, p->frequency_Hz, best->prominence, p->prominence);
+        test_failed_count++;
+      } else {
+        test_passed_count++;
+      }
     }
     if (!(df <= 1e-4 && dh <= 1e-6)) {
       printf("FAIL %s: peak at %.6f Hz (value %.6e, prominence %.3e of envelope_max) found by "
@@ -355,6 +370,8 @@ static void print_tally(const char *what, const tally *t) {
          t->vehicles ? (double)t->evals_adaptive / (double)t->vehicles : 0.0,
          t->max_evals_adaptive, t->vehicles ? (double)t->evals_grid / (double)t->vehicles : 0.0,
          t->worst_df, t->worst_dh, t->worst_dmax, t->worst_dprom);
+  printf("  adaptive prominences below the grid's by at most %.2e of envelope_max\n",
+         t->worst_prom_below);
   printf("  genuine peaks (prominence >= %.0e) found by the adaptive scan only: %zu\n",
          MIN_COMPARED_PROMINENCE, t->only_adaptive);
   printf("  peaks of prominence below %.0e envelope_max on the fine grid: %zu; missed by the "

@@ -346,7 +346,9 @@ static eqtune_status eval_samples(eqtune_envelope_ws *ws, size_t from, size_t to
   for (size_t i = from; i < to; i++) {
     eqtune_status st = eval(ws, ws->scan[i].f, &ws->scan[i], err);
     if (st != EQTUNE_OK) return st;
-    if (ws->progress && (i + 1) % 256 == 0 && ws->progress(ws->progress_user, i + 1, total))
+    /* `total` is the initial sample count; refinement samples report it as done */
+    if (ws->progress && (i + 1) % 256 == 0 &&
+        ws->progress(ws->progress_user, i + 1 < total ? i + 1 : total, total))
       return eqtune_error_set(err, EQTUNE_EINTERRUPTED, "interrupted");
   }
   return EQTUNE_OK;
