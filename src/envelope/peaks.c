@@ -403,11 +403,15 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
   if ((st = eval_samples(ws, 0, n, total, err)) != EQTUNE_OK) return st;
   qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
 
-  /* Bisection. Along a monotone run of samples the slope |ΔE/Δf| of a resolved curve rises
-   * and falls once (steepest between a valley and a peak); a hidden peak-and-valley pair, or a
-   * shoulder, makes the run's slope dip and recover: an interval whose slope is below both
-   * neighbours' (same direction) gets its midpoint, until it is narrower than
-   * SCAN_REFINE_FRACTION of the local spacing. */
+  /* Bisection, in passes until nothing is flagged. E is the maximum of smooth curves
+   * |H(x_k, f)|; where two cross it has a kink, always a valley, so every peak is a smooth
+   * maximum of one curve. What the spacing rule alone can hide: (1) a shoulder or a small bump:
+   * along a monotone run the slope |ΔE/Δf| of a resolved curve rises and falls once (steepest
+   * between a valley and a peak), a hidden bump makes it dip and recover; (2) another curve
+   * poking above the top one where that dips (beside a sampled valley); (3) a curve's maximum
+   * right next to where another takes over. (1) and (2) are halved down to
+   * SCAN_REFINE_FRACTION of the local spacing, (3) is located to SCAN_KINK_FRACTION and then
+   * probed on both sides. */
   for (int pass = 0; pass < 64; pass++) {
     const size_t before = n;
     for (size_t i = 0; i + 1 < before; i++) {
