@@ -43,6 +43,7 @@ void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws) {
   free(ws->peaks);
   free(ws->peak_index);
   free(ws->scan);
+  free(ws->merge);
   free(ws->scan_f);
   free(ws->scan_value);
   free(ws->scan_position);

@@ -24,7 +24,8 @@ struct eqtune_envelope_ws {
   /* the adaptive scan's samples (EQTUNE_SCAN_ADAPTIVE), grown on demand and kept between
    * evaluations so that an optimiser's calls do not allocate */
   size_t scan_capacity, scan_count; /* scan_count: samples of the last adaptive scan */
-  struct eqtune_scan_sample *scan; /* [scan_capacity] */
+  struct eqtune_scan_sample *scan;  /* [scan_capacity] */
+  struct eqtune_scan_sample *merge; /* [scan_capacity] the next pass's samples, swapped in */
   double *scan_f, *scan_value, *scan_position; /* [scan_capacity] the samples, sorted by f */
   size_t evaluations; /* envelope evaluations since the objective evaluation started */
   eqtune_progress_fn progress;

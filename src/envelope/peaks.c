@@ -329,13 +329,15 @@ static eqtune_status reserve_scan(eqtune_envelope_ws *ws, size_t n, eqtune_error
   while (cap < n) cap *= 2;
   sample *s = realloc(ws->scan, cap * sizeof *s);
   if (s) ws->scan = s;
+  sample *t = realloc(ws->merge, cap * sizeof *t);
+  if (t) ws->merge = t;
   double *f = realloc(ws->scan_f, cap * sizeof *f);
   if (f) ws->scan_f = f;
   double *v = realloc(ws->scan_value, cap * sizeof *v);
   if (v) ws->scan_value = v;
   double *p = realloc(ws->scan_position, cap * sizeof *p);
   if (p) ws->scan_position = p;
-  if (!s || !f || !v || !p) return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
+  if (!s || !t || !f || !v || !p) return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   ws->scan_capacity = cap;
   return EQTUNE_OK;
 }
@@ -414,14 +416,18 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
    * probed on both sides. */
   for (int pass = 0; pass < 64; pass++) {
     const size_t before = n;
+    /* room for the pass: at most three new samples per interval */
+    if ((st = reserve_scan(ws, 4 * before, err)) != EQTUNE_OK) return st;
+    int dip_prev = 0, dip_here = slope_dip(ws->scan, before, 0);
     for (size_t i = 0; i + 1 < before; i++) {
-      if ((st = reserve_scan(ws, n + 3, err)) != EQTUNE_OK) return st;
       const sample *S = ws->scan, *b = &S[i], *c = &S[i + 1];
       const double width = c->f - b->f, local = spacing(&rule, b->f);
       /* a dip of the slope, or next to one: the hidden bump that flattens the run may sit
        * in the flattest interval or beside it */
-      const int dip = slope_dip(S, before, i) || (i >= 1 && slope_dip(S, before, i - 1)) ||
-                      slope_dip(S, before, i + 1);
+      const int dip_next = slope_dip(S, before, i + 1);
+      const int dip = dip_prev || dip_here || dip_next;
+      dip_prev = dip_here;
+      dip_here = dip_next;
       /* beside a sampled valley: another curve may poke above there (E is the maximum of
        * curves, and a valley is where the top one dips) */
       const int valley = (i >= 1 && b->value < S[i - 1].value && b->value <= c->value) ||
@@ -441,13 +447,24 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
     }
     if (n == before) break;
     if ((st = eval_samples(ws, before, n, total, err)) != EQTUNE_OK) return st;
-    qsort(ws->scan, n, sizeof *ws->scan, by_frequency);
-    /* two refinements may ask for the same frequency: keep one (a zero-width interval would
-     * divide by zero above) */
-    size_t kept = 1;
-    for (size_t k = 1; k < n; k++)
-      if (ws->scan[k].f > ws->scan[kept - 1].f) ws->scan[kept++] = ws->scan[k];
-    n = kept;
+    /* The new samples came out nearly in order (insertion sort), then one merge with the
+     * sorted ones into the other buffer; two refinements may ask for the same frequency:
+     * keep one (a zero-width interval would divide by zero above). */
+    sample *S = ws->scan, *out = ws->merge;
+    for (size_t k = before + 1; k < n; k++) {
+      const sample x = S[k];
+      size_t j = k;
+      for (; j > before && S[j - 1].f > x.f; j--) S[j] = S[j - 1];
+      S[j] = x;
+    }
+    size_t a = 0, b = before, m = 0;
+    while (a < before || b < n) {
+      const sample *next = b >= n || (a < before && S[a].f <= S[b].f) ? &S[a++] : &S[b++];
+      if (m == 0 || next->f > out[m - 1].f) out[m++] = *next;
+    }
+    ws->merge = S;
+    ws->scan = out;
+    n = m;
   }
   *count = n;
   return EQTUNE_OK;
