@@ -428,10 +428,14 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
       const int dip = dip_prev || dip_here || dip_next;
       dip_prev = dip_here;
       dip_here = dip_next;
-      /* beside a sampled valley: another curve may poke above there (E is the maximum of
-       * curves, and a valley is where the top one dips) */
-      const int valley = (i >= 1 && b->value < S[i - 1].value && b->value <= c->value) ||
-                         (i + 2 < before && c->value <= b->value && c->value < S[i + 2].value);
+      /* beside a sampled valley (another curve may poke above there: E is the maximum of
+       * curves, and a valley is where the top one dips) or a sampled peak (its bracket for
+       * Brent may hold a second, lower peak on the shoulder of the first) */
+      const int valley =
+          (i >= 1 && ((b->value < S[i - 1].value && b->value <= c->value) ||
+                      (b->value > S[i - 1].value && b->value >= c->value))) ||
+          (i + 2 < before && ((c->value <= b->value && c->value < S[i + 2].value) ||
+                              (c->value >= b->value && c->value > S[i + 2].value)));
       const int kink = b->position != c->position;
       if (((dip || valley) && width > SCAN_REFINE_FRACTION * local) ||
           (kink && width > SCAN_KINK_FRACTION * local)) {
