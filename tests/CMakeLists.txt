@@ -40,6 +40,9 @@ eqtune_unit_test(test_envelope)
 eqtune_unit_test(test_objective)
 target_compile_definitions(test_objective PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# the adaptive band scan against a fine grid (issue 8)
+eqtune_unit_test(test_scan)
+
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)
