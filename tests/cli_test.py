@@ -65,7 +65,7 @@ def main():
             check(set(doc) == {"frequency_Hz", "value", "position_m"} and len(doc["value"]) == 3,
                   "envelope json has the spec's shape")
         elif cmd == "peaks":
-            check(set(doc) == {"peaks", "peak1", "peak2", "envelope_max", "warnings"}
+            check(set(doc) == {"peaks", "peak1", "peak2", "envelope_max", "warnings", "scan", "evaluations"}
                   and all(set(p) == {"frequency_Hz", "value", "position_m", "prominence"} for p in doc["peaks"])
                   and doc["peak1"]["frequency_Hz"] < doc["peak2"]["frequency_Hz"],
                   "peaks json has the spec's shape")

@@ -64,6 +64,9 @@ int cmd_peaks(int argc, char **argv) {
     json_end_array(&w);
     json_write_peak_pair(&w, &r);
     json_key_number(&w, "envelope_max", r.envelope_max);
+    /* which scan produced the peaks, and how many envelope evaluations it took */
+    json_key_string(&w, "scan", eqtune_scan_name(s.problem->analysis.scan));
+    json_key_integer(&w, "evaluations", (long long)r.evaluations);
     json_write_warnings(&w, nw, warnings);
     json_end_object(&w);
     json_finish(&w);
@@ -76,8 +79,9 @@ int cmd_peaks(int argc, char **argv) {
                                          {"position_m", "%.3f", 0, 10},
                                          {"prominence", "%.6e", 0, 14}};
     if (!csv)
-      fprintf(o.mem, "# envelope peaks of the %s, band %g-%g Hz\n",
-              eqtune_quantity_name(an->quantity), an->band_Hz[0], an->band_Hz[1]);
+      fprintf(o.mem, "# envelope peaks of the %s, band %g-%g Hz (%s scan, %zu evaluations)\n",
+              eqtune_quantity_name(an->quantity), an->band_Hz[0], an->band_Hz[1],
+              eqtune_scan_name(an->scan), r.evaluations);
     record_table t;
     record_begin(&t, &o, s.opt.format, 5, cols, 0);
     for (size_t i = 0; i < r.peak_count; i++) {

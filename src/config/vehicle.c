@@ -185,12 +185,13 @@ static int read_excitation(const eqtune_cfg_section *top, eqtune_excitation *x) 
 
 static int read_analysis_keys(const eqtune_cfg_section *top, eqtune_analysis *a) {
   static const char *const known[] = {"band_Hz",  "step_Hz",        "response_step_m",
-                                      "quantity", "min_prominence", NULL};
-  const char *quantities[EQTUNE_QUANTITY_COUNT];
+                                      "quantity", "min_prominence", "scan", NULL};
+  const char *quantities[EQTUNE_QUANTITY_COUNT], *scans[EQTUNE_SCAN_COUNT];
   eqtune_cfg_section sec;
-  int q = (int)a->quantity;
+  int q = (int)a->quantity, scan = (int)a->scan;
   for (int i = 0; i < EQTUNE_QUANTITY_COUNT; i++)
     quantities[i] = eqtune_quantity_name((eqtune_quantity)i);
+  for (int i = 0; i < EQTUNE_SCAN_COUNT; i++) scans[i] = eqtune_scan_name((eqtune_scan)i);
   if (!eqtune_cfg_sec_open(&sec, top, "analysis", 0, "a group analysis = { band_Hz = [3.0, 25.0]; ... }") ||
       !eqtune_cfg_sec_known(&sec, known) ||
       !eqtune_cfg_get_pair(&sec, "band_Hz", 0, "an array of exactly 2 numbers (Hz), e.g. [3.0, 25.0]",
@@ -198,9 +199,11 @@ static int read_analysis_keys(const eqtune_cfg_section *top, eqtune_analysis *a)
       !eqtune_cfg_get_real(&sec, "step_Hz", 0, " (Hz)", &a->step_Hz) ||
       !eqtune_cfg_get_real(&sec, "response_step_m", 0, " (m)", &a->response_step_m) ||
       !eqtune_cfg_get_enum(&sec, "quantity", 0, quantities, EQTUNE_QUANTITY_COUNT, NULL, &q) ||
-      !eqtune_cfg_get_real(&sec, "min_prominence", 0, " (fraction of envelope_max)", &a->min_prominence))
+      !eqtune_cfg_get_real(&sec, "min_prominence", 0, " (fraction of envelope_max)", &a->min_prominence) ||
+      !eqtune_cfg_get_enum(&sec, "scan", 0, scans, EQTUNE_SCAN_COUNT, NULL, &scan))
     return 0;
   a->quantity = (eqtune_quantity)q;
+  a->scan = (eqtune_scan)scan;
   return 1;
 }
 
