@@ -16,6 +16,9 @@ endfunction()
 # ---- library unit tests ----
 eqtune_unit_test(test_model)
 eqtune_unit_test(test_solver)
+# the fast envelope/frf paths against an independent slow evaluation (issue 8)
+eqtune_unit_test(test_solver_fast)
+target_link_libraries(test_solver_fast PRIVATE PkgConfig::LAPACKE)
 eqtune_unit_test(test_gf_fe)
 
 # ---- the command line against the shared reference cases (tests/data/reference) ----

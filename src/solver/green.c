@@ -84,40 +84,57 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
    *   (1−e) D1 − (1−f) D2 = r1 − r3,   −(1+e) D1 + i(1+f) D2 = r2 + r4,
    * solved in closed form. 1 − e and 1 − f are formed with expm1, so the small-κL end (low
    * frequency, where the system approaches the rigid-body singularity) keeps its digits. */
-  double complex e, f;
-  eqtune_exp_pair(g->kappa, L, &e, &f);
+  const double a = creal(g->kappa) * L, b = cimag(g->kappa) * L; /* κL = a + ib, b <= 0 */
+  /* e = e^{−a}(cos b − i sin b), f = e^{b}(cos a − i sin a), and 1 − e, 1 − f without
+   * cancellation, from one exponential-type call per real argument and one sincos each (what
+   * eqtune_exp_pair(κ, L) alone costs): 1 − e^{−a} is expm1 where the difference would cancel
+   * (a < ln 2) and plain 1 − e^{−a} where it cannot lose more than a bit; e^{−a} is then
+   * 1 + expm1(−a), exact to an ulp. Likewise for b. 1 − cos θ = 2 sin²(θ/2) is written
+   * sin²θ / (1 + cos θ) where cos θ > 0 (near θ = 2πn, where 1 − cos θ cancels, sin θ keeps its
+   * relative accuracy), else 1 − cos θ (no cancellation). */
+  double ea, ema, eb, emb; /* e^{−a}, e^{−a} − 1, e^{b}, e^{b} − 1 */
+  if (a < 0.6931471805599453) { ema = expm1(-a); ea = 1.0 + ema; }
+  else { ea = exp(-a); ema = ea - 1.0; }
+  if (b > -0.6931471805599453) { emb = expm1(b); eb = 1.0 + emb; }
+  else { eb = exp(b); emb = eb - 1.0; }
+  const double sa = sin(a), ca = cos(a), sb = sin(b), cb = cos(b);
+  const double vers_a = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca; /* 1 − cos a */
+  const double vers_b = cb > 0.0 ? sb * sb / (1.0 + cb) : 1.0 - cb;
+  const double complex e = CMPLX(ea * cb, -ea * sb), f = CMPLX(eb * ca, -eb * sa);
   g->eL = e;
   g->fL = f;
-  const double a = creal(g->kappa) * L, b = cimag(g->kappa) * L; /* κL = a + ib, b <= 0 */
-  /* 1 − e^{−a−ib} and 1 − e^{b−ia}, without cancellation */
-  const double sb = sin(0.5 * b), sa = sin(0.5 * a);
-  const double complex one_minus_e =
-      CMPLX(-expm1(-a) * cos(b) + 2.0 * sb * sb, exp(-a) * sin(b));
-  const double complex one_minus_f =
-      CMPLX(-expm1(b) * cos(a) + 2.0 * sa * sa, exp(b) * sin(a));
+  /* 1 − e^{−a−ib} = (1 − e^{−a}) cos b + (1 − cos b) + i e^{−a} sin b; likewise 1 − f */
+  const double complex one_minus_e = CMPLX(-ema * cb + vers_b, ea * sb);
+  const double complex one_minus_f = CMPLX(-emb * ca + vers_a, eb * sa);
   const double complex one_plus_e = 2.0 - one_minus_e, one_plus_f = 2.0 - one_minus_f;
   const double complex det_S = I * one_plus_e * one_minus_f - one_plus_f * one_minus_e;
   const double complex det_D = I * one_minus_e * one_plus_f - one_minus_f * one_plus_e;
   if (det_S == 0.0 || det_D == 0.0 || !isfinite(creal(det_S * det_D)) || !isfinite(cimag(det_S * det_D)))
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "free-free boundary system is singular at %g Hz", omega / TWO_PI);
-  /* The right-hand side is linear in E(ξ): r = R E with the columns below; P = M⁻¹ R. */
-  const double complex R[4][4] = {/* column E1 */ {-1.0, -1.0, 0.0, 0.0},
-                                  /* column E2 */ {I, -1.0, 0.0, 0.0},
-                                  /* column E3 */ {0.0, 0.0, -1.0, 1.0},
-                                  /* column E4 */ {0.0, 0.0, I, 1.0}};
-  for (int c = 0; c < 4; c++) {
-    const double complex *r = R[c];
-    const double complex rs1 = r[0] + r[2], rs2 = r[1] - r[3];
-    const double complex rd1 = r[0] - r[2], rd2 = r[1] + r[3];
-    const double complex S1 = (rs1 * I * one_minus_f + one_plus_f * rs2) / det_S;
-    const double complex S2 = (one_plus_e * rs2 + one_minus_e * rs1) / det_S;
-    const double complex D1 = (rd1 * I * one_plus_f + one_minus_f * rd2) / det_D;
-    const double complex D2 = (one_minus_e * rd2 + one_plus_e * rd1) / det_D;
-    g->P[0][c] = 0.5 * (S1 + D1);
-    g->P[2][c] = 0.5 * (S1 - D1);
-    g->P[1][c] = 0.5 * (S2 + D2);
-    g->P[3][c] = 0.5 * (S2 - D2);
+  /* The right-hand side is linear in E(ξ): r = R E with the columns
+   *   E1: (−1, −1, 0, 0), E2: (i, −1, 0, 0), E3: (0, 0, −1, 1), E4: (0, 0, i, 1),
+   * so (r1 + r3, r2 − r4) is (−1, −1) σ1 + (i, −1) σ2 and (r1 − r3, r2 + r4) is
+   * (−1, −1) δ1 + (i, −1) δ2 (σ, δ as in green_internal.h). Solving the two 2×2 systems above
+   * for these two right-hand sides gives the columns of Ps and Pd (Cramer's rule):
+   *   Ps = [ −(i(1−f) + (1+f)), −2 ; −2, i(1−e) − (1+e) ] / det_S,
+   *   Pd = [ −(i(1+f) + (1−f)), −2 ; −2, i(1+e) − (1−e) ] / det_D. */
+  const double complex inv_S = 1.0 / det_S, inv_D = 1.0 / det_D;
+  g->Ps[0][0] = -(I * one_minus_f + one_plus_f) * inv_S;
+  g->Ps[0][1] = g->Ps[1][0] = -2.0 * inv_S;
+  g->Ps[1][1] = (I * one_minus_e - one_plus_e) * inv_S;
+  g->Pd[0][0] = -(I * one_plus_f + one_minus_f) * inv_D;
+  g->Pd[0][1] = g->Pd[1][0] = -2.0 * inv_D;
+  g->Pd[1][1] = (I * one_plus_e - one_minus_e) * inv_D;
+  /* P itself (for eqtune_green_eval): P E = ½ (Ps σ + Pd δ, Ps σ − Pd δ) for every E. */
+  for (int r = 0; r < 2; r++) {
+    for (int c = 0; c < 2; c++) {
+      const double complex sum = 0.5 * (g->Ps[r][c] + g->Pd[r][c]), dif = 0.5 * (g->Ps[r][c] - g->Pd[r][c]);
+      g->P[r][c] = sum;
+      g->P[r][c + 2] = dif;
+      g->P[r + 2][c] = dif;
+      g->P[r + 2][c + 2] = sum;
+    }
   }
   return EQTUNE_OK;
 }

@@ -25,8 +25,24 @@ typedef struct {
   double complex kappa;   /* κ = (ρω²/D)^{1/4}, principal root: Re κ > 0, Im κ <= 0 */
   double complex c0;      /* −1/(4κ³D), m/N */
   double complex P[4][4]; /* boundary correction, symmetric */
+  /* The same correction split by the body's mirror symmetry: with σ = (E1 + E3, E2 + E4) and
+   * δ = (E1 − E3, E2 − E4), P E = ½ (Ps σ + Pd δ, Ps σ − Pd δ) (rows 1, 2 then 3, 4), so one
+   * product P E costs 8 complex multiplications instead of 16. */
+  double complex Ps[2][2], Pd[2][2];
   double complex eL, fL;  /* e^{−κL}, e^{−iκL} */
 } eqtune_green_freq;
+
+/* P·E through the split form above (E, PE: 4 entries each). */
+static inline void eqtune_green_apply_P(const eqtune_green_freq *g, const double complex E[4],
+                                        double complex PE[4]) {
+  const double complex s1 = E[0] + E[2], s2 = E[1] + E[3], d1 = E[0] - E[2], d2 = E[1] - E[3];
+  const double complex ps1 = g->Ps[0][0] * s1 + g->Ps[0][1] * s2, ps2 = g->Ps[1][0] * s1 + g->Ps[1][1] * s2;
+  const double complex pd1 = g->Pd[0][0] * d1 + g->Pd[0][1] * d2, pd2 = g->Pd[1][0] * d1 + g->Pd[1][1] * d2;
+  PE[0] = 0.5 * (ps1 + pd1);
+  PE[1] = 0.5 * (ps2 + pd2);
+  PE[2] = 0.5 * (ps1 - pd1);
+  PE[3] = 0.5 * (ps2 - pd2);
+}
 
 /* e^{−κd} and e^{−iκd} for d >= 0 (two real exp and two sincos). */
 static inline void eqtune_exp_pair(double complex kappa, double d, double complex *e_real_arg,

@@ -4,32 +4,70 @@
  *  1. the Green's function of the bare body (green.c);
  *  2. the attachment system (I − G T) Z = G C (errata 5, the rewriting of eq. (19)): T_a is the
  *     force attachment a exerts on the body per unit body displacement, C_a the force it
- *     passes on from the track; one LAPACK zgesv of size 2 + n;
+ *     passes on from the track; one dense solve of size 2 + n;
  *  3. the attachment forces F = T Z + C, after which the body response is the superposition
  *     Z(x) = Σ_a F_a G(x, l_a) (eq. (18)).
- * Step 3 is swept along the body: with G in the decaying-exponential basis, the response is
- * c0 [A(x) + B(x) + C(x) + D(x)] where A, B collect the sources left of x (each decaying as
- * e^{−κ(x−s)}, e^{−iκ(x−s)}) and C, D those right of x. One pass from each end updates these
- * four running sums by multiplying with the exponentials of the gap to the previous event, so
- * the cost is O(points + attachments) multiplications and O(attachments) exponentials.
+ *
+ * Step 3 (docs/model.md, "The sweep over response points"). With G in the decaying-exponential
+ * basis, between two neighbouring attachments ("segment" i: the i attachments at or left of x
+ * are the same for every x in it) the response is
+ *
+ *   Z(x)/c0 = e^{−κx} A1_i + e^{−iκx} A2_i + e^{−κ(L−x)} B1_i + e^{−iκ(L−x)} B2_i,
+ *
+ *   A1_i = W1 + Σ_{left} F_a e^{κ l_a},        A2_i = W2 + i Σ_{left} F_a e^{iκ l_a},
+ *   B1_i = W3 + Σ_{right} F_a e^{κ(L−l_a)},    B2_i = W4 + i Σ_{right} F_a e^{iκ(L−l_a)},
+ *
+ * W = P Σ_a F_a E(l_a): four coefficients per segment, O(attachments) work per frequency. Each
+ * term is the same sum as in the physical frame times one common factor, so its rounding is
+ * relative to the same largest term and nothing cancels that did not cancel there; with
+ * κL <= 300 the factors stay far inside the double range.
+ *
+ * On a uniform grid x_k = x0 + k h (the envelope's response points), e^{−κ x_k} = e^{−κ x0} α1^k
+ * and e^{−κ(L−x_k)} = e^{−κ(L − x0 − Kh)} α1^{K−k} with α1 = e^{−κh} (α2 = e^{−iκh} likewise),
+ *
+ *   Z(x_k)/c0 = α1^k a1 + α2^k a2 + α1^{K−k} b1 + α2^{K−k} b2      (a, b: A, B in that frame),
+ *
+ * so once a table of α^k is built (blocks of 16 powers times α^16: a dependency chain of K/16
+ * steps, not K), every point is four independent complex products: a loop bound by throughput,
+ * four points per AVX2 instruction, instead of the running sums' chain of dependent
+ * multiplications. One exponential pair per frequency (α) replaces the two per attachment of
+ * the gaps around it. Points off the grid (or any point set that is not one) are evaluated one
+ * by one from the same coefficients, one exponential pair each.
  */
 #include "solver/solver_internal.h"
 
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+
+#if (defined(__x86_64__) || defined(__i386__)) && (defined(__GNUC__) || defined(__clang__))
+#define EQTUNE_HAVE_AVX2_KERNEL 1
+#else
+#define EQTUNE_HAVE_AVX2_KERNEL 0
+#endif
 
 void eqtune_solver_destroy(eqtune_solver *s) {
   if (!s) return;
   free(s->points_m);
-  free(s->events);
-  free(s->gap_re);
-  free(s->gap_im);
-  free(s->forward);
-  free(s->backward);
+  free(s->order);
+  free(s->src);
+  free(s->point_k);
+  free(s->point_seg);
+  free(s->grid_seg_begin);
+  free(s->grid_point);
+  free(s->grid_table);
+  free(s->grid_out);
+  free(s->coef);
+  free(s->grid_coef);
+  free(s->point_m2);
   free(s->response);
+  free(s->spring_k);
+  free(s->spring_c);
   free(s->E);
+  free(s->R);
   free(s->PE);
   free(s->system);
   free(s->G);
@@ -41,12 +79,139 @@ void eqtune_solver_destroy(eqtune_solver *s) {
   free(s);
 }
 
-static int event_cmp(const void *pa, const void *pb) {
-  const eqtune_sweep_event *a = pa, *b = pb;
-  if (a->x_m < b->x_m) return -1;
-  if (a->x_m > b->x_m) return 1;
-  if (a->is_source != b->is_source) return a->is_source ? -1 : 1;
+/* Sorting points by (x, index): the order in which the envelope's tie rule meets them. */
+typedef struct {
+  double x;
+  size_t index;
+} keyed_point;
+
+static int keyed_cmp(const void *pa, const void *pb) {
+  const keyed_point *a = pa, *b = pb;
+  if (a->x < b->x) return -1;
+  if (a->x > b->x) return 1;
   return a->index < b->index ? -1 : (a->index > b->index);
+}
+
+static eqtune_kernel_isa detect_isa(void) {
+#if EQTUNE_HAVE_AVX2_KERNEL
+  /* libgcc's check includes the OS support for the AVX state (XGETBV) */
+  if (__builtin_cpu_supports("avx2")) return EQTUNE_KERNEL_AVX2;
+#endif
+  return EQTUNE_KERNEL_GENERIC;
+}
+
+eqtune_kernel_isa eqtune_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa) {
+  s->isa = isa == EQTUNE_KERNEL_AVX2 ? detect_isa() : EQTUNE_KERNEL_GENERIC;
+  return s->isa;
+}
+
+/* Find the uniform grid x_k = x0 + k h that the sorted points lie on, if any, and set
+ * point_k, grid_*. A point is on the grid when it is within a few ulps of x0 + k h: the kernel
+ * evaluates at x0 + k h exactly, which changes Z by about |κ|·grid_dev relative, and the
+ * envelope checks that bound per frequency (grid_usable). `xs` are the points in order. */
+static eqtune_status grid_detect(eqtune_solver *s, const double *xs) {
+  const size_t n = s->point_count;
+  const double L = s->model->vehicle.body.length_m;
+  for (size_t p = 0; p < n; p++) s->point_k[p] = EQTUNE_OFF_GRID;
+  s->grid_ok = 0;
+  s->grid_dense = 0;
+  if (n < 2) return EQTUNE_OK;
+  /* the most frequent gap between distinct neighbours (candidates: the first 64 gaps) */
+  double h0 = 0.0;
+  size_t best_count = 0;
+  for (size_t e = 1; e < n && e < 64; e++) {
+    const double gap = xs[e] - xs[e - 1];
+    if (!(gap > 0.0)) continue;
+    size_t c = 0;
+    for (size_t f = 1; f < n; f++)
+      if (fabs(xs[f] - xs[f - 1] - gap) <= 1e-9 * gap) c++;
+    if (c > best_count) { best_count = c; h0 = gap; }
+  }
+  if (!(h0 > 0.0)) return EQTUNE_OK;
+  const double x0 = xs[0];
+  /* the last point on the coarse grid fixes h = (x_K − x0)/K, good to an ulp over the grid */
+  double kmax = 0.0, xK = x0;
+  for (size_t i = 0; i < n; i++) {
+    const double t = (xs[i] - x0) / h0, kk = nearbyint(t);
+    if (fabs(t - kk) <= 1e-6 && kk > kmax) { kmax = kk; xK = xs[i]; }
+  }
+  /* a grid far sparser than the points (or absurdly long) is not worth a table */
+  if (kmax < 1.0 || kmax > 4.0 * (double)n + 64.0) return EQTUNE_OK;
+  const size_t K = (size_t)kmax;
+  const double h = (xK - x0) / (double)K;
+  const double xmax = fmax(fabs(x0), fmax(fabs(xK), L));
+  const double tol = 8.0 * DBL_EPSILON * xmax;
+  double dev = 0.0;
+  size_t on = 0;
+  for (size_t p = 0; p < n; p++) {
+    const double x = s->points_m[p], t = (x - x0) / h, kk = nearbyint(t);
+    if (!(kk >= 0.0 && kk <= kmax)) continue;
+    const double d = fabs(x - (x0 + kk * h));
+    if (d <= tol) {
+      s->point_k[p] = (long)kk;
+      dev = fmax(dev, d);
+      on++;
+    }
+  }
+  if (on < 4 || (double)K + 1.0 > 4.0 * (double)on + 64.0) {
+    for (size_t p = 0; p < n; p++) s->point_k[p] = EQTUNE_OFF_GRID;
+    return EQTUNE_OK;
+  }
+  double right = L - (x0 + (double)K * h);
+  if (fabs(right) <= tol) { dev += fabs(right); right = 0.0; }
+  s->grid_x0 = x0;
+  s->grid_h = h;
+  s->grid_K = K;
+  s->grid_right = right;
+  /* + the rounding of the deviations computed above */
+  s->grid_dev = dev + 4.0 * DBL_EPSILON * xmax;
+  s->grid_stride = (K + 1 + 15) / 16 * 16;
+  const size_t A = s->A, S = s->grid_stride;
+  s->grid_seg_begin = malloc((A + 2) * sizeof *s->grid_seg_begin);
+  s->grid_table = malloc(4 * S * sizeof *s->grid_table);
+  s->grid_out = malloc(3 * S * sizeof *s->grid_out);
+  double *gx = malloc((K + 1) * sizeof *gx);
+  size_t *hits = calloc(K + 1, sizeof *hits);
+  if (!s->grid_seg_begin || !s->grid_table || !s->grid_out || !gx || !hits) {
+    free(gx);
+    free(hits);
+    return EQTUNE_ENOMEM;
+  }
+  /* x of each grid index: the smallest point on it, else x0 + k h; segments by these */
+  for (size_t k = 0; k <= K; k++) gx[k] = NAN;
+  for (size_t i = 0; i < n; i++) {
+    const size_t p = s->order[i];
+    if (s->point_k[p] == EQTUNE_OFF_GRID) continue;
+    const size_t k = (size_t)s->point_k[p];
+    if (hits[k]++ == 0) gx[k] = s->points_m[p];
+  }
+  for (size_t k = 0; k <= K; k++)
+    if (isnan(gx[k])) gx[k] = x0 + (double)k * h;
+  /* segment i: grid indices with exactly i attachments at or left of them */
+  const double *lx = s->model->attachment_x_m;
+  s->grid_seg_begin[0] = 0;
+  size_t k = 0;
+  for (size_t i = 0; i < A; i++) {
+    while (k <= K && gx[k] < lx[s->src[i]]) k++;
+    s->grid_seg_begin[i + 1] = k;
+  }
+  s->grid_seg_begin[A + 1] = K + 1;
+  int dense = on == n && n == K + 1;
+  for (size_t kk = 0; dense && kk <= K; kk++) dense = hits[kk] == 1;
+  if (dense) {
+    s->grid_point = malloc((K + 1) * sizeof *s->grid_point);
+    if (!s->grid_point) {
+      free(gx);
+      free(hits);
+      return EQTUNE_ENOMEM;
+    }
+    for (size_t p = 0; p < n; p++) s->grid_point[s->point_k[p]] = p;
+  }
+  free(gx);
+  free(hits);
+  s->grid_dense = dense;
+  s->grid_ok = 1;
+  return EQTUNE_OK;
 }
 
 eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double *x_m,
@@ -61,18 +226,23 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
   eqtune_solver *s = calloc(1, sizeof *s);
   if (!s) return eqtune_error_set(err, EQTUNE_ENOMEM, "solver: out of memory");
   const size_t A = m->attachment_count;
+  const size_t n1 = n ? n : 1;
   s->model = m;
   s->point_count = n;
   s->A = A;
-  s->event_count = n + A;
-  s->points_m = malloc((n ? n : 1) * sizeof *s->points_m);
-  s->events = malloc(s->event_count * sizeof *s->events);
-  s->gap_re = malloc(s->event_count * sizeof *s->gap_re);
-  s->gap_im = malloc(s->event_count * sizeof *s->gap_im);
-  s->forward = malloc(s->event_count * sizeof *s->forward);
-  s->backward = malloc(s->event_count * sizeof *s->backward);
-  s->response = malloc((n ? n : 1) * sizeof *s->response);
+  s->points_m = malloc(n1 * sizeof *s->points_m);
+  s->order = malloc(n1 * sizeof *s->order);
+  s->src = malloc(A * sizeof *s->src);
+  s->point_k = malloc(n1 * sizeof *s->point_k);
+  s->point_seg = malloc(n1 * sizeof *s->point_seg);
+  s->coef = malloc(4 * (A + 1) * sizeof *s->coef);
+  s->grid_coef = malloc(8 * (A + 1) * sizeof *s->grid_coef);
+  s->point_m2 = malloc(n1 * sizeof *s->point_m2);
+  s->response = malloc(n1 * sizeof *s->response);
+  s->spring_k = malloc(A * sizeof *s->spring_k);
+  s->spring_c = malloc(A * sizeof *s->spring_c);
   s->E = malloc(4 * A * sizeof *s->E);
+  s->R = malloc(2 * A * sizeof *s->R);
   s->PE = malloc(4 * A * sizeof *s->PE);
   s->system = malloc(A * A * sizeof *s->system);
   s->G = malloc(A * A * sizeof *s->G);
@@ -81,53 +251,43 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
   s->Z = malloc(A * sizeof *s->Z);
   s->F = malloc(A * sizeof *s->F);
   s->ipiv = malloc(A * sizeof *s->ipiv);
-  if (!s->points_m || !s->events || !s->gap_re || !s->gap_im || !s->forward || !s->backward || !s->response ||
-      !s->E || !s->PE || !s->system || !s->G || !s->T || !s->C || !s->Z || !s->F || !s->ipiv) {
+  keyed_point *kp = malloc(n1 * sizeof *kp);
+  if (!s->points_m || !s->order || !s->src || !s->point_k || !s->point_seg || !s->coef ||
+      !s->grid_coef || !s->point_m2 || !s->response || !s->spring_k || !s->spring_c || !s->E ||
+      !s->R || !s->PE || !s->system || !s->G || !s->T || !s->C || !s->Z || !s->F || !s->ipiv ||
+      !kp) {
+    free(kp);
     eqtune_solver_destroy(s);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "solver: out of memory");
   }
   if (n) memcpy(s->points_m, x_m, n * sizeof *x_m);
-  for (size_t k = 0; k < n; k++)
-    s->events[k] = (eqtune_sweep_event){.x_m = x_m[k], .is_source = 0, .index = k};
-  for (size_t a = 0; a < A; a++)
-    s->events[n + a] = (eqtune_sweep_event){.x_m = m->attachment_x_m[a], .is_source = 1, .index = a};
-  qsort(s->events, s->event_count, sizeof *s->events, event_cmp);
-
-  /* The common gap (the response step on a uniform grid) gets its exponentials once per
-   * frequency; every other gap its own. Gaps within 1e-12 L of it count as equal: the factor
-   * then differs by |κ|·1e-12·L, far below the accuracy asked for. */
-  s->common_step_m = 0.0;
-  if (s->event_count > 1) {
-    /* the most frequent gap between consecutive response points (first gap as tie-break) */
-    double best = 0.0;
-    size_t best_count = 0;
-    for (size_t e = 1; e < s->event_count && e < 64; e++) {
-      const double gap = s->events[e].x_m - s->events[e - 1].x_m;
-      size_t c = 0;
-      for (size_t f = 1; f < s->event_count; f++)
-        if (fabs(s->events[f].x_m - s->events[f - 1].x_m - gap) <= 1e-12 * L) c++;
-      if (gap > 0.0 && c > best_count) { best = gap; best_count = c; }
-    }
-    s->common_step_m = best;
+  for (size_t k = 0; k < n; k++) kp[k] = (keyed_point){.x = x_m[k], .index = k};
+  qsort(kp, n, sizeof *kp, keyed_cmp);
+  double *xs = (double *)s->point_m2; /* scratch: the sorted positions */
+  for (size_t i = 0; i < n; i++) {
+    s->order[i] = kp[i].index;
+    xs[i] = kp[i].x;
   }
-  for (size_t e = 0; e < s->event_count; e++) {
-    const double gap = s->events[e].x_m - (e ? s->events[e - 1].x_m : 0.0);
-    s->events[e].gap_class = gap == 0.0 ? 0
-                             : (s->common_step_m > 0.0 && fabs(gap - s->common_step_m) <= 1e-12 * L)
-                                 ? 1
-                                 : 2;
+  free(kp);
+  /* attachments by position (the model's stable order: ties by index) */
+  for (size_t a = 0; a < A; a++) s->src[a] = m->attachment_order[a];
+  /* segment of each point: attachments at or left of it */
+  for (size_t i = 0, a = 0; i < n; i++) {
+    while (a < A && m->attachment_x_m[s->src[a]] <= xs[i]) a++;
+    s->point_seg[s->order[i]] = a;
   }
-  /* uniform runs, for the tight loops of the sweep */
-  for (size_t e = s->event_count; e-- > 0;) {
-    eqtune_sweep_event *ev = &s->events[e];
-    const int fwd_ok = !ev->is_source && ev->gap_class == 1;
-    ev->forward_run = fwd_ok ? 1 + (e + 1 < s->event_count ? s->events[e + 1].forward_run : 0) : 0;
+  /* the units' springs do not change with frequency */
+  for (size_t a = 0; a < A; a++) {
+    s->spring_k[a] = s->spring_c[a] = 0.0;
+    if (a >= EQTUNE_BOGIE_COUNT)
+      eqtune_equipment_spring(&m->vehicle.equipment[a - EQTUNE_BOGIE_COUNT], &s->spring_k[a],
+                              &s->spring_c[a]);
   }
-  for (size_t e = 0; e < s->event_count; e++) {
-    eqtune_sweep_event *ev = &s->events[e];
-    const int bwd_ok = !ev->is_source && e + 1 < s->event_count && s->events[e + 1].gap_class == 1;
-    ev->backward_run = bwd_ok ? 1 + (e > 0 ? s->events[e - 1].backward_run : 0) : 0;
+  if (grid_detect(s, xs) != EQTUNE_OK) {
+    eqtune_solver_destroy(s);
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "solver: out of memory");
   }
+  s->isa = detect_isa();
   s->have_solution = 0;
   *out = s;
   return EQTUNE_OK;
@@ -149,25 +309,29 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
   const eqtune_green_freq *g = &s->green;
   const double w2 = omega * omega;
 
-  /* Basis at each attachment, and P·E for the boundary correction. */
+  /* Basis at each attachment: e^{−κl}, e^{−iκl} (one exponential pair), their reciprocals
+   * e^{κl}, e^{iκl} (the left-segment factors of the sweep and the infinite-beam part below),
+   * and the waves from the right end E3 = e^{−κL}·e^{κl}, E4 likewise (exact in relative
+   * terms: κL <= 300 keeps every factor far from overflow); then P·E. */
   for (size_t a = 0; a < A; a++) {
-    double complex *E = &s->E[4 * a], *PE = &s->PE[4 * a];
-    eqtune_green_basis(g, m->attachment_x_m[a], E);
-    for (int r = 0; r < 4; r++)
-      PE[r] = g->P[r][0] * E[0] + g->P[r][1] * E[1] + g->P[r][2] * E[2] + g->P[r][3] * E[3];
+    double complex *E = &s->E[4 * a], *R = &s->R[2 * a];
+    eqtune_exp_pair(g->kappa, m->attachment_x_m[a], &E[0], &E[1]);
+    R[0] = 1.0 / E[0];
+    R[1] = 1.0 / E[1];
+    E[2] = g->eL * R[0];
+    E[3] = g->fL * R[1];
+    eqtune_green_apply_P(g, E, &s->PE[4 * a]);
   }
-  /* G(l_a, l_b): the infinite-beam part from the basis itself: for l_a >= l_b,
-   * e^{−κ(l_a−l_b)} = E1(a)/E1(b) = E1(a)·E3(b)/e^{−κL} (E3 = e^{−κL}/E1), exact in relative
-   * terms, with no new exponential and no division per pair. */
-  const double complex inv_eL = 1.0 / g->eL, inv_fL = 1.0 / g->fL;
+  /* G(l_a, l_b): for l_a >= l_b the infinite-beam part is e^{−κ(l_a−l_b)} = E1(a)·e^{κ l_b},
+   * with no new exponential and no division per pair. */
   for (size_t b = 0; b < A; b++) {
     for (size_t a = b; a < A; a++) {
       const double complex *Ea = &s->E[4 * a], *Eb = &s->E[4 * b];
       double complex inf_part;
       if (m->attachment_x_m[a] >= m->attachment_x_m[b])
-        inf_part = Ea[0] * Eb[2] * inv_eL + I * (Ea[1] * Eb[3] * inv_fL);
+        inf_part = Ea[0] * s->R[2 * b] + I * (Ea[1] * s->R[2 * b + 1]);
       else
-        inf_part = Eb[0] * Ea[2] * inv_eL + I * (Eb[1] * Ea[3] * inv_fL);
+        inf_part = Eb[0] * s->R[2 * a] + I * (Eb[1] * s->R[2 * a + 1]);
       const double complex *PEb = &s->PE[4 * b];
       const double complex corr = Ea[0] * PEb[0] + Ea[1] * PEb[1] + Ea[2] * PEb[2] + Ea[3] * PEb[3];
       const double complex gab = g->c0 * (inf_part + corr);
@@ -196,9 +360,7 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
     if (e->mount == EQTUNE_MOUNT_RIGID) {
       s->T[a] = e->mass_kg * w2; /* the limit of the elastic T as k → ∞ */
     } else {
-      double k, c;
-      eqtune_equipment_spring(e, &k, &c);
-      const double complex Lj = undamped ? k : CMPLX(k, omega * c);
+      const double complex Lj = undamped ? s->spring_k[a] : CMPLX(s->spring_k[a], omega * s->spring_c[a]);
       /* Λj (K_j − 1) with K_j = Λj / (Λj − m ω²) (eq. (13), errata 1) */
       s->T[a] = Lj * e->mass_kg * w2 / (Lj - e->mass_kg * w2);
     }
@@ -238,182 +400,263 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
   return EQTUNE_OK;
 }
 
-/* One step of a running sum: (r, i) *= (gr, gi), in real arithmetic so that the compiler keeps
- * the sums in registers (C99 complex multiplication would also test for NaN/Inf). */
-#define EQTUNE_CMUL_INPLACE(r, i, gr, gi) \
-  do {                                    \
-    const double t_ = (r) * (gr) - (i) * (gi); \
-    (i) = (r) * (gi) + (i) * (gr);        \
-    (r) = t_;                             \
-  } while (0)
-
-/* What a pass does at a response point: store the sum of its two running sums (`store`, two
- * doubles per event), or, in the right-to-left pass of an envelope, add the left-to-right part
- * `fwd` and keep only |Z/c0|² (`m2`, one double per event). Inlined with constant NULLs, so
- * each call site compiles to one branch-free loop. */
-static inline void emit(size_t e, double re, double im, double *store, const double *fwd,
-                        double *m2) {
-  if (store) {
-    store[2 * e] = re;
-    store[2 * e + 1] = im;
-  } else {
-    const double zr = fwd[2 * e] + re, zi = fwd[2 * e + 1] + im;
-    m2[e] = zr * zr + zi * zi;
-  }
-}
-
-/* A uniform run of `n` point events starting at event e0 and going in direction dir (+1 or
- * −1): at each, z ← z·α and emit. The two running sums are advanced together as 2-lane
- * vectors (re of both, im of both: GCC/Clang vector extensions, plain SSE2 on x86-64), which
- * halves the multiplications. The multiplications of one sum form a dependency chain, so even
- * and odd points advance in two independent chains by α²: the loop is bound by the latency of
- * a multiply-add, and two chains halve it. */
-typedef double eqtune_v2 __attribute__((vector_size(16)));
-
-static inline void uniform_run(size_t n, double *z, const double *alpha, size_t e0, int dir,
-                               double *store, const double *fwd, double *m2) {
-  /* lanes: [0] the e^{−κ·} sum, [1] the e^{−iκ·} sum */
-  eqtune_v2 ar = {z[0], z[2]}, ai = {z[1], z[3]};
-  const eqtune_v2 gr = {alpha[0], alpha[2]}, gi = {alpha[1], alpha[3]};
-#define EQTUNE_V2_STEP(xr, xi, fr, fi)              \
-  do {                                              \
-    const eqtune_v2 t_ = (xr) * (fr) - (xi) * (fi); \
-    (xi) = (xr) * (fi) + (xi) * (fr);               \
-    (xr) = t_;                                      \
-  } while (0)
-  EQTUNE_V2_STEP(ar, ai, gr, gi);
-  emit(e0, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
-  if (n >= 2) {
-    /* odd chain one step ahead, both then step by α² */
-    eqtune_v2 br = ar, bi = ai;
-    EQTUNE_V2_STEP(br, bi, gr, gi);
-    emit(e0 + (size_t)dir, br[0] + br[1], bi[0] + bi[1], store, fwd, m2);
-    eqtune_v2 hr = gr, hi = gi;
-    EQTUNE_V2_STEP(hr, hi, gr, gi);
-    size_t k = 2;
-    for (; k + 1 < n; k += 2) {
-      EQTUNE_V2_STEP(ar, ai, hr, hi);
-      EQTUNE_V2_STEP(br, bi, hr, hi);
-      const size_t e = e0 + (size_t)dir * k; /* wraps correctly for dir = −1 */
-      emit(e, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
-      emit(e + (size_t)dir, br[0] + br[1], bi[0] + bi[1], store, fwd, m2);
-    }
-    if (k < n) { /* one more even point: the last */
-      EQTUNE_V2_STEP(ar, ai, hr, hi);
-      emit(e0 + (size_t)dir * k, ar[0] + ar[1], ai[0] + ai[1], store, fwd, m2);
-    } else { /* the odd chain holds the last point */
-      ar = br;
-      ai = bi;
-    }
-  }
-#undef EQTUNE_V2_STEP
-  z[0] = ar[0]; z[1] = ai[0]; z[2] = ar[1]; z[3] = ai[1];
-}
-
-/* The sweep (see the file comment). With m2 == NULL it leaves, for every response-point event
- * e, forward[e] + backward[e] = Z(x)/c0; with m2 it leaves m2[e] = |Z(x)/c0|² instead of
- * backward[e] (−1 at source events). */
-static void sweep(eqtune_solver *s, double *m2) {
+/* The segment coefficients A1, A2, B1, B2 of the file comment, coef[4 i + 0..3], from the
+ * attachment forces of the current solution. */
+static void segment_coefficients(eqtune_solver *s) {
   const eqtune_green_freq *g = &s->green;
-  const size_t ne = s->event_count;
-  const eqtune_sweep_event *ev = s->events;
-  double *gr = (double *)s->gap_re, *gi = (double *)s->gap_im;
-  double complex step_re = 1.0, step_im = 1.0;
-  if (s->common_step_m > 0.0) eqtune_exp_pair(g->kappa, s->common_step_m, &step_re, &step_im);
-  const double alpha[4] = {creal(step_re), cimag(step_re), creal(step_im), cimag(step_im)};
-  /* factors of the gaps that are not the common step (around sources, the last point) */
-  for (size_t e = 0; e < ne; e++) {
-    if (ev[e].gap_class == 2) {
-      double complex f1, f2;
-      eqtune_exp_pair(g->kappa, ev[e].x_m - (e ? ev[e - 1].x_m : 0.0), &f1, &f2);
-      gr[2 * e] = creal(f1); gr[2 * e + 1] = cimag(f1); gi[2 * e] = creal(f2); gi[2 * e + 1] = cimag(f2);
-    }
+  const size_t A = s->A;
+  double complex left1 = 0.0, left2 = 0.0, right1 = 0.0, right2 = 0.0;
+  for (size_t a = 0; a < A; a++) {
+    left1 += s->F[a] * s->R[2 * a];
+    left2 += s->F[a] * s->R[2 * a + 1];
+    right1 += s->F[a] * s->E[4 * a];
+    right2 += s->F[a] * s->E[4 * a + 1];
   }
-  /* W = P Σ_a F_a E(l_a): the boundary correction, four sources at the ends. */
-  double complex W[4] = {0, 0, 0, 0};
-  for (size_t a = 0; a < s->A; a++)
-    for (int r = 0; r < 4; r++) W[r] += s->F[a] * s->PE[4 * a + r];
-  const double *Fd = (const double *)s->F;
-  double *fwd = (double *)s->forward, *bwd = (double *)s->backward;
+  /* W = P Σ F_a E(l_a), with Σ F E3 = e^{−κL} Σ F e^{κl} and Σ F E4 likewise */
+  const double complex sumFE[4] = {right1, right2, g->eL * left1, g->fL * left2};
+  double complex W[4];
+  eqtune_green_apply_P(g, sumFE, W);
+  const double complex inv_eL = 1.0 / g->eL, inv_fL = 1.0 / g->fL;
+  /* left sums grow from the left end, right sums from the right end */
+  left1 = left2 = 0.0;
+  for (size_t i = 0; i <= A; i++) {
+    if (i > 0) {
+      const size_t a = s->src[i - 1];
+      left1 += s->F[a] * s->R[2 * a];
+      left2 += s->F[a] * s->R[2 * a + 1];
+    }
+    s->coef[4 * i + 0] = W[0] + left1;
+    s->coef[4 * i + 1] = W[1] + I * left2;
+  }
+  right1 = right2 = 0.0;
+  for (size_t i = A + 1; i-- > 0;) {
+    if (i < A) {
+      const size_t a = s->src[i];
+      right1 += s->F[a] * s->E[4 * a];
+      right2 += s->F[a] * s->E[4 * a + 1];
+    }
+    s->coef[4 * i + 2] = W[2] + inv_eL * right1;
+    s->coef[4 * i + 3] = W[3] + I * (inv_fL * right2);
+  }
+}
 
-  /* Left to right: sources at or left of x; ψ1, ψ2 start at x = 0. */
-  double z[4] = {creal(W[0]), cimag(W[0]), creal(W[1]), cimag(W[1])};
-  for (size_t e = 0; e < ne;) {
-    if (ev[e].forward_run > 0) {
-      const size_t n = ev[e].forward_run;
-      uniform_run(n, z, alpha, e, +1, fwd, NULL, NULL);
-      e += n;
-      continue;
-    }
-    if (ev[e].gap_class == 1) {
-      EQTUNE_CMUL_INPLACE(z[0], z[1], alpha[0], alpha[1]);
-      EQTUNE_CMUL_INPLACE(z[2], z[3], alpha[2], alpha[3]);
-    } else if (ev[e].gap_class == 2) {
-      EQTUNE_CMUL_INPLACE(z[0], z[1], gr[2 * e], gr[2 * e + 1]);
-      EQTUNE_CMUL_INPLACE(z[2], z[3], gi[2 * e], gi[2 * e + 1]);
-    }
-    if (ev[e].is_source) {
-      const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
-      z[0] += fr; z[1] += fi;
-      z[2] -= fi; z[3] += fr; /* + i·F */
-    } else {
-      emit(e, z[0] + z[2], z[1] + z[3], fwd, NULL, NULL);
-    }
-    e++;
+/* Z/c0 at one point x of segment `seg`, straight from the coefficients. */
+static double complex point_response(const eqtune_solver *s, double x, size_t seg) {
+  const eqtune_green_freq *g = &s->green;
+  double complex e1, e2;
+  eqtune_exp_pair(g->kappa, x, &e1, &e2);
+  const double complex *c = &s->coef[4 * seg];
+  const double complex left = e1 * c[0] + e2 * c[1];
+  const double complex right = g->eL / e1 * c[2] + g->fL / e2 * c[3];
+  return left + right;
+}
+
+/* ---- the grid kernel -------------------------------------------------------------------------
+ * Written once with GCC/Clang vector extensions (4 doubles) and compiled twice: for AVX2 and for
+ * the x86-64 baseline (where each 4-lane operation becomes two SSE2 ones). Every lane does the
+ * same IEEE operations in the same order as the scalar tail, and there is no FMA
+ * (-ffp-contract=off), so the two builds give the same bytes. Vector values never cross a
+ * function boundary (no ABI dependence): the helpers are macros. */
+typedef double eqtune_v4 __attribute__((vector_size(32)));
+
+typedef struct {
+  size_t K, stride, nseg;
+  double alpha[4];          /* α1 = e^{−κh} (re, im), α2 = e^{−iκh} (re, im) */
+  const size_t *seg_begin;  /* [nseg + 1] */
+  const double *coef;       /* [nseg][8]: a1, a2, b1, b2 (re, im) */
+  double *table;            /* 4 rows of `stride` */
+  double *zre, *zim, *m2;   /* outputs per grid index: z, or |z|² only (zre == NULL) */
+} grid_job;
+
+#define V4_LOAD(p) __extension__({ eqtune_v4 v_; memcpy(&v_, (p), sizeof v_); v_; })
+#define V4_STORE(p, v) do { const eqtune_v4 t_ = (v); memcpy((p), &t_, sizeof t_); } while (0)
+#define V4_SPLAT(x) ((eqtune_v4){(x), (x), (x), (x)})
+#define V4_REV(v) __builtin_shufflevector((v), (v), 3, 2, 1, 0)
+
+/* z = (a·f1 + b·f2) + (c·g1 + d·g2) in real arithmetic (f, g: powers; a..d: coefficients as
+ * scalars or splats); the same expression for vectors and scalars. */
+#define GRID_POINT(T, f1r, f1i, f2r, f2i, g1r, g1i, g2r, g2i, cf, zr, zi)                    \
+  const T zr = (((f1r) * (cf)[0] - (f1i) * (cf)[1]) + ((f2r) * (cf)[2] - (f2i) * (cf)[3])) +   \
+               (((g1r) * (cf)[4] - (g1i) * (cf)[5]) + ((g2r) * (cf)[6] - (g2i) * (cf)[7]));    \
+  const T zi = (((f1r) * (cf)[1] + (f1i) * (cf)[0]) + ((f2r) * (cf)[3] + (f2i) * (cf)[2])) +   \
+               (((g1r) * (cf)[5] + (g1i) * (cf)[4]) + ((g2r) * (cf)[7] + (g2i) * (cf)[6]))
+
+static inline __attribute__((always_inline)) void grid_kernel_body(const grid_job *j) {
+  const size_t K = j->K, S = j->stride;
+  double *p1r = j->table, *p1i = p1r + S, *p2r = p1i + S, *p2i = p2r + S;
+  /* α^0..α^3 one by one, α^4..α^15 by blocks, then 16 powers per step of α^16 */
+  double q1r = j->alpha[0], q1i = j->alpha[1], q2r = j->alpha[2], q2i = j->alpha[3];
+  p1r[0] = 1.0; p1i[0] = 0.0; p2r[0] = 1.0; p2i[0] = 0.0;
+  for (int k = 1; k < 4; k++) {
+    p1r[k] = p1r[k - 1] * q1r - p1i[k - 1] * q1i;
+    p1i[k] = p1r[k - 1] * q1i + p1i[k - 1] * q1r;
+    p2r[k] = p2r[k - 1] * q2r - p2i[k - 1] * q2i;
+    p2i[k] = p2r[k - 1] * q2i + p2i[k - 1] * q2r;
   }
-  /* Right to left: sources strictly right of x; ψ3, ψ4 start at x = L. The gap from an event
-   * to its right neighbour is the one stored with that neighbour. */
-  z[0] = creal(W[2]); z[1] = cimag(W[2]); z[2] = creal(W[3]); z[3] = cimag(W[3]);
-  if (ev[ne - 1].x_m != g->length_m) {
-    double complex f1, f2;
-    eqtune_exp_pair(g->kappa, g->length_m - ev[ne - 1].x_m, &f1, &f2);
-    EQTUNE_CMUL_INPLACE(z[0], z[1], creal(f1), cimag(f1));
-    EQTUNE_CMUL_INPLACE(z[2], z[3], creal(f2), cimag(f2));
+  {
+    /* q ← α^4 */
+    const double t1r = p1r[3] * q1r - p1i[3] * q1i, t1i = p1r[3] * q1i + p1i[3] * q1r;
+    const double t2r = p2r[3] * q2r - p2i[3] * q2i, t2i = p2r[3] * q2i + p2i[3] * q2r;
+    q1r = t1r; q1i = t1i; q2r = t2r; q2i = t2i;
   }
-  for (size_t e = ne; e-- > 0;) {
-    if (ev[e].backward_run > 0) {
-      const size_t n = ev[e].backward_run;
-      if (m2) uniform_run(n, z, alpha, e, -1, NULL, fwd, m2);
-      else uniform_run(n, z, alpha, e, -1, bwd, NULL, NULL);
-      e -= n - 1;
-      continue;
+  for (size_t width = 4; width < 16; width *= 2) {
+    /* p[width .. 2·width) = p[0 .. width) · α^width, then α^width squared */
+    const eqtune_v4 ar = V4_SPLAT(q1r), ai = V4_SPLAT(q1i), br = V4_SPLAT(q2r), bi = V4_SPLAT(q2i);
+    for (size_t k = 0; k < width; k += 4) {
+      const eqtune_v4 xr = V4_LOAD(p1r + k), xi = V4_LOAD(p1i + k);
+      const eqtune_v4 yr = V4_LOAD(p2r + k), yi = V4_LOAD(p2i + k);
+      V4_STORE(p1r + width + k, xr * ar - xi * ai);
+      V4_STORE(p1i + width + k, xr * ai + xi * ar);
+      V4_STORE(p2r + width + k, yr * br - yi * bi);
+      V4_STORE(p2i + width + k, yr * bi + yi * br);
     }
-    if (e + 1 < ne) {
-      const int cls = ev[e + 1].gap_class;
-      if (cls == 1) {
-        EQTUNE_CMUL_INPLACE(z[0], z[1], alpha[0], alpha[1]);
-        EQTUNE_CMUL_INPLACE(z[2], z[3], alpha[2], alpha[3]);
-      } else if (cls == 2) {
-        EQTUNE_CMUL_INPLACE(z[0], z[1], gr[2 * (e + 1)], gr[2 * (e + 1) + 1]);
-        EQTUNE_CMUL_INPLACE(z[2], z[3], gi[2 * (e + 1)], gi[2 * (e + 1) + 1]);
+    const double t1r = q1r * q1r - q1i * q1i, t1i = q1r * q1i + q1i * q1r;
+    const double t2r = q2r * q2r - q2i * q2i, t2i = q2r * q2i + q2i * q2r;
+    q1r = t1r; q1i = t1i; q2r = t2r; q2i = t2i;
+  }
+  {
+    const eqtune_v4 ar = V4_SPLAT(q1r), ai = V4_SPLAT(q1i), br = V4_SPLAT(q2r), bi = V4_SPLAT(q2i);
+    for (size_t m = 16; m <= K; m += 16) {
+      for (size_t k = m; k < m + 16; k += 4) {
+        const eqtune_v4 xr = V4_LOAD(p1r + k - 16), xi = V4_LOAD(p1i + k - 16);
+        const eqtune_v4 yr = V4_LOAD(p2r + k - 16), yi = V4_LOAD(p2i + k - 16);
+        V4_STORE(p1r + k, xr * ar - xi * ai);
+        V4_STORE(p1i + k, xr * ai + xi * ar);
+        V4_STORE(p2r + k, yr * br - yi * bi);
+        V4_STORE(p2i + k, yr * bi + yi * br);
       }
     }
-    if (ev[e].is_source) {
-      const double fr = Fd[2 * ev[e].index], fi = Fd[2 * ev[e].index + 1];
-      z[0] += fr; z[1] += fi;
-      z[2] -= fi; z[3] += fr;
-      if (m2) m2[e] = -1.0;
-    } else if (m2) {
-      emit(e, z[0] + z[2], z[1] + z[3], NULL, fwd, m2);
+  }
+  /* the points, segment by segment; a segment of 4 or more points ends with a block that
+   * overlaps the previous one (the same values written twice) instead of a scalar tail */
+  for (size_t seg = 0; seg < j->nseg; seg++) {
+    const size_t kb = j->seg_begin[seg], ke = j->seg_begin[seg + 1];
+    if (kb >= ke) continue;
+    const double *c = &j->coef[8 * seg];
+    if (ke - kb >= 4) {
+      const eqtune_v4 cv[8] = {V4_SPLAT(c[0]), V4_SPLAT(c[1]), V4_SPLAT(c[2]), V4_SPLAT(c[3]),
+                               V4_SPLAT(c[4]), V4_SPLAT(c[5]), V4_SPLAT(c[6]), V4_SPLAT(c[7])};
+      for (size_t k = kb;; k += 4) {
+        if (k + 4 > ke) k = ke - 4;
+        const size_t r = K - k - 3; /* lanes k..k+3 need α^{K−k} .. α^{K−k−3} */
+        const eqtune_v4 f1r = V4_LOAD(p1r + k), f1i = V4_LOAD(p1i + k);
+        const eqtune_v4 f2r = V4_LOAD(p2r + k), f2i = V4_LOAD(p2i + k);
+        const eqtune_v4 g1r = V4_REV(V4_LOAD(p1r + r)), g1i = V4_REV(V4_LOAD(p1i + r));
+        const eqtune_v4 g2r = V4_REV(V4_LOAD(p2r + r)), g2i = V4_REV(V4_LOAD(p2i + r));
+        GRID_POINT(eqtune_v4, f1r, f1i, f2r, f2i, g1r, g1i, g2r, g2i, cv, zr, zi);
+        if (j->zre) {
+          V4_STORE(j->zre + k, zr);
+          V4_STORE(j->zim + k, zi);
+        } else {
+          V4_STORE(j->m2 + k, zr * zr + zi * zi);
+        }
+        if (k + 4 == ke) break;
+      }
     } else {
-      emit(e, z[0] + z[2], z[1] + z[3], bwd, NULL, NULL);
+      for (size_t k = kb; k < ke; k++) {
+        const size_t r = K - k;
+        GRID_POINT(double, p1r[k], p1i[k], p2r[k], p2i[k], p1r[r], p1i[r], p2r[r], p2i[r], c, zr, zi);
+        if (j->zre) {
+          j->zre[k] = zr;
+          j->zim[k] = zi;
+        } else {
+          j->m2[k] = zr * zr + zi * zi;
+        }
+      }
     }
   }
 }
 
-/* Body displacement at every response point into s->response (in the order given). */
-static void sweep_response(eqtune_solver *s) {
-  sweep(s, NULL);
-  const double c0r = creal(s->green.c0), c0i = cimag(s->green.c0);
-  const double *fwd = (const double *)s->forward, *bwd = (const double *)s->backward;
-  double *resp = (double *)s->response;
-  for (size_t e = 0; e < s->event_count; e++) {
-    if (s->events[e].is_source) continue;
-    const double zr = fwd[2 * e] + bwd[2 * e], zi = fwd[2 * e + 1] + bwd[2 * e + 1];
-    const size_t k = s->events[e].index;
-    resp[2 * k] = c0r * zr - c0i * zi;
-    resp[2 * k + 1] = c0r * zi + c0i * zr;
+#if EQTUNE_HAVE_AVX2_KERNEL
+__attribute__((target("avx2"))) static void grid_kernel_avx2(const grid_job *j) {
+  grid_kernel_body(j);
+}
+#endif
+static void grid_kernel_generic(const grid_job *j) { grid_kernel_body(j); }
+
+/* The grid kernel can stand in for the exact positions at this frequency: moving a point by
+ * grid_dev changes Z by about |κ|·grid_dev relative; keep that below 5e-14. */
+static int grid_usable(const eqtune_solver *s) {
+  return s->grid_ok && cabs(s->green.kappa) * s->grid_dev <= 5e-14;
+}
+
+/* Run the grid kernel for the current solution: z (Z/c0) per grid index into grid_out rows 0,
+ * 1, or |z|² into row 2. */
+static void grid_sweep(eqtune_solver *s, int m2_only) {
+  const eqtune_green_freq *g = &s->green;
+  const size_t A = s->A, S = s->grid_stride;
+  /* the coefficients in the grid's frame: × e^{−κ x0} (left), × e^{−κ(L − x0 − Kh)} (right) */
+  double complex l1 = 1.0, l2 = 1.0, r1 = 1.0, r2 = 1.0;
+  if (s->grid_x0 != 0.0) eqtune_exp_pair(g->kappa, s->grid_x0, &l1, &l2);
+  if (s->grid_right != 0.0) eqtune_exp_pair(g->kappa, s->grid_right, &r1, &r2);
+  const int shift = s->grid_x0 != 0.0 || s->grid_right != 0.0;
+  for (size_t i = 0; i <= A; i++) {
+    const double complex *c = &s->coef[4 * i];
+    double complex cc[4] = {c[0], c[1], c[2], c[3]};
+    if (shift) {
+      cc[0] *= l1;
+      cc[1] *= l2;
+      cc[2] *= r1;
+      cc[3] *= r2;
+    }
+    double *out = &s->grid_coef[8 * i];
+    for (int q = 0; q < 4; q++) {
+      out[2 * q] = creal(cc[q]);
+      out[2 * q + 1] = cimag(cc[q]);
+    }
   }
+  double complex a1, a2;
+  eqtune_exp_pair(g->kappa, s->grid_h, &a1, &a2);
+  grid_job j = {.K = s->grid_K,
+                .stride = S,
+                .nseg = A + 1,
+                .alpha = {creal(a1), cimag(a1), creal(a2), cimag(a2)},
+                .seg_begin = s->grid_seg_begin,
+                .coef = s->grid_coef,
+                .table = s->grid_table,
+                .zre = m2_only ? NULL : s->grid_out,
+                .zim = m2_only ? NULL : s->grid_out + S,
+                .m2 = s->grid_out + 2 * S};
+#if EQTUNE_HAVE_AVX2_KERNEL
+  if (s->isa == EQTUNE_KERNEL_AVX2) {
+    grid_kernel_avx2(&j);
+    return;
+  }
+#endif
+  grid_kernel_generic(&j);
+}
+
+/* Z/c0 at every point (in the order given) into s->response. */
+static void sweep_response(eqtune_solver *s) {
+  const int use_grid = grid_usable(s);
+  segment_coefficients(s);
+  if (use_grid) grid_sweep(s, 0);
+  const double *zr = s->grid_out, *zi = use_grid ? s->grid_out + s->grid_stride : NULL;
+  for (size_t p = 0; p < s->point_count; p++) {
+    const long k = s->point_k[p];
+    if (use_grid && k != EQTUNE_OFF_GRID) s->response[p] = CMPLX(zr[k], zi[k]);
+    else s->response[p] = point_response(s, s->points_m[p], s->point_seg[p]);
+  }
+}
+
+/* The envelope's maximum over |Z/c0|², `m2` in the order of x (sorted grid or gathered): values
+ * within 1e-12 (relative) of the best so far are ties, and a tie goes to the point met first
+ * along the body, exactly as a scan point by point would decide; a block of 8 whose largest
+ * value cannot beat the current best is skipped whole. Returns the position in m2. */
+static size_t envelope_scan(const double *m2, size_t n, double *best_out) {
+  double best = -1.0, thr = best * (1.0 + 2e-12);
+  size_t best_i = 0, i = 0;
+  for (; i + 8 <= n; i += 8) {
+    double bm = m2[i];
+    for (int q = 1; q < 8; q++) bm = m2[i + q] > bm ? m2[i + q] : bm;
+    if (!(bm > thr)) continue;
+    for (int q = 0; q < 8; q++)
+      if (m2[i + q] > thr) { best = m2[i + q]; best_i = i + q; thr = best * (1.0 + 2e-12); }
+  }
+  for (; i < n; i++)
+    if (m2[i] > thr) { best = m2[i]; best_i = i; thr = best * (1.0 + 2e-12); }
+  *best_out = best;
+  return best_i;
 }
 
 /* Multiply by (iω)^p for velocity and acceleration. */
@@ -440,9 +683,9 @@ eqtune_status eqtune_solver_frf(eqtune_solver *s, double f_Hz, eqtune_quantity q
   const double omega = TWO_PI * f_Hz;
   if ((st = solve_attachments(s, omega, err)) != EQTUNE_OK) return st;
   sweep_response(s);
-  const double complex qf = quantity_factor(q, omega);
+  const double complex qf = quantity_factor(q, omega), c0 = s->green.c0;
   for (size_t k = 0; k < s->point_count; k++) {
-    const double complex z = qf * s->response[k];
+    const double complex z = qf * (c0 * s->response[k]);
     h[2 * k] = creal(z);
     h[2 * k + 1] = cimag(z);
   }
@@ -456,17 +699,34 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   if (s->point_count == 0) return eqtune_error_set(err, EQTUNE_EINVAL, "no response points");
   const double omega = TWO_PI * f_Hz;
   if ((st = solve_attachments(s, omega, err)) != EQTUNE_OK) return st;
-  /* |Z| = |c0|·|forward + backward|: the sweep leaves |Z/c0|² per event (−1 at sources);
-   * scale once at the end. Values within 1e-12 (relative) of the best so far are ties, and a
-   * tie goes to the point met first along the body: on a symmetric vehicle the two ends are
-   * equal up to rounding, and the reported position must not depend on it. */
-  double *m2 = (double *)s->backward; /* reused as |Z/c0|² per event */
-  sweep(s, m2);
-  double best = -1.0;
-  size_t best_e = 0;
-  for (size_t e = 0; e < s->event_count; e++)
-    if (m2[e] > best * (1.0 + 2e-12)) { best = m2[e]; best_e = e; }
-  const size_t best_k = s->events[best_e].index;
+  /* |Z| = |c0|·|Z/c0|: the sweep leaves |Z/c0|² per point; scale once at the end. Values
+   * within 1e-12 (relative) of the best so far are ties, and a tie goes to the point met first
+   * along the body: on a symmetric vehicle the two ends are equal up to rounding, and the
+   * reported position must not depend on it (envelope_scan). */
+  const int use_grid = grid_usable(s);
+  segment_coefficients(s);
+  double best;
+  size_t best_k;
+  if (use_grid) grid_sweep(s, 1);
+  const double *gm2 = s->grid_out + 2 * s->grid_stride;
+  if (use_grid && s->grid_dense) {
+    /* every point is on the grid, one per index: scan the grid itself, in x order */
+    best_k = s->grid_point[envelope_scan(gm2, s->grid_K + 1, &best)];
+  } else {
+    /* gather |Z/c0|² in x order, off-grid points one by one */
+    double *m2 = s->point_m2;
+    for (size_t i = 0; i < s->point_count; i++) {
+      const size_t p = s->order[i];
+      const long k = s->point_k[p];
+      if (use_grid && k != EQTUNE_OFF_GRID) {
+        m2[i] = gm2[k];
+      } else {
+        const double complex z = point_response(s, s->points_m[p], s->point_seg[p]);
+        m2[i] = creal(z) * creal(z) + cimag(z) * cimag(z);
+      }
+    }
+    best_k = s->order[envelope_scan(m2, s->point_count, &best)];
+  }
   best *= creal(s->green.c0) * creal(s->green.c0) + cimag(s->green.c0) * cimag(s->green.c0);
   const double scale = q == EQTUNE_QUANTITY_DISPLACEMENT ? 1.0
                        : q == EQTUNE_QUANTITY_VELOCITY   ? omega

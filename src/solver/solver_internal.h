@@ -9,34 +9,47 @@
 #include "eqtune/solver.h"
 #include "solver/green_internal.h"
 
-/* One entry of the sweep along the body: a response point or an attachment (a source), in
- * ascending x; at equal x a source comes first, so that it counts as "left of" the point. */
-typedef struct {
-  double x_m;
-  int is_source;
-  size_t index;  /* response point index (as given) or attachment index */
-  int gap_class; /* gap to the previous event: 0 none, 1 the common step, 2 its own */
-  /* Lengths of the uniform runs that start here: forward_run = number of consecutive point
-   * events e, e+1, ... each reached from its predecessor by the common step; backward_run =
-   * number of consecutive point events e, e−1, ... each reached from its successor by the
-   * common step. 0 where no such run starts. */
-  size_t forward_run, backward_run;
-} eqtune_sweep_event;
+/* Response points on a uniform grid x_k = x0 + k·h (k = 0..K) are evaluated by the grid
+ * kernel; all others one by one (docs/model.md, "The sweep over response points"). */
+enum { EQTUNE_OFF_GRID = -1 };
+
+/* Which implementation of the grid kernel runs: the same arithmetic in both (no FMA:
+ * -ffp-contract=off), so both give the same bytes; only the vector width differs. */
+typedef enum { EQTUNE_KERNEL_GENERIC = 0, EQTUNE_KERNEL_AVX2 = 1 } eqtune_kernel_isa;
 
 struct eqtune_solver {
   const eqtune_model *model;
   size_t point_count;
   double *points_m;              /* as given */
-  size_t event_count;
-  eqtune_sweep_event *events;
-  double common_step_m;          /* most frequent gap between events, reused factor */
-  double complex *gap_re, *gap_im; /* per event: e^{−κΔ}, e^{−iκΔ} to the previous event */
-  double complex *forward;       /* per event: left-to-right part of Z/c0 */
-  double complex *backward;      /* per event: right-to-left part of Z/c0 */
-  double complex *response;      /* per point (as given): body displacement Z(x_k) */
-  /* attachment system, A = attachment count */
-  size_t A;
+  size_t *order;                 /* point indices by ascending x (ties: by index) */
+  size_t A;                      /* attachment count */
+  size_t *src;                   /* attachment indices by ascending x (ties: by index) */
+  /* Per point: its grid index or EQTUNE_OFF_GRID, and its segment: the number of attachments
+   * at or left of it (an attachment at the point's own x counts as left of it). */
+  long *point_k;
+  size_t *point_seg;
+  /* the grid (grid_ok = 0: every point is evaluated on its own) */
+  int grid_ok;
+  int grid_dense;                /* each k has exactly one point, and no point is off the grid */
+  size_t grid_K;
+  double grid_x0, grid_h;
+  double grid_dev;               /* bound on |x − (x0 + k h)| over the points on the grid */
+  double grid_right;             /* L − (x0 + K h) */
+  size_t *grid_seg_begin;        /* [A + 2]: first grid index of segment i; [A+1] = K + 1 */
+  size_t *grid_point;            /* [K + 1] point at k (grid_dense only) */
+  size_t grid_stride;            /* length of each table and output row, a multiple of 16 */
+  double *grid_table;            /* 4 rows: Re, Im of α1^k, then of α2^k */
+  double *grid_out;              /* 3 rows: Re z, Im z, |z|² per grid index */
+  eqtune_kernel_isa isa;
+  /* per-frequency sweep state */
+  double complex *coef;          /* [A + 1][4] segment coefficients, see solver.c */
+  double *grid_coef;             /* [A + 1][8] the same in the grid's frame, re/im */
+  double *point_m2;              /* [point_count] |Z/c0|² when points are gathered */
+  double complex *response;      /* [point_count] Z/c0 at the points (frf) */
+  /* attachment system */
+  double *spring_k, *spring_c;   /* [A] elastic units' spring and damper (eqs. (33), (34)) */
   double complex *E;             /* [A][4] basis at the attachments */
+  double complex *R;             /* [A][2] e^{κ l_a}, e^{iκ l_a} (1 / E1, 1 / E2) */
   double complex *PE;            /* [A][4] P·E(s_a) */
   double complex *system;        /* A×A, column-major: I − G T */
   double complex *G;             /* A×A, column-major: G(l_a, l_b) */
@@ -49,6 +62,10 @@ struct eqtune_solver {
   double solved_omega;           /* frequency of the state above, if have_solution */
   int have_solution;             /* the damped solution at solved_omega is in Z, F */
 };
+
+/* Tests only: force the kernel implementation (EQTUNE_KERNEL_AVX2 is ignored where the CPU
+ * lacks it). Returns the one now in use. */
+eqtune_kernel_isa eqtune_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa);
 
 /* Green's function between attachments, T and C at ω (fills s->green, G, T, C). */
 eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega,
