@@ -41,6 +41,7 @@ eqtune_unit_test(test_fe)
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)
+target_include_directories(eqtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src) # the kernel switch
 set_target_properties(eqtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 
 # config module

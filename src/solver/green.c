@@ -17,40 +17,71 @@ int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, in
     return (int)LAPACKE_zgesv_work(LAPACK_COL_MAJOR, n, nrhs, (lapack_complex_double *)M, n, lp,
                                    (lapack_complex_double *)B, n);
   }
-#define AT(r, c) M[(r) + (size_t)n * (c)]
+  /* Column-oriented elimination (LAPACK's zgetf2 order: the inner loops run down contiguous
+   * columns) in real arithmetic on the (re, im) pairs, with the right-hand sides as columns
+   * n .. n+nrhs−1 of the same loops. The factors below the diagonal are not kept (only X is
+   * wanted), so a row swap touches columns k.. only. */
+  double *col[2 * EQTUNE_SMALL_SOLVE_MAX];
+  const int nc = n + nrhs;
+  if (nrhs > EQTUNE_SMALL_SOLVE_MAX) return -1;
+  for (int c = 0; c < n; c++) col[c] = (double *)&M[(size_t)n * c];
+  for (int c = 0; c < nrhs; c++) col[n + c] = (double *)&B[(size_t)n * c];
+  double lr[EQTUNE_SMALL_SOLVE_MAX], li[EQTUNE_SMALL_SOLVE_MAX];
   for (int k = 0; k < n; k++) {
+    double *ck = col[k];
     /* pivot by |re| + |im|, as LAPACK's izamax does: the same choice in practice, no hypot */
     int p = k;
-    double best = fabs(creal(AT(k, k))) + fabs(cimag(AT(k, k)));
+    double best = fabs(ck[2 * k]) + fabs(ck[2 * k + 1]);
     for (int r = k + 1; r < n; r++) {
-      const double v = fabs(creal(AT(r, k))) + fabs(cimag(AT(r, k)));
+      const double v = fabs(ck[2 * r]) + fabs(ck[2 * r + 1]);
       if (v > best) { best = v; p = r; }
     }
     ipiv[k] = p;
     if (best == 0.0) return k + 1;
     if (p != k) {
-      for (int c = 0; c < n; c++) { double complex t = AT(k, c); AT(k, c) = AT(p, c); AT(p, c) = t; }
-      for (int c = 0; c < nrhs; c++) {
-        double complex t = B[k + (size_t)n * c]; B[k + (size_t)n * c] = B[p + (size_t)n * c]; B[p + (size_t)n * c] = t;
+      for (int c = k; c < nc; c++) {
+        double *cc = col[c];
+        const double tr = cc[2 * k], ti = cc[2 * k + 1];
+        cc[2 * k] = cc[2 * p];
+        cc[2 * k + 1] = cc[2 * p + 1];
+        cc[2 * p] = tr;
+        cc[2 * p + 1] = ti;
       }
     }
-    const double complex inv = 1.0 / AT(k, k);
+    /* multipliers l_r = a_rk / a_kk, with 1 / a_kk = conj(a_kk) / |a_kk|²; 1 / a_kk is kept on
+     * the diagonal for the back substitution */
+    const double pr = ck[2 * k], pi = ck[2 * k + 1], d = 1.0 / (pr * pr + pi * pi);
+    const double ir = pr * d, ii = -pi * d;
+    ck[2 * k] = ir;
+    ck[2 * k + 1] = ii;
     for (int r = k + 1; r < n; r++) {
-      const double complex l = AT(r, k) * inv;
-      if (l == 0.0) continue;
-      for (int c = k + 1; c < n; c++) AT(r, c) -= l * AT(k, c);
-      for (int c = 0; c < nrhs; c++) B[r + (size_t)n * c] -= l * B[k + (size_t)n * c];
+      lr[r] = ck[2 * r] * ir - ck[2 * r + 1] * ii;
+      li[r] = ck[2 * r] * ii + ck[2 * r + 1] * ir;
+    }
+    for (int c = k + 1; c < nc; c++) {
+      double *cc = col[c];
+      const double ur = cc[2 * k], ui = cc[2 * k + 1];
+      for (int r = k + 1; r < n; r++) {
+        cc[2 * r] -= lr[r] * ur - li[r] * ui;
+        cc[2 * r + 1] -= lr[r] * ui + li[r] * ur;
+      }
     }
   }
-  for (int c = 0; c < nrhs; c++) {
-    double complex *x = &B[(size_t)n * c];
-    for (int r = n; r-- > 0;) {
-      double complex acc = x[r];
-      for (int j = r + 1; j < n; j++) acc -= AT(r, j) * x[j];
-      x[r] = acc / AT(r, r);
+  /* back substitution, column by column: x_j = b_j / u_jj, then b_r −= u_rj x_j above it */
+  for (int c = n; c < nc; c++) {
+    double *x = col[c];
+    for (int j = n; j-- > 0;) {
+      const double *cj = col[j];
+      const double br = x[2 * j], bi = x[2 * j + 1];
+      const double xr = br * cj[2 * j] - bi * cj[2 * j + 1], xi = br * cj[2 * j + 1] + bi * cj[2 * j];
+      x[2 * j] = xr;
+      x[2 * j + 1] = xi;
+      for (int r = 0; r < j; r++) {
+        x[2 * r] -= cj[2 * r] * xr - cj[2 * r + 1] * xi;
+        x[2 * r + 1] -= cj[2 * r] * xi + cj[2 * r + 1] * xr;
+      }
     }
   }
-#undef AT
   return 0;
 }
 
@@ -97,7 +128,9 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
   else { ea = exp(-a); ema = ea - 1.0; }
   if (b > -0.6931471805599453) { emb = expm1(b); eb = 1.0 + emb; }
   else { eb = exp(b); emb = eb - 1.0; }
-  const double sa = sin(a), ca = cos(a), sb = sin(b), cb = cos(b);
+  double sa, ca, sb, cb;
+  eqtune_sincos(a, &sa, &ca);
+  eqtune_sincos(b, &sb, &cb);
   const double vers_a = ca > 0.0 ? sa * sa / (1.0 + ca) : 1.0 - ca; /* 1 − cos a */
   const double vers_b = cb > 0.0 ? sb * sb / (1.0 + cb) : 1.0 - cb;
   const double complex e = CMPLX(ea * cb, -ea * sb), f = CMPLX(eb * ca, -eb * sa);
@@ -107,8 +140,8 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
   const double complex one_minus_e = CMPLX(-ema * cb + vers_b, ea * sb);
   const double complex one_minus_f = CMPLX(-emb * ca + vers_a, eb * sa);
   const double complex one_plus_e = 2.0 - one_minus_e, one_plus_f = 2.0 - one_minus_f;
-  const double complex det_S = I * one_plus_e * one_minus_f - one_plus_f * one_minus_e;
-  const double complex det_D = I * one_minus_e * one_plus_f - one_minus_f * one_plus_e;
+  const double complex det_S = eqtune_mul_i(one_plus_e * one_minus_f) - one_plus_f * one_minus_e;
+  const double complex det_D = eqtune_mul_i(one_minus_e * one_plus_f) - one_minus_f * one_plus_e;
   if (det_S == 0.0 || det_D == 0.0 || !isfinite(creal(det_S * det_D)) || !isfinite(cimag(det_S * det_D)))
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "free-free boundary system is singular at %g Hz", omega / TWO_PI);
@@ -120,12 +153,12 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
    *   Ps = [ −(i(1−f) + (1+f)), −2 ; −2, i(1−e) − (1+e) ] / det_S,
    *   Pd = [ −(i(1+f) + (1−f)), −2 ; −2, i(1+e) − (1−e) ] / det_D. */
   const double complex inv_S = 1.0 / det_S, inv_D = 1.0 / det_D;
-  g->Ps[0][0] = -(I * one_minus_f + one_plus_f) * inv_S;
+  g->Ps[0][0] = -(eqtune_mul_i(one_minus_f) + one_plus_f) * inv_S;
   g->Ps[0][1] = g->Ps[1][0] = -2.0 * inv_S;
-  g->Ps[1][1] = (I * one_minus_e - one_plus_e) * inv_S;
-  g->Pd[0][0] = -(I * one_plus_f + one_minus_f) * inv_D;
+  g->Ps[1][1] = (eqtune_mul_i(one_minus_e) - one_plus_e) * inv_S;
+  g->Pd[0][0] = -(eqtune_mul_i(one_plus_f) + one_minus_f) * inv_D;
   g->Pd[0][1] = g->Pd[1][0] = -2.0 * inv_D;
-  g->Pd[1][1] = (I * one_plus_e - one_minus_e) * inv_D;
+  g->Pd[1][1] = (eqtune_mul_i(one_plus_e) - one_minus_e) * inv_D;
   /* P itself (for eqtune_green_eval): P E = ½ (Ps σ + Pd δ, Ps σ − Pd δ) for every E. */
   for (int r = 0; r < 2; r++) {
     for (int c = 0; c < 2; c++) {

@@ -44,14 +44,41 @@ static inline void eqtune_green_apply_P(const eqtune_green_freq *g, const double
   PE[3] = 0.5 * (ps2 - pd2);
 }
 
-/* e^{−κd} and e^{−iκd} for d >= 0 (two real exp and two sincos). */
+/* i·z without a multiplication: C's I * z multiplies by (0, 1) in full (0·x is not folded,
+ * for the sake of NaN and −0), 4 multiplications for nothing in the hot loops. */
+static inline double complex eqtune_mul_i(double complex z) { return CMPLX(-cimag(z), creal(z)); }
+
+/* sin x and cos x for |x| <= 0.25 by their Taylor polynomials (Horner): the first omitted terms
+ * are below 1e-17 relative, so both are within an ulp, like libm's, at a third of the cost of a
+ * sincos call (~110 instructions with glibc). Im(κ)·d is this small for every realistic damping
+ * (|Im κ| / Re κ = tan(arg D / 4) <= 0.02 for loss factors up to 0.08). */
+static inline void eqtune_sincos_small(double x, double *s, double *c) {
+  const double x2 = x * x;
+  *s = x + x * x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800)))));
+  *c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 +
+                   x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600))))));
+}
+
+static inline void eqtune_sincos(double x, double *s, double *c) {
+  if (fabs(x) <= 0.25) {
+    eqtune_sincos_small(x, s, c);
+  } else {
+    *s = sin(x);
+    *c = cos(x);
+  }
+}
+
+/* e^{−κd} and e^{−iκd} (two real exp and two sincos, one of them usually the polynomial). */
 static inline void eqtune_exp_pair(double complex kappa, double d, double complex *e_real_arg,
                                    double complex *e_imag_arg) {
   const double a = creal(kappa) * d, b = cimag(kappa) * d;
   /* −κd = −a − ib ; −iκd = b − ia */
   const double ea = exp(-a), eb = exp(b);
-  *e_real_arg = CMPLX(ea * cos(b), -ea * sin(b));
-  *e_imag_arg = CMPLX(eb * cos(a), -eb * sin(a));
+  double sa, ca, sb, cb;
+  eqtune_sincos(a, &sa, &ca);
+  eqtune_sincos(b, &sb, &cb);
+  *e_real_arg = CMPLX(ea * cb, -ea * sb);
+  *e_imag_arg = CMPLX(eb * ca, -eb * sa);
 }
 
 /* The basis vector E(x). The waves from the right end are e^{−κL}/e^{−κx}: one exponential
@@ -66,7 +93,8 @@ static inline void eqtune_green_basis(const eqtune_green_freq *g, double x, doub
  * leading dimensions n). Small systems (n <= EQTUNE_SMALL_SOLVE_MAX) use Gaussian elimination
  * with partial pivoting written here: LAPACK's zgesv spends most of its time in the recursion
  * and BLAS-3 calls of zgetrf2 at n = 4..8, measured at ~40 % of the whole per-frequency cost.
- * Larger systems go to LAPACK's zgesv. Returns 0, or k > 0 if the pivot of column k is zero.
+ * Larger systems go to LAPACK's zgesv. Returns 0, or k > 0 if the pivot of column k is zero (−1:
+ * more than EQTUNE_SMALL_SOLVE_MAX right-hand sides on the small path).
  * `ipiv` needs n entries. */
 enum { EQTUNE_SMALL_SOLVE_MAX = 16 };
 int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv);

@@ -58,7 +58,7 @@ void eqtune_solver_destroy(eqtune_solver *s) {
   free(s->point_seg);
   free(s->grid_seg_begin);
   free(s->grid_point);
-  free(s->grid_table);
+  free(s->grid_init);
   free(s->grid_out);
   free(s->coef);
   free(s->grid_coef);
@@ -165,14 +165,14 @@ static eqtune_status grid_detect(eqtune_solver *s, const double *xs) {
   s->grid_right = right;
   /* + the rounding of the deviations computed above */
   s->grid_dev = dev + 4.0 * DBL_EPSILON * xmax;
-  s->grid_stride = (K + 1 + 15) / 16 * 16;
+  s->grid_stride = (K + 1 + 3) / 4 * 4;
   const size_t A = s->A, S = s->grid_stride;
   s->grid_seg_begin = malloc((A + 2) * sizeof *s->grid_seg_begin);
-  s->grid_table = malloc(4 * S * sizeof *s->grid_table);
+  s->grid_init = malloc(8 * (A + 1) * sizeof *s->grid_init);
   s->grid_out = malloc(3 * S * sizeof *s->grid_out);
   double *gx = malloc((K + 1) * sizeof *gx);
   size_t *hits = calloc(K + 1, sizeof *hits);
-  if (!s->grid_seg_begin || !s->grid_table || !s->grid_out || !gx || !hits) {
+  if (!s->grid_seg_begin || !s->grid_init || !s->grid_out || !gx || !hits) {
     free(gx);
     free(hits);
     return EQTUNE_ENOMEM;
@@ -329,9 +329,9 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
       const double complex *Ea = &s->E[4 * a], *Eb = &s->E[4 * b];
       double complex inf_part;
       if (m->attachment_x_m[a] >= m->attachment_x_m[b])
-        inf_part = Ea[0] * s->R[2 * b] + I * (Ea[1] * s->R[2 * b + 1]);
+        inf_part = Ea[0] * s->R[2 * b] + eqtune_mul_i(Ea[1] * s->R[2 * b + 1]);
       else
-        inf_part = Eb[0] * s->R[2 * a] + I * (Eb[1] * s->R[2 * a + 1]);
+        inf_part = Eb[0] * s->R[2 * a] + eqtune_mul_i(Eb[1] * s->R[2 * a + 1]);
       const double complex *PEb = &s->PE[4 * b];
       const double complex corr = Ea[0] * PEb[0] + Ea[1] * PEb[1] + Ea[2] * PEb[2] + Ea[3] * PEb[3];
       const double complex gab = g->c0 * (inf_part + corr);
@@ -365,10 +365,18 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
       s->T[a] = Lj * e->mass_kg * w2 / (Lj - e->mass_kg * w2);
     }
   }
-  /* (I − G T) column-major */
-  for (size_t b = 0; b < A; b++)
-    for (size_t a = 0; a < A; a++)
-      s->system[a + A * b] = (a == b ? 1.0 : 0.0) - s->G[a + A * b] * s->T[b];
+  /* (I − G T) column-major, in real arithmetic (column b scaled by T_b) */
+  const double *Gd = (const double *)s->G;
+  double *Md = (double *)s->system;
+  for (size_t b = 0; b < A; b++) {
+    const double tr = creal(s->T[b]), ti = cimag(s->T[b]);
+    for (size_t a = 0; a < A; a++) {
+      const double gr = Gd[2 * (a + A * b)], gi = Gd[2 * (a + A * b) + 1];
+      Md[2 * (a + A * b)] = -(gr * tr - gi * ti);
+      Md[2 * (a + A * b) + 1] = -(gr * ti + gi * tr);
+    }
+    Md[2 * (b + A * b)] += 1.0;
+  }
   return EQTUNE_OK;
 }
 
@@ -405,38 +413,38 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
 static void segment_coefficients(eqtune_solver *s) {
   const eqtune_green_freq *g = &s->green;
   const size_t A = s->A;
-  double complex left1 = 0.0, left2 = 0.0, right1 = 0.0, right2 = 0.0;
-  for (size_t a = 0; a < A; a++) {
-    left1 += s->F[a] * s->R[2 * a];
-    left2 += s->F[a] * s->R[2 * a + 1];
-    right1 += s->F[a] * s->E[4 * a];
-    right2 += s->F[a] * s->E[4 * a + 1];
+  double complex *c = s->coef;
+  /* per attachment in x order: F e^{κl}, F e^{iκl} (left) and F e^{−κl}, F e^{−iκl} (right),
+   * parked in the coefficient slots they will be summed into */
+  for (size_t i = 0; i < A; i++) {
+    const size_t a = s->src[i];
+    const double complex Fa = s->F[a];
+    c[4 * (i + 1) + 0] = Fa * s->R[2 * a];
+    c[4 * (i + 1) + 1] = Fa * s->R[2 * a + 1];
+    c[4 * i + 2] = Fa * s->E[4 * a];
+    c[4 * i + 3] = Fa * s->E[4 * a + 1];
+  }
+  c[0] = c[1] = 0.0;
+  c[4 * A + 2] = c[4 * A + 3] = 0.0;
+  /* prefix sums from the left end, suffix sums from the right end */
+  for (size_t i = 1; i <= A; i++) {
+    c[4 * i + 0] += c[4 * (i - 1) + 0];
+    c[4 * i + 1] += c[4 * (i - 1) + 1];
+  }
+  for (size_t i = A; i-- > 0;) {
+    c[4 * i + 2] += c[4 * (i + 1) + 2];
+    c[4 * i + 3] += c[4 * (i + 1) + 3];
   }
   /* W = P Σ F_a E(l_a), with Σ F E3 = e^{−κL} Σ F e^{κl} and Σ F E4 likewise */
-  const double complex sumFE[4] = {right1, right2, g->eL * left1, g->fL * left2};
+  const double complex sumFE[4] = {c[2], c[3], g->eL * c[4 * A + 0], g->fL * c[4 * A + 1]};
   double complex W[4];
   eqtune_green_apply_P(g, sumFE, W);
   const double complex inv_eL = 1.0 / g->eL, inv_fL = 1.0 / g->fL;
-  /* left sums grow from the left end, right sums from the right end */
-  left1 = left2 = 0.0;
   for (size_t i = 0; i <= A; i++) {
-    if (i > 0) {
-      const size_t a = s->src[i - 1];
-      left1 += s->F[a] * s->R[2 * a];
-      left2 += s->F[a] * s->R[2 * a + 1];
-    }
-    s->coef[4 * i + 0] = W[0] + left1;
-    s->coef[4 * i + 1] = W[1] + I * left2;
-  }
-  right1 = right2 = 0.0;
-  for (size_t i = A + 1; i-- > 0;) {
-    if (i < A) {
-      const size_t a = s->src[i];
-      right1 += s->F[a] * s->E[4 * a];
-      right2 += s->F[a] * s->E[4 * a + 1];
-    }
-    s->coef[4 * i + 2] = W[2] + inv_eL * right1;
-    s->coef[4 * i + 3] = W[3] + I * (inv_fL * right2);
+    c[4 * i + 0] = W[0] + c[4 * i + 0];
+    c[4 * i + 1] = W[1] + eqtune_mul_i(c[4 * i + 1]);
+    c[4 * i + 2] = W[2] + inv_eL * c[4 * i + 2];
+    c[4 * i + 3] = W[3] + eqtune_mul_i(inv_fL * c[4 * i + 3]);
   }
 }
 
@@ -452,185 +460,254 @@ static double complex point_response(const eqtune_solver *s, double x, size_t se
 }
 
 /* ---- the grid kernel -------------------------------------------------------------------------
+ * The grid is cut into blocks of 4 consecutive indices (block b: k = 4b .. 4b+3). Within a
+ * segment the four terms of Z(x_k)/c0 are geometric in k, so each is carried from block to
+ * block as a 4-lane vector multiplied by one constant: the left terms α^k a by β = α^4, the
+ * right terms α^{K−k} b by β⁻¹ (growing toward the right end: multiplications only, so the
+ * relative rounding stays ~ε per step, as in a pass from the right). The four chains are
+ * independent, so the loop is bound by throughput, not by the latency of a chain. Where a
+ * segment starts, its chains are set from the segment's coefficients times β^b and α^{K−4b}
+ * (binary powers, computed by grid_sweep), blended lane by lane with the previous segment's in
+ * the block the boundary falls in.
+ *
  * Written once with GCC/Clang vector extensions (4 doubles) and compiled twice: for AVX2 and for
  * the x86-64 baseline (where each 4-lane operation becomes two SSE2 ones). Every lane does the
- * same IEEE operations in the same order as the scalar tail, and there is no FMA
- * (-ffp-contract=off), so the two builds give the same bytes. Vector values never cross a
- * function boundary (no ABI dependence): the helpers are macros. */
+ * same IEEE operations in the same order, and there is no FMA (-ffp-contract=off), so the two
+ * builds give the same bytes. Vector values never cross a function boundary (no ABI
+ * dependence): the helpers are macros. */
 typedef double eqtune_v4 __attribute__((vector_size(32)));
+typedef long long eqtune_v4l __attribute__((vector_size(32)));
 
 typedef struct {
-  size_t K, stride, nseg;
-  double alpha[4];          /* α1 = e^{−κh} (re, im), α2 = e^{−iκh} (re, im) */
-  const size_t *seg_begin;  /* [nseg + 1] */
-  const double *coef;       /* [nseg][8]: a1, a2, b1, b2 (re, im) */
-  double *table;            /* 4 rows of `stride` */
-  double *zre, *zim, *m2;   /* outputs per grid index: z, or |z|² only (zre == NULL) */
+  size_t K, nb, nseg;
+  double pw[2][8];          /* per family (α1, α2): lanes of α^0..α^3, re[4] then im[4] */
+  double pwinv[2][8];       /* α^0, α^−1, α^−2, α^−3 */
+  double beta[2][2];        /* α^4 (re, im) */
+  double beta_inv[2][2];    /* α^−4 */
+  const size_t *seg_begin;  /* [nseg + 1] first grid index of each segment */
+  const double *init;       /* [nseg][8]: a1, a2, b1·α1^K, b2·α2^K (re, im) */
+  double *zre, *zim, *m2;   /* outputs per grid index: z (zre != NULL), or |z|² */
+  int scan;                 /* with m2: also find the envelope's maximum (dense grid) */
+  double best;              /* out: largest |z|² by the tie rule, and its grid index */
+  size_t best_k;
 } grid_job;
 
 #define V4_LOAD(p) __extension__({ eqtune_v4 v_; memcpy(&v_, (p), sizeof v_); v_; })
 #define V4_STORE(p, v) do { const eqtune_v4 t_ = (v); memcpy((p), &t_, sizeof t_); } while (0)
 #define V4_SPLAT(x) ((eqtune_v4){(x), (x), (x), (x)})
-#define V4_REV(v) __builtin_shufflevector((v), (v), 3, 2, 1, 0)
+/* (xr, xi) ← (xr, xi)·(yr, yi), the factors splats or lanes */
+#define V4_CMUL(xr, xi, yr, yi)                          \
+  do {                                                  \
+    const eqtune_v4 t_ = (xr) * (yr) - (xi) * (yi);     \
+    (xi) = (xr) * (yi) + (xi) * (yr);                   \
+    (xr) = t_;                                          \
+  } while (0)
+/* lanes j >= o from `b`, the others from `a` (o = 0..3), bitwise */
+#define V4_BLEND(a, b, mask) ((eqtune_v4)(((eqtune_v4l)(a) & ~(mask)) | ((eqtune_v4l)(b) & (mask))))
 
-/* z = (a·f1 + b·f2) + (c·g1 + d·g2) in real arithmetic (f, g: powers; a..d: coefficients as
- * scalars or splats); the same expression for vectors and scalars. */
-#define GRID_POINT(T, f1r, f1i, f2r, f2i, g1r, g1i, g2r, g2i, cf, zr, zi)                    \
-  const T zr = (((f1r) * (cf)[0] - (f1i) * (cf)[1]) + ((f2r) * (cf)[2] - (f2i) * (cf)[3])) +   \
-               (((g1r) * (cf)[4] - (g1i) * (cf)[5]) + ((g2r) * (cf)[6] - (g2i) * (cf)[7]));    \
-  const T zi = (((f1r) * (cf)[1] + (f1i) * (cf)[0]) + ((f2r) * (cf)[3] + (f2i) * (cf)[2])) +   \
-               (((g1r) * (cf)[5] + (g1i) * (cf)[4]) + ((g2r) * (cf)[7] + (g2i) * (cf)[6]))
+/* mode: 0 store z, 1 store |z|² (a constant at each call) */
+static inline __attribute__((always_inline)) void grid_kernel_mode(grid_job *j, const int mode) {
+  const size_t nb = j->nb, nseg = j->nseg;
+  const size_t *const seg_begin = j->seg_begin;
+  const double *const init = j->init;
+  double *const zre = j->zre, *const zim = j->zim, *const m2o = j->m2;
+  const eqtune_v4 b1r = V4_SPLAT(j->beta[0][0]), b1i = V4_SPLAT(j->beta[0][1]);
+  const eqtune_v4 b2r = V4_SPLAT(j->beta[1][0]), b2i = V4_SPLAT(j->beta[1][1]);
+  const eqtune_v4 c1r = V4_SPLAT(j->beta_inv[0][0]), c1i = V4_SPLAT(j->beta_inv[0][1]);
+  const eqtune_v4 c2r = V4_SPLAT(j->beta_inv[1][0]), c2i = V4_SPLAT(j->beta_inv[1][1]);
+  /* the powers at each block's lane 0, (α1^{4b}, α2^{4b}, α1^{−4b}, α2^{−4b}), as a fifth
+   * chain: what a segment starting in block b needs (α^{K−4b} = α^K·α^{−4b}) */
+  const eqtune_v4 sr = {j->beta[0][0], j->beta[1][0], j->beta_inv[0][0], j->beta_inv[1][0]};
+  const eqtune_v4 si = {j->beta[0][1], j->beta[1][1], j->beta_inv[0][1], j->beta_inv[1][1]};
+  eqtune_v4 pr = V4_SPLAT(1.0), pi = V4_SPLAT(0.0);
+  const eqtune_v4l lane = {0, 1, 2, 3};
+  /* the chains: left family 1, 2, right family 1, 2 */
+  eqtune_v4 l1r = V4_SPLAT(0.0), l1i = l1r, l2r = l1r, l2i = l1r, r1r = l1r, r1i = l1r, r2r = l1r, r2i = l1r;
+  size_t seg = 0;
+  while (seg < nseg && seg_begin[seg] == seg_begin[seg + 1]) seg++; /* empty segments */
+  /* one block's output from its 8 lane vectors (z = (left 1 + left 2) + (right 1 + right 2)) */
+#define GRID_OUT(b_, xl1r, xl1i, xl2r, xl2i, xr1r, xr1i, xr2r, xr2i)                          \
+  do {                                                                                          \
+    const eqtune_v4 zr_ = ((xl1r) + (xl2r)) + ((xr1r) + (xr2r));                               \
+    const eqtune_v4 zi_ = ((xl1i) + (xl2i)) + ((xr1i) + (xr2i));                               \
+    if (mode == 0) {                                                                            \
+      V4_STORE(zre + 4 * (b_), zr_);                                                            \
+      V4_STORE(zim + 4 * (b_), zi_);                                                            \
+    } else {                                                                                    \
+      V4_STORE(m2o + 4 * (b_), zr_ * zr_ + zi_ * zi_);                                          \
+    }                                                                                           \
+  } while (0)
+#define GRID_STEP()                  \
+  do {                               \
+    V4_CMUL(l1r, l1i, b1r, b1i);     \
+    V4_CMUL(l2r, l2i, b2r, b2i);     \
+    V4_CMUL(r1r, r1i, c1r, c1i);     \
+    V4_CMUL(r2r, r2i, c2r, c2i);     \
+    V4_CMUL(pr, pi, sr, si);         \
+  } while (0)
+  size_t b = 0;
+  while (b < nb) {
+    /* a block where segments start: their chains, blended in from their first lane */
+    eqtune_v4 vl1r = l1r, vl1i = l1i, vl2r = l2r, vl2i = l2i;
+    eqtune_v4 vr1r = r1r, vr1i = r1i, vr2r = r2r, vr2i = r2i;
+    while (seg < nseg && seg_begin[seg] / 4 == b) {
+      const double *in = &init[8 * seg];
+      const eqtune_v4l mask = lane >= (long long)(seg_begin[seg] % 4);
+      /* lane-0 values a·α^{4b}, (b·α^K)·α^{−4b}, then ⊗ (α^0..α^3) and (α^0..α^−3) */
+      const double s1r = in[0] * pr[0] - in[1] * pi[0], s1i = in[0] * pi[0] + in[1] * pr[0];
+      const double s2r = in[2] * pr[1] - in[3] * pi[1], s2i = in[2] * pi[1] + in[3] * pr[1];
+      const double s3r = in[4] * pr[2] - in[5] * pi[2], s3i = in[4] * pi[2] + in[5] * pr[2];
+      const double s4r = in[6] * pr[3] - in[7] * pi[3], s4i = in[6] * pi[3] + in[7] * pr[3];
+      l1r = V4_LOAD(j->pw[0]); l1i = V4_LOAD(j->pw[0] + 4);
+      l2r = V4_LOAD(j->pw[1]); l2i = V4_LOAD(j->pw[1] + 4);
+      r1r = V4_LOAD(j->pwinv[0]); r1i = V4_LOAD(j->pwinv[0] + 4);
+      r2r = V4_LOAD(j->pwinv[1]); r2i = V4_LOAD(j->pwinv[1] + 4);
+      V4_CMUL(l1r, l1i, V4_SPLAT(s1r), V4_SPLAT(s1i));
+      V4_CMUL(l2r, l2i, V4_SPLAT(s2r), V4_SPLAT(s2i));
+      V4_CMUL(r1r, r1i, V4_SPLAT(s3r), V4_SPLAT(s3i));
+      V4_CMUL(r2r, r2i, V4_SPLAT(s4r), V4_SPLAT(s4i));
+      vl1r = V4_BLEND(vl1r, l1r, mask); vl1i = V4_BLEND(vl1i, l1i, mask);
+      vl2r = V4_BLEND(vl2r, l2r, mask); vl2i = V4_BLEND(vl2i, l2i, mask);
+      vr1r = V4_BLEND(vr1r, r1r, mask); vr1i = V4_BLEND(vr1i, r1i, mask);
+      vr2r = V4_BLEND(vr2r, r2r, mask); vr2i = V4_BLEND(vr2i, r2i, mask);
+      seg++;
+      while (seg < nseg && seg_begin[seg] == seg_begin[seg + 1]) seg++;
+    }
+    GRID_OUT(b, vl1r, vl1i, vl2r, vl2i, vr1r, vr1i, vr2r, vr2i);
+    GRID_STEP();
+    b++;
+    /* the blocks up to the next segment start: the chains alone */
+    const size_t stop = seg < nseg ? seg_begin[seg] / 4 : nb;
+    for (; b < stop; b++) {
+      GRID_OUT(b, l1r, l1i, l2r, l2i, r1r, r1i, r2r, r2i);
+      GRID_STEP();
+    }
+  }
+#undef GRID_OUT
+#undef GRID_STEP
+  if (mode == 1 && j->scan) {
+    /* The tie rule, point by point in x order (as envelope_scan), skipping 16 values at a time
+     * when none can beat the current best. */
+    const size_t n = j->K + 1;
+    double best = -1.0, thr = best * (1.0 + 2e-12);
+    size_t best_k = 0, k = 0;
+    for (; k + 16 <= n; k += 16) {
+      const eqtune_v4 t = V4_SPLAT(thr);
+      const eqtune_v4l gt = ((V4_LOAD(m2o + k) > t) | (V4_LOAD(m2o + k + 4) > t)) |
+                            ((V4_LOAD(m2o + k + 8) > t) | (V4_LOAD(m2o + k + 12) > t));
+      if (!((gt[0] | gt[1]) | (gt[2] | gt[3]))) continue;
+      for (size_t q = k; q < k + 16; q++)
+        if (m2o[q] > thr) { best = m2o[q]; best_k = q; thr = best * (1.0 + 2e-12); }
+    }
+    for (; k < n; k++)
+      if (m2o[k] > thr) { best = m2o[k]; best_k = k; thr = best * (1.0 + 2e-12); }
+    j->best = best;
+    j->best_k = best_k;
+  }
+}
 
-static inline __attribute__((always_inline)) void grid_kernel_body(const grid_job *j) {
-  const size_t K = j->K, S = j->stride;
-  double *p1r = j->table, *p1i = p1r + S, *p2r = p1i + S, *p2i = p2r + S;
-  /* α^0..α^3 one by one, α^4..α^15 by blocks, then 16 powers per step of α^16 */
-  double q1r = j->alpha[0], q1i = j->alpha[1], q2r = j->alpha[2], q2i = j->alpha[3];
-  p1r[0] = 1.0; p1i[0] = 0.0; p2r[0] = 1.0; p2i[0] = 0.0;
-  for (int k = 1; k < 4; k++) {
-    p1r[k] = p1r[k - 1] * q1r - p1i[k - 1] * q1i;
-    p1i[k] = p1r[k - 1] * q1i + p1i[k - 1] * q1r;
-    p2r[k] = p2r[k - 1] * q2r - p2i[k - 1] * q2i;
-    p2i[k] = p2r[k - 1] * q2i + p2i[k - 1] * q2r;
-  }
-  {
-    /* q ← α^4 */
-    const double t1r = p1r[3] * q1r - p1i[3] * q1i, t1i = p1r[3] * q1i + p1i[3] * q1r;
-    const double t2r = p2r[3] * q2r - p2i[3] * q2i, t2i = p2r[3] * q2i + p2i[3] * q2r;
-    q1r = t1r; q1i = t1i; q2r = t2r; q2i = t2i;
-  }
-  for (size_t width = 4; width < 16; width *= 2) {
-    /* p[width .. 2·width) = p[0 .. width) · α^width, then α^width squared */
-    const eqtune_v4 ar = V4_SPLAT(q1r), ai = V4_SPLAT(q1i), br = V4_SPLAT(q2r), bi = V4_SPLAT(q2i);
-    for (size_t k = 0; k < width; k += 4) {
-      const eqtune_v4 xr = V4_LOAD(p1r + k), xi = V4_LOAD(p1i + k);
-      const eqtune_v4 yr = V4_LOAD(p2r + k), yi = V4_LOAD(p2i + k);
-      V4_STORE(p1r + width + k, xr * ar - xi * ai);
-      V4_STORE(p1i + width + k, xr * ai + xi * ar);
-      V4_STORE(p2r + width + k, yr * br - yi * bi);
-      V4_STORE(p2i + width + k, yr * bi + yi * br);
-    }
-    const double t1r = q1r * q1r - q1i * q1i, t1i = q1r * q1i + q1i * q1r;
-    const double t2r = q2r * q2r - q2i * q2i, t2i = q2r * q2i + q2i * q2r;
-    q1r = t1r; q1i = t1i; q2r = t2r; q2i = t2i;
-  }
-  {
-    const eqtune_v4 ar = V4_SPLAT(q1r), ai = V4_SPLAT(q1i), br = V4_SPLAT(q2r), bi = V4_SPLAT(q2i);
-    for (size_t m = 16; m <= K; m += 16) {
-      for (size_t k = m; k < m + 16; k += 4) {
-        const eqtune_v4 xr = V4_LOAD(p1r + k - 16), xi = V4_LOAD(p1i + k - 16);
-        const eqtune_v4 yr = V4_LOAD(p2r + k - 16), yi = V4_LOAD(p2i + k - 16);
-        V4_STORE(p1r + k, xr * ar - xi * ai);
-        V4_STORE(p1i + k, xr * ai + xi * ar);
-        V4_STORE(p2r + k, yr * br - yi * bi);
-        V4_STORE(p2i + k, yr * bi + yi * br);
-      }
-    }
-  }
-  /* the points, segment by segment; a segment of 4 or more points ends with a block that
-   * overlaps the previous one (the same values written twice) instead of a scalar tail */
-  for (size_t seg = 0; seg < j->nseg; seg++) {
-    const size_t kb = j->seg_begin[seg], ke = j->seg_begin[seg + 1];
-    if (kb >= ke) continue;
-    const double *c = &j->coef[8 * seg];
-    if (ke - kb >= 4) {
-      const eqtune_v4 cv[8] = {V4_SPLAT(c[0]), V4_SPLAT(c[1]), V4_SPLAT(c[2]), V4_SPLAT(c[3]),
-                               V4_SPLAT(c[4]), V4_SPLAT(c[5]), V4_SPLAT(c[6]), V4_SPLAT(c[7])};
-      for (size_t k = kb;; k += 4) {
-        if (k + 4 > ke) k = ke - 4;
-        const size_t r = K - k - 3; /* lanes k..k+3 need α^{K−k} .. α^{K−k−3} */
-        const eqtune_v4 f1r = V4_LOAD(p1r + k), f1i = V4_LOAD(p1i + k);
-        const eqtune_v4 f2r = V4_LOAD(p2r + k), f2i = V4_LOAD(p2i + k);
-        const eqtune_v4 g1r = V4_REV(V4_LOAD(p1r + r)), g1i = V4_REV(V4_LOAD(p1i + r));
-        const eqtune_v4 g2r = V4_REV(V4_LOAD(p2r + r)), g2i = V4_REV(V4_LOAD(p2i + r));
-        GRID_POINT(eqtune_v4, f1r, f1i, f2r, f2i, g1r, g1i, g2r, g2i, cv, zr, zi);
-        if (j->zre) {
-          V4_STORE(j->zre + k, zr);
-          V4_STORE(j->zim + k, zi);
-        } else {
-          V4_STORE(j->m2 + k, zr * zr + zi * zi);
-        }
-        if (k + 4 == ke) break;
-      }
-    } else {
-      for (size_t k = kb; k < ke; k++) {
-        const size_t r = K - k;
-        GRID_POINT(double, p1r[k], p1i[k], p2r[k], p2i[k], p1r[r], p1i[r], p2r[r], p2i[r], c, zr, zi);
-        if (j->zre) {
-          j->zre[k] = zr;
-          j->zim[k] = zi;
-        } else {
-          j->m2[k] = zr * zr + zi * zi;
-        }
-      }
-    }
-  }
+static inline __attribute__((always_inline)) void grid_kernel_body(grid_job *j) {
+  if (j->zre) grid_kernel_mode(j, 0);
+  else grid_kernel_mode(j, 1);
 }
 
 #if EQTUNE_HAVE_AVX2_KERNEL
-__attribute__((target("avx2"))) static void grid_kernel_avx2(const grid_job *j) {
-  grid_kernel_body(j);
-}
+__attribute__((target("avx2"))) static void grid_kernel_avx2(grid_job *j) { grid_kernel_body(j); }
 #endif
-static void grid_kernel_generic(const grid_job *j) { grid_kernel_body(j); }
+static void grid_kernel_generic(grid_job *j) { grid_kernel_body(j); }
 
 /* The grid kernel can stand in for the exact positions at this frequency: moving a point by
  * grid_dev changes Z by about |κ|·grid_dev relative; keep that below 5e-14. */
 static int grid_usable(const eqtune_solver *s) {
-  return s->grid_ok && cabs(s->green.kappa) * s->grid_dev <= 5e-14;
+  const double kr = creal(s->green.kappa), ki = cimag(s->green.kappa), lim = 5e-14 / s->grid_dev;
+  return s->grid_ok && kr * kr + ki * ki <= lim * lim;
+}
+
+/* complex helpers in real arithmetic for the setup below */
+static inline void cmul(const double x[2], const double y[2], double out[2]) {
+  const double r = x[0] * y[0] - x[1] * y[1], i = x[0] * y[1] + x[1] * y[0];
+  out[0] = r;
+  out[1] = i;
 }
 
 /* Run the grid kernel for the current solution: z (Z/c0) per grid index into grid_out rows 0,
- * 1, or |z|² into row 2. */
-static void grid_sweep(eqtune_solver *s, int m2_only) {
+ * 1 (m2_only = 0), or |z|² into row 2 (and, with scan, the envelope maximum: returned in
+ * *best, its grid index in *best_k). */
+static void grid_sweep(eqtune_solver *s, int m2_only, int scan, double *best, size_t *best_k) {
   const eqtune_green_freq *g = &s->green;
-  const size_t A = s->A, S = s->grid_stride;
-  /* the coefficients in the grid's frame: × e^{−κ x0} (left), × e^{−κ(L − x0 − Kh)} (right) */
-  double complex l1 = 1.0, l2 = 1.0, r1 = 1.0, r2 = 1.0;
-  if (s->grid_x0 != 0.0) eqtune_exp_pair(g->kappa, s->grid_x0, &l1, &l2);
-  if (s->grid_right != 0.0) eqtune_exp_pair(g->kappa, s->grid_right, &r1, &r2);
-  const int shift = s->grid_x0 != 0.0 || s->grid_right != 0.0;
-  for (size_t i = 0; i <= A; i++) {
-    const double complex *c = &s->coef[4 * i];
-    double complex cc[4] = {c[0], c[1], c[2], c[3]};
-    if (shift) {
-      cc[0] *= l1;
-      cc[1] *= l2;
-      cc[2] *= r1;
-      cc[3] *= r2;
-    }
-    double *out = &s->grid_coef[8 * i];
-    for (int q = 0; q < 4; q++) {
-      out[2 * q] = creal(cc[q]);
-      out[2 * q + 1] = cimag(cc[q]);
-    }
-  }
-  double complex a1, a2;
-  eqtune_exp_pair(g->kappa, s->grid_h, &a1, &a2);
-  grid_job j = {.K = s->grid_K,
-                .stride = S,
+  const size_t A = s->A, S = s->grid_stride, K = s->grid_K;
+  grid_job j = {.K = K,
+                .nb = S / 4,
                 .nseg = A + 1,
-                .alpha = {creal(a1), cimag(a1), creal(a2), cimag(a2)},
                 .seg_begin = s->grid_seg_begin,
-                .coef = s->grid_coef,
-                .table = s->grid_table,
+                .init = s->grid_init,
                 .zre = m2_only ? NULL : s->grid_out,
                 .zim = m2_only ? NULL : s->grid_out + S,
-                .m2 = s->grid_out + 2 * S};
-#if EQTUNE_HAVE_AVX2_KERNEL
-  if (s->isa == EQTUNE_KERNEL_AVX2) {
-    grid_kernel_avx2(&j);
-    return;
+                .m2 = s->grid_out + 2 * S,
+                .scan = m2_only && scan};
+  /* the coefficients in the grid's frame: × e^{−κ x0} (left), × e^{−κ(L − x0 − Kh)} (right) */
+  double complex fl[2] = {1.0, 1.0}, fr[2] = {1.0, 1.0}, al[2];
+  if (s->grid_x0 != 0.0) eqtune_exp_pair(g->kappa, s->grid_x0, &fl[0], &fl[1]);
+  if (s->grid_right != 0.0) eqtune_exp_pair(g->kappa, s->grid_right, &fr[0], &fr[1]);
+  eqtune_exp_pair(g->kappa, s->grid_h, &al[0], &al[1]);
+  const int shift = s->grid_x0 != 0.0 || s->grid_right != 0.0;
+  /* per family: α^0..α^3, α^0..α^−3, β = α^4, β⁻¹, and α^K = α^(K mod 4)·β^(K div 4) by
+   * squaring */
+  double aK[2][2];
+  for (int f = 0; f < 2; f++) {
+    const double a[2] = {creal(al[f]), cimag(al[f])};
+    const double d = 1.0 / (a[0] * a[0] + a[1] * a[1]), ia[2] = {a[0] * d, -a[1] * d};
+    double p[4][2] = {{1.0, 0.0}, {a[0], a[1]}}, q[4][2] = {{1.0, 0.0}, {ia[0], ia[1]}};
+    for (int e = 2; e < 4; e++) {
+      cmul(p[e - 1], a, p[e]);
+      cmul(q[e - 1], ia, q[e]);
+    }
+    for (int e = 0; e < 4; e++) {
+      j.pw[f][e] = p[e][0];
+      j.pw[f][4 + e] = p[e][1];
+      j.pwinv[f][e] = q[e][0];
+      j.pwinv[f][4 + e] = q[e][1];
+    }
+    cmul(p[3], a, j.beta[f]);
+    cmul(q[3], ia, j.beta_inv[f]);
+    double r[2] = {p[K % 4][0], p[K % 4][1]}, sq[2] = {j.beta[f][0], j.beta[f][1]};
+    for (size_t e = K / 4; e; e >>= 1) {
+      if (e & 1) cmul(r, sq, r);
+      if (e > 1) cmul(sq, sq, sq);
+    }
+    aK[f][0] = r[0];
+    aK[f][1] = r[1];
   }
+  /* per segment: a1, a2 and b1·α1^K, b2·α2^K (the kernel multiplies by α^{±4b}) */
+  for (size_t i = 0; i <= A; i++) {
+    double *in = &s->grid_init[8 * i];
+    const double complex *c = &s->coef[4 * i];
+    for (int f = 0; f < 2; f++) {
+      double complex left = c[f], right = c[2 + f];
+      if (shift) {
+        left *= fl[f];
+        right *= fr[f];
+      }
+      in[2 * f] = creal(left);
+      in[2 * f + 1] = cimag(left);
+      const double rc[2] = {creal(right), cimag(right)};
+      cmul(rc, aK[f], &in[4 + 2 * f]);
+    }
+  }
+#if EQTUNE_HAVE_AVX2_KERNEL
+  if (s->isa == EQTUNE_KERNEL_AVX2) grid_kernel_avx2(&j);
+  else
 #endif
-  grid_kernel_generic(&j);
+    grid_kernel_generic(&j);
+  if (best) *best = j.best;
+  if (best_k) *best_k = j.best_k;
 }
 
 /* Z/c0 at every point (in the order given) into s->response. */
 static void sweep_response(eqtune_solver *s) {
   const int use_grid = grid_usable(s);
   segment_coefficients(s);
-  if (use_grid) grid_sweep(s, 0);
+  if (use_grid) grid_sweep(s, 0, 0, NULL, NULL);
   const double *zr = s->grid_out, *zi = use_grid ? s->grid_out + s->grid_stride : NULL;
   for (size_t p = 0; p < s->point_count; p++) {
     const long k = s->point_k[p];
@@ -643,13 +720,19 @@ static void sweep_response(eqtune_solver *s) {
  * within 1e-12 (relative) of the best so far are ties, and a tie goes to the point met first
  * along the body, exactly as a scan point by point would decide; a block of 8 whose largest
  * value cannot beat the current best is skipped whole. Returns the position in m2. */
+typedef double eqtune_v2 __attribute__((vector_size(16)));
+typedef long long eqtune_v2l __attribute__((vector_size(16)));
+
 static size_t envelope_scan(const double *m2, size_t n, double *best_out) {
   double best = -1.0, thr = best * (1.0 + 2e-12);
   size_t best_i = 0, i = 0;
   for (; i + 8 <= n; i += 8) {
-    double bm = m2[i];
-    for (int q = 1; q < 8; q++) bm = m2[i + q] > bm ? m2[i + q] : bm;
-    if (!(bm > thr)) continue;
+    /* does any of the 8 beat the threshold? (SSE2 compares, no branch per value) */
+    eqtune_v2 v[4];
+    memcpy(v, &m2[i], sizeof v);
+    const eqtune_v2 t = {thr, thr};
+    const eqtune_v2l any = ((v[0] > t) | (v[1] > t)) | ((v[2] > t) | (v[3] > t));
+    if (!(any[0] | any[1])) continue;
     for (int q = 0; q < 8; q++)
       if (m2[i + q] > thr) { best = m2[i + q]; best_i = i + q; thr = best * (1.0 + 2e-12); }
   }
@@ -707,12 +790,14 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   segment_coefficients(s);
   double best;
   size_t best_k;
-  if (use_grid) grid_sweep(s, 1);
   const double *gm2 = s->grid_out + 2 * s->grid_stride;
   if (use_grid && s->grid_dense) {
-    /* every point is on the grid, one per index: scan the grid itself, in x order */
-    best_k = s->grid_point[envelope_scan(gm2, s->grid_K + 1, &best)];
+    /* every point is on the grid, one per index: the kernel scans it, in x order */
+    size_t k;
+    grid_sweep(s, 1, 1, &best, &k);
+    best_k = s->grid_point[k];
   } else {
+    if (use_grid) grid_sweep(s, 1, 0, NULL, NULL);
     /* gather |Z/c0|² in x order, off-grid points one by one */
     double *m2 = s->point_m2;
     for (size_t i = 0; i < s->point_count; i++) {

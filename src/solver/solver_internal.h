@@ -37,8 +37,8 @@ struct eqtune_solver {
   double grid_right;             /* L − (x0 + K h) */
   size_t *grid_seg_begin;        /* [A + 2]: first grid index of segment i; [A+1] = K + 1 */
   size_t *grid_point;            /* [K + 1] point at k (grid_dense only) */
-  size_t grid_stride;            /* length of each table and output row, a multiple of 16 */
-  double *grid_table;            /* 4 rows: Re, Im of α1^k, then of α2^k */
+  size_t grid_stride;            /* length of each output row, 4 × the number of blocks */
+  double *grid_init;             /* [A + 1][8] per segment: its chains at its first block */
   double *grid_out;              /* 3 rows: Re z, Im z, |z|² per grid index */
   eqtune_kernel_isa isa;
   /* per-frequency sweep state */

@@ -1,8 +1,11 @@
 /* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
  * objective evaluation, and how both grow with the number of units and response points;
- * with --process, the whole-process time of `eqtune envelope PROBLEM`.
- * Prints medians of repeated runs.
- * Usage: eqtune_bench [repeats] | eqtune_bench --process path/to/eqtune PROBLEM [repeats] */
+ * with --process, the whole-process time of `eqtune envelope PROBLEM [ARGS...]`.
+ * Prints medians (and minima: on a shared machine the least disturbed run) of repeated runs.
+ * Usage: eqtune_bench [repeats]
+ *        eqtune_bench --envelope UNITS STEP_M [repeats [generic]]   one configuration (callgrind);
+ *                     "generic" forces the x86-64 baseline kernel instead of AVX2
+ *        eqtune_bench --process path/to/eqtune PROBLEM [repeats [ARGS...]] */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,10 +19,15 @@
 extern char **environ;
 
 /* Whole-process time of `exe envelope problem` (stdout to /dev/null), median of `repeats`. */
-static void process_time(const char *exe, const char *problem, int repeats);
+static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv);
 
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
+#ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH /* defined to build this driver against older versions */
+#include "solver/solver_internal.h" /* eqtune_solver_set_kernel */
+#endif
+
+static int force_generic = 0;
 
 static double now_s(void) {
   struct timespec t;
@@ -35,6 +43,12 @@ static int cmp(const void *a, const void *b) {
 static double median(double *v, int n) {
   qsort(v, (size_t)n, sizeof *v, cmp);
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double minimum(const double *v, int n) {
+  double m = v[0];
+  for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
+  return m;
 }
 
 /* The paper's vehicle with `units` elastic units spread over the body. */
@@ -64,6 +78,9 @@ static void run(int units, double step_m, int repeats, int objective) {
     fprintf(stderr, "bench: setup failed\n");
     exit(1);
   }
+#ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH
+  if (force_generic) eqtune_solver_set_kernel(eqtune_envelope_ws_solver(ws), EQTUNE_KERNEL_GENERIC);
+#endif
   size_t nf, np;
   eqtune_envelope_ws_grid(ws, &nf);
   eqtune_envelope_ws_points(ws, &np);
@@ -75,25 +92,30 @@ static void run(int units, double step_m, int repeats, int objective) {
     else eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, NULL);
     t[i] = now_s() - t0;
   }
-  const double med = median(t, repeats);
+  const double mn = minimum(t, repeats), med = median(t, repeats);
   if (objective)
-    printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s)\n",
-           units, np, nf, 1e3 * med, 1.0 / med);
+    printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s; min %.3f ms)\n",
+           units, np, nf, 1e3 * med, 1.0 / med, 1e3 * mn);
   else
-    printf("envelope   units=%2d points=%4zu freqs=%zu: %8.3f us per frequency\n", units, np, nf,
-           1e6 * med / (double)nf);
+    printf("envelope   units=%2d points=%4zu freqs=%zu: %8.3f us per frequency (min %.3f)\n", units,
+           np, nf, 1e6 * med / (double)nf, 1e6 * mn / (double)nf);
   free(t);
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
 }
 
-static void process_time(const char *exe, const char *problem, int repeats) {
+static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv) {
   double *t = malloc((size_t)repeats * sizeof *t);
+  char **args = malloc((size_t)(argc + 4) * sizeof *args);
+  args[0] = (char *)exe;
+  args[1] = "envelope";
+  args[2] = (char *)problem;
+  for (int i = 0; i < argc; i++) args[3 + i] = argv[i];
+  args[3 + argc] = NULL;
   for (int i = 0; i < repeats; i++) {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-    char *args[] = {(char *)exe, "envelope", (char *)problem, NULL};
     pid_t pid;
     const double t0 = now_s();
     if (posix_spawn(&pid, exe, &fa, NULL, args, environ) != 0) {
@@ -105,18 +127,27 @@ static void process_time(const char *exe, const char *problem, int repeats) {
     t[i] = now_s() - t0;
     posix_spawn_file_actions_destroy(&fa);
   }
-  printf("process    %s envelope %s (table to /dev/null): %.2f ms median of %d\n", exe, problem,
-         1e3 * median(t, repeats), repeats);
+  printf("process    %s envelope %s", exe, problem);
+  for (int i = 0; i < argc; i++) printf(" %s", argv[i]);
+  printf(" (stdout to /dev/null): %.2f ms median of %d (min %.2f)\n", 1e3 * median(t, repeats),
+         repeats, 1e3 * minimum(t, repeats));
+  free(args);
   free(t);
 }
 
 int main(int argc, char **argv) {
   if (argc > 3 && strcmp(argv[1], "--process") == 0) {
-    process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21);
+    process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21, argc > 5 ? argc - 5 : 0, argv + 5);
+    return 0;
+  }
+  if (argc > 3 && strcmp(argv[1], "--envelope") == 0) {
+    force_generic = argc > 5 && strcmp(argv[5], "generic") == 0;
+    run(atoi(argv[2]), atof(argv[3]), argc > 4 ? atoi(argv[4]) : 21, 0);
     return 0;
   }
   const int repeats = argc > 1 ? atoi(argv[1]) : 21;
   printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
+  printf("-- the paper vehicle (Table 2: 3 elastic units, 5 attachments, 251 points, 3-25 Hz at 0.01 Hz)\n");
   run(3, 0.1, repeats, 0);
   run(3, 0.1, repeats, 1);
   printf("-- growth with the number of units (0.1 m points)\n");
