@@ -486,135 +486,65 @@ typedef struct {
   double beta_inv[2][2];    /* α^−4 */
   const size_t *seg_begin;  /* [nseg + 1] first grid index of each segment */
   const double *init;       /* [nseg][8]: a1, a2, b1·α1^K, b2·α2^K (re, im) */
-  double *zre, *zim, *m2;   /* outputs per grid index: z (zre != NULL), or |z|² */
+  double *zre, *zim, *m2;   /* outputs per grid index: z, or |z|² (m2_only) */
+  int m2_only;
   int scan;                 /* with m2: also find the envelope's maximum (dense grid) */
   double best;              /* out: largest |z|² by the tie rule, and its grid index */
   size_t best_k;
 } grid_job;
 
-#define V4_LOAD(p) __extension__({ eqtune_v4 v_; memcpy(&v_, (p), sizeof v_); v_; })
-#define V4_STORE(p, v) do { const eqtune_v4 t_ = (v); memcpy((p), &t_, sizeof t_); } while (0)
-#define V4_SPLAT(x) ((eqtune_v4){(x), (x), (x), (x)})
-/* (xr, xi) ← (xr, xi)·(yr, yi), the factors splats or lanes */
-#define V4_CMUL(xr, xi, yr, yi)                          \
-  do {                                                  \
-    const eqtune_v4 t_ = (xr) * (yr) - (xi) * (yi);     \
-    (xi) = (xr) * (yi) + (xi) * (yr);                   \
-    (xr) = t_;                                          \
-  } while (0)
-/* lanes j >= o from `b`, the others from `a` (o = 0..3), bitwise */
-#define V4_BLEND(a, b, mask) ((eqtune_v4)(((eqtune_v4l)(a) & ~(mask)) | ((eqtune_v4l)(b) & (mask))))
-
-/* mode: 0 store z, 1 store |z|² (a constant at each call) */
-static inline __attribute__((always_inline)) void grid_kernel_mode(grid_job *j, const int mode) {
-  const size_t nb = j->nb, nseg = j->nseg;
-  const size_t *const seg_begin = j->seg_begin;
-  const double *const init = j->init;
-  double *const zre = j->zre, *const zim = j->zim, *const m2o = j->m2;
-  const eqtune_v4 b1r = V4_SPLAT(j->beta[0][0]), b1i = V4_SPLAT(j->beta[0][1]);
-  const eqtune_v4 b2r = V4_SPLAT(j->beta[1][0]), b2i = V4_SPLAT(j->beta[1][1]);
-  const eqtune_v4 c1r = V4_SPLAT(j->beta_inv[0][0]), c1i = V4_SPLAT(j->beta_inv[0][1]);
-  const eqtune_v4 c2r = V4_SPLAT(j->beta_inv[1][0]), c2i = V4_SPLAT(j->beta_inv[1][1]);
-  /* the powers at each block's lane 0, (α1^{4b}, α2^{4b}, α1^{−4b}, α2^{−4b}), as a fifth
-   * chain: what a segment starting in block b needs (α^{K−4b} = α^K·α^{−4b}) */
-  const eqtune_v4 sr = {j->beta[0][0], j->beta[1][0], j->beta_inv[0][0], j->beta_inv[1][0]};
-  const eqtune_v4 si = {j->beta[0][1], j->beta[1][1], j->beta_inv[0][1], j->beta_inv[1][1]};
-  eqtune_v4 pr = V4_SPLAT(1.0), pi = V4_SPLAT(0.0);
-  const eqtune_v4l lane = {0, 1, 2, 3};
-  /* the chains: left family 1, 2, right family 1, 2 */
-  eqtune_v4 l1r = V4_SPLAT(0.0), l1i = l1r, l2r = l1r, l2i = l1r, r1r = l1r, r1i = l1r, r2r = l1r, r2i = l1r;
-  size_t seg = 0;
-  while (seg < nseg && seg_begin[seg] == seg_begin[seg + 1]) seg++; /* empty segments */
-  /* one block's output from its 8 lane vectors (z = (left 1 + left 2) + (right 1 + right 2)) */
-#define GRID_OUT(b_, xl1r, xl1i, xl2r, xl2i, xr1r, xr1i, xr2r, xr2i)                          \
-  do {                                                                                          \
-    const eqtune_v4 zr_ = ((xl1r) + (xl2r)) + ((xr1r) + (xr2r));                               \
-    const eqtune_v4 zi_ = ((xl1i) + (xl2i)) + ((xr1i) + (xr2i));                               \
-    if (mode == 0) {                                                                            \
-      V4_STORE(zre + 4 * (b_), zr_);                                                            \
-      V4_STORE(zim + 4 * (b_), zi_);                                                            \
-    } else {                                                                                    \
-      V4_STORE(m2o + 4 * (b_), zr_ * zr_ + zi_ * zi_);                                          \
-    }                                                                                           \
-  } while (0)
-#define GRID_STEP()                  \
-  do {                               \
-    V4_CMUL(l1r, l1i, b1r, b1i);     \
-    V4_CMUL(l2r, l2i, b2r, b2i);     \
-    V4_CMUL(r1r, r1i, c1r, c1i);     \
-    V4_CMUL(r2r, r2i, c2r, c2i);     \
-    V4_CMUL(pr, pi, sr, si);         \
-  } while (0)
-  size_t b = 0;
-  while (b < nb) {
-    /* a block where segments start: their chains, blended in from their first lane */
-    eqtune_v4 vl1r = l1r, vl1i = l1i, vl2r = l2r, vl2i = l2i;
-    eqtune_v4 vr1r = r1r, vr1i = r1i, vr2r = r2r, vr2i = r2i;
-    while (seg < nseg && seg_begin[seg] / 4 == b) {
-      const double *in = &init[8 * seg];
-      const eqtune_v4l mask = lane >= (long long)(seg_begin[seg] % 4);
-      /* lane-0 values a·α^{4b}, (b·α^K)·α^{−4b}, then ⊗ (α^0..α^3) and (α^0..α^−3) */
-      const double s1r = in[0] * pr[0] - in[1] * pi[0], s1i = in[0] * pi[0] + in[1] * pr[0];
-      const double s2r = in[2] * pr[1] - in[3] * pi[1], s2i = in[2] * pi[1] + in[3] * pr[1];
-      const double s3r = in[4] * pr[2] - in[5] * pi[2], s3i = in[4] * pi[2] + in[5] * pr[2];
-      const double s4r = in[6] * pr[3] - in[7] * pi[3], s4i = in[6] * pi[3] + in[7] * pr[3];
-      l1r = V4_LOAD(j->pw[0]); l1i = V4_LOAD(j->pw[0] + 4);
-      l2r = V4_LOAD(j->pw[1]); l2i = V4_LOAD(j->pw[1] + 4);
-      r1r = V4_LOAD(j->pwinv[0]); r1i = V4_LOAD(j->pwinv[0] + 4);
-      r2r = V4_LOAD(j->pwinv[1]); r2i = V4_LOAD(j->pwinv[1] + 4);
-      V4_CMUL(l1r, l1i, V4_SPLAT(s1r), V4_SPLAT(s1i));
-      V4_CMUL(l2r, l2i, V4_SPLAT(s2r), V4_SPLAT(s2i));
-      V4_CMUL(r1r, r1i, V4_SPLAT(s3r), V4_SPLAT(s3i));
-      V4_CMUL(r2r, r2i, V4_SPLAT(s4r), V4_SPLAT(s4i));
-      vl1r = V4_BLEND(vl1r, l1r, mask); vl1i = V4_BLEND(vl1i, l1i, mask);
-      vl2r = V4_BLEND(vl2r, l2r, mask); vl2i = V4_BLEND(vl2i, l2i, mask);
-      vr1r = V4_BLEND(vr1r, r1r, mask); vr1i = V4_BLEND(vr1i, r1i, mask);
-      vr2r = V4_BLEND(vr2r, r2r, mask); vr2i = V4_BLEND(vr2i, r2i, mask);
-      seg++;
-      while (seg < nseg && seg_begin[seg] == seg_begin[seg + 1]) seg++;
-    }
-    GRID_OUT(b, vl1r, vl1i, vl2r, vl2i, vr1r, vr1i, vr2r, vr2i);
-    GRID_STEP();
-    b++;
-    /* the blocks up to the next segment start: the chains alone */
-    const size_t stop = seg < nseg ? seg_begin[seg] / 4 : nb;
-    for (; b < stop; b++) {
-      GRID_OUT(b, l1r, l1i, l2r, l2i, r1r, r1i, r2r, r2i);
-      GRID_STEP();
-    }
-  }
-#undef GRID_OUT
-#undef GRID_STEP
-  if (mode == 1 && j->scan) {
-    /* The tie rule, point by point in x order (as envelope_scan), skipping 16 values at a time
-     * when none can beat the current best. */
-    const size_t n = j->K + 1;
-    double best = -1.0, thr = best * (1.0 + 2e-12);
-    size_t best_k = 0, k = 0;
-    for (; k + 16 <= n; k += 16) {
-      const eqtune_v4 t = V4_SPLAT(thr);
-      const eqtune_v4l gt = ((V4_LOAD(m2o + k) > t) | (V4_LOAD(m2o + k + 4) > t)) |
-                            ((V4_LOAD(m2o + k + 8) > t) | (V4_LOAD(m2o + k + 12) > t));
-      if (!((gt[0] | gt[1]) | (gt[2] | gt[3]))) continue;
-      for (size_t q = k; q < k + 16; q++)
-        if (m2o[q] > thr) { best = m2o[q]; best_k = q; thr = best * (1.0 + 2e-12); }
-    }
-    for (; k < n; k++)
-      if (m2o[k] > thr) { best = m2o[k]; best_k = k; thr = best * (1.0 + 2e-12); }
-    j->best = best;
-    j->best_k = best_k;
-  }
-}
-
-static inline __attribute__((always_inline)) void grid_kernel_body(grid_job *j) {
-  if (j->zre) grid_kernel_mode(j, 0);
-  else grid_kernel_mode(j, 1);
-}
+typedef double eqtune_v2 __attribute__((vector_size(16)));
+typedef long long eqtune_v2l __attribute__((vector_size(16)));
 
 #if EQTUNE_HAVE_AVX2_KERNEL
-__attribute__((target("avx2"))) static void grid_kernel_avx2(grid_job *j) { grid_kernel_body(j); }
+#define GK_NL 4
+#define GK_T eqtune_v4
+#define GK_TL eqtune_v4l
+#define GK_FN grid_pass_avx2
+#define GK_SCAN grid_scan_avx2
+#define GK_ATTR __attribute__((target("avx2")))
+#include "solver/grid_kernel.inc"
+#undef GK_NL
+#undef GK_T
+#undef GK_TL
+#undef GK_FN
+#undef GK_SCAN
+#undef GK_ATTR
+
+/* 16 registers of 4 doubles: the four chains in one pass */
+__attribute__((target("avx2"))) static void grid_kernel_avx2(grid_job *j) {
+  if (!j->m2_only) {
+    grid_pass_avx2(j, 0, 0, 0);
+  } else {
+    grid_pass_avx2(j, 1, 0, 0);
+    if (j->scan) j->best_k = grid_scan_avx2(j->m2, j->K + 1, &j->best);
+  }
+}
 #endif
-static void grid_kernel_generic(grid_job *j) { grid_kernel_body(j); }
+
+#define GK_NL 2
+#define GK_T eqtune_v2
+#define GK_TL eqtune_v2l
+#define GK_FN grid_pass_generic
+#define GK_SCAN grid_scan_generic
+#define GK_ATTR
+#include "solver/grid_kernel.inc"
+#undef GK_NL
+#undef GK_T
+#undef GK_TL
+#undef GK_FN
+#undef GK_SCAN
+#undef GK_ATTR
+
+/* 16 registers of 2 doubles: each half of the blocks, left chains then right chains */
+static void grid_kernel_generic(grid_job *j) {
+  const int mode = j->m2_only ? 1 : 0;
+  for (int lane0 = 0; lane0 < 4; lane0 += 2) {
+    grid_pass_generic(j, mode, 1, lane0);
+    grid_pass_generic(j, mode, 2, lane0);
+  }
+  if (j->m2_only && j->scan) j->best_k = grid_scan_generic(j->m2, j->K + 1, &j->best);
+}
 
 /* The grid kernel can stand in for the exact positions at this frequency: moving a point by
  * grid_dev changes Z by about |κ|·grid_dev relative; keep that below 5e-14. */
@@ -641,8 +571,9 @@ static void grid_sweep(eqtune_solver *s, int m2_only, int scan, double *best, si
                 .nseg = A + 1,
                 .seg_begin = s->grid_seg_begin,
                 .init = s->grid_init,
-                .zre = m2_only ? NULL : s->grid_out,
-                .zim = m2_only ? NULL : s->grid_out + S,
+                .zre = s->grid_out, /* z, or scratch when only |z|² is wanted */
+                .zim = s->grid_out + S,
+                .m2_only = m2_only,
                 .m2 = s->grid_out + 2 * S,
                 .scan = m2_only && scan};
   /* the coefficients in the grid's frame: × e^{−κ x0} (left), × e^{−κ(L − x0 − Kh)} (right) */
@@ -716,31 +647,6 @@ static void sweep_response(eqtune_solver *s) {
   }
 }
 
-/* The envelope's maximum over |Z/c0|², `m2` in the order of x (sorted grid or gathered): values
- * within 1e-12 (relative) of the best so far are ties, and a tie goes to the point met first
- * along the body, exactly as a scan point by point would decide; a block of 8 whose largest
- * value cannot beat the current best is skipped whole. Returns the position in m2. */
-typedef double eqtune_v2 __attribute__((vector_size(16)));
-typedef long long eqtune_v2l __attribute__((vector_size(16)));
-
-static size_t envelope_scan(const double *m2, size_t n, double *best_out) {
-  double best = -1.0, thr = best * (1.0 + 2e-12);
-  size_t best_i = 0, i = 0;
-  for (; i + 8 <= n; i += 8) {
-    /* does any of the 8 beat the threshold? (SSE2 compares, no branch per value) */
-    eqtune_v2 v[4];
-    memcpy(v, &m2[i], sizeof v);
-    const eqtune_v2 t = {thr, thr};
-    const eqtune_v2l any = ((v[0] > t) | (v[1] > t)) | ((v[2] > t) | (v[3] > t));
-    if (!(any[0] | any[1])) continue;
-    for (int q = 0; q < 8; q++)
-      if (m2[i + q] > thr) { best = m2[i + q]; best_i = i + q; thr = best * (1.0 + 2e-12); }
-  }
-  for (; i < n; i++)
-    if (m2[i] > thr) { best = m2[i]; best_i = i; thr = best * (1.0 + 2e-12); }
-  *best_out = best;
-  return best_i;
-}
 
 /* Multiply by (iω)^p for velocity and acceleration. */
 static double complex quantity_factor(eqtune_quantity q, double omega) {
@@ -785,7 +691,7 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   /* |Z| = |c0|·|Z/c0|: the sweep leaves |Z/c0|² per point; scale once at the end. Values
    * within 1e-12 (relative) of the best so far are ties, and a tie goes to the point met first
    * along the body: on a symmetric vehicle the two ends are equal up to rounding, and the
-   * reported position must not depend on it (envelope_scan). */
+   * reported position must not depend on it (the scan of grid_kernel.inc). */
   const int use_grid = grid_usable(s);
   segment_coefficients(s);
   double best;
@@ -810,7 +716,7 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
         m2[i] = creal(z) * creal(z) + cimag(z) * cimag(z);
       }
     }
-    best_k = s->order[envelope_scan(m2, s->point_count, &best)];
+    best_k = s->order[grid_scan_generic(m2, s->point_count, &best)];
   }
   best *= creal(s->green.c0) * creal(s->green.c0) + cimag(s->green.c0) * cimag(s->green.c0);
   const double scale = q == EQTUNE_QUANTITY_DISPLACEMENT ? 1.0
