@@ -85,6 +85,15 @@ int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, in
   return 0;
 }
 
+/* √z for Re z > 0 (here z = ρω²/D and its root, arg z in (−π/2, 0]): t = √((|z| + Re z)/2),
+ * √z = t + i Im z/(2t), with no cancellation for Re z > 0. The magnitudes (1e-8..1e4 for any
+ * car body) need none of csqrt's scaling, which costs a hypot per call. */
+static double complex principal_sqrt(double complex z) {
+  const double x = creal(z), y = cimag(z);
+  const double t = sqrt(0.5 * (sqrt(x * x + y * y) + x));
+  return CMPLX(t, y / (2.0 * t));
+}
+
 eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
                                      eqtune_green_freq *g, eqtune_error *err) {
   if (!(omega > 0.0) || !isfinite(omega))
@@ -95,7 +104,7 @@ eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double 
   g->D = D;
   /* κ⁴ = ρω²/D (eq. (11)); two principal square roots give the principal fourth root, with
    * arg κ in (−π/8, 0] because arg D is in [0, π/2). */
-  g->kappa = csqrt(csqrt(rho * omega * omega / D));
+  g->kappa = principal_sqrt(principal_sqrt(rho * omega * omega / D));
   if (creal(g->kappa) * L > MAX_KAPPA_L)
     return eqtune_error_set(err, EQTUNE_EINVAL,
                             "frequency %g Hz is too high for this body (kappa*L = %g > %g)",
