@@ -19,6 +19,8 @@ eqtune_unit_test(test_solver)
 # the fast envelope/frf paths against an independent slow evaluation (issue 8)
 eqtune_unit_test(test_solver_fast)
 target_link_libraries(test_solver_fast PRIVATE PkgConfig::LAPACKE)
+# shortest round-trip numbers: the fast formatter against the snprintf/strtod reference
+eqtune_unit_test(test_format)
 eqtune_unit_test(test_gf_fe)
 
 # ---- the command line against the shared reference cases (tests/data/reference) ----
