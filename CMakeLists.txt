@@ -36,6 +36,40 @@ function(eqtune_require_pkg var module debian_package)
 endfunction()
 
 eqtune_require_pkg(LAPACKE lapacke liblapacke-dev)
+
+# Start-up (issue 8): the shared LAPACK pulls in BLAS, libgfortran, libquadmath, libtmglib and,
+# when the machine's BLAS alternative is OpenBLAS, its thread pool: 3 ms of a 5 ms run before
+# main. eqtune needs LAPACK only for systems above 16 attachments and the FE model, where the
+# reference BLAS is ample, so by default it links the static archives Debian ships
+# (liblapacke.a, liblapack.a, libblas.a; libgfortran.a, libquadmath.a from gcc). The machine's
+# BLAS alternative is then not used. Falls back to the shared libraries when an archive is
+# missing.
+option(EQTUNE_STATIC_LAPACK "Link LAPACKE/LAPACK/BLAS/libgfortran statically (faster start-up)" ON)
+set(EQTUNE_LAPACK_LINK PkgConfig::LAPACKE)
+if(EQTUNE_STATIC_LAPACK)
+  find_library(EQTUNE_LAPACKE_A NAMES liblapacke.a HINTS ${LAPACKE_LIBRARY_DIRS})
+  find_library(EQTUNE_LAPACK_A NAMES liblapack.a HINTS ${LAPACKE_LIBRARY_DIRS})
+  find_library(EQTUNE_BLAS_A NAMES libblas.a HINTS ${LAPACKE_LIBRARY_DIRS})
+  foreach(lib gfortran quadmath)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=lib${lib}.a
+                    OUTPUT_VARIABLE EQTUNE_${lib}_A OUTPUT_STRIP_TRAILING_WHITESPACE)
+    if(NOT IS_ABSOLUTE "${EQTUNE_${lib}_A}" OR NOT EXISTS "${EQTUNE_${lib}_A}")
+      set(EQTUNE_${lib}_A "")
+    endif()
+  endforeach()
+  if(EQTUNE_LAPACKE_A AND EQTUNE_LAPACK_A AND EQTUNE_BLAS_A AND EQTUNE_gfortran_A AND EQTUNE_quadmath_A)
+    add_library(eqtune_lapack_static INTERFACE)
+    target_include_directories(eqtune_lapack_static INTERFACE ${LAPACKE_INCLUDE_DIRS})
+    target_link_libraries(eqtune_lapack_static INTERFACE ${EQTUNE_LAPACKE_A} ${EQTUNE_LAPACK_A}
+                          ${EQTUNE_BLAS_A} ${EQTUNE_gfortran_A} ${EQTUNE_quadmath_A} m)
+    set(EQTUNE_LAPACK_LINK eqtune_lapack_static)
+    message(STATUS "eqtune: LAPACK, BLAS and libgfortran linked statically")
+  else()
+    message(STATUS "eqtune: static LAPACK/BLAS/libgfortran not found: linking the shared ones")
+  endif()
+endif()
+# Only the libraries a program uses are loaded (libtmglib comes with lapacke's pkg-config).
+add_link_options(LINKER:--as-needed)
 eqtune_require_pkg(LIBCONFIG libconfig libconfig-dev)
 eqtune_require_pkg(NLOPT nlopt libnlopt-dev)
 
@@ -62,7 +96,7 @@ add_library(eqtune
   src/config/overrides.c
 )
 target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC ${MATH_LIBRARY})
+target_link_libraries(eqtune PRIVATE ${EQTUNE_LAPACK_LINK} PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC ${MATH_LIBRARY})
 target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSION}")
 # The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
 # recovery of complex multiply/divide is not needed there (all values are finite and, with

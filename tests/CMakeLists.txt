@@ -18,7 +18,7 @@ eqtune_unit_test(test_model)
 eqtune_unit_test(test_solver)
 # the fast envelope/frf paths against an independent slow evaluation (issue 8)
 eqtune_unit_test(test_solver_fast)
-target_link_libraries(test_solver_fast PRIVATE PkgConfig::LAPACKE)
+target_link_libraries(test_solver_fast PRIVATE ${EQTUNE_LAPACK_LINK}) # its oracle calls zgesv
 # shortest round-trip numbers: the fast formatter against the snprintf/strtod reference
 eqtune_unit_test(test_format)
 eqtune_unit_test(test_gf_fe)

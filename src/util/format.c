@@ -130,8 +130,16 @@ void eqtune_format_number(char *buf, size_t size, double x) {
     snprintf(buf, size, "%s", isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
     return;
   }
-  if (x == 0.0) x = 0.0; /* no "-0" */
-  if (x != 0.0 && format_number_fast(buf, size, x)) return;
+  if (x == 0.0) { /* "0", as %.15g writes it; no "-0" */
+    if (size >= 2) {
+      buf[0] = '0';
+      buf[1] = '\0';
+    } else if (size == 1) {
+      buf[0] = '\0';
+    }
+    return;
+  }
+  if (format_number_fast(buf, size, x)) return;
   format_number_reference(buf, size, x);
 }
 

@@ -6,6 +6,7 @@
  *        eqtune_bench --envelope UNITS STEP_M [repeats [generic]]   one configuration (callgrind);
  *                     "generic" forces the x86-64 baseline kernel instead of AVX2
  *        eqtune_bench --process path/to/eqtune PROBLEM [repeats [ARGS...]] */
+#define _DEFAULT_SOURCE /* wait4 */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,6 +14,7 @@
 #include <time.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -105,7 +107,7 @@ static void run(int units, double step_m, int repeats, int objective) {
 }
 
 static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv) {
-  double *t = malloc((size_t)repeats * sizeof *t);
+  double *t = malloc((size_t)repeats * sizeof *t), *cpu = malloc((size_t)repeats * sizeof *cpu);
   char **args = malloc((size_t)(argc + 4) * sizeof *args);
   args[0] = (char *)exe;
   args[1] = "envelope";
@@ -123,14 +125,19 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
       exit(1);
     }
     int status;
-    waitpid(pid, &status, 0);
+    struct rusage ru;
+    wait4(pid, &status, 0, &ru);
     t[i] = now_s() - t0;
+    /* the child's own CPU time: less disturbed by other processes than the wall clock */
+    cpu[i] = (double)ru.ru_utime.tv_sec + (double)ru.ru_stime.tv_sec +
+             1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     posix_spawn_file_actions_destroy(&fa);
   }
   printf("process    %s envelope %s", exe, problem);
   for (int i = 0; i < argc; i++) printf(" %s", argv[i]);
-  printf(" (stdout to /dev/null): %.2f ms median of %d (min %.2f)\n", 1e3 * median(t, repeats),
-         repeats, 1e3 * minimum(t, repeats));
+  printf(" (stdout to /dev/null): %.2f ms median of %d (min %.2f); CPU user+sys %.2f ms median\n",
+         1e3 * median(t, repeats), repeats, 1e3 * minimum(t, repeats), 1e3 * median(cpu, repeats));
+  free(cpu);
   free(args);
   free(t);
 }
