@@ -365,7 +365,34 @@ static void test_kernels_identical(void) {
          have_avx2 ? "available: compared with the generic kernel" : "NOT available on this CPU: generic only");
 }
 
+/* The oracle shares eqtune_exp_pair with the solver, so its sin/cos polynomial (|x| <= 0.25)
+ * and the pair itself are checked against libm here: within 2 ulps. */
+static void test_exp_pair(void) {
+  uint64_t rng = 777;
+  double worst_s = 0.0, worst_c = 0.0, worst_e = 0.0;
+  for (int i = 0; i < 200000; i++) {
+    const double x = test_uniform(&rng, -0.25, 0.25) * (i % 7 == 0 ? 1e-6 : 1.0);
+    double s, c;
+    eqtune_sincos(x, &s, &c);
+    if (x != 0.0) worst_s = fmax(worst_s, fabs(s - sin(x)) / fabs(sin(x)));
+    worst_c = fmax(worst_c, fabs(c - cos(x)) / fabs(cos(x)));
+    const double complex k = CMPLX(test_uniform(&rng, 0.01, 3.0), -test_uniform(&rng, 0.0, 0.4));
+    const double d = test_uniform(&rng, 0.0, 25.0);
+    double complex e1, e2;
+    eqtune_exp_pair(k, d, &e1, &e2);
+    worst_e = fmax(worst_e, cabs(e1 - cexp(-k * d)) / cabs(cexp(-k * d)));
+    worst_e = fmax(worst_e, cabs(e2 - cexp(-I * k * d)) / cabs(cexp(-I * k * d)));
+  }
+  printf("sincos polynomial: worst relative error sin %.2e, cos %.2e; exp pair vs cexp %.2e\n",
+         worst_s, worst_c, worst_e);
+  CHECK_CLOSE(worst_s, 0.0, 0.0, 4.5e-16, "sin polynomial within 2 ulps");
+  CHECK_CLOSE(worst_c, 0.0, 0.0, 4.5e-16, "cos polynomial within 2 ulps");
+  /* cexp's own argument rounding (|κd| up to 75) dominates: 1e-14 is ~100 ulps */
+  CHECK_CLOSE(worst_e, 0.0, 0.0, 1e-14, "exponential pair vs cexp");
+}
+
 int main(void) {
+  test_exp_pair();
   test_oracle_discriminates();
   test_against_oracle();
   test_tie_rule();
