@@ -27,12 +27,13 @@
  *
  *   Z(x_k)/c0 = α1^k a1 + α2^k a2 + α1^{K−k} b1 + α2^{K−k} b2      (a, b: A, B in that frame),
  *
- * so once a table of α^k is built (blocks of 16 powers times α^16: a dependency chain of K/16
- * steps, not K), every point is four independent complex products: a loop bound by throughput,
- * four points per AVX2 instruction, instead of the running sums' chain of dependent
- * multiplications. One exponential pair per frequency (α) replaces the two per attachment of
- * the gaps around it. Points off the grid (or any point set that is not one) are evaluated one
- * by one from the same coefficients, one exponential pair each.
+ * so each of the four terms is geometric in k: carried block by block (4 points) as a 4-lane
+ * vector times α^4 (left terms) or α^−4 (right terms), four chains independent of one another,
+ * a loop bound by throughput, four points per AVX2 instruction, instead of the running sums'
+ * chain of dependent multiplications (see "the grid kernel" below). One exponential pair per
+ * frequency (α) replaces the two per attachment of the gaps around it. Points off the grid (or
+ * any point set that is not one) are evaluated one by one from the same coefficients, one
+ * exponential pair each.
  */
 #include "solver/solver_internal.h"
 
@@ -135,7 +136,7 @@ static eqtune_status grid_detect(eqtune_solver *s, const double *xs) {
     const double t = (xs[i] - x0) / h0, kk = nearbyint(t);
     if (fabs(t - kk) <= 1e-6 && kk > kmax) { kmax = kk; xK = xs[i]; }
   }
-  /* a grid far sparser than the points (or absurdly long) is not worth a table */
+  /* a grid far sparser than the points (or absurdly long) is not worth sweeping */
   if (kmax < 1.0 || kmax > 4.0 * (double)n + 64.0) return EQTUNE_OK;
   const size_t K = (size_t)kmax;
   const double h = (xK - x0) / (double)K;
