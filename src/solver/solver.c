@@ -550,8 +550,9 @@ static void grid_kernel_generic(grid_job *j) {
 /* The grid kernel can stand in for the exact positions at this frequency: moving a point by
  * grid_dev changes Z by about |κ|·grid_dev relative; keep that below 5e-14. */
 static int grid_usable(const eqtune_solver *s) {
+  if (!s->grid_ok) return 0;
   const double kr = creal(s->green.kappa), ki = cimag(s->green.kappa), lim = 5e-14 / s->grid_dev;
-  return s->grid_ok && kr * kr + ki * ki <= lim * lim;
+  return kr * kr + ki * ki <= lim * lim;
 }
 
 /* complex helpers in real arithmetic for the setup below */
