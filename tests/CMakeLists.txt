@@ -16,6 +16,11 @@ endfunction()
 # ---- library unit tests ----
 eqtune_unit_test(test_model)
 eqtune_unit_test(test_solver)
+# the fast envelope/frf paths against an independent slow evaluation (issue 8)
+eqtune_unit_test(test_solver_fast)
+target_link_libraries(test_solver_fast PRIVATE ${EQTUNE_LAPACK_LINK}) # its oracle calls zgesv
+# shortest round-trip numbers: the fast formatter against the snprintf/strtod reference
+eqtune_unit_test(test_format)
 eqtune_unit_test(test_gf_fe)
 
 # ---- the command line against the shared reference cases (tests/data/reference) ----
@@ -46,6 +51,7 @@ eqtune_unit_test(test_scan)
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
 target_link_libraries(eqtune_bench PRIVATE eqtune)
+target_include_directories(eqtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src) # the kernel switch
 set_target_properties(eqtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 
 # config module

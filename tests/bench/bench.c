@@ -1,12 +1,16 @@
 /* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
  * objective evaluation, and how both grow with the number of units and response points;
  * the objective evaluation with the grid and the adaptive scan (issue 8) on problem files;
- * with --process, the whole-process time of `eqtune envelope PROBLEM`.
- * Prints medians of repeated runs.
- * Usage: eqtune_bench [repeats] | eqtune_bench --scan [repeats [PROBLEM.cfg ...]]
- *        | eqtune_bench --process path/to/eqtune PROBLEM [repeats]
- * (--scan's default problems are problems/paper.cfg and problems/paper-pareto.cfg, relative to
- * the working directory: run it from the repository root) */
+ * with --process, the whole-process time of `eqtune envelope PROBLEM [ARGS...]`.
+ * Prints medians (and minima: on a shared machine the least disturbed run) of repeated runs.
+ * Usage: eqtune_bench [repeats]
+ *        eqtune_bench --scan [repeats [PROBLEM.cfg ...]]   grid vs adaptive on problem files
+ *                     (default problems/paper.cfg and problems/paper-pareto.cfg, relative to
+ *                     the working directory: run it from the repository root)
+ *        eqtune_bench --envelope UNITS STEP_M [repeats [generic]]   one configuration (callgrind);
+ *                     "generic" forces the x86-64 baseline kernel instead of AVX2
+ *        eqtune_bench --process path/to/eqtune PROBLEM [repeats [ARGS...]] */
+#define _DEFAULT_SOURCE /* wait4 */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,17 +18,23 @@
 #include <time.h>
 #include <fcntl.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 extern char **environ;
 
 /* Whole-process time of `exe envelope problem` (stdout to /dev/null), median of `repeats`. */
-static void process_time(const char *exe, const char *problem, int repeats);
+static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv);
 
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
+#ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH /* defined to build this driver against older versions */
+#include "solver/solver_internal.h" /* eqtune_solver_set_kernel */
+#endif
+
+static int force_generic = 0;
 
 static double now_s(void) {
   struct timespec t;
@@ -48,6 +58,12 @@ static int cmp(const void *a, const void *b) {
 static double median(double *v, int n) {
   qsort(v, (size_t)n, sizeof *v, cmp);
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static double minimum(const double *v, int n) {
+  double m = v[0];
+  for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
+  return m;
 }
 
 /* The paper's vehicle with `units` elastic units spread over the body. */
@@ -78,6 +94,9 @@ static void run(int units, double step_m, int repeats, int objective) {
     fprintf(stderr, "bench: setup failed\n");
     exit(1);
   }
+#ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH
+  if (force_generic) eqtune_solver_set_kernel(eqtune_envelope_ws_solver(ws), EQTUNE_KERNEL_GENERIC);
+#endif
   size_t nf, np;
   eqtune_envelope_ws_grid(ws, &nf);
   eqtune_envelope_ws_points(ws, &np);
@@ -89,13 +108,13 @@ static void run(int units, double step_m, int repeats, int objective) {
     else eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, NULL);
     t[i] = now_s() - t0;
   }
-  const double med = median(t, repeats);
+  const double mn = minimum(t, repeats), med = median(t, repeats);
   if (objective)
-    printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s)\n",
-           units, np, nf, 1e3 * med, 1.0 / med);
+    printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s; min %.3f ms)\n",
+           units, np, nf, 1e3 * med, 1.0 / med, 1e3 * mn);
   else
-    printf("envelope   units=%2d points=%4zu freqs=%zu: %8.3f us per frequency\n", units, np, nf,
-           1e6 * med / (double)nf);
+    printf("envelope   units=%2d points=%4zu freqs=%zu: %8.3f us per frequency (min %.3f)\n", units,
+           np, nf, 1e6 * med / (double)nf, 1e6 * mn / (double)nf);
   free(t);
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
@@ -163,13 +182,18 @@ static void scan_compare(const char *path, int repeats) {
   eqtune_problem_destroy(p);
 }
 
-static void process_time(const char *exe, const char *problem, int repeats) {
-  double *t = malloc((size_t)repeats * sizeof *t);
+static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv) {
+  double *t = malloc((size_t)repeats * sizeof *t), *cpu = malloc((size_t)repeats * sizeof *cpu);
+  char **args = malloc((size_t)(argc + 4) * sizeof *args);
+  args[0] = (char *)exe;
+  args[1] = "envelope";
+  args[2] = (char *)problem;
+  for (int i = 0; i < argc; i++) args[3 + i] = argv[i];
+  args[3 + argc] = NULL;
   for (int i = 0; i < repeats; i++) {
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-    char *args[] = {(char *)exe, "envelope", (char *)problem, NULL};
     pid_t pid;
     const double t0 = now_s();
     if (posix_spawn(&pid, exe, &fa, NULL, args, environ) != 0) {
@@ -177,18 +201,31 @@ static void process_time(const char *exe, const char *problem, int repeats) {
       exit(1);
     }
     int status;
-    waitpid(pid, &status, 0);
+    struct rusage ru;
+    wait4(pid, &status, 0, &ru);
     t[i] = now_s() - t0;
+    /* the child's own CPU time: less disturbed by other processes than the wall clock */
+    cpu[i] = (double)ru.ru_utime.tv_sec + (double)ru.ru_stime.tv_sec +
+             1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
     posix_spawn_file_actions_destroy(&fa);
   }
-  printf("process    %s envelope %s (table to /dev/null): %.2f ms median of %d\n", exe, problem,
-         1e3 * median(t, repeats), repeats);
+  printf("process    %s envelope %s", exe, problem);
+  for (int i = 0; i < argc; i++) printf(" %s", argv[i]);
+  printf(" (stdout to /dev/null): %.2f ms median of %d (min %.2f); CPU user+sys %.2f ms median\n",
+         1e3 * median(t, repeats), repeats, 1e3 * minimum(t, repeats), 1e3 * median(cpu, repeats));
+  free(cpu);
+  free(args);
   free(t);
 }
 
 int main(int argc, char **argv) {
   if (argc > 3 && strcmp(argv[1], "--process") == 0) {
-    process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21);
+    process_time(argv[2], argv[3], argc > 4 ? atoi(argv[4]) : 21, argc > 5 ? argc - 5 : 0, argv + 5);
+    return 0;
+  }
+  if (argc > 3 && strcmp(argv[1], "--envelope") == 0) {
+    force_generic = argc > 5 && strcmp(argv[5], "generic") == 0;
+    run(atoi(argv[2]), atof(argv[3]), argc > 4 ? atoi(argv[4]) : 21, 0);
     return 0;
   }
   if (argc > 1 && strcmp(argv[1], "--scan") == 0) {
@@ -204,6 +241,7 @@ int main(int argc, char **argv) {
   }
   const int repeats = argc > 1 ? atoi(argv[1]) : 21;
   printf("eqtune %s benchmark, median of %d runs, one thread\n", eqtune_version(), repeats);
+  printf("-- the paper vehicle (Table 2: 3 elastic units, 5 attachments, 251 points, 3-25 Hz at 0.01 Hz)\n");
   run(3, 0.1, repeats, 0);
   run(3, 0.1, repeats, 1);
   printf("-- grid vs adaptive scan (eqtune_bench --scan for other problem files)\n");
