@@ -57,6 +57,8 @@ add_library(eqtune
   src/optimizer/design.c
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
+  src/optimizer/search.c
+  src/optimizer/pareto.c
   src/sweep/sweep.c
   src/config/problem.c
   src/config/overrides.c

@@ -127,12 +127,21 @@ typedef struct {
   eqtune_objective_spec objective;
   eqtune_constraint_spec constraints;
   double peak2_max;            /* extra constraint peak2 <= this (Pareto ε-constraint); NAN = none */
-  char global_algorithm[64];   /* NLopt name without "NLOPT_", e.g. "GN_ISRES"; "" = none */
-  char local_algorithm[64];    /* e.g. "LN_COBYLA"; "" = none */
-  long max_evaluations;        /* total over both stages, > 0 */
+  /* "auto" (the default): eqtune's own strategy (docs/search.md): Latin-hypercube samples and
+   * MLSL-clustered local searches (a uniform grid and local polish in 1-D), then a polish; the
+   * local method is LN_COBYLA when there are constraints, else LN_BOBYQA, or local_algorithm if
+   * that names one of these two. Otherwise an NLopt name without "NLOPT_", e.g. "GN_ISRES",
+   * run as a global stage (4/5 of the budget) followed by local_algorithm; "" = none. */
+  char global_algorithm[64];
+  char local_algorithm[64];    /* e.g. "LN_COBYLA"; "auto" = LN_COBYLA; "" = none */
+  long max_evaluations;        /* strict cap over all stages, > 0 (any long; LONG_MAX = no cap
+                                * in practice: stop by tolerance, max_time_s, stop or progress) */
   double max_time_s;           /* 0 = no limit */
   unsigned long seed;
   size_t alternatives;         /* how many distinct good designs to keep besides the best */
+  /* "auto" only: threads for independent local searches and samples (OpenMP; 0 or 1 = one).
+   * The result is the same bit for bit for any thread count. */
+  size_t threads;
   /* Asynchronous stop (Ctrl-C): when *stop becomes nonzero the search stops and reports the
    * best design so far, marked interrupted. NULL = never. */
   volatile const sig_atomic_t *stop;
@@ -144,7 +153,7 @@ typedef struct {
 
 eqtune_optimizer_settings eqtune_optimizer_settings_default(void);
 
-/* 1 if NLopt knows the algorithm name (without the NLOPT_ prefix). */
+/* 1 if NLopt knows the algorithm name (without the NLOPT_ prefix), or it is "auto". */
 int eqtune_algorithm_known(const char *name);
 
 typedef struct {
@@ -165,6 +174,13 @@ typedef struct {
   size_t evaluations;
   int interrupted;
   char stages[256];            /* what ran, e.g. "GN_ISRES (AUGLAG) 2400 evaluations, LN_COBYLA 600" */
+  /* "auto" only (0/NULL otherwise): the distinct local optima the local searches reached
+   * (pairwise more than 5 % of some variable's range apart), best first; local_optima[0] is the
+   * basin of `best`. local_optimum_distance[k]: distance of local_optima[k] from best.x,
+   * sqrt(mean_i ((x_i − best_i)/(max_i − min_i))^2), i.e. 0..1 in units of the ranges. */
+  size_t local_optimum_count;
+  eqtune_design_point *local_optima;
+  double *local_optimum_distance;
 } eqtune_optimizer_outcome;
 
 /* Search. Returns EQTUNE_OK also when no feasible design was found (outcome.best.feasible == 0;

@@ -16,6 +16,7 @@
  *  - the random seed is per thread and carries over between runs: nlopt_srand before each.
  * eqtune computes no gradients, so derivative-based algorithms (LD_*, GD_*) are refused.
  */
+#include <limits.h>
 #include <math.h>
 #include <nlopt.h>
 #include <stdio.h>
@@ -23,6 +24,11 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "optimizer/search_internal.h"
+
+/* NLopt counts evaluations in an int; our budgets are long. Our own count is the strict cap, so
+ * NLopt's only needs to be at least as large (clamped, never wrapped). */
+static int maxeval_int(long v) { return v <= 0 ? 1 : (v > INT_MAX ? INT_MAX : (int)v); }
 
 eqtune_optimizer_settings eqtune_optimizer_settings_default(void) {
   eqtune_optimizer_settings s;
@@ -31,11 +37,12 @@ eqtune_optimizer_settings eqtune_optimizer_settings_default(void) {
   s.objective.weights[0] = s.objective.weights[1] = 1.0;
   s.constraints = eqtune_constraint_spec_default();
   s.peak2_max = NAN;
-  snprintf(s.global_algorithm, sizeof s.global_algorithm, "GN_ISRES");
-  snprintf(s.local_algorithm, sizeof s.local_algorithm, "LN_COBYLA");
+  snprintf(s.global_algorithm, sizeof s.global_algorithm, "auto");
+  snprintf(s.local_algorithm, sizeof s.local_algorithm, "auto");
   s.max_evaluations = 3000;
   s.seed = 1;
   s.alternatives = 3;
+  s.threads = 1;
   return s;
 }
 
@@ -47,6 +54,7 @@ static int algorithm_lookup(const char *name, nlopt_algorithm *out) {
 }
 
 int eqtune_algorithm_known(const char *name) {
+  if (name && strcmp(name, "auto") == 0) return 1;
   nlopt_algorithm a;
   return algorithm_lookup(name, &a);
 }
@@ -290,7 +298,7 @@ static nlopt_opt make_opt(run_ctx *c, nlopt_algorithm alg, const char *local_nam
     nlopt_set_xtol_rel(sub, 1e-6);
     nlopt_set_ftol_rel(sub, 1e-9);
     /* each subproblem gets a bounded share, so that AUGLAG and MLSL iterate */
-    nlopt_set_maxeval(sub, (int)(stage_budget / 5 > 50 ? stage_budget / 5 : 50));
+    nlopt_set_maxeval(sub, maxeval_int(stage_budget / 5 > 50 ? stage_budget / 5 : 50));
     if (needs_local(sub_alg)) { /* e.g. MLSL inside AUGLAG needs its own local optimiser */
       nlopt_opt subsub = nlopt_create(NLOPT_LN_BOBYQA, n);
       nlopt_set_local_optimizer(sub, subsub);
@@ -340,13 +348,14 @@ static eqtune_status run_stage(run_ctx *c, const char *role, const char *name, c
   nlopt_set_lower_bounds(opt, lb);
   nlopt_set_upper_bounds(opt, ub);
   nlopt_set_min_objective(opt, objective_cb, c);
-  nlopt_set_maxeval(opt, (int)stage_budget);
+  nlopt_set_maxeval(opt, maxeval_int(stage_budget));
   if (time_s > 0) nlopt_set_maxtime(opt, time_s);
   if (role[0] == 'l') {
     nlopt_set_xtol_rel(opt, 1e-7);
     nlopt_set_ftol_rel(opt, 1e-10);
   }
-  c->budget = (long)c->evaluations + stage_budget;
+  /* saturating: stage_budget may be near LONG_MAX */
+  c->budget = stage_budget > LONG_MAX - (long)c->evaluations ? LONG_MAX : (long)c->evaluations + stage_budget;
   c->running = opt;
   nlopt_srand(c->set->seed); /* per thread, carried over between runs: reseed every stage */
   double f = 0.0;
@@ -399,6 +408,19 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
                             set->max_evaluations);
   if (!set->global_algorithm[0] && !set->local_algorithm[0])
     return eqtune_error_set(err, EQTUNE_EINVAL, "optimize.algorithm: neither a global nor a local algorithm");
+  if (strcmp(set->global_algorithm, "auto") == 0) {
+    const char *l = set->local_algorithm;
+    if (l[0] && strcmp(l, "auto") != 0 && strcmp(l, "LN_COBYLA") != 0 && strcmp(l, "LN_BOBYQA") != 0)
+      return eqtune_error_set(err, EQTUNE_EINVAL,
+                              "optimize.algorithm.local: found \"%s\", expected \"auto\", LN_COBYLA "
+                              "or LN_BOBYQA with global = \"auto\"", l);
+    return es_optimize_auto(d, an, set, out, err);
+  }
+  /* local = "auto" beside a named global algorithm: the polish is COBYLA */
+  eqtune_optimizer_settings named = *set;
+  if (strcmp(named.local_algorithm, "auto") == 0)
+    snprintf(named.local_algorithm, sizeof named.local_algorithm, "LN_COBYLA");
+  set = &named;
   nlopt_algorithm tmp;
   eqtune_status st;
   if (set->global_algorithm[0] && (st = check_algorithm("global", set->global_algorithm, &tmp, err)) != EQTUNE_OK) return st;
@@ -448,7 +470,8 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
   {
     const long total = set->max_evaluations - 1;
     const int both = set->global_algorithm[0] && set->local_algorithm[0];
-    const long global_budget = set->global_algorithm[0] ? (both ? total * 4 / 5 : total) : 0;
+    /* 4/5 without forming 4 * total, which overflows near LONG_MAX */
+    const long global_budget = set->global_algorithm[0] ? (both ? total - total / 5 : total) : 0;
     char descr[2][128] = {"", ""};
     if (c.n == 0) goto finish;
     if (global_budget > 0) {
@@ -527,6 +550,9 @@ void eqtune_optimizer_outcome_free(eqtune_optimizer_outcome *o) {
   free(o->start.x);
   for (size_t i = 0; i < o->alternative_count; i++) free(o->alternatives[i].x);
   free(o->alternatives);
+  for (size_t i = 0; i < o->local_optimum_count; i++) free(o->local_optima[i].x);
+  free(o->local_optima);
+  free(o->local_optimum_distance);
   free(o->constraints);
   memset(o, 0, sizeof *o);
 }

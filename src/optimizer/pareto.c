@@ -1,0 +1,545 @@
+/* Pareto fronts (eqtune/pareto.h): dominance, exact hypervolume in 1-3 objectives, the archive,
+ * and the front search on the engine of search_internal.h. */
+#include "eqtune/pareto.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "optimizer/search_internal.h"
+
+int eqtune_pareto_dominates(size_t m, const double *a, const double *b) {
+  int strict = 0;
+  for (size_t k = 0; k < m; k++) {
+    if (!(a[k] <= b[k])) return 0; /* NaN: false */
+    if (a[k] < b[k]) strict = 1;
+  }
+  return strict;
+}
+
+static int has_nan(size_t m, const double *f) {
+  for (size_t k = 0; k < m; k++)
+    if (isnan(f[k])) return 1;
+  return 0;
+}
+
+size_t eqtune_pareto_filter(size_t count, size_t m, const double *f, int *keep) {
+  size_t kept = 0;
+  for (size_t i = 0; i < count; i++) {
+    int k = !has_nan(m, f + i * m);
+    for (size_t j = 0; j < count && k; j++) {
+      if (j == i) continue;
+      if (eqtune_pareto_dominates(m, f + j * m, f + i * m)) k = 0;
+      else if (j < i && memcmp(f + j * m, f + i * m, m * sizeof *f) == 0) k = 0;
+    }
+    keep[i] = k;
+    kept += (size_t)k;
+  }
+  return kept;
+}
+
+/* ---- hypervolume ---------------------------------------------------------------------------- */
+
+typedef struct {
+  double a, b;
+} pair;
+
+static int cmp_pair(const void *p, const void *q) {
+  const pair *x = p, *y = q;
+  if (x->a < y->a) return -1;
+  if (x->a > y->a) return 1;
+  return (x->b > y->b) - (x->b < y->b);
+}
+
+/* 2-D: points sorted by the first objective; each adds the strip below the lowest second
+ * objective so far. */
+static double hv2(pair *p, size_t count, double r0, double r1) {
+  qsort(p, count, sizeof *p, cmp_pair);
+  double hv = 0.0, low = r1;
+  for (size_t i = 0; i < count; i++) {
+    if (p[i].b < low) {
+      hv += (r0 - p[i].a) * (low - p[i].b);
+      low = p[i].b;
+    }
+  }
+  return hv;
+}
+
+typedef struct {
+  double f[3];
+} triple;
+
+static int cmp_third(const void *p, const void *q) {
+  const triple *x = p, *y = q;
+  return (x->f[2] > y->f[2]) - (x->f[2] < y->f[2]);
+}
+
+eqtune_status eqtune_hypervolume(size_t count, size_t m, const double *f, const double *ref,
+                                 double *hv, eqtune_error *err) {
+  if (m == 0 || m > 3)
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "hypervolume: %zu objectives; exact only for 1 to 3 (no approximation)", m);
+  if (count > 0 && (!f || !ref)) return eqtune_error_set(err, EQTUNE_EINVAL, "hypervolume: NULL argument");
+  /* the points strictly better than ref in every objective */
+  size_t n = 0;
+  triple *t = malloc((count ? count : 1) * sizeof *t);
+  pair *p = malloc((count ? count : 1) * sizeof *p);
+  if (!t || !p) {
+    free(t);
+    free(p);
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "hypervolume: out of memory");
+  }
+  for (size_t i = 0; i < count; i++) {
+    int in = 1;
+    for (size_t k = 0; k < m; k++) in &= f[i * m + k] < ref[k];
+    if (!in) continue;
+    for (size_t k = 0; k < 3; k++) t[n].f[k] = k < m ? f[i * m + k] : 0.0;
+    n++;
+  }
+  double v = 0.0;
+  if (m == 1) {
+    double lo = ref[0];
+    for (size_t i = 0; i < n; i++) lo = fmin(lo, t[i].f[0]);
+    v = ref[0] - lo;
+  } else if (m == 2) {
+    for (size_t i = 0; i < n; i++) p[i] = (pair){t[i].f[0], t[i].f[1]};
+    v = hv2(p, n, ref[0], ref[1]);
+  } else {
+    /* slabs [f3_k, f3_{k+1}) along the third objective: the 2-D volume of the points at or
+     * below the slab's lower face */
+    qsort(t, n, sizeof *t, cmp_third);
+    for (size_t k = 0; k < n; k++) {
+      const double top = k + 1 < n ? t[k + 1].f[2] : ref[2];
+      if (!(top > t[k].f[2])) continue;
+      for (size_t i = 0; i <= k; i++) p[i] = (pair){t[i].f[0], t[i].f[1]};
+      v += (top - t[k].f[2]) * hv2(p, k + 1, ref[0], ref[1]);
+    }
+  }
+  free(t);
+  free(p);
+  *hv = v;
+  return EQTUNE_OK;
+}
+
+/* ---- the archive ---------------------------------------------------------------------------- */
+
+struct eqtune_pareto_archive {
+  size_t dim, m, count, cap;
+  double *x, *f; /* [cap * dim], [cap * m] */
+  size_t *tag;
+};
+
+eqtune_status eqtune_pareto_archive_create(size_t dimension, size_t m, eqtune_pareto_archive **out,
+                                           eqtune_error *err) {
+  *out = NULL;
+  if (m < 1 || m > 8) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto archive: %zu objectives, expected 1 to 8", m);
+  eqtune_pareto_archive *a = calloc(1, sizeof *a);
+  if (!a) return eqtune_error_set(err, EQTUNE_ENOMEM, "pareto archive: out of memory");
+  a->dim = dimension;
+  a->m = m;
+  *out = a;
+  return EQTUNE_OK;
+}
+
+void eqtune_pareto_archive_destroy(eqtune_pareto_archive *a) {
+  if (!a) return;
+  free(a->x);
+  free(a->f);
+  free(a->tag);
+  free(a);
+}
+
+static int lex_less(size_t m, const double *a, const double *b) {
+  for (size_t k = 0; k < m; k++) {
+    if (a[k] < b[k]) return 1;
+    if (a[k] > b[k]) return 0;
+  }
+  return 0;
+}
+
+eqtune_status eqtune_pareto_archive_offer(eqtune_pareto_archive *a, const double *x,
+                                          const double *f, size_t tag, int *added,
+                                          eqtune_error *err) {
+  if (added) *added = 0;
+  const size_t m = a->m, dim = a->dim;
+  if (has_nan(m, f)) return EQTUNE_OK;
+  for (size_t i = 0; i < a->count; i++) {
+    const double *g = a->f + i * m;
+    if (eqtune_pareto_dominates(m, g, f) || memcmp(g, f, m * sizeof *f) == 0) return EQTUNE_OK;
+  }
+  if (a->count == a->cap) {
+    const size_t cap = a->cap ? 2 * a->cap : 32;
+    double *nx = malloc(cap * (dim ? dim : 1) * sizeof *nx);
+    double *nf = malloc(cap * m * sizeof *nf);
+    size_t *nt = malloc(cap * sizeof *nt);
+    if (!nx || !nf || !nt) {
+      free(nx);
+      free(nf);
+      free(nt);
+      return eqtune_error_set(err, EQTUNE_ENOMEM, "pareto archive: out of memory");
+    }
+    if (a->count) {
+      memcpy(nx, a->x, a->count * dim * sizeof *nx);
+      memcpy(nf, a->f, a->count * m * sizeof *nf);
+      memcpy(nt, a->tag, a->count * sizeof *nt);
+    }
+    free(a->x);
+    free(a->f);
+    free(a->tag);
+    a->x = nx;
+    a->f = nf;
+    a->tag = nt;
+    a->cap = cap;
+  }
+  /* drop the members f dominates, keeping the order */
+  size_t w = 0;
+  for (size_t i = 0; i < a->count; i++) {
+    if (eqtune_pareto_dominates(m, f, a->f + i * m)) continue;
+    if (w != i) {
+      memmove(a->x + w * dim, a->x + i * dim, dim * sizeof *a->x);
+      memmove(a->f + w * m, a->f + i * m, m * sizeof *a->f);
+      a->tag[w] = a->tag[i];
+    }
+    w++;
+  }
+  a->count = w;
+  /* insert in lexicographic order */
+  size_t pos = a->count;
+  while (pos > 0 && lex_less(m, f, a->f + (pos - 1) * m)) pos--;
+  memmove(a->x + (pos + 1) * dim, a->x + pos * dim, (a->count - pos) * dim * sizeof *a->x);
+  memmove(a->f + (pos + 1) * m, a->f + pos * m, (a->count - pos) * m * sizeof *a->f);
+  memmove(a->tag + pos + 1, a->tag + pos, (a->count - pos) * sizeof *a->tag);
+  if (dim) memcpy(a->x + pos * dim, x, dim * sizeof *x);
+  memcpy(a->f + pos * m, f, m * sizeof *f);
+  a->tag[pos] = tag;
+  a->count++;
+  if (added) *added = 1;
+  return EQTUNE_OK;
+}
+
+size_t eqtune_pareto_archive_count(const eqtune_pareto_archive *a) { return a ? a->count : 0; }
+const double *eqtune_pareto_archive_x(const eqtune_pareto_archive *a, size_t i) { return a->x + i * a->dim; }
+const double *eqtune_pareto_archive_f(const eqtune_pareto_archive *a, size_t i) { return a->f + i * a->m; }
+size_t eqtune_pareto_archive_tag(const eqtune_pareto_archive *a, size_t i) { return a->tag[i]; }
+
+/* ---- the front search ----------------------------------------------------------------------- */
+
+eqtune_pareto_settings eqtune_pareto_settings_default(void) {
+  eqtune_pareto_settings s;
+  memset(&s, 0, sizeof s);
+  s.search = eqtune_optimizer_settings_default();
+  s.objectives[0] = EQTUNE_OBJECTIVE_PEAK1;
+  s.objectives[1] = EQTUNE_OBJECTIVE_PEAK2;
+  s.reference[0] = s.reference[1] = NAN;
+  return s;
+}
+
+typedef struct {
+  es_main *m;
+  const eqtune_pareto_settings *set;
+  eqtune_objective_spec spec[2];
+  eqtune_pareto_archive *arch;
+  size_t feasible;
+  eqtune_status status;
+  eqtune_error *err;
+} front_ctx;
+
+static int front_on_record(void *user, size_t index) {
+  front_ctx *c = user;
+  const es_eval *ev = &c->m->arch.ev[index];
+  if (ev->layout_ok) {
+    c->feasible++;
+    const double f[2] = {eqtune_objective_value(&c->spec[0], &ev->result),
+                         eqtune_objective_value(&c->spec[1], &ev->result)};
+    eqtune_status st = eqtune_pareto_archive_offer(c->arch, es_x(&c->m->arch, index), f, index, NULL, c->err);
+    if (st != EQTUNE_OK) {
+      c->status = st;
+      return 1;
+    }
+  }
+  if (c->set->search.progress)
+    return c->set->search.progress(c->set->search.progress_user, c->m->arch.count,
+                                   (double)eqtune_pareto_archive_count(c->arch));
+  return 0;
+}
+
+/* A gap between neighbours on the front, keyed by the archive indices of its two ends. */
+typedef struct {
+  size_t a, b;
+  unsigned attempts;
+} gap_try;
+
+void eqtune_pareto_front_free(eqtune_pareto_front *f) {
+  if (!f) return;
+  for (size_t i = 0; i < f->count; i++) free(f->points[i].x);
+  free(f->points);
+  memset(f, 0, sizeof *f);
+}
+
+eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis *an,
+                                   const eqtune_pareto_settings *set, eqtune_pareto_front *out,
+                                   eqtune_error *err) {
+  if (!out) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
+  memset(out, 0, sizeof *out);
+  if (!set) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
+  if (set->search.max_evaluations <= 0)
+    return eqtune_error_set(err, EQTUNE_EINVAL, "optimize.algorithm.max_evaluations: found %ld, expected > 0",
+                            set->search.max_evaluations);
+  for (int k = 0; k < 2; k++)
+    if ((int)set->objectives[k] < 0 || set->objectives[k] >= EQTUNE_OBJECTIVE_COUNT)
+      return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: objective %d: unknown kind %d", k + 1, (int)set->objectives[k]);
+  if (set->objectives[0] == set->objectives[1])
+    return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: both objectives are %s; expected two different kinds",
+                            eqtune_objective_kind_name(set->objectives[0]));
+  if (!d || !an) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
+  es_problem pb;
+  es_main m;
+  eqtune_status st = es_problem_init(&pb, d, an, &set->search.constraints, err);
+  if (st != EQTUNE_OK) return st;
+  pb.seed = set->search.seed;
+  pb.threads = set->search.threads > 0 ? set->search.threads : 1;
+  pb.stop_flag = set->search.stop;
+  if (set->search.max_time_s > 0) pb.deadline = es_now() + set->search.max_time_s;
+  es_main_init(&m, &pb, es_clamp_budget(set->search.max_evaluations), err);
+  const size_t n = pb.n;
+  front_ctx fc = {&m, set, {{0}}, NULL, 0, EQTUNE_OK, err};
+  for (int k = 0; k < 2; k++) {
+    fc.spec[k].kind = set->objectives[k];
+    fc.spec[k].weights[0] = set->search.objective.weights[0];
+    fc.spec[k].weights[1] = set->search.objective.weights[1];
+  }
+  double *x = malloc((n ? n : 1) * sizeof *x), *step = malloc((n ? n : 1) * sizeof *step);
+  double *x0s = malloc(ES_BATCH * (n ? n : 1) * sizeof *x0s);
+  double *steps = malloc(ES_BATCH * (n ? n : 1) * sizeof *steps);
+  size_t *optima = malloc(256 * sizeof *optima);
+  gap_try *tries = NULL;
+  size_t n_tries = 0, cap_tries = 0;
+  size_t ext_used[2] = {0, 0}, gap_jobs = 0, gap_used = 0, knee_used = 0;
+  if (!x || !step || !x0s || !steps || !optima) goto oom;
+  if ((st = eqtune_pareto_archive_create(n, 2, &fc.arch, err)) != EQTUNE_OK) goto done;
+  m.on_record = front_on_record;
+  m.user = &fc;
+  es_scalar s[2];
+  for (int k = 0; k < 2; k++) {
+    memset(&s[k], 0, sizeof s[k]);
+    s[k].kind = ES_SCALAR_OBJECTIVE;
+    s[k].f[0] = fc.spec[k];
+    s[k].bound_max = NAN;
+  }
+  /* the start design */
+  eqtune_design_start(d, x);
+  es_job j0 = {.kind = ES_JOB_EVAL, .scal = s[0], .x0 = x, .budget = 1};
+  if ((st = es_run_jobs(&m, &j0, 1, err)) != EQTUNE_OK || fc.status != EQTUNE_OK) goto done;
+  const size_t total = m.budget;
+#define LEFT (m.budget > m.evaluations ? m.budget - m.evaluations : 0)
+#define STOPPED (m.stopped || m.interrupted || fc.status != EQTUNE_OK)
+  if (n == 0) goto finish;
+  /* 1. the extremes */
+  for (int k = 0; k < 2 && !STOPPED; k++) {
+    size_t n_opt = 0;
+    const size_t before = m.evaluations;
+    es_multistart_report rep;
+    if ((st = es_multistart(&m, &s[k], total / 5, ES_JOB_COBYLA, optima, 256, &n_opt, &rep, err)) != EQTUNE_OK) goto done;
+    if (fc.status != EQTUNE_OK) goto done;
+    if (n_opt > 0 && !STOPPED) {
+      memcpy(x, es_x(&m.arch, optima[0]), n * sizeof *x);
+      es_job jp = {.kind = ES_JOB_COBYLA, .scal = s[k], .x0 = x, .step_frac = 0.01,
+                   .budget = 10 * n + 10, .xtol_rel = 1e-8};
+      if ((st = es_run_jobs(&m, &jp, 1, err)) != EQTUNE_OK) goto done;
+    }
+    ext_used[k] = m.evaluations - before;
+  }
+  /* 2. gap filling: Chebyshev sub-searches aimed at the largest normalised gaps */
+  const size_t knee_reserve = total / 20 < 20 * n ? total / 20 : 20 * n;
+  const size_t job_budget = 15 * n + 10;
+  while (!STOPPED && LEFT > knee_reserve + n + 2) {
+    const size_t F = eqtune_pareto_archive_count(fc.arch);
+    if (F < 2) break;
+    const double *fa = eqtune_pareto_archive_f(fc.arch, 0), *fz = eqtune_pareto_archive_f(fc.arch, F - 1);
+    const double R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
+    if (!(R0 > 0) || !(R1 > 0)) break;
+    size_t pick[ES_BATCH], take = 0;
+    double score[ES_BATCH];
+    for (size_t g = 0; g + 1 < F; g++) {
+      const double *A = eqtune_pareto_archive_f(fc.arch, g), *B = eqtune_pareto_archive_f(fc.arch, g + 1);
+      const size_t ta = eqtune_pareto_archive_tag(fc.arch, g), tb = eqtune_pareto_archive_tag(fc.arch, g + 1);
+      unsigned att = 0;
+      for (size_t t = 0; t < n_tries; t++)
+        if (tries[t].a == ta && tries[t].b == tb) att = tries[t].attempts;
+      const double sc = (B[0] - A[0]) / R0 * ((A[1] - B[1]) / R1) / (1.0 + (double)att * att);
+      if (!(sc > 1e-12)) continue;
+      /* insert into the top ES_BATCH (ties: the lower gap first) */
+      size_t p = take < ES_BATCH ? take++ : ES_BATCH;
+      if (p == ES_BATCH) {
+        if (!(sc > score[ES_BATCH - 1])) continue;
+        p = ES_BATCH - 1;
+      }
+      while (p > 0 && sc > score[p - 1]) {
+        score[p] = score[p - 1];
+        pick[p] = pick[p - 1];
+        p--;
+      }
+      score[p] = sc;
+      pick[p] = g;
+    }
+    if (take == 0) break;
+    size_t share = (LEFT - knee_reserve) / take;
+    if (share > job_budget) share = job_budget;
+    if (share < n + 2) break;
+    es_job jobs[ES_BATCH];
+    for (size_t k = 0; k < take; k++) {
+      const size_t g = pick[k];
+      const double *A = eqtune_pareto_archive_f(fc.arch, g), *B = eqtune_pareto_archive_f(fc.arch, g + 1);
+      const double *xa = eqtune_pareto_archive_x(fc.arch, g), *xb = eqtune_pareto_archive_x(fc.arch, g + 1);
+      const size_t ta = eqtune_pareto_archive_tag(fc.arch, g), tb = eqtune_pareto_archive_tag(fc.arch, g + 1);
+      size_t t = 0;
+      while (t < n_tries && !(tries[t].a == ta && tries[t].b == tb)) t++;
+      if (t == n_tries) {
+        if (n_tries == cap_tries) {
+          const size_t c2 = cap_tries ? 2 * cap_tries : 64;
+          gap_try *nt = realloc(tries, c2 * sizeof *nt);
+          if (!nt) goto oom;
+          tries = nt;
+          cap_tries = c2;
+        }
+        tries[n_tries++] = (gap_try){ta, tb, 0};
+      }
+      const unsigned att = tries[t].attempts++;
+      es_job *j = &jobs[k];
+      memset(j, 0, sizeof *j);
+      j->kind = ES_JOB_COBYLA;
+      j->scal.kind = ES_SCALAR_CHEBYSHEV;
+      j->scal.f[0] = fc.spec[0];
+      j->scal.f[1] = fc.spec[1];
+      j->scal.z[0] = A[0];
+      j->scal.z[1] = B[1];
+      j->scal.w[0] = 1.0 / (B[0] - A[0]);
+      j->scal.w[1] = 1.0 / (A[1] - B[1]);
+      j->scal.rho = 0.01;
+      j->scal.bound_max = NAN;
+      /* first the midpoint of the two ends' designs, then each end in turn */
+      double *x0 = x0s + k * n, *st0 = steps + k * n;
+      for (size_t i = 0; i < n; i++) {
+        const double r = pb.ub[i] - pb.lb[i];
+        const double mid = 0.5 * (xa[i] + xb[i]);
+        x0[i] = att == 0 ? mid : (att % 2 ? xa[i] : xb[i]);
+        st0[i] = fmax(0.5 * fabs(xa[i] - xb[i]), 0.01 * r);
+        if (att > 0) st0[i] = fmax(st0[i], 0.05 * r);
+      }
+      j->x0 = x0;
+      j->step = st0;
+      j->budget = share;
+      j->xtol_rel = 1e-6;
+    }
+    const size_t before = m.evaluations;
+    if ((st = es_run_jobs(&m, jobs, take, err)) != EQTUNE_OK) goto done;
+    if (fc.status != EQTUNE_OK) goto done;
+    gap_used += m.evaluations - before;
+    gap_jobs += take;
+    if (m.evaluations == before) break; /* everything came from the cache: nothing more to learn */
+  }
+  /* 3. the knee: nearest the ideal point (normalised), polished with what is left */
+  if (!STOPPED && LEFT > 0 && eqtune_pareto_archive_count(fc.arch) >= 2) {
+    const size_t F = eqtune_pareto_archive_count(fc.arch);
+    const double *fa = eqtune_pareto_archive_f(fc.arch, 0), *fz = eqtune_pareto_archive_f(fc.arch, F - 1);
+    const double z0 = fa[0], z1 = fz[1], R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
+    if (R0 > 0 && R1 > 0) {
+      size_t knee = 0;
+      double best = INFINITY;
+      for (size_t i = 0; i < F; i++) {
+        const double *f = eqtune_pareto_archive_f(fc.arch, i);
+        const double dd = fmax((f[0] - z0) / R0, (f[1] - z1) / R1);
+        if (dd < best) {
+          best = dd;
+          knee = i;
+        }
+      }
+      memcpy(x, eqtune_pareto_archive_x(fc.arch, knee), n * sizeof *x);
+      es_job jk;
+      memset(&jk, 0, sizeof jk);
+      jk.kind = ES_JOB_COBYLA;
+      jk.scal.kind = ES_SCALAR_CHEBYSHEV;
+      jk.scal.f[0] = fc.spec[0];
+      jk.scal.f[1] = fc.spec[1];
+      jk.scal.z[0] = z0;
+      jk.scal.z[1] = z1;
+      jk.scal.w[0] = 1.0 / R0;
+      jk.scal.w[1] = 1.0 / R1;
+      jk.scal.rho = 0.01;
+      jk.scal.bound_max = NAN;
+      jk.x0 = x;
+      jk.step_frac = 0.02;
+      jk.budget = LEFT;
+      jk.xtol_rel = 1e-8;
+      const size_t before = m.evaluations;
+      if ((st = es_run_jobs(&m, &jk, 1, err)) != EQTUNE_OK) goto done;
+      knee_used = m.evaluations - before;
+    }
+  }
+#undef LEFT
+#undef STOPPED
+finish:
+  if (fc.status != EQTUNE_OK) {
+    st = fc.status;
+    goto done;
+  }
+  {
+    const size_t F = eqtune_pareto_archive_count(fc.arch);
+    out->dimension = n;
+    out->evaluations = m.evaluations;
+    out->feasible_evaluations = fc.feasible;
+    out->interrupted = m.interrupted;
+    out->points = calloc(F ? F : 1, sizeof *out->points);
+    if (!out->points) goto oom;
+    double *fs = malloc((F ? F : 1) * 2 * sizeof *fs);
+    if (!fs) goto oom;
+    double worst[2] = {-INFINITY, -INFINITY};
+    for (size_t i = 0; i < F; i++) {
+      eqtune_pareto_point *p = &out->points[i];
+      p->x = malloc((n ? n : 1) * sizeof *p->x);
+      if (!p->x) {
+        free(fs);
+        goto oom;
+      }
+      out->count++;
+      if (n) memcpy(p->x, eqtune_pareto_archive_x(fc.arch, i), n * sizeof *p->x);
+      memcpy(p->f, eqtune_pareto_archive_f(fc.arch, i), sizeof p->f);
+      p->result = m.arch.ev[eqtune_pareto_archive_tag(fc.arch, i)].result;
+      fs[2 * i] = p->f[0];
+      fs[2 * i + 1] = p->f[1];
+      worst[0] = fmax(worst[0], p->f[0]);
+      worst[1] = fmax(worst[1], p->f[1]);
+    }
+    for (int k = 0; k < 2; k++)
+      out->reference[k] = isnan(set->reference[k]) ? (F ? worst[k] + 0.05 * fabs(worst[k]) : NAN) : set->reference[k];
+    out->hypervolume = 0.0;
+    if (F > 0 && (st = eqtune_hypervolume(F, 2, fs, out->reference, &out->hypervolume, err)) != EQTUNE_OK) {
+      free(fs);
+      goto done;
+    }
+    free(fs);
+    snprintf(out->stages, sizeof out->stages,
+             "extremes %s %zu + %s %zu evaluations (auto multistart); %zu Chebyshev gap searches, "
+             "%zu evaluations; knee polish %zu evaluations",
+             eqtune_objective_kind_name(set->objectives[0]), ext_used[0],
+             eqtune_objective_kind_name(set->objectives[1]), ext_used[1], gap_jobs, gap_used, knee_used);
+  }
+  st = EQTUNE_OK;
+  goto done;
+oom:
+  st = eqtune_error_set(err, EQTUNE_ENOMEM, "pareto: out of memory");
+done:
+  if (st != EQTUNE_OK) eqtune_pareto_front_free(out);
+  eqtune_pareto_archive_destroy(fc.arch);
+  free(tries);
+  free(x);
+  free(step);
+  free(x0s);
+  free(steps);
+  free(optima);
+  es_main_free(&m);
+  es_problem_free(&pb);
+  return st;
+}

@@ -1,0 +1,958 @@
+/* The search engine (search_internal.h) and the `global = "auto"` strategy of eqtune_optimize.
+ *
+ * Strategy (docs/search.md):
+ *  - the start design is evaluated (the "before" of every report);
+ *  - n >= 2: a Latin hypercube of 20·n samples, then MLSL-style multistart: local searches
+ *    (COBYLA when NLopt has constraints to take, else BOBYQA) from the best samples that have no
+ *    better sample and no found local optimum within the MLSL critical distance
+ *    r = π^(−1/2) (Γ(1 + n/2) σ ln N / N)^(1/n), σ = 2, in the unit cube (Rinnooy Kan &
+ *    Timmer 1987), in batches of ES_BATCH starts; when no sample qualifies, 10·n more samples;
+ *  - n = 1: the same with a uniform grid (refined by midpoints) instead of the hypercube and the
+ *    grid's local minima as starts: a deterministic 1-D global search with local polish;
+ *  - a final polish from the best design with small steps and the rest of the budget.
+ * The budget (max_evaluations) is a strict cap over all of it: every job gets a share of what is
+ * left before it runs, and a worker stops at its share.
+ */
+#include <math.h>
+#include <nlopt.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "optimizer/search_internal.h"
+
+double es_now(void) {
+  struct timespec ts;
+  timespec_get(&ts, TIME_UTC);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+size_t es_clamp_budget(long v) { return v <= 0 ? 0 : (size_t)v; }
+
+/* ---- scalarisation and merit ----------------------------------------------------------------- */
+
+double es_scalar_value(const es_scalar *s, const eqtune_objective_result *r) {
+  const double f0 = eqtune_objective_value(&s->f[0], r);
+  if (s->kind == ES_SCALAR_OBJECTIVE) return f0;
+  const double f1 = eqtune_objective_value(&s->f[1], r);
+  const double a = s->w[0] * (f0 - s->z[0]), b = s->w[1] * (f1 - s->z[1]);
+  return fmax(a, b) + s->rho * (a + b);
+}
+
+static double bound_excess(const es_scalar *s, const eqtune_objective_result *r) {
+  if (isnan(s->bound_max)) return 0.0;
+  return (eqtune_objective_value(&s->bound, r) - s->bound_max) / fmax(fabs(s->bound_max), 1e-300);
+}
+
+es_merit es_merit_of(const es_problem *pb, const es_scalar *s, const es_eval *ev) {
+  (void)pb;
+  es_merit m;
+  m.value = es_scalar_value(s, &ev->result);
+  const double over = bound_excess(s, &ev->result);
+  m.feasible = ev->layout_ok && !(over > 0);
+  m.violation = ev->violation + (over > 0 ? over : 0.0);
+  return m;
+}
+
+int es_better(const es_merit *a, const es_merit *b) {
+  if (a->feasible != b->feasible) return a->feasible;
+  if (!a->feasible) return a->violation < b->violation;
+  return a->value < b->value;
+}
+
+int es_distinct(const es_problem *pb, const double *a, const double *b) {
+  for (size_t i = 0; i < pb->n; i++)
+    if (fabs(a[i] - b[i]) > 0.05 * (pb->ub[i] - pb->lb[i])) return 1;
+  return 0;
+}
+
+double es_distance(const es_problem *pb, const double *a, const double *b) {
+  double s = 0.0;
+  for (size_t i = 0; i < pb->n; i++) {
+    const double d = (a[i] - b[i]) / (pb->ub[i] - pb->lb[i]);
+    s += d * d;
+  }
+  return pb->n ? sqrt(s / (double)pb->n) : 0.0;
+}
+
+/* ---- the problem ------------------------------------------------------------------------------ */
+
+eqtune_status es_problem_init(es_problem *p, const eqtune_design *d, const eqtune_analysis *an,
+                              const eqtune_constraint_spec *cons, eqtune_error *err) {
+  memset(p, 0, sizeof *p);
+  p->design = d;
+  p->analysis = an;
+  p->constraints = cons;
+  p->n = eqtune_design_dimension(d);
+  p->threads = 1;
+  p->seed = 1;
+  const eqtune_vehicle *base = eqtune_design_base(d);
+  p->units = base->equipment_count;
+  p->n_cons = eqtune_constraint_count(cons, p->units);
+  p->lb = malloc((p->n ? p->n : 1) * sizeof *p->lb);
+  p->ub = malloc((p->n ? p->n : 1) * sizeof *p->ub);
+  eqtune_equipment *eq = malloc((p->units ? p->units : 1) * sizeof *eq);
+  eqtune_constraint_value *cv = malloc((p->n_cons ? p->n_cons : 1) * sizeof *cv);
+  double *x = malloc((p->n ? p->n : 1) * sizeof *x);
+  if (!p->lb || !p->ub || !eq || !cv || !x) {
+    free(eq);
+    free(cv);
+    free(x);
+    es_problem_free(p);
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  }
+  for (size_t i = 0; i < p->n; i++) {
+    p->lb[i] = eqtune_design_variable(d, i)->min;
+    p->ub[i] = eqtune_design_variable(d, i)->max;
+    const eqtune_param q = eqtune_design_param(d, i);
+    if (q == EQTUNE_PARAM_POSITION || q == EQTUNE_PARAM_MASS) p->layout_varies = 1;
+  }
+  /* as in optimizer.c: layout constraints go to NLopt only when positions or masses vary */
+  eqtune_vehicle v;
+  eqtune_design_start(d, x);
+  eqtune_design_apply(d, x, &v, eq);
+  eqtune_constraints_eval(cons, &v, cv);
+  for (size_t k = 0; k < p->n_cons && p->layout_varies; k++) {
+    if (cv[k].equality) p->n_eq++;
+    else p->n_ineq++;
+  }
+  free(eq);
+  free(cv);
+  free(x);
+  return EQTUNE_OK;
+}
+
+void es_problem_free(es_problem *p) {
+  if (!p) return;
+  free(p->lb);
+  free(p->ub);
+  p->lb = p->ub = NULL;
+}
+
+/* ---- the archive ------------------------------------------------------------------------------ */
+
+static uint64_t hash_x(const double *x, size_t n) {
+  uint64_t h = 1469598103934665603ULL; /* FNV-1a */
+  const unsigned char *b = (const unsigned char *)x;
+  for (size_t i = 0; i < n * sizeof *x; i++) {
+    h ^= b[i];
+    h *= 1099511628211ULL;
+  }
+  return h;
+}
+
+size_t es_find(const es_archive *a, const double *x) {
+  if (!a->hash_cap) return SIZE_MAX;
+  size_t k = (size_t)hash_x(x, a->n) & (a->hash_cap - 1);
+  for (;;) {
+    const size_t i = a->hash[k];
+    if (i == SIZE_MAX) return SIZE_MAX;
+    if (memcmp(es_x(a, i), x, a->n * sizeof *x) == 0) return i;
+    k = (k + 1) & (a->hash_cap - 1);
+  }
+}
+
+static void hash_insert(es_archive *a, size_t i) {
+  size_t k = (size_t)hash_x(es_x(a, i), a->n) & (a->hash_cap - 1);
+  while (a->hash[k] != SIZE_MAX) k = (k + 1) & (a->hash_cap - 1);
+  a->hash[k] = i;
+}
+
+/* Append (x, ev); 0 when out of memory (the archive is unchanged). */
+static int arch_append(es_archive *a, const double *x, const es_eval *ev) {
+  if (a->count == a->cap) {
+    const size_t cap = a->cap ? 2 * a->cap : 64;
+    double *nx = realloc(a->x, cap * (a->n ? a->n : 1) * sizeof *nx);
+    if (!nx) return 0;
+    a->x = nx;
+    es_eval *ne = realloc(a->ev, cap * sizeof *ne);
+    if (!ne) return 0;
+    a->ev = ne;
+    a->cap = cap;
+  }
+  if (2 * (a->count + 1) > a->hash_cap) {
+    const size_t hc = a->hash_cap ? 4 * a->hash_cap : 256;
+    size_t *h = malloc(hc * sizeof *h);
+    if (!h) return 0;
+    free(a->hash);
+    a->hash = h;
+    a->hash_cap = hc;
+    for (size_t k = 0; k < hc; k++) h[k] = SIZE_MAX;
+    for (size_t i = 0; i < a->count; i++) hash_insert(a, i);
+  }
+  memcpy(a->x + a->count * a->n, x, a->n * sizeof *x);
+  a->ev[a->count] = *ev;
+  hash_insert(a, a->count);
+  a->count++;
+  return 1;
+}
+
+static void arch_free(es_archive *a) {
+  free(a->x);
+  free(a->ev);
+  free(a->hash);
+  memset(a, 0, sizeof *a);
+}
+
+eqtune_status es_main_init(es_main *m, const es_problem *pb, size_t budget, eqtune_error *err) {
+  (void)err;
+  memset(m, 0, sizeof *m);
+  m->pb = pb;
+  m->arch.n = pb->n;
+  m->budget = budget;
+  return EQTUNE_OK;
+}
+
+void es_main_free(es_main *m) {
+  if (m) arch_free(&m->arch);
+}
+
+static int main_append(es_main *m, const double *x, const es_eval *ev) {
+  if (!arch_append(&m->arch, x, ev)) return 0;
+  if (m->on_record && m->on_record(m->user, m->arch.count - 1)) {
+    m->stopped = 1;
+    m->interrupted = 1;
+  }
+  return 1;
+}
+
+/* ---- a worker: one job ------------------------------------------------------------------------- */
+
+typedef struct {
+  const es_problem *pb;
+  const es_archive *shared; /* the main archive, read-only while jobs run */
+  es_archive own;
+  es_scalar scal;
+  eqtune_vehicle vehicle;
+  eqtune_equipment *equipment;
+  eqtune_constraint_value *cvals;
+  size_t evaluations, budget;
+  int stop, interrupted;
+  eqtune_status status;
+  eqtune_error err;
+  nlopt_opt running;
+  double *cur_x; /* the point last asked for and its evaluation */
+  es_eval cur;
+  es_merit cur_m;
+  int have_cur;
+  double *best_x; /* the best point this job saw */
+  es_merit best_m;
+  int have_best;
+} worker;
+
+static int worker_init(worker *w, const es_problem *pb, const es_archive *shared) {
+  memset(w, 0, sizeof *w);
+  w->pb = pb;
+  w->shared = shared;
+  w->own.n = pb->n;
+  w->status = EQTUNE_OK;
+  w->equipment = malloc((pb->units ? pb->units : 1) * sizeof *w->equipment);
+  w->cvals = malloc((pb->n_cons ? pb->n_cons : 1) * sizeof *w->cvals);
+  w->cur_x = malloc((pb->n ? pb->n : 1) * sizeof *w->cur_x);
+  w->best_x = malloc((pb->n ? pb->n : 1) * sizeof *w->best_x);
+  return w->equipment && w->cvals && w->cur_x && w->best_x;
+}
+
+static void worker_free(worker *w) {
+  arch_free(&w->own);
+  free(w->equipment);
+  free(w->cvals);
+  free(w->cur_x);
+  free(w->best_x);
+}
+
+static void worker_stop(worker *w) {
+  w->stop = 1;
+  if (w->running) nlopt_force_stop(w->running);
+}
+
+/* The evaluation proper: objective result and layout constraints at x. */
+static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
+  const es_problem *pb = w->pb;
+  eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
+  const eqtune_objective_spec any = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX};
+  double value;
+  memset(ev, 0, sizeof *ev);
+  eqtune_status st = eqtune_objective_evaluate(&w->vehicle, pb->analysis, &any, &value,
+                                               &ev->result, &w->err);
+  if (st != EQTUNE_OK) return st;
+  eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+  ev->violation = 0.0;
+  for (size_t k = 0; k < pb->n_cons; k++) {
+    const eqtune_constraint_value *v = &w->cvals[k];
+    if (v->equality) ev->violation += fmax(0.0, fabs(v->slack) - v->tolerance);
+    else ev->violation += fmax(0.0, -v->slack);
+  }
+  ev->layout_ok = eqtune_constraints_satisfied(pb->n_cons, w->cvals);
+  return EQTUNE_OK;
+}
+
+/* Make x the current point: from the cache or evaluated. 0 when stopped. */
+static int w_evaluate(worker *w, const double *x) {
+  const es_problem *pb = w->pb;
+  if (w->have_cur && memcmp(w->cur_x, x, pb->n * sizeof *x) == 0) return 1;
+  size_t i;
+  es_eval ev;
+  if ((i = es_find(&w->own, x)) != SIZE_MAX) {
+    ev = w->own.ev[i];
+  } else if (w->shared && (i = es_find(w->shared, x)) != SIZE_MAX) {
+    ev = w->shared->ev[i];
+  } else {
+    if (w->stop) return 0;
+    if (pb->stop_flag && *pb->stop_flag) {
+      w->interrupted = 1;
+      worker_stop(w);
+      return 0;
+    }
+    if (w->evaluations >= w->budget || (pb->deadline > 0 && es_now() > pb->deadline)) {
+      worker_stop(w);
+      return 0;
+    }
+    const eqtune_status st = compute_eval(w, x, &ev);
+    if (st != EQTUNE_OK) {
+      w->status = st;
+      worker_stop(w);
+      return 0;
+    }
+    w->evaluations++;
+    if (!arch_append(&w->own, x, &ev)) {
+      w->status = eqtune_error_set(&w->err, EQTUNE_ENOMEM, "optimizer: out of memory");
+      worker_stop(w);
+      return 0;
+    }
+  }
+  memcpy(w->cur_x, x, pb->n * sizeof *x);
+  w->cur = ev;
+  w->cur_m = es_merit_of(pb, &w->scal, &ev);
+  w->have_cur = 1;
+  if (!w->have_best || es_better(&w->cur_m, &w->best_m)) {
+    memcpy(w->best_x, x, pb->n * sizeof *x);
+    w->best_m = w->cur_m;
+    w->have_best = 1;
+  }
+  return 1;
+}
+
+static double w_objective(unsigned n, const double *x, double *grad, void *data) {
+  (void)n;
+  (void)grad;
+  worker *w = data;
+  if (!w_evaluate(w, x)) return HUGE_VAL;
+  return w->cur_m.value;
+}
+
+/* NLopt's convention c(x) <= 0; the layout slacks are recomputed at x (cheap, and x may have
+ * come from the cache). */
+static void w_inequalities(unsigned m, double *result, unsigned n, const double *x, double *grad,
+                           void *data) {
+  (void)n;
+  (void)grad;
+  worker *w = data;
+  const es_problem *pb = w->pb;
+  if (!w_evaluate(w, x)) {
+    for (unsigned i = 0; i < m; i++) result[i] = 0.0;
+    return;
+  }
+  unsigned k = 0;
+  if (pb->layout_varies && pb->n_ineq > 0) {
+    eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
+    eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+    for (size_t i = 0; i < pb->n_cons; i++)
+      if (!w->cvals[i].equality) result[k++] = -w->cvals[i].slack;
+  }
+  if (!isnan(w->scal.bound_max)) result[k++] = bound_excess(&w->scal, &w->cur.result);
+}
+
+static void w_equalities(unsigned m, double *result, unsigned n, const double *x, double *grad,
+                         void *data) {
+  (void)n;
+  (void)grad;
+  worker *w = data;
+  const es_problem *pb = w->pb;
+  if (!w_evaluate(w, x)) {
+    for (unsigned i = 0; i < m; i++) result[i] = 0.0;
+    return;
+  }
+  eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
+  eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+  unsigned k = 0;
+  for (size_t i = 0; i < pb->n_cons; i++)
+    if (w->cvals[i].equality) result[k++] = w->cvals[i].slack;
+}
+
+static int clamp_int(size_t v) { return v > (size_t)INT32_MAX ? INT32_MAX : (int)v; }
+
+static void run_job(worker *w, es_job *j) {
+  const es_problem *pb = w->pb;
+  const size_t n = pb->n;
+  w->scal = j->scal;
+  w->budget = j->budget;
+  if (j->kind == ES_JOB_EVAL || n == 0) {
+    w_evaluate(w, j->x0);
+    return;
+  }
+  double *x = malloc(n * sizeof *x), *step = malloc(n * sizeof *step), *tol = NULL;
+  nlopt_opt opt = NULL;
+  if (!x || !step) goto oom;
+  for (size_t i = 0; i < n; i++) {
+    x[i] = fmin(pb->ub[i], fmax(pb->lb[i], j->x0[i]));
+    const double r = pb->ub[i] - pb->lb[i];
+    step[i] = j->step ? j->step[i] : j->step_frac * r;
+    if (!(step[i] > 0)) step[i] = 1e-3 * r;
+  }
+  const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + (isnan(j->scal.bound_max) ? 0 : 1);
+  const size_t n_eq = pb->layout_varies ? pb->n_eq : 0;
+  nlopt_algorithm alg = j->kind == ES_JOB_BOBYQA ? NLOPT_LN_BOBYQA : NLOPT_LN_COBYLA;
+  if (n_ineq || n_eq || n < 2) alg = NLOPT_LN_COBYLA; /* BOBYQA: bounds only, n >= 2 */
+  opt = nlopt_create(alg, (unsigned)n);
+  if (!opt) goto oom;
+  nlopt_set_lower_bounds(opt, pb->lb);
+  nlopt_set_upper_bounds(opt, pb->ub);
+  nlopt_set_min_objective(opt, w_objective, w);
+  const size_t nt = n_ineq > n_eq ? n_ineq : n_eq;
+  tol = malloc((nt ? nt : 1) * sizeof *tol);
+  if (!tol) goto oom;
+  for (size_t i = 0; i < nt; i++) tol[i] = 1e-9;
+  if (n_ineq) nlopt_add_inequality_mconstraint(opt, (unsigned)n_ineq, w_inequalities, w, tol);
+  if (n_eq) nlopt_add_equality_mconstraint(opt, (unsigned)n_eq, w_equalities, w, tol);
+  nlopt_set_initial_step(opt, step);
+  nlopt_set_xtol_rel(opt, j->xtol_rel);
+  nlopt_set_ftol_rel(opt, 1e-10);
+  /* our own count is the strict cap; NLopt's is only a backstop (int, so clamped) */
+  nlopt_set_maxeval(opt, clamp_int(j->budget + 1));
+  if (pb->deadline > 0) nlopt_set_maxtime(opt, fmax(1e-3, pb->deadline - es_now()));
+  nlopt_srand(pb->seed); /* per thread, carried over between runs: reseed every run */
+  w->running = opt;
+  double f;
+  w_evaluate(w, x); /* the start, so that the job's best includes it */
+  if (!w->stop) nlopt_optimize(opt, x, &f);
+  w->running = NULL;
+  nlopt_destroy(opt);
+  free(x);
+  free(step);
+  free(tol);
+  return;
+oom:
+  nlopt_destroy(opt);
+  free(x);
+  free(step);
+  free(tol);
+  w->status = eqtune_error_set(&w->err, EQTUNE_ENOMEM, "optimizer: out of memory");
+}
+
+eqtune_status es_run_jobs(es_main *m, es_job *jobs, size_t count, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  /* shares of what is left, in job order: the strict cap */
+  size_t left = m->budget > m->evaluations ? m->budget - m->evaluations : 0;
+  for (size_t i = 0; i < count; i++) {
+    jobs[i].best = SIZE_MAX;
+    jobs[i].used = 0;
+    if (m->stopped || m->interrupted) jobs[i].budget = 0;
+    if (jobs[i].budget > left) jobs[i].budget = left;
+    left -= jobs[i].budget;
+  }
+  if (count == 0) return EQTUNE_OK;
+  worker *ws = calloc(count, sizeof *ws);
+  if (!ws) return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  int ok = 1;
+  for (size_t i = 0; i < count; i++) ok &= worker_init(&ws[i], pb, &m->arch);
+  if (!ok) {
+    for (size_t i = 0; i < count; i++) worker_free(&ws[i]);
+    free(ws);
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  }
+  size_t nt = pb->threads < count ? pb->threads : count;
+  if (nt < 1) nt = 1;
+#ifdef _OPENMP
+#pragma omp parallel for num_threads((int)nt) schedule(dynamic, 1) if (nt > 1)
+  for (size_t i = 0; i < count; i++)
+    if (jobs[i].budget > 0 || jobs[i].kind == ES_JOB_EVAL) run_job(&ws[i], &jobs[i]);
+#else
+  (void)nt;
+  for (size_t i = 0; i < count; i++)
+    if (jobs[i].budget > 0 || jobs[i].kind == ES_JOB_EVAL) run_job(&ws[i], &jobs[i]);
+#endif
+  eqtune_status st = EQTUNE_OK;
+  for (size_t i = 0; i < count && st == EQTUNE_OK; i++) {
+    worker *w = &ws[i];
+    if (w->status != EQTUNE_OK) {
+      st = w->status;
+      if (err) *err = w->err;
+      break;
+    }
+    for (size_t r = 0; r < w->own.count; r++) {
+      if (es_find(&m->arch, es_x(&w->own, r)) != SIZE_MAX) continue; /* two jobs met */
+      if (!main_append(m, es_x(&w->own, r), &w->own.ev[r])) {
+        st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+        break;
+      }
+    }
+    m->evaluations += w->evaluations;
+    if (w->interrupted) m->interrupted = 1;
+    jobs[i].used = w->evaluations;
+    if (w->have_best) jobs[i].best = es_find(&m->arch, w->best_x);
+  }
+  for (size_t i = 0; i < count; i++) worker_free(&ws[i]);
+  free(ws);
+  return st;
+}
+
+/* ---- multistart --------------------------------------------------------------------------------- */
+
+/* splitmix64: a seeded generator with its state on the stack (no global state). */
+static uint64_t rng_next(uint64_t *s) {
+  uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+static double rng_uniform(uint64_t *s) { return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
+
+/* count points of a Latin hypercube over the bounds into pts[count * n]. */
+static int lhs(const es_problem *pb, size_t count, uint64_t *rng, double *pts) {
+  const size_t n = pb->n;
+  size_t *perm = malloc((count ? count : 1) * sizeof *perm);
+  if (!perm) return 0;
+  for (size_t i = 0; i < n; i++) {
+    for (size_t k = 0; k < count; k++) perm[k] = k;
+    for (size_t k = count; k > 1; k--) { /* Fisher-Yates */
+      const size_t r = (size_t)(rng_next(rng) % k);
+      const size_t t = perm[k - 1];
+      perm[k - 1] = perm[r];
+      perm[r] = t;
+    }
+    for (size_t k = 0; k < count; k++) {
+      const double u = ((double)perm[k] + rng_uniform(rng)) / (double)count;
+      pts[k * n + i] = pb->lb[i] + (pb->ub[i] - pb->lb[i]) * u;
+    }
+  }
+  free(perm);
+  return 1;
+}
+
+typedef struct {
+  size_t *idx; /* main-archive indices of the samples */
+  unsigned char *used;
+  size_t count, cap;
+} sample_set;
+
+static int sample_add(sample_set *s, size_t index) {
+  for (size_t k = 0; k < s->count; k++)
+    if (s->idx[k] == index) return 1;
+  if (s->count == s->cap) {
+    const size_t cap = s->cap ? 2 * s->cap : 64;
+    size_t *i2 = realloc(s->idx, cap * sizeof *i2);
+    if (!i2) return 0;
+    s->idx = i2;
+    unsigned char *u2 = realloc(s->used, cap);
+    if (!u2) return 0;
+    s->used = u2;
+    s->cap = cap;
+  }
+  s->idx[s->count] = index;
+  s->used[s->count] = 0;
+  s->count++;
+  return 1;
+}
+
+/* Evaluate the points as one batch of jobs and add them to the sample set. */
+static eqtune_status eval_points(es_main *m, const es_scalar *s, const double *pts, size_t count,
+                                 sample_set *ss, eqtune_error *err) {
+  const size_t n = m->pb->n;
+  es_job *jobs = calloc(count ? count : 1, sizeof *jobs);
+  if (!jobs) return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  for (size_t k = 0; k < count; k++) {
+    jobs[k].kind = ES_JOB_EVAL;
+    jobs[k].scal = *s;
+    jobs[k].x0 = pts + k * n;
+    jobs[k].budget = 1;
+  }
+  eqtune_status st = es_run_jobs(m, jobs, count, err);
+  for (size_t k = 0; k < count && st == EQTUNE_OK; k++) {
+    const size_t i = es_find(&m->arch, pts + k * n);
+    if (i != SIZE_MAX && !sample_add(ss, i))
+      st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  }
+  free(jobs);
+  return st;
+}
+
+/* insertion sort of sample positions by merit, ties by archive index (deterministic) */
+static void rank_samples(const es_main *m, const es_scalar *s, const sample_set *ss, size_t *order,
+                         es_merit *merit) {
+  for (size_t k = 0; k < ss->count; k++) {
+    order[k] = k;
+    merit[k] = es_merit_of(m->pb, s, &m->arch.ev[ss->idx[k]]);
+  }
+  for (size_t i = 1; i < ss->count; i++) {
+    const size_t t = order[i];
+    size_t j = i;
+    while (j > 0) {
+      const size_t p = order[j - 1];
+      const int t_better = es_better(&merit[t], &merit[p]) ||
+                           (!es_better(&merit[p], &merit[t]) && ss->idx[t] < ss->idx[p]);
+      if (!t_better) break;
+      order[j] = p;
+      j--;
+    }
+    order[j] = t;
+  }
+}
+
+eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_job_kind local,
+                            size_t *optima, size_t optima_cap, size_t *optima_count,
+                            es_multistart_report *rep, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  es_multistart_report r0 = {0};
+  r0.local = local;
+  *optima_count = 0;
+  const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
+#define LEFT (limit > m->evaluations ? limit - m->evaluations : 0)
+  uint64_t rng = (uint64_t)pb->seed * 0x2545F4914F6CDD1DULL + 0x5851F42D4C957F2DULL;
+  sample_set ss = {0};
+  double *pts = NULL;
+  size_t *order = NULL;
+  es_merit *merit = NULL;
+  es_job *jobs = NULL;
+  eqtune_status st = EQTUNE_OK;
+  if (n == 0) goto done;
+  const size_t cap_local = n == 1 ? 30 : (40 * n > 60 ? 40 * n : 60);
+  const size_t min_local = n == 1 ? 6 : 5 * n;
+  size_t grid = 0; /* 1-D: current grid points (0..grid-1 over the range) */
+  double spacing = 1.0; /* of the current samples in the unit cube (1-D) */
+  jobs = calloc(ES_BATCH, sizeof *jobs);
+  if (!jobs) goto oom;
+  for (int round = 0; !m->stopped && !m->interrupted; round++) {
+    /* ---- samples ---- */
+    size_t want;
+    if (n == 1) {
+      if (round == 0) {
+        want = LEFT / 4 < 8 ? 8 : (LEFT / 4 > 48 ? 48 : LEFT / 4);
+        grid = want;
+      } else {
+        want = grid - 1; /* the midpoints */
+      }
+    } else {
+      want = round == 0 ? 20 * n : 10 * n;
+      if (want < 10) want = 10;
+    }
+    if (round > 0 && want + min_local > LEFT) break;
+    if (want > LEFT) want = LEFT;
+    if (want == 0) break;
+    free(pts);
+    pts = malloc(want * n * sizeof *pts);
+    if (!pts) goto oom;
+    if (n == 1) {
+      const double range = pb->ub[0] - pb->lb[0];
+      if (round == 0) {
+        for (size_t k = 0; k < want; k++)
+          pts[k] = want > 1 ? pb->lb[0] + range * (double)k / (double)(want - 1) : 0.5 * (pb->lb[0] + pb->ub[0]);
+        spacing = want > 1 ? 1.0 / (double)(want - 1) : 1.0;
+      } else {
+        /* midpoints of the current grid */
+        for (size_t k = 0; k < want; k++) pts[k] = pb->lb[0] + range * spacing * ((double)k + 0.5);
+        spacing *= 0.5;
+        grid = 2 * grid - 1;
+      }
+    } else if (!lhs(pb, want, &rng, pts)) {
+      goto oom;
+    }
+    const size_t before = m->evaluations;
+    if ((st = eval_points(m, s, pts, want, &ss, err)) != EQTUNE_OK) goto done;
+    r0.sample_evaluations += m->evaluations - before;
+    r0.rounds++;
+    /* ---- local searches from the samples that qualify, until none does ---- */
+    free(order);
+    free(merit);
+    order = malloc(ss.count * sizeof *order);
+    merit = malloc(ss.count * sizeof *merit);
+    if (!order || !merit) goto oom;
+    for (;;) {
+      if (m->stopped || m->interrupted || LEFT < min_local) goto done;
+      rank_samples(m, s, &ss, order, merit);
+      double radius;
+      if (n == 1) {
+        radius = 1.5 * spacing; /* the grid's local minima */
+      } else {
+        const double N = (double)ss.count;
+        radius = pow(tgamma(1.0 + 0.5 * (double)n) * 2.0 * log(N) / N, 1.0 / (double)n) / sqrt(3.14159265358979323846);
+      }
+      /* es_distance is an RMS over the coordinates: the unit-cube distance over sqrt(n) */
+      const double rad = radius / sqrt((double)n);
+      size_t take = 0, pos[ES_BATCH];
+      for (size_t a = 0; a < ss.count && take < ES_BATCH; a++) {
+        const size_t c = order[a];
+        if (ss.used[c]) continue;
+        const double *xc = es_x(&m->arch, ss.idx[c]);
+        int near = 0;
+        for (size_t b = 0; b < a && !near; b++)
+          near = es_distance(pb, es_x(&m->arch, ss.idx[order[b]]), xc) < rad;
+        for (size_t o = 0; o < *optima_count && !near; o++)
+          near = es_distance(pb, es_x(&m->arch, optima[o]), xc) < rad;
+        if (near) continue;
+        pos[take++] = c;
+      }
+      if (take == 0) break; /* next round of samples */
+      size_t share = LEFT / take;
+      while (take > 1 && share < min_local) share = LEFT / --take;
+      if (share > cap_local) share = cap_local;
+      for (size_t k = 0; k < take; k++) {
+        es_job *j = &jobs[k];
+        memset(j, 0, sizeof *j);
+        j->kind = local;
+        j->scal = *s;
+        j->x0 = es_x(&m->arch, ss.idx[pos[k]]);
+        j->step_frac = n == 1 ? spacing : 0.1;
+        j->budget = share;
+        j->xtol_rel = 1e-6;
+        ss.used[pos[k]] = 1;
+      }
+      /* x0 points into the archive, which grows while merging: copy them first */
+      double *x0s = malloc(take * n * sizeof *x0s);
+      if (!x0s) goto oom;
+      for (size_t k = 0; k < take; k++) {
+        memcpy(x0s + k * n, jobs[k].x0, n * sizeof *x0s);
+        jobs[k].x0 = x0s + k * n;
+      }
+      const size_t before_l = m->evaluations;
+      st = es_run_jobs(m, jobs, take, err);
+      free(x0s);
+      if (st != EQTUNE_OK) goto done;
+      r0.local_evaluations += m->evaluations - before_l;
+      r0.local_searches += take;
+      for (size_t k = 0; k < take; k++) {
+        const size_t bi = jobs[k].best;
+        if (bi == SIZE_MAX) continue;
+        const es_merit mb = es_merit_of(pb, s, &m->arch.ev[bi]);
+        int same = 0;
+        for (size_t o = 0; o < *optima_count && !same; o++) {
+          if (es_distinct(pb, es_x(&m->arch, bi), es_x(&m->arch, optima[o]))) continue;
+          same = 1;
+          const es_merit mo = es_merit_of(pb, s, &m->arch.ev[optima[o]]);
+          if (es_better(&mb, &mo)) optima[o] = bi;
+        }
+        if (!same && *optima_count < optima_cap) optima[(*optima_count)++] = bi;
+      }
+    }
+  }
+done:
+#undef LEFT
+  /* optima best first */
+  for (size_t i = 1; i < *optima_count; i++) {
+    const size_t t = optima[i];
+    const es_merit mt = es_merit_of(pb, s, &m->arch.ev[t]);
+    size_t j = i;
+    while (j > 0) {
+      const es_merit mp = es_merit_of(pb, s, &m->arch.ev[optima[j - 1]]);
+      if (!es_better(&mt, &mp)) break;
+      optima[j] = optima[j - 1];
+      j--;
+    }
+    optima[j] = t;
+  }
+  r0.samples = ss.count;
+  if (rep) *rep = r0;
+  free(ss.idx);
+  free(ss.used);
+  free(pts);
+  free(order);
+  free(merit);
+  free(jobs);
+  return st;
+oom:
+  st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  goto done;
+}
+
+/* ---- eqtune_optimize with global = "auto" -------------------------------------------------- */
+
+typedef struct {
+  es_main *m;
+  const eqtune_optimizer_settings *set;
+  const es_scalar *s;
+  size_t best;
+  es_merit best_m;
+} auto_ctx;
+
+static int auto_on_record(void *user, size_t index) {
+  auto_ctx *a = user;
+  const es_merit mr = es_merit_of(a->m->pb, a->s, &a->m->arch.ev[index]);
+  if (a->best == SIZE_MAX || es_better(&mr, &a->best_m)) {
+    a->best = index;
+    a->best_m = mr;
+  }
+  if (a->set->progress)
+    return a->set->progress(a->set->progress_user, a->m->arch.count, a->best_m.value);
+  return 0;
+}
+
+static eqtune_status point_of(const es_main *m, const es_scalar *s, size_t i, eqtune_design_point *p) {
+  const size_t n = m->pb->n;
+  p->x = malloc((n ? n : 1) * sizeof *p->x);
+  if (!p->x) return EQTUNE_ENOMEM;
+  if (n) memcpy(p->x, es_x(&m->arch, i), n * sizeof *p->x);
+  const es_merit me = es_merit_of(m->pb, s, &m->arch.ev[i]);
+  p->value = me.value;
+  p->result = m->arch.ev[i].result;
+  p->feasible = me.feasible;
+  return EQTUNE_OK;
+}
+
+eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
+                               const eqtune_optimizer_settings *set,
+                               eqtune_optimizer_outcome *out, eqtune_error *err) {
+  es_problem pb;
+  es_main m;
+  eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);
+  if (st != EQTUNE_OK) return st;
+  pb.seed = set->seed;
+  pb.threads = set->threads > 0 ? set->threads : 1;
+  pb.stop_flag = set->stop;
+  const double t0 = es_now();
+  if (set->max_time_s > 0) pb.deadline = t0 + set->max_time_s;
+  es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);
+  es_scalar s;
+  memset(&s, 0, sizeof s);
+  s.kind = ES_SCALAR_OBJECTIVE;
+  s.f[0] = set->objective;
+  s.bound.kind = EQTUNE_OBJECTIVE_PEAK2;
+  s.bound_max = set->peak2_max;
+  auto_ctx ac = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
+  m.on_record = auto_on_record;
+  m.user = &ac;
+  const size_t n = pb.n;
+  size_t *optima = NULL;
+  double *x = malloc((n ? n : 1) * sizeof *x);
+  es_multistart_report rep = {0};
+  size_t n_opt = 0, polish_used = 0;
+  es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
+  if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
+  else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
+  if (!x) goto oom;
+  eqtune_design_start(d, x);
+  es_job j0 = {.kind = ES_JOB_EVAL, .scal = s, .x0 = x, .budget = 1};
+  if ((st = es_run_jobs(&m, &j0, 1, err)) != EQTUNE_OK) goto done;
+  if (j0.best == SIZE_MAX) {
+    st = eqtune_error_set(err, EQTUNE_EINTERRUPTED, "optimizer: interrupted before the first evaluation");
+    goto done;
+  }
+  const size_t start = j0.best;
+  const size_t optima_cap = 256;
+  optima = malloc(optima_cap * sizeof *optima);
+  if (!optima) goto oom;
+  if (n > 0) {
+    const size_t left = m.budget - m.evaluations;
+    size_t reserve = left / 10;
+    if (reserve > 20 * n) reserve = 20 * n;
+    if ((st = es_multistart(&m, &s, left - reserve, local, optima, optima_cap, &n_opt, &rep, err)) != EQTUNE_OK)
+      goto done;
+    /* polish the best with small steps and what is left */
+    if (m.budget > m.evaluations && !m.interrupted && ac.best != SIZE_MAX) {
+      memcpy(x, es_x(&m.arch, ac.best), n * sizeof *x);
+      es_job jp = {.kind = local, .scal = s, .x0 = x, .step_frac = 0.01, .budget = m.budget - m.evaluations, .xtol_rel = 1e-9};
+      if ((st = es_run_jobs(&m, &jp, 1, err)) != EQTUNE_OK) goto done;
+      polish_used = jp.used;
+      /* the polish may have moved an optimum: keep the list's best up to date */
+      if (n_opt > 0 && jp.best != SIZE_MAX && !es_distinct(&pb, es_x(&m.arch, jp.best), es_x(&m.arch, optima[0]))) {
+        const es_merit a = es_merit_of(&pb, &s, &m.arch.ev[jp.best]), b = es_merit_of(&pb, &s, &m.arch.ev[optima[0]]);
+        if (es_better(&a, &b)) optima[0] = jp.best;
+      }
+    }
+  }
+  /* ---- the outcome ---- */
+  out->dimension = n;
+  out->evaluations = m.evaluations;
+  out->interrupted = m.interrupted;
+  if ((st = point_of(&m, &s, start, &out->start)) != EQTUNE_OK) goto oom;
+  if ((st = point_of(&m, &s, ac.best, &out->best)) != EQTUNE_OK) goto oom;
+  out->constraint_count = pb.n_cons;
+  out->constraints = malloc((pb.n_cons ? pb.n_cons : 1) * sizeof *out->constraints);
+  eqtune_equipment *eq = malloc((pb.units ? pb.units : 1) * sizeof *eq);
+  if (!out->constraints || !eq) {
+    free(eq);
+    goto oom;
+  }
+  eqtune_vehicle v;
+  eqtune_design_apply(d, out->best.x, &v, eq);
+  eqtune_constraints_eval(&set->constraints, &v, out->constraints);
+  free(eq);
+  out->best.feasible = out->best.feasible && eqtune_constraints_satisfied(pb.n_cons, out->constraints);
+  /* alternatives: as optimizer.c, the best feasible evaluations pairwise distinct */
+  if (set->alternatives > 0 && m.arch.count > 1) {
+    size_t *idx = malloc(m.arch.count * sizeof *idx);
+    es_merit *mv = malloc(m.arch.count * sizeof *mv);
+    out->alternatives = calloc(set->alternatives, sizeof *out->alternatives);
+    if (!idx || !mv || !out->alternatives) {
+      free(idx);
+      free(mv);
+      goto oom;
+    }
+    size_t cnt = 0;
+    for (size_t i = 0; i < m.arch.count; i++) {
+      mv[i] = es_merit_of(&pb, &s, &m.arch.ev[i]);
+      if (mv[i].feasible && i != ac.best) idx[cnt++] = i;
+    }
+    for (size_t i = 1; i < cnt; i++) {
+      const size_t k = idx[i];
+      size_t jj = i;
+      while (jj > 0 && mv[idx[jj - 1]].value > mv[k].value) {
+        idx[jj] = idx[jj - 1];
+        jj--;
+      }
+      idx[jj] = k;
+    }
+    for (size_t i = 0; i < cnt && out->alternative_count < set->alternatives; i++) {
+      const double *xr = es_x(&m.arch, idx[i]);
+      int ok = es_distinct(&pb, xr, out->best.x);
+      for (size_t a = 0; ok && a < out->alternative_count; a++) ok = es_distinct(&pb, xr, out->alternatives[a].x);
+      if (ok) {
+        if (point_of(&m, &s, idx[i], &out->alternatives[out->alternative_count]) != EQTUNE_OK) {
+          free(idx);
+          free(mv);
+          goto oom;
+        }
+        out->alternative_count++;
+      }
+    }
+    free(idx);
+    free(mv);
+  }
+  /* the distinct local optima, best first, and their distance from the best design */
+  if (n_opt > 0) {
+    out->local_optima = calloc(n_opt, sizeof *out->local_optima);
+    out->local_optimum_distance = calloc(n_opt, sizeof *out->local_optimum_distance);
+    if (!out->local_optima || !out->local_optimum_distance) goto oom;
+    for (size_t k = 0; k < n_opt; k++) {
+      if (point_of(&m, &s, optima[k], &out->local_optima[k]) != EQTUNE_OK) goto oom;
+      out->local_optimum_count++;
+      out->local_optimum_distance[k] = es_distance(&pb, out->local_optima[k].x, out->best.x);
+    }
+  }
+  {
+    const char *ln = local == ES_JOB_COBYLA ? "LN_COBYLA" : "LN_BOBYQA";
+    snprintf(out->stages, sizeof out->stages,
+             "auto: %zu %s samples, %zu evaluations; %zu %s local searches (MLSL clustering), %zu "
+             "evaluations, %zu distinct optima; %s polish, %zu evaluations",
+             rep.samples, n == 1 ? "grid" : "LHS", rep.sample_evaluations, rep.local_searches, ln,
+             rep.local_evaluations, n_opt, ln, polish_used);
+  }
+  st = EQTUNE_OK;
+  goto done;
+oom:
+  st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+done:
+  if (st != EQTUNE_OK) eqtune_optimizer_outcome_free(out);
+  free(optima);
+  free(x);
+  es_main_free(&m);
+  es_problem_free(&pb);
+  return st;
+}

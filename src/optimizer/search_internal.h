@@ -1,0 +1,147 @@
+/* The search engine behind `global = "auto"` and the Pareto front search (docs/search.md).
+ *
+ * One evaluation yields the whole objective result (envelope_max, peak1, peak2) and the layout
+ * constraints; what is minimised (a scalarisation of it) is applied afterwards, so one archive of
+ * evaluations serves every sub-search, and a design evaluated once is never paid for again (the
+ * archive is also the evaluation cache, looked up by the exact bits of x).
+ *
+ * Threads: a batch of jobs (local searches or single evaluations) runs on OpenMP threads, each
+ * job in its own worker with its own archive; the main archive is read-only during a batch (the
+ * workers' cache) and the workers' archives are merged into it in job order afterwards. What a
+ * job does depends only on its inputs and the main archive, never on the thread count, so the
+ * results are the same bit for bit for any number of threads.
+ */
+#ifndef EQTUNE_SEARCH_INTERNAL_H
+#define EQTUNE_SEARCH_INTERNAL_H
+
+#include <signal.h>
+#include <stddef.h>
+
+#include "eqtune/optimizer.h"
+
+/* What one evaluation yields, independent of what is minimised. */
+typedef struct {
+  eqtune_objective_result result;
+  double violation; /* layout constraints: sum of violations (m, kg); 0 when satisfied */
+  int layout_ok;    /* every layout constraint satisfied */
+} es_eval;
+
+/* Every evaluation, in order; x in one block (use es_x, the block moves when it grows). */
+typedef struct {
+  size_t n, count, cap;
+  double *x;   /* [cap * n] */
+  es_eval *ev; /* [cap] */
+  size_t *hash, hash_cap; /* open addressing on the bits of x; SIZE_MAX = empty */
+} es_archive;
+
+static inline const double *es_x(const es_archive *a, size_t i) { return a->x + i * a->n; }
+
+/* What is minimised. OBJECTIVE: f[0]. CHEBYSHEV: max_k w_k (f_k − z_k) + rho Σ_k w_k (f_k − z_k).
+ * Either under an optional ε-constraint bound(result) <= bound_max (NAN = none). */
+typedef enum { ES_SCALAR_OBJECTIVE = 0, ES_SCALAR_CHEBYSHEV = 1 } es_scalar_kind;
+
+typedef struct {
+  es_scalar_kind kind;
+  eqtune_objective_spec f[2];
+  double z[2], w[2], rho;
+  eqtune_objective_spec bound;
+  double bound_max;
+} es_scalar;
+
+double es_scalar_value(const es_scalar *s, const eqtune_objective_result *r);
+
+/* The problem, shared read-only by every worker. */
+typedef struct {
+  const eqtune_design *design;
+  const eqtune_analysis *analysis;
+  const eqtune_constraint_spec *constraints;
+  volatile const sig_atomic_t *stop_flag;
+  size_t n, n_cons, n_ineq, n_eq; /* n_ineq/n_eq: layout constraints handed to NLopt */
+  int layout_varies;
+  double *lb, *ub; /* [n] */
+  size_t units;    /* equipment count of the base vehicle */
+  unsigned long seed;
+  size_t threads;  /* >= 1 */
+  double deadline; /* monotonic seconds, 0 = none */
+} es_problem;
+
+eqtune_status es_problem_init(es_problem *p, const eqtune_design *d, const eqtune_analysis *an,
+                              const eqtune_constraint_spec *cons, eqtune_error *err);
+void es_problem_free(es_problem *p);
+
+/* The main context: the archive, the evaluation count and budget, and a hook called for every
+ * record appended (in a deterministic order) — the Pareto archive and the progress report. */
+typedef struct {
+  const es_problem *pb;
+  es_archive arch;
+  size_t evaluations;
+  size_t budget; /* strict cap on evaluations */
+  int interrupted;
+  /* hook: returns nonzero to stop (progress asked to stop) */
+  int (*on_record)(void *user, size_t index);
+  void *user;
+  int stopped;
+} es_main;
+
+eqtune_status es_main_init(es_main *m, const es_problem *pb, size_t budget, eqtune_error *err);
+void es_main_free(es_main *m);
+/* Index of x in the archive, or SIZE_MAX. */
+size_t es_find(const es_archive *a, const double *x);
+
+/* Merit under a scalarisation (feasible first by value, then by violation). */
+typedef struct {
+  double value, violation;
+  int feasible;
+} es_merit;
+es_merit es_merit_of(const es_problem *pb, const es_scalar *s, const es_eval *ev);
+int es_better(const es_merit *a, const es_merit *b);
+
+/* One job: evaluate x0 only (algorithm 0), or run a local search from x0. */
+typedef enum { ES_JOB_EVAL = 0, ES_JOB_COBYLA = 1, ES_JOB_BOBYQA = 2 } es_job_kind;
+
+typedef struct {
+  es_job_kind kind;
+  es_scalar scal;
+  const double *x0;   /* [n], borrowed */
+  double step_frac;   /* initial step as a fraction of each variable's range */
+  const double *step; /* [n] absolute initial steps, overrides step_frac when non-NULL */
+  size_t budget;      /* evaluations, >= 1 */
+  double xtol_rel;
+  /* out */
+  size_t best;        /* index into the main archive of the best point the job saw; SIZE_MAX */
+  size_t used;        /* evaluations spent */
+} es_job;
+
+/* Run the jobs (their budgets must sum to at most what the main budget has left), merge their
+ * evaluations into the main archive in job order. Returns the first error in job order. */
+eqtune_status es_run_jobs(es_main *m, es_job *jobs, size_t count, eqtune_error *err);
+
+/* Multistart: space-filling samples (LHS; a uniform grid in 1-D), local searches from the best
+ * samples that have no better sample and no found optimum within the MLSL critical distance,
+ * batches of ES_BATCH starts, until `budget` (of the main's remaining) is spent or nothing is
+ * left to start. optima: main-archive indices of the distinct local-search results (written up to
+ * optima_cap, count returned in *optima_count). */
+#define ES_BATCH 4
+typedef struct {
+  size_t samples, local_searches, sample_evaluations, local_evaluations, rounds;
+  es_job_kind local;
+} es_multistart_report;
+
+eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_job_kind local,
+                            size_t *optima, size_t optima_cap, size_t *optima_count,
+                            es_multistart_report *rep, eqtune_error *err);
+
+/* Distinct designs: more than 5 % of some variable's range apart. */
+int es_distinct(const es_problem *pb, const double *a, const double *b);
+/* Normalised distance sqrt(mean_i ((a_i − b_i)/range_i)^2). */
+double es_distance(const es_problem *pb, const double *a, const double *b);
+
+double es_now(void);
+size_t es_clamp_budget(long v); /* long -> size_t, <= 0 -> 0 */
+
+/* The auto strategy of eqtune_optimize (search.c). */
+eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
+                               const eqtune_optimizer_settings *set,
+                               eqtune_optimizer_outcome *out, eqtune_error *err);
+
+#endif

@@ -1,0 +1,256 @@
+/* The "auto" search (docs/search.md).
+ *
+ *   test_search          quick checks: 1-D against a grid, the strict budget, thread-count
+ *                        independence, max_evaluations near LONG_MAX (the global stage runs)
+ *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
+ *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
+ *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
+ *   test_search own [S]  problems/metro-6var.cfg at 3000 evaluations, seeds 1-5, against the
+ *                        reference recorded in docs/search.md (S = evaluations of a reference run
+ *                        instead: prints the values, checks nothing)
+ * Environment EQTUNE_TEST_STEP_HZ overrides the analysis step (to iterate faster; never for
+ * the recorded figures).
+ */
+#include <limits.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "eqtune/objective.h"
+#include "eqtune/optimizer.h"
+#include "search_problem.h"
+#include "test_util.h"
+#include "test_vehicles.h"
+
+/* problems/metro-6var.cfg: 0.5 % above the reference of docs/search.md (set after measuring) */
+#ifndef METRO6_TARGET
+#define METRO6_TARGET NAN
+#endif
+
+static eqtune_analysis coarse(void) {
+  eqtune_analysis a = eqtune_analysis_default();
+  a.band_Hz[0] = 4.0;
+  a.band_Hz[1] = 16.0;
+  a.step_Hz = 0.05;
+  a.response_step_m = 0.5;
+  return a;
+}
+
+static void test_1d(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eqtune_variable_spec var = {"*.frequency_Hz", 4.0, 14.0};
+  eqtune_design *d;
+  TEST_COND("1-D design", eqtune_design_create(&v, 1, &var, &d, NULL) == EQTUNE_OK);
+  eqtune_analysis an = coarse();
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  TEST_COND("auto is the default", strcmp(s.global_algorithm, "auto") == 0);
+  double best = INFINITY, bx = NAN;
+  for (double f = 4.0; f <= 14.0 + 1e-9; f += 0.02) {
+    eqtune_vehicle w;
+    eqtune_equipment weq[3];
+    eqtune_design_apply(d, &f, &w, weq);
+    double val;
+    eqtune_objective_evaluate(&w, &an, &s.objective, &val, NULL, NULL);
+    if (val < best) {
+      best = val;
+      bx = f;
+    }
+  }
+  s.max_evaluations = 120;
+  eqtune_optimizer_outcome out;
+  eqtune_error err;
+  TEST_COND("1-D auto runs", eqtune_optimize(d, &an, &s, &out, &err) == EQTUNE_OK);
+  printf("  1-D auto: grid(0.02 Hz, 501 evaluations) %.8g at %.3f Hz; auto %.8g at %.4f Hz, %zu evaluations, "
+         "%zu local optima\n  stages: %s\n",
+         best, bx, out.best.value, out.best.x[0], out.evaluations, out.local_optimum_count, out.stages);
+  TEST_COND("1-D auto at least as good as a 501-point grid", out.best.value <= best * (1 + 1e-9));
+  TEST_COND("1-D within budget", out.evaluations <= 120);
+  TEST_COND("1-D local optima reported, best first",
+            out.local_optimum_count >= 1 && out.local_optima[0].value >= out.best.value &&
+                out.local_optimum_distance[0] < 0.05);
+  eqtune_optimizer_outcome_free(&out);
+  eqtune_design_destroy(d);
+}
+
+/* a layout problem on the paper vehicle: budget strictness and thread independence */
+static void test_budget_threads(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eq[0].length_m = eq[2].length_m = 2.0;
+  eqtune_variable_spec vars[3] = {{"eq1.position_m", 13.5, 20.5}, {"eq3.position_m", 4.5, 11.5},
+                                  {"*.frequency_Hz", 6.0, 12.0}};
+  eqtune_design *d;
+  eqtune_design_create(&v, 3, vars, &d, NULL);
+  eqtune_analysis an = coarse();
+  an.step_Hz = 0.1;
+  const double keep[2][2] = {{1.9, 5.1}, {19.9, 23.1}};
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  s.constraints.min_gap_m = 0.5;
+  s.constraints.keep_out_count = 2;
+  s.constraints.keep_out_m = keep;
+  s.objective.kind = EQTUNE_OBJECTIVE_PEAK1;
+  const long budgets[] = {1, 2, 7, 57, 301};
+  eqtune_optimizer_outcome out[2];
+  for (size_t b = 0; b < 5; b++) {
+    s.max_evaluations = budgets[b];
+    for (int t = 0; t < 2; t++) {
+      s.threads = (size_t)t + 1;
+      TEST_COND("auto runs", eqtune_optimize(d, &an, &s, &out[t], NULL) == EQTUNE_OK);
+      TEST_COND("strict cap", out[t].evaluations <= (size_t)budgets[b]);
+    }
+    printf("  budget %ld: %zu evaluations, best %.8g (1 thread) / %.8g (2 threads); %zu local optima\n",
+           budgets[b], out[0].evaluations, out[0].best.value, out[1].best.value, out[0].local_optimum_count);
+    TEST_COND("1 and 2 threads: the same design, bit for bit",
+              out[0].evaluations == out[1].evaluations && out[0].best.value == out[1].best.value &&
+                  memcmp(out[0].best.x, out[1].best.x, 3 * sizeof(double)) == 0 &&
+                  out[0].local_optimum_count == out[1].local_optimum_count &&
+                  strcmp(out[0].stages, out[1].stages) == 0);
+    if (budgets[b] == 301) printf("  stages: %s\n", out[0].stages);
+    eqtune_optimizer_outcome_free(&out[0]);
+    eqtune_optimizer_outcome_free(&out[1]);
+  }
+  eqtune_design_destroy(d);
+}
+
+typedef struct {
+  size_t stop_at;
+  size_t seen;
+} stop_after;
+
+static int stop_cb(void *user, size_t evaluations, double best) {
+  (void)best;
+  stop_after *s = user;
+  s->seen = evaluations;
+  return evaluations >= s->stop_at;
+}
+
+/* max_evaluations near LONG_MAX: 4 * n and (int) casts used to wrap and skip the global stage */
+static void test_huge_budget(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eqtune_variable_spec vars[2] = {{"eq1.position_m", 14.0, 18.0}, {"*.frequency_Hz", 6.0, 11.0}};
+  eqtune_design *d;
+  eqtune_design_create(&v, 2, vars, &d, NULL);
+  eqtune_analysis an = coarse();
+  an.step_Hz = 0.2;
+  const long huge[] = {LONG_MAX, LONG_MAX - 1, (long)INT_MAX + 5, (long)UINT_MAX + 2};
+  const char *algs[] = {"GN_ISRES", "GN_ESCH", "auto"};
+  for (size_t a = 0; a < 3; a++)
+    for (size_t h = 0; h < 4; h++) {
+      eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+      snprintf(s.global_algorithm, sizeof s.global_algorithm, "%s", algs[a]);
+      s.max_evaluations = huge[h];
+      stop_after sa = {150, 0};
+      s.progress = stop_cb;
+      s.progress_user = &sa;
+      eqtune_optimizer_outcome out;
+      eqtune_error err;
+      const eqtune_status st = eqtune_optimize(d, &an, &s, &out, &err);
+      char descr[160];
+      snprintf(descr, sizeof descr, "%s, max_evaluations %ld: the global stage runs until stopped", algs[a], huge[h]);
+      const int ran = st == EQTUNE_OK && out.evaluations >= 150 &&
+                      (strcmp(algs[a], "auto") == 0 ? strstr(out.stages, "auto") != NULL
+                                                    : strstr(out.stages, algs[a]) != NULL);
+      TEST_COND(descr, ran);
+      if (!ran) printf("  %s: status %d, %zu evaluations, stages \"%s\"\n", descr, (int)st,
+                       st == EQTUNE_OK ? out.evaluations : 0, st == EQTUNE_OK ? out.stages : err.msg);
+      if (st == EQTUNE_OK) eqtune_optimizer_outcome_free(&out);
+    }
+  eqtune_design_destroy(d);
+}
+
+static void test_local_refused(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eqtune_variable_spec var = {"*.frequency_Hz", 4.0, 14.0};
+  eqtune_design *d;
+  eqtune_design_create(&v, 1, &var, &d, NULL);
+  eqtune_analysis an = coarse();
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  snprintf(s.local_algorithm, sizeof s.local_algorithm, "LN_PRAXIS");
+  eqtune_optimizer_outcome out;
+  eqtune_error err;
+  TEST_COND("auto with an unsupported local algorithm is refused, naming it",
+            eqtune_optimize(d, &an, &s, &out, &err) == EQTUNE_EINVAL && strstr(err.msg, "LN_PRAXIS"));
+  TEST_COND("auto is a known algorithm name", eqtune_algorithm_known("auto"));
+  eqtune_design_destroy(d);
+}
+
+/* ---- the long runs --------------------------------------------------------------------------- */
+
+static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
+                     size_t threads) {
+  loaded_problem lp;
+  if (load_problem(file, &lp)) {
+    TEST_COND("problem loads", 0);
+    return 1;
+  }
+  eqtune_analysis an = lp.pb->analysis;
+  const char *step = getenv("EQTUNE_TEST_STEP_HZ");
+  if (step) an.step_Hz = atof(step);
+  eqtune_optimizer_settings s = lp.set;
+  /* the default strategy, not the file's algorithm names */
+  const eqtune_optimizer_settings def = eqtune_optimizer_settings_default();
+  memcpy(s.global_algorithm, def.global_algorithm, sizeof s.global_algorithm);
+  memcpy(s.local_algorithm, def.local_algorithm, sizeof s.local_algorithm);
+  s.max_evaluations = evals;
+  s.threads = threads;
+  printf("  %s, %s analysis step %g Hz, max_evaluations %ld, threads %zu\n", file,
+         step ? "OVERRIDDEN" : "the problem's", an.step_Hz, evals, threads);
+  double worst = -INFINITY;
+  for (int seed = first_seed; seed <= last_seed; seed++) {
+    s.seed = (unsigned long)seed;
+    eqtune_optimizer_outcome out;
+    eqtune_error err;
+    const double t0 = wall_s();
+    const eqtune_status st = eqtune_optimize(lp.design, &an, &s, &out, &err);
+    const double t1 = wall_s();
+    TEST_COND("search runs", st == EQTUNE_OK);
+    if (st != EQTUNE_OK) {
+      printf("  %s\n", err.msg);
+      continue;
+    }
+    printf("  seed %d: best %.6f (%s), %zu evaluations, %.1f s; x =", seed, out.best.value,
+           out.best.feasible ? "feasible" : "INFEASIBLE", out.evaluations, t1 - t0);
+    for (size_t i = 0; i < out.dimension; i++) printf(" %.4f", out.best.x[i]);
+    printf("\n    %zu distinct local optima:", out.local_optimum_count);
+    for (size_t k = 0; k < out.local_optimum_count && k < 8; k++)
+      printf(" %.5f@%.3f", out.local_optima[k].value, out.local_optimum_distance[k]);
+    printf("\n    stages: %s\n", out.stages);
+    fflush(stdout);
+    TEST_COND("within the budget", out.evaluations <= (size_t)evals);
+    TEST_COND("feasible", out.best.feasible);
+    if (!isnan(target)) {
+      char descr[128];
+      snprintf(descr, sizeof descr, "seed %d: best <= %.6f", seed, target);
+      TEST_COND(descr, out.best.value <= target);
+    }
+    if (out.best.value > worst) worst = out.best.value;
+    eqtune_optimizer_outcome_free(&out);
+  }
+  printf("  worst over the seeds: %.6f\n", worst);
+  unload_problem(&lp);
+  return 0;
+}
+
+int main(int argc, char **argv) {
+  if (argc > 1 && strcmp(argv[1], "emu") == 0) {
+    const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
+    const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, 0.128937, threads);
+    return test_report();
+  }
+  if (argc > 1 && strcmp(argv[1], "own") == 0) {
+    const long ev = argc > 2 ? atol(argv[2]) : 3000;
+    const int s0 = argc > 3 ? atoi(argv[3]) : 1, s1 = argc > 4 ? atoi(argv[4]) : 5;
+    /* reference: docs/search.md (30 000 evaluations); the target 0.5 % above it */
+    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1);
+    return test_report();
+  }
+  test_local_refused();
+  test_1d();
+  test_budget_threads();
+  test_huge_budget();
+  return test_report();
+}
