@@ -1,15 +1,17 @@
 /* The search engine (search_internal.h) and the `global = "auto"` strategy of eqtune_optimize.
  *
- * Strategy (docs/search.md):
+ * Strategy (docs/search.md), n variables, budget B:
  *  - the start design is evaluated (the "before" of every report);
- *  - n >= 2: a Latin hypercube of 20·n samples, then MLSL-style multistart: local searches
- *    (COBYLA when NLopt has constraints to take, else BOBYQA) from the best samples that have no
- *    better sample and no found local optimum within the MLSL critical distance
- *    r = π^(−1/2) (Γ(1 + n/2) σ ln N / N)^(1/n), σ = 2, in the unit cube (Rinnooy Kan &
- *    Timmer 1987), in batches of ES_BATCH starts; when no sample qualifies, 10·n more samples;
- *  - n = 1: the same with a uniform grid (refined by midpoints) instead of the hypercube and the
- *    grid's local minima as starts: a deterministic 1-D global search with local polish;
- *  - a final polish from the best design with small steps and the rest of the budget.
+ *  - n >= 2: MLSL multistart on 20 % of the budget: a Latin hypercube of 20·n samples, local
+ *    searches (COBYLA when NLopt has constraints to take, else BOBYQA) from the best samples that
+ *    have no better sample and no found local optimum within the MLSL critical distance
+ *    r = π^(−1/2) (Γ(1 + n/2) σ ln N / N)^(1/n), σ = 2, in the unit cube (Rinnooy Kan & Timmer
+ *    1987), ES_BATCH starts per batch, 10·n more samples when none qualifies;
+ *    coordinate scans from the best (each variable alone at 8 values, local searches from the 4
+ *    best scan points); differential evolution seeded by the archive; a second, smaller scan;
+ *    a compass search and a local polish on the reserve min(B/10, 50·n);
+ *  - n = 1: the MLSL stage with a uniform grid (refined by midpoints) instead of the hypercube
+ *    and the grid's local minima as starts: a deterministic 1-D global search, then the polish.
  * The budget (max_evaluations) is a strict cap over all of it: every job gets a share of what is
  * left before it runs, and a worker stops at its share.
  */
@@ -34,6 +36,11 @@ double es_now(void) {
 }
 
 size_t es_clamp_budget(long v) { return v <= 0 ? 0 : (size_t)v; }
+
+/* the final compass search and polish: min(B/10, this × n) evaluations */
+#define ES_RESERVE_PER_VARIABLE 50
+
+
 
 /* ---- scalarisation and merit ----------------------------------------------------------------- */
 
@@ -772,6 +779,264 @@ oom:
   goto done;
 }
 
+/* Differential evolution seeded by the archive: the population is the best pairwise distinct
+ * designs evaluated so far (samples and local-search points), then generations of
+ * current-to-pbest/1/bin (JADE, Zhang & Sanderson 2009) with jDE's self-adapted F and CR
+ * (Brest et al. 2006), selection by Deb's feasibility rules (es_better). A generation is one
+ * batch of jobs. Returns the best population member in *best_io. */
+static eqtune_status es_de(es_main *m, const es_scalar *s, size_t budget, size_t *best_io,
+                           size_t *gens_out, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
+  size_t np = 8 * n;
+  if (np < 8) np = 8;
+  uint64_t rng = (uint64_t)pb->seed * 0xD6E8FEB86659FD93ULL + 0xA0761D6478BD642FULL;
+  size_t *pop = malloc(np * sizeof *pop), *order = malloc(m->arch.count * sizeof *order);
+  es_merit *mer = malloc(m->arch.count * sizeof *mer), *pm = malloc(np * sizeof *pm);
+  double *F = malloc(np * sizeof *F), *CR = malloc(np * sizeof *CR), *tF = malloc(np * sizeof *tF),
+         *tCR = malloc(np * sizeof *tCR), *trial = malloc(np * n * sizeof *trial);
+  es_job *jobs = calloc(np, sizeof *jobs);
+  eqtune_status st = EQTUNE_OK;
+  size_t gens = 0;
+  if (!pop || !order || !mer || !pm || !F || !CR || !tF || !tCR || !trial || !jobs) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  /* the initial population: the archive by merit, pairwise more than 2 % (RMS) apart */
+  const size_t A = m->arch.count;
+  for (size_t i = 0; i < A; i++) {
+    order[i] = i;
+    mer[i] = es_merit_of(pb, s, &m->arch.ev[i]);
+  }
+  for (size_t i = 1; i < A; i++) { /* insertion sort, ties by index */
+    const size_t t = order[i];
+    size_t j = i;
+    while (j > 0 && es_better(&mer[t], &mer[order[j - 1]])) {
+      order[j] = order[j - 1];
+      j--;
+    }
+    order[j] = t;
+  }
+  size_t cnt = 0;
+  for (size_t a = 0; a < A && cnt < np; a++) {
+    int ok = 1;
+    for (size_t b = 0; b < cnt && ok; b++) ok = es_distance(pb, es_x(&m->arch, order[a]), es_x(&m->arch, pop[b])) > 0.02;
+    if (ok) pop[cnt++] = order[a];
+  }
+  if (cnt < 4) goto done;
+  np = cnt;
+  for (size_t i = 0; i < np; i++) {
+    F[i] = 0.5;
+    CR[i] = 0.9;
+    pm[i] = mer[pop[i]];
+  }
+  const double pfrac = 0.2;
+  while (!m->stopped && !m->interrupted) {
+    const size_t left = limit > m->evaluations ? limit - m->evaluations : 0;
+    if (left < np / 2 || left == 0) break;
+    const size_t take = left < np ? left : np;
+    /* the p best of the population */
+    size_t rank[1024];
+    const size_t nr = np < 1024 ? np : 1024;
+    for (size_t i = 0; i < nr; i++) rank[i] = i;
+    for (size_t i = 1; i < nr; i++) {
+      const size_t t = rank[i];
+      size_t j = i;
+      while (j > 0 && es_better(&pm[t], &pm[rank[j - 1]])) {
+        rank[j] = rank[j - 1];
+        j--;
+      }
+      rank[j] = t;
+    }
+    size_t npb = (size_t)(pfrac * (double)np);
+    if (npb < 2) npb = 2;
+    for (size_t i = 0; i < take; i++) {
+      tF[i] = rng_uniform(&rng) < 0.1 ? 0.1 + 0.9 * rng_uniform(&rng) : F[i];
+      tCR[i] = rng_uniform(&rng) < 0.1 ? rng_uniform(&rng) : CR[i];
+      const size_t b = rank[rng_next(&rng) % npb];
+      size_t r1, r2;
+      do r1 = (size_t)(rng_next(&rng) % np); while (r1 == i);
+      do r2 = (size_t)(rng_next(&rng) % np); while (r2 == i || r2 == r1);
+      const double *xi = es_x(&m->arch, pop[i]), *xb = es_x(&m->arch, pop[b]);
+      const double *x1 = es_x(&m->arch, pop[r1]), *x2 = es_x(&m->arch, pop[r2]);
+      const size_t jr = (size_t)(rng_next(&rng) % n);
+      double *u = trial + i * n;
+      for (size_t j = 0; j < n; j++) {
+        double v = xi[j] + tF[i] * (xb[j] - xi[j]) + tF[i] * (x1[j] - x2[j]);
+        if (v < pb->lb[j]) v = 0.5 * (pb->lb[j] + xi[j]);
+        if (v > pb->ub[j]) v = 0.5 * (pb->ub[j] + xi[j]);
+        u[j] = (j == jr || rng_uniform(&rng) < tCR[i]) ? v : xi[j];
+      }
+      memset(&jobs[i], 0, sizeof jobs[i]);
+      jobs[i].kind = ES_JOB_EVAL;
+      jobs[i].scal = *s;
+      jobs[i].x0 = u;
+      jobs[i].budget = 1;
+    }
+    if ((st = es_run_jobs(m, jobs, take, err)) != EQTUNE_OK) goto done;
+    gens++;
+    for (size_t i = 0; i < take; i++) {
+      const size_t k = es_find(&m->arch, trial + i * n);
+      if (k == SIZE_MAX) continue;
+      const es_merit mk = es_merit_of(pb, s, &m->arch.ev[k]);
+      if (!es_better(&pm[i], &mk)) { /* the trial is at least as good */
+        pop[i] = k;
+        pm[i] = mk;
+        F[i] = tF[i];
+        CR[i] = tCR[i];
+      }
+    }
+  }
+  {
+    size_t b = 0;
+    for (size_t i = 1; i < np; i++)
+      if (es_better(&pm[i], &pm[b])) b = i;
+    if (es_better(&pm[b], &mer[*best_io]) || 1) {
+      const es_merit cur = es_merit_of(pb, s, &m->arch.ev[*best_io]);
+      if (es_better(&pm[b], &cur)) *best_io = pop[b];
+    }
+  }
+done:
+  if (gens_out) *gens_out = gens;
+  free(pop);
+  free(order);
+  free(mer);
+  free(pm);
+  free(F);
+  free(CR);
+  free(tF);
+  free(tCR);
+  free(trial);
+  free(jobs);
+  return st;
+}
+
+/* Coordinate scans from the best design: each variable alone at `levels` evenly spaced values
+ * over its range (one batch), then local searches from the best ES_BATCH scan points that are
+ * distinct from the best design. The objective's basins are largely separable by variable (a
+ * mount frequency tuned to one body mode or another, a unit on one side of a neighbour or the
+ * other): a scan finds the other basins of one variable at the cost of a few evaluations. */
+static eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t levels,
+                             size_t local_budget, es_job_kind local, size_t *used, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n, cnt = n * levels;
+  const size_t before = m->evaluations;
+  double *pts = malloc(cnt * n * sizeof *pts), *x0s = malloc(ES_BATCH * n * sizeof *x0s);
+  es_job *jobs = calloc(cnt, sizeof *jobs);
+  eqtune_status st = EQTUNE_OK;
+  if (!pts || !jobs || !x0s) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  const double *xb = es_x(&m->arch, *best_io);
+  for (size_t i = 0; i < n; i++)
+    for (size_t k = 0; k < levels; k++) {
+      double *p = pts + (i * levels + k) * n;
+      memcpy(p, xb, n * sizeof *p);
+      p[i] = pb->lb[i] + (pb->ub[i] - pb->lb[i]) * ((double)k + 0.5) / (double)levels;
+      jobs[i * levels + k] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
+    }
+  if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+  /* the best scan points distinct from the best design and from each other */
+  size_t pick[ES_BATCH], take = 0;
+  es_merit pm[ES_BATCH];
+  const double *xbest = es_x(&m->arch, *best_io);
+  for (size_t c = 0; c < cnt; c++) {
+    if (jobs[c].best == SIZE_MAX) continue;
+    const size_t k = jobs[c].best;
+    if (!es_distinct(pb, es_x(&m->arch, k), xbest)) continue;
+    const es_merit mk = es_merit_of(pb, s, &m->arch.ev[k]);
+    size_t p = take < ES_BATCH ? take++ : ES_BATCH;
+    if (p == ES_BATCH) {
+      if (!es_better(&mk, &pm[ES_BATCH - 1])) continue;
+      p = ES_BATCH - 1;
+    }
+    while (p > 0 && es_better(&mk, &pm[p - 1])) {
+      pm[p] = pm[p - 1];
+      pick[p] = pick[p - 1];
+      p--;
+    }
+    pm[p] = mk;
+    pick[p] = k;
+  }
+  es_job lj[ES_BATCH];
+  for (size_t k = 0; k < take; k++) {
+    memcpy(x0s + k * n, es_x(&m->arch, pick[k]), n * sizeof *x0s);
+    lj[k] = (es_job){.kind = local, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.05,
+                     .budget = local_budget, .xtol_rel = 1e-6};
+  }
+  if ((st = es_run_jobs(m, lj, take, err)) != EQTUNE_OK) goto done;
+  es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
+  for (size_t k = 0; k < take; k++) {
+    if (lj[k].best == SIZE_MAX) continue;
+    const es_merit mk = es_merit_of(pb, s, &m->arch.ev[lj[k].best]);
+    if (es_better(&mk, &mb)) {
+      *best_io = lj[k].best;
+      mb = mk;
+    }
+  }
+done:
+  *used = m->evaluations - before;
+  free(pts);
+  free(x0s);
+  free(jobs);
+  return st;
+}
+
+/* Compass search (Kolda, Lewis & Torczon 2003) from the best design: the 2n points ±h along each
+ * variable (h a fraction of its range) as one batch; move to the best if it is better (and try
+ * the same step again), else halve h. Only comparisons, so it is not misled where the objective
+ * jumps (a peak changing identity), where the optimum of a peak sum often sits. */
+static eqtune_status es_compass(es_main *m, const es_scalar *s, size_t budget, double h0,
+                                size_t *best_io, size_t *used, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n, before = m->evaluations;
+  const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
+  double *pts = malloc(2 * n * n * sizeof *pts);
+  es_job *jobs = calloc(2 * n, sizeof *jobs);
+  eqtune_status st = EQTUNE_OK;
+  if (!pts || !jobs) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  double h = h0;
+  while (h > 1e-6 && !m->stopped && !m->interrupted) {
+    const size_t left = limit > m->evaluations ? limit - m->evaluations : 0;
+    if (left == 0) break;
+    const double *xb = es_x(&m->arch, *best_io);
+    size_t cnt = 0;
+    for (size_t i = 0; i < n; i++)
+      for (int sg = -1; sg <= 1; sg += 2) {
+        double *p = pts + cnt * n;
+        memcpy(p, xb, n * sizeof *p);
+        p[i] = fmin(pb->ub[i], fmax(pb->lb[i], xb[i] + sg * h * (pb->ub[i] - pb->lb[i])));
+        if (p[i] == xb[i]) continue;
+        jobs[cnt] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
+        cnt++;
+      }
+    if (cnt > left) cnt = left;
+    if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+    es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
+    size_t nb = SIZE_MAX;
+    for (size_t k = 0; k < cnt; k++) {
+      if (jobs[k].best == SIZE_MAX) continue;
+      const es_merit mk = es_merit_of(pb, s, &m->arch.ev[jobs[k].best]);
+      if (es_better(&mk, &mb)) {
+        mb = mk;
+        nb = jobs[k].best;
+      }
+    }
+    if (nb != SIZE_MAX) *best_io = nb;
+    else h *= 0.5;
+  }
+done:
+  *used = m->evaluations - before;
+  free(pts);
+  free(jobs);
+  return st;
+}
+
 /* ---- eqtune_optimize with global = "auto" -------------------------------------------------- */
 
 typedef struct {
@@ -832,7 +1097,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t n_opt = 0, polish_used = 0;
+  size_t n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -851,10 +1116,31 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   if (n > 0) {
     const size_t left = m.budget - m.evaluations;
     size_t reserve = left / 10;
-    if (reserve > 20 * n) reserve = 20 * n;
-    if ((st = es_multistart(&m, &s, left - reserve, local, optima, optima_cap, &n_opt, &rep, err)) != EQTUNE_OK)
+    if (reserve > ES_RESERVE_PER_VARIABLE * n) reserve = ES_RESERVE_PER_VARIABLE * n;
+    const double frac = n == 1 ? 1.0 : 0.2;
+    const size_t ms_budget = (size_t)(frac * (double)(left - reserve));
+    if ((st = es_multistart(&m, &s, ms_budget, local, optima, optima_cap, &n_opt, &rep, err)) != EQTUNE_OK)
       goto done;
-    /* polish the best with small steps and what is left */
+    if (n > 1 && ac.best != SIZE_MAX) {
+      size_t b = ac.best;
+      if ((st = es_scan(&m, &s, &b, 8, 80, local, &scan_used, err)) != EQTUNE_OK) goto done;
+      const size_t l2b = m.budget - m.evaluations;
+      const size_t scan2 = 6 * n + 4 * 40;
+      const size_t de_budget = l2b > reserve + scan2 ? l2b - reserve - scan2 : 0;
+      if ((st = es_de(&m, &s, de_budget, &b, &gens, err)) != EQTUNE_OK) goto done;
+      de_used = m.evaluations - (m.budget - l2b);
+      if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
+        size_t u2 = 0;
+        if ((st = es_scan(&m, &s, &b, 6, 40, local, &u2, err)) != EQTUNE_OK) goto done;
+        scan_used += u2;
+      }
+    }
+    /* compass search from the best, then the local polish with what is left */
+    if (n > 1 && m.budget > m.evaluations && !m.interrupted && ac.best != SIZE_MAX) {
+      size_t b = ac.best;
+      const size_t l4 = m.budget - m.evaluations;
+      if ((st = es_compass(&m, &s, l4 - l4 / 4, 0.02, &b, &compass_used, err)) != EQTUNE_OK) goto done;
+    }
     if (m.budget > m.evaluations && !m.interrupted && ac.best != SIZE_MAX) {
       memcpy(x, es_x(&m.arch, ac.best), n * sizeof *x);
       es_job jp = {.kind = local, .scal = s, .x0 = x, .step_frac = 0.01, .budget = m.budget - m.evaluations, .xtol_rel = 1e-9};
@@ -865,6 +1151,16 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
         const es_merit a = es_merit_of(&pb, &s, &m.arch.ev[jp.best]), b = es_merit_of(&pb, &s, &m.arch.ev[optima[0]]);
         if (es_better(&a, &b)) optima[0] = jp.best;
       }
+    }
+  }
+  /* the basin of the final best among the optima (DE, hops and polish may have found a new one) */
+  if (ac.best != SIZE_MAX && n > 0 && optima) {
+    size_t k = 0;
+    while (k < n_opt && es_distinct(&pb, es_x(&m.arch, ac.best), es_x(&m.arch, optima[k]))) k++;
+    if (k == n_opt && n_opt < optima_cap) n_opt++;
+    if (k < n_opt) {
+      memmove(optima + 1, optima, k * sizeof *optima);
+      optima[0] = ac.best;
     }
   }
   /* ---- the outcome ---- */
@@ -938,11 +1234,17 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   }
   {
     const char *ln = local == ES_JOB_COBYLA ? "LN_COBYLA" : "LN_BOBYQA";
-    snprintf(out->stages, sizeof out->stages,
-             "auto: %zu %s samples, %zu evaluations; %zu %s local searches (MLSL clustering), %zu "
-             "evaluations, %zu distinct optima; %s polish, %zu evaluations",
-             rep.samples, n == 1 ? "grid" : "LHS", rep.sample_evaluations, rep.local_searches, ln,
-             rep.local_evaluations, n_opt, ln, polish_used);
+    if (n == 1)
+      snprintf(out->stages, sizeof out->stages,
+               "auto (1-D): grid %zu points; %zu %s searches from its local minima (%zu evaluations, "
+               "%zu optima); %s polish %zu evaluations",
+               rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, ln, polish_used);
+    else
+      snprintf(out->stages, sizeof out->stages,
+               "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
+               "%zu; DE %zu generations (%zu); compass %zu; %s polish %zu",
+               rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used, gens,
+               de_used, compass_used, ln, polish_used);
   }
   st = EQTUNE_OK;
   goto done;
