@@ -5,9 +5,9 @@
  *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
  *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
  *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
- *   test_search own [S]  problems/metro-6var.cfg at 3000 evaluations, seeds 1-5, against the
- *                        reference recorded in docs/search.md (S = evaluations of a reference run
- *                        instead: prints the values, checks nothing)
+ *   test_search emu-file the same with the file's own algorithms (GN_ISRES + LN_COBYLA): before
+ *   test_search own [S [A B]]  problems/metro-6var.cfg at 3000 evaluations (or S), seeds A-B
+ *                        (default 1-5), printed; checked against METRO6_TARGET when that is set
  * Environment EQTUNE_TEST_STEP_HZ overrides the analysis step (to iterate faster; never for
  * the recorded figures).
  */
@@ -180,7 +180,7 @@ static void test_local_refused(void) {
 /* ---- the long runs --------------------------------------------------------------------------- */
 
 static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
-                     size_t threads) {
+                     size_t threads, int file_algorithms) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
     TEST_COND("problem loads", 0);
@@ -192,12 +192,15 @@ static int run_seeds(const char *file, long evals, int first_seed, int last_seed
   eqtune_optimizer_settings s = lp.set;
   /* the default strategy, not the file's algorithm names */
   const eqtune_optimizer_settings def = eqtune_optimizer_settings_default();
-  memcpy(s.global_algorithm, def.global_algorithm, sizeof s.global_algorithm);
-  memcpy(s.local_algorithm, def.local_algorithm, sizeof s.local_algorithm);
+  if (!file_algorithms) {
+    memcpy(s.global_algorithm, def.global_algorithm, sizeof s.global_algorithm);
+    memcpy(s.local_algorithm, def.local_algorithm, sizeof s.local_algorithm);
+  }
   s.max_evaluations = evals;
   s.threads = threads;
-  printf("  %s, %s analysis step %g Hz, max_evaluations %ld, threads %zu\n", file,
-         step ? "OVERRIDDEN" : "the problem's", an.step_Hz, evals, threads);
+  printf("  %s, %s analysis step %g Hz, max_evaluations %ld, threads %zu, global %s, local %s\n", file,
+         step ? "OVERRIDDEN" : "the problem's", an.step_Hz, evals, threads, s.global_algorithm,
+         s.local_algorithm);
   double worst = -INFINITY;
   for (int seed = first_seed; seed <= last_seed; seed++) {
     s.seed = (unsigned long)seed;
@@ -238,14 +241,19 @@ int main(int argc, char **argv) {
   if (argc > 1 && strcmp(argv[1], "emu") == 0) {
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
     const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
-    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, 0.128937, threads);
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, 0.128937, threads, 0);
+    return test_report();
+  }
+  if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
+    const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, NAN, 1, 1);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "own") == 0) {
     const long ev = argc > 2 ? atol(argv[2]) : 3000;
     const int s0 = argc > 3 ? atoi(argv[3]) : 1, s1 = argc > 4 ? atoi(argv[4]) : 5;
     /* reference: docs/search.md (30 000 evaluations); the target 0.5 % above it */
-    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1);
+    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1, 0);
     return test_report();
   }
   test_local_refused();

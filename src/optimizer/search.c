@@ -939,14 +939,32 @@ static eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, si
     }
   if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
   /* the best scan points distinct from the best design and from each other */
-  size_t pick[ES_BATCH], take = 0;
+  size_t pick[ES_BATCH], pick_var[ES_BATCH], take = 0;
   es_merit pm[ES_BATCH];
   const double *xbest = es_x(&m->arch, *best_io);
+  /* candidates: scan points that moved their variable by more than a quarter of its range (a
+   * jump to another basin, not a step a local search would make), at most one per variable */
   for (size_t c = 0; c < cnt; c++) {
     if (jobs[c].best == SIZE_MAX) continue;
-    const size_t k = jobs[c].best;
-    if (!es_distinct(pb, es_x(&m->arch, k), xbest)) continue;
+    const size_t k = jobs[c].best, var = c / levels;
+    if (fabs(es_x(&m->arch, k)[var] - xbest[var]) <= 0.25 * (pb->ub[var] - pb->lb[var])) continue;
     const es_merit mk = es_merit_of(pb, s, &m->arch.ev[k]);
+    int dup = 0; /* a better candidate of the same variable already picked */
+    for (size_t q = 0; q < take && !dup; q++) {
+      const size_t qv = pick_var[q];
+      if (qv != var) continue;
+      dup = 1;
+      if (es_better(&mk, &pm[q])) { /* replace it: remove q, insert below */
+        for (size_t r = q; r + 1 < take; r++) {
+          pm[r] = pm[r + 1];
+          pick[r] = pick[r + 1];
+          pick_var[r] = pick_var[r + 1];
+        }
+        take--;
+        dup = 0;
+      }
+    }
+    if (dup) continue;
     size_t p = take < ES_BATCH ? take++ : ES_BATCH;
     if (p == ES_BATCH) {
       if (!es_better(&mk, &pm[ES_BATCH - 1])) continue;
@@ -955,10 +973,12 @@ static eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, si
     while (p > 0 && es_better(&mk, &pm[p - 1])) {
       pm[p] = pm[p - 1];
       pick[p] = pick[p - 1];
+      pick_var[p] = pick_var[p - 1];
       p--;
     }
     pm[p] = mk;
     pick[p] = k;
+    pick_var[p] = var;
   }
   es_job lj[ES_BATCH];
   for (size_t k = 0; k < take; k++) {
