@@ -149,8 +149,8 @@ static void test_defaults(void) {
   TEST_COND("optimize defaults",
             strcmp(o->objective, "envelope_max") == 0 && o->weights[0] == 1.0 &&
                 o->weights[1] == 1.0 && o->variable_count == 0 && o->keep_out_count == 0 &&
-                strcmp(o->global_algorithm, "GN_ISRES") == 0 &&
-                strcmp(o->local_algorithm, "LN_COBYLA") == 0 && o->max_evaluations == 3000 &&
+                strcmp(o->global_algorithm, "auto") == 0 &&
+                strcmp(o->local_algorithm, "auto") == 0 && o->max_evaluations == 3000 &&
                 o->max_time_s == 0.0 && o->seed == 1 && o->pareto_points == 15);
   TEST_COND("constraints not given are NAN",
             isnan(o->min_gap_m) && isnan(o->balance_tolerance_m) && isnan(o->total_mass_kg));

@@ -236,7 +236,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
     return eqtune_cfg_sec_fail_real(&con, "total_mass_kg", o->total_mass_kg, "a number > 0 (kg)");
 
   /* Algorithm names are checked by the optimizer module, which knows NLopt's list. */
-  if (!eqtune_cfg_sec_open(&alg, &sec, "algorithm", 0, "a group algorithm = { global = \"GN_ISRES\"; ... }") ||
+  if (!eqtune_cfg_sec_open(&alg, &sec, "algorithm", 0, "a group algorithm = { global = \"auto\"; ... }") ||
       !eqtune_cfg_sec_known(&alg, algorithm_known) ||
       !eqtune_cfg_get_string_buf(&alg, "global", "an NLopt algorithm name such as \"GN_ISRES\", or \"\"",
                       o->global_algorithm, sizeof o->global_algorithm) ||
@@ -279,8 +279,10 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
   snprintf(o->objective, sizeof o->objective, "envelope_max");
   o->weights[0] = o->weights[1] = 1.0;
   o->min_gap_m = o->balance_tolerance_m = o->total_mass_kg = NAN;
-  snprintf(o->global_algorithm, sizeof o->global_algorithm, "GN_ISRES");
-  snprintf(o->local_algorithm, sizeof o->local_algorithm, "LN_COBYLA");
+  /* "auto": the optimiser chooses by the problem (docs/search.md): a deterministic 1-D global
+   * method for one variable, sampling + clustered local searches + DE otherwise */
+  snprintf(o->global_algorithm, sizeof o->global_algorithm, "auto");
+  snprintf(o->local_algorithm, sizeof o->local_algorithm, "auto");
   o->max_evaluations = 3000;
   o->max_time_s = 0.0;
   o->seed = 1;
