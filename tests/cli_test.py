@@ -210,10 +210,14 @@ def main():
                        for a in front for b in front)
     check(rc == 0 and len(front) >= 2 and nondominated and doc["hypervolume"] > 0 and len(doc["reference_point"]) == 2,
           "pareto: a non-dominated front with its hypervolume (%d: %s)" % (rc, err))
-    rc, out, err = run("optimize", par, "--format", "json", "--set", "optimize.objective=peak1", "--set", "optimize.algorithm.max_evaluations=60")
+    # the front's peak1 extreme (a fifth of one budget of 300 for the whole front) reaches the
+    # single-objective optimum of a search of 300 evaluations
+    rc, out, err = run("pareto", par, "--format", "json", "--set", "optimize.algorithm.max_evaluations=300")
+    front300 = json.loads(out).get("front", []) if rc == 0 else []
+    rc, out, err = run("optimize", par, "--format", "json", "--set", "optimize.objective=peak1", "--set", "optimize.algorithm.max_evaluations=300")
     single = json.loads(out) if rc == 0 else {}
-    check(front and single and abs(min(p["peak1"] for p in front) - single["peak1"]["value"]) <= 1e-12 * single["peak1"]["value"],
-          "pareto: the peak1 extreme is the single-objective optimum")
+    check(front300 and single and min(p["peak1"] for p in front300) <= single["peak1"]["value"] * (1 + 1e-6),
+          "pareto: the peak1 extreme reaches the single-objective optimum (one budget for the whole front)")
 
     # libconfig's own test inputs: none is an eqtune problem
     lt = os.path.join(src, "tests", "data", "libconfig-testdata")

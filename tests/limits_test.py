@@ -42,7 +42,8 @@ def main():
         ("max_evaluations = 2^63 - 1", ["optimize", layout, "--set",
                                         "optimize.algorithm.max_evaluations=9223372036854775807"],
          "optimize.algorithm.max_evaluations"),
-        ("pareto.points = 1e9", ["pareto", pareto, "--set", "optimize.pareto.points=1000000000"], "optimize.pareto.points"),
+        ("a pareto budget of 1e12", ["pareto", pareto, "--set", "optimize.algorithm.max_evaluations=1000000000000"],
+         "optimize.algorithm.max_evaluations"),
         ("a sweep of 1e8 points", ["sweep", paper, "--vary", "eq1.position_m=13:20:0.0007",
                                    "--vary", "*.frequency_Hz=5:12:0.0007"], "--vary"),
     ]

@@ -41,7 +41,9 @@ typedef struct {
   long max_evaluations;         /* default 3000 */
   double max_time_s;            /* default 0 = no limit */
   unsigned long seed;           /* default 1 */
-  int pareto_points;            /* default 15 */
+  int pareto_points;            /* default 15; kept for old files, the front search of
+                                 * `eqtune pareto` places its own sub-searches */
+  char pareto_objectives[2][32];/* default "peak1", "peak2": names of the objective table */
 } eqtune_optimize_spec;
 
 typedef struct eqtune_problem {

@@ -9,10 +9,13 @@
 #include <unistd.h>
 
 #include "cli/report.h"
+#include "eqtune/sweep.h"
 
 static const char *const OPT_ALGORITHM_HELP =
-    "  --report DIR           also write a report: JSON, CSV of the envelopes before and after,\n"
-    "                         SVG plots of the envelopes and of the layout\n"
+    "  --report DIR           also write a report: index.html with the result, JSON, CSV of the\n"
+    "                         envelopes before and after, SVG plots of the envelopes and layout\n"
+    "  --threads N            threads for the independent searches (default every processor;\n"
+    "                         the result is the same for any N)\n"
     "\nAlgorithms (optimize.algorithm.global / .local): any NLopt derivative-free algorithm by\n"
     "name, e.g. GN_ISRES, GN_DIRECT_L, GN_CRS2_LM, GN_MLSL_LDS, GN_ESCH, LN_COBYLA, LN_BOBYQA,\n"
     "LN_SBPLX, LN_NELDERMEAD, AUGLAG. ISRES and COBYLA take the constraints directly; every\n"
@@ -88,10 +91,13 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               int frequencies_only) {
   memset(os, 0, sizeof *os);
-  int rc = session_begin(&os->s, argc, argv, ci);
+  int rc = session_begin_ext(&os->s, argc, argv, ci, ALLOW_THREADS);
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
+  /* --threads N for the independent searches of "auto" and of the front (results do not
+   * depend on N); default every processor */
+  os->set.threads = (size_t)eqtune_sweep_threads(os->s.opt.threads_given ? (int)os->s.opt.threads : 0);
   /* variables: all of them, or the frequency ones (tune) */
   size_t n = 0;
   eqtune_variable_spec *vars = calloc(pb->optimize.variable_count + 1, sizeof *vars);
@@ -145,8 +151,7 @@ int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               "eqtune %s --help)", pb->path, os->set.local_algorithm, ci->name);
     return EXIT_USAGE;
   }
-  if (strcmp(ci->name, "pareto") != 0 && /* pareto checks its whole budget itself */
-      (rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
+  if ((rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
     return rc;
   opt_progress_install(os, &os->set, ci->name);
   cli_install_stop_handlers();

@@ -1,4 +1,7 @@
-/* eqtune pareto (interface spec §3): the non-dominated trade-off between peak1 and peak2. */
+/* eqtune pareto (interface spec §3): the non-dominated trade-off between two objectives
+ * (default peak1 and peak2). The library's front search (optimizer.h, "Pareto fronts") does the
+ * work under one budget and keeps every feasible design it evaluates in a non-dominated
+ * archive; this file only prints it. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdlib.h>
@@ -7,24 +10,14 @@
 #include "cli/opt_common.h"
 
 static const command_info PARETO_INFO = {
-    "pareto", "[--report DIR] [options]",
-    "The non-dominated trade-off between peak1 and peak2 over the problem's design variables:\n"
-    "an epsilon-constraint sweep (minimise peak1 subject to peak2 <= eps_k) between the two\n"
-    "single-objective extremes, optimize.pareto.points designs in all, deduplicated and\n"
-    "filtered for dominance, with the hypervolume against the stated reference point. Each\n"
-    "point is a full search of optimize.algorithm.max_evaluations evaluations.",
+    "pareto", "[--threads N] [--report DIR] [options]",
+    "The non-dominated trade-off between two objectives (optimize.pareto.objectives, default\n"
+    "peak1 and peak2) over the problem's design variables: the two single-objective extremes,\n"
+    "then sub-searches aimed at the largest hypervolume gaps of the front found so far, every\n"
+    "evaluation kept in an archive of non-dominated feasible designs. The whole front costs at\n"
+    "most optimize.algorithm.max_evaluations evaluations. Prints the archive front sorted by the\n"
+    "first objective, its hypervolume and reference point.",
     NULL, 0, 0, 0, 0, 1, 0};
-
-typedef struct {
-  double *x;
-  double p1, p2;
-} front_point;
-
-/* peak1 or peak2 as the objectives count them (a missing peak is envelope_max) */
-static double peak_or_max(const eqtune_objective_result *r, int which) {
-  const eqtune_objective_spec spec = {.kind = which == 1 ? EQTUNE_OBJECTIVE_PEAK1 : EQTUNE_OBJECTIVE_PEAK2};
-  return eqtune_objective_value(&spec, r);
-}
 
 int cmd_pareto(int argc, char **argv) {
   command_info ci = PARETO_INFO;
@@ -38,102 +31,43 @@ int cmd_pareto(int argc, char **argv) {
   }
   const eqtune_design *d = os.design;
   const size_t n = eqtune_design_dimension(d);
-  const int points = os.s.problem->optimize.pareto_points;
-  if ((rc = check_work(&os.s, (double)points * (double)os.set.max_evaluations,
-                       "optimize.pareto.points x optimize.algorithm.max_evaluations")) != 0) {
+  const eqtune_optimize_spec *spec = &os.s.problem->optimize;
+  eqtune_pareto_front front;
+  memset(&front, 0, sizeof front);
+  output o = {0}, js = {0};
+  if ((rc = check_work(&os.s, (double)os.set.max_evaluations, "optimize.algorithm.max_evaluations")) != 0) {
     opt_end(&os);
     return rc;
   }
-  front_point *pts = calloc((size_t)points + 2, sizeof *pts);
-  size_t np = 0, infeasible_runs = 0, evaluations = 0;
-  int interrupted = 0, feasible = 1;
-  output o = {0}, js = {0};
-  eqtune_constraint_value *violated = NULL; /* of the best infeasible extreme */
-  size_t n_violated = 0;
-  if (!pts) { rc = EXIT_FAILURE_OTHER; goto done; }
+  eqtune_pareto_settings ps = eqtune_pareto_settings_default();
+  ps.search = os.set;
+  const char *names[2];
+  for (int k = 0; k < 2; k++) {
+    names[k] = spec->pareto_objectives[k];
+    if (!eqtune_objective_kind_from_name(names[k], &ps.objectives[k])) {
+      error_msg("%s: optimize.pareto.objectives: found \"%s\", expected a name of the objective table",
+                os.s.problem->path, names[k]);
+      rc = EXIT_USAGE;
+      goto done;
+    }
+  }
   char conflicts[2048] = "";
   const size_t n_conflicts =
       eqtune_constraints_precheck(&os.set.constraints, d, conflicts, sizeof conflicts);
-  if (n_conflicts > 0) feasible = 0;
-  double p2_lo = NAN, p2_hi = NAN;
-  for (int k = 0; k < points && !interrupted && feasible; k++) {
-    /* k = 0: min peak1; k = 1: min peak2; then peak1 under peak2 <= eps */
-    eqtune_optimizer_settings set = os.set;
-    if (k == 0) {
-      set.objective.kind = EQTUNE_OBJECTIVE_PEAK1;
-    } else if (k == 1) {
-      set.objective.kind = EQTUNE_OBJECTIVE_PEAK2;
-    } else {
-      set.objective.kind = EQTUNE_OBJECTIVE_PEAK1;
-      set.peak2_max = p2_lo + (p2_hi - p2_lo) * (double)(k - 1) / (double)(points - 1);
+  int interrupted = 0;
+  if (n_conflicts == 0) {
+    eqtune_error err;
+    opt_progress_install(&os, &ps.search, "pareto");
+    const eqtune_status st = eqtune_pareto_search(d, &os.s.problem->analysis, &ps, &front, &err);
+    progress_end(&os.s.progress);
+    if (st != EQTUNE_OK) {
+      error_msg("%s: %s", os.s.problem->path, err.msg);
+      rc = st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+      goto done;
     }
-    char what[64];
-    snprintf(what, sizeof what, "pareto point %d/%d,", k + 1, points);
-    opt_progress_install(&os, &set, what);
-    eqtune_optimizer_outcome out;
-    if ((rc = opt_run_search(&os, &set, &out)) != 0) goto done;
-    evaluations += out.evaluations;
-    interrupted = out.interrupted;
-    if (out.best.feasible) {
-      pts[np].x = malloc((n ? n : 1) * sizeof *pts[np].x);
-      if (!pts[np].x) { eqtune_optimizer_outcome_free(&out); rc = EXIT_FAILURE_OTHER; goto done; }
-      memcpy(pts[np].x, out.best.x, n * sizeof *pts[np].x);
-      pts[np].p1 = peak_or_max(&out.best.result, 1);
-      pts[np].p2 = peak_or_max(&out.best.result, 2);
-      if (k == 0) p2_hi = pts[np].p2;
-      if (k == 1) p2_lo = pts[np].p2;
-      np++;
-    } else {
-      infeasible_runs++;
-      if (k < 2 && !interrupted) {
-        /* an extreme found no feasible design: no front; keep what it violated */
-        feasible = 0;
-        violated = malloc((out.constraint_count ? out.constraint_count : 1) * sizeof *violated);
-        if (violated) {
-          memcpy(violated, out.constraints, out.constraint_count * sizeof *violated);
-          n_violated = out.constraint_count;
-        }
-      }
-    }
-    eqtune_optimizer_outcome_free(&out);
-    if (k == 1 && !(p2_hi > p2_lo)) break; /* no trade-off: both extremes agree */
+    interrupted = front.interrupted;
   }
-  progress_end(&os.s.progress);
-  if (!feasible) np = 0;
-  /* deduplicate and drop dominated points, then sort by peak1 */
-  size_t nf = 0;
-  for (size_t i = 0; i < np; i++) {
-    int keep = 1;
-    for (size_t j = 0; j < np && keep; j++) {
-      if (i == j) continue;
-      const int dominates = pts[j].p1 <= pts[i].p1 && pts[j].p2 <= pts[i].p2 &&
-                            (pts[j].p1 < pts[i].p1 || pts[j].p2 < pts[i].p2);
-      const int duplicate = j < i && fabs(pts[j].p1 - pts[i].p1) <= 1e-9 * fabs(pts[i].p1) &&
-                            fabs(pts[j].p2 - pts[i].p2) <= 1e-9 * fabs(pts[i].p2);
-      if (dominates || duplicate) keep = 0;
-    }
-    if (keep) {
-      front_point t = pts[nf]; pts[nf] = pts[i]; pts[i] = t;
-      nf++;
-    }
-  }
-  for (size_t i = 1; i < nf; i++) {
-    front_point t = pts[i];
-    size_t j = i;
-    while (j > 0 && pts[j - 1].p1 > t.p1) { pts[j] = pts[j - 1]; j--; }
-    pts[j] = t;
-  }
-  /* hypervolume (both minimised) against 5 % beyond the worst of each on the front */
-  double ref[2] = {0.0, 0.0};
-  for (size_t i = 0; i < nf; i++) {
-    ref[0] = fmax(ref[0], 1.05 * pts[i].p1);
-    ref[1] = fmax(ref[1], 1.05 * pts[i].p2);
-  }
-  double hv = 0.0;
-  for (size_t i = 0; i < nf; i++) {
-    const double next = i + 1 < nf ? pts[i + 1].p1 : ref[0];
-    hv += (next - pts[i].p1) * (ref[1] - pts[i].p2);
-  }
+  const int feasible = n_conflicts == 0 && front.count > 0;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
@@ -141,26 +75,30 @@ int cmd_pareto(int argc, char **argv) {
     json_begin_object(&w);
     json_key(&w, "front");
     json_begin_array(&w);
-    for (size_t i = 0; i < nf; i++) {
+    for (size_t i = 0; i < front.count; i++) {
       json_begin_object(&w);
       json_key(&w, "design");
-      json_write_design(&w, d, pts[i].x);
-      json_key_number(&w, "peak1", pts[i].p1);
-      json_key_number(&w, "peak2", pts[i].p2);
+      json_write_design(&w, d, front.points[i].x);
+      json_key_number(&w, names[0], front.points[i].f[0]);
+      json_key_number(&w, names[1], front.points[i].f[1]);
       json_end_object(&w);
     }
     json_end_array(&w);
-    json_key_number(&w, "hypervolume", hv);
+    json_key_number(&w, "hypervolume", front.hypervolume);
     json_key(&w, "reference_point");
-    json_numbers(&w, 2, ref, 1);
+    json_numbers(&w, 2, front.reference, 1);
+    json_key(&w, "objectives");
+    json_begin_array(&w);
+    json_string(&w, names[0]);
+    json_string(&w, names[1]);
+    json_end_array(&w);
     json_key_bool(&w, "feasible", feasible);
-    json_key_integer(&w, "evaluations", (long long)evaluations);
+    json_key_integer(&w, "evaluations", (long long)front.evaluations);
+    json_key_integer(&w, "feasible_evaluations", (long long)front.feasible_evaluations);
     json_key_bool(&w, "interrupted", interrupted);
-    json_key_integer(&w, "infeasible_runs", (long long)infeasible_runs);
-    json_key(&w, "violated");
-    json_write_violated(&w, n_violated, violated);
     json_key(&w, "conflicts");
     if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
+    json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : front.stages);
     json_end_object(&w);
     json_finish(&w);
     fflush(js.mem);
@@ -173,34 +111,41 @@ int cmd_pareto(int argc, char **argv) {
     if (!cols) { rc = EXIT_FAILURE_OTHER; goto done; }
     const int csv = os.s.opt.format == FORMAT_CSV;
     cols[0] = (record_column){csv ? "point" : "#", NULL, 0, 4};
-    cols[1] = (record_column){"peak1", "%.6e", 0, 14};
-    cols[2] = (record_column){"peak2", "%.6e", 0, 14};
+    cols[1] = (record_column){names[0], "%.6e", 0, 14};
+    cols[2] = (record_column){names[1], "%.6e", 0, 14};
     for (size_t i = 0; i < n; i++)
       cols[3 + i] = (record_column){eqtune_design_variable(d, i)->target, "%.6g", 0, 16};
-    if (!csv)
-      fprintf(m, "# eqtune pareto %s: %zu non-dominated designs, %zu evaluations%s\n",
-              os.s.problem->path, nf, evaluations, interrupted ? " (INTERRUPTED)" : "");
-    if (!csv && !feasible)
-      fprintf(m, "NO DESIGN SATISFIES THE CONSTRAINTS%s%s\n", n_conflicts ? ": " : "",
-              n_conflicts ? conflicts : "");
+    if (!csv) {
+      fprintf(m, "# eqtune pareto %s: %s vs %s, %zu non-dominated designs, %zu evaluations%s\n",
+              os.s.problem->path, names[0], names[1], front.count, front.evaluations,
+              interrupted ? " (INTERRUPTED)" : "");
+      if (!feasible)
+        fprintf(m, "NO DESIGN SATISFIES THE CONSTRAINTS%s%s\n", n_conflicts ? ": " : "",
+                n_conflicts ? conflicts : "");
+    }
     record_table t;
     record_begin(&t, &o, os.s.opt.format, 3 + n, cols, 0);
-    for (size_t i = 0; i < nf; i++) {
+    for (size_t i = 0; i < front.count; i++) {
       record_integer(&t, (long long)(i + 1));
-      record_number(&t, pts[i].p1);
-      record_number(&t, pts[i].p2);
-      for (size_t v = 0; v < n; v++) record_number(&t, pts[i].x[v]);
+      record_number(&t, front.points[i].f[0]);
+      record_number(&t, front.points[i].f[1]);
+      for (size_t v = 0; v < n; v++) record_number(&t, front.points[i].x[v]);
       record_end_row(&t);
     }
     record_end(&t);
     free(cols);
-    if (!csv) fprintf(m, "hypervolume %.6e against the reference point (%.6e, %.6e)\n", hv, ref[0], ref[1]);
+    if (!csv) {
+      fprintf(m, "hypervolume %.6e against the reference point (%.6e, %.6e)\n", front.hypervolume,
+              front.reference[0], front.reference[1]);
+      if (!n_conflicts) fprintf(m, "algorithm: %s\n", front.stages);
+    }
   }
   {
+    const size_t nf = front.count;
     double *p1 = malloc((nf ? nf : 1) * sizeof *p1), *p2 = malloc((nf ? nf : 1) * sizeof *p2);
     if (!p1 || !p2) { free(p1); free(p2); rc = EXIT_FAILURE_OTHER; goto done; }
-    for (size_t i = 0; i < nf; i++) { p1[i] = pts[i].p1; p2[i] = pts[i].p2; }
-    rc = opt_report(&os, nf ? pts[0].x : NULL, js.buf, nf, p1, p2, ref);
+    for (size_t i = 0; i < nf; i++) { p1[i] = front.points[i].f[0]; p2[i] = front.points[i].f[1]; }
+    rc = opt_report(&os, nf ? front.points[0].x : NULL, js.buf, nf, p1, p2, front.reference);
     free(p1);
     free(p2);
     if (rc != 0) goto done;
@@ -208,22 +153,20 @@ int cmd_pareto(int argc, char **argv) {
   rc = finish(&os.s, &o);
   if (rc == EXIT_OK && interrupted) {
     error_msg("%s: interrupted after %zu evaluations: the front is what was found so far",
-              os.s.problem->path, evaluations);
+              os.s.problem->path, front.evaluations);
     rc = EXIT_FAILURE_OTHER;
   } else if (rc == EXIT_OK && !feasible) {
     if (n_conflicts)
       error_msg("%s: no design satisfies the constraints: %s", os.s.problem->path, conflicts);
     else
-      opt_say_violated(os.s.problem->path, "no design satisfies the constraints; the best found",
-                       n_violated, violated);
+      error_msg("%s: no design satisfies the constraints: none of the %zu evaluations was feasible",
+                os.s.problem->path, front.evaluations);
     rc = EXIT_INFEASIBLE;
   }
 done:
-  free(violated);
+  eqtune_pareto_front_free(&front);
   output_discard(&js);
   if (o.mem) output_discard(&o);
-  for (size_t i = 0; pts && i < (size_t)points + 2; i++) free(pts[i].x);
-  free(pts);
   opt_end(&os);
   return rc;
 }

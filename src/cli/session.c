@@ -46,6 +46,7 @@ void cli_install_stop_handlers(void) {
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_stop_signal;
+  sa.sa_flags = SA_RESTART; /* a write under way when the signal comes must not fail with EINTR */
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, NULL);
   sigaction(SIGTERM, &sa, NULL);
@@ -225,6 +226,7 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
           return EXIT_USAGE;
         }
         o->threads = v;
+        o->threads_given = 1;
       }
       break;
     case ':':

@@ -38,6 +38,7 @@ typedef struct {
   const char **varies;    /* --vary TARGET=VALUES as given, in order (sweep) */
   size_t vary_count;
   long threads;           /* --threads N (sweep): default 1; 0 = every processor */
+  int threads_given;      /* --threads was on the command line */
   double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
 } cli_options;
 

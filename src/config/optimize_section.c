@@ -197,7 +197,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                                                   "total_mass_kg", NULL};
   static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
                                                 "max_time_s", "seed",  NULL};
-  static const char *const pareto_known[] = {"points", NULL};
+  static const char *const pareto_known[] = {"points", "objectives", NULL};
   eqtune_optimize_spec *o = &p->optimize;
   eqtune_cfg_section sec, con, alg, par;
   int objective = 0;
@@ -271,6 +271,31 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
       !eqtune_cfg_get_integer(&par, "points", 2, INT_MAX, "an integer >= 2", &points))
     return 0;
   o->pareto_points = (int)points;
+  /* pareto.objectives: two different names of the objective table */
+  const config_setting_t *po = eqtune_cfg_member(&par, "objectives");
+  if (po) {
+    char list[300] = "";
+    size_t used = 0;
+    for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
+      used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "",
+                               eqtune_objective_kind_name((eqtune_objective_kind)k));
+    if (!(config_setting_is_array(po) || config_setting_is_list(po)) || config_setting_length(po) != 2) {
+      eqtune_cfg_describe(po, found, sizeof found);
+      return eqtune_cfg_sec_fail(&par, "objectives", found, "two objective names, e.g. [\"peak1\", \"peak2\"] (%s)", list);
+    }
+    for (unsigned k = 0; k < 2; k++) {
+      const config_setting_t *e = config_setting_get_elem(po, k);
+      eqtune_objective_kind kind;
+      const char *name = config_setting_type(e) == CONFIG_TYPE_STRING ? config_setting_get_string(e) : NULL;
+      if (!name || !eqtune_objective_kind_from_name(name, &kind)) {
+        eqtune_cfg_describe(e, found, sizeof found);
+        return eqtune_cfg_sec_fail(&par, "objectives", found, "names of the objective table (%s)", list);
+      }
+      snprintf(o->pareto_objectives[k], sizeof o->pareto_objectives[k], "%s", name);
+    }
+    if (strcmp(o->pareto_objectives[0], o->pareto_objectives[1]) == 0)
+      return eqtune_cfg_sec_fail(&par, "objectives", "the same objective twice", "two different objectives");
+  }
   return 1;
 }
 
@@ -287,26 +312,39 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
   o->max_time_s = 0.0;
   o->seed = 1;
   o->pareto_points = 15;
+  snprintf(o->pareto_objectives[0], sizeof o->pareto_objectives[0], "peak1");
+  snprintf(o->pareto_objectives[1], sizeof o->pareto_objectives[1], "peak2");
 }
 
 
 int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p) {
-  eqtune_objective_kind kind;
-  if (!p->optimize.present || !eqtune_objective_kind_from_name(p->optimize.objective, &kind))
-    return 1;
-  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
-  if (!(k->needs & EQTUNE_NEEDS_COMFORT)) return 1;
-  eqtune_cfg_section opt;
-  char found[96];
-  if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
-  snprintf(found, sizeof found, "\"%s\"", k->name);
-  if (!p->has_track)
-    return eqtune_cfg_sec_fail(&opt, "objective", found,
-                               "a track section (track = { spectrum = \"german_low\"; }) for the "
-                               "comfort objective, or an envelope objective");
-  eqtune_issue is;
-  if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
-    return eqtune_cfg_fail_issue(rd, &is);
+  if (!p->optimize.present) return 1;
+  const char *names[3] = {p->optimize.objective, p->optimize.pareto_objectives[0],
+                          p->optimize.pareto_objectives[1]};
+  for (int i = 0; i < 3; i++) {
+    eqtune_objective_kind kind;
+    if (!eqtune_objective_kind_from_name(names[i], &kind)) continue;
+    const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
+    if (!(k->needs & EQTUNE_NEEDS_COMFORT)) continue;
+    eqtune_cfg_section opt, par;
+    char found[96];
+    if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
+    const eqtune_cfg_section *at = &opt;
+    const char *key = "objective";
+    if (i > 0) {
+      if (!eqtune_cfg_sec_open(&par, &opt, "pareto", 0, "a group")) return 0;
+      at = &par;
+      key = "objectives";
+    }
+    snprintf(found, sizeof found, "\"%s\"", k->name);
+    if (!p->has_track)
+      return eqtune_cfg_sec_fail(at, key, found,
+                                 "a track section (track = { spectrum = \"german_low\"; }) for the "
+                                 "comfort objective, or an envelope objective");
+    eqtune_issue is;
+    if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
+      return eqtune_cfg_fail_issue(rd, &is);
+  }
   return 1;
 }
