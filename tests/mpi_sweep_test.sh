@@ -102,7 +102,8 @@ check "bad --vary: no output file" test -z "$(find "$tmp" -name 'bad.json*')"
 "${mpi[@]}" "$exe" sweep "$paper" "${small[@]}" --vary eq1.position_m=13:14:1 \
   --output "$tmp/no/such/dir.json" >"$tmp/nodir.stdout" 2>"$tmp/nodir.err"
 rc=$?
-check "--output in a missing directory: exit 1 ($rc)" test "$rc" -eq 1
+# refused before computing (issue 9): exit 2 on every rank, rank 0 says so
+check "--output in a missing directory: exit 2 ($rc)" test "$rc" -eq 2
 check "--output in a missing directory: one message" \
   test "$(grep -c '^eqtune: error:' "$tmp/nodir.err")" -eq 1
 # a problem on stdin reaches rank 0 only: refused, once, naming the rank that could not read it
