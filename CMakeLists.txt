@@ -1,5 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 project(eqtune VERSION 0.1.0 LANGUAGES C)
+include(GNUInstallDirs)
+# Static by default; -DBUILD_SHARED_LIBS=ON builds libeqtune.so.0 (public API only exported).
+option(BUILD_SHARED_LIBS "Build libeqtune as a shared library" OFF)
 
 # A plain `cmake -S . -B build` gives an optimised build: users run the tool, not a debugger.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -61,8 +64,11 @@ add_library(eqtune
   src/config/problem.c
   src/config/overrides.c
 )
-target_include_directories(eqtune PUBLIC ${PROJECT_SOURCE_DIR}/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC ${MATH_LIBRARY})
+target_include_directories(eqtune
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include> $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(eqtune PRIVATE PkgConfig::LAPACKE PkgConfig::LIBCONFIG PkgConfig::NLOPT PUBLIC m)
 target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSION}")
 # The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
 # recovery of complex multiply/divide is not needed there (all values are finite and, with
@@ -109,6 +115,9 @@ if(EQTUNE_MPI)
   target_link_libraries(eqtune_cli PRIVATE MPI::MPI_C)
   target_compile_definitions(eqtune_cli PRIVATE EQTUNE_HAVE_MPI)
 endif()
+
+# ---- version.h, shared-library exports, install, eqtune.pc, eqtuneConfig.cmake -----------------
+include(cmake/EqtuneInstall.cmake)
 
 if(EQTUNE_BUILD_TESTS)
   enable_testing()

@@ -6,7 +6,7 @@ set(EQTUNE_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 function(eqtune_unit_test name)
   add_executable(${name} ${name}.c ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE eqtune)
+  target_link_libraries(${name} PRIVATE ${EQTUNE_TEST_LIBRARY}) # eqtune (eqtune_internal in a shared build)
   target_compile_definitions(${name} PRIVATE EQTUNE_TEST_DATA_DIR="${EQTUNE_TEST_DATA_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   # a hang must fail the test, not stall CI
@@ -86,4 +86,14 @@ if(Python3_Interpreter_FOUND)
            COMMAND bash ${PROJECT_SOURCE_DIR}/examples/paper/run-all.sh --quick
                    --out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick $<TARGET_FILE:eqtune_cli>)
   set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
+endif()
+
+# the installed copy (issue 12): cmake --install into a temporary prefix, examples/embed built
+# against it with find_package and with pkg-config; for a shared build the exported symbols
+find_program(BASH_FOR_INSTALL_TEST bash)
+if(BASH_FOR_INSTALL_TEST)
+  add_test(NAME install
+           COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(install PROPERTIES TIMEOUT 300)
 endif()
