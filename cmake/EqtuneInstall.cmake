@@ -96,3 +96,17 @@ if(OpenMP_C_FOUND)
 endif()
 configure_file(${PROJECT_SOURCE_DIR}/cmake/eqtune.pc.in ${PROJECT_BINARY_DIR}/eqtune.pc @ONLY)
 install(FILES ${PROJECT_BINARY_DIR}/eqtune.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# ---- the man page: man/eqtune.1 is generated from the help texts and checked in ---------------
+# (the ctest man_page fails when it no longer matches them); regenerate it with
+#   cmake --build build --target eqtune-man      (needs help2man and python3)
+find_program(EQTUNE_HELP2MAN help2man)
+find_package(Python3 COMPONENTS Interpreter QUIET)
+if(EQTUNE_HELP2MAN AND Python3_Interpreter_FOUND)
+  add_custom_target(eqtune-man
+    COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/man/mkman.py $<TARGET_FILE:eqtune_cli>
+            ${PROJECT_SOURCE_DIR}/man/eqtune.1
+    DEPENDS eqtune_cli
+    COMMENT "Regenerating man/eqtune.1 from eqtune --help and eqtune COMMAND --help"
+    VERBATIM)
+endif()

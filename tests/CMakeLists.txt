@@ -97,3 +97,11 @@ if(BASH_FOR_INSTALL_TEST)
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
   set_tests_properties(install PROPERTIES TIMEOUT 300)
 endif()
+
+# the man page against the help texts (skipped without help2man/man: apt-get install help2man man-db)
+if(BASH_FOR_INSTALL_TEST)
+  add_test(NAME man_page
+           COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/man_test.sh
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(man_page PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
