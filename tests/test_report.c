@@ -162,8 +162,9 @@ int main(void) {
   int rc = report_write(dir, &in, msg, sizeof msg);
   TEST_COND("report_write succeeds into a new directory", rc == 0);
   if (rc != 0) printf("  message: %s\n", msg);
-  const char *names[5] = {"result.json", "envelope.csv", "envelope.svg", "layout.svg", "pareto.svg"};
-  for (int i = 0; i < 5; i++) {
+  const char *names[6] = {"result.json", "envelope.csv", "envelope.svg", "layout.svg", "pareto.svg",
+                          "index.html"};
+  for (int i = 0; i < 6; i++) {
     char label[64];
     snprintf(label, sizeof label, "%s is written", names[i]);
     TEST_COND(label, exists(dir, names[i]));
@@ -192,7 +193,7 @@ int main(void) {
   TEST_COND("envelope.svg marks peak1 and peak2 of both curves",
             text && count_of(text, ">peak1 ") == 2 && count_of(text, ">peak2 ") == 2);
   TEST_COND("envelope.svg labels the axes with units",
-            text && strstr(text, "frequency (Hz)") && strstr(text, "displacement envelope (-)"));
+            text && strstr(text, "frequency (Hz)") && strstr(text, "displacement envelope (m/m)"));
   TEST_COND("envelope.svg has a legend", text && strstr(text, ">before<") && strstr(text, ">after<"));
   free(text);
 
@@ -202,7 +203,10 @@ int main(void) {
   TEST_COND("layout.svg names every unit before and after",
             text && count_of(text, ">eq1<") == 2 && count_of(text, ">eq2<") == 2 &&
                 count_of(text, ">eq3<") == 2);
-  TEST_COND("layout.svg draws four wheelsets", text && count_of(text, "<circle") == 4);
+  TEST_COND("layout.svg draws four wheelsets before and four after", text && count_of(text, "<circle") == 8);
+  TEST_COND("layout.svg gives each unit's mass and suspension frequency",
+            text && count_of(text, ">1000 kg<") + count_of(text, ">5000 kg<") == 6 &&
+                count_of(text, " Hz<") == 6);
   free(text);
 
   text = slurp(dir, "pareto.svg");
@@ -210,6 +214,22 @@ int main(void) {
   TEST_COND("pareto.svg has the three points and the reference",
             text && count_of(text, "<circle") == 3 && strstr(text, "reference point (2, 2)"));
   TEST_COND("pareto.svg joins the front with a step line", text && strstr(text, "<path"));
+  free(text);
+
+  text = slurp(dir, "index.html");
+  TEST_COND("index.html is an HTML page with its CSS inline",
+            text && strncmp(text, "<!DOCTYPE html>", 15) == 0 && strstr(text, "<style>") &&
+                strstr(text, "</html>\n"));
+  TEST_COND("index.html shows the three plots beside it",
+            text && strstr(text, "src=\"envelope.svg\"") && strstr(text, "src=\"layout.svg\"") &&
+                strstr(text, "src=\"pareto.svg\""));
+  TEST_COND("index.html refers to nothing on the network",
+            text && !strstr(text, "http:") && !strstr(text, "https:") && !strstr(text, "<script"));
+  TEST_COND("index.html tables the JSON document",
+            text && strstr(text, "<th>command</th><td>optimize</td>") &&
+                strstr(text, "eq1.position_m: 17"));
+  TEST_COND("index.html compares before and after", text && strstr(text, "peak1 height (m/m)") &&
+                                                       strstr(text, "<td class=\"num changed\">17</td>"));
   free(text);
 
   /* ---- user text is escaped ---- */

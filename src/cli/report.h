@@ -1,11 +1,16 @@
 /* --report DIR: a self-contained report of an optimize / tune / pareto / whatif run.
  *
  * Writes into DIR (created if missing; files replaced whole, each through a temporary file and
- * a rename): result.json (the command's JSON document as given), envelope.csv (frequency_Hz,
- * envelope before, position before, envelope after, position after), envelope.svg (both
- * envelope curves over the band with peak1/peak2 marked), layout.svg (the body drawn along x
- * with the bogies and wheelsets, the keep-out zones and every unit's footprint, before and
- * after), and pareto.svg when a front is given. No plotting program is needed. */
+ * a rename): index.html (one page to open in a browser, inline CSS, no script, nothing from the
+ * network: the problem summary, the before/after comparison, the plots below, and the JSON
+ * document as tables), result.json (the command's JSON document as given), envelope.csv
+ * (frequency_Hz, envelope before, position before, envelope after, position after),
+ * envelope.svg (both envelope curves over the band with peak1/peak2 marked), layout.svg (the
+ * body from the side, before and after, with the bogies and wheelsets, the keep-out zones and
+ * every unit hanging under the body with its mass and suspension frequency), and pareto.svg
+ * when a front is given (the points numbered in the order given, as the front table of
+ * index.html). No plotting program is needed. The title is "eqtune COMMAND PROBLEM"; the plots
+ * name the vehicle after PROBLEM. */
 #ifndef EQTUNE_CLI_REPORT_H
 #define EQTUNE_CLI_REPORT_H
 
