@@ -105,3 +105,11 @@ if(BASH_FOR_INSTALL_TEST)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(man_page PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
 endif()
+
+# --report DIR's index.html opened in headless Chromium (skipped without it: apt-get install chromium)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME report_html
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(report_html PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
