@@ -90,8 +90,9 @@ endif()
 
 # the installed copy (issue 12): cmake --install into a temporary prefix, examples/embed built
 # against it with find_package and with pkg-config; for a shared build the exported symbols
+# (not in a sanitizer build: the example would have to link the sanitizer runtimes too)
 find_program(BASH_FOR_INSTALL_TEST bash)
-if(BASH_FOR_INSTALL_TEST)
+if(BASH_FOR_INSTALL_TEST AND NOT EQTUNE_SANITIZE)
   add_test(NAME install
            COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
