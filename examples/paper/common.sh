@@ -10,7 +10,7 @@
 #   raw/          what eqtune printed (CSV/JSON), regenerated on every run
 #   commands.txt  the eqtune command lines that produced raw/
 #   summary.json  the numbers docs/studies.md quotes and check_trends.py asserts (analyse.py)
-#   figNN.svg     the plot (plot.py)
+#   figNN.svg     the plot, and figNN.pdf (plot.py, matplotlib)
 
 HERE="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 REPO="$(cd "$HERE/../.." && pwd)"
