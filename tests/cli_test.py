@@ -180,7 +180,8 @@ def main():
           "optimize table shows the design, the peaks before and after and the slacks")
     rep = os.path.join(tmp, "report")
     rc, out, err = run("optimize", layout, "--quiet", "--report", rep, *small)
-    check(rc == 0 and sorted(os.listdir(rep)) == ["envelope.csv", "envelope.svg", "layout.svg", "result.json"],
+    check(rc == 0 and sorted(os.listdir(rep)) == ["envelope.csv", "envelope.svg", "index.html", "layout.svg",
+                                                  "result.json"],
           "--report writes the report files: %s" % (os.listdir(rep) if os.path.isdir(rep) else None))
     rc, out, err = run("optimize", paper)
     check(rc == 2 and "optimize" in err and out == "", "optimize without an optimize section: exit 2 (%r)" % err)

@@ -42,7 +42,7 @@ n=0
 for c in $commands; do
   n=$((n + 1))
   grep -q "^   $c\$" "$tmp/page.txt" || fail "no subsection for command $c"
-  tr -s ' ' <"$tmp/page.txt" | grep -q "eqtune $c PROBLEM.cfg" || fail "no usage line for command $c"
+  tr -s ' \n' '  ' <"$tmp/page.txt" | grep -q "eqtune $c PROBLEM.cfg" || fail "no usage line for command $c"
   for o in $("$eqtune" "$c" --help | grep -o '^  --[A-Za-z-]*' | sort -u); do
     # the option must be described within the command's subsection
     sed -n "/^   $c\$/,/^   [a-z]*\$/p" "$tmp/page.txt" | grep -q -- "^       $o" \
