@@ -52,6 +52,7 @@ add_library(eqtune
   src/solver/green.c
   src/solver/solver.c
   src/modes/modes.c
+  src/modes/shapes.c
   src/fe/fe.c
   src/envelope/analysis.c
   src/envelope/envelope.c
@@ -61,6 +62,10 @@ add_library(eqtune
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/sweep/sweep.c
+  src/config/source.c
+  src/config/reader.c
+  src/config/vehicle.c
+  src/config/optimize_section.c
   src/config/problem.c
   src/config/overrides.c
 )
@@ -92,10 +97,19 @@ endif()
 add_executable(eqtune_cli
   src/cli/main.c
   src/cli/output.c
+  src/cli/record.c
   src/cli/report.c
   src/cli/session.c
   src/cli/commands.c
-  src/cli/optimize_cmds.c
+  src/cli/frf_cmd.c
+  src/cli/envelope_cmd.c
+  src/cli/peaks_cmd.c
+  src/cli/modes_cmd.c
+  src/cli/opt_common.c
+  src/cli/optimize_cmd.c
+  src/cli/tune_cmd.c
+  src/cli/pareto_cmd.c
+  src/cli/whatif_cmd.c
   src/cli/sweep_cmd.c
   src/cli/mpi_support.c
 )

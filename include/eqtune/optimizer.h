@@ -38,6 +38,20 @@ const char *eqtune_param_name(eqtune_param p); /* "position_m", ... */
 /* The field of `unit` that parameter p sets (p < EQTUNE_PARAM_COUNT). */
 double *eqtune_equipment_param(eqtune_equipment *unit, eqtune_param p);
 
+/* The target grammar, in one place (the problem-file reader, the optimiser and sweeps all
+ * resolve targets here):
+ *     TARGET = UNITS "." PARAM        PARAM one of position_m, mass_kg, frequency_Hz, damping_ratio
+ *     UNITS  = "*" | NAME { "," NAME }
+ * Blanks (spaces, tabs) are allowed around every NAME, "*" and PARAM: "eq1, eq3.mass_kg" is
+ * "eq1,eq3.mass_kg". "*" is every unit that has the parameter (frequency_Hz and damping_ratio:
+ * the elastic units). Each unit may be named once; frequency_Hz and damping_ratio need elastic
+ * units. `units` receives the indices (into v->equipment, in the order named; v->equipment_count
+ * entries must fit) and *unit_count their number. On failure returns 0 and, when `issue` is not
+ * NULL, fills issue->found (the target, quoted, control characters escaped) and
+ * issue->expected; issue->key is "target". */
+int eqtune_target_resolve(const eqtune_vehicle *v, const char *target, eqtune_param *param,
+                          size_t *units, size_t *unit_count, eqtune_issue *issue);
+
 typedef struct {
   char target[256]; /* exactly as written: "eq1.position_m", "*.frequency_Hz", "eq1,eq3.mass_kg" */
   double min, max;  /* bounds, min < max */
@@ -85,9 +99,11 @@ eqtune_constraint_spec eqtune_constraint_spec_default(void);
 
 typedef struct {
   char name[EQTUNE_CONSTRAINT_NAME_SIZE]; /* e.g. "gap eq1-eq2 >= 0.5 m", "eq1 outside keep-out [1.9, 5.1] m" */
-  double slack;   /* >= 0 satisfied (equality: the signed residual, satisfied if |slack| <= tol) */
+  double slack;   /* >= -tolerance satisfied (equality: the signed residual, satisfied if
+                   * |slack| <= tolerance) */
   int equality;
-  double tolerance; /* equality tolerance (in the constraint's unit); 0 for inequalities */
+  double tolerance; /* in the constraint's unit: lengths 1e-9 * max(1, L) m (rounding of a
+                     * layout exactly at its limit), total mass relative (docs/constraints.md) */
   char unit[8];   /* "m", "kg" */
 } eqtune_constraint_value;
 
@@ -108,7 +124,8 @@ size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_c
 void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                              eqtune_constraint_value *values);
 
-/* 1 if every value is satisfied (slack >= 0; equalities |slack| <= tolerance; NaN never). */
+/* 1 if every value is satisfied (slack >= -tolerance; equalities |slack| <= tolerance; NaN
+ * never). */
 int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values);
 
 /* Conflicts that no design within the bounds can resolve, found before searching (e.g. the
