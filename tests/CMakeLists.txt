@@ -6,7 +6,7 @@ set(EQTUNE_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 function(eqtune_unit_test name)
   add_executable(${name} ${name}.c ${ARGN})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${name} PRIVATE eqtune)
+  target_link_libraries(${name} PRIVATE ${EQTUNE_TEST_LIBRARY}) # eqtune (eqtune_internal in a shared build)
   target_compile_definitions(${name} PRIVATE EQTUNE_TEST_DATA_DIR="${EQTUNE_TEST_DATA_DIR}")
   add_test(NAME ${name} COMMAND ${name})
   # a hang must fail the test, not stall CI
@@ -155,3 +155,30 @@ set_tests_properties(test_search_emu PROPERTIES TIMEOUT 1800)
 eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200)
+
+# the installed copy (issue 12): cmake --install into a temporary prefix, examples/embed built
+# against it with find_package and with pkg-config; for a shared build the exported symbols
+# (not in a sanitizer build: the example would have to link the sanitizer runtimes too)
+find_program(BASH_FOR_INSTALL_TEST bash)
+if(BASH_FOR_INSTALL_TEST AND NOT EQTUNE_SANITIZE)
+  add_test(NAME install
+           COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+  set_tests_properties(install PROPERTIES TIMEOUT 300)
+endif()
+
+# the man page against the help texts (skipped without help2man/man: apt-get install help2man man-db)
+if(BASH_FOR_INSTALL_TEST)
+  add_test(NAME man_page
+           COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/man_test.sh
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(man_page PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
+
+# --report DIR's index.html opened in headless Chromium (skipped without it: apt-get install chromium)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME report_html
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/report_html_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(report_html PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()

@@ -206,7 +206,8 @@ def main():
     check(rc == 2 and "does not apply" in err and out == "", "--threads is for sweep only")
 
     # ---- Ctrl-C: stop after the current block, exit 1; --output leaves nothing ----
-    slow = ["sweep", paper, "--vary", "eq1.position_m=13.5:20.5:0.01", "--format", "csv"]
+    # long enough to be stopped (a row is well under a millisecond with the adaptive scan)
+    slow = ["sweep", paper, "--vary", "eq1.position_m=13.5:20.5:0.001", "--vary", "*.frequency_Hz=6:12:0.5", "--format", "csv"]
     target = os.path.join(outdir, "interrupted.csv")
     for use_output in (True, False):
         args = [EXE, *slow] + (["--output", target] if use_output else [])
