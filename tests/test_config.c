@@ -264,6 +264,7 @@ static const bad_case BAD[] = {
     {"unknown-mount.cfg", EQTUNE_EINVAL, 20, "equipment.eq1.mount", "\"elastic\"", NULL},
     {"unknown-quantity.cfg", EQTUNE_EINVAL, 30, "analysis.quantity", "\"acceleration\"", NULL},
     {"unknown-scan.cfg", EQTUNE_EINVAL, 31, "analysis.scan", "\"adaptive\", \"grid\"", NULL},
+    {"unknown-peak-pair.cfg", EQTUNE_EINVAL, 31, "analysis.peak_pair", "\"prominence\", \"bending_split\"", NULL},
     {"unknown-objective.cfg", EQTUNE_EINVAL, 34, "optimize.objective", "\"weighted\"", NULL},
     {"missing-body.cfg", EQTUNE_EINVAL, 0, "body", "a group body", NULL},
     {"missing-bogies.cfg", EQTUNE_EINVAL, 0, "bogies", "a group bogies", NULL},

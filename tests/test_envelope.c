@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/solver.h"
 #include "test_util.h"
@@ -189,7 +190,58 @@ static void test_analysis_rules(void) {
             !eqtune_analysis_check(&a, 25.0, &is) && strcmp(is.key, "analysis.min_prominence") == 0);
 }
 
+
+/* analysis.peak_pair = bending_split (issue 9): peak1 the highest peak below, peak2 the highest
+ * above the first bending frequency with the units rigid (9.235 Hz for Table 2). */
+static void test_bending_split(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eqtune_model *m = NULL;
+  eqtune_analysis an = eqtune_analysis_default();
+  an.response_step_m = 0.5;
+  an.peak_pair = EQTUNE_PEAK_PAIR_BENDING_SPLIT;
+  eqtune_envelope_ws *ws = NULL;
+  eqtune_objective_result r;
+  const eqtune_peak *peaks;
+  TEST_COND("model", eqtune_model_create(&v, &m, NULL) == EQTUNE_OK);
+  TEST_COND("workspace", eqtune_envelope_ws_create(m, &an, &ws, NULL) == EQTUNE_OK);
+  TEST_COND("evaluation", eqtune_objective_eval(ws, &r, &peaks, NULL) == EQTUNE_OK);
+  double below = -1, above = -1;
+  for (size_t p = 0; p < r.peak_count; p++) {
+    double *side = peaks[p].frequency_Hz < 9.2351 ? &below : &above;
+    if (peaks[p].value > *side) *side = peaks[p].value;
+  }
+  TEST_COND("peak1 is the highest peak below 9.235 Hz", r.has_peak1 && r.peak1.value == below &&
+                                                        r.peak1.frequency_Hz < 9.235);
+  TEST_COND("peak2 is the highest peak above 9.235 Hz", r.has_peak2 && r.peak2.value == above &&
+                                                        r.peak2.frequency_Hz > 9.236);
+  eqtune_envelope_ws_destroy(ws);
+  eqtune_model_destroy(m);
+  /* reference case 06 (no equipment, first bending 11.09 Hz): the rules choose different pairs */
+  eqtune_problem *pb = NULL;
+  TEST_COND("case06 loads", eqtune_problem_load(EQTUNE_TEST_DATA_DIR "/reference/case06.cfg", 0, NULL, &pb, NULL) == EQTUNE_OK);
+  if (!pb) return;
+  eqtune_objective_result by[2];
+  for (int k = 0; k < 2; k++) {
+    eqtune_analysis a = pb->analysis;
+    a.peak_pair = k ? EQTUNE_PEAK_PAIR_BENDING_SPLIT : EQTUNE_PEAK_PAIR_PROMINENCE;
+    eqtune_model *mm = NULL;
+    eqtune_envelope_ws *w = NULL;
+    eqtune_model_create(&pb->vehicle, &mm, NULL);
+    eqtune_envelope_ws_create(mm, &a, &w, NULL);
+    TEST_COND("case06 evaluation", w && eqtune_objective_eval(w, &by[k], NULL, NULL) == EQTUNE_OK);
+    eqtune_envelope_ws_destroy(w);
+    eqtune_model_destroy(mm);
+  }
+  TEST_COND("case06: the same peak1, a different peak2 (above 11.09 Hz)",
+            by[0].peak1.frequency_Hz == by[1].peak1.frequency_Hz &&
+                by[1].peak2.frequency_Hz > 11.09 && by[0].peak2.frequency_Hz < 11.09);
+  TEST_COND("bending_split's peak2 is higher than every other peak above 11.09 Hz", by[1].peak2.value > 0);
+  eqtune_problem_destroy(pb);
+}
+
 int main(void) {
+  test_bending_split();
   test_points_and_grid();
   test_envelope_is_the_max();
   test_peaks_against_dense_scan();

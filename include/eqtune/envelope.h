@@ -31,6 +31,24 @@ const char *eqtune_scan_name(eqtune_scan scan);
 /* The inverse; returns 0 when the name is unknown. */
 int eqtune_scan_from_name(const char *name, eqtune_scan *scan);
 
+/* Which two of the kept peaks are peak1 and peak2.
+ *  PROMINENCE     the two most prominent, by frequency (interface spec §1; the default).
+ *  BENDING_SPLIT  the paper's reading of "first and second peak": the two peaks into which
+ *                 the first vertical bending resonance splits. peak1 is the highest peak
+ *                 below, peak2 the highest above, the first bending frequency of the vehicle
+ *                 with every unit rigidly fixed (eqtune_first_bending_Hz, modes.h: 9.235 Hz
+ *                 for Table 2). A side without a peak is null, as in the spec. Costs one modes
+ *                 computation per workspace. */
+typedef enum {
+  EQTUNE_PEAK_PAIR_PROMINENCE = 0,
+  EQTUNE_PEAK_PAIR_BENDING_SPLIT = 1,
+  EQTUNE_PEAK_PAIR_COUNT
+} eqtune_peak_pair;
+
+/* "prominence", "bending_split"; NULL out of range. */
+const char *eqtune_peak_pair_name(eqtune_peak_pair pair);
+int eqtune_peak_pair_from_name(const char *name, eqtune_peak_pair *pair);
+
 typedef struct {
   double band_Hz[2];      /* 0 < band_Hz[0] < band_Hz[1] */
   double step_Hz;         /* > 0, at most the band width */
@@ -39,6 +57,7 @@ typedef struct {
   double min_prominence;  /* >= 0, fraction of envelope_max */
   eqtune_scan scan;       /* how eqtune_objective_eval samples the band (envelope and frf
                            * output, eqtune_envelope_compute, always use the step_Hz grid) */
+  eqtune_peak_pair peak_pair; /* which two peaks are peak1 and peak2 (default PROMINENCE) */
 } eqtune_analysis;
 
 /* band 3–25 Hz, 0.01 Hz, 0.1 m, displacement, min_prominence 0, adaptive scan. */

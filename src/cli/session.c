@@ -528,11 +528,19 @@ size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_resul
     const int over1 = r->has_peak1 && peaks[p].value > r->peak1.value;
     const int over2 = r->has_peak2 && peaks[p].value > r->peak2.value;
     if (!over1 && !over2) continue;
-    snprintf(warnings[n++], WARNING_SIZE,
-             "the peak at %.4f Hz (%.6g) is higher than %s but less prominent, so it is not "
-             "counted as peak1/peak2 (prominence %.3g)",
-             peaks[p].frequency_Hz, peaks[p].value,
-             over1 && over2 ? "peak1 and peak2" : over1 ? "peak1" : "peak2", peaks[p].prominence);
+    if (an->peak_pair == EQTUNE_PEAK_PAIR_BENDING_SPLIT)
+      snprintf(warnings[n++], WARNING_SIZE,
+               "the peak at %.4f Hz (%.6g) is higher than %s but not counted as peak1/peak2 "
+               "(analysis.peak_pair = bending_split: the highest below and above the first "
+               "bending frequency)",
+               peaks[p].frequency_Hz, peaks[p].value,
+               over1 && over2 ? "peak1 and peak2" : over1 ? "peak1" : "peak2");
+    else
+      snprintf(warnings[n++], WARNING_SIZE,
+               "the peak at %.4f Hz (%.6g) is higher than %s but less prominent, so it is not "
+               "counted as peak1/peak2 (prominence %.3g)",
+               peaks[p].frequency_Hz, peaks[p].value,
+               over1 && over2 ? "peak1 and peak2" : over1 ? "peak1" : "peak2", peaks[p].prominence);
   }
   return n;
 }

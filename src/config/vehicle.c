@@ -185,10 +185,12 @@ static int read_excitation(const eqtune_cfg_section *top, eqtune_excitation *x) 
 
 static int read_analysis_keys(const eqtune_cfg_section *top, eqtune_analysis *a) {
   static const char *const known[] = {"band_Hz",  "step_Hz",        "response_step_m",
-                                      "quantity", "min_prominence", "scan", NULL};
-  const char *quantities[EQTUNE_QUANTITY_COUNT], *scans[EQTUNE_SCAN_COUNT];
+                                      "quantity", "min_prominence", "scan", "peak_pair", NULL};
+  const char *quantities[EQTUNE_QUANTITY_COUNT], *scans[EQTUNE_SCAN_COUNT],
+      *pairs[EQTUNE_PEAK_PAIR_COUNT];
   eqtune_cfg_section sec;
-  int q = (int)a->quantity, scan = (int)a->scan;
+  int q = (int)a->quantity, scan = (int)a->scan, pair = (int)a->peak_pair;
+  for (int i = 0; i < EQTUNE_PEAK_PAIR_COUNT; i++) pairs[i] = eqtune_peak_pair_name((eqtune_peak_pair)i);
   for (int i = 0; i < EQTUNE_QUANTITY_COUNT; i++)
     quantities[i] = eqtune_quantity_name((eqtune_quantity)i);
   for (int i = 0; i < EQTUNE_SCAN_COUNT; i++) scans[i] = eqtune_scan_name((eqtune_scan)i);
@@ -200,8 +202,10 @@ static int read_analysis_keys(const eqtune_cfg_section *top, eqtune_analysis *a)
       !eqtune_cfg_get_real(&sec, "response_step_m", 0, " (m)", &a->response_step_m) ||
       !eqtune_cfg_get_enum(&sec, "quantity", 0, quantities, EQTUNE_QUANTITY_COUNT, NULL, &q) ||
       !eqtune_cfg_get_real(&sec, "min_prominence", 0, " (fraction of envelope_max)", &a->min_prominence) ||
-      !eqtune_cfg_get_enum(&sec, "scan", 0, scans, EQTUNE_SCAN_COUNT, NULL, &scan))
+      !eqtune_cfg_get_enum(&sec, "scan", 0, scans, EQTUNE_SCAN_COUNT, NULL, &scan) ||
+      !eqtune_cfg_get_enum(&sec, "peak_pair", 0, pairs, EQTUNE_PEAK_PAIR_COUNT, NULL, &pair))
     return 0;
+  a->peak_pair = (eqtune_peak_pair)pair;
   a->quantity = (eqtune_quantity)q;
   a->scan = (eqtune_scan)scan;
   return 1;

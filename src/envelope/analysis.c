@@ -15,6 +15,21 @@
  * frequencies (and a size_t conversion of a count that may not fit). */
 enum { MAX_BAND_FREQUENCIES = 1000000, MAX_RESPONSE_POINTS = 100000 };
 
+static const char *const PEAK_PAIR_NAMES[EQTUNE_PEAK_PAIR_COUNT] = {"prominence", "bending_split"};
+
+const char *eqtune_peak_pair_name(eqtune_peak_pair pair) {
+  return (unsigned)pair < EQTUNE_PEAK_PAIR_COUNT ? PEAK_PAIR_NAMES[pair] : NULL;
+}
+
+int eqtune_peak_pair_from_name(const char *name, eqtune_peak_pair *pair) {
+  for (int k = 0; k < EQTUNE_PEAK_PAIR_COUNT; k++)
+    if (strcmp(name, PEAK_PAIR_NAMES[k]) == 0) {
+      *pair = (eqtune_peak_pair)k;
+      return 1;
+    }
+  return 0;
+}
+
 eqtune_analysis eqtune_analysis_default(void) {
   eqtune_analysis a;
   a.band_Hz[0] = 3.0;
@@ -24,6 +39,7 @@ eqtune_analysis eqtune_analysis_default(void) {
   a.quantity = EQTUNE_QUANTITY_DISPLACEMENT;
   a.min_prominence = 0.0;
   a.scan = EQTUNE_SCAN_ADAPTIVE;
+  a.peak_pair = EQTUNE_PEAK_PAIR_PROMINENCE;
   return a;
 }
 
@@ -110,5 +126,9 @@ int eqtune_analysis_check(const eqtune_analysis *a, double body_length_m, eqtune
   if (!(isfinite(a->min_prominence) && a->min_prominence >= 0.0 && a->min_prominence <= 1.0))
     return issue_real(out, "analysis.min_prominence", a->min_prominence,
                       "a number from 0 to 1 (a fraction of envelope_max)");
+  if ((unsigned)a->peak_pair >= EQTUNE_PEAK_PAIR_COUNT) {
+    snprintf(found, sizeof found, "peak pair %d", (int)a->peak_pair);
+    return issue(out, "analysis.peak_pair", found, "one of \"prominence\", \"bending_split\"");
+  }
   return 1;
 }

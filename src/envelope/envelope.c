@@ -1,6 +1,8 @@
 /* The upper envelope of the response over the body (paper Section IV; interface spec §1). */
 #include "envelope/envelope_internal.h"
 
+#include "eqtune/modes.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,6 +99,9 @@ eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model, const eqtu
   else eqtune_response_points(L, an->response_step_m, ws->points_m);
   eqtune_band_grid(an->band_Hz, an->step_Hz, ws->grid_Hz);
   eqtune_status st = eqtune_solver_create(model, ws->point_count, ws->points_m, &ws->solver, err);
+  /* the paper's peak pairing needs the first bending frequency with the units rigid */
+  if (st == EQTUNE_OK && an->peak_pair == EQTUNE_PEAK_PAIR_BENDING_SPLIT)
+    st = eqtune_first_bending_Hz(model, &ws->first_bending_Hz, err);
   if (st != EQTUNE_OK) {
     eqtune_envelope_ws_destroy(ws);
     return st;

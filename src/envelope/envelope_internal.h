@@ -4,6 +4,7 @@
 #include "eqtune/envelope.h"
 
 struct eqtune_envelope_ws {
+  double first_bending_Hz; /* BENDING_SPLIT: the first bending frequency, units rigid */
   const eqtune_model *model;
   eqtune_analysis analysis;
   eqtune_solver *solver;

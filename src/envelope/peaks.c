@@ -534,8 +534,24 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
   ws->peak_count = kept;
 
   /* peak1, peak2: the two most prominent (ties: the higher, then the lower frequency), ordered
-   * by frequency. */
+   * by frequency; or, with BENDING_SPLIT, the highest below and the highest above the first
+   * bending frequency of the vehicle with its units rigid (envelope.h). */
   long first = -1, second = -1;
+  if (ws->analysis.peak_pair == EQTUNE_PEAK_PAIR_BENDING_SPLIT) {
+    for (size_t p = 0; p < kept; p++) {
+      const eqtune_peak *c = &ws->peaks[p];
+      long *side = c->frequency_Hz < ws->first_bending_Hz ? &first : &second;
+      if (*side < 0 || c->value > ws->peaks[*side].value) *side = (long)p;
+    }
+    res->has_peak1 = first >= 0;
+    res->has_peak2 = second >= 0;
+    if (first >= 0) res->peak1 = ws->peaks[first];
+    if (second >= 0) res->peak2 = ws->peaks[second];
+    res->peak_count = kept;
+    res->evaluations = ws->evaluations;
+    if (peaks_out) *peaks_out = ws->peaks;
+    return EQTUNE_OK;
+  }
   for (size_t p = 0; p < kept; p++) {
     const eqtune_peak *c = &ws->peaks[p];
 #define BETTER(a, b) ((a)->prominence > (b)->prominence || \
