@@ -24,5 +24,9 @@ run optimize-paper-layout optimize problems/paper-layout.cfg --quiet
 run optimize-infeasible optimize problems/paper-layout.cfg --quiet --set optimize.constraints.min_gap_m=30
 run whatif-paper-layout whatif problems/paper-layout.cfg --set equipment.eq1.position_m=17
 run whatif-paper-layout-optimized whatif problems/paper-layout.cfg --quiet --optimize --set equipment.eq2.mass_kg=7000
-run pareto-paper pareto problems/paper-pareto.cfg --quiet --set optimize.pareto.points=5 --set optimize.algorithm.max_evaluations=150
+run pareto-paper pareto problems/paper-pareto.cfg --quiet --set optimize.algorithm.max_evaluations=150
 "$exe" optimize problems/paper-layout.cfg --quiet --report examples/report-paper-layout > /dev/null
+run comfort-paper comfort problems/paper-comfort.cfg
+run tune-paper-comfort tune problems/paper-comfort-tune.cfg --quiet
+run tune-emu-trailer-infeasible tune problems/emu-trailer-layout.cfg --quiet
+run peaks-bending-split peaks problems/paper.cfg --set analysis.peak_pair=bending_split
