@@ -87,3 +87,11 @@ if(Python3_Interpreter_FOUND)
                    --out ${CMAKE_CURRENT_BINARY_DIR}/paper-quick $<TARGET_FILE:eqtune_cli>)
   set_tests_properties(paper_trends PROPERTIES TIMEOUT 600)
 endif()
+
+# modes --count beyond the solver's limit (issue 13 item 4)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME modes_count
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/modes_count_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(modes_count PROPERTIES TIMEOUT 300)
+endif()

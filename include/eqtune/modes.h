@@ -18,8 +18,10 @@ extern "C" {
 
 /* Undamped natural frequencies of the whole system (body, bogies, elastic equipment;
  * wheelsets fixed), ascending: the roots of the characteristic determinant of the undamped
- * Green's-function system. Writes min(count, available below max_Hz) values to
- * frequencies_Hz and their number to *found. */
+ * Green's-function system. Writes min(count, available) values to frequencies_Hz and their
+ * number to *found, where the available modes are those below max_Hz (when > 0) and below the
+ * highest frequency the solver handles for this body (κL = 300, about 42 kHz for the paper's
+ * body): asking for more than there are is not an error, *found < count tells. */
 eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_Hz,
                            double *frequencies_Hz, size_t *found, eqtune_error *err);
 

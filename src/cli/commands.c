@@ -433,6 +433,12 @@ static int cmd_modes(int argc, char **argv) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }
+  /* fewer modes exist below --max-Hz and the solver's limit than asked for: not an error (the
+   * list is complete up to there), but say so, since the document alone cannot tell */
+  if (n < (size_t)s.opt.count)
+    fprintf(stderr, "eqtune: note: found %zu modes, fewer than the %ld asked for: the next lies "
+            "above %sthe highest frequency the solver handles for this body (kappa*L = 300)\n",
+            n, s.opt.count, s.opt.max_Hz > 0 ? "--max-Hz or " : "");
   FILE *m = o.mem;
   if (s.opt.format == FORMAT_JSON) {
     fputs("{\"frequencies_Hz\": ", m);

@@ -15,8 +15,15 @@
  * Roots are bracketed with the finite-element eigenvalues (fe.c, an independent model accurate
  * to ~1e-8 at 100 elements): the k-th root lies between the midpoints to its neighbours, which
  * separates even the near-double bogie modes (7.003/7.006 Hz in Table 2). Each root is then
- * polished with Brent's zeroin to 1e-13 relative. The FE value is kept only when χ shows no
- * sign change in its bracket (an even-multiplicity root); that has not been seen in practice.
+ * polished with Brent's zeroin to 1e-13 relative. On the high modes, where the FE values
+ * are less accurate than the spacing of the modes, the root is the first sign change above the
+ * previous root (see the loop). The FE value is kept only when χ shows no sign change at all
+ * (an even-multiplicity root); that has not been seen in practice.
+ *
+ * The Green's function is evaluated only up to κL = 300 (green.c: beyond it e^{κL} nears the
+ * double range), i.e. up to a frequency set by the body alone (solver_limit_Hz). The modes
+ * above it are not computed: asked for more, eqtune_modes returns those below the limit (the
+ * header's min(count, available)), and the caller can tell by *found < count.
  */
 #include <lapacke.h>
 #include <math.h>
@@ -28,6 +35,17 @@
 #include "solver/solver_internal.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
+
+/* The solver's limit κL <= MAX_KAPPA_L (green.c, which refuses a frequency beyond it) as a
+ * frequency of the undamped body: κ = (ρω²/EI)^{1/4}, so ω = (κL/L)² √(EI/ρ). A hair below the
+ * exact value, so that a bracket ending there is still accepted by green.c's test. */
+static const double SOLVER_MAX_KAPPA_L = 300.0;
+
+static double solver_limit_Hz(const eqtune_body *b) {
+  const double rho = b->mass_kg / b->length_m;
+  const double kappa = SOLVER_MAX_KAPPA_L / b->length_m;
+  return kappa * kappa * sqrt(b->bending_stiffness_Nm2 / rho) / TWO_PI * (1.0 - 1e-9);
+}
 
 /* Element count of the FE model used to bracket the roots. */
 enum { MODES_FE_ELEMENTS = 100 };
@@ -107,6 +125,23 @@ static double zeroin(chi_ctx *c, double a, double b, double fa, double fb) {
   return b;
 }
 
+/* The first sign change of chi on [a, b], looked for on `parts` equal steps and polished with
+ * zeroin. Returns 1 and sets *root when there is one. */
+static int first_root(chi_ctx *c, double a, double b, int parts, double *root) {
+  double x0 = a, f0 = chi(c, a);
+  for (int p = 1; p <= parts && c->status == EQTUNE_OK; p++) {
+    const double x1 = p == parts ? b : a + (b - a) * p / parts, f1 = chi(c, x1);
+    if (c->status != EQTUNE_OK) break;
+    if ((f0 > 0) != (f1 > 0)) {
+      *root = zeroin(c, x0, x1, f0, f1);
+      return c->status == EQTUNE_OK;
+    }
+    x0 = x1;
+    f0 = f1;
+  }
+  return 0;
+}
+
 /* FE eigenvalues for the brackets. The FE mesh refuses attachments closer than a few mm (its
  * elements would be too short to converge, fe.h); the brackets do not need that precision, so
  * such a vehicle is bracketed with its close units moved onto their neighbour (by at most
@@ -156,19 +191,45 @@ eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_H
     return st;
   }
   chi_ctx c = {.solver = s, .err = err, .status = EQTUNE_OK};
+  const double limit = solver_limit_Hz(&model->vehicle.body);
   size_t n = 0;
   for (size_t k = 0; k < n_fe && n < count && c.status == EQTUNE_OK; k++) {
     const double fk = fe[k];
     if (!(fk > 0.0)) continue;
     if (max_Hz > 0.0 && fk > max_Hz * (1.0 + 1e-6)) break;
-    /* bracket: the midpoints to the neighbours, at most ±1e-3 relative */
+    if (fk >= limit) {
+      /* The FE value is at or beyond the solver's limit, but being an upper bound it can still
+       * belong to a root below it: take the first sign change between the previous root and
+       * the limit, if any; else the modes from here on are beyond the solver (not available). */
+      double root;
+      if (n == 0 || !first_root(&c, freq[n - 1] * (1.0 + 1e-9), limit, 64, &root)) break;
+      if (max_Hz > 0.0 && root > max_Hz) break;
+      freq[n++] = root;
+      continue;
+    }
+    /* bracket: the midpoints to the neighbours, at most ±1e-3 relative, and below the limit */
     double lo = fk * (1.0 - 1e-3), hi = fk * (1.0 + 1e-3);
     if (k > 0 && fe[k - 1] > 0.0) lo = fmax(lo, 0.5 * (fe[k - 1] + fk));
     if (k + 1 < n_fe) hi = fmin(hi, 0.5 * (fk + fe[k + 1]));
+    hi = fmin(hi, limit);
     double root = fk;
-    double flo = chi(&c, lo), fhi = chi(&c, hi);
+    int got = 0;
+    if (n > 0) {
+      /* The FE frequencies are upper bounds (Rayleigh-Ritz) whose error grows with the mode:
+       * ~1 % at mode 60 of the 100 elements, as much as the spacing of the modes there, so the
+       * k-th root can lie below the FE bracket. Look first between the previous root and the
+       * bracket: the first sign change above the previous root is the next root. */
+      const double a = freq[n - 1] * (1.0 + 1e-9);
+      if (lo > a) got = first_root(&c, a, lo, 32, &root);
+      else lo = a;
+      if (!got && !(hi > lo)) hi = fmin(lo * (1.0 + 1e-3), limit);
+    }
     if (c.status != EQTUNE_OK) break;
-    if ((flo > 0) != (fhi > 0)) {
+    double flo = got ? 0.0 : chi(&c, lo), fhi = got ? 0.0 : chi(&c, hi);
+    if (c.status != EQTUNE_OK) break;
+    if (got) {
+      /* found below the bracket */
+    } else if ((flo > 0) != (fhi > 0)) {
       root = zeroin(&c, lo, hi, flo, fhi);
     } else {
       /* no sign change over the bracket: look inside it */
