@@ -95,3 +95,11 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(modes_count PROPERTIES TIMEOUT 300)
 endif()
+
+# --output FILE against links, devices, FIFOs, long names, signals (issue 13 item 1, output.c)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME output
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(output PROPERTIES TIMEOUT 300)
+endif()

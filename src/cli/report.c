@@ -2,8 +2,9 @@
  *
  * Order of work, so that a failure leaves as little behind as possible: the envelopes of both
  * vehicles are computed first, then every document is built in memory, and only then is DIR
- * touched. Each document goes to DIR/NAME.tmpXXXXXX; only when all of them are written are they
- * renamed into place, so a failed write replaces nothing. (A failed rename, which needs a
+ * touched. Each document goes to a temporary file beside its destination (output_dest_open,
+ * which also follows a symbolic link and writes a FIFO or device in place); only when all of
+ * them are written are they renamed into place, so a failed write replaces nothing. (A failed rename, which needs a
  * concurrent change of DIR, can leave the earlier files of the report replaced and the later
  * ones not; every file is still whole.)
  *
@@ -783,7 +784,9 @@ int report_write(const char *dir, const report_input *in, char *msg, size_t msg_
   const int ndocs = want_pareto ? DOC_COUNT : DOC_PARETO;
   char *buf[DOC_COUNT] = {0};
   size_t len[DOC_COUNT] = {0};
-  char *path[DOC_COUNT] = {0}, *tmp[DOC_COUNT] = {0};
+  char *path[DOC_COUNT] = {0};
+  output_dest dest[DOC_COUNT];
+  int opened[DOC_COUNT] = {0};
   int rc = -1;
   curves c = {0};
 
@@ -818,16 +821,19 @@ int report_write(const char *dir, const report_input *in, char *msg, size_t msg_
       set_msg(msg, msg_size, "%s: out of memory", dir);
       goto done;
     }
-    if (!(tmp[d] = output_write_temporary(path[d], buf[d], len[d], msg, msg_size)))
-      goto done;
+    if (output_dest_open(&dest[d], path[d], msg, msg_size) != 0) goto done;
+    opened[d] = 1;
+    if (len[d] && fwrite(buf[d], 1, len[d], dest[d].f) != len[d]) {
+      /* the error stays in the stream: output_dest_finish reports it */
+    }
+    if (output_dest_finish(&dest[d], msg, msg_size) != 0) goto done;
   }
   for (int d = 0; d < ndocs; d++) {
-    if (rename(tmp[d], path[d]) != 0) {
-      set_msg(msg, msg_size, "%s: cannot write: %s", path[d], strerror(errno));
+    opened[d] = 0;
+    if (output_dest_commit(&dest[d], msg, msg_size) != 0) {
+      for (int e = d + 1; e < ndocs; e++) opened[e] = 1; /* the rest are still temporaries */
       goto done;
     }
-    free(tmp[d]);
-    tmp[d] = NULL;
   }
   /* No front this time: a pareto.svg of an earlier run would not belong to this report. */
   if (!want_pareto) {
@@ -839,8 +845,7 @@ int report_write(const char *dir, const report_input *in, char *msg, size_t msg_
 
 done:
   for (int d = 0; d < DOC_COUNT; d++) {
-    if (tmp[d]) unlink(tmp[d]);
-    free(tmp[d]);
+    if (opened[d]) output_dest_abandon(&dest[d]);
     free(path[d]);
     free(buf[d]);
   }

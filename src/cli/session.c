@@ -35,18 +35,35 @@ void error_msg(const char *fmt, ...) {
 
 volatile sig_atomic_t cli_stop_requested = 0;
 
+/* SIGINT, SIGTERM and SIGHUP (the terminal gone) ask the long commands to stop after the current
+ * block or evaluation; they then remove their temporary --output file and exit 1. A second such
+ * signal means "now": the temporaries are removed here (output_remove_temporaries is
+ * async-signal-safe) and the process dies of the signal, as it would have without a handler. */
 static void on_stop_signal(int sig) {
-  (void)sig;
+  if (cli_stop_requested) {
+    output_remove_temporaries();
+    signal(sig, SIG_DFL);
+    raise(sig);
+    return;
+  }
   cli_stop_requested = 1;
 }
 
 void cli_install_stop_handlers(void) {
+  static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
   struct sigaction sa;
   memset(&sa, 0, sizeof sa);
   sa.sa_handler = on_stop_signal;
   sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, NULL);
-  sigaction(SIGTERM, &sa, NULL);
+  for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) sigaddset(&sa.sa_mask, sigs[i]);
+  for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+    struct sigaction old;
+    /* a signal ignored by whoever started us (nohup: SIGHUP) stays ignored */
+    if (sigaction(sigs[i], NULL, &old) == 0 && !(old.sa_flags & SA_SIGINFO) &&
+        old.sa_handler == SIG_IGN)
+      continue;
+    sigaction(sigs[i], &sa, NULL);
+  }
 }
 
 void print_help(FILE *f, const command_info *ci) {

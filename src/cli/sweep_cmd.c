@@ -6,8 +6,9 @@
  * that bad input still exits 2 with nothing on stdout, then computes the grid block by block
  * (eqtune_sweep_eval, on --threads threads) and writes each block, in order, before computing
  * the next. Memory stays bounded by the block, and the bytes do not depend on the number of
- * threads. With --output the rows go to a temporary file beside FILE that is renamed when the
- * last row is written and removed on any failure: the file is written whole or not at all.
+ * threads. With --output the rows go to a temporary file beside FILE (output_dest_open) that is
+ * renamed when the last row is written and removed on any failure or stop signal: the file is
+ * written whole or not at all (a FIFO or device is written in place).
  *
  * compute_block and write_rows are separate so that a distributed run (MPI, issue 4 item 3,
  * "many ranks" below) computes blocks on other ranks and hands them to the same writer on
@@ -290,76 +291,34 @@ static int prepare(session *s, sweep_job *j) {
 
 /* ---- the run ----------------------------------------------------------------------------- */
 
-/* Where the rows go: stdout, or a temporary file beside `path`, renamed at the end. */
-typedef struct {
-  const char *path;         /* NULL: stdout */
-  char *tmp;
-  FILE *f;
-} destination;
+/* Where the rows go: stdout, or --output FILE through output.c's destination (a temporary file
+ * renamed over FILE at the end, or a FIFO or device written in place). */
+typedef output_dest destination;
 
 static int open_destination(destination *d, const char *path) {
-  memset(d, 0, sizeof *d);
-  if (!path || strcmp(path, "-") == 0) {
-    d->f = stdout;
-    /* a pipe or file gets big writes; a terminal keeps its line buffering */
-    if (!isatty(STDOUT_FILENO)) setvbuf(stdout, NULL, _IOFBF, 1 << 16);
-    return 0;
-  }
-  d->path = path;
-  const size_t n = strlen(path) + 16;
-  d->tmp = malloc(n);
-  if (!d->tmp) {
-    error_msg("%s: out of memory", path);
+  char msg[1024];
+  if (output_dest_open(d, path, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
     return EXIT_FAILURE_OTHER;
   }
-  snprintf(d->tmp, n, "%s.tmpXXXXXX", path);
-  const int fd = mkstemp(d->tmp);
-  if (fd < 0) {
-    error_msg("%s: cannot create: %s", path, strerror(errno));
-    free(d->tmp);
-    d->tmp = NULL;
-    return EXIT_FAILURE_OTHER;
-  }
-  d->f = fdopen(fd, "wb");
-  if (!d->f) {
-    error_msg("%s: cannot create: %s", path, strerror(errno));
-    close(fd);
-    unlink(d->tmp);
-    free(d->tmp);
-    d->tmp = NULL;
-    return EXIT_FAILURE_OTHER;
-  }
+  /* a pipe or file gets big writes; a terminal keeps its line buffering */
+  if (d->f == stdout && !isatty(STDOUT_FILENO)) setvbuf(stdout, NULL, _IOFBF, 1 << 16);
   return 0;
 }
 
 /* Finish: flush and, for a file, close and rename (ok) or close and remove (!ok). A failure
  * here is reported only when the caller had none to report already. Returns 0 or 1. */
 static int close_destination(destination *d, int ok) {
-  if (!d->path) {
-    if ((fflush(stdout) != 0 || ferror(stdout)) && ok) {
-      error_msg("cannot write to standard output: %s", strerror(errno));
-      return EXIT_FAILURE_OTHER;
-    }
-    return ok ? 0 : EXIT_FAILURE_OTHER;
+  char msg[1024];
+  if (!ok) {
+    output_dest_abandon(d);
+    return EXIT_FAILURE_OTHER;
   }
-  int saved = 0;
-  if (fflush(d->f) != 0 || ferror(d->f)) saved = errno ? errno : EIO;
-  if (fclose(d->f) != 0 && !saved) saved = errno ? errno : EIO;
-  if (ok && !saved && rename(d->tmp, d->path) != 0) saved = errno;
-  int rc = 0;
-  if (!ok || saved) {
-    unlink(d->tmp);
-    if (ok) error_msg("%s: cannot write: %s", d->path, strerror(saved));
-    rc = EXIT_FAILURE_OTHER;
-  } else {
-    /* mkstemp creates 0600; give the file the usual permissions of a new file */
-    const mode_t mask = umask(0);
-    umask(mask);
-    chmod(d->path, 0666 & ~mask);
+  if (output_dest_commit(d, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
+    return EXIT_FAILURE_OTHER;
   }
-  free(d->tmp);
-  d->tmp = NULL;
-  return rc;
+  return 0;
 }
 
 /* Compute rows [i0, i1) (the part a distributed run farms out). */
