@@ -17,6 +17,17 @@ add_compile_options(-Wall -Wextra)
 # Keep a*b+c as written: results must not depend on whether the compiler fuses them
 # (same reason as NLopt's -ffp-contract=off); the reference tests compare to 1e-6 anyway.
 add_compile_options(-ffp-contract=off)
+# C11's CMPLX: glibc's <complex.h> has it for GCC only (clang sees an undeclared function).
+include(CheckCSourceCompiles)
+check_c_source_compiles("#include <complex.h>
+#ifndef CMPLX
+#error no CMPLX
+#endif
+int main(void) { return 0; }" EQTUNE_HAVE_CMPLX)
+if(NOT EQTUNE_HAVE_CMPLX)
+  add_compile_options(-include ${PROJECT_SOURCE_DIR}/cmake/cmplx_compat.h)
+endif()
+
 if(EQTUNE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -67,8 +78,14 @@ target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSI
 # The solver's complex arithmetic runs millions of times per study; the C99 Annex G NaN/Inf
 # recovery of complex multiply/divide is not needed there (all values are finite and, with
 # kappa*L <= 300, far from overflow/underflow) and costs a library call per operation.
-set_source_files_properties(src/solver/green.c src/solver/solver.c src/modes/modes.c
-  PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
+# GCC spells this -fcx-limited-range; clang 14 has no such option (newer clangs accept it), so
+# it is used only where the compiler takes it: without it the results are the same, only slower.
+include(CheckCCompilerFlag)
+check_c_compiler_flag(-fcx-limited-range EQTUNE_HAVE_CX_LIMITED_RANGE)
+if(EQTUNE_HAVE_CX_LIMITED_RANGE)
+  set_source_files_properties(src/solver/green.c src/solver/solver.c src/modes/modes.c
+    PROPERTIES COMPILE_OPTIONS "-fcx-limited-range")
+endif()
 
 # Threads for sweeps (src/sweep/sweep.c, issue 4). Without OpenMP the library builds all the
 # same and `eqtune sweep --threads N` runs on one thread (docs/cli.md).
@@ -114,3 +131,4 @@ if(EQTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
