@@ -33,6 +33,20 @@ if(EQTUNE_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# The fuzz target (tests/fuzz, docs/testing.md): clang's libFuzzer with ASan + UBSan. Every
+# source gets the sanitizers and the fuzzer's coverage instrumentation (fuzzer-no-link); only
+# the target itself links libFuzzer's main.
+option(EQTUNE_FUZZ "Build the libFuzzer target tests/fuzz/fuzz_problem (clang only)" OFF)
+if(EQTUNE_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "EQTUNE_FUZZ=ON needs clang (libFuzzer): configure with CC=clang "
+                        "(apt-get install clang libclang-rt-14-dev)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # ---- dependencies: Debian -dev packages, found through pkg-config -------------------------
 find_package(PkgConfig)
 if(NOT PKG_CONFIG_FOUND)
@@ -132,3 +146,6 @@ if(EQTUNE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+if(EQTUNE_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
