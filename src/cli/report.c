@@ -829,11 +829,8 @@ int report_write(const char *dir, const report_input *in, char *msg, size_t msg_
     if (output_dest_finish(&dest[d], msg, msg_size) != 0) goto done;
   }
   for (int d = 0; d < ndocs; d++) {
-    opened[d] = 0;
-    if (output_dest_commit(&dest[d], msg, msg_size) != 0) {
-      for (int e = d + 1; e < ndocs; e++) opened[e] = 1; /* the rest are still temporaries */
-      goto done;
-    }
+    opened[d] = 0; /* commit ends this one either way; the later ones are abandoned at done */
+    if (output_dest_commit(&dest[d], msg, msg_size) != 0) goto done;
   }
   /* No front this time: a pareto.svg of an earlier run would not belong to this report. */
   if (!want_pareto) {
