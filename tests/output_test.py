@@ -3,7 +3,7 @@
 
   - a symbolic link: written through, the link kept, its target (in another directory) replaced,
     no temporary file left in either directory;
-  - an existing 0600 file stays 0600;
+  - an existing 0600 file stays 0600 (and, run as root, a file of another user keeps its owner);
   - a private character device node like /dev/full (mknod DIR/full c 1 7): "No space left on
     device", exit 1, and the node is still a device (skipped if mknod is not permitted);
   - a FIFO with a reader: the reader gets the document, the FIFO stays a FIFO;
@@ -103,6 +103,12 @@ def main():
     os.chmod(priv, 0o640)
     rc, out, err = peaks(priv)
     check(rc == 0 and stat.S_IMODE(os.stat(priv).st_mode) == 0o640, "0640 file stays 0640")
+    if os.geteuid() == 0:  # the owner too, where permitted (root may give files away)
+        os.chown(priv, 65534, 65534)
+        rc, out, err = peaks(priv)
+        st = os.stat(priv)
+        check(rc == 0 and (st.st_uid, st.st_gid) == (65534, 65534),
+              "owner kept: exit %d, now %d:%d" % (rc, st.st_uid, st.st_gid))
     check(listing(d) == ["private.txt"], "mode: files left behind: %s" % listing(d))
 
     # ---- a character device (a private /dev/full)
