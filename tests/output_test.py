@@ -11,7 +11,8 @@
     the output arrives on stdout;
   - a 250-character file name (the temporary must not push it past NAME_MAX);
   - SIGHUP or SIGTERM during a long `sweep --output F`: exit non-zero (or death by the signal),
-    no temporary file left; a second SIGTERM stops at once, also leaving nothing;
+    no temporary file left; a second SIGTERM kills at once (death by the signal), also leaving
+    nothing;
   - a directory the user cannot write: exit 1 or 2, a message naming the path.
 
 The real /dev/full and /dev/stdout are not used: an eqtune that renames over its destination
@@ -181,7 +182,11 @@ def main():
         d = os.path.join(base, "sig-" + name.replace(" ", "-"))
         os.mkdir(d)
         dest = os.path.join(d, "rows.csv")
-        p = subprocess.Popen([EXE, "sweep", PAPER, "--vary", "eq1.position_m=1:24:0.001",
+        # twice: blocks of rows several seconds long, so that the second signal surely comes
+        # while the first is still waiting for the block to end
+        fine = ["--set", "analysis.step_Hz=0.002"] if twice else []
+        grid = "eq1.position_m=1:24:%s" % ("0.004" if twice else "0.001")  # < 1800 s of work
+        p = subprocess.Popen([EXE, "sweep", PAPER, *fine, "--vary", grid,
                               "--format", "csv", "--quiet", "--output", dest],
                              stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                              start_new_session=True)  # no terminal: the SIGHUP is ours alone
@@ -193,7 +198,7 @@ def main():
         time.sleep(0.3)
         p.send_signal(sig)
         if twice:
-            time.sleep(0.05)
+            time.sleep(0.02)
             p.send_signal(sig)
         try:
             _, err = p.communicate(timeout=60)
@@ -202,6 +207,9 @@ def main():
             _, err = p.communicate()
             check(False, "%s: the sweep did not stop" % name)
         check(p.returncode != 0, "%s: exit %d, expected non-zero" % (name, p.returncode))
+        if twice:  # the second signal does not wait for the block: death by the signal
+            check(p.returncode == -sig, "%s: exit %d, expected death by the signal (%d)"
+                  % (name, p.returncode, -sig))
         check(listing(d) == [], "%s: files left behind: %s" % (name, listing(d)))
 
     # ---- an unwritable directory (as root: run unprivileged, root writes anywhere)
