@@ -198,7 +198,9 @@ def main():
         time.sleep(0.3)
         p.send_signal(sig)
         if twice:
-            time.sleep(0.02)
+            # not at once: two SIGTERMs pending together are delivered as one; a block is
+            # several seconds long, so the second still comes before the sweep stops
+            time.sleep(1.0)
             p.send_signal(sig)
         try:
             _, err = p.communicate(timeout=60)
