@@ -94,7 +94,9 @@ def main():
              ("tune", [layout] + long_budget),
              ("pareto", [pareto] + long_budget),
              ("whatif", [layout, "--optimize", "--set", "equipment.eq2.mass_kg=5500"] + long_budget),
-             ("sweep", [layout, "--vary", "eq1.position_m=13.5:20.5:0.001"])]
+             ("sweep", [layout, "--vary", "eq1.position_m=13.5:20.5:0.001"]),
+             # a comfort objective stops the same way (issue 11)
+             ("tune", [os.path.join(problems, "paper-comfort-tune.cfg")] + long_budget)]
     for cmd, args in cases:
         rc, out, err = interrupted_run(exe, [cmd, *args, "--format", "json", "--quiet"], 1.5)
         doc = parse(out)
