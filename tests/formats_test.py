@@ -125,6 +125,23 @@ def main():
                 doc = check_json("comfort", out)
                 check(doc is not None and [r["speed_kmh"] for r in doc["results"]] == [250, 300],
                       "comfort json: one result per speed, in order")
+        # comfort --report DIR: the documents and an SVG per index along the body and the spectrum
+        rep = os.path.join(d, "comfort-report")
+        rc, out, err = run(exe, "comfort", comfort, "--report", rep, "--set", "analysis.response_step_m=2.5")
+        want = {"comfort.json", "comfort.csv", "a_rms_m_s2.svg", "wb_rms_m_s2.svg", "wk_rms_m_s2.svg",
+                "sperling_wz.svg", "spectrum.svg"}
+        check(rc == 0 and os.path.isdir(rep) and set(os.listdir(rep)) == want,
+              "comfort --report: the documents and plots (%s)" % (sorted(os.listdir(rep)) if os.path.isdir(rep) else err))
+        if os.path.isdir(rep):
+            import xml.dom.minidom
+            for name in sorted(want):
+                if name.endswith(".svg"):
+                    try:
+                        svg = xml.dom.minidom.parse(os.path.join(rep, name))
+                        check(len(svg.getElementsByTagName("polyline")) >= 1, "comfort --report %s: a curve" % name)
+                    except Exception as e:  # noqa: BLE001 - any parse error is a failure
+                        check(False, "comfort --report %s parses (%s)" % (name, e))
+            check_json("comfort --report comfort.json", open(os.path.join(rep, "comfort.json")).read())
         # sweep: a varied target with a comma and blanks
         for fmt in ("csv", "json"):
             rc, out, err = run(exe, "sweep", cfg, "--format", fmt, "--vary", TARGET + "=800,1200",

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "cli/record.h"
+#include "cli/report.h"
 #include "cli/session.h"
 #include "eqtune/comfort.h"
 #include "eqtune/track.h"
@@ -26,8 +27,87 @@ static const command_info COMFORT_INFO = {
     "with the wheelset delays at each speed; per speed the worst seat of each index, and\n"
     "the worst over speeds. Formulas: docs/comfort.md.",
     "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
-    "                         excitation.speed_kmh)\n",
-    0, 0, 0, 0, 0, 0};
+    "                         excitation.speed_kmh)\n"
+    "  --report DIR           also write comfort.json, comfort.csv, an SVG of each index along\n"
+    "                         the body at every speed and the track spectrum (spectrum.svg)\n",
+    0, 0, 0, 0, 1, 0};
+
+static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r);
+static void write_csv(output *o, const eqtune_comfort_result *r);
+
+/* --report DIR (issue 11): the documents of the command, each index along the body with one
+ * curve per speed (up to four speeds per plot), and the spectrum as log10 S_n over log10 n
+ * within its support. Written whole or not at all (report_write_files). */
+static int write_report(const char *dir, const char *problem, const char *spectrum,
+                        const eqtune_track *track, const eqtune_comfort_result *r) {
+  enum { NDOC = 2 + NI + 1 };
+  const char *names[NDOC] = {"comfort.json", "comfort.csv", "a_rms_m_s2.svg", "wb_rms_m_s2.svg",
+                             "wk_rms_m_s2.svg", "sperling_wz.svg", "spectrum.svg"};
+  char *bufs[NDOC] = {0};
+  size_t lens[NDOC] = {0};
+  int rc = -1;
+  char msg[512], heading[512], labels[4][48];
+  const char *label_ptr[4];
+  const size_t ns = r->speed_count < 4 ? r->speed_count : 4;
+  double *y = malloc((r->point_count ? r->point_count : 1) * 4 * sizeof *y);
+  if (!y) goto done;
+  for (size_t s = 0; s < ns; s++) {
+    snprintf(labels[s], sizeof labels[s], "%g km/h", r->speeds_kmh[s]);
+    label_ptr[s] = labels[s];
+  }
+  for (int d = 0; d < NDOC; d++) {
+    output o = {0};
+    if (output_open(&o) != 0) goto done;
+    if (d == 0) write_json(&o, spectrum, r);
+    else if (d == 1) write_csv(&o, r);
+    else if (d < 2 + NI) {
+      const eqtune_comfort_index i = (eqtune_comfort_index)(d - 2);
+      for (size_t s = 0; s < ns; s++)
+        for (size_t k = 0; k < r->point_count; k++)
+          y[s * r->point_count + k] = eqtune_comfort_value(r, s, i, k);
+      snprintf(heading, sizeof heading, "%s along the body, track %s",
+               eqtune_comfort_index_name(i), spectrum);
+      const report_plot p = {heading, problem, "position along the body x (m)",
+                             i == EQTUNE_COMFORT_SPERLING ? "Sperling Wz (-)"
+                             : i == EQTUNE_COMFORT_A_RMS  ? "rms acceleration (m/s^2)"
+                                                          : "weighted rms acceleration (m/s^2)",
+                             ns, r->point_count, label_ptr, r->points_m, y};
+      if (report_plot_svg(o.mem, &p) != 0) { output_discard(&o); goto done; }
+    } else {
+      enum { NS = 200 };
+      double n_lohi[2], xs[NS], ys[NS];
+      eqtune_track_support_n_per_m(track, n_lohi);
+      const double lo = log10(n_lohi[0] > 0 ? n_lohi[0] : 1e-3);
+      const double hi = log10(isfinite(n_lohi[1]) && n_lohi[1] > n_lohi[0] ? n_lohi[1] : 10.0);
+      for (int k = 0; k < NS; k++) {
+        const double ln = lo + (hi - lo) * k / (NS - 1);
+        const double S = eqtune_track_psd(track, pow(10.0, ln));
+        xs[k] = ln;
+        ys[k] = S > 0 ? log10(S) : NAN;
+      }
+      const char *one[1] = {spectrum};
+      snprintf(heading, sizeof heading, "Track spectrum %s (vertical, one-sided)", spectrum);
+      const report_plot p = {heading, problem, "log10 spatial frequency n (cycle/m)",
+                             "log10 S_n (m^2/(cycle/m))", 1, NS, one, xs, ys};
+      if (report_plot_svg(o.mem, &p) != 0) { output_discard(&o); goto done; }
+    }
+    fflush(o.mem);
+    if (ferror(o.mem) || fclose(o.mem) != 0) { o.mem = NULL; output_discard(&o); goto done; }
+    o.mem = NULL;
+    bufs[d] = o.buf;
+    lens[d] = o.len;
+  }
+  if (report_write_files(dir, NDOC, names, bufs, lens, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
+    goto done;
+  }
+  rc = 0;
+done:
+  if (rc != 0 && !y) error_msg("out of memory");
+  for (int d = 0; d < NDOC; d++) free(bufs[d]);
+  free(y);
+  return rc;
+}
 
 /* argv without --speeds, plus "--set comfort.speeds_kmh=[...]" when it was given. Returns -1
  * to go on, else the exit status. */
@@ -276,6 +356,11 @@ int cmd_comfort(int argc, char **argv) {
     write_csv(&o, r);
   else
     write_table(&o, spectrum, L, r);
+  if (s.opt.report_dir && write_report(s.opt.report_dir, s.opt.problem, spectrum, track, r) != 0) {
+    output_discard(&o);
+    rc = EXIT_FAILURE_OTHER;
+    goto done;
+  }
   rc = finish(&s, &o);
 done:
   eqtune_comfort_ws_destroy(ws);

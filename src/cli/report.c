@@ -1916,3 +1916,106 @@ done:
   curves_free(&c);
   return rc;
 }
+
+/* ---- plots and files for other commands (report.h) ------------------------------------------ */
+
+int report_plot_svg(FILE *f, const report_plot *p) {
+  static const char *const colours[4] = {COLOUR_BEFORE, COLOUR_AFTER, "#2ca02c", "#9467bd"};
+  const size_t ns = p->series < 4 ? p->series : 4;
+  frame fr = {.left = 90, .top = 58, .width = 690, .height = 330};
+  int have = 0;
+  for (size_t i = 0; i < p->n; i++) {
+    if (!isfinite(p->x[i])) continue;
+    if (!have || p->x[i] < fr.xlo) fr.xlo = p->x[i];
+    if (!have || p->x[i] > fr.xhi) fr.xhi = p->x[i];
+    have = 1;
+  }
+  int yhave = 0;
+  for (size_t s = 0; s < ns; s++)
+    for (size_t i = 0; i < p->n; i++) {
+      const double y = p->y[s * p->n + i];
+      if (!isfinite(y)) continue;
+      if (!yhave || y < fr.ylo) fr.ylo = y;
+      if (!yhave || y > fr.yhi) fr.yhi = y;
+      yhave = 1;
+    }
+  if (!have || !(fr.xhi > fr.xlo)) { fr.xlo = have ? fr.xlo - 1 : 0; fr.xhi = fr.xlo + 2; }
+  if (!yhave || !(fr.yhi > fr.ylo)) { fr.ylo = yhave ? fr.ylo - 1 : 0; fr.yhi = fr.ylo + 2; }
+  const double span = fr.yhi - fr.ylo;
+  fr.yhi += 0.08 * span; /* room for the legend */
+  if (fr.ylo > 0 && fr.ylo < 0.5 * span) fr.ylo = 0.0;
+  nice_range(&fr.xlo, &fr.xhi, 10, 0);
+  nice_range(&fr.ylo, &fr.yhi, 6, 1);
+  double *px_ = malloc((p->n ? p->n : 1) * ns * sizeof *px_), *py_ = malloc((p->n ? p->n : 1) * ns * sizeof *py_);
+  obstacles o = {0};
+  if (!px_ || !py_) {
+    free(px_);
+    free(py_);
+    return -1;
+  }
+  svg_open(f, 800, 450, p->heading, p->subtitle);
+  draw_axes(f, &fr, p->xlabel, p->ylabel);
+  for (size_t s = 0; s < ns; s++) {
+    size_t k = 0;
+    double *xs = px_ + s * p->n, *ys = py_ + s * p->n;
+    for (size_t i = 0; i < p->n; i++) {
+      const double y = p->y[s * p->n + i];
+      if (!isfinite(y) || !isfinite(p->x[i])) continue;
+      xs[k] = px(&fr, p->x[i]);
+      ys[k] = py(&fr, y);
+      k++;
+    }
+    draw_polyline(f, k, xs, ys, colours[s], NULL);
+    if (o.nline < 4) {
+      o.lx[o.nline] = xs;
+      o.ly[o.nline] = ys;
+      o.ln[o.nline] = k;
+      o.nline++;
+    }
+  }
+  if (ns > 0) draw_legend(f, &fr, &o, ns, p->names, colours);
+  fputs("</svg>\n", f);
+  free(o.boxes);
+  free(px_);
+  free(py_);
+  return ferror(f) ? -1 : 0;
+}
+
+int report_write_files(const char *dir, size_t count, const char *const *names,
+                       char *const *bufs, const size_t *lens, char *msg, size_t msg_size) {
+  char **path = calloc(count ? count : 1, sizeof *path);
+  output_dest *dest = calloc(count ? count : 1, sizeof *dest);
+  int *opened = calloc(count ? count : 1, sizeof *opened);
+  int rc = -1;
+  if (!path || !dest || !opened) {
+    set_msg(msg, msg_size, "%s: out of memory", dir);
+    goto done;
+  }
+  if (prepare_dir(dir, msg, msg_size) != 0) goto done;
+  for (size_t d = 0; d < count; d++) {
+    if (!(path[d] = join(dir, names[d]))) {
+      set_msg(msg, msg_size, "%s: out of memory", dir);
+      goto done;
+    }
+    if (output_dest_open(&dest[d], path[d], msg, msg_size) != 0) goto done;
+    opened[d] = 1;
+    if (lens[d] && fwrite(bufs[d], 1, lens[d], dest[d].f) != lens[d]) {
+      /* the error stays in the stream: output_dest_finish reports it */
+    }
+    if (output_dest_finish(&dest[d], msg, msg_size) != 0) goto done;
+  }
+  for (size_t d = 0; d < count; d++) {
+    opened[d] = 0;
+    if (output_dest_commit(&dest[d], msg, msg_size) != 0) goto done;
+  }
+  rc = 0;
+done:
+  for (size_t d = 0; path && d < count; d++) {
+    if (opened && opened[d]) output_dest_abandon(&dest[d]);
+    free(path[d]);
+  }
+  free(path);
+  free(dest);
+  free(opened);
+  return rc;
+}

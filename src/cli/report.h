@@ -15,6 +15,7 @@
 #define EQTUNE_CLI_REPORT_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
@@ -34,5 +35,23 @@ typedef struct {
 
 /* Returns 0, or -1 with a one-sentence message in msg. */
 int report_write(const char *dir, const report_input *in, char *msg, size_t msg_size);
+
+/* One line plot of up to 4 series (y[s * n + i] over x[i]; non-finite points skipped), for the
+ * reports of other commands (eqtune comfort): an SVG document with the report's axes, legend
+ * and title style, written into the memory stream f. Returns 0 or -1 (out of memory). */
+typedef struct {
+  const char *heading, *subtitle, *xlabel, *ylabel;
+  size_t series, n;
+  const char *const *names; /* [series] */
+  const double *x;          /* [n] */
+  const double *y;          /* [series · n] */
+} report_plot;
+int report_plot_svg(FILE *f, const report_plot *p);
+
+/* Write the named documents (name[i], text buf[i] of len[i] bytes) into DIR whole or not at all:
+ * DIR is created if missing, each file goes through a temporary beside it and is renamed only
+ * when every one is written. Returns 0, or -1 with a message. */
+int report_write_files(const char *dir, size_t count, const char *const *names,
+                       char *const *bufs, const size_t *lens, char *msg, size_t msg_size);
 
 #endif
