@@ -347,3 +347,30 @@ void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objec
   record_end(&t);
   for (size_t i = 0; i < p->warning_count; i++) fprintf(o->mem, "warning: %s\n", p->warnings[i]);
 }
+
+int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks *out) {
+  const eqtune_vehicle *base = eqtune_design_base(os->design);
+  eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
+  if (!eq) {
+    memset(out, 0, sizeof *out);
+    return EXIT_FAILURE_OTHER;
+  }
+  eqtune_vehicle v;
+  eqtune_design_apply(os->design, x, &v, eq);
+  const int rc = opt_design_peaks_of(&v, &os->s.problem->analysis, os->s.problem->path, out);
+  free(eq);
+  return rc;
+}
+
+void json_write_outcome_head(json_writer *w, const char *objective, const eqtune_design *d,
+                             const eqtune_optimizer_outcome *out, int feasible) {
+  json_begin_object(w);
+  json_key_string(w, "objective", objective);
+  json_key_number(w, "value", out->best.value);
+  json_key(w, "design");
+  json_write_design(w, d, out->best.x);
+  json_write_peaks_of(w, &out->best.result);
+  json_key_bool(w, "feasible", feasible);
+  json_key_integer(w, "evaluations", (long long)out->evaluations);
+  json_key_bool(w, "interrupted", out->interrupted);
+}

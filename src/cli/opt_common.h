@@ -65,7 +65,15 @@ void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);
 /* The peaks as a table for people (peak1/peak2 labelled). */
 void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r);
 
+/* The same for design x of os->design (the vehicle it produces). */
+int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks *out);
+
 /* JSON pieces. */
+/* The interface spec's keys of an optimisation result, in its order: "objective", "value",
+ * "design", "envelope_max", "peak1", "peak2", "feasible", "evaluations", then "interrupted";
+ * the caller adds its own keys and closes the object. */
+void json_write_outcome_head(json_writer *w, const char *objective, const eqtune_design *d,
+                             const eqtune_optimizer_outcome *out, int feasible);
 void json_write_design(json_writer *w, const eqtune_design *d, const double *x);
 /* "envelope_max", "peak1", "peak2" of an evaluation (keys and values). */
 void json_write_peaks_of(json_writer *w, const eqtune_objective_result *r);

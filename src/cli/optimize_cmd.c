@@ -54,30 +54,13 @@ int cmd_optimize(int argc, char **argv) {
     eqtune_constraints_eval(&os.set.constraints, &v, start_c);
     free(eq);
   }
-  {
-    eqtune_vehicle bv;
-    const eqtune_vehicle *base = eqtune_design_base(d);
-    eqtune_equipment *beq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *beq);
-    if (!beq) { rc = EXIT_FAILURE_OTHER; goto done; }
-    eqtune_design_apply(d, out.best.x, &bv, beq);
-    rc = opt_design_peaks_of(&bv, &os.s.problem->analysis, os.s.problem->path, &bp);
-    free(beq);
-    if (rc) goto done;
-  }
+  if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     /* the JSON document is always built: it is also the report's result.json */
     json_writer w;
     json_init(&w, &js);
-    json_begin_object(&w);
-    json_key_string(&w, "objective", objective);
-    json_key_number(&w, "value", out.best.value);
-    json_key(&w, "design");
-    json_write_design(&w, d, out.best.x);
-    json_write_peaks_of(&w, &out.best.result);
-    json_key_bool(&w, "feasible", feasible);
-    json_key_integer(&w, "evaluations", (long long)out.evaluations);
-    json_key_bool(&w, "interrupted", out.interrupted);
+    json_write_outcome_head(&w, objective, d, &out, feasible);
     json_key(&w, "constraints");
     json_write_constraints(&w, out.constraint_count, out.constraints);
     json_key(&w, "violated");
