@@ -103,6 +103,10 @@ typedef struct {
   char expected[160];/* what would be accepted: "a number > 0 (kg)" */
 } eqtune_issue;
 
+/* Fill `issue` (if not NULL) with the three texts, each cut to its field; returns 0 (so that a
+ * check can `return eqtune_issue_set(...)` for "invalid"). */
+int eqtune_issue_set(eqtune_issue *issue, const char *key, const char *found, const char *expected);
+
 /* Check a vehicle against the physical rules of the interface spec. Returns 1 if valid; else 0
  * and, if `issue` is not NULL, describes the first problem found. */
 int eqtune_vehicle_check(const eqtune_vehicle *vehicle, eqtune_issue *issue);

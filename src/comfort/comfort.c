@@ -114,23 +114,8 @@ static const char *num(char *buf, size_t size, double x) {
   return buf;
 }
 
-/* src into dst[size], cut (NUL-terminated) if longer. */
-static void copy_text(char *dst, size_t size, const char *src) {
-  size_t n = strlen(src);
-  if (n >= size) n = size - 1;
-  memcpy(dst, src, n);
-  dst[n] = '\0';
-}
-
-static int issue_set(eqtune_issue *issue, const char *key, const char *found,
-                     const char *expected) {
-  if (issue) {
-    copy_text(issue->key, sizeof issue->key, key);
-    copy_text(issue->found, sizeof issue->found, found);
-    copy_text(issue->expected, sizeof issue->expected, expected);
-  }
-  return 0;
-}
+/* the problem-file terms of a finding (model.h) */
+#define issue_set eqtune_issue_set
 
 int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
                          eqtune_issue *issue) {

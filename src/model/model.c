@@ -70,6 +70,15 @@ const char *eqtune_mount_name(eqtune_mount m) {
 
 /* ---- validation ------------------------------------------------------------------------ */
 
+int eqtune_issue_set(eqtune_issue *out, const char *key, const char *found, const char *expected) {
+  if (out) {
+    snprintf(out->key, sizeof out->key, "%s", key);
+    snprintf(out->found, sizeof out->found, "%s", found);
+    snprintf(out->expected, sizeof out->expected, "%s", expected);
+  }
+  return 0;
+}
+
 static int issue(eqtune_issue *out, const char *key, double found, const char *expected) {
   if (out) {
     snprintf(out->key, sizeof out->key, "%s", key);
