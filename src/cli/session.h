@@ -69,9 +69,11 @@ __attribute__((format(printf, 1, 2)))
 #endif
 void error_msg(const char *fmt, ...);
 
-/* Ctrl-C (SIGINT) and SIGTERM set cli_stop_requested: long commands (optimize, sweep) stop
- * cleanly and report what they have. The flag is the CLI's one piece of global state: a signal
- * handler can reach nothing else. */
+/* Ctrl-C (SIGINT), SIGTERM and SIGHUP set cli_stop_requested: the long commands (optimize,
+ * tune, pareto, whatif --optimize, sweep) stop cleanly, report what they have and exit 1; a
+ * second such signal removes any temporary output file and kills at once. The flag and the
+ * table of temporary file names (output.h) are the CLI's only global state: a signal handler
+ * can reach nothing else. */
 extern volatile sig_atomic_t cli_stop_requested;
 void cli_install_stop_handlers(void);
 void print_help(FILE *f, const command_info *ci);
