@@ -698,7 +698,8 @@ eqtune_status eqtune_solver_envelope(eqtune_solver *s, double f_Hz, eqtune_quant
   segment_coefficients(s);
   double best;
   size_t best_k;
-  const double *gm2 = s->grid_out + 2 * s->grid_stride;
+  /* no pointer arithmetic on the grid buffer when there is none (it is NULL then) */
+  const double *gm2 = use_grid ? s->grid_out + 2 * s->grid_stride : NULL;
   if (use_grid && s->grid_dense) {
     /* every point is on the grid, one per index: the kernel scans it, in x order */
     size_t k;
