@@ -175,6 +175,19 @@ int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
   return 0;
 }
 
+int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_t *n_conflicts,
+                            eqtune_optimizer_outcome *out) {
+  *n_conflicts = eqtune_constraints_precheck(&os->set.constraints, os->design, conflicts, size);
+  eqtune_optimizer_settings set = os->set;
+  if (*n_conflicts > 0) {
+    /* no search can help: evaluate the start design only, and say why */
+    set.global_algorithm[0] = '\0';
+    snprintf(set.local_algorithm, sizeof set.local_algorithm, "LN_COBYLA");
+    set.max_evaluations = 1;
+  }
+  return opt_run_search(os, &set, out);
+}
+
 int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
                const double *p1, const double *p2, const double *ref) {
   if (!os->s.opt.report_dir) return 0;

@@ -44,6 +44,13 @@ void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const
 int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
                    eqtune_optimizer_outcome *out);
 
+/* The precheck of the layout constraints (eqtune_constraints_precheck, sentences into
+ * conflicts[size], their number into *n_conflicts), then the search; when the precheck finds a
+ * conflict no design can resolve, only the start design is evaluated (it is still reported,
+ * with its violations). Returns as opt_run_search. */
+int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_t *n_conflicts,
+                            eqtune_optimizer_outcome *out);
+
 /* --report DIR for a before/after pair (x_after NULL: after = before); 0 or EXIT_FAILURE_OTHER. */
 int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
                const double *p1, const double *p2, const double *ref);

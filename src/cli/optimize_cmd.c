@@ -28,16 +28,8 @@ int cmd_optimize(int argc, char **argv) {
   eqtune_constraint_value *start_c = NULL;
   opt_design_peaks bp = {0};
   char conflicts[2048] = "";
-  const size_t n_conflicts =
-      eqtune_constraints_precheck(&os.set.constraints, os.design, conflicts, sizeof conflicts);
-  eqtune_optimizer_settings set = os.set;
-  if (n_conflicts > 0) {
-    /* no search can help: evaluate the start design only, and say why */
-    set.global_algorithm[0] = '\0';
-    snprintf(set.local_algorithm, sizeof set.local_algorithm, "LN_COBYLA");
-    set.max_evaluations = 1;
-  }
-  if ((rc = opt_run_search(&os, &set, &out)) != 0) goto done;
+  size_t n_conflicts = 0;
+  if ((rc = opt_precheck_and_search(&os, conflicts, sizeof conflicts, &n_conflicts, &out)) != 0) goto done;
   const eqtune_design *d = os.design;
   const size_t nv = eqtune_design_dimension(d);
   const int feasible = out.best.feasible && n_conflicts == 0;

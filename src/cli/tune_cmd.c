@@ -90,15 +90,8 @@ int cmd_tune(int argc, char **argv) {
   if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
   /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
   char conflicts[2048] = "";
-  const size_t n_conflicts =
-      eqtune_constraints_precheck(&os.set.constraints, d, conflicts, sizeof conflicts);
-  eqtune_optimizer_settings set = os.set;
-  if (n_conflicts > 0) {
-    set.global_algorithm[0] = '\0';
-    snprintf(set.local_algorithm, sizeof set.local_algorithm, "LN_COBYLA");
-    set.max_evaluations = 1;
-  }
-  if ((rc = opt_run_search(&os, &set, &out)) != 0) goto done;
+  size_t n_conflicts = 0;
+  if ((rc = opt_precheck_and_search(&os, conflicts, sizeof conflicts, &n_conflicts, &out)) != 0) goto done;
   const int feasible = out.best.feasible && n_conflicts == 0;
   /* ranges only around a feasible optimum that the search reached */
   int have_ranges = feasible && !out.interrupted;
