@@ -50,7 +50,7 @@ eqtune_unit_test(test_scan)
 
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
 add_executable(eqtune_bench bench/bench.c)
-target_link_libraries(eqtune_bench PRIVATE eqtune)
+target_link_libraries(eqtune_bench PRIVATE ${EQTUNE_TEST_LIBRARY}) # the kernel switch is internal
 target_include_directories(eqtune_bench PRIVATE ${PROJECT_SOURCE_DIR}/src) # the kernel switch
 set_target_properties(eqtune_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 
@@ -80,7 +80,7 @@ if(Python3_Interpreter_FOUND)
 endif()
 # benchmark (not a test: run build/tests/bench/eqtune_bench_sweep)
 add_executable(eqtune_bench_sweep bench/bench_sweep.c)
-target_link_libraries(eqtune_bench_sweep PRIVATE eqtune)
+target_link_libraries(eqtune_bench_sweep PRIVATE ${EQTUNE_TEST_LIBRARY})
 target_compile_definitions(eqtune_bench_sweep PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(eqtune_bench_sweep PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 

@@ -111,7 +111,8 @@ if [ $shared = 1 ]; then
   printf '#include <eqtune/eqtune.h>\n' >"$tmp/all.c"
   cc -std=c11 -I"$inc" -aux-info "$tmp/aux.txt" -c "$tmp/all.c" -o "$tmp/all.o"
   # the function name is the identifier right before the parameter list
-  grep -F "$inc/eqtune/" "$tmp/aux.txt" | sed 's|^/\*[^*]*\*/ *||' \
+  # (static inline helpers of the headers, e.g. eqtune_comfort_value, are not library symbols)
+  grep -F "$inc/eqtune/" "$tmp/aux.txt" | grep -v ' static ' | sed 's|^/\*[^*]*\*/ *||' \
     | sed -E 's/^[^(]*[^A-Za-z0-9_]([A-Za-z_][A-Za-z0-9_]*) \(.*/\1/' | sort -u >"$tmp/declared"
   # functions and data the library defines (T, D, B, R...); the version node (A) is no symbol
   nm -D --defined-only "$so" | awk '$2 != "A" {print $3}' | sed 's/@.*//' | sort -u >"$tmp/exported"
