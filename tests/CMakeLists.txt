@@ -166,7 +166,9 @@ if(BASH_FOR_INSTALL_TEST AND NOT EQTUNE_SANITIZE)
   add_test(NAME install
            COMMAND ${BASH_FOR_INSTALL_TEST} ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh
                    ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
-  set_tests_properties(install PROPERTIES TIMEOUT 300)
+  # the embedding program is built with the compiler of this build: a clang-built libeqtune.a
+  # carries clang's OpenMP runtime (libomp), which gcc cannot link
+  set_tests_properties(install PROPERTIES TIMEOUT 300 ENVIRONMENT "CC=${CMAKE_C_COMPILER}")
 endif()
 
 # the man page against the help texts (skipped without help2man/man: apt-get install help2man man-db)

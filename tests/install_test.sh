@@ -7,6 +7,9 @@
 # gcc -aux-info, not from the version script's own parsing).
 # Usage: tests/install_test.sh SOURCE_DIR BUILD_DIR
 set -uo pipefail
+# the compiler of the build under test (ctest sets CC), for every program built here
+CC=${CC:-cc}
+export CC
 src=$(cd "$1" && pwd)
 build=$(cd "$2" && pwd)
 tmp=$(mktemp -d "${TMPDIR:-/tmp}/eqtune-install.XXXXXX")
@@ -53,12 +56,12 @@ for h in "$inc"/eqtune/*.h; do
   grep -q "#include \"eqtune/$b\"" "$inc/eqtune/eqtune.h" || fail "eqtune.h does not include eqtune/$b"
   printf '#include <eqtune/%s>\n#include <eqtune/%s>\nint main(void) { return 0; }\n' "$b" "$b" \
     >"$tmp/h.c"
-  cc -std=c11 -Wall -Wextra -pedantic -Werror -I"$inc" -c "$tmp/h.c" -o "$tmp/h.o" 2>"$tmp/h.err" \
+  "$CC" -std=c11 -Wall -Wextra -pedantic -Werror -I"$inc" -c "$tmp/h.c" -o "$tmp/h.o" 2>"$tmp/h.err" \
     || { cat "$tmp/h.err"; fail "eqtune/$b does not compile on its own"; }
 done
 ok "eqtune.h includes every header; each compiles alone (-std=c11 -pedantic)"
 printf '#include <eqtune/version.h>\n#include <stdio.h>\nint main(void) { printf("%%d.%%d.%%d %%s\\n", EQTUNE_VERSION_MAJOR, EQTUNE_VERSION_MINOR, EQTUNE_VERSION_PATCH, EQTUNE_VERSION_STRING); return 0; }\n' >"$tmp/v.c"
-if cc -I"$inc" "$tmp/v.c" -o "$tmp/v" && read -r a b < <("$tmp/v") && [ "$a" = "$b" ] \
+if "$CC" -I"$inc" "$tmp/v.c" -o "$tmp/v" && read -r a b < <("$tmp/v") && [ "$a" = "$b" ] \
    && [ "eqtune $b" = "$version" ]; then
   ok "version.h: $a = EQTUNE_VERSION_STRING = eqtune --version"
 else
