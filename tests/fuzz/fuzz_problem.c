@@ -69,7 +69,11 @@ static void evaluate(eqtune_problem *pb) {
   if (a.response_step_m < L / MAX_POINTS) a.response_step_m = L / MAX_POINTS;
   eqtune_vehicle v = pb->vehicle;
   if (v.equipment_count > MAX_UNITS) v.equipment_count = MAX_UNITS;
-  eqtune_objective_spec spec = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}};
+  /* The adaptive scan follows the wheelbase filter, whose period in frequency is 1/delay: at
+   * walking pace (0.8 km/h: delays of 2 minutes) a 1-50 Hz band holds thousands of genuine
+   * peaks, seconds of work under the sanitizers, not a bug. Keep the capped evaluation capped. */
+  if (!v.excitation.coherent && v.excitation.speed_kmh < 20.0) v.excitation.speed_kmh = 20.0;
+  eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX, .weights = {1.0, 1.0}};
   double value;
   eqtune_objective_result res;
   eqtune_error err;
