@@ -10,7 +10,7 @@ static const double TWO_PI = 6.283185307179586476925286766559;
  * (compiled with -fcx-limited-range); at 100 Hz real car bodies have κL of 10–25. */
 static const double MAX_KAPPA_L = 300.0;
 
-int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv) {
+EQTUNE_PER_FREQUENCY int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv) {
   if (n > EQTUNE_SMALL_SOLVE_MAX) {
     _Static_assert(sizeof(lapack_int) == sizeof(int), "LP64 LAPACK expected");
     lapack_int *lp = (lapack_int *)ipiv;
@@ -94,7 +94,7 @@ static double complex principal_sqrt(double complex z) {
   return CMPLX(t, y / (2.0 * t));
 }
 
-eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
+EQTUNE_PER_FREQUENCY eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
                                      eqtune_green_freq *g, eqtune_error *err) {
   if (!(omega > 0.0) || !isfinite(omega))
     return eqtune_error_set(err, EQTUNE_EINVAL, "frequency must be finite and > 0, found %g Hz",

@@ -18,6 +18,21 @@
 #include "eqtune/error.h"
 #include "model/model_internal.h"
 
+/* The per-frequency scalar code (Green's function, attachment system, its solve, the segment
+ * coefficients) is compiled twice, for the x86-64 baseline and for AVX2, and the loader picks
+ * one (GCC's target_clones, an ifunc): the three-operand VEX forms and the wider
+ * auto-vectorised loops make the envelope about 10 % faster per frequency (docs/performance.md).
+ * No FMA is enabled (and -ffp-contract=off holds), so both clones do the same IEEE operations in
+ * the same order: the same bytes on every x86-64. The attribute goes on the definitions only.
+ * Not with Clang (with 14, calls between clones in different files returned garbage here) and
+ * not under the sanitizers, whose run-time must start before any ifunc resolver runs. */
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define EQTUNE_PER_FREQUENCY __attribute__((target_clones("avx2", "default")))
+#else
+#define EQTUNE_PER_FREQUENCY
+#endif
+
 typedef struct {
   double omega_rad_s;
   double length_m;

@@ -297,7 +297,7 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
 size_t eqtune_solver_point_count(const eqtune_solver *s) { return s->point_count; }
 const double *eqtune_solver_points(const eqtune_solver *s) { return s->points_m; }
 
-eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, int undamped,
+EQTUNE_PER_FREQUENCY eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, int undamped,
                                                 eqtune_error *err) {
   const eqtune_model *m = s->model;
   const eqtune_vehicle *v = &m->vehicle;
@@ -382,7 +382,7 @@ eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, 
 }
 
 /* Solve the attachment system at ω and the attachment forces. */
-static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_error *err) {
+EQTUNE_PER_FREQUENCY static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_error *err) {
   if (s->have_solution && s->solved_omega == omega) return EQTUNE_OK;
   s->have_solution = 0;
   eqtune_status st = eqtune_solver_prepare_attachments(s, omega, 0, err);
@@ -411,7 +411,7 @@ static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_er
 
 /* The segment coefficients A1, A2, B1, B2 of the file comment, coef[4 i + 0..3], from the
  * attachment forces of the current solution. */
-static void segment_coefficients(eqtune_solver *s) {
+EQTUNE_PER_FREQUENCY static void segment_coefficients(eqtune_solver *s) {
   const eqtune_green_freq *g = &s->green;
   const size_t A = s->A;
   double complex *c = s->coef;
@@ -565,7 +565,7 @@ static inline void cmul(const double x[2], const double y[2], double out[2]) {
 /* Run the grid kernel for the current solution: z (Z/c0) per grid index into grid_out rows 0,
  * 1 (m2_only = 0), or |z|² into row 2 (and, with scan, the envelope maximum: returned in
  * *best, its grid index in *best_k). */
-static void grid_sweep(eqtune_solver *s, int m2_only, int scan, double *best, size_t *best_k) {
+EQTUNE_PER_FREQUENCY static void grid_sweep(eqtune_solver *s, int m2_only, int scan, double *best, size_t *best_k) {
   const eqtune_green_freq *g = &s->green;
   const size_t A = s->A, S = s->grid_stride, K = s->grid_K;
   grid_job j = {.K = K,
