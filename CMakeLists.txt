@@ -14,6 +14,10 @@ set(CMAKE_C_STANDARD_REQUIRED ON)
 set(CMAKE_C_EXTENSIONS OFF)
 
 option(EQTUNE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(EQTUNE_CLONES "Compile the per-frequency solver code for AVX2 as well (GCC, x86-64)" ON)
+if(NOT EQTUNE_CLONES)
+  add_compile_definitions(EQTUNE_NO_CLONES)
+endif()
 option(EQTUNE_BUILD_TESTS "Build the test programs" ON)
 
 add_compile_options(-Wall -Wextra)

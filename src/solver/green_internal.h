@@ -25,9 +25,11 @@
  * No FMA is enabled (and -ffp-contract=off holds), so both clones do the same IEEE operations in
  * the same order: the same bytes on every x86-64. The attribute goes on the definitions only.
  * Not with Clang (with 14, calls between clones in different files returned garbage here) and
- * not under the sanitizers, whose run-time must start before any ifunc resolver runs. */
+ * not under the sanitizers, whose run-time must start before any ifunc resolver runs.
+ * -DEQTUNE_CLONES=OFF (CMake) builds the baseline only: CI compares its output with the default
+ * build's, byte for byte. */
 #if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(__SANITIZE_ADDRESS__)
+    !defined(__SANITIZE_ADDRESS__) && !defined(EQTUNE_NO_CLONES)
 #define EQTUNE_PER_FREQUENCY __attribute__((target_clones("avx2", "default")))
 #else
 #define EQTUNE_PER_FREQUENCY
