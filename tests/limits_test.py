@@ -46,6 +46,15 @@ def main():
          "optimize.algorithm.max_evaluations"),
         ("a sweep of 1e8 points", ["sweep", paper, "--vary", "eq1.position_m=13:20:0.0007",
                                    "--vary", "*.frequency_Hz=5:12:0.0007"], "--vary"),
+        # the adaptive scan resolves the wheelbase filter, whose peaks come every 1/delay Hz:
+        # at 0.0005 km/h more than its 4e6 samples (was: exit 1 after the model was built)
+        ("an adaptive scan beyond its sample cap", ["peaks", paper, "--set", "excitation.coherent=false",
+                                                    "--set", "excitation.speed_kmh=0.0005"], "analysis.scan"),
+        # ... and at 0.05 km/h an objective of seconds: 3000 of them are refused up front (was:
+        # estimated from the grid, 50 ms each)
+        ("a search over a slow train's many peaks", ["optimize", layout, "--set", "excitation.coherent=false",
+                                                     "--set", "excitation.speed_kmh=0.05"],
+         "optimize.algorithm.max_evaluations"),
     ]
     for what, args, key in cases:
         rc, out, err, dt = run(exe, *args)

@@ -229,6 +229,8 @@ static const bad_case BAD[] = {
     {"negative-secondary-damping.cfg", EQTUNE_EINVAL, 13, "bogies.secondary.damping_Ns_m", ">= 0",
      NULL},
     {"bogie-off-body.cfg", EQTUNE_EINVAL, 9, "bogies.positions_m", "position on the body", NULL},
+    {"wheelbase-longer-than-body.cfg", EQTUNE_EINVAL, 11, "bogies.wheelset_half_spacing_m",
+     "at most half the body length, 12.5 (m)", NULL},
     {"equipment-off-body.cfg", EQTUNE_EINVAL, 18, "equipment.eq1.position_m",
      "position on the body", NULL},
     {"elastic-without-frequency.cfg", EQTUNE_EINVAL, 20, "equipment.eq1.frequency_Hz",

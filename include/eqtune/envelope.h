@@ -139,6 +139,16 @@ eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double 
 eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *result,
                                     const eqtune_peak **peaks, eqtune_error *err);
 
+/* The adaptive scan refuses (EINVAL) to start with more initial samples than this. */
+#define EQTUNE_SCAN_MAX_SAMPLES 4000000
+
+/* An upper estimate of the envelope evaluations E(f) one eqtune_objective_eval makes on ws,
+ * for work limits before a long run: the grid's frequencies (scan = grid), or five times the
+ * adaptive scan's initial samples (their spacing follows the damping and the wheelbase
+ * filter's period, so a slow train with a long wheelbase needs far more than the grid);
+ * INFINITY when the adaptive scan would refuse (more than EQTUNE_SCAN_MAX_SAMPLES). */
+double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws);
+
 #ifdef __cplusplus
 }
 #endif

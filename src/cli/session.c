@@ -438,7 +438,10 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
 static double evaluation_seconds(const session *s) {
   const eqtune_problem *p = s->problem;
   const double L = p->vehicle.body.length_m;
-  const double freqs = (p->analysis.band_Hz[1] - p->analysis.band_Hz[0]) / p->analysis.step_Hz + 2.0;
+  /* the grid, or what the adaptive scan will sample if that is more (slow trains, long
+   * wheelbases: the wheelbase filter's peaks come every 1/delay Hz) */
+  const double freqs = fmax((p->analysis.band_Hz[1] - p->analysis.band_Hz[0]) / p->analysis.step_Hz + 2.0,
+                            s->ws ? eqtune_objective_eval_cost(s->ws) : 0.0);
   const double points = L / p->analysis.response_step_m + 2.0;
   const double A = 2.0 + (double)p->vehicle.equipment_count;
   return freqs * (1.0e-6 + 25e-9 * points + 3e-9 * A * A * A);
@@ -447,6 +450,13 @@ static double evaluation_seconds(const session *s) {
 int check_work(const session *s, double evaluations, const char *keys) {
   const double per = evaluation_seconds(s), total = per * evaluations;
   if (total <= s->opt.max_work_s) return 0;
+  if (!isfinite(per)) {
+    error_msg("%s: analysis.scan: found an adaptive scan of more than %d samples for this "
+              "damping and speed, expected at most %d; use analysis.scan = \"grid\", a narrower "
+              "analysis.band_Hz or a higher excitation.speed_kmh",
+              s->problem->path, EQTUNE_SCAN_MAX_SAMPLES, EQTUNE_SCAN_MAX_SAMPLES);
+    return EXIT_USAGE;
+  }
   char est[40], lim[40];
   eqtune_format_real(est, sizeof est, total < 1e6 ? round(total) : total);
   eqtune_format_real(lim, sizeof lim, s->opt.max_work_s);
@@ -539,12 +549,17 @@ size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_resul
              "envelope_max %.6g lies at the band edge %g Hz: it belongs to a resonance outside "
              "the band (an objective set by it hardly depends on the layout)",
              r->envelope_max, f);
-  for (size_t p = 0; p < r->peak_count && n < max; p++) {
+  size_t unlisted = 0; /* such peaks beyond the last slot */
+  for (size_t p = 0; p < r->peak_count; p++) {
     const char *label = peak_label(r, &peaks[p]);
     if (label[0]) continue;
     const int over1 = r->has_peak1 && peaks[p].value > r->peak1.value;
     const int over2 = r->has_peak2 && peaks[p].value > r->peak2.value;
     if (!over1 && !over2) continue;
+    if (n >= max) {
+      unlisted++;
+      continue;
+    }
     if (an->peak_pair == EQTUNE_PEAK_PAIR_BENDING_SPLIT)
       snprintf(warnings[n++], WARNING_SIZE,
                "the peak at %.4f Hz (%.6g) is higher than %s but not counted as peak1/peak2 "
@@ -559,6 +574,11 @@ size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_resul
                peaks[p].frequency_Hz, peaks[p].value,
                over1 && over2 ? "peak1 and peak2" : over1 ? "peak1" : "peak2", peaks[p].prominence);
   }
+  /* thousands of them (a slow train's wheelbase filter): the last line counts the rest */
+  if (unlisted > 0 && max > 0)
+    snprintf(warnings[max - 1], WARNING_SIZE,
+             "%zu more peaks are higher than peak1 or peak2 but not counted as peak1/peak2 "
+             "(every peak is listed by `eqtune peaks`)", unlisted + 1);
   return n;
 }
 

@@ -41,7 +41,7 @@ static const double SCAN_KINK_FRACTION = 1.0 / 64.0;
 static const double SCAN_PROBE_FRACTION = 1.0 / 256.0;
 /* More samples than this is a problem file that should use the grid (a walking-pace speed
  * with a fine band): refuse rather than allocate without bound. */
-static const double SCAN_MAX_SAMPLES = 4e6;
+static const double SCAN_MAX_SAMPLES = EQTUNE_SCAN_MAX_SAMPLES;
 
 typedef struct eqtune_scan_sample sample;
 
@@ -136,7 +136,11 @@ static eqtune_status ensure_scratch(eqtune_envelope_ws *ws, size_t n, eqtune_err
   if (peaks) ws->peaks = peaks;
   size_t *index = realloc(ws->peak_index, (n / 2 + 1) * sizeof *index);
   if (index) ws->peak_index = index;
-  if (!work || !valley || !peaks || !index)
+  size_t *iwork = realloc(ws->iwork, (9 * n + 16) * sizeof *iwork);
+  if (iwork) ws->iwork = iwork;
+  double *dwork = realloc(ws->dwork, n * sizeof *dwork);
+  if (dwork) ws->dwork = dwork;
+  if (!work || !valley || !peaks || !index || !iwork || !dwork)
     return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   ws->scratch_count = n;
   return EQTUNE_OK;
@@ -174,27 +178,118 @@ static double valley_lower_bound(const double *f, const double *h, size_t n, siz
   return h[j] - fmax((h[j - 1] - h[j]) * wr / wl, (h[j + 1] - h[j]) * wl / wr);
 }
 
-/* The lowest point on one side of a peak, samples j in [from, to] (the walk from the peak up
- * to the first sample above it, or the band edge). Grid: the lowest sample, refined (the
- * original rule; on a 0.01 Hz grid the sample nearest the true minimum is nearly always the
- * lowest). Adaptive: samples are up to ~0.5 Hz apart, so a basin whose lowest sample is
- * higher may still hold the lowest point: every sampled local minimum whose lower bound is
- * below the best refined minimum so far is refined too (branch and bound). */
-static eqtune_status side_low(eqtune_envelope_ws *ws, const samples *S, const double *h,
-                              size_t from, size_t to, size_t lowest, int adaptive,
-                              double *valley, double *out, eqtune_error *err) {
-  eqtune_status st = valley_value(ws, S, lowest, adaptive, valley, out, err);
-  if (st != EQTUNE_OK || !adaptive) return st;
-  const size_t n = S->n;
-  for (size_t j = from; j <= to; j++) {
-    if (j == lowest) continue;
-    const int local_min = (j == 0 || h[j] <= h[j - 1]) && (j + 1 >= n || h[j] <= h[j + 1]);
-    if (!local_min || valley_lower_bound(S->f, h, n, j) >= *out) continue;
-    double v;
-    if ((st = valley_value(ws, S, j, 1, valley, &v, err)) != EQTUNE_OK) return st;
-    if (v < *out) *out = v;
+/* ---- prominence -------------------------------------------------------------------------
+ * Each peak's prominence is its height above the higher of the lowest points on its two sides,
+ * a side reaching from the peak to the first sample above it (or the band edge). Walking out
+ * from every peak costs peaks × samples, hours when a slow train's wheelbase filter puts tens
+ * of thousands of nearly equal peaks in the band; here one pass each way with a stack finds
+ * every peak's side and its lowest sample (O(samples)), and the adaptive scan's branch and
+ * bound over the side's local minima runs on a segment tree (O(log) a query and a refinement).
+ * The prominences are those of the walk: the same sides, the same lowest samples (ties: the
+ * sample nearest the peak), the same minimum over the same refined valleys. */
+
+enum { NO_INDEX = (size_t)-1 };
+
+/* Of two candidate samples (NO_INDEX: none) the lower; equal heights: the one nearer the peak
+ * (peak_on_left: the smaller index, else the larger). */
+static size_t lower_of(const double *h, size_t a, size_t b, int peak_on_left) {
+  if (a == NO_INDEX) return b;
+  if (b == NO_INDEX) return a;
+  if (h[a] != h[b]) return h[b] < h[a] ? b : a;
+  return peak_on_left ? (a < b ? a : b) : (a > b ? a : b);
+}
+
+/* One direction of the stack pass: for each peak p, end[p] = the last sample of its side (the
+ * one next to the first sample above the peak, or the band edge) and low[p] = the lowest
+ * sample of the side (NO_INDEX when the side is empty). dir = +1 walks the samples upward (the
+ * left sides), −1 downward (the right sides). The stack holds samples of strictly falling
+ * height; beside each, the lowest sample between it and the one below it on the stack. */
+static void side_pass(const double *h, size_t n, const size_t *peak_index, size_t peak_count,
+                      int dir, size_t *stack, size_t *stack_low, size_t *end, size_t *low) {
+  size_t top = 0, p = dir > 0 ? 0 : peak_count;
+  for (size_t step = 0; step < n; step++) {
+    const size_t i = dir > 0 ? step : n - 1 - step;
+    size_t between = NO_INDEX; /* lowest sample strictly between the new stack top and i */
+    while (top > 0 && h[stack[top - 1]] <= h[i]) {
+      top--;
+      between = lower_of(h, between, lower_of(h, stack_low[top], stack[top], dir < 0), dir < 0);
+    }
+    const int is_peak = dir > 0 ? (p < peak_count && peak_index[p] == i)
+                                : (p > 0 && peak_index[p - 1] == i);
+    if (is_peak) {
+      const size_t q = dir > 0 ? p++ : --p;
+      end[q] = top > 0 ? (dir > 0 ? stack[top - 1] + 1 : stack[top - 1] - 1) : (dir > 0 ? 0 : n - 1);
+      low[q] = between;
+    }
+    stack[top] = i;
+    stack_low[top] = between;
+    top++;
   }
-  return EQTUNE_OK;
+}
+
+/* Segment tree over the local minima: each node the leaf of least key (a refined valley, or
+ * the lower bound of one not yet refined), ties to the left leaf. */
+typedef struct {
+  size_t size;       /* leaves, a power of two */
+  size_t *node;      /* [2 size]: node 1 the root, leaves from size */
+  double *key;       /* [leaf count] */
+} min_tree;
+
+static size_t tree_pick(const min_tree *t, size_t a, size_t b) {
+  if (a == NO_INDEX) return b;
+  if (b == NO_INDEX) return a;
+  return t->key[b] < t->key[a] ? b : a;
+}
+
+static void tree_update(min_tree *t, size_t leaf) {
+  for (size_t v = (t->size + leaf) / 2; v >= 1; v /= 2) t->node[v] = tree_pick(t, t->node[2 * v], t->node[2 * v + 1]);
+}
+
+/* the leaf of least key among leaves [lo, hi] */
+static size_t tree_query(const min_tree *t, size_t lo, size_t hi) {
+  size_t a = NO_INDEX, b = NO_INDEX;
+  for (size_t l = lo + t->size, r = hi + t->size + 1; l < r; l /= 2, r /= 2) {
+    if (l & 1) a = tree_pick(t, a, t->node[l++]);
+    if (r & 1) b = tree_pick(t, t->node[--r], b);
+  }
+  return tree_pick(t, a, b);
+}
+
+/* first entry of the sorted lm[0..m) that is >= x */
+static size_t lower_bound_index(const size_t *lm, size_t m, size_t x) {
+  size_t lo = 0, hi = m;
+  while (lo < hi) {
+    const size_t mid = lo + (hi - lo) / 2;
+    if (lm[mid] < x) lo = mid + 1; else hi = mid;
+  }
+  return lo;
+}
+
+/* The lowest point of a side, samples [from, to] with lowest sample `lowest`. Grid: that
+ * sample, refined (the original rule; on a 0.01 Hz grid the sample nearest the true minimum
+ * is nearly always the lowest). Adaptive: samples are up to ~0.5 Hz apart, so a basin whose
+ * lowest sample is higher may still hold the lowest point: the least refined valley over every
+ * sampled local minimum of the side, by branch and bound (refine the local minimum of least
+ * key until the least key is a refined value: every other key is a refined value or a lower
+ * bound above it). */
+static eqtune_status side_low(eqtune_envelope_ws *ws, const samples *S, min_tree *t,
+                              const size_t *lm, size_t m, size_t from, size_t to, size_t lowest,
+                              int adaptive, double *out, eqtune_error *err) {
+  if (!adaptive) return valley_value(ws, S, lowest, 0, ws->valley, out, err);
+  const size_t lo = lower_bound_index(lm, m, from), hi = lower_bound_index(lm, m, to + 1);
+  if (lo >= hi) return valley_value(ws, S, lowest, 1, ws->valley, out, err); /* not reached */
+  for (;;) {
+    const size_t k = tree_query(t, lo, hi - 1), j = lm[k];
+    if (!isnan(ws->valley[j])) {
+      *out = ws->valley[j];
+      return EQTUNE_OK;
+    }
+    double v;
+    eqtune_status st = valley_value(ws, S, j, 1, ws->valley, &v, err);
+    if (st != EQTUNE_OK) return st;
+    t->key[k] = v;
+    tree_update(t, k);
+  }
 }
 
 /* Topographic prominence of each peak within the band: its height above the higher of the two
@@ -202,31 +297,48 @@ static eqtune_status side_low(eqtune_envelope_ws *ws, const samples *S, const do
  * "Rises above" compares with the refined heights of the other peaks. */
 static eqtune_status prominences(eqtune_envelope_ws *ws, const samples *S, int adaptive,
                                  eqtune_error *err) {
-  const size_t n = S->n;
+  const size_t n = S->n, P = ws->peak_count;
   double *h = ws->work;
   for (size_t i = 0; i < n; i++) h[i] = S->E[i];
-  for (size_t p = 0; p < ws->peak_count; p++) h[ws->peak_index[p]] = ws->peaks[p].value;
-  double *valley = ws->valley;
-  for (size_t i = 0; i < n; i++) valley[i] = NAN;
-  for (size_t p = 0; p < ws->peak_count; p++) {
+  for (size_t p = 0; p < P; p++) h[ws->peak_index[p]] = ws->peaks[p].value;
+  for (size_t i = 0; i < n; i++) ws->valley[i] = NAN;
+  /* index scratch (9n + 16): two stacks [n], the sides' ends and lowest samples
+   * [4 (n/2 + 1)], then the tree [<= 4n] */
+  size_t *stack = ws->iwork, *stack_low = stack + n;
+  size_t *left_end = stack_low + n, *left_low = left_end + (n / 2 + 1);
+  size_t *right_end = left_low + (n / 2 + 1), *right_low = right_end + (n / 2 + 1);
+  side_pass(h, n, ws->peak_index, P, +1, stack, stack_low, left_end, left_low);
+  side_pass(h, n, ws->peak_index, P, -1, stack, stack_low, right_end, right_low);
+  /* the sampled local minima (as the walk's rule: no higher neighbour), their keys, the tree;
+   * the stacks are free again and hold them */
+  size_t *lm = stack, m = 0;
+  double *key = ws->dwork;
+  min_tree t = {1, NULL, key};
+  if (adaptive) {
+    for (size_t j = 0; j < n; j++) {
+      const int local_min = (j == 0 || h[j] <= h[j - 1]) && (j + 1 >= n || h[j] <= h[j + 1]);
+      if (local_min) {
+        lm[m] = j;
+        key[m] = n >= 2 ? valley_lower_bound(S->f, h, n, j) : h[j];
+        m++;
+      }
+    }
+    while (t.size < m) t.size *= 2;
+    t.node = right_low + (n / 2 + 1); /* [2 size], size < 2m <= 2n */
+    for (size_t i = 0; i < t.size; i++) t.node[t.size + i] = i < m ? i : NO_INDEX;
+    for (size_t v = t.size; v-- > 1;) t.node[v] = tree_pick(&t, t.node[2 * v], t.node[2 * v + 1]);
+  }
+  for (size_t p = 0; p < P; p++) {
     const size_t ip = ws->peak_index[p];
     const double top = ws->peaks[p].value;
-    size_t jl = ip, jr = ip, left_end = 0, right_end = n - 1;
-    for (size_t j = ip; j-- > 0;) {
-      if (h[j] > top) { left_end = j + 1; break; }
-      if (h[j] < h[jl]) jl = j;
-    }
-    for (size_t j = ip + 1; j < n; j++) {
-      if (h[j] > top) { right_end = j - 1; break; }
-      if (h[j] < h[jr]) jr = j;
-    }
     double low_left = top, low_right = top;
     eqtune_status st;
-    if (jl != ip &&
-        (st = side_low(ws, S, h, left_end, ip - 1, jl, adaptive, valley, &low_left, err)) != EQTUNE_OK)
+    const size_t jl = left_low[p], jr = right_low[p];
+    if (jl != NO_INDEX && h[jl] < top &&
+        (st = side_low(ws, S, &t, lm, m, left_end[p], ip - 1, jl, adaptive, &low_left, err)) != EQTUNE_OK)
       return st;
-    if (jr != ip &&
-        (st = side_low(ws, S, h, ip + 1, right_end, jr, adaptive, valley, &low_right, err)) != EQTUNE_OK)
+    if (jr != NO_INDEX && h[jr] < top &&
+        (st = side_low(ws, S, &t, lm, m, ip + 1, right_end[p], jr, adaptive, &low_right, err)) != EQTUNE_OK)
       return st;
     ws->peaks[p].prominence = top - fmax(low_left, low_right);
   }
@@ -366,6 +478,24 @@ static int slope_dip(const sample *S, size_t n, size_t i) {
   return monotone && fabs(s1) < fabs(s0) && fabs(s1) < fabs(s2);
 }
 
+/* The number of initial samples of the adaptive scan (the spacing rule plus the band edge and
+ * the two edge probes), counted up to just above SCAN_MAX_SAMPLES. */
+static double initial_sample_count(const scan_rule *rule, double f_lo, double f_hi) {
+  double n = 3.0;
+  for (double f = f_lo; f < f_hi && n <= SCAN_MAX_SAMPLES; f += spacing(rule, f)) n += 1.0;
+  return n;
+}
+
+double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws) {
+  if (ws->analysis.scan == EQTUNE_SCAN_GRID) return (double)ws->grid_count;
+  const scan_rule rule = make_rule(ws);
+  /* Refinement: about 30 evaluations per peak and valley (Brent to 1e-4 Hz), and where the
+   * peaks are densest (the wheelbase filter's period 1/τ) the rule puts 8 samples per period:
+   * about 4 more evaluations per initial sample there, far fewer elsewhere. */
+  const double n = initial_sample_count(&rule, ws->analysis.band_Hz[0], ws->analysis.band_Hz[1]);
+  return n > SCAN_MAX_SAMPLES ? INFINITY : 5.0 * n;
+}
+
 /* Samples of E over the band such that every local maximum is a local maximum of the samples
  * (docs/model.md §3.1): the spacing rule, two probes next to the band edges, then bisection of
  * the intervals where the samples suggest a hidden extremum. Leaves them sorted in ws->scan,
@@ -374,8 +504,7 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
   const scan_rule rule = make_rule(ws);
   const double f_lo = ws->analysis.band_Hz[0], f_hi = ws->analysis.band_Hz[1];
   /* size the initial samples first: refuse the absurd before allocating */
-  double n_est = 3.0;
-  for (double f = f_lo; f < f_hi && n_est <= SCAN_MAX_SAMPLES; f += spacing(&rule, f)) n_est += 1.0;
+  const double n_est = initial_sample_count(&rule, f_lo, f_hi);
   if (n_est > SCAN_MAX_SAMPLES)
     return eqtune_error_set(err, EQTUNE_EINVAL,
                             "adaptive scan: more than %.0f samples for this damping and speed "

@@ -1,5 +1,6 @@
 /* The vehicle model: defaults, physical validation, and the immutable model object. */
 #include "model/model_internal.h"
+#include "util/format.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -133,6 +134,16 @@ int eqtune_vehicle_check(const eqtune_vehicle *v, eqtune_issue *out) {
   if (!check_positive(out, "bogies.wheelset_half_spacing_m", v->bogies.wheelset_half_spacing_m,
                       1, "m"))
     return 0;
+  /* a bogie's wheelbase cannot exceed the body: beyond that the input is a typo, and the
+   * wheelbase filter's delays (and with them the peaks of the response) would grow without
+   * bound */
+  if (!(v->bogies.wheelset_half_spacing_m <= 0.5 * L)) {
+    char expected[160];
+    char half[40];
+    eqtune_format_real(half, sizeof half, 0.5 * L);
+    snprintf(expected, sizeof expected, "at most half the body length, %s (m)", half);
+    return issue(out, "bogies.wheelset_half_spacing_m", v->bogies.wheelset_half_spacing_m, expected);
+  }
   if (!check_positive(out, "bogies.primary.stiffness_N_m", v->bogies.primary.stiffness_N_m, 1,
                       "N/m"))
     return 0;

@@ -16,6 +16,7 @@
  * study: at most 50 frequencies, 20 response points and 8 units. The loaded values are
  * otherwise used as read, so the solver still sees whatever the validation let through. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stddef.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -73,6 +74,12 @@ static void evaluate(eqtune_problem *pb) {
    * walking pace (0.8 km/h: delays of 2 minutes) a 1-50 Hz band holds thousands of genuine
    * peaks, seconds of work under the sanitizers, not a bug. Keep the capped evaluation capped. */
   if (!v.excitation.coherent && v.excitation.speed_kmh < 20.0) v.excitation.speed_kmh = 20.0;
+  /* likewise a long body (or wheelbase): at most 50 periods of the filter in the band */
+  if (!v.excitation.coherent) {
+    const double span_m = v.body.length_m + 2.0 * v.bogies.wheelset_half_spacing_m;
+    const double min_kmh = 3.6 * span_m * band / 50.0;
+    if (isfinite(min_kmh) && v.excitation.speed_kmh < min_kmh) v.excitation.speed_kmh = min_kmh;
+  }
   eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX, .weights = {1.0, 1.0}};
   double value;
   eqtune_objective_result res;
