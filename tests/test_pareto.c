@@ -256,6 +256,24 @@ static void front_vs_grid(const char *file, const size_t *levels, const double *
     same = memcmp(fr[0].points[i].f, fr[1].points[i].f, sizeof fr[0].points[i].f) == 0 &&
            memcmp(fr[0].points[i].x, fr[1].points[i].x, n * sizeof(double)) == 0;
   TEST_COND("same seed: the same front, bit for bit, for 1 and 2 threads", same);
+  /* the dominated cloud: every feasible evaluation once, the front among it, nothing on it
+   * that dominates a front point; the same for 1 and 2 threads */
+  {
+    int cloud_ok = fr[0].cloud_count == fr[0].feasible_evaluations && fr[0].cloud_count >= fr[0].count &&
+                   fr[1].cloud_count == fr[0].cloud_count &&
+                   memcmp(fr[0].cloud_f, fr[1].cloud_f, 2 * fr[0].cloud_count * sizeof(double)) == 0;
+    size_t on_front = 0;
+    for (size_t c = 0; cloud_ok && c < fr[0].cloud_count; c++) {
+      const double *cf = &fr[0].cloud_f[2 * c];
+      for (size_t i = 0; i < fr[0].count; i++) {
+        cloud_ok &= !eqtune_pareto_dominates(2, cf, fr[0].points[i].f);
+        on_front += cf[0] == fr[0].points[i].f[0] && cf[1] == fr[0].points[i].f[1];
+      }
+    }
+    TEST_COND("cloud: every feasible evaluation, none dominating the front, the front within it, "
+              "independent of threads", cloud_ok && on_front >= fr[0].count);
+    printf("    cloud: %zu feasible evaluations, %zu of them on the front\n", fr[0].cloud_count, on_front);
+  }
   free(ff);
   free(g.f);
   eqtune_pareto_front_free(&fr[0]);

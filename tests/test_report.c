@@ -143,6 +143,8 @@ int main(void) {
   cs.keep_out_count = 1;
   cs.keep_out_m = keep_out;
   const double p1[3] = {1.5, 1.2, 1.0}, p2[3] = {0.8, 1.1, 1.4}, ref[2] = {2.0, 2.0};
+  /* the front's three and one dominated design: the cloud */
+  const double cloud[8] = {1.5, 0.8, 1.2, 1.1, 1.0, 1.4, 1.6, 1.5};
   const char *json = "{\"command\": \"optimize\", \"best\": {\"eq1.position_m\": 17}}\n";
   report_input in = {
       .title = "eqtune optimize problems/paper.cfg",
@@ -154,6 +156,8 @@ int main(void) {
       .pareto_peak1 = p1,
       .pareto_peak2 = p2,
       .reference_point = ref,
+      .cloud_count = 4,
+      .cloud_f = cloud,
       .json = json,
   };
 
@@ -211,8 +215,11 @@ int main(void) {
 
   text = slurp(dir, "pareto.svg");
   TEST_COND("pareto.svg is well-formed", svg_ok(text));
-  TEST_COND("pareto.svg has the three points and the reference",
-            text && count_of(text, "<circle") == 3 && strstr(text, "reference point (2, 2)"));
+  TEST_COND("pareto.svg has the three points, the cloud's four and the reference",
+            text && count_of(text, "<circle") == 3 + 4 && count_of(text, "r=\"1.6\"") == 4 &&
+                strstr(text, "reference point (2, 2)"));
+  TEST_COND("pareto.svg says what the grey cloud is",
+            text && strstr(text, "grey: 4 feasible designs evaluated"));
   TEST_COND("pareto.svg joins the front with a step line", text && strstr(text, "<path"));
   free(text);
 

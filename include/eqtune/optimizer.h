@@ -291,6 +291,10 @@ typedef struct {
   double hypervolume;          /* of points against reference */
   size_t evaluations;          /* <= search.max_evaluations */
   size_t feasible_evaluations;
+  /* both objectives of every feasible design evaluated (the front's among them), in the order
+   * evaluated: the dominated cloud behind the front in a report; finite values only */
+  size_t cloud_count;
+  double *cloud_f;             /* [2 × cloud_count] */
   int interrupted;
   char stages[256];            /* what ran */
 } eqtune_pareto_front;

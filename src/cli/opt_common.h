@@ -51,9 +51,10 @@ int opt_run_search(opt_session *os, const eqtune_optimizer_settings *set,
 int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_t *n_conflicts,
                             eqtune_optimizer_outcome *out);
 
-/* --report DIR for a before/after pair (x_after NULL: after = before); 0 or EXIT_FAILURE_OTHER. */
-int opt_report(opt_session *os, const double *x_after, const char *json, size_t pareto_count,
-               const double *p1, const double *p2, const double *ref);
+/* --report DIR for a before/after pair (x_after NULL: after = before), with pareto.svg when
+ * `front` is given (its objectives named by names[2]); 0 or EXIT_FAILURE_OTHER. */
+int opt_report(opt_session *os, const double *x_after, const char *json,
+               const eqtune_pareto_front *front, const char *const *names);
 
 /* Every kept peak of design x (a new array, free it) and its warnings (envelope_warnings):
  * optimize, tune and whatif list them for the reported design. Returns 0 or EXIT_FAILURE_OTHER

@@ -131,7 +131,7 @@ int cmd_optimize(int argc, char **argv) {
     }
     fprintf(m, "algorithm: %s\n", n_conflicts ? "not run (the conflicts above)" : out.stages);
   }
-  if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
+  if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
   if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {

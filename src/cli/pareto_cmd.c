@@ -141,13 +141,7 @@ int cmd_pareto(int argc, char **argv) {
     }
   }
   {
-    const size_t nf = front.count;
-    double *p1 = malloc((nf ? nf : 1) * sizeof *p1), *p2 = malloc((nf ? nf : 1) * sizeof *p2);
-    if (!p1 || !p2) { free(p1); free(p2); rc = EXIT_FAILURE_OTHER; goto done; }
-    for (size_t i = 0; i < nf; i++) { p1[i] = front.points[i].f[0]; p2[i] = front.points[i].f[1]; }
-    rc = opt_report(&os, nf ? front.points[0].x : NULL, js.buf, nf, p1, p2, front.reference);
-    free(p1);
-    free(p2);
+    rc = opt_report(&os, front.count ? front.points[0].x : NULL, js.buf, &front, names);
     if (rc != 0) goto done;
   }
   rc = finish(&os.s, &o);

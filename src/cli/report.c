@@ -1058,13 +1058,41 @@ static int write_pareto_svg(FILE *f, const report_names *nm, const char *title,
   nice_range(&fr.ylo, &fr.yhi, 6, 1);
 
   const eqtune_quantity q = in->analysis->quantity;
+  const char *name1 = in->pareto_names[0] ? in->pareto_names[0] : "peak1";
+  const char *name2 = in->pareto_names[1] ? in->pareto_names[1] : "peak2";
+  const int peaks = strcmp(name1, "peak1") == 0 && strcmp(name2, "peak2") == 0;
   char heading[1400], xlabel[96], ylabel[96];
-  snprintf(heading, sizeof heading, "Trade-off between the two peaks of the %s envelope: %s",
-           quantity_label(q), nm->vehicle);
-  snprintf(xlabel, sizeof xlabel, "peak1 height (%s)", quantity_unit(q));
-  snprintf(ylabel, sizeof ylabel, "peak2 height (%s)", quantity_unit(q));
+  if (peaks) {
+    snprintf(heading, sizeof heading, "Trade-off between the two peaks of the %s envelope: %s",
+             quantity_label(q), nm->vehicle);
+    snprintf(xlabel, sizeof xlabel, "peak1 height (%s)", quantity_unit(q));
+    snprintf(ylabel, sizeof ylabel, "peak2 height (%s)", quantity_unit(q));
+  } else {
+    /* names from the objective table ([a-z0-9_]): nothing to escape */
+    snprintf(heading, sizeof heading, "Trade-off between %s and %s: %s", name1, name2, nm->vehicle);
+    snprintf(xlabel, sizeof xlabel, "%s", name1);
+    snprintf(ylabel, sizeof ylabel, "%s", name2);
+  }
   svg_open(f, 800, 450, heading, title);
   draw_axes(f, &fr, xlabel, ylabel);
+
+  /* the dominated cloud first, behind the front: every feasible design the search evaluated
+   * (within the axes; those beyond them are counted in the note) */
+  size_t cloud_shown = 0, cloud_beyond = 0;
+  if (in->cloud_count > 0 && in->cloud_f) {
+    fputs("<g fill=\"#b8b8b8\" fill-opacity=\"0.6\">"
+          "<title>designs evaluated by the search, feasible</title>\n", f);
+    for (size_t i = 0; i < in->cloud_count; i++) {
+      const double a = in->cloud_f[2 * i], b = in->cloud_f[2 * i + 1];
+      if (!(a >= fr.xlo && a <= fr.xhi && b >= fr.ylo && b <= fr.yhi)) {
+        cloud_beyond++;
+        continue;
+      }
+      fprintf(f, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"1.6\"/>%s", px(&fr, a), py(&fr, b),
+              ++cloud_shown % 8 == 0 ? "\n" : "");
+    }
+    fputs("</g>\n", f);
+  }
 
   /* the attainment boundary of the front: right along peak1, then down to the next point */
   size_t ns = 0;
@@ -1090,23 +1118,34 @@ static int write_pareto_svg(FILE *f, const report_names *nm, const char *title,
     rx = px(&fr, ref[0]), ry = py(&fr, ref[1]);
     if (obstacles_add(&o, (box){rx - 6, ry - 6, rx + 6, ry + 6})) goto done;
   }
-  if (obstacles_add(&o, (box){fr.left + fr.width - 130, fr.top + 4, fr.left + fr.width - 4, fr.top + 36}))
+  if (obstacles_add(&o, (box){fr.left + fr.width - 200, fr.top + 4, fr.left + fr.width - 4,
+                              fr.top + (in->cloud_count ? 64 : 36)}))
     goto done;
   const box area = {fr.left + 2, fr.top + 2, fr.left + fr.width - 2, fr.top + fr.height - 2};
+  /* a dense front gets numbers at PARETO_LABELS chosen points, evenly along it (both ends
+   * included); every point keeps its tooltip and its row in index.html */
+  enum { PARETO_LABELS = 12 };
+  size_t next_label = 0, labelled = 0;
   for (size_t i = 0; i < n; i++) {
     const double x = px(&fr, pt[i].p1), y = py(&fr, pt[i].p2);
     char a[40], b[40], num[24];
     format_number(a, sizeof a, pt[i].p1);
     format_number(b, sizeof b, pt[i].p2);
     snprintf(num, sizeof num, "%zu", pt[i].number);
+    int label = 1;
+    if (n > PARETO_LABELS) {
+      label = i == next_label;
+      if (label) next_label = (size_t)llround((double)(++labelled) * (double)(n - 1) / (PARETO_LABELS - 1));
+    }
+    fprintf(f,
+            "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%s\" fill=\"%s\" stroke=\"white\">"
+            "<title>design %zu: %s %s, %s %s</title></circle>\n",
+            x, y, label ? "4" : "3", COLOUR_BEFORE, pt[i].number, name1, a, name2, b);
+    if (!label) continue;
     const label_spot s = place_label(&o, &area, x, y, strlen(num));
     if (s.leader)
       fprintf(f, "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#777\" "
                  "stroke-width=\"0.8\"/>\n", x, y, s.lead_x, s.lead_y);
-    fprintf(f,
-            "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"4\" fill=\"%s\" stroke=\"white\">"
-            "<title>design %zu: peak1 %s, peak2 %s</title></circle>\n",
-            x, y, COLOUR_BEFORE, pt[i].number, a, b);
     fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"%s\" font-size=\"11\">%s</text>\n", s.x,
             s.y, anchor_attr(s.anchor), num);
   }
@@ -1124,10 +1163,20 @@ static int write_pareto_svg(FILE *f, const report_names *nm, const char *title,
                "reference of the hypervolume</text>\n",
             s.x, s.y, COLOUR_KEEP_OUT, anchor_attr(s.anchor));
   }
-  fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\">%zu designs, "
+  fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\">%zu designs%s, "
              "numbered as in</text>\n<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" "
              "font-size=\"11\">the front table of index.html</text>\n",
-          fr.left + fr.width - 8, fr.top + 16, n, fr.left + fr.width - 8, fr.top + 30);
+          fr.left + fr.width - 8, fr.top + 16, n, n > PARETO_LABELS ? " (12 labelled)" : "",
+          fr.left + fr.width - 8, fr.top + 30);
+  if (in->cloud_count > 0) {
+    fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\" fill=\"#777\">"
+               "grey: %zu feasible designs evaluated</text>\n",
+            fr.left + fr.width - 8, fr.top + 46, in->cloud_count);
+    if (cloud_beyond > 0)
+      fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\" fill=\"#777\">"
+                 "(%zu of them beyond the axes)</text>\n",
+              fr.left + fr.width - 8, fr.top + 60, cloud_beyond);
+  }
   rc = 0;
 done:
   fputs("</svg>\n", f);
@@ -1768,9 +1817,15 @@ static int write_index_html(FILE *f, const report_names *nm, const char *title,
         "units with an arrow from where they were, keep-out zones hatched.</figcaption></figure>\n",
         f);
   if (with_pareto)
-    fputs("<figure><img src=\"pareto.svg\" width=\"800\" height=\"450\" alt=\"Pareto front of peak1 "
-          "and peak2\"><figcaption>The front of peak1 against peak2; each design is numbered as in "
-          "the table <a href=\"#result-front\">front</a> below.</figcaption></figure>\n", f);
+    fprintf(f, "<figure><img src=\"pareto.svg\" width=\"800\" height=\"450\" alt=\"Pareto front of %s "
+               "and %s\"><figcaption>The front of %s against %s; each design is numbered as in "
+               "the table <a href=\"#result-front\">front</a> below%s.</figcaption></figure>\n",
+            in->pareto_names[0] ? in->pareto_names[0] : "peak1",
+            in->pareto_names[1] ? in->pareto_names[1] : "peak2",
+            in->pareto_names[0] ? in->pareto_names[0] : "peak1",
+            in->pareto_names[1] ? in->pareto_names[1] : "peak2",
+            in->cloud_count ? "; in grey every other feasible design the search evaluated (the "
+                              "dominated cloud)" : "");
   fputs("</section>\n", f);
 
   fprintf(f, "<section id=\"result\">\n<h2>Result of eqtune %s</h2>\n", cmd);

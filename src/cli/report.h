@@ -30,6 +30,9 @@ typedef struct {
   size_t pareto_count;                   /* 0: no pareto.svg */
   const double *pareto_peak1, *pareto_peak2; /* [pareto_count] */
   const double *reference_point;         /* [2] for pareto.svg, may be NULL */
+  const char *pareto_names[2];           /* the front's two objectives (NULL: peak1, peak2) */
+  size_t cloud_count;                    /* every feasible design evaluated, for pareto.svg: */
+  const double *cloud_f;                 /* [2 × cloud_count] both objectives (the dominated cloud) */
   const char *json;                      /* the command's JSON document (NUL-terminated) */
 } report_input;
 

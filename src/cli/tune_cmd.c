@@ -187,7 +187,7 @@ int cmd_tune(int argc, char **argv) {
     table_design_peaks(&o, &bp, &out.best.result);
     if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
   }
-  if ((rc = opt_report(&os, out.best.x, js.buf, 0, NULL, NULL, NULL)) != 0) goto done;
+  if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
   if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {

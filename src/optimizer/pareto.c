@@ -275,6 +275,7 @@ void eqtune_pareto_front_free(eqtune_pareto_front *f) {
   if (!f) return;
   for (size_t i = 0; i < f->count; i++) free(f->points[i].x);
   free(f->points);
+  free(f->cloud_f);
   memset(f, 0, sizeof *f);
 }
 
@@ -511,6 +512,23 @@ finish:
       fs[2 * i + 1] = p->f[1];
       worst[0] = fmax(worst[0], p->f[0]);
       worst[1] = fmax(worst[1], p->f[1]);
+    }
+    /* the cloud: every feasible evaluation of the main archive (workers' evaluations are
+     * merged into it in job order, so it is the same for any thread count) */
+    out->cloud_f = malloc((m.arch.count ? m.arch.count : 1) * 2 * sizeof *out->cloud_f);
+    if (!out->cloud_f) {
+      free(fs);
+      goto oom;
+    }
+    for (size_t i = 0; i < m.arch.count; i++) {
+      const es_eval *ev = &m.arch.ev[i];
+      if (!ev->layout_ok) continue;
+      const double f0 = eqtune_objective_value(&fc.spec[0], &ev->result),
+                   f1 = eqtune_objective_value(&fc.spec[1], &ev->result);
+      if (!isfinite(f0) || !isfinite(f1)) continue;
+      out->cloud_f[2 * out->cloud_count] = f0;
+      out->cloud_f[2 * out->cloud_count + 1] = f1;
+      out->cloud_count++;
     }
     for (int k = 0; k < 2; k++)
       out->reference[k] = isnan(set->reference[k]) ? (F ? worst[k] + 0.05 * fabs(worst[k]) : NAN) : set->reference[k];
