@@ -216,7 +216,7 @@ static int run_seeds(const char *file, long evals, int first_seed, int last_seed
     }
     printf("  seed %d: best %.6f (%s), %zu evaluations, %.1f s; x =", seed, out.best.value,
            out.best.feasible ? "feasible" : "INFEASIBLE", out.evaluations, t1 - t0);
-    for (size_t i = 0; i < out.dimension; i++) printf(" %.4f", out.best.x[i]);
+    for (size_t i = 0; i < out.dimension; i++) printf(" %.10g", out.best.x[i]);
     printf("\n    %zu distinct local optima:", out.local_optimum_count);
     for (size_t k = 0; k < out.local_optimum_count && k < 8; k++)
       printf(" %.5f@%.3f", out.local_optima[k].value, out.local_optimum_distance[k]);
@@ -241,7 +241,8 @@ int main(int argc, char **argv) {
   if (argc > 1 && strcmp(argv[1], "emu") == 0) {
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
     const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
-    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, 0.128937, threads, 0);
+    const char *ev = getenv("EQTUNE_TEST_EVALS"); /* a longer run: no target */
+    run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */

@@ -912,6 +912,382 @@ done:
   return st;
 }
 
+/* ---- CMA-ES race ------------------------------------------------------------------------------- */
+
+/* Symmetric eigen-decomposition by cyclic Jacobi rotations (n is small: a handful of variables):
+ * a[n*n] is destroyed, v[n*n] gets the eigenvectors as columns, d[n] the eigenvalues. */
+static void jacobi_eigen(size_t n, double *a, double *v, double *d) {
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = 0; j < n; j++) v[i * n + j] = i == j;
+  for (int sweep = 0; sweep < 60; sweep++) {
+    double off = 0.0, diag = 0.0;
+    for (size_t i = 0; i < n; i++) {
+      diag += a[i * n + i] * a[i * n + i];
+      for (size_t j = i + 1; j < n; j++) off += a[i * n + j] * a[i * n + j];
+    }
+    if (off <= 1e-30 * diag || off == 0.0) break;
+    for (size_t p = 0; p < n; p++)
+      for (size_t q = p + 1; q < n; q++) {
+        const double apq = a[p * n + q];
+        if (apq == 0.0) continue;
+        const double theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+        const double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+        const double c = 1.0 / sqrt(t * t + 1.0), sn = t * c;
+        for (size_t k = 0; k < n; k++) { /* columns p, q */
+          const double akp = a[k * n + p], akq = a[k * n + q];
+          a[k * n + p] = c * akp - sn * akq;
+          a[k * n + q] = sn * akp + c * akq;
+        }
+        for (size_t k = 0; k < n; k++) { /* rows p, q */
+          const double apk = a[p * n + k], aqk = a[q * n + k];
+          a[p * n + k] = c * apk - sn * aqk;
+          a[q * n + k] = sn * apk + c * aqk;
+        }
+        for (size_t k = 0; k < n; k++) {
+          const double vkp = v[k * n + p], vkq = v[k * n + q];
+          v[k * n + p] = c * vkp - sn * vkq;
+          v[k * n + q] = sn * vkp + c * vkq;
+        }
+      }
+  }
+  for (size_t i = 0; i < n; i++) d[i] = a[i * n + i];
+}
+
+static double rng_normal(uint64_t *s) {
+  double u = rng_uniform(s);
+  if (u < 1e-300) u = 1e-300;
+  return sqrt(-2.0 * log(u)) * cos(6.283185307179586 * rng_uniform(s));
+}
+
+/* One CMA-ES run (Hansen 2016, "The CMA Evolution Strategy: A Tutorial"), in the unit cube of the
+ * variable ranges. */
+typedef struct {
+  double *mean, *C, *B, *D, *pc, *ps, *y; /* y: [lambda * n] this generation's samples */
+  double sigma;
+  size_t gen, best; /* best: main-archive index of the best point this run saw */
+  es_merit best_m;
+  int alive;
+  uint64_t rng;
+} cma_run;
+
+typedef struct {
+  size_t n, lambda, mu;
+  double w[64], mueff, cc, cs, c1, cmu, damps, chiN;
+} cma_params;
+
+static void cma_params_init(cma_params *p, size_t n, size_t lambda) {
+  p->n = n;
+  p->lambda = lambda;
+  p->mu = lambda / 2;
+  double sw = 0.0, sw2 = 0.0;
+  for (size_t i = 0; i < p->mu; i++) {
+    p->w[i] = log((double)p->mu + 0.5) - log((double)i + 1.0);
+    sw += p->w[i];
+  }
+  for (size_t i = 0; i < p->mu; i++) {
+    p->w[i] /= sw;
+    sw2 += p->w[i] * p->w[i];
+  }
+  const double N = (double)n;
+  p->mueff = 1.0 / sw2;
+  p->cc = (4.0 + p->mueff / N) / (N + 4.0 + 2.0 * p->mueff / N);
+  p->cs = (p->mueff + 2.0) / (N + p->mueff + 5.0);
+  p->c1 = 2.0 / ((N + 1.3) * (N + 1.3) + p->mueff);
+  p->cmu = fmin(1.0 - p->c1, 2.0 * (p->mueff - 2.0 + 1.0 / p->mueff) / ((N + 2.0) * (N + 2.0) + p->mueff));
+  p->damps = 1.0 + 2.0 * fmax(0.0, sqrt((p->mueff - 1.0) / (N + 1.0)) - 1.0) + p->cs;
+  p->chiN = sqrt(N) * (1.0 - 1.0 / (4.0 * N) + 1.0 / (21.0 * N * N));
+}
+
+static int cma_run_init(cma_run *r, const cma_params *p, const double *y0, double sigma0, uint64_t seed) {
+  const size_t n = p->n;
+  memset(r, 0, sizeof *r);
+  r->mean = malloc(n * sizeof *r->mean);
+  r->C = calloc(n * n, sizeof *r->C);
+  r->B = calloc(n * n, sizeof *r->B);
+  r->D = malloc(n * sizeof *r->D);
+  r->pc = calloc(n, sizeof *r->pc);
+  r->ps = calloc(n, sizeof *r->ps);
+  r->y = malloc(p->lambda * n * sizeof *r->y);
+  if (!r->mean || !r->C || !r->B || !r->D || !r->pc || !r->ps || !r->y) return 0;
+  memcpy(r->mean, y0, n * sizeof *y0);
+  for (size_t i = 0; i < n; i++) {
+    r->C[i * n + i] = r->B[i * n + i] = 1.0;
+    r->D[i] = 1.0;
+  }
+  r->sigma = sigma0;
+  r->alive = 1;
+  r->best = SIZE_MAX;
+  r->rng = seed;
+  return 1;
+}
+
+static void cma_run_free(cma_run *r) {
+  free(r->mean);
+  free(r->C);
+  free(r->B);
+  free(r->D);
+  free(r->pc);
+  free(r->ps);
+  free(r->y);
+}
+
+/* Draw the generation into r->y (unit cube, clipped to it). */
+static void cma_sample(cma_run *r, const cma_params *p) {
+  const size_t n = p->n;
+  double z[64];
+  for (size_t k = 0; k < p->lambda; k++) {
+    double *y = r->y + k * n;
+    for (size_t i = 0; i < n; i++) z[i] = r->D[i] * rng_normal(&r->rng);
+    for (size_t i = 0; i < n; i++) {
+      double v = r->mean[i];
+      for (size_t j = 0; j < n; j++) v += r->sigma * r->B[i * n + j] * z[j];
+      y[i] = fmin(1.0, fmax(0.0, v));
+    }
+  }
+}
+
+/* The update from the generation's samples ranked best first (rank[0..lambda-1]). */
+static void cma_update(cma_run *r, const cma_params *p, const size_t *rank) {
+  const size_t n = p->n;
+  double old[64], dm[64], t[64];
+  memcpy(old, r->mean, n * sizeof *old);
+  for (size_t i = 0; i < n; i++) {
+    double v = 0.0;
+    for (size_t k = 0; k < p->mu; k++) v += p->w[k] * r->y[rank[k] * n + i];
+    r->mean[i] = v;
+    dm[i] = (v - old[i]) / r->sigma;
+  }
+  /* C^(-1/2) dm = B diag(1/D) B^T dm */
+  for (size_t j = 0; j < n; j++) {
+    double v = 0.0;
+    for (size_t i = 0; i < n; i++) v += r->B[i * n + j] * dm[i];
+    t[j] = v / r->D[j];
+  }
+  const double cs = p->cs, cc = p->cc;
+  double psn = 0.0;
+  for (size_t i = 0; i < n; i++) {
+    double v = 0.0;
+    for (size_t j = 0; j < n; j++) v += r->B[i * n + j] * t[j];
+    r->ps[i] = (1.0 - cs) * r->ps[i] + sqrt(cs * (2.0 - cs) * p->mueff) * v;
+    psn += r->ps[i] * r->ps[i];
+  }
+  psn = sqrt(psn);
+  r->gen++;
+  const int hsig = psn / sqrt(1.0 - pow(1.0 - cs, 2.0 * (double)r->gen)) / p->chiN < 1.4 + 2.0 / ((double)n + 1.0);
+  for (size_t i = 0; i < n; i++) r->pc[i] = (1.0 - cc) * r->pc[i] + (hsig ? sqrt(cc * (2.0 - cc) * p->mueff) * dm[i] : 0.0);
+  const double c1 = p->c1, cmu = p->cmu;
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = 0; j <= i; j++) {
+      double rmu = 0.0;
+      for (size_t k = 0; k < p->mu; k++) {
+        const double *y = r->y + rank[k] * n;
+        rmu += p->w[k] * (y[i] - old[i]) * (y[j] - old[j]);
+      }
+      rmu /= r->sigma * r->sigma;
+      const double v = (1.0 - c1 - cmu) * r->C[i * n + j] +
+                       c1 * (r->pc[i] * r->pc[j] + (hsig ? 0.0 : cc * (2.0 - cc) * r->C[i * n + j])) + cmu * rmu;
+      r->C[i * n + j] = r->C[j * n + i] = v;
+    }
+  r->sigma *= exp((cs / p->damps) * (psn / p->chiN - 1.0));
+  double *cc2 = malloc(n * n * sizeof *cc2);
+  if (!cc2) return;
+  memcpy(cc2, r->C, n * n * sizeof *cc2);
+  jacobi_eigen(n, cc2, r->B, r->D);
+  free(cc2);
+  for (size_t i = 0; i < n; i++) r->D[i] = sqrt(fmax(r->D[i], 1e-30));
+  if (r->sigma > 1.0) r->sigma = 1.0;
+}
+
+/* Rank archive indices idx[0..cnt-1] best first into rank (positions), ties by archive index. */
+static void rank_indices(const es_main *m, const es_scalar *s, const size_t *idx, size_t cnt, size_t *rank) {
+  es_merit mm[256];
+  for (size_t k = 0; k < cnt; k++) {
+    rank[k] = k;
+    mm[k] = es_merit_of(m->pb, s, &m->arch.ev[idx[k]]);
+  }
+  for (size_t i = 1; i < cnt; i++) {
+    const size_t t = rank[i];
+    size_t j = i;
+    while (j > 0) {
+      const size_t q = rank[j - 1];
+      const int tb = es_better(&mm[t], &mm[q]) || (!es_better(&mm[q], &mm[t]) && idx[t] < idx[q]);
+      if (!tb) break;
+      rank[j] = q;
+      j--;
+    }
+    rank[j] = t;
+  }
+}
+
+#define ES_CMA_MAX_N 32
+#define ES_CMA_MAX_RUNS 8
+/* the race of the auto strategy: runs, their starts' minimum RMS distance (unit cube), initial
+ * step (fraction of the ranges); measured on seeds 1-10 of emu-trailer-layout (docs/search.md) */
+#define ES_RACE_RUNS 4
+#define ES_RACE_MIN_DISTANCE 0.1
+#define ES_RACE_SIGMA0 0.2
+
+/* A race of CMA-ES runs, one from each start (main-archive indices, distinct basins): every
+ * generation of every live run is one batch of jobs (so the result does not depend on the thread
+ * count); after each phase the worse half of the runs is dropped (successive halving), the phases
+ * sharing the budget equally; a run that has converged (step below 1e-5 of the ranges) is
+ * restarted from the best design with a smaller step. Comparisons only (Deb's rules for the
+ * constraints): not misled where the objective jumps. */
+static eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *starts, size_t nstarts,
+                                 double sigma0, size_t lambda, size_t budget, size_t *best_io,
+                                 size_t *gens_out, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
+  size_t gens = 0;
+  eqtune_status st = EQTUNE_OK;
+  if (nstarts > ES_CMA_MAX_RUNS) nstarts = ES_CMA_MAX_RUNS;
+  if (n == 0 || n > ES_CMA_MAX_N || nstarts == 0) goto out;
+  if (lambda > 2 * 64) lambda = 128;
+  cma_params p;
+  cma_params_init(&p, n, lambda);
+  cma_run runs[ES_CMA_MAX_RUNS];
+  size_t nr = 0;
+  double *xs = malloc(nstarts * lambda * n * sizeof *xs), *y0 = malloc(n * sizeof *y0);
+  es_job *jobs = calloc(nstarts * lambda, sizeof *jobs);
+  size_t *idx = malloc(lambda * sizeof *idx), *rank = malloc(lambda * sizeof *rank);
+  int ok = xs && y0 && jobs && idx && rank;
+  for (size_t k = 0; k < nstarts && ok; k++) {
+    const double *x = es_x(&m->arch, starts[k]);
+    for (size_t i = 0; i < n; i++) y0[i] = (x[i] - pb->lb[i]) / (pb->ub[i] - pb->lb[i]);
+    ok = cma_run_init(&runs[k], &p, y0, sigma0, (uint64_t)pb->seed * 0x9E3779B97F4A7C15ULL + 0x632BE59BD9B4E019ULL * (k + 1));
+    nr = k + 1;
+    if (ok) {
+      runs[k].best = starts[k];
+      runs[k].best_m = es_merit_of(pb, s, &m->arch.ev[starts[k]]);
+    }
+  }
+  if (!ok) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  size_t alive = nr, phase_start = m->evaluations;
+  size_t phases_left = 1;
+  for (size_t a = nr; a > 1; a = (a + 1) / 2) phases_left++;
+  while (!m->stopped && !m->interrupted) {
+    const size_t left = limit > m->evaluations ? limit - m->evaluations : 0;
+    /* successive halving: each phase gets an equal share of what was left at its start */
+    const size_t phase_share = phases_left ? (limit - phase_start) / phases_left : 0;
+    if (alive > 1 && m->evaluations - phase_start >= phase_share) {
+      size_t order[ES_CMA_MAX_RUNS], na = 0;
+      for (size_t k = 0; k < nr; k++)
+        if (runs[k].alive) order[na++] = k;
+      for (size_t i = 1; i < na; i++) { /* best first; ties: lower run index */
+        const size_t t = order[i];
+        size_t j = i;
+        while (j > 0 && es_better(&runs[t].best_m, &runs[order[j - 1]].best_m)) {
+          order[j] = order[j - 1];
+          j--;
+        }
+        order[j] = t;
+      }
+      const size_t keep = (na + 1) / 2;
+      for (size_t i = keep; i < na; i++) runs[order[i]].alive = 0;
+      alive = keep;
+      phase_start = m->evaluations;
+      if (phases_left > 1) phases_left--;
+      continue;
+    }
+    if (left < lambda) break;
+    size_t cnt = 0, who[ES_CMA_MAX_RUNS], nw = 0;
+    for (size_t k = 0; k < nr && cnt + lambda <= left; k++) {
+      if (!runs[k].alive) continue;
+      cma_sample(&runs[k], &p);
+      for (size_t q = 0; q < lambda; q++) {
+        double *x = xs + (cnt + q) * n;
+        const double *y = runs[k].y + q * n;
+        for (size_t i = 0; i < n; i++) x[i] = fmin(pb->ub[i], fmax(pb->lb[i], pb->lb[i] + y[i] * (pb->ub[i] - pb->lb[i])));
+        jobs[cnt + q] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = x, .budget = 1};
+      }
+      cnt += lambda;
+      who[nw++] = k;
+    }
+    if (cnt == 0) break;
+    if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+    gens++;
+    for (size_t w = 0; w < nw; w++) {
+      cma_run *r = &runs[who[w]];
+      int all = 1;
+      for (size_t q = 0; q < lambda && all; q++) {
+        idx[q] = es_find(&m->arch, xs + (w * lambda + q) * n);
+        all = idx[q] != SIZE_MAX;
+      }
+      if (!all) { /* interrupted inside the batch */
+        r->alive = 0;
+        continue;
+      }
+      rank_indices(m, s, idx, lambda, rank);
+      const es_merit mb = es_merit_of(pb, s, &m->arch.ev[idx[rank[0]]]);
+      if (es_better(&mb, &r->best_m)) {
+        r->best_m = mb;
+        r->best = idx[rank[0]];
+      }
+      cma_update(r, &p, rank);
+      double dmax = 0.0;
+      for (size_t i = 0; i < n; i++) dmax = fmax(dmax, r->D[i]);
+      if (r->sigma * dmax < 1e-5 || !isfinite(r->sigma)) { /* converged: restart around its best */
+        const double *x = es_x(&m->arch, r->best);
+        for (size_t i = 0; i < n; i++) y0[i] = (x[i] - pb->lb[i]) / (pb->ub[i] - pb->lb[i]);
+        const size_t b = r->best;
+        const es_merit bm = r->best_m;
+        const uint64_t rs = r->rng;
+        cma_run_free(r);
+        if (!cma_run_init(r, &p, y0, 0.25 * sigma0, rs)) {
+          st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+          goto done;
+        }
+        r->best = b;
+        r->best_m = bm;
+      }
+    }
+  }
+  for (size_t k = 0; k < nr; k++) {
+    const es_merit cur = es_merit_of(pb, s, &m->arch.ev[*best_io]);
+    if (runs[k].best != SIZE_MAX && es_better(&runs[k].best_m, &cur)) *best_io = runs[k].best;
+  }
+done:
+  for (size_t k = 0; k < nr; k++) cma_run_free(&runs[k]);
+  free(xs);
+  free(y0);
+  free(jobs);
+  free(idx);
+  free(rank);
+out:
+  if (gens_out) *gens_out = gens;
+  return st;
+}
+
+/* Up to k starts for the race: the archive's best designs by merit, pairwise more than min_dist
+ * (RMS, unit cube) apart, so that each lies in another basin. */
+static size_t pick_starts(const es_main *m, const es_scalar *s, size_t k, double min_dist, size_t *out) {
+  const size_t A = m->arch.count;
+  size_t cnt = 0;
+  es_merit *mer = malloc((A ? A : 1) * sizeof *mer);
+  unsigned char *taken = calloc(A ? A : 1, 1);
+  if (!mer || !taken) goto done;
+  for (size_t i = 0; i < A; i++) mer[i] = es_merit_of(m->pb, s, &m->arch.ev[i]);
+  while (cnt < k) {
+    size_t b = SIZE_MAX;
+    for (size_t i = 0; i < A; i++) {
+      if (taken[i]) continue;
+      if (b == SIZE_MAX || es_better(&mer[i], &mer[b])) b = i;
+    }
+    if (b == SIZE_MAX) break;
+    taken[b] = 1;
+    int far = 1;
+    for (size_t q = 0; q < cnt && far; q++) far = es_distance(m->pb, es_x(&m->arch, b), es_x(&m->arch, out[q])) > min_dist;
+    if (far) out[cnt++] = b;
+  }
+done:
+  free(mer);
+  free(taken);
+  return cnt;
+}
 /* Coordinate scans from the best design: each variable alone at `levels` evenly spaced values
  * over its range (one batch), then local searches from the best ES_BATCH scan points that are
  * distinct from the best design. The objective's basins are largely separable by variable (a
@@ -1117,7 +1493,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
+  size_t race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1147,7 +1523,17 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       const size_t l2b = m.budget - m.evaluations;
       const size_t scan2 = 6 * n + 4 * 40;
       const size_t de_budget = l2b > reserve + scan2 ? l2b - reserve - scan2 : 0;
-      if ((st = es_de(&m, &s, de_budget, &b, &gens, err)) != EQTUNE_OK) goto done;
+      if (n <= ES_CMA_MAX_N) {
+        /* the race: CMA-ES from the ES_RACE_RUNS best designs in distinct basins */
+        size_t starts[ES_RACE_RUNS];
+        race_runs = pick_starts(&m, &s, ES_RACE_RUNS, ES_RACE_MIN_DISTANCE, starts);
+        size_t lambda = 4 + (size_t)(3.0 * log((double)n)); /* CMA-ES's default, or 2n if larger: */
+        if (lambda < 2 * n) lambda = 2 * n; /* measured better than 9 on emu-trailer-layout (n = 6) */
+        if ((st = es_cma_race(&m, &s, starts, race_runs, ES_RACE_SIGMA0, lambda, de_budget, &b, &gens, err)) != EQTUNE_OK)
+          goto done;
+      } else if ((st = es_de(&m, &s, de_budget, &b, &gens, err)) != EQTUNE_OK) {
+        goto done;
+      }
       de_used = m.evaluations - (m.budget - l2b);
       if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
         size_t u2 = 0;
@@ -1259,12 +1645,17 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
                "auto (1-D): grid %zu points; %zu %s searches from its local minima (%zu evaluations, "
                "%zu optima); %s polish %zu evaluations",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, ln, polish_used);
-    else
+    else {
+      char pop_label[48];
+      if (race_runs) snprintf(pop_label, sizeof pop_label, "CMA-ES race of %zu runs,", race_runs);
+      else snprintf(pop_label, sizeof pop_label, "DE");
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
-               "%zu; DE %zu generations (%zu); compass %zu; %s polish %zu",
-               rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used, gens,
+               "%zu; %s %zu generations (%zu); compass %zu; %s polish %zu",
+               rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
+               pop_label, gens,
                de_used, compass_used, ln, polish_used);
+    }
   }
   st = EQTUNE_OK;
   goto done;
