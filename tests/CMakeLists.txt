@@ -149,11 +149,13 @@ endif()
 # the "auto" search and the Pareto front (issue 10; docs/search.md)
 eqtune_unit_test(test_search)
 target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# the issue's target on problems/emu-trailer-layout.cfg: 5 seeds x 3000 evaluations (~2 min)
-# `build/tests/test_search emu` (five seeds of problems/emu-trailer-layout.cfg against the best
-# known 0.12868, a few minutes) is a measurement, not a ctest: the issue's 0.2 % target is not
-# met yet (docs/search.md gives the figures), and a test that is known to fail only hides the
-# others.
+# `build/tests/test_search emu` (five seeds of problems/emu-trailer-layout.cfg against the
+# issue's target, 0.2 % above the best known 0.12868) is a measurement, not a ctest: the target is
+# not met at 3000 evaluations (docs/search.md). The ctests below are per-seed regression guards
+# (5 x 3000 and 3 x 3000 evaluations, ~15 s and ~5 s here; "long": minutes under the sanitizers).
+add_test(NAME test_search_emu COMMAND test_search emu-guard)
+add_test(NAME test_search_metro COMMAND test_search metro-guard)
+set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 900 LABELS long)
 eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200 LABELS long)

@@ -5,6 +5,7 @@
  *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
  *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
  *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
+ *   test_search emu-guard, metro-guard  the ctests: per-seed regression bounds (see main)
  *   test_search emu-file the same with the file's own algorithms (GN_ISRES + LN_COBYLA): before
  *   test_search own [S [A B]]  problems/metro-6var.cfg at 3000 evaluations (or S), seeds A-B
  *                        (default 1-5), printed; checked against METRO6_TARGET when that is set
@@ -243,6 +244,18 @@ int main(int argc, char **argv) {
     const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
     const char *ev = getenv("EQTUNE_TEST_EVALS"); /* a longer run: no target */
     run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0);
+    return test_report();
+  }
+  /* ctests test_search_emu and test_search_metro: regression guards per seed, not the issue's
+   * targets (not met at 3000 evaluations: docs/search.md). The bounds lie between the CMA-ES race
+   * (worst emu seed 1-5 0.134186, metro seed 1-3 0.030234) and the DE it replaced (0.135033,
+   * 0.032899), so the test fails when the search falls back to what it was. */
+  if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, 0.1345, 1, 0);
+    return test_report();
+  }
+  if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {
+    run_seeds("problems/metro-6var.cfg", 3000, 1, 3, 0.0305, 1, 0);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
