@@ -8,7 +8,8 @@
  *    r = π^(−1/2) (Γ(1 + n/2) σ ln N / N)^(1/n), σ = 2, in the unit cube (Rinnooy Kan & Timmer
  *    1987), ES_BATCH starts per batch, 10·n more samples when none qualifies;
  *    coordinate scans from the best (each variable alone at 8 values, local searches from the 4
- *    best scan points); differential evolution seeded by the archive; a second, smaller scan;
+ *    best scan points); a CMA-ES race from the best designs of 4 basins
+ *    (successive halving; differential evolution seeded by the archive for n > 32); a second, smaller scan;
  *    a compass search and a local polish on the reserve min(B/10, 50·n);
  *  - n = 1: the MLSL stage with a uniform grid (refined by midpoints) instead of the hypercube
  *    and the grid's local minima as starts: a deterministic 1-D global search, then the polish.
