@@ -88,10 +88,20 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   return 0;
 }
 
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only);
+
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               int frequencies_only) {
   memset(os, 0, sizeof *os);
-  int rc = session_begin_ext(&os->s, argc, argv, ci, ALLOW_THREADS);
+  os->info = *ci;
+  os->info.extra_help = opt_extra_help(os->help, sizeof os->help);
+  const int rc = opt_begin_session(os, argc, argv, frequencies_only);
+  if (rc >= 0) opt_end(os);
+  return rc;
+}
+
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
+  int rc = session_begin_ext(&os->s, argc, argv, &os->info, ALLOW_THREADS);
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
@@ -143,17 +153,17 @@ int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
   }
   if (os->set.global_algorithm[0] && !eqtune_algorithm_known(os->set.global_algorithm)) {
     error_msg("%s: optimize.algorithm.global: found \"%s\", expected an NLopt algorithm name (see "
-              "eqtune %s --help)", pb->path, os->set.global_algorithm, ci->name);
+              "eqtune %s --help)", pb->path, os->set.global_algorithm, os->info.name);
     return EXIT_USAGE;
   }
   if (os->set.local_algorithm[0] && !eqtune_algorithm_known(os->set.local_algorithm)) {
     error_msg("%s: optimize.algorithm.local: found \"%s\", expected an NLopt algorithm name (see "
-              "eqtune %s --help)", pb->path, os->set.local_algorithm, ci->name);
+              "eqtune %s --help)", pb->path, os->set.local_algorithm, os->info.name);
     return EXIT_USAGE;
   }
   if ((rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
     return rc;
-  opt_progress_install(os, &os->set, ci->name);
+  opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();
   return -1;
 }

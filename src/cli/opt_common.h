@@ -21,6 +21,8 @@ typedef struct {
   eqtune_design *design;
   eqtune_optimizer_settings set;
   opt_progress progress;
+  command_info info;  /* the command's, with the shared help (opt_extra_help) added */
+  char help[4096];
 } opt_session;
 
 /* The help shared by optimize, tune, pareto (their --help): the --report option, the
@@ -31,9 +33,10 @@ const char *opt_extra_help(char *buf, size_t size);
  * or EXIT_USAGE after a message. */
 int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s);
 
-/* session_begin, then the settings and the design of the optimize section: every variable, or
- * with frequencies_only the frequency_Hz ones (tune; none given: one shared frequency of every
- * elastic unit, 2-20 Hz). Installs the stop handlers. Returns -1 to go on, else the status. */
+/* session_begin (the command's --help gets the shared help of opt_extra_help), then the
+ * settings and the design of the optimize section: every variable, or with frequencies_only
+ * the frequency_Hz ones (tune; none given: one shared frequency of every elastic unit,
+ * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
 void opt_end(opt_session *os);
 /* Progress for the search on a terminal (unless --quiet). */

@@ -13,15 +13,9 @@ static const command_info OPTIMIZE_INFO = {
     NULL, 0, 0, 0, 0, 1, 0};
 
 int cmd_optimize(int argc, char **argv) {
-  command_info ci = OPTIMIZE_INFO;
-  char help[4096];
-  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &ci, 0);
-  if (rc >= 0) {
-    opt_end(&os);
-    return rc;
-  }
+  int rc = opt_begin(&os, argc, argv, &OPTIMIZE_INFO, 0);
+  if (rc >= 0) return rc;
   eqtune_optimizer_outcome out;
   memset(&out, 0, sizeof out);
   output o = {0}, js = {0};

@@ -20,15 +20,9 @@ static const command_info PARETO_INFO = {
     NULL, 0, 0, 0, 0, 1, 0};
 
 int cmd_pareto(int argc, char **argv) {
-  command_info ci = PARETO_INFO;
-  char help[4096];
-  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &ci, 0);
-  if (rc >= 0) {
-    opt_end(&os);
-    return rc;
-  }
+  int rc = opt_begin(&os, argc, argv, &PARETO_INFO, 0);
+  if (rc >= 0) return rc;
   const eqtune_design *d = os.design;
   const size_t n = eqtune_design_dimension(d);
   const eqtune_optimize_spec *spec = &os.s.problem->optimize;

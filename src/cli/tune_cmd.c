@@ -71,15 +71,9 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
 }
 
 int cmd_tune(int argc, char **argv) {
-  command_info ci = TUNE_INFO;
-  char help[4096];
-  ci.extra_help = opt_extra_help(help, sizeof help);
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &ci, 1);
-  if (rc >= 0) {
-    opt_end(&os);
-    return rc;
-  }
+  int rc = opt_begin(&os, argc, argv, &TUNE_INFO, 1);
+  if (rc >= 0) return rc;
   eqtune_optimizer_outcome out;
   memset(&out, 0, sizeof out);
   const eqtune_design *d = os.design;
