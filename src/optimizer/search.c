@@ -24,6 +24,8 @@
 #include <string.h>
 #include <time.h>
 
+#include <lapacke.h>
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -915,43 +917,20 @@ done:
 
 /* ---- CMA-ES race ------------------------------------------------------------------------------- */
 
-/* Symmetric eigen-decomposition by cyclic Jacobi rotations (n is small: a handful of variables):
- * a[n*n] is destroyed, v[n*n] gets the eigenvectors as columns, d[n] the eigenvalues. */
-static void jacobi_eigen(size_t n, double *a, double *v, double *d) {
-  for (size_t i = 0; i < n; i++)
-    for (size_t j = 0; j < n; j++) v[i * n + j] = i == j;
-  for (int sweep = 0; sweep < 60; sweep++) {
-    double off = 0.0, diag = 0.0;
-    for (size_t i = 0; i < n; i++) {
-      diag += a[i * n + i] * a[i * n + i];
-      for (size_t j = i + 1; j < n; j++) off += a[i * n + j] * a[i * n + j];
-    }
-    if (off <= 1e-30 * diag || off == 0.0) break;
-    for (size_t p = 0; p < n; p++)
-      for (size_t q = p + 1; q < n; q++) {
-        const double apq = a[p * n + q];
-        if (apq == 0.0) continue;
-        const double theta = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
-        const double t = (theta >= 0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
-        const double c = 1.0 / sqrt(t * t + 1.0), sn = t * c;
-        for (size_t k = 0; k < n; k++) { /* columns p, q */
-          const double akp = a[k * n + p], akq = a[k * n + q];
-          a[k * n + p] = c * akp - sn * akq;
-          a[k * n + q] = sn * akp + c * akq;
-        }
-        for (size_t k = 0; k < n; k++) { /* rows p, q */
-          const double apk = a[p * n + k], aqk = a[q * n + k];
-          a[p * n + k] = c * apk - sn * aqk;
-          a[q * n + k] = sn * apk + c * aqk;
-        }
-        for (size_t k = 0; k < n; k++) {
-          const double vkp = v[k * n + p], vkq = v[k * n + q];
-          v[k * n + p] = c * vkp - sn * vkq;
-          v[k * n + q] = sn * vkp + c * vkq;
-        }
-      }
-  }
-  for (size_t i = 0; i < n; i++) d[i] = a[i * n + i];
+#define ES_CMA_MAX_N 32
+#define ES_CMA_MAX_RUNS 8
+/* dsyev's workspace: at least 3n − 1, (block size + 2)·n for its blocked reduction */
+#define ES_CMA_EIG_WORK (66 * ES_CMA_MAX_N)
+
+/* C = B diag(D) B^T by LAPACK's dsyev (the project's rule: LAPACK for linear algebra). c[n*n]
+ * (row-major, symmetric) is overwritten by the eigenvectors as columns, d[n] gets the eigenvalues
+ * (ascending). The _work variant with a stack workspace: no allocation, so the only failure is
+ * dsyev's own (no convergence), returned as nonzero. n <= ES_CMA_MAX_N. */
+static int sym_eigen(size_t n, double *c, double *d) {
+  double work[ES_CMA_EIG_WORK];
+  const lapack_int info = LAPACKE_dsyev_work(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, c, (lapack_int)n, d,
+                                             work, (lapack_int)ES_CMA_EIG_WORK);
+  return info != 0;
 }
 
 static double rng_normal(uint64_t *s) {
@@ -1090,12 +1069,14 @@ static void cma_update(cma_run *r, const cma_params *p, const size_t *rank) {
       r->C[i * n + j] = r->C[j * n + i] = v;
     }
   r->sigma *= exp((cs / p->damps) * (psn / p->chiN - 1.0));
-  double *cc2 = malloc(n * n * sizeof *cc2);
-  if (!cc2) return;
-  memcpy(cc2, r->C, n * n * sizeof *cc2);
-  jacobi_eigen(n, cc2, r->B, r->D);
-  free(cc2);
-  for (size_t i = 0; i < n; i++) r->D[i] = sqrt(fmax(r->D[i], 1e-30));
+  /* a failed decomposition (dsyev did not converge: not seen) keeps the previous B and D, which
+   * still sample a valid normal distribution; C goes on being updated */
+  double cb[ES_CMA_MAX_N * ES_CMA_MAX_N], ev[ES_CMA_MAX_N];
+  memcpy(cb, r->C, n * n * sizeof *cb);
+  if (sym_eigen(n, cb, ev) == 0) {
+    memcpy(r->B, cb, n * n * sizeof *cb);
+    for (size_t i = 0; i < n; i++) r->D[i] = sqrt(fmax(ev[i], 1e-30));
+  }
   if (r->sigma > 1.0) r->sigma = 1.0;
 }
 
@@ -1120,8 +1101,6 @@ static void rank_indices(const es_main *m, const es_scalar *s, const size_t *idx
   }
 }
 
-#define ES_CMA_MAX_N 32
-#define ES_CMA_MAX_RUNS 8
 /* the race of the auto strategy: runs, their starts' minimum RMS distance (unit cube), initial
  * step (fraction of the ranges); measured on seeds 1-10 of emu-trailer-layout (docs/search.md) */
 #define ES_RACE_RUNS 4
