@@ -933,6 +933,37 @@ static int sym_eigen(size_t n, double *c, double *d) {
   return info != 0;
 }
 
+/* ---- the layout constraints alone ------------------------------------------------------------ */
+
+/* Buffers for evaluating the layout constraints without the objective (cheap: no solver). */
+typedef struct {
+  eqtune_vehicle vehicle;
+  eqtune_equipment *equipment;
+  eqtune_constraint_value *cv, *cv2;
+  double *xt; /* [n] */
+} es_repairer;
+
+static int repairer_init(es_repairer *r, const es_problem *pb) {
+  memset(r, 0, sizeof *r);
+  r->equipment = malloc((pb->units ? pb->units : 1) * sizeof *r->equipment);
+  r->cv = malloc((pb->n_cons ? pb->n_cons : 1) * sizeof *r->cv);
+  r->cv2 = malloc((pb->n_cons ? pb->n_cons : 1) * sizeof *r->cv2);
+  r->xt = malloc((pb->n ? pb->n : 1) * sizeof *r->xt);
+  return r->equipment && r->cv && r->cv2 && r->xt;
+}
+
+static void repairer_free(es_repairer *r) {
+  free(r->equipment);
+  free(r->cv);
+  free(r->cv2);
+  free(r->xt);
+}
+
+static void repair_eval(const es_problem *pb, es_repairer *r, const double *x, eqtune_constraint_value *cv) {
+  eqtune_design_apply(pb->design, x, &r->vehicle, r->equipment);
+  eqtune_constraints_eval(pb->constraints, &r->vehicle, cv);
+}
+
 static double rng_normal(uint64_t *s) {
   double u = rng_uniform(s);
   if (u < 1e-300) u = 1e-300;
@@ -953,6 +984,7 @@ typedef struct {
 typedef struct {
   size_t n, lambda, mu;
   double w[64], mueff, cc, cs, c1, cmu, damps, chiN;
+  double wneg[128]; /* active CMA-ES: weights (<= 0) of ranks mu..lambda-1 */
 } cma_params;
 
 static void cma_params_init(cma_params *p, size_t n, size_t lambda) {
@@ -976,6 +1008,26 @@ static void cma_params_init(cma_params *p, size_t n, size_t lambda) {
   p->cmu = fmin(1.0 - p->c1, 2.0 * (p->mueff - 2.0 + 1.0 / p->mueff) / ((N + 2.0) * (N + 2.0) + p->mueff));
   p->damps = 1.0 + 2.0 * fmax(0.0, sqrt((p->mueff - 1.0) / (N + 1.0)) - 1.0) + p->cs;
   p->chiN = sqrt(N) * (1.0 - 1.0 / (4.0 * N) + 1.0 / (21.0 * N * N));
+  /* active update (Hansen 2016, "The CMA Evolution Strategy: A Tutorial", eqs. 49-53): the worst
+   * samples get negative weights, so the covariance shrinks along the directions that made things
+   * worse, e.g. across the thin valley's walls */
+  memset(p->wneg, 0, sizeof p->wneg);
+  if (lambda > p->mu) {
+    double sn = 0.0, sn2 = 0.0;
+    for (size_t i = p->mu; i < lambda; i++) {
+      p->wneg[i] = log(((double)lambda + 1.0) / 2.0) - log((double)i + 1.0);
+      if (p->wneg[i] > 0.0) p->wneg[i] = 0.0;
+      sn += p->wneg[i];
+      sn2 += p->wneg[i] * p->wneg[i];
+    }
+    if (sn < 0.0) {
+      const double mueff_neg = sn * sn / sn2;
+      const double a_mu = 1.0 + p->c1 / p->cmu, a_eff = 1.0 + 2.0 * mueff_neg / (p->mueff + 2.0);
+      const double a_pd = (1.0 - p->c1 - p->cmu) / (N * p->cmu);
+      const double target = fmin(a_mu, fmin(a_eff, a_pd));
+      for (size_t i = p->mu; i < lambda; i++) p->wneg[i] *= target / -sn;
+    }
+  }
 }
 
 static int cma_run_init(cma_run *r, const cma_params *p, const double *y0, double sigma0, uint64_t seed) {
@@ -1056,6 +1108,18 @@ static void cma_update(cma_run *r, const cma_params *p, const size_t *rank) {
   const int hsig = psn / sqrt(1.0 - pow(1.0 - cs, 2.0 * (double)r->gen)) / p->chiN < 1.4 + 2.0 / ((double)n + 1.0);
   for (size_t i = 0; i < n; i++) r->pc[i] = (1.0 - cc) * r->pc[i] + (hsig ? sqrt(cc * (2.0 - cc) * p->mueff) * dm[i] : 0.0);
   const double c1 = p->c1, cmu = p->cmu;
+  /* negative weights act on n / ||C^{-1/2} y_k||^2 -scaled vectors (keeps C positive definite) */
+  double nscale[128];
+  for (size_t k = p->mu; k < p->lambda; k++) {
+    const double *y = r->y + rank[k] * n;
+    double q = 0.0;
+    for (size_t jj = 0; jj < n; jj++) {
+      double v = 0.0;
+      for (size_t i = 0; i < n; i++) v += r->B[i * n + jj] * (y[i] - old[i]) / r->sigma;
+      q += v * v / (r->D[jj] * r->D[jj]);
+    }
+    nscale[k] = q > 0.0 ? (double)n / q : 0.0;
+  }
   for (size_t i = 0; i < n; i++)
     for (size_t j = 0; j <= i; j++) {
       double rmu = 0.0;
@@ -1063,8 +1127,14 @@ static void cma_update(cma_run *r, const cma_params *p, const size_t *rank) {
         const double *y = r->y + rank[k] * n;
         rmu += p->w[k] * (y[i] - old[i]) * (y[j] - old[j]);
       }
+      double sumw = 1.0;
+      for (size_t k = p->mu; k < p->lambda; k++) {
+        const double *y = r->y + rank[k] * n;
+        rmu += p->wneg[k] * nscale[k] * (y[i] - old[i]) * (y[j] - old[j]);
+        sumw += p->wneg[k];
+      }
       rmu /= r->sigma * r->sigma;
-      const double v = (1.0 - c1 - cmu) * r->C[i * n + j] +
+      const double v = (1.0 - c1 - cmu * sumw) * r->C[i * n + j] +
                        c1 * (r->pc[i] * r->pc[j] + (hsig ? 0.0 : cc * (2.0 - cc) * r->C[i * n + j])) + cmu * rmu;
       r->C[i * n + j] = r->C[j * n + i] = v;
     }
@@ -1106,6 +1176,9 @@ static void rank_indices(const es_main *m, const es_scalar *s, const size_t *idx
 #define ES_RACE_RUNS 4
 #define ES_RACE_MIN_DISTANCE 0.1
 #define ES_RACE_SIGMA0 0.2
+/* the share of the race's budget left to the final approach (es_cma11) from the race's best;
+ * 600 of 1596 evaluations on emu-trailer-layout at B = 3000 (measured: 400, 600, 900, 1200) */
+#define ES_FINAL_SHARE 0.375
 
 /* A race of CMA-ES runs, one from each start (main-archive indices, distinct basins): every
  * generation of every live run is one batch of jobs (so the result does not depend on the thread
@@ -1115,7 +1188,8 @@ static void rank_indices(const es_main *m, const es_scalar *s, const size_t *idx
  * constraints): not misled where the objective jumps. */
 static eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *starts, size_t nstarts,
                                  double sigma0, size_t lambda, size_t budget, size_t *best_io,
-                                 size_t *gens_out, eqtune_error *err) {
+                                 size_t *gens_out, size_t fin_cap, size_t *fin_best, size_t *fin_count,
+                                 double *C_out, double *sigma_out, eqtune_error *err) {
   const es_problem *pb = m->pb;
   const size_t n = pb->n;
   const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
@@ -1227,8 +1301,34 @@ static eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *s
     }
   }
   for (size_t k = 0; k < nr; k++) {
+    if (runs[k].best == SIZE_MAX) continue;
     const es_merit cur = es_merit_of(pb, s, &m->arch.ev[*best_io]);
-    if (runs[k].best != SIZE_MAX && es_better(&runs[k].best_m, &cur)) *best_io = runs[k].best;
+    if (es_better(&runs[k].best_m, &cur)) *best_io = runs[k].best;
+  }
+  /* the finalists (up to fin_cap: the runs alive at the end first, then by merit) with what they
+   * have learnt (C, sigma), for the final approach */
+  {
+    size_t order[ES_CMA_MAX_RUNS], na = 0;
+    for (size_t k = 0; k < nr; k++)
+      if (runs[k].best != SIZE_MAX) order[na++] = k;
+    for (size_t i = 1; i < na; i++) {
+      const size_t t = order[i];
+      size_t j = i;
+      while (j > 0 && (runs[t].alive > runs[order[j - 1]].alive ||
+                       (runs[t].alive == runs[order[j - 1]].alive && es_better(&runs[t].best_m, &runs[order[j - 1]].best_m)))) {
+        order[j] = order[j - 1];
+        j--;
+      }
+      order[j] = t;
+    }
+    size_t nf = na < fin_cap ? na : fin_cap;
+    for (size_t f = 0; f < nf; f++) {
+      const cma_run *r = &runs[order[f]];
+      if (fin_best) fin_best[f] = r->best;
+      if (C_out) memcpy(C_out + f * n * n, r->C, n * n * sizeof *C_out);
+      if (sigma_out) sigma_out[f] = r->sigma;
+    }
+    if (fin_count) *fin_count = nf;
   }
 done:
   for (size_t k = 0; k < nr; k++) cma_run_free(&runs[k]);
@@ -1239,6 +1339,191 @@ done:
   free(rank);
 out:
   if (gens_out) *gens_out = gens;
+  return st;
+}
+
+/* ---- final approach: (1+1)-CMA-ES with active constraint handling --------------------------- */
+
+/* v = A^{-1} u by LAPACK's dgesv (A is not triangular after the rank-one updates). 0 on success. */
+static int solve_a(size_t n, const double *A, const double *u, double *v) {
+  double lu[ES_CMA_MAX_N * ES_CMA_MAX_N];
+  lapack_int piv[ES_CMA_MAX_N];
+  memcpy(lu, A, n * n * sizeof *lu);
+  memcpy(v, u, n * sizeof *v);
+  return LAPACKE_dgesv_work(LAPACK_ROW_MAJOR, (lapack_int)n, 1, lu, (lapack_int)n, piv, v, 1) != 0;
+}
+
+/* Peaks changing identity between a parent and a worse offspring: peak1 or peak2 appearing,
+ * vanishing or moving by more than this. The objective jumps there (peak2 becomes another body
+ * mode); the step to it is treated as a constraint violation, so the search learns to step along
+ * that wall instead of into it. At the final approach's steps (about 1 % of a mount frequency's
+ * range) a peak that keeps its identity moves by a few hundredths of a hertz. */
+#define ES_WALL_HZ 0.25
+
+static int peak_moved(int ha, const eqtune_peak *a, int hb, const eqtune_peak *b) {
+  if (ha != hb) return 1;
+  return ha && fabs(a->frequency_Hz - b->frequency_Hz) > ES_WALL_HZ;
+}
+
+/* (1+1)-CMA-ES with active covariance update and constraint handling (Arnold & Hansen 2012,
+ * "A (1+1)-CMA-ES for constrained optimisation", GECCO), in the unit cube, from the best design
+ * with the covariance C0 the race's winner learnt (NULL: identity) and step sigma0. The bounds
+ * and the layout constraints are checked before a sample is evaluated (constraints alone, no
+ * objective evaluation): an infeasible sample costs nothing and reduces the variance along the
+ * violated constraint's normal, so the search moves along the active constraints (the emu
+ * optimum lies on the battery's bound, its keep-out edge and the balance limit). A worse
+ * offspring whose peaks changed identity (a jump of the objective) is handled the same way, as a
+ * violated "wall" constraint. One evaluation per batch: independent of the thread count. */
+static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sigma0, const double *C0,
+                              size_t *best_io, size_t *used, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n, before = m->evaluations;
+  const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
+  eqtune_status st = EQTUNE_OK;
+  *used = 0;
+  if (n == 0 || n > ES_CMA_MAX_N || limit <= m->evaluations) return EQTUNE_OK;
+  const size_t nv = pb->n_cons + 2 * n + 2; /* layout constraints, bounds (lower, upper), 2 walls */
+  double *A = malloc(n * n * sizeof *A), *V = calloc(nv * n, sizeof *V), *W = malloc(nv * n * sizeof *W);
+  double *y = malloc(n * sizeof *y), *yc = malloc(n * sizeof *yc), *xc = malloc(n * sizeof *xc);
+  unsigned char *viol = malloc(nv);
+  es_repairer rp;
+  int ok = repairer_init(&rp, pb) && A && V && W && y && yc && xc && viol;
+  if (!ok) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  /* A: Cholesky factor of C0 (A A^T = C0), normalised to unit mean variance; the step takes the
+   * scale (sigma0 is the step of the run that learnt C0) */
+  double a_scale = 1.0;
+  for (size_t i = 0; i < n * n; i++) A[i] = C0 ? C0[i] : (i % (n + 1) == 0);
+  {
+    double tr = 0.0;
+    for (size_t i = 0; i < n; i++) tr += A[i * n + i];
+    if (C0 && LAPACKE_dpotrf_work(LAPACK_ROW_MAJOR, 'L', (lapack_int)n, A, (lapack_int)n) == 0 && tr > 0) {
+      for (size_t i = 0; i < n; i++)
+        for (size_t j = 0; j < n; j++) A[i * n + j] = j <= i ? A[i * n + j] / sqrt(tr / (double)n) : 0.0;
+      a_scale = sqrt(tr / (double)n);
+    } else {
+      for (size_t i = 0; i < n * n; i++) A[i] = (i % (n + 1) == 0);
+    }
+  }
+  const double N = (double)n;
+  const double d = 1.0 + N / 2.0, c = 2.0 / (N + 2.0), cp = 1.0 / 12.0, pt = 2.0 / 11.0;
+  const double cplus = 2.0 / (N * N + 6.0), cminus0 = 0.4 / (pow(N, 1.6) + 1.0);
+  const double cc = 1.0 / (N + 2.0), beta = 0.1 / (N + 2.0);
+  double sigma = sigma0 * a_scale, psucc = pt, spath[ES_CMA_MAX_N] = {0}, z[ES_CMA_MAX_N], az[ES_CMA_MAX_N];
+  es_merit hist[5]; /* the last five parents' merits: the active update's reference */
+  size_t nh = 0;
+  size_t parent = *best_io;
+  es_merit pm = es_merit_of(pb, s, &m->arch.ev[parent]);
+  for (size_t i = 0; i < n; i++) y[i] = (es_x(&m->arch, parent)[i] - pb->lb[i]) / (pb->ub[i] - pb->lb[i]);
+  uint64_t rng = (uint64_t)pb->seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL;
+  const size_t max_iter = 200 * (limit - m->evaluations) + 1000; /* rejected samples are free */
+  for (size_t it = 0; it < max_iter && m->evaluations < limit && !m->stopped && !m->interrupted; it++) {
+    if (!(sigma > 1e-9) || !isfinite(sigma)) break;
+    for (size_t i = 0; i < n; i++) z[i] = rng_normal(&rng);
+    for (size_t i = 0; i < n; i++) {
+      double v = 0.0;
+      for (size_t j = 0; j < n; j++) v += A[i * n + j] * z[j];
+      az[i] = v;
+      yc[i] = y[i] + sigma * v;
+    }
+    /* constraints first: no evaluation for an infeasible sample */
+    size_t nviol = 0;
+    memset(viol, 0, nv);
+    for (size_t i = 0; i < n; i++) {
+      if (yc[i] < 0.0) viol[pb->n_cons + i] = 1, nviol++;
+      if (yc[i] > 1.0) viol[pb->n_cons + n + i] = 1, nviol++;
+    }
+    if (nviol == 0) {
+      for (size_t i = 0; i < n; i++) xc[i] = pb->lb[i] + yc[i] * (pb->ub[i] - pb->lb[i]);
+      if (pb->layout_varies && pb->n_cons > 0) {
+        repair_eval(pb, &rp, xc, rp.cv);
+        for (size_t k = 0; k < pb->n_cons; k++) {
+          const eqtune_constraint_value *cv = &rp.cv[k];
+          const int bad = cv->equality ? !(fabs(cv->slack) <= cv->tolerance) : !(cv->slack >= -cv->tolerance);
+          if (bad) viol[k] = 1, nviol++;
+        }
+      }
+    }
+    int wall = 0;
+    if (nviol == 0) {
+      es_job j = {.kind = ES_JOB_EVAL, .scal = *s, .x0 = xc, .budget = 1};
+      if ((st = es_run_jobs(m, &j, 1, err)) != EQTUNE_OK) goto done;
+      if (j.best == SIZE_MAX) break; /* interrupted or out of budget */
+      const es_merit cm = es_merit_of(pb, s, &m->arch.ev[j.best]);
+      if (!es_better(&pm, &cm)) { /* success (ties included: moves along plateaus) */
+        if (nh < 5) hist[nh++] = pm;
+        else {
+          memmove(hist, hist + 1, 4 * sizeof *hist);
+          hist[4] = pm;
+        }
+        parent = j.best;
+        pm = cm;
+        memcpy(y, yc, n * sizeof *y);
+        psucc = (1.0 - cp) * psucc + cp;
+        for (size_t i = 0; i < n; i++) spath[i] = (1.0 - c) * spath[i] + sqrt(c * (2.0 - c)) * az[i];
+        double w[ES_CMA_MAX_N], ww = 0.0;
+        if (solve_a(n, A, spath, w) == 0) {
+          for (size_t i = 0; i < n; i++) ww += w[i] * w[i];
+          if (ww > 0.0 && isfinite(ww)) {
+            const double a = sqrt(1.0 - cplus), b = a / ww * (sqrt(1.0 + cplus * ww / (1.0 - cplus)) - 1.0);
+            for (size_t i = 0; i < n; i++)
+              for (size_t k = 0; k < n; k++) A[i * n + k] = a * A[i * n + k] + b * spath[i] * w[k];
+          }
+        }
+      } else {
+        const eqtune_objective_result *rp0 = &m->arch.ev[parent].result, *rc = &m->arch.ev[j.best].result;
+        if (peak_moved(rp0->has_peak1, &rp0->peak1, rc->has_peak1, &rc->peak1)) viol[pb->n_cons + 2 * n] = 1, wall = 1;
+        if (peak_moved(rp0->has_peak2, &rp0->peak2, rc->has_peak2, &rc->peak2)) viol[pb->n_cons + 2 * n + 1] = 1, wall = 1;
+        /* a wall is handled as a constraint: no step-size update (measured: updating it there
+         * made the step collapse, two thirds of the offspring near the valley are walls) */
+        if (!wall) psucc = (1.0 - cp) * psucc;
+        if (!wall && nh == 5 && es_better(&hist[0], &cm)) { /* active update: worse than the 5th ancestor */
+          double zz = 0.0;
+          for (size_t i = 0; i < n; i++) zz += z[i] * z[i];
+          double cm_ = cminus0;
+          if (zz > 1.0 && cm_ > 1.0 / (2.0 * zz - 1.0)) cm_ = 1.0 / (2.0 * zz - 1.0);
+          const double a = sqrt(1.0 + cm_), b = a / zz * (sqrt(1.0 - cm_ * zz / (1.0 + cm_)) - 1.0);
+          for (size_t i = 0; i < n; i++)
+            for (size_t k = 0; k < n; k++) A[i * n + k] = a * A[i * n + k] + b * az[i] * z[k];
+        }
+      }
+      if (!wall) {
+        sigma *= exp((psucc - pt) / (d * (1.0 - pt)));
+        continue;
+      }
+    }
+    /* constraint handling: fade the violated constraints' vectors in, shrink A along them */
+    size_t nvi = 0;
+    for (size_t k = 0; k < nv; k++) {
+      if (!viol[k]) continue;
+      for (size_t i = 0; i < n; i++) V[k * n + i] = (1.0 - cc) * V[k * n + i] + cc * az[i];
+      if (solve_a(n, A, V + k * n, W + k * n) != 0) viol[k] = 0;
+      else nvi++;
+    }
+    if (nvi == 0) continue;
+    for (size_t k = 0; k < nv; k++) {
+      if (!viol[k]) continue;
+      double ww = 0.0;
+      for (size_t i = 0; i < n; i++) ww += W[k * n + i] * W[k * n + i];
+      if (!(ww > 0.0) || !isfinite(ww)) continue;
+      const double f = beta / (double)nvi / ww;
+      for (size_t i = 0; i < n; i++)
+        for (size_t q = 0; q < n; q++) A[i * n + q] -= f * V[k * n + i] * W[k * n + q];
+    }
+  }
+  *best_io = parent;
+done:
+  *used = m->evaluations - before;
+  repairer_free(&rp);
+  free(A);
+  free(V);
+  free(W);
+  free(y);
+  free(yc);
+  free(xc);
+  free(viol);
   return st;
 }
 
@@ -1473,7 +1758,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
+  size_t cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1505,16 +1790,26 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       const size_t de_budget = l2b > reserve + scan2 ? l2b - reserve - scan2 : 0;
       if (n <= ES_CMA_MAX_N) {
         /* the race: CMA-ES from the ES_RACE_RUNS best designs in distinct basins */
-        size_t starts[ES_RACE_RUNS];
+        size_t starts[ES_CMA_MAX_RUNS];
         race_runs = pick_starts(&m, &s, ES_RACE_RUNS, ES_RACE_MIN_DISTANCE, starts);
         size_t lambda = 4 + (size_t)(3.0 * log((double)n)); /* CMA-ES's default, or 2n if larger: */
         if (lambda < 2 * n) lambda = 2 * n; /* measured better than 9 on emu-trailer-layout (n = 6) */
-        if ((st = es_cma_race(&m, &s, starts, race_runs, ES_RACE_SIGMA0, lambda, de_budget, &b, &gens, err)) != EQTUNE_OK)
+        /* the race, then the final approach from its best with what the winner has learnt */
+        const size_t final_budget = (size_t)(ES_FINAL_SHARE * (double)de_budget);
+        double C[ES_CMA_MAX_N * ES_CMA_MAX_N], sig = ES_RACE_SIGMA0;
+        size_t fin = SIZE_MAX, nfin = 0;
+        if ((st = es_cma_race(&m, &s, starts, race_runs, ES_RACE_SIGMA0, lambda, de_budget - final_budget, &b,
+                              &gens, 1, &fin, &nfin, C, &sig, err)) != EQTUNE_OK)
           goto done;
+        race_used = m.evaluations - (m.budget - l2b);
+        if (nfin == 1 && final_budget > 0) {
+          if ((st = es_cma11(&m, &s, final_budget, sig, C, &fin, &cma11_used, err)) != EQTUNE_OK) goto done;
+        }
       } else if ((st = es_de(&m, &s, de_budget, &b, &gens, err)) != EQTUNE_OK) {
         goto done;
       }
-      de_used = m.evaluations - (m.budget - l2b);
+      if (!race_runs) de_used = m.evaluations - (m.budget - l2b);
+      else de_used = race_used;
       if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
         size_t u2 = 0;
         if ((st = es_scan(&m, &s, &b, 6, 40, local, &u2, err)) != EQTUNE_OK) goto done;
@@ -1631,10 +1926,10 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       else snprintf(pop_label, sizeof pop_label, "DE");
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
-               "%zu; %s %zu generations (%zu); compass %zu; %s polish %zu",
+               "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; compass %zu; %s polish %zu",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
                pop_label, gens,
-               de_used, compass_used, ln, polish_used);
+               de_used, cma11_used, compass_used, ln, polish_used);
     }
   }
   st = EQTUNE_OK;
