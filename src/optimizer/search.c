@@ -1805,6 +1805,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
         if (nfin == 1 && final_budget > 0) {
           if ((st = es_cma11(&m, &s, final_budget, sig, C, &fin, &cma11_used, err)) != EQTUNE_OK) goto done;
         }
+        if (ac.best != SIZE_MAX) b = ac.best; /* the second scan from the best so far */
       } else if ((st = es_de(&m, &s, de_budget, &b, &gens, err)) != EQTUNE_OK) {
         goto done;
       }
