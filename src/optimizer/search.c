@@ -1172,13 +1172,16 @@ static void rank_indices(const es_main *m, const es_scalar *s, const size_t *idx
 }
 
 /* the race of the auto strategy: runs, their starts' minimum RMS distance (unit cube), initial
- * step (fraction of the ranges); measured on seeds 1-10 of emu-trailer-layout (docs/search.md) */
-#define ES_RACE_RUNS 4
+ * step (fraction of the ranges); measured on seeds 1-20 of emu-trailer-layout (docs/search.md):
+ * with the active update and the final approach, 2 runs (one halving, decided after half the
+ * race) beat 3, 4 and 6, which decide earlier on shorter runs */
+#define ES_RACE_RUNS 2
 #define ES_RACE_MIN_DISTANCE 0.1
 #define ES_RACE_SIGMA0 0.2
-/* the share of the race's budget left to the final approach (es_cma11) from the race's best;
- * 600 of 1596 evaluations on emu-trailer-layout at B = 3000 (measured: 400, 600, 900, 1200) */
-#define ES_FINAL_SHARE 0.375
+/* the share of the race's budget left to the final approach (es_cma11) from the race's best:
+ * 399 of 1596 evaluations on emu-trailer-layout at B = 3000 (measured on seeds 1-20 with 2 runs:
+ * 0.25 and 0.375; with 4 runs 400, 600, 900 and 1200 evaluations, docs/search.md) */
+#define ES_FINAL_SHARE 0.25
 
 /* A race of CMA-ES runs, one from each start (main-archive indices, distinct basins): every
  * generation of every live run is one batch of jobs (so the result does not depend on the thread
