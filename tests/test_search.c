@@ -247,9 +247,11 @@ int main(int argc, char **argv) {
     return test_report();
   }
   /* ctests test_search_emu and test_search_metro: regression guards per seed, not the issue's
-   * targets (not met at 3000 evaluations: docs/search.md). The bounds lie between the CMA-ES race
-   * (worst emu seed 1-5 0.134186, metro seed 1-3 0.030234) and the DE it replaced (0.135033,
-   * 0.032899), so the test fails when the search falls back to what it was. */
+   * targets (not met at 3000 evaluations: docs/search.md). The bounds lie between the search
+   * (worst emu seed 1-5 0.133878, metro seed 1-3 0.030202) and the DE it replaced (0.135033,
+   * 0.032899), so the test fails when the search falls back to what it was. Each seed is a draw
+   * of a lottery of basins: a change of the random stream's mapping (as the LAPACK eigensolver
+   * was: emu seed 4 0.135386) can fail it without the search being worse on average. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
     run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, 0.1345, 1, 0);
     return test_report();
