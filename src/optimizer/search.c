@@ -1418,11 +1418,18 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
   es_merit hist[5]; /* the last five parents' merits: the active update's reference */
   size_t nh = 0;
   size_t parent = *best_io;
+  /* the constraint handling keeps a feasible parent feasible; from an infeasible one every
+   * sample might be rejected before it could move towards feasibility: left to the other stages */
+  if (!m->arch.ev[parent].layout_ok) goto done;
   es_merit pm = es_merit_of(pb, s, &m->arch.ev[parent]);
   for (size_t i = 0; i < n; i++) y[i] = (es_x(&m->arch, parent)[i] - pb->lb[i]) / (pb->ub[i] - pb->lb[i]);
   uint64_t rng = (uint64_t)pb->seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL;
-  const size_t max_iter = 200 * (limit - m->evaluations) + 1000; /* rejected samples are free */
-  for (size_t it = 0; it < max_iter && m->evaluations < limit && !m->stopped && !m->interrupted; it++) {
+  /* rejected samples cost no evaluation: bound the run of them in a row, so a start whose
+   * neighbourhood is all infeasible (or a step too large for it) cannot loop; the stop flag and
+   * the deadline are looked at by the evaluations only */
+  const size_t max_rejected = 100 * n + 1000;
+  size_t rejected = 0;
+  for (; m->evaluations < limit && !m->stopped && !m->interrupted && rejected < max_rejected;) {
     if (!(sigma > 1e-9) || !isfinite(sigma)) break;
     for (size_t i = 0; i < n; i++) z[i] = rng_normal(&rng);
     for (size_t i = 0; i < n; i++) {
@@ -1450,6 +1457,7 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
       }
     }
     int wall = 0;
+    rejected = nviol ? rejected + 1 : 0;
     if (nviol == 0) {
       es_job j = {.kind = ES_JOB_EVAL, .scal = *s, .x0 = xc, .budget = 1};
       if ((st = es_run_jobs(m, &j, 1, err)) != EQTUNE_OK) goto done;
