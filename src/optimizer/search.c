@@ -939,27 +939,22 @@ static int sym_eigen(size_t n, double *c, double *d) {
 typedef struct {
   eqtune_vehicle vehicle;
   eqtune_equipment *equipment;
-  eqtune_constraint_value *cv, *cv2;
-  double *xt; /* [n] */
-} es_repairer;
+  eqtune_constraint_value *cv;
+} es_layout_checker;
 
-static int repairer_init(es_repairer *r, const es_problem *pb) {
+static int layout_checker_init(es_layout_checker *r, const es_problem *pb) {
   memset(r, 0, sizeof *r);
   r->equipment = malloc((pb->units ? pb->units : 1) * sizeof *r->equipment);
   r->cv = malloc((pb->n_cons ? pb->n_cons : 1) * sizeof *r->cv);
-  r->cv2 = malloc((pb->n_cons ? pb->n_cons : 1) * sizeof *r->cv2);
-  r->xt = malloc((pb->n ? pb->n : 1) * sizeof *r->xt);
-  return r->equipment && r->cv && r->cv2 && r->xt;
+  return r->equipment && r->cv;
 }
 
-static void repairer_free(es_repairer *r) {
+static void layout_checker_free(es_layout_checker *r) {
   free(r->equipment);
   free(r->cv);
-  free(r->cv2);
-  free(r->xt);
 }
 
-static void repair_eval(const es_problem *pb, es_repairer *r, const double *x, eqtune_constraint_value *cv) {
+static void layout_eval(const es_problem *pb, es_layout_checker *r, const double *x, eqtune_constraint_value *cv) {
   eqtune_design_apply(pb->design, x, &r->vehicle, r->equipment);
   eqtune_constraints_eval(pb->constraints, &r->vehicle, cv);
 }
@@ -1389,8 +1384,8 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
   double *A = malloc(n * n * sizeof *A), *V = calloc(nv * n, sizeof *V), *W = malloc(nv * n * sizeof *W);
   double *y = malloc(n * sizeof *y), *yc = malloc(n * sizeof *yc), *xc = malloc(n * sizeof *xc);
   unsigned char *viol = malloc(nv);
-  es_repairer rp;
-  int ok = repairer_init(&rp, pb) && A && V && W && y && yc && xc && viol;
+  es_layout_checker rp;
+  int ok = layout_checker_init(&rp, pb) && A && V && W && y && yc && xc && viol;
   if (!ok) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
@@ -1421,6 +1416,8 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
   /* the constraint handling keeps a feasible parent feasible; from an infeasible one every
    * sample might be rejected before it could move towards feasibility: left to the other stages */
   if (!m->arch.ev[parent].layout_ok) goto done;
+  /* an equality layout constraint (total mass) would reject almost every sample: not run */
+  if (pb->n_eq > 0) goto done;
   es_merit pm = es_merit_of(pb, s, &m->arch.ev[parent]);
   for (size_t i = 0; i < n; i++) y[i] = (es_x(&m->arch, parent)[i] - pb->lb[i]) / (pb->ub[i] - pb->lb[i]);
   uint64_t rng = (uint64_t)pb->seed * 0xD1B54A32D192ED03ULL + 0x8CB92BA72F3D8DD7ULL;
@@ -1448,7 +1445,7 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
     if (nviol == 0) {
       for (size_t i = 0; i < n; i++) xc[i] = pb->lb[i] + yc[i] * (pb->ub[i] - pb->lb[i]);
       if (pb->layout_varies && pb->n_cons > 0) {
-        repair_eval(pb, &rp, xc, rp.cv);
+        layout_eval(pb, &rp, xc, rp.cv);
         for (size_t k = 0; k < pb->n_cons; k++) {
           const eqtune_constraint_value *cv = &rp.cv[k];
           const int bad = cv->equality ? !(fabs(cv->slack) <= cv->tolerance) : !(cv->slack >= -cv->tolerance);
@@ -1527,7 +1524,7 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
   *best_io = parent;
 done:
   *used = m->evaluations - before;
-  repairer_free(&rp);
+  layout_checker_free(&rp);
   free(A);
   free(V);
   free(W);
