@@ -23,8 +23,9 @@ static const char *const OPT_ALGORITHM_HELP =
     "algorithms (LD_*, GD_*) are refused (eqtune computes no gradients), and so is GN_AGS,\n"
     "which Debian's NLopt does not compile. Default \"auto\" (docs/search.md): one variable gets\n"
     "a deterministic grid refined by midpoints with local polishes; more get a Latin hypercube\n"
-    "with clustered local searches (COBYLA, BOBYQA), coordinate scans and differential\n"
-    "evolution, under one strict budget (optimize.algorithm.max_evaluations). Runs are seeded\n"
+    "with clustered local searches (COBYLA, BOBYQA), coordinate scans, a race of CMA-ES runs\n"
+    "and a constrained (1+1)-CMA-ES final approach (differential evolution above 32 variables),\n"
+    "under one strict budget (optimize.algorithm.max_evaluations). Runs are seeded\n"
     "(optimize.algorithm.seed): the same file gives the same output. Ctrl-C stops and reports\n"
     "the best design so far, marked interrupted (exit status 1).\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
