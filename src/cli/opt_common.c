@@ -370,6 +370,19 @@ void json_write_design_peaks(json_writer *w, const opt_design_peaks *p) {
   json_write_warnings(w, p->warning_count, (char (*)[WARNING_SIZE])p->warnings);
 }
 
+void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune_optimizer_outcome *out,
+                            const char *conflicts, const opt_design_peaks *peaks) {
+  json_key(w, "constraints");
+  json_write_constraints(w, out->constraint_count, out->constraints);
+  json_key(w, "violated");
+  json_write_violated(w, out->constraint_count, out->constraints);
+  json_key(w, "conflicts");
+  if (conflicts) json_string(w, conflicts); else json_null(w);
+  json_write_design_peaks(w, peaks);
+  json_key(w, "start");
+  json_write_point(w, d, &out->start);
+}
+
 void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r) {
   static const record_column cols[] = {{"peaks of the design", NULL, 1, 20}, {"frequency_Hz", "%.4f", 0, 12},
                                        {"value", "%.6e", 0, 14}, {"position_m", "%.3f", 0, 10},

@@ -73,6 +73,10 @@ int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an
 void opt_design_peaks_free(opt_design_peaks *p);
 /* "peaks": [...] and "warnings": [...] */
 void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);
+/* What optimize and tune both report after their own keys: "constraints", "violated",
+ * "conflicts" (NULL: none), the design's "peaks" and "warnings", and the "start" point. */
+void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune_optimizer_outcome *out,
+                            const char *conflicts, const opt_design_peaks *peaks);
 /* The peaks as a table for people (peak1/peak2 labelled). */
 void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r);
 

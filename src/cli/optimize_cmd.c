@@ -47,15 +47,7 @@ int cmd_optimize(int argc, char **argv) {
     json_writer w;
     json_init(&w, &js);
     json_write_outcome_head(&w, objective, d, &out, feasible);
-    json_key(&w, "constraints");
-    json_write_constraints(&w, out.constraint_count, out.constraints);
-    json_key(&w, "violated");
-    json_write_violated(&w, out.constraint_count, out.constraints);
-    json_key(&w, "conflicts");
-    if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
-    json_write_design_peaks(&w, &bp);
-    json_key(&w, "start");
-    json_write_point(&w, d, &out.start);
+    json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
     json_key(&w, "start_violated");
     json_write_violated(&w, out.constraint_count, start_c);
     json_key(&w, "alternatives");

@@ -70,6 +70,21 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
   return 0;
 }
 
+/* One row per frequency variable: its target, and the recommendation with its range (x NULL:
+ * none, the row holds the target only). */
+static void write_ranges(record_table *t, const eqtune_design *d, const double *x, const double *lo,
+                         const double *hi) {
+  for (size_t i = 0; i < eqtune_design_dimension(d); i++) {
+    record_text(t, eqtune_design_variable(d, i)->target);
+    if (x) {
+      record_number(t, x[i]);
+      record_number(t, lo[i]);
+      record_number(t, hi[i]);
+    }
+    record_end_row(t);
+  }
+}
+
 int cmd_tune(int argc, char **argv) {
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &TUNE_INFO, 1);
@@ -120,15 +135,7 @@ int cmd_tune(int argc, char **argv) {
     } else {
       json_null(&w); /* no recommendation: infeasible or interrupted */
     }
-    json_key(&w, "constraints");
-    json_write_constraints(&w, out.constraint_count, out.constraints);
-    json_key(&w, "violated");
-    json_write_violated(&w, out.constraint_count, out.constraints);
-    json_key(&w, "conflicts");
-    if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
-    json_write_design_peaks(&w, &bp);
-    json_key(&w, "start");
-    json_write_point(&w, d, &out.start);
+    json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
     json_end_object(&w);
     json_finish(&w);
@@ -142,15 +149,7 @@ int cmd_tune(int argc, char **argv) {
                                          {"low", NULL, 0, 0}, {"high", NULL, 0, 0}};
     record_table t;
     record_begin(&t, &o, FORMAT_CSV, 4, cols, 1);
-    for (size_t i = 0; i < n; i++) {
-      record_text(&t, eqtune_design_variable(d, i)->target);
-      if (have_ranges) {
-        record_number(&t, out.best.x[i]);
-        record_number(&t, lo[i]);
-        record_number(&t, hi[i]);
-      }
-      record_end_row(&t);
-    }
+    write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
     record_end(&t);
   } else {
     fprintf(m, "# eqtune tune %s: objective %s, %zu evaluations%s\n", os.s.problem->path, objective,
@@ -165,15 +164,7 @@ int cmd_tune(int argc, char **argv) {
                                          {"high [Hz]", "%.3f", 0, 0}};
     record_table t;
     record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
-    for (size_t i = 0; i < n; i++) {
-      record_text(&t, eqtune_design_variable(d, i)->target);
-      if (have_ranges) {
-        record_number(&t, out.best.x[i]);
-        record_number(&t, lo[i]);
-        record_number(&t, hi[i]);
-      }
-      record_end_row(&t);
-    }
+    write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
     record_end(&t);
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
     table_peak_line(m, "as given", &out.start.result);
