@@ -92,10 +92,8 @@ eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model, const eqtu
   ws->valley = malloc(ws->grid_count * sizeof *ws->valley);
   ws->peaks = malloc((ws->grid_count / 2 + 1) * sizeof *ws->peaks);
   ws->peak_index = malloc((ws->grid_count / 2 + 1) * sizeof *ws->peak_index);
-  ws->iwork = malloc((9 * ws->grid_count + 16) * sizeof *ws->iwork); /* peaks.c, prominences */
-  ws->dwork = malloc((ws->grid_count ? ws->grid_count : 1) * sizeof *ws->dwork);
   if (!ws->points_m || !ws->grid_Hz || !ws->value || !ws->position_m || !ws->work || !ws->valley || !ws->peaks ||
-      !ws->peak_index || !ws->iwork || !ws->dwork) {
+      !ws->peak_index) {
     eqtune_envelope_ws_destroy(ws);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   }

@@ -21,8 +21,10 @@ struct eqtune_envelope_ws {
   double *valley;     /* [scratch_count] refined minima by sample index */
   eqtune_peak *peaks; /* [scratch_count / 2 + 1] */
   size_t *peak_index; /* sample index of each peak */
-  size_t *iwork;      /* [9 scratch_count + 16] index scratch of the prominence pass */
-  double *dwork;      /* [scratch_count] its valley keys */
+  /* the prominence pass's scratch, for prom_capacity samples, allocated on first use */
+  size_t prom_capacity;
+  size_t *iwork;      /* [9 prom_capacity + 16] */
+  double *dwork;      /* [prom_capacity] valley keys */
   size_t peak_count;
   /* the adaptive scan's samples (EQTUNE_SCAN_ADAPTIVE), grown on demand and kept between
    * evaluations so that an optimiser's calls do not allocate */

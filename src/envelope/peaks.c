@@ -136,11 +136,7 @@ static eqtune_status ensure_scratch(eqtune_envelope_ws *ws, size_t n, eqtune_err
   if (peaks) ws->peaks = peaks;
   size_t *index = realloc(ws->peak_index, (n / 2 + 1) * sizeof *index);
   if (index) ws->peak_index = index;
-  size_t *iwork = realloc(ws->iwork, (9 * n + 16) * sizeof *iwork);
-  if (iwork) ws->iwork = iwork;
-  double *dwork = realloc(ws->dwork, n * sizeof *dwork);
-  if (dwork) ws->dwork = dwork;
-  if (!work || !valley || !peaks || !index || !iwork || !dwork)
+  if (!work || !valley || !peaks || !index)
     return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
   ws->scratch_count = n;
   return EQTUNE_OK;
@@ -298,6 +294,14 @@ static eqtune_status side_low(eqtune_envelope_ws *ws, const samples *S, min_tree
 static eqtune_status prominences(eqtune_envelope_ws *ws, const samples *S, int adaptive,
                                  eqtune_error *err) {
   const size_t n = S->n, P = ws->peak_count;
+  if (n > ws->prom_capacity) {
+    size_t *iwork = realloc(ws->iwork, (9 * n + 16) * sizeof *iwork);
+    if (iwork) ws->iwork = iwork;
+    double *dwork = realloc(ws->dwork, n * sizeof *dwork);
+    if (dwork) ws->dwork = dwork;
+    if (!iwork || !dwork) return eqtune_error_set(err, EQTUNE_ENOMEM, "envelope: out of memory");
+    ws->prom_capacity = n;
+  }
   double *h = ws->work;
   for (size_t i = 0; i < n; i++) h[i] = S->E[i];
   for (size_t p = 0; p < P; p++) h[ws->peak_index[p]] = ws->peaks[p].value;
