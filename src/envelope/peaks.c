@@ -184,7 +184,7 @@ static double valley_lower_bound(const double *f, const double *h, size_t n, siz
  * The prominences are those of the walk: the same sides, the same lowest samples (ties: the
  * sample nearest the peak), the same minimum over the same refined valleys. */
 
-enum { NO_INDEX = (size_t)-1 };
+#define NO_INDEX ((size_t)-1) /* no sample */
 
 /* Of two candidate samples (NO_INDEX: none) the lower; equal heights: the one nearer the peak
  * (peak_on_left: the smaller index, else the larger). */
