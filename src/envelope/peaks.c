@@ -495,7 +495,8 @@ double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws) {
   const scan_rule rule = make_rule(ws);
   /* Refinement: about 30 evaluations per peak and valley (Brent to 1e-4 Hz), and where the
    * peaks are densest (the wheelbase filter's period 1/τ) the rule puts 8 samples per period:
-   * about 4 more evaluations per initial sample there, far fewer elsewhere. */
+   * at most about 4 more evaluations per initial sample there (measured: 447 436 in all for
+   * 144 000 initial samples and 17 957 peaks), far fewer elsewhere. */
   const double n = initial_sample_count(&rule, ws->analysis.band_Hz[0], ws->analysis.band_Hz[1]);
   return n > SCAN_MAX_SAMPLES ? INFINITY : 5.0 * n;
 }
