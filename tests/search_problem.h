@@ -1,5 +1,5 @@
 /* Loading a problem file into a design and optimiser settings, as the CLI does
- * (src/cli/optimize_cmds.c settings_from_problem), for test_search.c and test_pareto.c. */
+ * (eqtune_problem_optimizer_settings), for test_search.c and test_pareto.c. */
 #ifndef EQTUNE_TEST_SEARCH_PROBLEM_H
 #define EQTUNE_TEST_SEARCH_PROBLEM_H
 
@@ -31,21 +31,10 @@ static inline int load_problem(const char *rel, loaded_problem *lp) {
     return 1;
   }
   const eqtune_optimize_spec *o = &lp->pb->optimize;
-  eqtune_optimizer_settings *s = &lp->set;
-  *s = eqtune_optimizer_settings_default();
-  if (!eqtune_objective_kind_from_name(o->objective, &s->objective.kind)) return 1;
-  s->objective.weights[0] = o->weights[0];
-  s->objective.weights[1] = o->weights[1];
-  s->constraints.min_gap_m = o->min_gap_m;
-  s->constraints.balance_tolerance_m = o->balance_tolerance_m;
-  s->constraints.total_mass_kg = o->total_mass_kg;
-  s->constraints.keep_out_count = o->keep_out_count;
-  s->constraints.keep_out_m = (const double (*)[2])o->keep_out_m;
-  snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
-  snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
-  s->max_evaluations = o->max_evaluations;
-  s->max_time_s = o->max_time_s;
-  s->seed = o->seed;
+  if (eqtune_problem_optimizer_settings(lp->pb, &lp->set, &err) != EQTUNE_OK) {
+    printf("  %s\n", err.msg);
+    return 1;
+  }
   if (eqtune_design_create(&lp->pb->vehicle, o->variable_count, o->variables, &lp->design, &err) != EQTUNE_OK) {
     printf("  %s: %s\n", path, err.msg);
     return 1;

@@ -36,8 +36,8 @@ typedef struct {
   size_t keep_out_count;
   double (*keep_out_m)[2];      /* [keep_out_count][2], each lo < hi */
   /* algorithm */
-  char global_algorithm[64];    /* default "GN_ISRES"; "" = no global stage */
-  char local_algorithm[64];     /* default "LN_COBYLA"; "" = no local stage */
+  char global_algorithm[64];    /* default "auto"; "" = no global stage */
+  char local_algorithm[64];     /* default "auto"; "" = no local stage */
   long max_evaluations;         /* default 3000 */
   double max_time_s;            /* default 0 = no limit */
   unsigned long seed;           /* default 1 */
@@ -66,6 +66,15 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
                                   const char *const *overrides, eqtune_problem **out,
                                   eqtune_error *err);
 void eqtune_problem_destroy(eqtune_problem *problem); /* NULL does nothing */
+
+/* The optimiser settings the problem's optimize section asks for: objective (kind, weights,
+ * and the track and comfort sections for the comfort objectives, borrowed from `problem`),
+ * constraints (keep_out_m borrowed), algorithms, budget, time limit and seed; everything else
+ * as eqtune_optimizer_settings_default(). EINVAL if the objective is not in the objective
+ * table (the reader refuses such files already). */
+eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *problem,
+                                               eqtune_optimizer_settings *settings,
+                                               eqtune_error *err);
 
 #ifdef __cplusplus
 }

@@ -62,29 +62,11 @@ void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const
 }
 
 int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s) {
-  const eqtune_optimize_spec *o = &pb->optimize;
-  *s = eqtune_optimizer_settings_default();
-  /* the reader accepts only the names of the objective table */
-  if (!eqtune_objective_kind_from_name(o->objective, &s->objective.kind)) {
-    error_msg("%s: optimize.objective: found \"%s\", expected a name of the objective table",
-              pb->path, o->objective);
+  eqtune_error err;
+  if (eqtune_problem_optimizer_settings(pb, s, &err) != EQTUNE_OK) {
+    error_msg("%s", err.msg);
     return EXIT_USAGE;
   }
-  s->objective.weights[0] = o->weights[0];
-  s->objective.weights[1] = o->weights[1];
-  /* the comfort objectives' track and speeds (the reader has checked they are there) */
-  s->objective.track = pb->has_track ? &pb->track : NULL;
-  s->objective.comfort = &pb->comfort;
-  s->constraints.min_gap_m = o->min_gap_m;
-  s->constraints.balance_tolerance_m = o->balance_tolerance_m;
-  s->constraints.total_mass_kg = o->total_mass_kg;
-  s->constraints.keep_out_count = o->keep_out_count;
-  s->constraints.keep_out_m = (const double (*)[2])o->keep_out_m;
-  snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
-  snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
-  s->max_evaluations = o->max_evaluations;
-  s->max_time_s = o->max_time_s;
-  s->seed = o->seed;
   s->stop = &cli_stop_requested;
   return 0;
 }

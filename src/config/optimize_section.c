@@ -348,3 +348,29 @@ int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_c
   }
   return 1;
 }
+
+eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune_optimizer_settings *s,
+                                               eqtune_error *err) {
+  const eqtune_optimize_spec *o = &pb->optimize;
+  *s = eqtune_optimizer_settings_default();
+  if (!eqtune_objective_kind_from_name(o->objective, &s->objective.kind))
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "%s: optimize.objective: found \"%s\", expected a name of the objective table",
+                            pb->path, o->objective);
+  s->objective.weights[0] = o->weights[0];
+  s->objective.weights[1] = o->weights[1];
+  /* the comfort objectives' track and speeds (the reader has checked they are there) */
+  s->objective.track = pb->has_track ? &pb->track : NULL;
+  s->objective.comfort = &pb->comfort;
+  s->constraints.min_gap_m = o->min_gap_m;
+  s->constraints.balance_tolerance_m = o->balance_tolerance_m;
+  s->constraints.total_mass_kg = o->total_mass_kg;
+  s->constraints.keep_out_count = o->keep_out_count;
+  s->constraints.keep_out_m = (const double (*)[2])o->keep_out_m;
+  snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
+  snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
+  s->max_evaluations = o->max_evaluations;
+  s->max_time_s = o->max_time_s;
+  s->seed = o->seed;
+  return EQTUNE_OK;
+}
