@@ -1,7 +1,8 @@
 /* The "auto" search (docs/search.md).
  *
  *   test_search          quick checks: 1-D against a grid, the strict budget, thread-count
- *                        independence, max_evaluations near LONG_MAX (the global stage runs)
+ *                        independence, max_evaluations near LONG_MAX (the global stage runs),
+ *                        the peak-tracked search (ES_JOB_TRACK) against the reference optimum
  *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
  *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
  *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
@@ -19,6 +20,7 @@
 
 #include "eqtune/objective.h"
 #include "eqtune/optimizer.h"
+#include "optimizer/search_internal.h"
 #include "search_problem.h"
 #include "test_util.h"
 #include "test_vehicles.h"
@@ -178,6 +180,77 @@ static void test_local_refused(void) {
   eqtune_design_destroy(d);
 }
 
+/* The peak-tracked search (search.c, ES_JOB_TRACK) from a design one job ends at; the result must
+ * be the true objective of its design (re-evaluated here through the public API, not the tracked
+ * model's value), feasible, within the job's budget and no worse than the start. */
+static double tracked_from(const char *file, const double *x0, size_t budget, double *x_out) {
+  loaded_problem lp;
+  if (load_problem(file, &lp)) {
+    TEST_COND("problem loads", 0);
+    return NAN;
+  }
+  es_problem pb;
+  es_main m;
+  eqtune_error err;
+  double value = NAN;
+  TEST_COND("es_problem_init", es_problem_init(&pb, lp.design, &lp.pb->analysis, &lp.set.constraints, &err) == EQTUNE_OK);
+  pb.seed = 1;
+  pb.threads = 1;
+  es_main_init(&m, &pb, budget + 1, &err);
+  es_scalar sc;
+  memset(&sc, 0, sizeof sc);
+  sc.kind = ES_SCALAR_OBJECTIVE;
+  sc.f[0] = lp.set.objective;
+  sc.bound_max = NAN;
+  es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0, .budget = 1};
+  es_job track = {.kind = ES_JOB_TRACK, .scal = sc, .x0 = x0, .step_frac = 0.01, .budget = budget, .xtol_rel = 1e-10};
+  TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
+  TEST_COND("tracked search runs", es_run_jobs(&m, &track, 1, &err) == EQTUNE_OK && track.best != SIZE_MAX);
+  if (start.best != SIZE_MAX && track.best != SIZE_MAX) {
+    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[start.best]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[track.best]);
+    const size_t n = pb.n;
+    memcpy(x_out, es_x(&m.arch, track.best), n * sizeof *x_out);
+    TEST_COND("tracked: within its budget", track.used <= budget);
+    TEST_COND("tracked: feasible", m1.feasible);
+    TEST_COND("tracked: no worse than the start", !es_better(&m0, &m1));
+    eqtune_vehicle v;
+    eqtune_equipment eq[16];
+    eqtune_design_apply(lp.design, x_out, &v, eq);
+    double truth = NAN;
+    eqtune_objective_evaluate(&v, &lp.pb->analysis, &lp.set.objective, &truth, NULL, NULL);
+    TEST_COND("tracked: its value is the design's true objective", truth == m1.value);
+    printf("  %s: tracked search %.6f -> %.6f in %zu evaluations\n", file, m0.value, m1.value, track.used);
+    value = m1.value;
+  }
+  es_main_free(&m);
+  es_problem_free(&pb);
+  unload_problem(&lp);
+  return value;
+}
+
+static void test_tracked(void) {
+  /* emu-trailer-layout: where a 3000-evaluation run of the search before the tracked stage ended
+   * (seed 1: 0.128989, 0.24 % above the reference); the reference optimum is pagmo2's 0.12868
+   * (15 000 evaluations of DE, CMA-ES, SADE; issue 10) at 14.54, 9.15, 18.75 m, 7.86, 9.44,
+   * 6.99 Hz. Compass search and COBYLA from here do not improve it (docs/search.md). */
+  const double emu0[6] = {14.67656975, 9.437210594, 18.17137995, 7.810168943, 9.389754095, 7.1830405};
+  double x[8];
+  const double v = tracked_from("problems/emu-trailer-layout.cfg", emu0, 400, x);
+  TEST_COND("tracked: emu reaches the reference optimum (<= 0.12870)", v <= 0.12870);
+  TEST_COND("tracked: emu ends at the reference design (battery at its 18.75 m bound, mount 6.99 Hz)",
+            fabs(x[2] - 18.75) < 0.01 && fabs(x[5] - 6.99) < 0.03);
+  /* metro-6var (envelope_max, the minimax form) from the problem file's own start design */
+  loaded_problem lp;
+  if (load_problem("problems/metro-6var.cfg", &lp) == 0) {
+    double x0[8];
+    eqtune_design_start(lp.design, x0);
+    unload_problem(&lp);
+    const double vm = tracked_from("problems/metro-6var.cfg", x0, 300, x);
+    /* the start design is 0.047763; measured 0.033902 */
+    TEST_COND("tracked: metro improves on its start by a fifth", vm < 0.8 * 0.047763);
+  }
+}
+
 /* ---- the long runs --------------------------------------------------------------------------- */
 
 static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
@@ -276,5 +349,6 @@ int main(int argc, char **argv) {
   test_1d();
   test_budget_threads();
   test_huge_budget();
+  test_tracked();
   return test_report();
 }

@@ -42,6 +42,7 @@ size_t es_clamp_budget(long v) { return v <= 0 ? 0 : (size_t)v; }
 
 /* the final compass search and polish: min(B/10, this × n) evaluations */
 #define ES_RESERVE_PER_VARIABLE 50
+#define ES_CMA_MAX_N 32 /* the CMA-ES stages and the tracked search: at most this many variables */
 
 
 
@@ -254,6 +255,7 @@ typedef struct {
   double *best_x; /* the best point this job saw */
   es_merit best_m;
   int have_best;
+  const struct es_track *track; /* ES_JOB_TRACK: the reference peaks, during a tracked run */
 } worker;
 
 static int worker_init(worker *w, const es_problem *pb, const es_archive *shared) {
@@ -282,15 +284,45 @@ static void worker_stop(worker *w) {
   if (w->running) nlopt_force_stop(w->running);
 }
 
+/* The ES_PEAKS_KEPT most prominent of the result's peaks (ties: the lower frequency), in
+ * ascending frequency like the list itself. */
+static void keep_peaks(es_eval *ev, const eqtune_peak *peaks) {
+  const size_t count = peaks ? ev->result.peak_count : 0;
+  size_t take[ES_PEAKS_KEPT], kept = 0;
+  while (kept < ES_PEAKS_KEPT && kept < count) {
+    size_t b = SIZE_MAX;
+    for (size_t i = 0; i < count; i++) {
+      int taken = 0;
+      for (size_t k = 0; k < kept && !taken; k++) taken = take[k] == i;
+      if (!taken && (b == SIZE_MAX || peaks[i].prominence > peaks[b].prominence)) b = i;
+    }
+    take[kept++] = b;
+  }
+  for (size_t i = 1; i < kept; i++) { /* back to ascending frequency: insertion sort by index */
+    const size_t v = take[i];
+    size_t j = i;
+    while (j > 0 && take[j - 1] > v) take[j] = take[j - 1], j--;
+    take[j] = v;
+  }
+  for (size_t k = 0; k < kept; k++) ev->peaks[k] = peaks[take[k]];
+  ev->peak_kept = (unsigned)kept;
+}
+
 /* The evaluation proper: objective result and layout constraints at x. */
 static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
   const es_problem *pb = w->pb;
   eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
-  const eqtune_objective_spec any = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX};
-  double value;
   memset(ev, 0, sizeof *ev);
-  eqtune_status st = eqtune_objective_evaluate(&w->vehicle, pb->analysis, &any, &value,
-                                               &ev->result, &w->err);
+  /* eqtune_objective_evaluate's steps for an envelope objective, keeping the peak list */
+  eqtune_model *model = NULL;
+  eqtune_envelope_ws *ws = NULL;
+  const eqtune_peak *peaks = NULL;
+  eqtune_status st = eqtune_model_create(&w->vehicle, &model, &w->err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(model, pb->analysis, &ws, &w->err);
+  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &ev->result, &peaks, &w->err);
+  if (st == EQTUNE_OK) keep_peaks(ev, peaks);
+  eqtune_envelope_ws_destroy(ws);
+  eqtune_model_destroy(model);
   if (st != EQTUNE_OK) return st;
   eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
   ev->violation = 0.0;
@@ -398,6 +430,260 @@ static void w_equalities(unsigned m, double *result, unsigned n, const double *x
 
 static int clamp_int(size_t v) { return v > (size_t)INT32_MAX ? INT32_MAX : (int)v; }
 
+/* ---- the peak-tracked local search (ES_JOB_TRACK) --------------------------------------------
+ *
+ * peak1 and peak2 are the two most prominent peaks (spec §1): where another peak becomes more
+ * prominent than one of them the objective jumps, since it then sums another peak's height. The
+ * best designs of a peak objective sit exactly there: emu-trailer-layout's optimum (0.12868) has
+ * three peaks of equal prominence (6.31, 9.19 and 10.82 Hz, 0.021460), and the highest of them
+ * (6.31 Hz) is not counted. A search on the objective alone stalls at these jumps. Each peak's
+ * height and prominence, though, are smooth in the design while the peak exists. The tracked
+ * search takes the kept peaks of a reference design (es_eval.peaks), follows them to nearby
+ * designs by frequency, and hands NLopt's SLSQP the smooth problem that the objective is inside
+ * the reference's region: minimise the chosen peaks' weighted heights subject to every other
+ * tracked peak being less prominent than each chosen one (two constraints per peak: the chosen
+ * peaks' prominences are equal at the optimum too, and their minimum has a kink there), with the
+ * layout constraints. For envelope_max (the highest point of the envelope) it is the minimax form
+ * over (x, t): minimise t subject to every tracked peak's height <= t. Gradients are forward
+ * differences; every evaluation, those included, is a true one, counted and archived, and the
+ * job's result is its best design by the true objective, so the tracked model cannot report a
+ * value the design does not have. When a run ends in another region (it found a design across a
+ * downward jump), the next run starts there. */
+#define ES_TRACK_MATCH_HZ 0.5 /* a peak is followed within this (or half the gap to a neighbour) */
+#define ES_TRACK_MARGIN 1e-7  /* relative prominence margin: ends on the region's side of a jump */
+#define ES_TRACK_HOPS 6       /* tracked runs per job at most */
+#define ES_TRACK_MAX_CONS 256 /* inequalities handed to NLopt at most (layout + tracked) */
+
+typedef struct es_track {
+  size_t count;                 /* tracked peaks */
+  double f_Hz[ES_PEAKS_KEPT];   /* their reference frequencies, ascending */
+  double tol_Hz[ES_PEAKS_KEPT]; /* matching window of each */
+  int chosen[2];                /* peak1, peak2 among them (-1 when missing) */
+  int minimax;                  /* envelope_max: variables (x, t) */
+  double scale;                 /* normalisation of values and prominences */
+  double w[2];                  /* weights of chosen[0], chosen[1] */
+  unsigned m;                   /* inequality count handed to NLopt */
+  size_t nc;                    /* tracked constraints: count (minimax) or 2 count */
+  double f, c[ES_TRACK_MAX_CONS], df[ES_CMA_MAX_N + 1], dc[ES_TRACK_MAX_CONS * (ES_CMA_MAX_N + 1)]; /* track_eval */
+} es_track;
+
+static int track_init(es_track *t, const es_eval *ev, const eqtune_objective_spec *f) {
+  memset(t, 0, sizeof *t);
+  t->chosen[0] = t->chosen[1] = -1;
+  t->count = ev->peak_kept;
+  for (size_t i = 0; i < t->count; i++) t->f_Hz[i] = ev->peaks[i].frequency_Hz;
+  for (size_t i = 0; i < t->count; i++) {
+    double tol = ES_TRACK_MATCH_HZ;
+    if (i > 0) tol = fmin(tol, 0.5 * (t->f_Hz[i] - t->f_Hz[i - 1]));
+    if (i + 1 < t->count) tol = fmin(tol, 0.5 * (t->f_Hz[i + 1] - t->f_Hz[i]));
+    t->tol_Hz[i] = tol;
+  }
+  const eqtune_objective_result *r = &ev->result;
+  switch (f->kind) {
+  case EQTUNE_OBJECTIVE_ENVELOPE_MAX:
+    t->minimax = 1;
+    t->nc = t->count;
+    t->scale = r->envelope_max;
+    return t->count > 0 && t->scale > 0;
+  case EQTUNE_OBJECTIVE_PEAK1:
+  case EQTUNE_OBJECTIVE_PEAK2:
+  case EQTUNE_OBJECTIVE_WEIGHTED:
+    break;
+  default:
+    return 0;
+  }
+  if (!r->has_peak1 || !r->has_peak2) return 0;
+  for (size_t i = 0; i < t->count; i++) {
+    if (ev->peaks[i].frequency_Hz == r->peak1.frequency_Hz) t->chosen[0] = (int)i;
+    if (ev->peaks[i].frequency_Hz == r->peak2.frequency_Hz) t->chosen[1] = (int)i;
+  }
+  if (t->chosen[0] < 0 || t->chosen[1] < 0) return 0;
+  t->nc = 2 * t->count;
+  t->w[0] = f->kind == EQTUNE_OBJECTIVE_PEAK2 ? 0.0 : (f->kind == EQTUNE_OBJECTIVE_WEIGHTED ? f->weights[0] : 1.0);
+  t->w[1] = f->kind == EQTUNE_OBJECTIVE_PEAK1 ? 0.0 : (f->kind == EQTUNE_OBJECTIVE_WEIGHTED ? f->weights[1] : 1.0);
+  t->scale = fmin(ev->peaks[t->chosen[0]].prominence, ev->peaks[t->chosen[1]].prominence);
+  return t->scale > 0;
+}
+
+/* The evaluation's peak nearest each tracked one within its window: index or -1. */
+static void track_match(const es_track *t, const es_eval *ev, int *match) {
+  for (size_t i = 0; i < t->count; i++) {
+    int b = -1;
+    double bd = t->tol_Hz[i];
+    for (unsigned k = 0; k < ev->peak_kept; k++) {
+      const double d = fabs(ev->peaks[k].frequency_Hz - t->f_Hz[i]);
+      if (d <= bd) bd = d, b = (int)k;
+    }
+    match[i] = b;
+  }
+}
+
+/* The tracked problem at x (n design variables; the minimax t is not part of x here): f the
+ * tracked objective (minimax: unused), c[0..nl) the layout inequalities (and an ε bound), then one
+ * per tracked peak (minimax: the peak's height over t, with t = 0; the caller subtracts t).
+ * 0 when the worker stopped. */
+static int track_values(worker *w, const double *x, unsigned nl, double *f, double *c) {
+  const es_track *t = w->track;
+  const es_problem *pb = w->pb;
+  if (nl) w_inequalities(nl, c, (unsigned)pb->n, x, NULL, w);
+  if (!w_evaluate(w, x)) return 0;
+  int match[ES_PEAKS_KEPT] = {0};
+  track_match(t, &w->cur, match);
+  double *ct = c + nl;
+  if (t->minimax) {
+    *f = 0.0;
+    for (size_t i = 0; i < t->count; i++) ct[i] = match[i] < 0 ? -1.0 : w->cur.peaks[match[i]].value / t->scale;
+    return 1;
+  }
+  const int a = match[t->chosen[0]], b = match[t->chosen[1]];
+  if (a < 0 || b < 0) { /* a chosen peak is gone: the true value, and infeasible */
+    *f = w->cur_m.value;
+    for (size_t i = 0; i < 2 * t->count; i++) ct[i] = 1.0;
+    return 1;
+  }
+  *f = t->w[0] * w->cur.peaks[a].value + t->w[1] * w->cur.peaks[b].value;
+  /* two smooth constraints per competitor (one per chosen peak), not one against their minimum:
+   * at the optimum the chosen peaks' prominences are equal too, and the minimum has a kink there */
+  const double pa = w->cur.peaks[a].prominence, pb_ = w->cur.peaks[b].prominence;
+  for (size_t i = 0; i < t->count; i++) {
+    double *ci = ct + 2 * i;
+    if ((int)i == t->chosen[0] || (int)i == t->chosen[1]) {
+      ci[0] = ci[1] = -1.0;
+    } else if (match[i] < 0) {
+      ci[0] = -pa / t->scale, ci[1] = -pb_ / t->scale;
+    } else {
+      const double pj = w->cur.peaks[match[i]].prominence;
+      ci[0] = (pj - pa) / t->scale + ES_TRACK_MARGIN;
+      ci[1] = (pj - pb_) / t->scale + ES_TRACK_MARGIN;
+    }
+  }
+  return 1;
+}
+
+#define ES_TRACK_FD 1e-6 /* forward-difference step, fraction of each variable's range */
+
+/* Values at x and, when grad is asked for, forward differences (each a true evaluation, kept in
+ * the archive like any other). Into w->track's scratch: f, c[m], df[n], dc[m*n]. */
+static int track_eval(worker *w, unsigned nn, const double *x, unsigned m, int want_grad) {
+  es_track *t = (es_track *)w->track;
+  const es_problem *pb = w->pb;
+  const size_t n = pb->n;
+  const unsigned nl = m - (unsigned)t->nc;
+  if (!track_values(w, x, nl, &t->f, t->c)) return 0;
+  if (t->minimax)
+    for (size_t i = 0; i < t->count; i++) t->c[nl + i] -= x[n] / t->scale;
+  if (!want_grad) return 1;
+  double xh[ES_CMA_MAX_N + 1], fh, ch[ES_TRACK_MAX_CONS];
+  memcpy(xh, x, n * sizeof *xh);
+  for (size_t i = 0; i < n; i++) {
+    const double r = pb->ub[i] - pb->lb[i];
+    double h = ES_TRACK_FD * r;
+    if (x[i] + h > pb->ub[i]) h = -h;
+    xh[i] = x[i] + h;
+    if (!track_values(w, xh, nl, &fh, ch)) return 0;
+    xh[i] = x[i];
+    t->df[i] = (fh - t->f) / h;
+    for (unsigned k = 0; k < m; k++) {
+      double ck = ch[k];
+      if (t->minimax && k >= nl) ck -= x[n] / t->scale;
+      t->dc[k * nn + i] = (ck - t->c[k]) / h;
+    }
+  }
+  if (t->minimax) {
+    t->df[n] = 1.0 / t->scale;
+    for (unsigned k = 0; k < m; k++) t->dc[k * nn + n] = k >= nl ? -1.0 / t->scale : 0.0;
+  }
+  w_evaluate(w, x); /* x the current point again (cached) */
+  return 1;
+}
+
+static double track_objective(unsigned nn, const double *x, double *grad, void *data) {
+  worker *w = data;
+  es_track *t = (es_track *)w->track;
+  if (!track_eval(w, nn, x, t->m, grad != NULL)) return HUGE_VAL;
+  if (grad) memcpy(grad, t->df, nn * sizeof *grad);
+  if (t->minimax) return x[nn - 1] / t->scale;
+  return t->f;
+}
+
+static void track_constraints(unsigned m, double *result, unsigned nn, const double *x, double *grad,
+                              void *data) {
+  worker *w = data;
+  es_track *t = (es_track *)w->track;
+  if (!track_eval(w, nn, x, m, grad != NULL)) {
+    for (unsigned i = 0; i < m; i++) result[i] = 0.0;
+    if (grad) memset(grad, 0, (size_t)m * nn * sizeof *grad);
+    return;
+  }
+  memcpy(result, t->c, m * sizeof *result);
+  if (grad) memcpy(grad, t->dc, (size_t)m * nn * sizeof *grad);
+}
+
+/* One tracked SLSQP run from x (the worker's current point), on what the worker's budget has left.
+ * 0 when the reference cannot be tracked (kind, missing peak) or out of memory. */
+static int track_run(worker *w, double *x, const double *step, double xtol_rel) {
+  const es_problem *pb = w->pb;
+  const size_t n = pb->n;
+  es_track *t = malloc(sizeof *t);
+  if (!t) {
+    w->status = eqtune_error_set(&w->err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    worker_stop(w);
+    return 0;
+  }
+  if (n > ES_CMA_MAX_N || !track_init(t, &w->cur, &w->scal.f[0])) {
+    free(t);
+    return 0;
+  }
+  const size_t nn = n + (size_t)t->minimax;
+  double lb[ES_CMA_MAX_N + 1], ub[ES_CMA_MAX_N + 1], xs[ES_CMA_MAX_N + 1], st[ES_CMA_MAX_N + 1];
+  double tol[ES_TRACK_MAX_CONS];
+  for (size_t i = 0; i < n; i++) lb[i] = pb->lb[i], ub[i] = pb->ub[i], xs[i] = x[i], st[i] = step[i];
+  if (t->minimax) lb[n] = 0.0, ub[n] = 4.0 * t->scale, xs[n] = t->scale, st[n] = 0.05 * t->scale;
+  const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + (isnan(w->scal.bound_max) ? 0 : 1) + t->nc;
+  t->m = (unsigned)n_ineq;
+  /* equality layout constraints (total mass) are not tracked: es_optimize_auto does not run it */
+  nlopt_opt opt = n_ineq <= ES_TRACK_MAX_CONS && !(pb->layout_varies && pb->n_eq) ? nlopt_create(NLOPT_LD_SLSQP, (unsigned)nn) : NULL;
+  if (!opt) {
+    free(t);
+    return 0;
+  }
+  for (size_t i = 0; i < n_ineq; i++) tol[i] = 1e-9;
+  w->track = t;
+  nlopt_set_lower_bounds(opt, lb);
+  nlopt_set_upper_bounds(opt, ub);
+  nlopt_set_min_objective(opt, track_objective, w);
+  nlopt_add_inequality_mconstraint(opt, (unsigned)n_ineq, track_constraints, w, tol);
+  nlopt_set_initial_step(opt, st);
+  nlopt_set_xtol_rel(opt, xtol_rel);
+  nlopt_set_ftol_rel(opt, 1e-12);
+  nlopt_set_maxeval(opt, clamp_int(w->budget - w->evaluations + 1));
+  if (pb->deadline > 0) nlopt_set_maxtime(opt, fmax(1e-3, pb->deadline - es_now()));
+  w->running = opt;
+  double f;
+  nlopt_optimize(opt, xs, &f);
+  w->running = NULL;
+  nlopt_destroy(opt);
+  w->track = NULL;
+  free(t);
+  return 1;
+}
+
+/* ES_JOB_TRACK: tracked runs from x0, the next one from the job's best design with half the step
+ * while a run improves on it (up to ES_TRACK_HOPS runs). */
+static void run_track_job(worker *w, const es_job *j, double *x, double *step) {
+  const size_t n = w->pb->n;
+  w_evaluate(w, x);
+  for (int hop = 0; hop < ES_TRACK_HOPS && !w->stop && w->evaluations < w->budget; hop++) {
+    const es_merit before = w->best_m;
+    if (!w_evaluate(w, w->best_x)) break;
+    memcpy(x, w->best_x, n * sizeof *x);
+    if (!track_run(w, x, step, j->xtol_rel)) break;
+    if (!es_better(&w->best_m, &before) && hop > 0) break;
+    for (size_t i = 0; i < n; i++) step[i] *= 0.5;
+  }
+}
+
+
 static void run_job(worker *w, es_job *j) {
   const es_problem *pb = w->pb;
   const size_t n = pb->n;
@@ -415,6 +701,12 @@ static void run_job(worker *w, es_job *j) {
     const double r = pb->ub[i] - pb->lb[i];
     step[i] = j->step ? j->step[i] : j->step_frac * r;
     if (!(step[i] > 0)) step[i] = 1e-3 * r;
+  }
+  if (j->kind == ES_JOB_TRACK) {
+    run_track_job(w, j, x, step);
+    free(x);
+    free(step);
+    return;
   }
   const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + (isnan(j->scal.bound_max) ? 0 : 1);
   const size_t n_eq = pb->layout_varies ? pb->n_eq : 0;
@@ -917,7 +1209,6 @@ done:
 
 /* ---- CMA-ES race ------------------------------------------------------------------------------- */
 
-#define ES_CMA_MAX_N 32
 #define ES_CMA_MAX_RUNS 8
 /* dsyev's workspace: at least 3n − 1, (block size + 2)·n for its blocked reduction */
 #define ES_CMA_EIG_WORK (66 * ES_CMA_MAX_N)
@@ -1766,7 +2057,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
+  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1824,6 +2115,20 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
         if ((st = es_scan(&m, &s, &b, 6, 40, local, &u2, err)) != EQTUNE_OK) goto done;
         scan_used += u2;
       }
+    }
+    /* the peak-tracked search from the best design on the reserve: it converges onto the jumps
+     * where the best designs of a peak objective lie (measured on seeds 1-20 of
+     * emu-trailer-layout: 15 reach 0.128937, 7 with compass and polish instead; docs/search.md) */
+    const eqtune_objective_kind fk = s.f[0].kind;
+    const int trackable = fk == EQTUNE_OBJECTIVE_PEAK1 || fk == EQTUNE_OBJECTIVE_PEAK2 ||
+                          fk == EQTUNE_OBJECTIVE_WEIGHTED || fk == EQTUNE_OBJECTIVE_ENVELOPE_MAX;
+    if (n > 1 && n <= ES_CMA_MAX_N && trackable && !(pb.layout_varies && pb.n_eq) && m.budget > m.evaluations &&
+        !m.interrupted && ac.best != SIZE_MAX) {
+      memcpy(x, es_x(&m.arch, ac.best), n * sizeof *x);
+      es_job jt = {.kind = ES_JOB_TRACK, .scal = s, .x0 = x, .step_frac = 0.01, .budget = m.budget - m.evaluations,
+                   .xtol_rel = 1e-10};
+      if ((st = es_run_jobs(&m, &jt, 1, err)) != EQTUNE_OK) goto done;
+      track_used = jt.used;
     }
     /* compass search from the best, then the local polish with what is left */
     if (n > 1 && m.budget > m.evaluations && !m.interrupted && ac.best != SIZE_MAX) {
@@ -1935,10 +2240,11 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       else snprintf(pop_label, sizeof pop_label, "DE");
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
-               "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; compass %zu; %s polish %zu",
+               "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; peak-tracked SLSQP %zu; compass %zu; "
+               "%s polish %zu",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
                pop_label, gens,
-               de_used, cma11_used, compass_used, ln, polish_used);
+               de_used, cma11_used, track_used, compass_used, ln, polish_used);
     }
   }
   st = EQTUNE_OK;

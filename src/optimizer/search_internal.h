@@ -19,9 +19,15 @@
 
 #include "eqtune/optimizer.h"
 
+/* The peaks an evaluation keeps for the peak-tracked local search (ES_JOB_TRACK): the most
+ * prominent ones, in ascending frequency. */
+#define ES_PEAKS_KEPT 8
+
 /* What one evaluation yields, independent of what is minimised. */
 typedef struct {
   eqtune_objective_result result;
+  eqtune_peak peaks[ES_PEAKS_KEPT]; /* the most prominent of result's peaks, ascending frequency */
+  unsigned peak_kept;
   double violation; /* layout constraints: sum of violations (m, kg); 0 when satisfied */
   int layout_ok;    /* every layout constraint satisfied */
 } es_eval;
@@ -96,8 +102,11 @@ typedef struct {
 es_merit es_merit_of(const es_problem *pb, const es_scalar *s, const es_eval *ev);
 int es_better(const es_merit *a, const es_merit *b);
 
-/* One job: evaluate x0 only (algorithm 0), or run a local search from x0. */
-typedef enum { ES_JOB_EVAL = 0, ES_JOB_COBYLA = 1, ES_JOB_BOBYQA = 2 } es_job_kind;
+/* One job: evaluate x0 only (algorithm 0), or run a local search from x0: COBYLA or BOBYQA on
+ * the objective, or TRACK, the peak-tracked search (SLSQP on the smooth problem the objective is
+ * near x0, search.c; peak1/peak2/weighted/envelope_max only, inequality layout constraints only:
+ * it returns at once otherwise). */
+typedef enum { ES_JOB_EVAL = 0, ES_JOB_COBYLA = 1, ES_JOB_BOBYQA = 2, ES_JOB_TRACK = 3 } es_job_kind;
 
 typedef struct {
   es_job_kind kind;
