@@ -321,7 +321,8 @@ int main(int argc, char **argv) {
   }
   /* ctests test_search_emu and test_search_metro: regression guards per seed, not the issue's
    * targets (not met at 3000 evaluations: docs/search.md). The bounds lie between the search
-   * (worst emu seed 1-5 0.133878, metro seed 1-3 0.030202) and the DE it replaced (0.135033,
+   * (worst emu seed 1-5 0.133555, metro seed 1-3 0.030195; before the tracked search 0.133878,
+   * 0.030202) and the DE it replaced (0.135033,
    * 0.032899), so the test fails when the search falls back to what it was. Each seed is a draw
    * of a lottery of basins: a change of the random stream's mapping (as the LAPACK eigensolver
    * was: emu seed 4 0.135386) can fail it without the search being worse on average. */
