@@ -579,6 +579,11 @@ static int track_eval(worker *w, unsigned nn, const double *x, unsigned m, int w
     const double r = pb->ub[i] - pb->lb[i];
     double h = ES_TRACK_FD * r;
     if (x[i] + h > pb->ub[i]) h = -h;
+    if (!(fabs(h) > 0) || !isfinite(h)) { /* a fixed variable (min = max): nothing to differentiate */
+      t->df[i] = 0.0;
+      for (unsigned k = 0; k < m; k++) t->dc[k * nn + i] = 0.0;
+      continue;
+    }
     xh[i] = x[i] + h;
     if (!track_values(w, xh, nl, &fh, ch)) return 0;
     xh[i] = x[i];
