@@ -76,6 +76,11 @@ static void test_evaluate(void) {
     TEST_COND("the same evaluation, bit for bit", memcmp(&r.envelope_max, &r2.envelope_max, sizeof(double)) == 0 &&
               r.has_peak1 == r2.has_peak1 && r.peak1.value == r2.peak1.value && r.peak2.value == r2.peak2.value);
     CHECK_CLOSE(value, eqtune_objective_value(&spec, &r2), 0, 0, "the value of kind %d", k);
+    /* one evaluation for every kind (the optimiser's archive): the same value, bit for bit */
+    eqtune_objective_evaluation all;
+    TEST_COND("evaluate_all", eqtune_objective_evaluate_all(&v, &an, NULL, &all, NULL, 0, NULL, NULL) == EQTUNE_OK);
+    TEST_COND("evaluate_all: the same value, bit for bit, and no comfort",
+              eqtune_objective_value_of(&spec, &all) == value && !all.has_comfort);
     eqtune_envelope_ws_destroy(ws);
     eqtune_model_destroy(m);
   }
@@ -86,6 +91,32 @@ static void test_evaluate(void) {
   eqtune_objective_evaluate(&v, &an, &spec, &value, &r, NULL);
   CHECK_CLOSE(r.peak1.frequency_Hz, 7.4861, 0, 2e-4, "peak1 of the paper vehicle");
   CHECK_CLOSE(value, r.envelope_max, 1e-12, 0, "peak1 is envelope_max on the paper vehicle");
+  /* evaluate_all's peaks: the most prominent ones in ascending frequency; the 2 most prominent
+   * are peak1 and peak2 (spec §1), and a cap above the count gives the whole list */
+  {
+    eqtune_model *m = NULL;
+    eqtune_envelope_ws *ws = NULL;
+    const eqtune_peak *list = NULL;
+    eqtune_objective_result rl;
+    eqtune_model_create(&v, &m, NULL);
+    eqtune_envelope_ws_create(m, &an, &ws, NULL);
+    eqtune_objective_eval(ws, &rl, &list, NULL);
+    eqtune_peak two[2], many[64];
+    size_t n2 = 0, nm = 0;
+    eqtune_objective_evaluation all;
+    eqtune_objective_evaluate_all(&v, &an, NULL, &all, two, 2, &n2, NULL);
+    const eqtune_peak *lo = rl.peak1.frequency_Hz < rl.peak2.frequency_Hz ? &rl.peak1 : &rl.peak2;
+    const eqtune_peak *hi = lo == &rl.peak1 ? &rl.peak2 : &rl.peak1;
+    TEST_COND("evaluate_all: the 2 most prominent peaks are peak1 and peak2, ascending",
+              rl.peak_count >= 2 && n2 == 2 && two[0].frequency_Hz == lo->frequency_Hz &&
+                  two[1].frequency_Hz == hi->frequency_Hz && two[0].value == lo->value);
+    eqtune_objective_evaluate_all(&v, &an, NULL, &all, many, 64, &nm, NULL);
+    int same = nm == rl.peak_count && rl.peak_count <= 64;
+    for (size_t i = 0; same && i < nm; i++) same = memcmp(&many[i], &list[i], sizeof many[i]) == 0;
+    TEST_COND("evaluate_all: a cap above the count keeps the whole list", same);
+    eqtune_envelope_ws_destroy(ws);
+    eqtune_model_destroy(m);
+  }
   /* errors: an unknown kind, an invalid vehicle */
   eqtune_error err;
   const eqtune_objective_spec bad = {.kind = EQTUNE_OBJECTIVE_COUNT};
@@ -128,27 +159,39 @@ static void test_comfort_tuning(void) {
   eqtune_design *d = NULL;
   const eqtune_variable_spec var = {"*.frequency_Hz", 4.0, 14.0};
   TEST_COND("design", eqtune_design_create(&p->vehicle, 1, &var, &d, &err) == EQTUNE_OK);
-  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
-  s.objective = spec;
-  snprintf(s.global_algorithm, sizeof s.global_algorithm, "%s", p->optimize.global_algorithm);
-  snprintf(s.local_algorithm, sizeof s.local_algorithm, "%s", p->optimize.local_algorithm);
-  s.max_evaluations = p->optimize.max_evaluations;
-  eqtune_optimizer_outcome out;
-  TEST_COND("search", eqtune_optimize(d, &p->analysis, &s, &out, &err) == EQTUNE_OK);
-  printf("  sperling_max: scan best %.6f at %.2f Hz, optimiser %.6f at %.3f Hz (%zu evaluations)\n", best,
-         best_f, out.best.value, out.best.x[0], out.evaluations);
-  TEST_COND("the optimiser is at least as good as the 0.05 Hz scan", out.best.value <= best * (1.0 + 1e-9));
-  /* ... and sits where the scan's values are within 1e-3 of its minimum */
-  int near = 0;
-  for (int i = 0; i <= 200; i++)
-    if (values[i] <= best * (1.0 + 1e-3) && fabs(4.0 + 0.05 * i - out.best.x[0]) <= 0.05) near = 1;
-  TEST_COND("the optimum lies where the scan is near its minimum", near);
-  /* the same search twice: the same answer */
-  eqtune_optimizer_outcome again;
-  eqtune_optimize(d, &p->analysis, &s, &again, &err);
-  TEST_COND("deterministic", again.best.value == out.best.value && again.best.x[0] == out.best.x[0]);
-  eqtune_optimizer_outcome_free(&again);
-  eqtune_optimizer_outcome_free(&out);
+  /* the file's algorithms (GN_DIRECT_L + LN_BOBYQA), then the default auto strategy, whose
+   * archive evaluates comfort through eqtune_objective_evaluate_all (it evaluated the envelope
+   * only, and failed on a NAN design, before) */
+  for (int alg = 0; alg < 2; alg++) {
+    eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+    s.objective = spec;
+    if (alg == 0) {
+      snprintf(s.global_algorithm, sizeof s.global_algorithm, "%s", p->optimize.global_algorithm);
+      snprintf(s.local_algorithm, sizeof s.local_algorithm, "%s", p->optimize.local_algorithm);
+    }
+    s.max_evaluations = p->optimize.max_evaluations;
+    eqtune_optimizer_outcome out;
+    const eqtune_status st = eqtune_optimize(d, &p->analysis, &s, &out, &err);
+    TEST_COND("search", st == EQTUNE_OK);
+    if (st != EQTUNE_OK) {
+      printf("  %s: %s\n", s.global_algorithm, err.msg);
+      continue;
+    }
+    printf("  sperling_max: scan best %.6f at %.2f Hz, optimiser (%s) %.6f at %.3f Hz (%zu evaluations)\n", best,
+           best_f, s.global_algorithm, out.best.value, out.best.x[0], out.evaluations);
+    TEST_COND("the optimiser is at least as good as the 0.05 Hz scan", out.best.value <= best * (1.0 + 1e-9));
+    /* ... and sits where the scan's values are within 1e-3 of its minimum */
+    int near = 0;
+    for (int i = 0; i <= 200; i++)
+      if (values[i] <= best * (1.0 + 1e-3) && fabs(4.0 + 0.05 * i - out.best.x[0]) <= 0.05) near = 1;
+    TEST_COND("the optimum lies where the scan is near its minimum", near);
+    /* the same search twice: the same answer */
+    eqtune_optimizer_outcome again;
+    eqtune_optimize(d, &p->analysis, &s, &again, &err);
+    TEST_COND("deterministic", again.best.value == out.best.value && again.best.x[0] == out.best.x[0]);
+    eqtune_optimizer_outcome_free(&again);
+    eqtune_optimizer_outcome_free(&out);
+  }
   eqtune_design_destroy(d);
   /* no track: refused */
   eqtune_objective_spec bare = {.kind = EQTUNE_OBJECTIVE_SPERLING_MAX};

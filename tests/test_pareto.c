@@ -138,15 +138,16 @@ static fset grid_front(const loaded_problem *lp, const eqtune_analysis *an, cons
     eqtune_design_apply(lp->design, x, &w, eq);
     eqtune_constraints_eval(&ps->search.constraints, &w, cv);
     if (!eqtune_constraints_satisfied(nc, cv)) continue;
-    eqtune_objective_result res;
-    double val;
-    eqtune_objective_spec sp = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX};
-    if (eqtune_objective_evaluate(&w, an, &sp, &val, &res, NULL) != EQTUNE_OK) continue;
-    (*evaluated)++;
-    for (int k = 0; k < 2; k++) {
-      eqtune_objective_spec s = {.kind = ps->objectives[k], .weights = {ps->search.objective.weights[0], ps->search.objective.weights[1]}};
-      g.f[2 * g.count + k] = eqtune_objective_value(&s, &res);
+    /* each objective through the public one-objective entry point (a comfort kind with the
+     * problem's track and comfort settings) */
+    int ok = 1;
+    for (int k = 0; k < 2 && ok; k++) {
+      eqtune_objective_spec s = ps->search.objective;
+      s.kind = ps->objectives[k];
+      ok = eqtune_objective_evaluate(&w, an, &s, &g.f[2 * g.count + k], NULL, NULL) == EQTUNE_OK;
     }
+    if (!ok) continue;
+    (*evaluated)++;
     g.count++;
   }
   /* its non-dominated points */
@@ -281,6 +282,83 @@ static void front_vs_grid(const char *file, const size_t *levels, const double *
   unload_problem(&lp);
 }
 
+/* A comfort objective on a front (envelope_max vs sperling_max): every evaluation computes the
+ * comfort indices too, so the front's sperling_max values are the designs' true ones (before,
+ * the search evaluated the envelope only and failed on NAN designs). */
+static void comfort_front(void) {
+  loaded_problem lp;
+  if (load_problem("tests/data/search/comfort-2var.cfg", &lp)) {
+    TEST_COND("comfort problem loads", 0);
+    return;
+  }
+  eqtune_pareto_settings ps = eqtune_pareto_settings_default();
+  ps.search = lp.set;
+  ps.objectives[0] = EQTUNE_OBJECTIVE_ENVELOPE_MAX;
+  ps.objectives[1] = EQTUNE_OBJECTIVE_SPERLING_MAX;
+  const eqtune_analysis an = lp.pb->analysis;
+  const size_t levels[2] = {41, 41}; /* 4..14 Hz by 0.25 Hz: 1681 evaluations */
+  size_t grid_evals;
+  fset g = grid_front(&lp, &an, &ps, levels, &grid_evals);
+  /* [0]: the budget, 3000, against the grid; [1], [2]: the file's 200 on 1 and 2 threads */
+  eqtune_pareto_front fr[3];
+  const long budget[3] = {3000, 200, 200};
+  int ran = 0;
+  for (int t = 0; t < 3; t++, ran++) {
+    ps.search.max_evaluations = budget[t];
+    ps.search.threads = t == 2 ? 2 : 1;
+    eqtune_error err;
+    const eqtune_status st = eqtune_pareto_search(lp.design, &an, &ps, &fr[t], &err);
+    TEST_COND("comfort front: search runs", st == EQTUNE_OK);
+    if (st != EQTUNE_OK) {
+      printf("  %s\n", err.msg);
+      break;
+    }
+  }
+  if (ran == 3) {
+    double ref[2] = {0, 0};
+    double *ff = malloc((fr[0].count ? fr[0].count : 1) * 2 * sizeof *ff);
+    for (size_t i = 0; i < fr[0].count; i++) ff[2 * i] = fr[0].points[i].f[0], ff[2 * i + 1] = fr[0].points[i].f[1];
+    for (int k = 0; k < 2; k++) {
+      for (size_t i = 0; i < g.count; i++) ref[k] = fmax(ref[k], 1.05 * g.f[2 * i + k]);
+      for (size_t i = 0; i < fr[0].count; i++) ref[k] = fmax(ref[k], 1.05 * ff[2 * i + k]);
+    }
+    double hv_grid = 0, hv_front = 0;
+    eqtune_hypervolume(g.count, 2, g.f, ref, &hv_grid, NULL);
+    eqtune_hypervolume(fr[0].count, 2, ff, ref, &hv_front, NULL);
+    printf("  comfort front (envelope_max vs sperling_max, 2 variables): %zu points, %zu evaluations; "
+           "hypervolume %.6e against a %zu-point grid's %.6e (ratio %.4f)\n",
+           fr[0].count, fr[0].evaluations, hv_front, grid_evals, hv_grid, hv_front / hv_grid);
+    TEST_COND("comfort front: within the budget", fr[0].evaluations <= 3000 && fr[1].evaluations <= 200);
+    TEST_COND("comfort front: hypervolume >= 1.003 x the exhaustive grid front's", hv_front >= 1.003 * hv_grid);
+    int ok = fr[0].count > 1 && fr[1].count > 1, nondom = 1;
+    for (int f = 0; f < 2; f++)
+      for (size_t i = 0; i < fr[f].count; i++) {
+        eqtune_vehicle w;
+        eqtune_equipment eq[8];
+        eqtune_design_apply(lp.design, fr[f].points[i].x, &w, eq);
+        for (int k = 0; k < 2; k++) {
+          eqtune_objective_spec s = ps.search.objective;
+          s.kind = ps.objectives[k];
+          double v = NAN;
+          eqtune_objective_evaluate(&w, &an, &s, &v, NULL, NULL);
+          ok &= isfinite(v) && v == fr[f].points[i].f[k];
+        }
+        for (size_t j = 0; j < fr[f].count; j++) nondom &= !eqtune_pareto_dominates(2, fr[f].points[j].f, fr[f].points[i].f);
+      }
+    TEST_COND("comfort front: both objectives of every point are the design's own, bit for bit", ok);
+    TEST_COND("comfort front: mutually non-dominated", nondom);
+    int same = fr[1].count == fr[2].count && fr[1].evaluations == fr[2].evaluations;
+    for (size_t i = 0; same && i < fr[1].count; i++)
+      same = memcmp(fr[1].points[i].f, fr[2].points[i].f, sizeof fr[1].points[i].f) == 0 &&
+             memcmp(fr[1].points[i].x, fr[2].points[i].x, 2 * sizeof(double)) == 0;
+    TEST_COND("comfort front: the same for 1 and 2 threads", same);
+    free(ff);
+  }
+  for (int t = 0; t < ran; t++) eqtune_pareto_front_free(&fr[t]);
+  free(g.f);
+  unload_problem(&lp);
+}
+
 static void test_settings(void) {
   eqtune_pareto_settings s = eqtune_pareto_settings_default();
   TEST_COND("default objectives peak1, peak2",
@@ -298,6 +376,7 @@ int main(int argc, char **argv) {
   test_archive();
   test_settings();
   if (argc > 1 && strcmp(argv[1], "quick") == 0) return test_report();
+  comfort_front();
   {
     /* eq3.position_m 6..11.5 by 0.25 m (23 levels), *.frequency_Hz 6..12 by 0.2 Hz (31) */
     const size_t levels[2] = {23, 31};

@@ -251,6 +251,83 @@ static void test_tracked(void) {
   }
 }
 
+/* A comfort objective (sperling_max) under the default search: every evaluation computes the
+ * comfort indices too (eqtune_objective_evaluate_all), so the search minimises the true comfort
+ * value. Before, the auto strategy evaluated the envelope only: the comfort value was NAN and the
+ * search handed NLopt NAN designs ("equipment.eq1.frequency_Hz: found -nan"). Checked against an
+ * exhaustive grid of the public eqtune_objective_evaluate and against itself on 2 threads. */
+static double comfort_at(const loaded_problem *lp, const double *x) {
+  eqtune_vehicle v;
+  eqtune_equipment eq[8];
+  eqtune_design_apply(lp->design, x, &v, eq);
+  double val = NAN;
+  if (eqtune_objective_evaluate(&v, &lp->pb->analysis, &lp->set.objective, &val, NULL, NULL) != EQTUNE_OK) return NAN;
+  return val;
+}
+
+static void comfort_case(const char *file, double grid_step) {
+  loaded_problem lp;
+  if (load_problem(file, &lp)) {
+    TEST_COND("comfort problem loads", 0);
+    return;
+  }
+  const size_t n = eqtune_design_dimension(lp.design);
+  lp.set.global_algorithm[0] = lp.set.local_algorithm[0] = '\0';
+  snprintf(lp.set.global_algorithm, sizeof lp.set.global_algorithm, "auto");
+  snprintf(lp.set.local_algorithm, sizeof lp.set.local_algorithm, "auto");
+  /* the exhaustive grid over the variables' ranges (n = 1 or 2) */
+  double grid_best = INFINITY, gx[2] = {NAN, NAN};
+  size_t grid_points = 0;
+  const eqtune_variable_spec *v0 = eqtune_design_variable(lp.design, 0);
+  const eqtune_variable_spec *v1 = n > 1 ? eqtune_design_variable(lp.design, 1) : v0;
+  const int k0 = (int)lround((v0->max - v0->min) / grid_step), k1 = n > 1 ? (int)lround((v1->max - v1->min) / grid_step) : 0;
+  for (int i = 0; i <= k0; i++)
+    for (int j = 0; j <= k1; j++) {
+      const double x[2] = {v0->min + i * grid_step, v1->min + j * grid_step};
+      const double val = comfort_at(&lp, x);
+      grid_points++;
+      if (val < grid_best) grid_best = val, gx[0] = x[0], gx[1] = x[1];
+    }
+  eqtune_optimizer_outcome out[2];
+  eqtune_error err;
+  for (int t = 0; t < 2; t++) {
+    lp.set.threads = (size_t)t + 1;
+    const eqtune_status st = eqtune_optimize(lp.design, &lp.pb->analysis, &lp.set, &out[t], &err);
+    TEST_COND("comfort objective: auto runs", st == EQTUNE_OK);
+    if (st != EQTUNE_OK) {
+      printf("  %s\n", err.msg);
+      if (t == 1) eqtune_optimizer_outcome_free(&out[0]);
+      unload_problem(&lp);
+      return;
+    }
+  }
+  const eqtune_optimizer_outcome *o = &out[0];
+  const double truth = comfort_at(&lp, o->best.x);
+  printf("  %s: sperling_max start %.6f, auto %.6f at", file, o->start.value, o->best.value);
+  for (size_t i = 0; i < n; i++) printf(" %.4f", o->best.x[i]);
+  printf(" (%zu evaluations); grid (%.2f Hz, %zu points) %.6f at", o->evaluations, grid_step, grid_points, grid_best);
+  for (size_t i = 0; i < n; i++) printf(" %.2f", gx[i]);
+  printf("\n");
+  TEST_COND("comfort: the value is finite and feasible", isfinite(o->best.value) && o->best.feasible);
+  TEST_COND("comfort: the value is the design's sperling_max (eqtune_objective_evaluate), bit for bit",
+            truth == o->best.value);
+  TEST_COND("comfort: better than the start", o->best.value < o->start.value);
+  TEST_COND("comfort: at least as good as an exhaustive grid of more evaluations",
+            o->best.value <= grid_best && grid_points > (size_t)lp.set.max_evaluations);
+  TEST_COND("comfort: within the budget", o->evaluations <= (size_t)lp.set.max_evaluations);
+  int same = out[1].best.value == o->best.value && out[1].evaluations == o->evaluations;
+  for (size_t i = 0; i < n; i++) same = same && out[1].best.x[i] == o->best.x[i];
+  TEST_COND("comfort: the same result on 2 threads", same);
+  eqtune_optimizer_outcome_free(&out[0]);
+  eqtune_optimizer_outcome_free(&out[1]);
+  unload_problem(&lp);
+}
+
+static void test_comfort(void) {
+  /* 1 variable: tests/test_objective.c (auto and the file's algorithms against a 0.05 Hz scan) */
+  comfort_case("tests/data/search/comfort-2var.cfg", 0.5); /* 2 variables, 200 evaluations */
+}
+
 /* ---- the long runs --------------------------------------------------------------------------- */
 
 static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
@@ -351,5 +428,6 @@ int main(int argc, char **argv) {
   test_budget_threads();
   test_huge_budget();
   test_tracked();
+  test_comfort();
   return test_report();
 }

@@ -84,6 +84,33 @@ eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle,
                                         const eqtune_objective_spec *spec, double *value,
                                         eqtune_objective_result *result, eqtune_error *err);
 
+/* What one evaluation computed, for callers that apply several objective kinds to it afterwards
+ * (the optimiser's archive of evaluations, a Pareto front of two kinds). */
+typedef struct {
+  eqtune_objective_result envelope; /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
+  int has_comfort;                  /* comfort_worst computed */
+  eqtune_comfort_worst comfort_worst[EQTUNE_COMFORT_INDEX_COUNT];
+} eqtune_objective_evaluation;
+
+/* Evaluate a vehicle once for every objective kind: its model, the envelope over the analysis
+ * band and its peaks; with `comfort` non-NULL (a spec whose track and comfort are the comfort
+ * kinds' settings; its kind is not used) also the worst of each comfort index, as
+ * eqtune_objective_evaluate computes it (EQTUNE_EINVAL when comfort->track or ->comfort is NULL
+ * or has no speed). `peaks` (may be NULL; then peaks_cap is 0): the peaks_cap most prominent
+ * of the envelope's peaks (ties: the lower frequency), in ascending frequency like the full
+ * list, their number in *peak_count. Thread-safe (no shared state). */
+eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle,
+                                            const eqtune_analysis *analysis,
+                                            const eqtune_objective_spec *comfort,
+                                            eqtune_objective_evaluation *out, eqtune_peak *peaks,
+                                            size_t peaks_cap, size_t *peak_count,
+                                            eqtune_error *err);
+
+/* The value of `spec` for an evaluation; a comfort kind of an evaluation without comfort is
+ * NAN. Equals eqtune_objective_evaluate's value for the same vehicle, bit for bit. */
+double eqtune_objective_value_of(const eqtune_objective_spec *spec,
+                                 const eqtune_objective_evaluation *evaluation);
+
 #ifdef __cplusplus
 }
 #endif

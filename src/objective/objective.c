@@ -3,6 +3,7 @@
 #include "eqtune/objective.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -121,28 +122,77 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
   return st;
 }
 
+/* The peaks_cap most prominent of the count peaks (ties: the lower frequency), in ascending
+ * frequency like the list itself. */
+static size_t most_prominent(const eqtune_peak *all, size_t count, eqtune_peak *out, size_t cap) {
+  size_t kept = 0;
+  size_t *take = cap ? malloc(cap * sizeof *take) : NULL;
+  if (cap && !take) return SIZE_MAX;
+  while (kept < cap && kept < count) {
+    size_t b = SIZE_MAX;
+    for (size_t i = 0; i < count; i++) {
+      int taken = 0;
+      for (size_t k = 0; k < kept && !taken; k++) taken = take[k] == i;
+      if (!taken && (b == SIZE_MAX || all[i].prominence > all[b].prominence)) b = i;
+    }
+    take[kept++] = b;
+  }
+  for (size_t i = 1; i < kept; i++) { /* back to ascending frequency: insertion sort by index */
+    const size_t v = take[i];
+    size_t j = i;
+    while (j > 0 && take[j - 1] > v) take[j] = take[j - 1], j--;
+    take[j] = v;
+  }
+  for (size_t k = 0; k < kept; k++) out[k] = all[take[k]];
+  free(take);
+  return kept;
+}
+
+eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
+                                            const eqtune_objective_spec *comfort,
+                                            eqtune_objective_evaluation *out, eqtune_peak *peaks,
+                                            size_t peaks_cap, size_t *peak_count, eqtune_error *err) {
+  memset(out, 0, sizeof *out);
+  if (peak_count) *peak_count = 0;
+  if (!peaks) peaks_cap = 0;
+  eqtune_model *m = NULL;
+  eqtune_envelope_ws *ws = NULL;
+  const eqtune_peak *all = NULL;
+  eqtune_status st = eqtune_model_create(vehicle, &m, err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(m, an, &ws, err);
+  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &out->envelope, &all, err);
+  if (st == EQTUNE_OK && peaks_cap) {
+    const size_t kept = most_prominent(all, out->envelope.peak_count, peaks, peaks_cap);
+    if (kept == SIZE_MAX) st = eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
+    else if (peak_count) *peak_count = kept;
+  }
+  if (st == EQTUNE_OK && comfort) {
+    st = comfort_eval(vehicle, an, comfort, out->comfort_worst, err);
+    out->has_comfort = st == EQTUNE_OK;
+  }
+  eqtune_envelope_ws_destroy(ws);
+  eqtune_model_destroy(m);
+  return st;
+}
+
+double eqtune_objective_value_of(const eqtune_objective_spec *spec,
+                                 const eqtune_objective_evaluation *ev) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
+  const eqtune_objective_inputs in = {&ev->envelope, ev->has_comfort ? ev->comfort_worst : NULL};
+  return k ? k->value(spec, &in) : ev->envelope.envelope_max;
+}
+
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
                                         const eqtune_objective_spec *spec, double *value,
                                         eqtune_objective_result *result, eqtune_error *err) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
   if (!k) return eqtune_error_set(err, EQTUNE_EINVAL, "objective: unknown kind %d", (int)spec->kind);
-  eqtune_model *m = NULL;
-  eqtune_envelope_ws *ws = NULL;
-  eqtune_objective_result r;
-  memset(&r, 0, sizeof r);
-  eqtune_status st = eqtune_model_create(vehicle, &m, err);
-  if (st == EQTUNE_OK && (k->needs & EQTUNE_NEEDS_ENVELOPE)) {
-    st = eqtune_envelope_ws_create(m, an, &ws, err);
-    if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, NULL, err);
-  }
-  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT];
-  if (st == EQTUNE_OK && (k->needs & EQTUNE_NEEDS_COMFORT)) st = comfort_eval(vehicle, an, spec, worst, err);
-  if (st == EQTUNE_OK) {
-    const eqtune_objective_inputs in = {&r, (k->needs & EQTUNE_NEEDS_COMFORT) ? worst : NULL};
-    if (value) *value = k->value(spec, &in);
-    if (result) *result = r;
-  }
-  eqtune_envelope_ws_destroy(ws);
-  eqtune_model_destroy(m);
-  return st;
+  /* every kind needs the envelope (the comfort kinds keep the design's peaks for reports) */
+  eqtune_objective_evaluation ev;
+  const eqtune_status st = eqtune_objective_evaluate_all(
+      vehicle, an, (k->needs & EQTUNE_NEEDS_COMFORT) ? spec : NULL, &ev, NULL, 0, NULL, err);
+  if (st != EQTUNE_OK) return st;
+  if (value) *value = eqtune_objective_value_of(spec, &ev);
+  if (result) *result = ev.envelope;
+  return EQTUNE_OK;
 }

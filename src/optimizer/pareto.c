@@ -251,8 +251,8 @@ static int front_on_record(void *user, size_t index) {
   const es_eval *ev = &c->m->arch.ev[index];
   if (ev->layout_ok) {
     c->feasible++;
-    const double f[2] = {eqtune_objective_value(&c->spec[0], &ev->result),
-                         eqtune_objective_value(&c->spec[1], &ev->result)};
+    const double f[2] = {eqtune_objective_value_of(&c->spec[0], &ev->o),
+                         eqtune_objective_value_of(&c->spec[1], &ev->o)};
     eqtune_status st = eqtune_pareto_archive_offer(c->arch, es_x(&c->m->arch, index), f, index, NULL, c->err);
     if (st != EQTUNE_OK) {
       c->status = st;
@@ -310,6 +310,9 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     fc.spec[k].kind = set->objectives[k];
     fc.spec[k].weights[0] = set->search.objective.weights[0];
     fc.spec[k].weights[1] = set->search.objective.weights[1];
+    fc.spec[k].track = set->search.objective.track; /* a comfort kind's settings */
+    fc.spec[k].comfort = set->search.objective.comfort;
+    if (es_needs_comfort(fc.spec[k].kind)) pb.comfort = &fc.spec[k];
   }
   double *x = malloc((n ? n : 1) * sizeof *x), *step = malloc((n ? n : 1) * sizeof *step);
   double *x0s = malloc(ES_BATCH * (n ? n : 1) * sizeof *x0s);
@@ -507,7 +510,7 @@ finish:
       out->count++;
       if (n) memcpy(p->x, eqtune_pareto_archive_x(fc.arch, i), n * sizeof *p->x);
       memcpy(p->f, eqtune_pareto_archive_f(fc.arch, i), sizeof p->f);
-      p->result = m.arch.ev[eqtune_pareto_archive_tag(fc.arch, i)].result;
+      p->result = m.arch.ev[eqtune_pareto_archive_tag(fc.arch, i)].o.envelope;
       fs[2 * i] = p->f[0];
       fs[2 * i + 1] = p->f[1];
       worst[0] = fmax(worst[0], p->f[0]);
@@ -523,8 +526,8 @@ finish:
     for (size_t i = 0; i < m.arch.count; i++) {
       const es_eval *ev = &m.arch.ev[i];
       if (!ev->layout_ok) continue;
-      const double f0 = eqtune_objective_value(&fc.spec[0], &ev->result),
-                   f1 = eqtune_objective_value(&fc.spec[1], &ev->result);
+      const double f0 = eqtune_objective_value_of(&fc.spec[0], &ev->o),
+                   f1 = eqtune_objective_value_of(&fc.spec[1], &ev->o);
       if (!isfinite(f0) || !isfinite(f1)) continue;
       out->cloud_f[2 * out->cloud_count] = f0;
       out->cloud_f[2 * out->cloud_count + 1] = f1;

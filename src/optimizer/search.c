@@ -48,24 +48,24 @@ size_t es_clamp_budget(long v) { return v <= 0 ? 0 : (size_t)v; }
 
 /* ---- scalarisation and merit ----------------------------------------------------------------- */
 
-double es_scalar_value(const es_scalar *s, const eqtune_objective_result *r) {
-  const double f0 = eqtune_objective_value(&s->f[0], r);
+double es_scalar_value(const es_scalar *s, const eqtune_objective_evaluation *o) {
+  const double f0 = eqtune_objective_value_of(&s->f[0], o);
   if (s->kind == ES_SCALAR_OBJECTIVE) return f0;
-  const double f1 = eqtune_objective_value(&s->f[1], r);
+  const double f1 = eqtune_objective_value_of(&s->f[1], o);
   const double a = s->w[0] * (f0 - s->z[0]), b = s->w[1] * (f1 - s->z[1]);
   return fmax(a, b) + s->rho * (a + b);
 }
 
-static double bound_excess(const es_scalar *s, const eqtune_objective_result *r) {
+static double bound_excess(const es_scalar *s, const eqtune_objective_evaluation *o) {
   if (isnan(s->bound_max)) return 0.0;
-  return (eqtune_objective_value(&s->bound, r) - s->bound_max) / fmax(fabs(s->bound_max), 1e-300);
+  return (eqtune_objective_value_of(&s->bound, o) - s->bound_max) / fmax(fabs(s->bound_max), 1e-300);
 }
 
 es_merit es_merit_of(const es_problem *pb, const es_scalar *s, const es_eval *ev) {
   (void)pb;
   es_merit m;
-  m.value = es_scalar_value(s, &ev->result);
-  const double over = bound_excess(s, &ev->result);
+  m.value = es_scalar_value(s, &ev->o);
+  const double over = bound_excess(s, &ev->o);
   m.feasible = ev->layout_ok && !(over > 0);
   m.violation = ev->violation + (over > 0 ? over : 0.0);
   return m;
@@ -284,46 +284,16 @@ static void worker_stop(worker *w) {
   if (w->running) nlopt_force_stop(w->running);
 }
 
-/* The ES_PEAKS_KEPT most prominent of the result's peaks (ties: the lower frequency), in
- * ascending frequency like the list itself. */
-static void keep_peaks(es_eval *ev, const eqtune_peak *peaks) {
-  const size_t count = peaks ? ev->result.peak_count : 0;
-  size_t take[ES_PEAKS_KEPT], kept = 0;
-  while (kept < ES_PEAKS_KEPT && kept < count) {
-    size_t b = SIZE_MAX;
-    for (size_t i = 0; i < count; i++) {
-      int taken = 0;
-      for (size_t k = 0; k < kept && !taken; k++) taken = take[k] == i;
-      if (!taken && (b == SIZE_MAX || peaks[i].prominence > peaks[b].prominence)) b = i;
-    }
-    take[kept++] = b;
-  }
-  for (size_t i = 1; i < kept; i++) { /* back to ascending frequency: insertion sort by index */
-    const size_t v = take[i];
-    size_t j = i;
-    while (j > 0 && take[j - 1] > v) take[j] = take[j - 1], j--;
-    take[j] = v;
-  }
-  for (size_t k = 0; k < kept; k++) ev->peaks[k] = peaks[take[k]];
-  ev->peak_kept = (unsigned)kept;
-}
-
 /* The evaluation proper: objective result and layout constraints at x. */
 static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
   const es_problem *pb = w->pb;
   eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
   memset(ev, 0, sizeof *ev);
-  /* eqtune_objective_evaluate's steps for an envelope objective, keeping the peak list */
-  eqtune_model *model = NULL;
-  eqtune_envelope_ws *ws = NULL;
-  const eqtune_peak *peaks = NULL;
-  eqtune_status st = eqtune_model_create(&w->vehicle, &model, &w->err);
-  if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(model, pb->analysis, &ws, &w->err);
-  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &ev->result, &peaks, &w->err);
-  if (st == EQTUNE_OK) keep_peaks(ev, peaks);
-  eqtune_envelope_ws_destroy(ws);
-  eqtune_model_destroy(model);
+  size_t kept = 0;
+  const eqtune_status st = eqtune_objective_evaluate_all(&w->vehicle, pb->analysis, pb->comfort, &ev->o, ev->peaks,
+                                                         ES_PEAKS_KEPT, &kept, &w->err);
   if (st != EQTUNE_OK) return st;
+  ev->peak_kept = (unsigned)kept;
   eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
   ev->violation = 0.0;
   for (size_t k = 0; k < pb->n_cons; k++) {
@@ -408,7 +378,7 @@ static void w_inequalities(unsigned m, double *result, unsigned n, const double 
     for (size_t i = 0; i < pb->n_cons; i++)
       if (!w->cvals[i].equality) result[k++] = -w->cvals[i].slack;
   }
-  if (!isnan(w->scal.bound_max)) result[k++] = bound_excess(&w->scal, &w->cur.result);
+  if (!isnan(w->scal.bound_max)) result[k++] = bound_excess(&w->scal, &w->cur.o);
 }
 
 static void w_equalities(unsigned m, double *result, unsigned n, const double *x, double *grad,
@@ -478,7 +448,7 @@ static int track_init(es_track *t, const es_eval *ev, const eqtune_objective_spe
     if (i + 1 < t->count) tol = fmin(tol, 0.5 * (t->f_Hz[i + 1] - t->f_Hz[i]));
     t->tol_Hz[i] = tol;
   }
-  const eqtune_objective_result *r = &ev->result;
+  const eqtune_objective_result *r = &ev->o.envelope;
   switch (f->kind) {
   case EQTUNE_OBJECTIVE_ENVELOPE_MAX:
     t->minimax = 1;
@@ -1677,6 +1647,7 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
   *used = 0;
   if (n == 0 || n > ES_CMA_MAX_N || limit <= m->evaluations) return EQTUNE_OK;
   const size_t nv = pb->n_cons + 2 * n + 2; /* layout constraints, bounds (lower, upper), 2 walls */
+  const int peak_walls = !es_needs_comfort(s->f[0].kind) && (s->kind == ES_SCALAR_OBJECTIVE || !es_needs_comfort(s->f[1].kind));
   double *A = malloc(n * n * sizeof *A), *V = calloc(nv * n, sizeof *V), *W = malloc(nv * n * sizeof *W);
   double *y = malloc(n * sizeof *y), *yc = malloc(n * sizeof *yc), *xc = malloc(n * sizeof *xc);
   unsigned char *viol = malloc(nv);
@@ -1777,9 +1748,11 @@ static eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, dou
           }
         }
       } else {
-        const eqtune_objective_result *rp0 = &m->arch.ev[parent].result, *rc = &m->arch.ev[j.best].result;
-        if (peak_moved(rp0->has_peak1, &rp0->peak1, rc->has_peak1, &rc->peak1)) viol[pb->n_cons + 2 * n] = 1, wall = 1;
-        if (peak_moved(rp0->has_peak2, &rp0->peak2, rc->has_peak2, &rc->peak2)) viol[pb->n_cons + 2 * n + 1] = 1, wall = 1;
+        const eqtune_objective_result *rp0 = &m->arch.ev[parent].o.envelope, *rc = &m->arch.ev[j.best].o.envelope;
+        /* walls are where a peak objective jumps; a comfort index is an integral over the
+         * band and has none */
+        if (peak_walls && peak_moved(rp0->has_peak1, &rp0->peak1, rc->has_peak1, &rc->peak1)) viol[pb->n_cons + 2 * n] = 1, wall = 1;
+        if (peak_walls && peak_moved(rp0->has_peak2, &rp0->peak2, rc->has_peak2, &rc->peak2)) viol[pb->n_cons + 2 * n + 1] = 1, wall = 1;
         /* a wall is handled as a constraint: no step-size update (measured: updating it there
          * made the step collapse, two thirds of the offspring near the valley are walls) */
         if (!wall) psucc = (1.0 - cp) * psucc;
@@ -2031,7 +2004,7 @@ static eqtune_status point_of(const es_main *m, const es_scalar *s, size_t i, eq
   if (n) memcpy(p->x, es_x(&m->arch, i), n * sizeof *p->x);
   const es_merit me = es_merit_of(m->pb, s, &m->arch.ev[i]);
   p->value = me.value;
-  p->result = m->arch.ev[i].result;
+  p->result = m->arch.ev[i].o.envelope;
   p->feasible = me.feasible;
   return EQTUNE_OK;
 }
@@ -2046,6 +2019,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   pb.seed = set->seed;
   pb.threads = set->threads > 0 ? set->threads : 1;
   pb.stop_flag = set->stop;
+  pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
   const double t0 = es_now();
   if (set->max_time_s > 0) pb.deadline = t0 + set->max_time_s;
   es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);

@@ -25,8 +25,8 @@
 
 /* What one evaluation yields, independent of what is minimised. */
 typedef struct {
-  eqtune_objective_result result;
-  eqtune_peak peaks[ES_PEAKS_KEPT]; /* the most prominent of result's peaks, ascending frequency */
+  eqtune_objective_evaluation o;    /* the envelope result, and comfort when es_problem.comfort */
+  eqtune_peak peaks[ES_PEAKS_KEPT]; /* the most prominent of the envelope's peaks, ascending frequency */
   unsigned peak_kept;
   double violation; /* layout constraints: sum of violations (m, kg); 0 when satisfied */
   int layout_ok;    /* every layout constraint satisfied */
@@ -54,7 +54,13 @@ typedef struct {
   double bound_max;
 } es_scalar;
 
-double es_scalar_value(const es_scalar *s, const eqtune_objective_result *r);
+double es_scalar_value(const es_scalar *s, const eqtune_objective_evaluation *o);
+
+/* Whether an objective kind needs the comfort indices computed (the objective table's needs). */
+static inline int es_needs_comfort(eqtune_objective_kind kind) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
+  return k && (k->needs & EQTUNE_NEEDS_COMFORT);
+}
 
 /* The problem, shared read-only by every worker. */
 typedef struct {
@@ -66,6 +72,10 @@ typedef struct {
   int layout_varies;
   double *lb, *ub; /* [n] */
   size_t units;    /* equipment count of the base vehicle */
+  /* The comfort kinds' track and comfort settings when a comfort objective is searched (every
+   * evaluation then computes the comfort indices too, eqtune_objective_evaluate_all); NULL:
+   * the envelope only. Set by the caller after es_problem_init; borrowed. */
+  const eqtune_objective_spec *comfort;
   unsigned long seed;
   size_t threads;  /* >= 1 */
   double deadline; /* monotonic seconds, 0 = none */
