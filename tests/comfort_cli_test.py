@@ -109,6 +109,27 @@ def main():
         rc, out, err = run("comfort", *args, "--output", outfile)
         check(rc == 2 and out == "" and err.count("\n") == 1 and fragment in err
               and not os.path.exists(outfile), "exit 2 naming %s: %s" % (fragment, err.strip()))
+    # comfort objectives under the default search (global = "auto"): optimize and pareto exit 0
+    # with finite values, and the reported value is what `sweep` computes for the design (the
+    # search evaluated the envelope only before, and stopped on "found -nan")
+    cfg2 = os.path.join(data, "search", "comfort-2var.cfg")
+    rc, out, err = run("optimize", cfg2, "--format", "json")
+    check(rc == 0, "optimize, comfort objective, auto: exit 0 (%s)" % err.strip())
+    if rc == 0:
+        got = json.loads(out)
+        check(got["objective"] == "sperling_max" and 1.0 < got["value"] < 4.5,
+              "optimize: a finite sperling_max (%s)" % got.get("value"))
+        d = got["design"]
+        rc, sw, err = run("sweep", cfg2, "--vary", "eq2.frequency_Hz=%r" % d["eq2.frequency_Hz"],
+                          "--vary", "eq1,eq3.frequency_Hz=%r" % d["eq1,eq3.frequency_Hz"], "--format", "json")
+        row = json.loads(sw)["rows"][0] if rc == 0 else {}
+        check(row.get("objective") == got["value"],
+              "optimize's value is the sweep's for its design (%s vs %s)" % (got["value"], row.get("objective")))
+    rc, out, err = run("pareto", cfg2, "--format", "json")
+    check(rc == 0, "pareto, envelope_max vs sperling_max: exit 0 (%s)" % err.strip())
+    if rc == 0:
+        text = out
+        check("nan" not in text.lower() and "sperling_max" in text, "pareto: finite values, sperling_max named")
     rc, out, err = run("comfort", "--help")
     check(rc == 0 and "--speeds" in out, "--help")
     print("%d passed, %d failed" % (passed, failed))
