@@ -16,6 +16,7 @@
 
 #include <signal.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "eqtune/optimizer.h"
 
@@ -157,6 +158,44 @@ double es_distance(const es_problem *pb, const double *a, const double *b);
 
 double es_now(void);
 size_t es_clamp_budget(long v); /* long -> size_t, <= 0 -> 0 */
+
+#define ES_CMA_MAX_N 32   /* the CMA-ES stages and the tracked search: at most this many variables */
+#define ES_CMA_MAX_RUNS 8 /* CMA-ES race runs at most */
+
+/* the race of the auto strategy: runs, their starts' minimum RMS distance (unit cube), initial
+ * step (fraction of the ranges); measured on seeds 1-20 of emu-trailer-layout (docs/search.md):
+ * with the active update and the final approach, 2 runs (one halving, decided after half the
+ * race) beat 3, 4 and 6, which decide earlier on shorter runs */
+#define ES_RACE_RUNS 2
+#define ES_RACE_MIN_DISTANCE 0.1
+#define ES_RACE_SIGMA0 0.2
+/* the share of the race's budget left to the final approach (es_cma11) from the race's best:
+ * 399 of 1596 evaluations on emu-trailer-layout at B = 3000 (measured on seeds 1-20 with 2 runs:
+ * 0.25 and 0.375; with 4 runs 400, 600, 900 and 1200 evaluations, docs/search.md) */
+#define ES_FINAL_SHARE 0.25
+
+/* The CMA-ES stages (search_cma.c). The race: one CMA-ES run from each start (main-archive
+ * indices, distinct basins), successive halving; *best_io the best design seen, *gens_out the
+ * generations; up to fin_cap finalists' best designs in fin_best (their count in *fin_count) and
+ * the winner's covariance (C_out, n × n, unit cube) and step. */
+eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *starts, size_t nstarts,
+                          double sigma0, size_t lambda, size_t budget, size_t *best_io,
+                          size_t *gens_out, size_t fin_cap, size_t *fin_best, size_t *fin_count,
+                          double *C_out, double *sigma_out, eqtune_error *err);
+/* The final approach: a (1+1)-CMA-ES with constraint and wall handling from *best_io, started
+ * with covariance C0 (NULL: identity) and step sigma0; *used the evaluations spent. */
+eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sigma0, const double *C0,
+                       size_t *best_io, size_t *used, eqtune_error *err);
+
+/* splitmix64: a seeded generator with its state on the stack (no global state). */
+static inline uint64_t es_rng_next(uint64_t *s) {
+  uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+static inline double es_rng_uniform(uint64_t *s) { return (double)(es_rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
 
 /* The auto strategy of eqtune_optimize (search.c). */
 eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
