@@ -10,6 +10,12 @@
 
 #include "optimizer/search_internal.h"
 
+/* The front's extremes: coordinate scans after the multistart (es_scan), this many values per
+ * variable and local searches of this many evaluations (tried: 6, 8, 12 values, 10 and 20
+ * evaluations, docs/search.md) */
+#define ES_EXTREME_SCAN_LEVELS 8
+#define ES_EXTREME_SCAN_LOCAL 10
+
 int eqtune_pareto_dominates(size_t m, const double *a, const double *b) {
   int strict = 0;
   for (size_t k = 0; k < m; k++) {
@@ -345,10 +351,26 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     size_t n_opt = 0;
     const size_t before = m.evaluations;
     es_multistart_report rep;
-    if ((st = es_multistart(&m, &s[k], total / 5, ES_JOB_COBYLA, optima, 256, &n_opt, &rep, err)) != EQTUNE_OK) goto done;
+    /* the multistart, then coordinate scans from its best when the share is at least twice
+     * their cost: an extreme often lies on a bound or in another basin of one variable, which
+     * Latin-hypercube starts reach late (measured, docs/search.md: the 2-variable comfort front at
+     * 1000 evaluations 0.945 -> 1.009 of a 1681-point grid's hypervolume, paper-pareto-4var seeds
+     * 1-4 at 3000 on average 1.113 -> 1.172 of a 24 336-point grid's) */
+    const size_t scan_cost = n > 1 ? ES_EXTREME_SCAN_LEVELS * n + ES_BATCH * ES_EXTREME_SCAN_LOCAL : 0;
+    const size_t share = total / 5;
+    const int with_scan = scan_cost > 0 && share > 2 * scan_cost;
+    const size_t ms_budget = with_scan ? share - scan_cost : share;
+    if ((st = es_multistart(&m, &s[k], ms_budget, ES_JOB_COBYLA, optima, 256, &n_opt, &rep, err)) != EQTUNE_OK) goto done;
     if (fc.status != EQTUNE_OK) goto done;
-    if (n_opt > 0 && !STOPPED) {
-      memcpy(x, es_x(&m.arch, optima[0]), n * sizeof *x);
+    size_t b = n_opt > 0 ? optima[0] : SIZE_MAX;
+    if (with_scan && b != SIZE_MAX && !STOPPED) {
+      size_t used = 0;
+      if ((st = es_scan(&m, &s[k], &b, ES_EXTREME_SCAN_LEVELS, ES_EXTREME_SCAN_LOCAL, ES_JOB_COBYLA, &used, err)) != EQTUNE_OK)
+        goto done;
+      if (fc.status != EQTUNE_OK) goto done;
+    }
+    if (b != SIZE_MAX && !STOPPED) {
+      memcpy(x, es_x(&m.arch, b), n * sizeof *x);
       es_job jp = {.kind = ES_JOB_COBYLA, .scal = s[k], .x0 = x, .step_frac = 0.01,
                    .budget = 10 * n + 10, .xtol_rel = 1e-8};
       if ((st = es_run_jobs(&m, &jp, 1, err)) != EQTUNE_OK) goto done;
@@ -542,7 +564,7 @@ finish:
     }
     free(fs);
     snprintf(out->stages, sizeof out->stages,
-             "extremes %s %zu + %s %zu evaluations (auto multistart); %zu Chebyshev gap searches, "
+             "extremes %s %zu + %s %zu evaluations (multistart, coordinate scans); %zu Chebyshev gap searches, "
              "%zu evaluations; knee polish %zu evaluations",
              eqtune_objective_kind_name(set->objectives[0]), ext_used[0],
              eqtune_objective_kind_name(set->objectives[1]), ext_used[1], gap_jobs, gap_used, knee_used);

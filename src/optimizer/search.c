@@ -1196,13 +1196,8 @@ done:
   free(taken);
   return cnt;
 }
-/* Coordinate scans from the best design: each variable alone at `levels` evenly spaced values
- * over its range (one batch), then local searches from the best ES_BATCH scan points that are
- * distinct from the best design. The objective's basins are largely separable by variable (a
- * mount frequency tuned to one body mode or another, a unit on one side of a neighbour or the
- * other): a scan finds the other basins of one variable at the cost of a few evaluations. */
-static eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t levels,
-                             size_t local_budget, es_job_kind local, size_t *used, eqtune_error *err) {
+eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t levels,
+                      size_t local_budget, es_job_kind local, size_t *used, eqtune_error *err) {
   const es_problem *pb = m->pb;
   const size_t n = pb->n, cnt = n * levels;
   const size_t before = m->evaluations;

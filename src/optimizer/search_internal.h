@@ -151,6 +151,15 @@ eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_jo
                             size_t *optima, size_t optima_cap, size_t *optima_count,
                             es_multistart_report *rep, eqtune_error *err);
 
+/* Coordinate scans from *best_io (search.c): each variable alone at `levels` evenly spaced values
+ * over its range (one batch), then local searches from the best ES_BATCH scan points that are
+ * distinct from the best design. The objective's basins are largely separable by variable (a
+ * mount frequency tuned to one body mode or another, a unit on one side of a neighbour or the
+ * other): a scan finds the other basins of one variable at the cost of a few evaluations.
+ * *best_io becomes the best design seen; *used the evaluations spent. */
+eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t levels,
+                      size_t local_budget, es_job_kind local, size_t *used, eqtune_error *err);
+
 /* Distinct designs: more than 5 % of some variable's range apart. */
 int es_distinct(const es_problem *pb, const double *a, const double *b);
 /* Normalised distance sqrt(mean_i ((a_i − b_i)/range_i)^2). */
