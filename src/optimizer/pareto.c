@@ -351,7 +351,7 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     size_t n_opt = 0;
     const size_t before = m.evaluations;
     es_multistart_report rep;
-    /* the multistart, then coordinate scans from its best when the share is at least twice
+    /* the multistart, then coordinate scans from its best when the share is more than twice
      * their cost: an extreme often lies on a bound or in another basin of one variable, which
      * Latin-hypercube starts reach late (measured, docs/search.md: the 2-variable comfort front at
      * 1000 evaluations 0.945 -> 1.009 of a 1681-point grid's hypervolume, paper-pareto-4var seeds
