@@ -167,6 +167,22 @@ static fset grid_front(const loaded_problem *lp, const eqtune_analysis *an, cons
   return g;
 }
 
+/* The grid's and the search's front hypervolumes against one reference: 1.05 x the worst of
+ * each objective over both. */
+static void hv_both(const fset *g, const eqtune_pareto_front *fr, double ref[2], double *hv_grid, double *hv_front) {
+  double *ff = malloc((fr->count ? fr->count : 1) * 2 * sizeof *ff);
+  for (size_t i = 0; i < fr->count; i++) ff[2 * i] = fr->points[i].f[0], ff[2 * i + 1] = fr->points[i].f[1];
+  for (int k = 0; k < 2; k++) {
+    ref[k] = 0.0;
+    for (size_t i = 0; i < g->count; i++) ref[k] = fmax(ref[k], 1.05 * g->f[2 * i + k]);
+    for (size_t i = 0; i < fr->count; i++) ref[k] = fmax(ref[k], 1.05 * ff[2 * i + k]);
+  }
+  *hv_grid = *hv_front = 0.0;
+  eqtune_hypervolume(g->count, 2, g->f, ref, hv_grid, NULL);
+  eqtune_hypervolume(fr->count, 2, ff, ref, hv_front, NULL);
+  free(ff);
+}
+
 static void front_vs_grid(const char *file, const size_t *levels, const double *grid_step) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
@@ -199,20 +215,8 @@ static void front_vs_grid(const char *file, const size_t *levels, const double *
       return;
     }
   }
-  /* the same reference for both: 1.05 x the worst of each over both fronts */
-  double ref[2] = {0, 0};
-  double *ff = malloc((fr[0].count ? fr[0].count : 1) * 2 * sizeof *ff);
-  for (size_t i = 0; i < fr[0].count; i++) {
-    ff[2 * i] = fr[0].points[i].f[0];
-    ff[2 * i + 1] = fr[0].points[i].f[1];
-  }
-  for (int k = 0; k < 2; k++) {
-    for (size_t i = 0; i < g.count; i++) ref[k] = fmax(ref[k], 1.05 * g.f[2 * i + k]);
-    for (size_t i = 0; i < fr[0].count; i++) ref[k] = fmax(ref[k], 1.05 * ff[2 * i + k]);
-  }
-  double hv_grid = 0, hv_front = 0;
-  eqtune_hypervolume(g.count, 2, g.f, ref, &hv_grid, NULL);
-  eqtune_hypervolume(fr[0].count, 2, ff, ref, &hv_front, NULL);
+  double ref[2], hv_grid, hv_front;
+  hv_both(&g, &fr[0], ref, &hv_grid, &hv_front);
   printf("  %s (%zu variables):\n    grid", file, n);
   for (size_t i = 0; i < n; i++) printf("%s%zu levels (step %g)", i ? " x " : " ", levels[i], grid_step[i]);
   printf(": %zu feasible points evaluated, %zu on its front, %.1f s\n", grid_evals, g.count, t_grid);
@@ -275,7 +279,6 @@ static void front_vs_grid(const char *file, const size_t *levels, const double *
               "independent of threads", cloud_ok && on_front >= fr[0].count);
     printf("    cloud: %zu feasible evaluations, %zu of them on the front\n", fr[0].cloud_count, on_front);
   }
-  free(ff);
   free(g.f);
   eqtune_pareto_front_free(&fr[0]);
   eqtune_pareto_front_free(&fr[1]);
@@ -315,16 +318,8 @@ static void comfort_front(void) {
     }
   }
   if (ran == 3) {
-    double ref[2] = {0, 0};
-    double *ff = malloc((fr[0].count ? fr[0].count : 1) * 2 * sizeof *ff);
-    for (size_t i = 0; i < fr[0].count; i++) ff[2 * i] = fr[0].points[i].f[0], ff[2 * i + 1] = fr[0].points[i].f[1];
-    for (int k = 0; k < 2; k++) {
-      for (size_t i = 0; i < g.count; i++) ref[k] = fmax(ref[k], 1.05 * g.f[2 * i + k]);
-      for (size_t i = 0; i < fr[0].count; i++) ref[k] = fmax(ref[k], 1.05 * ff[2 * i + k]);
-    }
-    double hv_grid = 0, hv_front = 0;
-    eqtune_hypervolume(g.count, 2, g.f, ref, &hv_grid, NULL);
-    eqtune_hypervolume(fr[0].count, 2, ff, ref, &hv_front, NULL);
+    double ref[2], hv_grid, hv_front;
+    hv_both(&g, &fr[0], ref, &hv_grid, &hv_front);
     printf("  comfort front (envelope_max vs sperling_max, 2 variables): %zu points, %zu evaluations; "
            "hypervolume %.6e against a %zu-point grid's %.6e (ratio %.4f)\n",
            fr[0].count, fr[0].evaluations, hv_front, grid_evals, hv_grid, hv_front / hv_grid);
@@ -352,7 +347,6 @@ static void comfort_front(void) {
       same = memcmp(fr[1].points[i].f, fr[2].points[i].f, sizeof fr[1].points[i].f) == 0 &&
              memcmp(fr[1].points[i].x, fr[2].points[i].x, 2 * sizeof(double)) == 0;
     TEST_COND("comfort front: the same for 1 and 2 threads", same);
-    free(ff);
   }
   for (int t = 0; t < ran; t++) eqtune_pareto_front_free(&fr[t]);
   free(g.f);
