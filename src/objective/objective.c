@@ -3,7 +3,6 @@
 #include "eqtune/objective.h"
 
 #include <math.h>
-#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -122,29 +121,17 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
   return st;
 }
 
-/* The peaks_cap most prominent of the count peaks (ties: the lower frequency), in ascending
- * frequency like the list itself. */
+/* The cap most prominent of the count peaks (ties: the lower frequency), in ascending frequency
+ * like the list itself: peak i is kept when fewer than cap peaks rank before it. No allocation
+ * (the lists are short: a few peaks per band). */
 static size_t most_prominent(const eqtune_peak *all, size_t count, eqtune_peak *out, size_t cap) {
   size_t kept = 0;
-  size_t *take = cap ? malloc(cap * sizeof *take) : NULL;
-  if (cap && !take) return SIZE_MAX;
-  while (kept < cap && kept < count) {
-    size_t b = SIZE_MAX;
-    for (size_t i = 0; i < count; i++) {
-      int taken = 0;
-      for (size_t k = 0; k < kept && !taken; k++) taken = take[k] == i;
-      if (!taken && (b == SIZE_MAX || all[i].prominence > all[b].prominence)) b = i;
-    }
-    take[kept++] = b;
+  for (size_t i = 0; i < count && kept < cap; i++) {
+    size_t before = 0;
+    for (size_t j = 0; j < count && before < cap; j++)
+      before += all[j].prominence > all[i].prominence || (all[j].prominence == all[i].prominence && j < i);
+    if (before < cap) out[kept++] = all[i];
   }
-  for (size_t i = 1; i < kept; i++) { /* back to ascending frequency: insertion sort by index */
-    const size_t v = take[i];
-    size_t j = i;
-    while (j > 0 && take[j - 1] > v) take[j] = take[j - 1], j--;
-    take[j] = v;
-  }
-  for (size_t k = 0; k < kept; k++) out[k] = all[take[k]];
-  free(take);
   return kept;
 }
 
@@ -163,8 +150,7 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
   if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &out->envelope, &all, err);
   if (st == EQTUNE_OK && peaks_cap) {
     const size_t kept = most_prominent(all, out->envelope.peak_count, peaks, peaks_cap);
-    if (kept == SIZE_MAX) st = eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
-    else if (peak_count) *peak_count = kept;
+    if (peak_count) *peak_count = kept;
   }
   if (st == EQTUNE_OK && comfort) {
     st = comfort_eval(vehicle, an, comfort, out->comfort_worst, err);
