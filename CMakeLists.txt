@@ -130,6 +130,7 @@ add_library(eqtune
   src/optimizer/optimizer.c
   src/optimizer/search.c
   src/optimizer/search_cma.c
+  src/optimizer/search_hop.c
   src/optimizer/pareto.c
   src/sweep/sweep.c
   src/config/source.c

@@ -151,8 +151,9 @@ eqtune_unit_test(test_search)
 target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # `build/tests/test_search emu` (five seeds of problems/emu-trailer-layout.cfg against the
 # issue's target, 0.2 % above the best known 0.12868) is a measurement, not a ctest: the target is
-# not met at 3000 evaluations (docs/search.md). The ctests below are per-seed regression guards
-# (5 x 3000 and 3 x 3000 evaluations, ~15 s and ~5 s here; "long": minutes under the sanitizers).
+# not met for every seed at 3000 evaluations (docs/search.md). The ctests below are regression guards
+# (how many of seeds 1-5 meet it: 5 x 3000 evaluations each, ~15 s and ~8 s here; "long": minutes
+# under the sanitizers).
 add_test(NAME test_search_emu COMMAND test_search emu-guard)
 add_test(NAME test_search_metro COMMAND test_search metro-guard)
 set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 900 LABELS long)

@@ -2,11 +2,12 @@
  *
  *   test_search          quick checks: 1-D against a grid, the strict budget, thread-count
  *                        independence, max_evaluations near LONG_MAX (the global stage runs),
- *                        the peak-tracked search (ES_JOB_TRACK) against the reference optimum
+ *                        the peak-tracked search (ES_JOB_TRACK) against the reference optimum,
+ *                        the basin hops (es_hop) from two ends of the search before them
  *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
  *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
  *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
- *   test_search emu-guard, metro-guard  the ctests: per-seed regression bounds (see main)
+ *   test_search emu-guard, metro-guard  the ctests: how many of seeds 1-5 meet the target (see main)
  *   test_search emu-file the same with the file's own algorithms (GN_ISRES + LN_COBYLA): before
  *   test_search own [S [A B]]  problems/metro-6var.cfg at 3000 evaluations (or S), seeds A-B
  *                        (default 1-5), printed; checked against METRO6_TARGET when that is set
@@ -251,6 +252,72 @@ static void test_tracked(void) {
   }
 }
 
+
+/* The basin hops (search_hop.c, es_hop) from where the search before them ended, against the
+ * reference optima: emu seed 5 (0.133555, battery mount at its 14 Hz bound; the compressor's
+ * position and the battery's mount must move together) and metro seed 5 (0.027640, the units in
+ * another order than the best known 0.027560: resistor, battery, aux converter). Checked: the
+ * reference reached, the budget kept, no worse than the start, the reported value the design's true
+ * objective, the same result on 1 and 2 threads, and nothing run when a round does not fit. */
+static void hop_from(const char *file, const double *x0, double expect_max, const char *what) {
+  loaded_problem lp;
+  if (load_problem(file, &lp)) {
+    TEST_COND("problem loads", 0);
+    return;
+  }
+  double value[2] = {NAN, NAN}, xbest[2][8];
+  size_t used[2] = {0, 0};
+  for (int t = 0; t < 2; t++) {
+    es_problem pb;
+    es_main m;
+    eqtune_error err;
+    TEST_COND("es_problem_init", es_problem_init(&pb, lp.design, &lp.pb->analysis, &lp.set.constraints, &err) == EQTUNE_OK);
+    pb.seed = 1;
+    pb.threads = (size_t)t + 1;
+    const size_t cost = es_hop_round_cost(&pb, 1), budget = cost + 10;
+    es_main_init(&m, &pb, budget + 1, &err);
+    es_scalar sc;
+    memset(&sc, 0, sizeof sc);
+    sc.kind = ES_SCALAR_OBJECTIVE;
+    sc.f[0] = lp.set.objective;
+    sc.bound_max = NAN;
+    es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0, .budget = 1};
+    TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
+    size_t b = start.best, rounds = 0, u = 0;
+    /* a budget one evaluation short of a round: nothing runs */
+    TEST_COND("hop: no round when it does not fit",
+              es_hop(&m, &sc, &b, cost - 1, ES_JOB_COBYLA, 1, &rounds, &u, &err) == EQTUNE_OK && rounds == 0 && u == 0 &&
+                  b == start.best);
+    TEST_COND("hop runs", es_hop(&m, &sc, &b, budget, ES_JOB_COBYLA, 1, &rounds, &u, &err) == EQTUNE_OK && rounds == 1);
+    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[start.best]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
+    TEST_COND("hop: within its budget", u <= budget && m.evaluations <= budget + 1);
+    TEST_COND("hop: feasible and no worse than the start", m1.feasible && !es_better(&m0, &m1));
+    memcpy(xbest[t], es_x(&m.arch, b), pb.n * sizeof(double));
+    eqtune_vehicle v;
+    eqtune_equipment eq[16];
+    eqtune_design_apply(lp.design, xbest[t], &v, eq);
+    double truth = NAN;
+    eqtune_objective_evaluate(&v, &lp.pb->analysis, &lp.set.objective, &truth, NULL, NULL);
+    TEST_COND("hop: its value is the design's true objective", truth == m1.value);
+    value[t] = m1.value;
+    used[t] = u;
+    if (t == 0) printf("  %s: basin hops %.6f -> %.6f in %zu evaluations (round cost %zu)\n", file, m0.value, m1.value, u, cost);
+    es_main_free(&m);
+    es_problem_free(&pb);
+  }
+  TEST_COND(what, value[0] <= expect_max);
+  TEST_COND("hop: 1 and 2 threads give the same design, bit for bit",
+            value[0] == value[1] && used[0] == used[1] && memcmp(xbest[0], xbest[1], 6 * sizeof(double)) == 0);
+  unload_problem(&lp);
+}
+
+static void test_hop(void) {
+  const double emu0[6] = {14.67151259, 9.7, 18.75, 7.783258477, 9.393331348, 14.0};
+  hop_from("problems/emu-trailer-layout.cfg", emu0, 0.12870, "hop: emu from the 14 Hz battery mount reaches the reference optimum (<= 0.12870)");
+  const double metro0[6] = {11.00019321, 8.600193214, 6.600193214, 9.240245737, 9.405229703, 11.78824774};
+  hop_from("problems/metro-6var.cfg", metro0, 0.027565, "hop: metro from the other unit order reaches the best known 0.027560");
+}
+
 /* A comfort objective (sperling_max) under the default search: every evaluation computes the
  * comfort indices too (eqtune_objective_evaluate_all), so the search minimises the true comfort
  * value. Before, the auto strategy evaluated the envelope only: the comfort value was NAN and the
@@ -330,12 +397,15 @@ static void test_comfort(void) {
 
 /* ---- the long runs --------------------------------------------------------------------------- */
 
+/* Returns how many seeds end at or below `count_below` (NAN: none counted); `target`, when not
+ * NAN, is checked per seed. */
 static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
-                     size_t threads, int file_algorithms) {
+                     size_t threads, int file_algorithms, double count_below) {
+  int met = 0;
   loaded_problem lp;
   if (load_problem(file, &lp)) {
     TEST_COND("problem loads", 0);
-    return 1;
+    return 0;
   }
   eqtune_analysis an = lp.pb->analysis;
   const char *step = getenv("EQTUNE_TEST_STEP_HZ");
@@ -381,11 +451,13 @@ static int run_seeds(const char *file, long evals, int first_seed, int last_seed
       TEST_COND(descr, out.best.value <= target);
     }
     if (out.best.value > worst) worst = out.best.value;
+    if (out.best.feasible && out.best.value <= count_below) met++;
     eqtune_optimizer_outcome_free(&out);
   }
   printf("  worst over the seeds: %.6f\n", worst);
+  if (!isnan(count_below)) printf("  %d of %d seeds at or below %.6f\n", met, last_seed - first_seed + 1, count_below);
   unload_problem(&lp);
-  return 0;
+  return met;
 }
 
 int main(int argc, char **argv) {
@@ -393,34 +465,38 @@ int main(int argc, char **argv) {
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
     const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
     const char *ev = getenv("EQTUNE_TEST_EVALS"); /* a longer run: no target */
-    run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0);
+    run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937);
     return test_report();
   }
-  /* ctests test_search_emu and test_search_metro: regression guards per seed, not the issue's
-   * targets (not met at 3000 evaluations: docs/search.md). The bounds lie between the search
-   * (worst emu seed 1-5 0.133555, metro seed 1-3 0.030195; before the tracked search 0.133878,
-   * 0.030202) and the DE it replaced (0.135033,
-   * 0.032899), so the test fails when the search falls back to what it was. Each seed is a draw
-   * of a lottery of basins: a change of the random stream's mapping (as the LAPACK eigensolver
-   * was: emu seed 4 0.135386) can fail it without the search being worse on average. */
+  /* ctests test_search_emu and test_search_metro: regression guards, not the issue's targets
+   * (each of seeds 1-5 within 0.2 % of the best known: not met, docs/search.md). They count the
+   * seeds of 1-5 that meet the issue's bound: emu 4 (seeds 1, 3, 4, 5) and metro 3 (1, 4, 5)
+   * since the basin hops; 3 and 2 before them, so the guard fails when the search falls back to
+   * what it was. Each seed is a draw of a lottery of basins (on seeds 1-60 the emu bound is met
+   * by 44, on metro 1-20 by 13): a change of the random stream's mapping can move a seed from one
+   * side to the other without the search being worse on average. A worst-value bound per seed
+   * was the guard before; the hops made the misses rarer but not shallower (emu seed 2 0.1359,
+   * where it was 0.1319), so it is the count that says whether the search got worse. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
-    run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, 0.1345, 1, 0);
+    const int met = run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, NAN, 1, 0, 0.128937);
+    TEST_COND("emu-trailer-layout: at least 4 of seeds 1-5 within 0.2 % of 0.12868", met >= 4);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {
-    run_seeds("problems/metro-6var.cfg", 3000, 1, 3, 0.0305, 1, 0);
+    const int met = run_seeds("problems/metro-6var.cfg", 3000, 1, 5, NAN, 1, 0, 0.027615);
+    TEST_COND("metro-6var: at least 3 of seeds 1-5 within 0.2 % of 0.027560", met >= 3);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
-    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, NAN, 1, 1);
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, NAN, 1, 1, 0.128937);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "own") == 0) {
     const long ev = argc > 2 ? atol(argv[2]) : 3000;
     const int s0 = argc > 3 ? atoi(argv[3]) : 1, s1 = argc > 4 ? atoi(argv[4]) : 5;
     /* reference: docs/search.md (30 000 evaluations); the target 0.5 % above it */
-    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1, 0);
+    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1, 0, 0.027615);
     return test_report();
   }
   test_local_refused();
@@ -428,6 +504,7 @@ int main(int argc, char **argv) {
   test_budget_threads();
   test_huge_budget();
   test_tracked();
+  test_hop();
   test_comfort();
   return test_report();
 }

@@ -9,13 +9,15 @@
  *    1987), ES_BATCH starts per batch, 10·n more samples when none qualifies;
  *    coordinate scans from the best (each variable alone at 8 values, local searches from the 4
  *    best scan points); a CMA-ES race from the best designs of 4 basins
- *    (successive halving; differential evolution seeded by the archive for n > 32); a second, smaller scan;
+ *    (successive halving; differential evolution seeded by the archive for n > 32); basin hops
+ *    (search_hop.c: pairs of variables on a grid, the units' orders, tracked searches from the
+ *    best) when a round costs at most B/3, else a second, smaller scan; the peak-tracked search,
  *    a compass search and a local polish on the reserve min(B/10, 50·n);
  *  - n = 1: the MLSL stage with a uniform grid (refined by midpoints) instead of the hypercube
  *    and the grid's local minima as starts: a deterministic 1-D global search, then the polish.
  * The budget (max_evaluations) is a strict cap over all of it: every job gets a share of what is
  * left before it runs, and a worker stops at its share. The CMA-ES stages (the race and the
- * (1+1)-CMA-ES final approach) are in search_cma.c.
+ * (1+1)-CMA-ES final approach) are in search_cma.c, the basin hops in search_hop.c.
  */
 #include <math.h>
 #include <nlopt.h>
@@ -1397,7 +1399,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0;
+  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1413,6 +1415,12 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   const size_t optima_cap = 256;
   optima = malloc(optima_cap * sizeof *optima);
   if (!optima) goto oom;
+  /* the peak-tracked search runs for the objectives made of peaks, not with an equality layout
+   * constraint (almost every step would leave it) */
+  const eqtune_objective_kind fk = s.f[0].kind;
+  const int trackable = n > 1 && n <= ES_CMA_MAX_N && !(pb.layout_varies && pb.n_eq) &&
+                        (fk == EQTUNE_OBJECTIVE_PEAK1 || fk == EQTUNE_OBJECTIVE_PEAK2 ||
+                         fk == EQTUNE_OBJECTIVE_WEIGHTED || fk == EQTUNE_OBJECTIVE_ENVELOPE_MAX);
   if (n > 0) {
     const size_t left = m.budget - m.evaluations;
     size_t reserve = left / 10;
@@ -1425,8 +1433,13 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       size_t b = ac.best;
       if ((st = es_scan(&m, &s, &b, 8, 80, local, &scan_used, err)) != EQTUNE_OK) goto done;
       const size_t l2b = m.budget - m.evaluations;
-      const size_t scan2 = 6 * n + 4 * 40;
-      const size_t de_budget = l2b > reserve + scan2 ? l2b - reserve - scan2 : 0;
+      /* basin hops after the race when a round costs at most a third of the budget (n <= 6 at
+       * B = 3000), else the second coordinate scan of before */
+      const size_t hop_cost = n <= ES_CMA_MAX_N ? es_hop_round_cost(&pb, trackable) : SIZE_MAX;
+      const int hop = hop_cost <= m.budget / 3;
+      const size_t scan2 = hop ? hop_cost : 6 * n + 4 * 40;
+      size_t de_budget = l2b > reserve + scan2 ? l2b - reserve - scan2 : 0;
+      if (hop) de_budget = (size_t)(ES_HOP_RACE_SHARE * (double)de_budget);
       if (n <= ES_CMA_MAX_N) {
         /* the race: CMA-ES from the ES_RACE_RUNS best designs in distinct basins */
         size_t starts[ES_CMA_MAX_RUNS];
@@ -1450,7 +1463,12 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       }
       if (!race_runs) de_used = m.evaluations - (m.budget - l2b);
       else de_used = race_used;
-      if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
+      if (hop) {
+        const size_t left_now = m.budget - m.evaluations;
+        if (left_now > reserve &&
+            (st = es_hop(&m, &s, &b, left_now - reserve, local, trackable, &hop_rounds, &hop_used, err)) != EQTUNE_OK)
+          goto done;
+      } else if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
         size_t u2 = 0;
         if ((st = es_scan(&m, &s, &b, 6, 40, local, &u2, err)) != EQTUNE_OK) goto done;
         scan_used += u2;
@@ -1459,11 +1477,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
     /* the peak-tracked search from the best design on the reserve: it converges onto the jumps
      * where the best designs of a peak objective lie (measured on seeds 1-20 of
      * emu-trailer-layout: 15 reach 0.128937, 7 with compass and polish instead; docs/search.md) */
-    const eqtune_objective_kind fk = s.f[0].kind;
-    const int trackable = fk == EQTUNE_OBJECTIVE_PEAK1 || fk == EQTUNE_OBJECTIVE_PEAK2 ||
-                          fk == EQTUNE_OBJECTIVE_WEIGHTED || fk == EQTUNE_OBJECTIVE_ENVELOPE_MAX;
-    if (n > 1 && n <= ES_CMA_MAX_N && trackable && !(pb.layout_varies && pb.n_eq) && m.budget > m.evaluations &&
-        !m.interrupted && ac.best != SIZE_MAX) {
+    if (trackable && m.budget > m.evaluations && !m.interrupted && ac.best != SIZE_MAX) {
       memcpy(x, es_x(&m.arch, ac.best), n * sizeof *x);
       es_job jt = {.kind = ES_JOB_TRACK, .scal = s, .x0 = x, .step_frac = 0.01, .budget = m.budget - m.evaluations,
                    .xtol_rel = 1e-10};
@@ -1580,11 +1594,11 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       else snprintf(pop_label, sizeof pop_label, "DE");
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
-               "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; peak-tracked SLSQP %zu; compass %zu; "
-               "%s polish %zu",
+               "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; basin hops %zu rounds (%zu); "
+               "peak-tracked SLSQP %zu; compass %zu; %s polish %zu",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
                pop_label, gens,
-               de_used, cma11_used, track_used, compass_used, ln, polish_used);
+               de_used, cma11_used, hop_rounds, hop_used, track_used, compass_used, ln, polish_used);
     }
   }
   st = EQTUNE_OK;

@@ -196,6 +196,26 @@ eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *starts, 
 eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sigma0, const double *C0,
                        size_t *best_io, size_t *used, eqtune_error *err);
 
+/* Basin hops (search_hop.c), after the race: rounds from the best design of a tracked search
+ * (ES_HOP_LOCAL evaluations; trackable objectives only), then a grid over every pair of variables
+ * (ES_HOP_LEVELS^2 cell centres, the others kept) and every permutation of the position variables'
+ * values (all for up to 3 positions, pairwise swaps beyond) in one batch, then local searches
+ * (tracked when trackable, else `local`) of ES_HOP_LOCAL from the ES_HOP_STARTS best grid points
+ * and the permutation of the lowest value, all distinct from the best. Another round while one
+ * improves, up to ES_HOP_ROUNDS, each only if its whole cost (es_hop_round_cost) fits in `budget`
+ * and in what the main budget has left. Measured on seeds 1-60 of emu-trailer-layout and 1-20 of
+ * metro-6var (docs/search.md "Basin hops"). */
+#define ES_HOP_LEVELS 4
+#define ES_HOP_STARTS 3
+#define ES_HOP_LOCAL 100
+#define ES_HOP_ROUNDS 3
+/* the race keeps this share of what it would have had; the rest pays for the hop rounds after
+ * the first (and goes to the final tracked search when they do not run) */
+#define ES_HOP_RACE_SHARE 0.8
+size_t es_hop_round_cost(const es_problem *pb, int trackable);
+eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t budget, es_job_kind local,
+                     int trackable, size_t *rounds, size_t *used, eqtune_error *err);
+
 /* splitmix64: a seeded generator with its state on the stack (no global state). */
 static inline uint64_t es_rng_next(uint64_t *s) {
   uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);

@@ -1,0 +1,197 @@
+/* Basin hops of the auto strategy (search_internal.h, docs/search.md "Basin hops").
+ *
+ * Why. Where the race ends, the search is at the bottom of one basin; the nearest better basins
+ * differ in two variables at once, and they look worse than where the search is until they are
+ * refined. Measured on emu-trailer-layout (seeds 1-30 of the strategy before this stage): from the
+ * ends of 11 missing runs, a grid over every pair of variables (4 x 4 levels, the others kept) and
+ * tracked searches of 200 evaluations from its 3 best points reached the optimum (<= 0.128937)
+ * from 7. Four of those ends (battery mount at 14 Hz, 0.1336) need the compressor's position and
+ * the battery's mount frequency moved together: 0.1336 -> 0.1313 on the grid, 0.12868 after the
+ * tracked search; no single-variable scan finds it. A grid point is usually *worse* than the best
+ * (0.1309 against 0.1290 on seed 6) and is the optimum's basin all the same, so the local
+ * searches start from the best grid points whatever their value.
+ *
+ * For layouts the other neighbour is the order of the units: on metro-6var two orders of the
+ * three units end 0.3 % apart (0.027640 and the best known 0.027560), and no continuous move
+ * joins them, as a unit cannot pass its neighbour without violating the gap. Swapping two units'
+ * positions and a tracked search joins them in 60 evaluations. A swap usually violates a gap (the
+ * units have other lengths), so the permutations are ranked by their objective value alone, and
+ * the one of the lowest gets a local search of its own. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "optimizer/search_internal.h"
+
+/* the position variables: the units' order is permuted among them */
+static size_t position_variables(const es_problem *pb, size_t *idx, size_t cap) {
+  size_t np = 0;
+  for (size_t i = 0; i < pb->n && np < cap; i++)
+    if (eqtune_design_param(pb->design, i) == EQTUNE_PARAM_POSITION) idx[np++] = i;
+  return np;
+}
+
+/* Non-identity permutations of np position values: all of them for np <= 3 (1 or 5), the
+ * pairwise swaps beyond (np(np-1)/2). */
+static size_t permutation_count(size_t np) {
+  if (np < 2) return 0;
+  if (np == 2) return 1;
+  if (np == 3) return 5;
+  return np * (np - 1) / 2;
+}
+
+/* perm k of the np values (k < permutation_count(np)): target slot a takes the value of slot src[a] */
+static void permutation(size_t np, size_t k, size_t *src) {
+  for (size_t a = 0; a < np; a++) src[a] = a;
+  if (np == 3 && k >= 3) { /* the two cycles */
+    for (size_t a = 0; a < 3; a++) src[a] = (a + (k - 2)) % 3;
+    return;
+  }
+  size_t c = 0; /* the k-th pair (a, b), a < b */
+  for (size_t a = 0; a < np; a++)
+    for (size_t b = a + 1; b < np; b++, c++)
+      if (c == k) {
+        src[a] = b;
+        src[b] = a;
+        return;
+      }
+}
+
+static size_t grid_points(size_t n) { return n * (n - 1) / 2 * ES_HOP_LEVELS * ES_HOP_LEVELS; }
+
+size_t es_hop_round_cost(const es_problem *pb, int trackable) {
+  size_t pos[ES_CMA_MAX_N];
+  const size_t np = position_variables(pb, pos, ES_CMA_MAX_N), nperm = permutation_count(np);
+  return (trackable ? ES_HOP_LOCAL : 0) + grid_points(pb->n) + nperm +
+         (ES_HOP_STARTS + (nperm > 0)) * ES_HOP_LOCAL;
+}
+
+/* the best evaluated hop point distinct from the best design and from the starts taken; by merit
+ * (pairs) or by objective value alone (permutations) */
+static size_t pick(const es_main *m, const es_scalar *s, const es_job *jobs, size_t from, size_t to,
+                   size_t best, const size_t *taken, size_t ntaken, int by_value) {
+  const es_problem *pb = m->pb;
+  size_t bi = SIZE_MAX;
+  es_merit bm = {0};
+  for (size_t k = from; k < to; k++) {
+    const size_t e = jobs[k].best;
+    if (e == SIZE_MAX || !es_distinct(pb, es_x(&m->arch, e), es_x(&m->arch, best))) continue;
+    int dup = 0;
+    for (size_t t = 0; t < ntaken && !dup; t++)
+      dup = e == taken[t] || !es_distinct(pb, es_x(&m->arch, e), es_x(&m->arch, taken[t]));
+    if (dup) continue;
+    const es_merit me = es_merit_of(pb, s, &m->arch.ev[e]);
+    if (isnan(me.value)) continue;
+    if (bi == SIZE_MAX || (by_value ? me.value < bm.value : es_better(&me, &bm))) {
+      bi = e;
+      bm = me;
+    }
+  }
+  return bi;
+}
+
+/* one round from *best_io; *improved whether it found a better design */
+static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, es_job_kind local,
+                               int trackable, int *improved, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  size_t pos[ES_CMA_MAX_N], src[ES_CMA_MAX_N];
+  const size_t np = position_variables(pb, pos, ES_CMA_MAX_N), nperm = permutation_count(np);
+  const size_t ngrid = grid_points(n), cnt = ngrid + nperm;
+  const size_t nstarts = ES_HOP_STARTS + (nperm > 0);
+  double *pts = malloc((cnt + nstarts + 1) * n * sizeof *pts);
+  es_job *jobs = calloc(cnt, sizeof *jobs);
+  eqtune_status st = EQTUNE_OK;
+  *improved = 0;
+  if (!pts || !jobs) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  double *x0s = pts + cnt * n; /* the local searches' starts */
+  es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
+  /* a permutation is meaningful at a local optimum, not on the way to one: converge first */
+  if (trackable) {
+    memcpy(x0s, es_x(&m->arch, *best_io), n * sizeof *x0s);
+    es_job jt = {.kind = ES_JOB_TRACK, .scal = *s, .x0 = x0s, .step_frac = 0.01, .budget = ES_HOP_LOCAL,
+                 .xtol_rel = 1e-10};
+    if ((st = es_run_jobs(m, &jt, 1, err)) != EQTUNE_OK) goto done;
+    if (jt.best != SIZE_MAX) {
+      const es_merit mt = es_merit_of(pb, s, &m->arch.ev[jt.best]);
+      if (es_better(&mt, &mb)) {
+        *best_io = jt.best;
+        mb = mt;
+        *improved = 1;
+      }
+    }
+  }
+  const double *xb = es_x(&m->arch, *best_io);
+  size_t c = 0;
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = i + 1; j < n; j++)
+      for (size_t a = 0; a < ES_HOP_LEVELS; a++)
+        for (size_t b = 0; b < ES_HOP_LEVELS; b++, c++) { /* cell centres, as es_scan */
+          double *p = pts + c * n;
+          memcpy(p, xb, n * sizeof *p);
+          p[i] = pb->lb[i] + (pb->ub[i] - pb->lb[i]) * ((double)a + 0.5) / ES_HOP_LEVELS;
+          p[j] = pb->lb[j] + (pb->ub[j] - pb->lb[j]) * ((double)b + 0.5) / ES_HOP_LEVELS;
+          jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
+        }
+  for (size_t k = 0; k < nperm; k++, c++) {
+    double *p = pts + c * n;
+    memcpy(p, xb, n * sizeof *p);
+    permutation(np, k, src);
+    for (size_t a = 0; a < np; a++) {
+      const size_t i = pos[a];
+      p[i] = fmin(pb->ub[i], fmax(pb->lb[i], xb[pos[src[a]]]));
+    }
+    jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
+  }
+  if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+  size_t starts[ES_HOP_STARTS + 1] = {0}, take = 0;
+  if (nperm > 0) {
+    const size_t e = pick(m, s, jobs, ngrid, cnt, *best_io, starts, take, 1);
+    if (e != SIZE_MAX) starts[take++] = e;
+  }
+  while (take < nstarts) {
+    const size_t e = pick(m, s, jobs, 0, ngrid, *best_io, starts, take, 0);
+    if (e == SIZE_MAX) break;
+    starts[take++] = e;
+  }
+  es_job lj[ES_HOP_STARTS + 1];
+  for (size_t k = 0; k < take; k++) {
+    memcpy(x0s + k * n, es_x(&m->arch, starts[k]), n * sizeof *x0s);
+    lj[k] = trackable ? (es_job){.kind = ES_JOB_TRACK, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.01,
+                                 .budget = ES_HOP_LOCAL, .xtol_rel = 1e-10}
+                      : (es_job){.kind = local, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.05,
+                                 .budget = ES_HOP_LOCAL, .xtol_rel = 1e-6};
+  }
+  if ((st = es_run_jobs(m, lj, take, err)) != EQTUNE_OK) goto done;
+  for (size_t k = 0; k < take; k++) {
+    if (lj[k].best == SIZE_MAX) continue;
+    const es_merit mk = es_merit_of(pb, s, &m->arch.ev[lj[k].best]);
+    if (es_better(&mk, &mb)) {
+      *best_io = lj[k].best;
+      mb = mk;
+      *improved = 1;
+    }
+  }
+done:
+  free(pts);
+  free(jobs);
+  return st;
+}
+
+eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t budget, es_job_kind local,
+                     int trackable, size_t *rounds, size_t *used, eqtune_error *err) {
+  const size_t before = m->evaluations, cost = es_hop_round_cost(m->pb, trackable);
+  eqtune_status st = EQTUNE_OK;
+  *rounds = 0;
+  /* another round while the last one improved: the new best may have new neighbours */
+  for (int improved = 1; improved && *rounds < ES_HOP_ROUNDS && !m->interrupted; (*rounds)++) {
+    const size_t spent = m->evaluations - before;
+    if (spent + cost > budget || m->budget - m->evaluations < cost) break;
+    if ((st = hop_round(m, s, best_io, local, trackable, &improved, err)) != EQTUNE_OK) break;
+  }
+  *used = m->evaluations - before;
+  return st;
+}
