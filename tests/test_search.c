@@ -184,6 +184,19 @@ static void test_local_refused(void) {
 /* The peak-tracked search (search.c, ES_JOB_TRACK) from a design one job ends at; the result must
  * be the true objective of its design (re-evaluated here through the public API, not the tracked
  * model's value), feasible, within the job's budget and no worse than the start. */
+/* The engine's problem and scalarisation for a loaded problem's own objective, for the stage
+ * tests (seed 1). */
+static void engine_problem(const loaded_problem *lp, size_t threads, es_problem *pb, es_scalar *sc) {
+  eqtune_error err;
+  TEST_COND("es_problem_init", es_problem_init(pb, lp->design, &lp->pb->analysis, &lp->set.constraints, &err) == EQTUNE_OK);
+  pb->seed = 1;
+  pb->threads = threads;
+  memset(sc, 0, sizeof *sc);
+  sc->kind = ES_SCALAR_OBJECTIVE;
+  sc->f[0] = lp->set.objective;
+  sc->bound_max = NAN;
+}
+
 static double tracked_from(const char *file, const double *x0, size_t budget, double *x_out) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
@@ -192,17 +205,11 @@ static double tracked_from(const char *file, const double *x0, size_t budget, do
   }
   es_problem pb;
   es_main m;
+  es_scalar sc;
   eqtune_error err;
   double value = NAN;
-  TEST_COND("es_problem_init", es_problem_init(&pb, lp.design, &lp.pb->analysis, &lp.set.constraints, &err) == EQTUNE_OK);
-  pb.seed = 1;
-  pb.threads = 1;
+  engine_problem(&lp, 1, &pb, &sc);
   es_main_init(&m, &pb, budget + 1, &err);
-  es_scalar sc;
-  memset(&sc, 0, sizeof sc);
-  sc.kind = ES_SCALAR_OBJECTIVE;
-  sc.f[0] = lp.set.objective;
-  sc.bound_max = NAN;
   es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0, .budget = 1};
   es_job track = {.kind = ES_JOB_TRACK, .scal = sc, .x0 = x0, .step_frac = 0.01, .budget = budget, .xtol_rel = 1e-10};
   TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
@@ -270,17 +277,11 @@ static void hop_from(const char *file, const double *x0, double expect_max, cons
   for (int t = 0; t < 2; t++) {
     es_problem pb;
     es_main m;
-    eqtune_error err;
-    TEST_COND("es_problem_init", es_problem_init(&pb, lp.design, &lp.pb->analysis, &lp.set.constraints, &err) == EQTUNE_OK);
-    pb.seed = 1;
-    pb.threads = (size_t)t + 1;
-    const size_t cost = es_hop_round_cost(&pb, 1), budget = cost + 10;
-    es_main_init(&m, &pb, budget + 1, &err);
     es_scalar sc;
-    memset(&sc, 0, sizeof sc);
-    sc.kind = ES_SCALAR_OBJECTIVE;
-    sc.f[0] = lp.set.objective;
-    sc.bound_max = NAN;
+    eqtune_error err;
+    engine_problem(&lp, (size_t)t + 1, &pb, &sc);
+    const size_t cost = es_hop_round_cost(&pb, 1), budget = cost + 10; /* one round, 10 to spare */
+    es_main_init(&m, &pb, budget + 1, &err);
     es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0, .budget = 1};
     TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
     size_t b = start.best, rounds = 0, u = 0;

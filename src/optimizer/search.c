@@ -1203,10 +1203,10 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
   const es_problem *pb = m->pb;
   const size_t n = pb->n, cnt = n * levels;
   const size_t before = m->evaluations;
-  double *pts = malloc(cnt * n * sizeof *pts), *x0s = malloc(ES_BATCH * n * sizeof *x0s);
+  double *pts = malloc(cnt * n * sizeof *pts);
   es_job *jobs = calloc(cnt, sizeof *jobs);
   eqtune_status st = EQTUNE_OK;
-  if (!pts || !jobs || !x0s) {
+  if (!pts || !jobs) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
@@ -1261,27 +1261,48 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
     pick[p] = k;
     pick_var[p] = var;
   }
-  es_job lj[ES_BATCH];
-  for (size_t k = 0; k < take; k++) {
-    memcpy(x0s + k * n, es_x(&m->arch, pick[k]), n * sizeof *x0s);
-    lj[k] = (es_job){.kind = local, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.05,
-                     .budget = local_budget, .xtol_rel = 1e-6};
+  int improved;
+  st = es_local_from(m, s, pick, take, local, local_budget, best_io, &improved, err);
+done:
+  *used = m->evaluations - before;
+  free(pts);
+  free(jobs);
+  return st;
+}
+
+eqtune_status es_local_from(es_main *m, const es_scalar *s, const size_t *starts, size_t count, es_job_kind kind,
+                            size_t budget, size_t *best_io, int *improved, eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  *improved = 0;
+  if (count == 0) return EQTUNE_OK;
+  double *x0s = malloc(count * n * sizeof *x0s); /* the starts' copies: the archive may grow */
+  es_job *lj = calloc(count, sizeof *lj);
+  eqtune_status st = EQTUNE_OK;
+  if (!x0s || !lj) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
   }
-  if ((st = es_run_jobs(m, lj, take, err)) != EQTUNE_OK) goto done;
+  const int tracked = kind == ES_JOB_TRACK;
+  for (size_t k = 0; k < count; k++) {
+    memcpy(x0s + k * n, es_x(&m->arch, starts[k]), n * sizeof *x0s);
+    lj[k] = (es_job){.kind = kind, .scal = *s, .x0 = x0s + k * n, .step_frac = tracked ? 0.01 : 0.05,
+                     .budget = budget, .xtol_rel = tracked ? 1e-10 : 1e-6};
+  }
+  if ((st = es_run_jobs(m, lj, count, err)) != EQTUNE_OK) goto done;
   es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
-  for (size_t k = 0; k < take; k++) {
+  for (size_t k = 0; k < count; k++) {
     if (lj[k].best == SIZE_MAX) continue;
     const es_merit mk = es_merit_of(pb, s, &m->arch.ev[lj[k].best]);
     if (es_better(&mk, &mb)) {
       *best_io = lj[k].best;
       mb = mk;
+      *improved = 1;
     }
   }
 done:
-  *used = m->evaluations - before;
-  free(pts);
   free(x0s);
-  free(jobs);
+  free(lj);
   return st;
 }
 

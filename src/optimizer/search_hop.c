@@ -99,7 +99,7 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
   const size_t np = position_variables(pb, pos, ES_CMA_MAX_N), nperm = permutation_count(np);
   const size_t ngrid = grid_points(n), cnt = ngrid + nperm;
   const size_t nstarts = ES_HOP_STARTS + (nperm > 0);
-  double *pts = malloc((cnt + nstarts + 1) * n * sizeof *pts);
+  double *pts = malloc((cnt ? cnt : 1) * n * sizeof *pts);
   es_job *jobs = calloc(cnt, sizeof *jobs);
   eqtune_status st = EQTUNE_OK;
   *improved = 0;
@@ -107,22 +107,11 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
-  double *x0s = pts + cnt * n; /* the local searches' starts */
-  es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
   /* a permutation is meaningful at a local optimum, not on the way to one: converge first */
   if (trackable) {
-    memcpy(x0s, es_x(&m->arch, *best_io), n * sizeof *x0s);
-    es_job jt = {.kind = ES_JOB_TRACK, .scal = *s, .x0 = x0s, .step_frac = 0.01, .budget = ES_HOP_LOCAL,
-                 .xtol_rel = 1e-10};
-    if ((st = es_run_jobs(m, &jt, 1, err)) != EQTUNE_OK) goto done;
-    if (jt.best != SIZE_MAX) {
-      const es_merit mt = es_merit_of(pb, s, &m->arch.ev[jt.best]);
-      if (es_better(&mt, &mb)) {
-        *best_io = jt.best;
-        mb = mt;
-        *improved = 1;
-      }
-    }
+    const size_t from = *best_io;
+    if ((st = es_local_from(m, s, &from, 1, ES_JOB_TRACK, ES_HOP_LOCAL, best_io, improved, err)) != EQTUNE_OK)
+      goto done;
   }
   const double *xb = es_x(&m->arch, *best_io);
   size_t c = 0;
@@ -157,24 +146,11 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
     if (e == SIZE_MAX) break;
     starts[take++] = e;
   }
-  es_job lj[ES_HOP_STARTS + 1];
-  for (size_t k = 0; k < take; k++) {
-    memcpy(x0s + k * n, es_x(&m->arch, starts[k]), n * sizeof *x0s);
-    lj[k] = trackable ? (es_job){.kind = ES_JOB_TRACK, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.01,
-                                 .budget = ES_HOP_LOCAL, .xtol_rel = 1e-10}
-                      : (es_job){.kind = local, .scal = *s, .x0 = x0s + k * n, .step_frac = 0.05,
-                                 .budget = ES_HOP_LOCAL, .xtol_rel = 1e-6};
-  }
-  if ((st = es_run_jobs(m, lj, take, err)) != EQTUNE_OK) goto done;
-  for (size_t k = 0; k < take; k++) {
-    if (lj[k].best == SIZE_MAX) continue;
-    const es_merit mk = es_merit_of(pb, s, &m->arch.ev[lj[k].best]);
-    if (es_better(&mk, &mb)) {
-      *best_io = lj[k].best;
-      mb = mk;
-      *improved = 1;
-    }
-  }
+  int found;
+  if ((st = es_local_from(m, s, starts, take, trackable ? ES_JOB_TRACK : local, ES_HOP_LOCAL, best_io, &found, err)) !=
+      EQTUNE_OK)
+    goto done;
+  if (found) *improved = 1;
 done:
   free(pts);
   free(jobs);

@@ -160,6 +160,12 @@ eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_jo
 eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t levels,
                       size_t local_budget, es_job_kind local, size_t *used, eqtune_error *err);
 
+/* Local searches of `budget` evaluations each (kind: COBYLA/BOBYQA, initial step 5 % of the ranges;
+ * TRACK, 1 %) from the archive designs starts[0..count), as one batch; *best_io becomes the best
+ * of their results when it is better (*improved says whether). */
+eqtune_status es_local_from(es_main *m, const es_scalar *s, const size_t *starts, size_t count, es_job_kind kind,
+                            size_t budget, size_t *best_io, int *improved, eqtune_error *err);
+
 /* Distinct designs: more than 5 % of some variable's range apart. */
 int es_distinct(const es_problem *pb, const double *a, const double *b);
 /* Normalised distance sqrt(mean_i ((a_i − b_i)/range_i)^2). */
