@@ -265,12 +265,15 @@ static void test_tracked(void) {
  * position and the battery's mount must move together) and metro seed 5 (0.027640, the units in
  * another order than the best known 0.027560: resistor, battery, aux converter). Checked: the
  * reference reached, the budget kept, no worse than the start, the reported value the design's true
- * objective, the same result on 1 and 2 threads, and nothing run when a round does not fit. */
-static void hop_from(const char *file, const double *x0, double expect_max, const char *what) {
+ * objective, the same result on 1 and 2 threads, and nothing run when a round does not fit.
+ * `count` designs are evaluated first (the first is the best); `refine`: a budget that pays for the
+ * refinement of the best and another basin's best before the round, else one round only. Returns
+ * the value reached on one thread. */
+static double hop_from(const char *file, const double *x0, size_t count, int refine) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
     TEST_COND("problem loads", 0);
-    return;
+    return NAN;
   }
   double value[2] = {NAN, NAN}, xbest[2][8];
   size_t used[2] = {0, 0};
@@ -280,18 +283,23 @@ static void hop_from(const char *file, const double *x0, double expect_max, cons
     es_scalar sc;
     eqtune_error err;
     engine_problem(&lp, (size_t)t + 1, &pb, &sc);
-    const size_t cost = es_hop_round_cost(&pb, 1), budget = cost + 10; /* one round, 10 to spare */
-    es_main_init(&m, &pb, budget + 1, &err);
-    es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0, .budget = 1};
-    TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
-    size_t b = start.best, rounds = 0, u = 0;
+    const size_t cost = es_hop_round_cost(&pb, 1);
+    const size_t budget = cost + (refine ? ES_HOP_REFINE_COST : 0) + 10; /* one round, 10 to spare */
+    es_main_init(&m, &pb, budget + count, &err);
+    size_t first = SIZE_MAX;
+    for (size_t k = 0; k < count; k++) {
+      es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0 + k * pb.n, .budget = 1};
+      TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
+      if (k == 0) first = start.best;
+    }
+    size_t b = first, rounds = 0, u = 0;
     /* a budget one evaluation short of a round: nothing runs */
     TEST_COND("hop: no round when it does not fit",
               es_hop(&m, &sc, &b, cost - 1, ES_JOB_COBYLA, 1, &rounds, &u, &err) == EQTUNE_OK && rounds == 0 && u == 0 &&
-                  b == start.best);
+                  b == first);
     TEST_COND("hop runs", es_hop(&m, &sc, &b, budget, ES_JOB_COBYLA, 1, &rounds, &u, &err) == EQTUNE_OK && rounds == 1);
-    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[start.best]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
-    TEST_COND("hop: within its budget", u <= budget && m.evaluations <= budget + 1);
+    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[first]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
+    TEST_COND("hop: within its budget", u <= budget && m.evaluations <= budget + count);
     TEST_COND("hop: feasible and no worse than the start", m1.feasible && !es_better(&m0, &m1));
     memcpy(xbest[t], es_x(&m.arch, b), pb.n * sizeof(double));
     eqtune_vehicle v;
@@ -302,21 +310,37 @@ static void hop_from(const char *file, const double *x0, double expect_max, cons
     TEST_COND("hop: its value is the design's true objective", truth == m1.value);
     value[t] = m1.value;
     used[t] = u;
-    if (t == 0) printf("  %s: basin hops %.6f -> %.6f in %zu evaluations (round cost %zu)\n", file, m0.value, m1.value, u, cost);
+    if (t == 0)
+      printf("  %s: basin hops%s %.6f -> %.6f in %zu evaluations (round cost %zu)\n", file,
+             refine ? " with the refinement" : "", m0.value, m1.value, u, cost);
     es_main_free(&m);
     es_problem_free(&pb);
   }
-  TEST_COND(what, value[0] <= expect_max);
   TEST_COND("hop: 1 and 2 threads give the same design, bit for bit",
             value[0] == value[1] && used[0] == used[1] && memcmp(xbest[0], xbest[1], 6 * sizeof(double)) == 0);
   unload_problem(&lp);
+  return value[0];
 }
 
 static void test_hop(void) {
   const double emu0[6] = {14.67151259, 9.7, 18.75, 7.783258477, 9.393331348, 14.0};
-  hop_from("problems/emu-trailer-layout.cfg", emu0, 0.12870, "hop: emu from the 14 Hz battery mount reaches the reference optimum (<= 0.12870)");
+  TEST_COND("hop: emu from the 14 Hz battery mount reaches the reference optimum (<= 0.12870)",
+            hop_from("problems/emu-trailer-layout.cfg", emu0, 1, 0) <= 0.12870);
   const double metro0[6] = {11.00019321, 8.600193214, 6.600193214, 9.240245737, 9.405229703, 11.78824774};
-  hop_from("problems/metro-6var.cfg", metro0, 0.027565, "hop: metro from the other unit order reaches the best known 0.027560");
+  TEST_COND("hop: metro from the other unit order reaches the best known 0.027560",
+            hop_from("problems/metro-6var.cfg", metro0, 1, 0) <= 0.027565);
+  /* emu seed 2 of the search before the refinement: the best after the race (0.13587) and the
+   * best design of another basin (0.13793, battery mount 12.9 Hz). A round from the best finds
+   * nothing; refined first, the other basin is the better (0.13377 against 0.13587) and the round
+   * from it reaches the optimum. */
+  const double emu2[12] = {14.961771058578876, 9.248896759157363, 18.0764868181544,
+                           8.1119507119094099, 9.5479410394971485, 8.6568598026264869,
+                           15.119252800921771, 9.5935992182099366, 18.440556193007865,
+                           7.9085475123533477, 9.4383458257581818, 12.856262896239492};
+  TEST_COND("hop: emu seed 2, one round from the best: stays in its basin (> 0.1350)",
+            hop_from("problems/emu-trailer-layout.cfg", emu2, 2, 0) > 0.1350);
+  TEST_COND("hop: emu seed 2, refined first: the other basin reaches the optimum (<= 0.12870)",
+            hop_from("problems/emu-trailer-layout.cfg", emu2, 2, 1) <= 0.12870);
 }
 
 /* A comfort objective (sperling_max) under the default search: every evaluation computes the
@@ -469,18 +493,16 @@ int main(int argc, char **argv) {
     run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937);
     return test_report();
   }
-  /* ctests test_search_emu and test_search_metro: regression guards, not the issue's targets
-   * (each of seeds 1-5 within 0.2 % of the best known: not met, docs/search.md). They count the
-   * seeds of 1-5 that meet the issue's bound: emu 4 (seeds 1, 3, 4, 5) and metro 3 (1, 4, 5)
-   * since the basin hops; 3 and 2 before them, so the guard fails when the search falls back to
-   * what it was. Each seed is a draw of a lottery of basins (on seeds 1-60 the emu bound is met
-   * by 44, on metro 1-20 by 13): a change of the random stream's mapping can move a seed from one
-   * side to the other without the search being worse on average. A worst-value bound per seed
-   * was the guard before; the hops made the misses rarer but not shallower (emu seed 2 0.1359,
-   * where it was 0.1319), so it is the count that says whether the search got worse. */
+  /* ctests test_search_emu and test_search_metro. emu: the issue's target, each of seeds 1-5
+   * within 0.2 % of 0.12868 (met since the hops' refinement, session 7; 4 of 5 before it, 3
+   * before the hops). metro: a regression guard, at least 3 of seeds 1-5 within 0.2 % of the best
+   * known (seeds 1, 4, 5; 2 before the hops). Each seed is a draw of a lottery of basins (seeds
+   * 1-90 of emu meet the bound in 73 runs, metro 1-40 in 31): a change of the random stream's
+   * mapping, or of the solver's floating-point results, can move a seed from one side to the
+   * other without the search being worse on average; docs/search.md says how to tell. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
     const int met = run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, NAN, 1, 0, 0.128937);
-    TEST_COND("emu-trailer-layout: at least 4 of seeds 1-5 within 0.2 % of 0.12868", met >= 4);
+    TEST_COND("emu-trailer-layout: each of seeds 1-5 within 0.2 % of 0.12868", met == 5);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {

@@ -1172,9 +1172,9 @@ done:
   return st;
 }
 
-/* Up to k starts for the race: the archive's best designs by merit, pairwise more than min_dist
- * (RMS, unit cube) apart, so that each lies in another basin. */
-static size_t pick_starts(const es_main *m, const es_scalar *s, size_t k, double min_dist, size_t *out) {
+/* Up to k starts (the race's, the basin hops' refinement): the archive's best designs by merit,
+ * pairwise more than min_dist (RMS, unit cube) apart, so that each lies in another basin. */
+size_t es_pick_starts(const es_main *m, const es_scalar *s, size_t k, double min_dist, size_t *out) {
   const size_t A = m->arch.count;
   size_t cnt = 0;
   es_merit *mer = malloc((A ? A : 1) * sizeof *mer);
@@ -1464,7 +1464,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       if (n <= ES_CMA_MAX_N) {
         /* the race: CMA-ES from the ES_RACE_RUNS best designs in distinct basins */
         size_t starts[ES_CMA_MAX_RUNS];
-        race_runs = pick_starts(&m, &s, ES_RACE_RUNS, ES_RACE_MIN_DISTANCE, starts);
+        race_runs = es_pick_starts(&m, &s, ES_RACE_RUNS, ES_RACE_MIN_DISTANCE, starts);
         size_t lambda = 4 + (size_t)(3.0 * log((double)n)); /* CMA-ES's default, or 2n if larger: */
         if (lambda < 2 * n) lambda = 2 * n; /* measured better than 9 on emu-trailer-layout (n = 6) */
         /* the race, then the final approach from its best with what the winner has learnt */

@@ -16,7 +16,15 @@
  * joins them, as a unit cannot pass its neighbour without violating the gap. Swapping two units'
  * positions and a tracked search joins them in 60 evaluations. A swap usually violates a gap (the
  * units have other lengths), so the permutations are ranked by their objective value alone, and
- * the one of the lowest gets a local search of its own. */
+ * the one of the lowest gets a local search of its own.
+ *
+ * Before the first round, the best design and the best of another basin are refined (local
+ * searches of ES_HOP_LOCAL each, one batch), and the rounds start from the better. The right basin
+ * looks worse than a wrong one until it is refined: on emu seed 2 the best after the race is
+ * 0.13587 and a design of another basin 0.13793; tracked searches of 100 take them to 0.13587 and
+ * 0.13377, and the round from the second reaches the optimum, 0.12869, where the round from the
+ * first finds nothing. Measured over seeds 1-90 of emu-trailer-layout and 1-40 of metro-6var
+ * (docs/search.md "Basin hops"): 73 and 31 meet the target, without the refinement 68 and 27. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -162,6 +170,17 @@ eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t bud
   const size_t before = m->evaluations, cost = es_hop_round_cost(m->pb, trackable);
   eqtune_status st = EQTUNE_OK;
   *rounds = 0;
+  /* refine the best and another basin's best before choosing where the rounds start */
+  if (ES_HOP_REFINE_COST + cost <= budget && m->budget - m->evaluations >= ES_HOP_REFINE_COST + cost) {
+    size_t starts[ES_HOP_REFINE];
+    const size_t cnt = es_pick_starts(m, s, ES_HOP_REFINE, ES_RACE_MIN_DISTANCE, starts);
+    int found;
+    st = es_local_from(m, s, starts, cnt, trackable ? ES_JOB_TRACK : local, ES_HOP_LOCAL, best_io, &found, err);
+    if (st != EQTUNE_OK) {
+      *used = m->evaluations - before;
+      return st;
+    }
+  }
   /* another round while the last one improved: the new best may have new neighbours */
   for (int improved = 1; improved && *rounds < ES_HOP_ROUNDS && !m->interrupted; (*rounds)++) {
     const size_t spent = m->evaluations - before;

@@ -166,6 +166,10 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
 eqtune_status es_local_from(es_main *m, const es_scalar *s, const size_t *starts, size_t count, es_job_kind kind,
                             size_t budget, size_t *best_io, int *improved, eqtune_error *err);
 
+/* The k best archive designs (by merit) that are pairwise more than min_dist apart (es_distance),
+ * best first, into out; returns how many. */
+size_t es_pick_starts(const es_main *m, const es_scalar *s, size_t k, double min_dist, size_t *out);
+
 /* Distinct designs: more than 5 % of some variable's range apart. */
 int es_distinct(const es_problem *pb, const double *a, const double *b);
 /* Normalised distance sqrt(mean_i ((a_i − b_i)/range_i)^2). */
@@ -202,7 +206,10 @@ eqtune_status es_cma_race(es_main *m, const es_scalar *s, const size_t *starts, 
 eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sigma0, const double *C0,
                        size_t *best_io, size_t *used, eqtune_error *err);
 
-/* Basin hops (search_hop.c), after the race: rounds from the best design of a tracked search
+/* Basin hops (search_hop.c), after the race. First the best design and the best design of
+ * another basin (es_pick_starts, ES_RACE_MIN_DISTANCE apart) are refined, ES_HOP_REFINE local
+ * searches of ES_HOP_LOCAL in one batch, and the rounds go on from the better. Then rounds: from
+ * the best design a tracked search
  * (ES_HOP_LOCAL evaluations; trackable objectives only), then a grid over every pair of variables
  * (ES_HOP_LEVELS^2 cell centres, the others kept) and every permutation of the position variables'
  * values (all for up to 3 positions, pairwise swaps beyond) in one batch, then local searches
@@ -215,10 +222,13 @@ eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sig
 #define ES_HOP_STARTS 3
 #define ES_HOP_LOCAL 100
 #define ES_HOP_ROUNDS 3
-/* the race keeps this share of what it would have had; the rest pays for the hop rounds after
- * the first (and goes to the final tracked search when they do not run) */
-#define ES_HOP_RACE_SHARE 0.8
+#define ES_HOP_REFINE 2
+/* the race keeps this share of what it would have had; the rest pays for the refinement and the
+ * hop rounds after the first (and goes to the final tracked search when they do not run) */
+#define ES_HOP_RACE_SHARE 0.75
 size_t es_hop_round_cost(const es_problem *pb, int trackable);
+/* what the refinement before the first round costs at most */
+#define ES_HOP_REFINE_COST (ES_HOP_REFINE * ES_HOP_LOCAL)
 eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t budget, es_job_kind local,
                      int trackable, size_t *rounds, size_t *used, eqtune_error *err);
 
