@@ -197,6 +197,22 @@ static void engine_problem(const loaded_problem *lp, size_t threads, es_problem 
   sc->bound_max = NAN;
 }
 
+/* engine_problem, an es_main of `budget` evaluations, and the `count` designs x (row by row)
+ * evaluated into it; returns the first one's archive index. */
+static size_t engine_with(const loaded_problem *lp, size_t threads, size_t budget, const double *x, size_t count,
+                          es_problem *pb, es_main *m, es_scalar *sc) {
+  eqtune_error err;
+  engine_problem(lp, threads, pb, sc);
+  es_main_init(m, pb, budget, &err);
+  size_t first = SIZE_MAX;
+  for (size_t k = 0; k < count; k++) {
+    es_job start = {.kind = ES_JOB_EVAL, .scal = *sc, .x0 = x + k * pb->n, .budget = 1};
+    TEST_COND("start evaluates", es_run_jobs(m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
+    if (k == 0) first = start.best;
+  }
+  return first;
+}
+
 static double tracked_from(const char *file, const double *x0, size_t budget, double *x_out) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
@@ -282,16 +298,11 @@ static double hop_from(const char *file, const double *x0, size_t count, int ref
     es_main m;
     es_scalar sc;
     eqtune_error err;
-    engine_problem(&lp, (size_t)t + 1, &pb, &sc);
-    const size_t cost = es_hop_round_cost(&pb, 1);
-    const size_t budget = cost + (refine ? ES_HOP_REFINE_COST : 0) + 10; /* one round, 10 to spare */
-    es_main_init(&m, &pb, budget + count, &err);
-    size_t first = SIZE_MAX;
-    for (size_t k = 0; k < count; k++) {
-      es_job start = {.kind = ES_JOB_EVAL, .scal = sc, .x0 = x0 + k * pb.n, .budget = 1};
-      TEST_COND("start evaluates", es_run_jobs(&m, &start, 1, &err) == EQTUNE_OK && start.best != SIZE_MAX);
-      if (k == 0) first = start.best;
-    }
+    /* the round's cost depends on the problem only: one round (and the refinement), 10 to spare */
+    es_problem_init(&pb, lp.design, &lp.pb->analysis, &lp.set.constraints, &err);
+    const size_t cost = es_hop_round_cost(&pb, 1), budget = cost + (refine ? ES_HOP_REFINE_COST : 0) + 10;
+    es_problem_free(&pb);
+    const size_t first = engine_with(&lp, (size_t)t + 1, budget + count, x0, count, &pb, &m, &sc);
     size_t b = first, rounds = 0, u = 0;
     /* a budget one evaluation short of a round: nothing runs */
     TEST_COND("hop: no round when it does not fit",
@@ -341,6 +352,52 @@ static void test_hop(void) {
             hop_from("problems/emu-trailer-layout.cfg", emu2, 2, 0) > 0.1350);
   TEST_COND("hop: emu seed 2, refined first: the other basin reaches the optimum (<= 0.12870)",
             hop_from("problems/emu-trailer-layout.cfg", emu2, 2, 1) <= 0.12870);
+}
+
+/* es_refine_basins (search_hop.c), as the auto strategy calls it after the hops: metro-6var seed
+ * 2's best when the reserve began (0.029138, the order aux converter, resistor, battery) and the
+ * best design of another basin (0.029873). Refining the other (the best left out: skip 1), with
+ * the budget of one search, reaches 0.027588, the best known of that order, within 0.2 % of the
+ * best known 0.027560; a tracked search from the best itself on the same budget does not. */
+static void test_refine(void) {
+  loaded_problem lp;
+  if (load_problem("problems/metro-6var.cfg", &lp)) {
+    TEST_COND("problem loads", 0);
+    return;
+  }
+  const double x[12] = {8.1469785121397926, 12.346978512139959, 10.346978512139959,
+                        9.1682645651922829, 12.49444517390887, 9.160392190610553,
+                        9.8872050831174825, 7.4872050831287478, 12.087205083183632,
+                        9.249389521676223, 8.2463551020387431, 12.347323357900096};
+  double value[2] = {NAN, NAN}, xbest[2][6];
+  size_t used[2] = {0, 0};
+  for (int t = 0; t < 2; t++) {
+    es_problem pb;
+    es_main m;
+    es_scalar sc;
+    eqtune_error err;
+    const size_t first = engine_with(&lp, (size_t)t + 1, 2 + ES_LATE_LOCAL, x, 2, &pb, &m, &sc);
+    size_t b = first;
+    int improved = 0;
+    TEST_COND("refine runs", es_refine_basins(&m, &sc, 2, 1, ES_LATE_LOCAL, ES_JOB_TRACK, &b, &improved, &err) == EQTUNE_OK);
+    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[first]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
+    TEST_COND("refine: one search, within its budget", m.evaluations <= 2 + ES_LATE_LOCAL);
+    TEST_COND("refine: improved, feasible", improved && m1.feasible && es_better(&m1, &m0));
+    value[t] = m1.value;
+    used[t] = m.evaluations;
+    memcpy(xbest[t], es_x(&m.arch, b), sizeof xbest[t]);
+    if (t == 0) printf("  problems/metro-6var.cfg: other basin refined %.6f -> %.6f in %zu evaluations\n", m0.value, m1.value, m.evaluations - 2);
+    es_main_free(&m);
+    es_problem_free(&pb);
+  }
+  TEST_COND("refine: metro seed 2's other basin reaches 0.2 % of the best known (<= 0.027615)", value[0] <= 0.027615);
+  TEST_COND("refine: 1 and 2 threads give the same design, bit for bit",
+            value[0] == value[1] && used[0] == used[1] && memcmp(xbest[0], xbest[1], sizeof xbest[0]) == 0);
+  unload_problem(&lp);
+  double xt[6];
+  const double own = tracked_from("problems/metro-6var.cfg", x, ES_LATE_LOCAL, xt);
+  printf("  problems/metro-6var.cfg: tracked search from the best itself, same budget: %.6f\n", own);
+  TEST_COND("refine: the best's own tracked search does not get there (> 0.0285)", own > 0.0285);
 }
 
 /* A comfort objective (sperling_max) under the default search: every evaluation computes the
@@ -495,9 +552,10 @@ int main(int argc, char **argv) {
   }
   /* ctests test_search_emu and test_search_metro. emu: the issue's target, each of seeds 1-5
    * within 0.2 % of 0.12868 (met since the hops' refinement, session 7; 4 of 5 before it, 3
-   * before the hops). metro: a regression guard, at least 3 of seeds 1-5 within 0.2 % of the best
-   * known (seeds 1, 4, 5; 2 before the hops). Each seed is a draw of a lottery of basins (seeds
-   * 1-90 of emu meet the bound in 73 runs, metro 1-40 in 31): a change of the random stream's
+   * before the hops). metro: a regression guard, at least 4 of seeds 1-5 within 0.2 % of the best
+   * known (seeds 1, 2, 4, 5 since the late refinement; 3 before it, 2 before the hops). Each seed
+   * is a draw of a lottery of basins (seeds 1-90 of emu meet the bound in 73 runs, metro 1-40 in
+   * 33): a change of the random stream's
    * mapping, or of the solver's floating-point results, can move a seed from one side to the
    * other without the search being worse on average; docs/search.md says how to tell. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
@@ -507,7 +565,7 @@ int main(int argc, char **argv) {
   }
   if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {
     const int met = run_seeds("problems/metro-6var.cfg", 3000, 1, 5, NAN, 1, 0, 0.027615);
-    TEST_COND("metro-6var: at least 3 of seeds 1-5 within 0.2 % of 0.027560", met >= 3);
+    TEST_COND("metro-6var: at least 4 of seeds 1-5 within 0.2 % of 0.027560", met >= 4);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
@@ -528,6 +586,7 @@ int main(int argc, char **argv) {
   test_huge_budget();
   test_tracked();
   test_hop();
+  test_refine();
   test_comfort();
   return test_report();
 }

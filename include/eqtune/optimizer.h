@@ -190,7 +190,7 @@ typedef struct {
   eqtune_constraint_value *constraints; /* at best.x, re-evaluated */
   size_t evaluations;
   int interrupted;
-  char stages[256];            /* what ran, e.g. "GN_ISRES (AUGLAG) 2400 evaluations, LN_COBYLA 600" */
+  char stages[384];            /* what ran, e.g. "GN_ISRES (AUGLAG) 2400 evaluations, LN_COBYLA 600" */
   /* "auto" only (0/NULL otherwise): the distinct local optima the local searches reached
    * (pairwise more than 5 % of some variable's range apart), best first; local_optima[0] is the
    * basin of `best`. local_optimum_distance[k]: distance of local_optima[k] from best.x,

@@ -1420,7 +1420,7 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0;
+  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0, late_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1489,6 +1489,16 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
         if (left_now > reserve &&
             (st = es_hop(&m, &s, &b, left_now - reserve, local, trackable, &hop_rounds, &hop_used, err)) != EQTUNE_OK)
           goto done;
+        /* other basins refined on part of the reserve: the compass and polish that would have it
+         * seldom change a design the tracked search has finished */
+        if (trackable && m.budget - m.evaluations >= ES_LATE_REFINE * ES_LATE_LOCAL + ES_LATE_KEEP) {
+          const size_t e0 = m.evaluations;
+          int imp;
+          if ((st = es_refine_basins(&m, &s, ES_LATE_REFINE + 1, 1, ES_LATE_LOCAL, ES_JOB_TRACK, &b, &imp, err)) !=
+              EQTUNE_OK)
+            goto done;
+          late_used = m.evaluations - e0;
+        }
       } else if (scan2 > 0 && m.budget - m.evaluations >= reserve + scan2) {
         size_t u2 = 0;
         if ((st = es_scan(&m, &s, &b, 6, 40, local, &u2, err)) != EQTUNE_OK) goto done;
@@ -1616,10 +1626,10 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
                "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; basin hops %zu rounds (%zu); "
-               "peak-tracked SLSQP %zu; compass %zu; %s polish %zu",
+               "other basins refined %zu; peak-tracked SLSQP %zu; compass %zu; %s polish %zu",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
                pop_label, gens,
-               de_used, cma11_used, hop_rounds, hop_used, track_used, compass_used, ln, polish_used);
+               de_used, cma11_used, hop_rounds, hop_used, late_used, track_used, compass_used, ln, polish_used);
     }
   }
   st = EQTUNE_OK;

@@ -24,7 +24,12 @@
  * 0.13587 and a design of another basin 0.13793; tracked searches of 100 take them to 0.13587 and
  * 0.13377, and the round from the second reaches the optimum, 0.12869, where the round from the
  * first finds nothing. Measured over seeds 1-90 of emu-trailer-layout and 1-40 of metro-6var
- * (docs/search.md "Basin hops"): 73 and 31 meet the target, without the refinement 68 and 27. */
+ * (docs/search.md "Basin hops"): 73 and 31 meet the target, without the refinement 68 and 27.
+ *
+ * After the hops, search.c spends part of the final reserve the same way (es_refine_basins on the
+ * 2nd to 4th of the best distinct designs, ES_LATE_REFINE of ES_LATE_LOCAL): the compass search
+ * and the polish it takes from seldom change a design the tracked search has finished, and
+ * another basin sometimes overtakes once refined (metro-6var seed 2: 0.029138 -> 0.027588). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -96,6 +101,16 @@ static size_t pick(const es_main *m, const es_scalar *s, const es_job *jobs, siz
     }
   }
   return bi;
+}
+
+eqtune_status es_refine_basins(es_main *m, const es_scalar *s, size_t k, size_t skip, size_t each, es_job_kind kind,
+                               size_t *best_io, int *improved, eqtune_error *err) {
+  size_t starts[ES_CMA_MAX_RUNS];
+  *improved = 0;
+  if (k > ES_CMA_MAX_RUNS) k = ES_CMA_MAX_RUNS;
+  const size_t cnt = es_pick_starts(m, s, k, ES_RACE_MIN_DISTANCE, starts);
+  if (cnt <= skip) return EQTUNE_OK;
+  return es_local_from(m, s, starts + skip, cnt - skip, kind, each, best_io, improved, err);
 }
 
 /* one round from *best_io; *improved whether it found a better design */
@@ -172,10 +187,8 @@ eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t bud
   *rounds = 0;
   /* refine the best and another basin's best before choosing where the rounds start */
   if (ES_HOP_REFINE_COST + cost <= budget && m->budget - m->evaluations >= ES_HOP_REFINE_COST + cost) {
-    size_t starts[ES_HOP_REFINE];
-    const size_t cnt = es_pick_starts(m, s, ES_HOP_REFINE, ES_RACE_MIN_DISTANCE, starts);
     int found;
-    st = es_local_from(m, s, starts, cnt, trackable ? ES_JOB_TRACK : local, ES_HOP_LOCAL, best_io, &found, err);
+    st = es_refine_basins(m, s, ES_HOP_REFINE, 0, ES_HOP_LOCAL, trackable ? ES_JOB_TRACK : local, best_io, &found, err);
     if (st != EQTUNE_OK) {
       *used = m->evaluations - before;
       return st;

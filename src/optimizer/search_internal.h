@@ -229,6 +229,18 @@ eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sig
 size_t es_hop_round_cost(const es_problem *pb, int trackable);
 /* what the refinement before the first round costs at most */
 #define ES_HOP_REFINE_COST (ES_HOP_REFINE * ES_HOP_LOCAL)
+/* Local searches (`kind`, `each` evaluations, one batch) from the k best archive designs that are
+ * pairwise more than ES_RACE_MIN_DISTANCE apart (es_pick_starts), the first `skip` of them left
+ * out; *best_io becomes the best they reach when it is better (*improved). k <= ES_CMA_MAX_RUNS. */
+eqtune_status es_refine_basins(es_main *m, const es_scalar *s, size_t k, size_t skip, size_t each, es_job_kind kind,
+                               size_t *best_io, int *improved, eqtune_error *err);
+/* After the hops (trackable objectives): tracked searches of ES_LATE_LOCAL from the 2nd to the
+ * (ES_LATE_REFINE + 1)th best distinct designs, when that leaves the final tracked search at
+ * least ES_LATE_KEEP evaluations. Measured on emu-trailer-layout seeds 1-90 (73 meet the target,
+ * as without) and metro-6var 1-40 (33, without 31), docs/search.md "Refine before choosing". */
+#define ES_LATE_REFINE 3
+#define ES_LATE_LOCAL 80
+#define ES_LATE_KEEP 50
 eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t budget, es_job_kind local,
                      int trackable, size_t *rounds, size_t *used, eqtune_error *err);
 
