@@ -276,6 +276,16 @@ static void test_tracked(void) {
 }
 
 
+/* One run of an engine stage on 1 or 2 threads: what it reached, and what it spent. */
+typedef struct {
+  double value, x[8];
+  size_t used;
+} thread_run;
+
+static int same_runs(const thread_run r[2], size_t n) {
+  return r[0].value == r[1].value && r[0].used == r[1].used && memcmp(r[0].x, r[1].x, n * sizeof(double)) == 0;
+}
+
 /* The basin hops (search_hop.c, es_hop) from where the search before them ended, against the
  * reference optima: emu seed 5 (0.133555, battery mount at its 14 Hz bound; the compressor's
  * position and the battery's mount must move together) and metro seed 5 (0.027640, the units in
@@ -291,8 +301,7 @@ static double hop_from(const char *file, const double *x0, size_t count, int ref
     TEST_COND("problem loads", 0);
     return NAN;
   }
-  double value[2] = {NAN, NAN}, xbest[2][8];
-  size_t used[2] = {0, 0};
+  thread_run r[2];
   for (int t = 0; t < 2; t++) {
     es_problem pb;
     es_main m;
@@ -312,15 +321,15 @@ static double hop_from(const char *file, const double *x0, size_t count, int ref
     const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[first]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
     TEST_COND("hop: within its budget", u <= budget && m.evaluations <= budget + count);
     TEST_COND("hop: feasible and no worse than the start", m1.feasible && !es_better(&m0, &m1));
-    memcpy(xbest[t], es_x(&m.arch, b), pb.n * sizeof(double));
+    memcpy(r[t].x, es_x(&m.arch, b), pb.n * sizeof(double));
     eqtune_vehicle v;
     eqtune_equipment eq[16];
-    eqtune_design_apply(lp.design, xbest[t], &v, eq);
+    eqtune_design_apply(lp.design, r[t].x, &v, eq);
     double truth = NAN;
     eqtune_objective_evaluate(&v, &lp.pb->analysis, &lp.set.objective, &truth, NULL, NULL);
     TEST_COND("hop: its value is the design's true objective", truth == m1.value);
-    value[t] = m1.value;
-    used[t] = u;
+    r[t].value = m1.value;
+    r[t].used = u;
     if (t == 0)
       printf("  %s: basin hops%s %.6f -> %.6f in %zu evaluations (round cost %zu)\n", file,
              refine ? " with the refinement" : "", m0.value, m1.value, u, cost);
@@ -328,9 +337,9 @@ static double hop_from(const char *file, const double *x0, size_t count, int ref
     es_problem_free(&pb);
   }
   TEST_COND("hop: 1 and 2 threads give the same design, bit for bit",
-            value[0] == value[1] && used[0] == used[1] && memcmp(xbest[0], xbest[1], 6 * sizeof(double)) == 0);
+            same_runs(r, 6));
   unload_problem(&lp);
-  return value[0];
+  return r[0].value;
 }
 
 static void test_hop(void) {
@@ -369,8 +378,7 @@ static void test_refine(void) {
                         9.1682645651922829, 12.49444517390887, 9.160392190610553,
                         9.8872050831174825, 7.4872050831287478, 12.087205083183632,
                         9.249389521676223, 8.2463551020387431, 12.347323357900096};
-  double value[2] = {NAN, NAN}, xbest[2][6];
-  size_t used[2] = {0, 0};
+  thread_run r[2];
   for (int t = 0; t < 2; t++) {
     es_problem pb;
     es_main m;
@@ -383,16 +391,16 @@ static void test_refine(void) {
     const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[first]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
     TEST_COND("refine: one search, within its budget", m.evaluations <= 2 + ES_LATE_LOCAL);
     TEST_COND("refine: improved, feasible", improved && m1.feasible && es_better(&m1, &m0));
-    value[t] = m1.value;
-    used[t] = m.evaluations;
-    memcpy(xbest[t], es_x(&m.arch, b), sizeof xbest[t]);
+    r[t].value = m1.value;
+    r[t].used = m.evaluations;
+    memcpy(r[t].x, es_x(&m.arch, b), 6 * sizeof(double));
     if (t == 0) printf("  problems/metro-6var.cfg: other basin refined %.6f -> %.6f in %zu evaluations\n", m0.value, m1.value, m.evaluations - 2);
     es_main_free(&m);
     es_problem_free(&pb);
   }
-  TEST_COND("refine: metro seed 2's other basin reaches 0.2 % of the best known (<= 0.027615)", value[0] <= 0.027615);
+  TEST_COND("refine: metro seed 2's other basin reaches 0.2 % of the best known (<= 0.027615)", r[0].value <= 0.027615);
   TEST_COND("refine: 1 and 2 threads give the same design, bit for bit",
-            value[0] == value[1] && used[0] == used[1] && memcmp(xbest[0], xbest[1], sizeof xbest[0]) == 0);
+            same_runs(r, 6));
   unload_problem(&lp);
   double xt[6];
   const double own = tracked_from("problems/metro-6var.cfg", x, ES_LATE_LOCAL, xt);
