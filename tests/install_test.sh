@@ -102,8 +102,11 @@ got=$(awk '$1=="peak1"{print $2}' <<<"$out_cmake")
 [ -n "$want" ] && [ "$want" = "$got" ] && ok "peak1 $got Hz as eqtune peaks" \
   || fail "peak1: embed $got Hz, eqtune peaks '$want' Hz"
 if [ $shared = 1 ]; then
-  ldd "$tmp/embed-cmake/embed" | grep -q "libeqtune.so.0 => $libdir" \
-    && ok "the CMake build runs on the installed libeqtune.so.0" || fail "embed does not use $libdir/libeqtune.so.0"
+  # the whole output first: with pipefail, `ldd | grep -q` fails when grep exits at its match
+  # before ldd has written the rest (SIGPIPE), as it once did in CI
+  deps=$(ldd "$tmp/embed-cmake/embed")
+  grep -q "libeqtune.so.0 => $libdir" <<<"$deps" \
+    && ok "the CMake build runs on the installed libeqtune.so.0" || fail "embed does not use $libdir/libeqtune.so.0: $deps"
 fi
 
 # ---- shared: SONAME and the exported symbols -----------------------------------------------

@@ -39,13 +39,16 @@ for s in NAME SYNOPSIS DESCRIPTION COMMANDS "EXIT STATUS" FILES "SEE ALSO"; do
 done
 commands=$("$eqtune" --help | sed -n '/^commands:/,/^$/p' | awk 'NF >= 2 {print $1}')
 n=0
+# grep -q on a here-string, not at the end of a pipe: with pipefail a pipe fails when grep exits
+# at its match before the writer has finished (SIGPIPE)
+flat=$(tr -s ' \n' '  ' <"$tmp/page.txt")
 for c in $commands; do
   n=$((n + 1))
   grep -q "^   $c\$" "$tmp/page.txt" || fail "no subsection for command $c"
-  tr -s ' \n' '  ' <"$tmp/page.txt" | grep -q "eqtune $c PROBLEM.cfg" || fail "no usage line for command $c"
+  grep -q "eqtune $c PROBLEM.cfg" <<<"$flat" || fail "no usage line for command $c"
   for o in $("$eqtune" "$c" --help | grep -o '^  --[A-Za-z-]*' | sort -u); do
     # the option must be described within the command's subsection
-    sed -n "/^   $c\$/,/^   [a-z]*\$/p" "$tmp/page.txt" | grep -q -- "^       $o" \
+    grep -q -- "^       $o" <<<"$(sed -n "/^   $c\$/,/^   [a-z]*\$/p" "$tmp/page.txt")" \
       || fail "eqtune $c: option $o not in its subsection"
   done
 done
