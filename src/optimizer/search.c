@@ -8,11 +8,13 @@
  *    r = π^(−1/2) (Γ(1 + n/2) σ ln N / N)^(1/n), σ = 2, in the unit cube (Rinnooy Kan & Timmer
  *    1987), ES_BATCH starts per batch, 10·n more samples when none qualifies;
  *    coordinate scans from the best (each variable alone at 8 values, local searches from the 4
- *    best scan points); a CMA-ES race from the best designs of 4 basins
- *    (successive halving; differential evolution seeded by the archive for n > 32); basin hops
- *    (search_hop.c: pairs of variables on a grid, the units' orders, tracked searches from the
- *    best) when a round costs at most B/3, else a second, smaller scan; the peak-tracked search,
- *    a compass search and a local polish on the reserve min(B/10, 50·n);
+ *    best scan points); a CMA-ES race from the best designs of 2 basins (ES_RACE_RUNS;
+ *    successive halving; differential evolution seeded by the archive for n > 32) and the
+ *    (1+1)-CMA-ES final approach; basin hops (search_hop.c: the best and another basin's best
+ *    refined, then pairs of variables on a grid, the units' orders, tracked searches from the
+ *    best) when a round costs at most B/3, else a second, smaller scan; after the hops, other
+ *    basins' best designs refined on part of the reserve min(B/10, 50·n); on the rest, the
+ *    peak-tracked search, a compass search and a local polish;
  *  - n = 1: the MLSL stage with a uniform grid (refined by midpoints) instead of the hypercube
  *    and the grid's local minima as starts: a deterministic 1-D global search, then the polish.
  * The budget (max_evaluations) is a strict cap over all of it: every job gets a share of what is
