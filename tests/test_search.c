@@ -213,6 +213,16 @@ static size_t engine_with(const loaded_problem *lp, size_t threads, size_t budge
   return first;
 }
 
+/* the design's objective by the public API, to check a stage's reported value against */
+static double true_value(const loaded_problem *lp, const double *x) {
+  eqtune_vehicle v;
+  eqtune_equipment eq[16];
+  eqtune_design_apply(lp->design, x, &v, eq);
+  double truth = NAN;
+  eqtune_objective_evaluate(&v, &lp->pb->analysis, &lp->set.objective, &truth, NULL, NULL);
+  return truth;
+}
+
 static double tracked_from(const char *file, const double *x0, size_t budget, double *x_out) {
   loaded_problem lp;
   if (load_problem(file, &lp)) {
@@ -237,12 +247,7 @@ static double tracked_from(const char *file, const double *x0, size_t budget, do
     TEST_COND("tracked: within its budget", track.used <= budget);
     TEST_COND("tracked: feasible", m1.feasible);
     TEST_COND("tracked: no worse than the start", !es_better(&m0, &m1));
-    eqtune_vehicle v;
-    eqtune_equipment eq[16];
-    eqtune_design_apply(lp.design, x_out, &v, eq);
-    double truth = NAN;
-    eqtune_objective_evaluate(&v, &lp.pb->analysis, &lp.set.objective, &truth, NULL, NULL);
-    TEST_COND("tracked: its value is the design's true objective", truth == m1.value);
+    TEST_COND("tracked: its value is the design's true objective", true_value(&lp, x_out) == m1.value);
     printf("  %s: tracked search %.6f -> %.6f in %zu evaluations\n", file, m0.value, m1.value, track.used);
     value = m1.value;
   }
@@ -281,6 +286,21 @@ typedef struct {
   double value, x[8];
   size_t used;
 } thread_run;
+
+/* What a stage run from archive design `first` reached at `b`: checked to be feasible and better
+ * than the start (`what` names the stage), and recorded in *r with the evaluations spent. */
+static es_merit record_run(const es_main *m, const es_problem *pb, const es_scalar *sc, size_t first, size_t b,
+                           int improved, const char *what, thread_run *r, es_merit *m0) {
+  char descr[96];
+  *m0 = es_merit_of(pb, sc, &m->arch.ev[first]);
+  const es_merit m1 = es_merit_of(pb, sc, &m->arch.ev[b]);
+  snprintf(descr, sizeof descr, "%s: improved, feasible", what);
+  TEST_COND(descr, improved && m1.feasible && es_better(&m1, m0));
+  r->value = m1.value;
+  r->used = m->evaluations;
+  memcpy(r->x, es_x(&m->arch, b), pb->n * sizeof(double));
+  return m1;
+}
 
 static int same_runs(const thread_run r[2], size_t n) {
   return r[0].value == r[1].value && r[0].used == r[1].used && memcmp(r[0].x, r[1].x, n * sizeof(double)) == 0;
@@ -322,12 +342,7 @@ static double hop_from(const char *file, const double *x0, size_t count, int ref
     TEST_COND("hop: within its budget", u <= budget && m.evaluations <= budget + count);
     TEST_COND("hop: feasible and no worse than the start", m1.feasible && !es_better(&m0, &m1));
     memcpy(r[t].x, es_x(&m.arch, b), pb.n * sizeof(double));
-    eqtune_vehicle v;
-    eqtune_equipment eq[16];
-    eqtune_design_apply(lp.design, r[t].x, &v, eq);
-    double truth = NAN;
-    eqtune_objective_evaluate(&v, &lp.pb->analysis, &lp.set.objective, &truth, NULL, NULL);
-    TEST_COND("hop: its value is the design's true objective", truth == m1.value);
+    TEST_COND("hop: its value is the design's true objective", true_value(&lp, r[t].x) == m1.value);
     r[t].value = m1.value;
     r[t].used = u;
     if (t == 0)
@@ -388,12 +403,9 @@ static void test_refine(void) {
     size_t b = first;
     int improved = 0;
     TEST_COND("refine runs", es_refine_basins(&m, &sc, 2, 1, ES_LATE_LOCAL, ES_JOB_TRACK, &b, &improved, &err) == EQTUNE_OK);
-    const es_merit m0 = es_merit_of(&pb, &sc, &m.arch.ev[first]), m1 = es_merit_of(&pb, &sc, &m.arch.ev[b]);
     TEST_COND("refine: one search, within its budget", m.evaluations <= 2 + ES_LATE_LOCAL);
-    TEST_COND("refine: improved, feasible", improved && m1.feasible && es_better(&m1, &m0));
-    r[t].value = m1.value;
-    r[t].used = m.evaluations;
-    memcpy(r[t].x, es_x(&m.arch, b), 6 * sizeof(double));
+    es_merit m0;
+    const es_merit m1 = record_run(&m, &pb, &sc, first, b, improved, "refine", &r[t], &m0);
     if (t == 0) printf("  problems/metro-6var.cfg: other basin refined %.6f -> %.6f in %zu evaluations\n", m0.value, m1.value, m.evaluations - 2);
     es_main_free(&m);
     es_problem_free(&pb);
@@ -406,6 +418,66 @@ static void test_refine(void) {
   const double own = tracked_from("problems/metro-6var.cfg", x, ES_LATE_LOCAL, xt);
   printf("  problems/metro-6var.cfg: tracked search from the best itself, same budget: %.6f\n", own);
   TEST_COND("refine: the best's own tracked search does not get there (> 0.0285)", own > 0.0285);
+}
+
+/* es_permute_mounts (search_hop.c), as the auto strategy calls it after the late refinement:
+ * metro-6var seed 3's end before it (0.029831; the order battery, aux converter, resistor, with
+ * the battery and resistor mounts at 10.97 and 8.67 Hz). The best of that order, 0.027588, has them
+ * the other way round (8.36 and 12.44 Hz): no continuous step joins the two assignments, as the
+ * two mounts would have to pass through each other's tuning. The permutations and three tracked
+ * searches of ES_MOUNT_LOCAL reach 0.2 % of the best known; a tracked search from the design
+ * itself on the same budget does not. A problem with one frequency variable has nothing to
+ * permute. */
+static void test_mounts(void) {
+  loaded_problem lp;
+  if (load_problem("problems/metro-6var.cfg", &lp)) {
+    TEST_COND("problem loads", 0);
+    return;
+  }
+  const double x[6] = {9.25851975, 6.815553204, 11.45851975, 9.372532323, 10.97164369, 8.672466983};
+  thread_run r[2];
+  size_t cost = 0;
+  for (int t = 0; t < 2; t++) {
+    es_problem pb;
+    es_main m;
+    es_scalar sc;
+    eqtune_error err;
+    engine_problem(&lp, 1, &pb, &sc);
+    cost = es_mount_permutation_cost(&pb);
+    es_problem_free(&pb);
+    TEST_COND("mounts: 5 permutations and 3 searches", cost == 5 + ES_MOUNT_STARTS * ES_MOUNT_LOCAL);
+    const size_t first = engine_with(&lp, (size_t)t + 1, 1 + cost, x, 1, &pb, &m, &sc);
+    size_t b = first;
+    int improved = 0;
+    TEST_COND("mounts run", es_permute_mounts(&m, &sc, &b, ES_JOB_TRACK, &improved, &err) == EQTUNE_OK);
+    TEST_COND("mounts: within their cost", m.evaluations <= 1 + cost);
+    es_merit m0;
+    const es_merit m1 = record_run(&m, &pb, &sc, first, b, improved, "mounts", &r[t], &m0);
+    if (t == 0) {
+      TEST_COND("mounts: the value is the design's true objective", true_value(&lp, r[t].x) == m1.value);
+      printf("  problems/metro-6var.cfg: mounts permuted %.6f -> %.6f in %zu evaluations (battery %.2f Hz, resistor %.2f Hz)\n",
+             m0.value, m1.value, m.evaluations - 1, r[t].x[4], r[t].x[5]);
+    }
+    es_main_free(&m);
+    es_problem_free(&pb);
+  }
+  TEST_COND("mounts: metro seed 3 reaches 0.2 % of the best known (<= 0.027615)", r[0].value <= 0.027615);
+  TEST_COND("mounts: the battery's mount is now the softer (the other assignment)", r[0].x[4] < r[0].x[5]);
+  TEST_COND("mounts: 1 and 2 threads give the same design, bit for bit", same_runs(r, 6));
+  unload_problem(&lp);
+  double xt[6];
+  const double own = tracked_from("problems/metro-6var.cfg", x, cost, xt);
+  printf("  problems/metro-6var.cfg: tracked search from the design itself, same budget: %.6f\n", own);
+  TEST_COND("mounts: the design's own tracked search does not get there (> 0.0285)", own > 0.0285);
+  /* one shared frequency variable (paper-pareto: eq3's position and *.frequency_Hz) */
+  if (load_problem("problems/paper-pareto.cfg", &lp) == 0) {
+    es_problem pb;
+    es_scalar sc;
+    engine_problem(&lp, 1, &pb, &sc);
+    TEST_COND("mounts: nothing to permute with one frequency variable", es_mount_permutation_cost(&pb) == 0);
+    es_problem_free(&pb);
+    unload_problem(&lp);
+  }
 }
 
 /* A comfort objective (sperling_max) under the default search: every evaluation computes the
@@ -558,14 +630,13 @@ int main(int argc, char **argv) {
     run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937);
     return test_report();
   }
-  /* ctests test_search_emu and test_search_metro. emu: the issue's target, each of seeds 1-5
-   * within 0.2 % of 0.12868 (met since the hops' refinement, session 7; 4 of 5 before it, 3
-   * before the hops). metro: a regression guard, at least 4 of seeds 1-5 within 0.2 % of the best
-   * known (seeds 1, 2, 4, 5 since the late refinement; 3 before it, 2 before the hops). Each seed
-   * is a draw of a lottery of basins (seeds 1-90 of emu meet the bound in 73 runs, metro 1-40 in
-   * 33): a change of the random stream's
-   * mapping, or of the solver's floating-point results, can move a seed from one side to the
-   * other without the search being worse on average; docs/search.md says how to tell. */
+  /* ctests test_search_emu and test_search_metro: the issue's target, each of seeds 1-5 within
+   * 0.2 % of the best known (emu 0.12868: met since the hops' refinement, session 7; metro
+   * 0.027560: met since the mount permutations, session 8, 4 of 5 before them). Each seed is a
+   * draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs, metro 1-100 in
+   * 86): a change of the random stream's mapping, or of the solver's floating-point results, can
+   * move a seed from one side to the other without the search being worse on average;
+   * docs/search.md says how to tell. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
     const int met = run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, NAN, 1, 0, 0.128937);
     TEST_COND("emu-trailer-layout: each of seeds 1-5 within 0.2 % of 0.12868", met == 5);
@@ -573,7 +644,7 @@ int main(int argc, char **argv) {
   }
   if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {
     const int met = run_seeds("problems/metro-6var.cfg", 3000, 1, 5, NAN, 1, 0, 0.027615);
-    TEST_COND("metro-6var: at least 4 of seeds 1-5 within 0.2 % of 0.027560", met >= 4);
+    TEST_COND("metro-6var: each of seeds 1-5 within 0.2 % of 0.027560", met == 5);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
@@ -595,6 +666,7 @@ int main(int argc, char **argv) {
   test_tracked();
   test_hop();
   test_refine();
+  test_mounts();
   test_comfort();
   return test_report();
 }

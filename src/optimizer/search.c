@@ -12,9 +12,10 @@
  *    successive halving; differential evolution seeded by the archive for n > 32) and the
  *    (1+1)-CMA-ES final approach; basin hops (search_hop.c: the best and another basin's best
  *    refined, then pairs of variables on a grid, the units' orders, tracked searches from the
- *    best) when a round costs at most B/3, else a second, smaller scan; after the hops, other
- *    basins' best designs refined on part of the reserve min(B/10, 50·n); on the rest, the
- *    peak-tracked search, a compass search and a local polish;
+ *    best) when a round costs at most B/3, else a second, smaller scan; after the hops, the
+ *    mount frequencies permuted among the units and other basins' best designs refined, on part
+ *    of the reserve min(B/10, 50·n) and what the hops left; on the rest, the peak-tracked search,
+ *    a compass search and a local polish;
  *  - n = 1: the MLSL stage with a uniform grid (refined by midpoints) instead of the hypercube
  *    and the grid's local minima as starts: a deterministic 1-D global search, then the polish.
  * The budget (max_evaluations) is a strict cap over all of it: every job gets a share of what is
@@ -1422,7 +1423,8 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   size_t *optima = NULL;
   double *x = malloc((n ? n : 1) * sizeof *x);
   es_multistart_report rep = {0};
-  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0, late_used = 0;
+  size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0, late_used = 0,
+         mount_used = 0;
   es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
@@ -1491,13 +1493,25 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
         if (left_now > reserve &&
             (st = es_hop(&m, &s, &b, left_now - reserve, local, trackable, &hop_rounds, &hop_used, err)) != EQTUNE_OK)
           goto done;
-        /* other basins refined on part of the reserve: the compass and polish that would have it
-         * seldom change a design the tracked search has finished */
-        if (trackable && m.budget - m.evaluations >= ES_LATE_REFINE * ES_LATE_LOCAL + ES_LATE_KEEP) {
+        /* the mount frequencies permuted among the units: the assignment of frequencies to units
+         * is a discrete choice no continuous step makes (metro-6var seed 3: 0.029831 -> 0.027588) */
+        const size_t mount_cost = es_mount_permutation_cost(&pb);
+        if (trackable && mount_cost > 0 && m.budget - m.evaluations >= mount_cost + ES_LATE_KEEP) {
           const size_t e0 = m.evaluations;
           int imp;
-          if ((st = es_refine_basins(&m, &s, ES_LATE_REFINE + 1, 1, ES_LATE_LOCAL, ES_JOB_TRACK, &b, &imp, err)) !=
-              EQTUNE_OK)
+          if ((st = es_permute_mounts(&m, &s, &b, ES_JOB_TRACK, &imp, err)) != EQTUNE_OK) goto done;
+          mount_used = m.evaluations - e0;
+        }
+        /* other basins refined on what is left of the reserve but ES_LATE_KEEP (up to
+         * ES_LATE_REFINE of them): the compass and polish that would have it seldom change a
+         * design the tracked search has finished */
+        const size_t left_late = m.budget - m.evaluations;
+        size_t late_k = left_late > ES_LATE_KEEP ? (left_late - ES_LATE_KEEP) / ES_LATE_LOCAL : 0;
+        if (late_k > ES_LATE_REFINE) late_k = ES_LATE_REFINE;
+        if (trackable && late_k > 0) {
+          const size_t e0 = m.evaluations;
+          int imp;
+          if ((st = es_refine_basins(&m, &s, late_k + 1, 1, ES_LATE_LOCAL, ES_JOB_TRACK, &b, &imp, err)) != EQTUNE_OK)
             goto done;
           late_used = m.evaluations - e0;
         }
@@ -1628,10 +1642,10 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
       snprintf(out->stages, sizeof out->stages,
                "auto: LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima); coordinate scans "
                "%zu; %s %zu generations (%zu); (1+1)-CMA-ES %zu; basin hops %zu rounds (%zu); "
-               "other basins refined %zu; peak-tracked SLSQP %zu; compass %zu; %s polish %zu",
+               "mounts permuted %zu; other basins refined %zu; peak-tracked SLSQP %zu; compass %zu; %s polish %zu",
                rep.samples, rep.local_searches, ln, rep.local_evaluations, n_opt, scan_used,
                pop_label, gens,
-               de_used, cma11_used, hop_rounds, hop_used, late_used, track_used, compass_used, ln, polish_used);
+               de_used, cma11_used, hop_rounds, hop_used, mount_used, late_used, track_used, compass_used, ln, polish_used);
     }
   }
   st = EQTUNE_OK;

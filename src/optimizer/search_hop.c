@@ -29,19 +29,34 @@
  * After the hops, search.c spends part of the final reserve the same way (es_refine_basins on the
  * 2nd to 4th of the best distinct designs, ES_LATE_REFINE of ES_LATE_LOCAL): the compass search
  * and the polish it takes from seldom change a design the tracked search has finished, and
- * another basin sometimes overtakes once refined (metro-6var seed 2: 0.029138 -> 0.027588). */
+ * another basin sometimes overtakes once refined (metro-6var seed 2: 0.029138 -> 0.027588).
+ *
+ * Before that, the mount frequencies are permuted among the units (es_permute_mounts). Which unit
+ * is tuned to which frequency is a discrete choice like the order: two mounts cannot trade their
+ * tunings by a continuous step without passing through each other's, where the design is worse.
+ * On metro-6var seed 3 the search ended at 0.029831 with the battery's mount at 10.97 Hz and the
+ * resistor's at 8.67 Hz; the best of that order of the units, 0.027588, has them the other way
+ * round. The permutations are ranked by value as the orders are, but a permuted design is far from
+ * its own optimum (there the swap that works ranks third of five), so three of them get tracked
+ * searches, not one; and not inside the rounds, where that cost more than it found on
+ * emu-trailer-layout (docs/search.md "Mount frequencies permuted"). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "optimizer/search_internal.h"
 
-/* the position variables: the units' order is permuted among them */
-static size_t position_variables(const es_problem *pb, size_t *idx, size_t cap) {
+/* the variables of one parameter kind: the units' order is permuted among the positions, the
+ * mount assignment among the frequencies */
+static size_t param_variables(const es_problem *pb, eqtune_param q, size_t *idx, size_t cap) {
   size_t np = 0;
   for (size_t i = 0; i < pb->n && np < cap; i++)
-    if (eqtune_design_param(pb->design, i) == EQTUNE_PARAM_POSITION) idx[np++] = i;
+    if (eqtune_design_param(pb->design, i) == q) idx[np++] = i;
   return np;
+}
+
+static size_t position_variables(const es_problem *pb, size_t *idx, size_t cap) {
+  return param_variables(pb, EQTUNE_PARAM_POSITION, idx, cap);
 }
 
 /* Non-identity permutations of np position values: all of them for np <= 3 (1 or 5), the
@@ -68,6 +83,18 @@ static void permutation(size_t np, size_t k, size_t *src) {
         src[b] = a;
         return;
       }
+}
+
+/* p = xb with the values of the np variables idx permuted by permutation k, each clipped to its
+ * variable's bounds */
+static void permuted(const es_problem *pb, const double *xb, const size_t *idx, size_t np, size_t k, double *p) {
+  size_t src[ES_CMA_MAX_N];
+  memcpy(p, xb, pb->n * sizeof *p);
+  permutation(np, k, src);
+  for (size_t a = 0; a < np; a++) {
+    const size_t i = idx[a];
+    p[i] = fmin(pb->ub[i], fmax(pb->lb[i], xb[idx[src[a]]]));
+  }
 }
 
 static size_t grid_points(size_t n) { return n * (n - 1) / 2 * ES_HOP_LEVELS * ES_HOP_LEVELS; }
@@ -118,7 +145,7 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
                                int trackable, int *improved, eqtune_error *err) {
   const es_problem *pb = m->pb;
   const size_t n = pb->n;
-  size_t pos[ES_CMA_MAX_N], src[ES_CMA_MAX_N];
+  size_t pos[ES_CMA_MAX_N];
   const size_t np = position_variables(pb, pos, ES_CMA_MAX_N), nperm = permutation_count(np);
   const size_t ngrid = grid_points(n), cnt = ngrid + nperm;
   const size_t nstarts = ES_HOP_STARTS + (nperm > 0);
@@ -149,14 +176,8 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
           jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
         }
   for (size_t k = 0; k < nperm; k++, c++) {
-    double *p = pts + c * n;
-    memcpy(p, xb, n * sizeof *p);
-    permutation(np, k, src);
-    for (size_t a = 0; a < np; a++) {
-      const size_t i = pos[a];
-      p[i] = fmin(pb->ub[i], fmax(pb->lb[i], xb[pos[src[a]]]));
-    }
-    jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
+    permuted(pb, xb, pos, np, k, pts + c * n);
+    jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = pts + c * n, .budget = 1};
   }
   if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
   size_t starts[ES_HOP_STARTS + 1] = {0}, take = 0;
@@ -201,5 +222,47 @@ eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t bud
     if ((st = hop_round(m, s, best_io, local, trackable, &improved, err)) != EQTUNE_OK) break;
   }
   *used = m->evaluations - before;
+  return st;
+}
+
+size_t es_mount_permutation_cost(const es_problem *pb) {
+  size_t fq[ES_CMA_MAX_N];
+  const size_t nperm = permutation_count(param_variables(pb, EQTUNE_PARAM_FREQUENCY, fq, ES_CMA_MAX_N));
+  return nperm ? nperm + (nperm < ES_MOUNT_STARTS ? nperm : ES_MOUNT_STARTS) * ES_MOUNT_LOCAL : 0;
+}
+
+eqtune_status es_permute_mounts(es_main *m, const es_scalar *s, size_t *best_io, es_job_kind kind, int *improved,
+                                eqtune_error *err) {
+  const es_problem *pb = m->pb;
+  const size_t n = pb->n;
+  size_t fq[ES_CMA_MAX_N];
+  const size_t nf = param_variables(pb, EQTUNE_PARAM_FREQUENCY, fq, ES_CMA_MAX_N), nperm = permutation_count(nf);
+  *improved = 0;
+  if (nperm == 0) return EQTUNE_OK;
+  double *pts = malloc(nperm * n * sizeof *pts);
+  es_job *jobs = calloc(nperm, sizeof *jobs);
+  eqtune_status st = EQTUNE_OK;
+  if (!pts || !jobs) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+    goto done;
+  }
+  const double *xb = es_x(&m->arch, *best_io);
+  for (size_t k = 0; k < nperm; k++) {
+    permuted(pb, xb, fq, nf, k, pts + k * n);
+    jobs[k] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = pts + k * n, .budget = 1};
+  }
+  if ((st = es_run_jobs(m, jobs, nperm, err)) != EQTUNE_OK) goto done;
+  /* by value, as the units' orders: the permuted design is far from its own optimum, and the
+   * ranking only needs to keep the right assignment among the first ES_MOUNT_STARTS */
+  size_t starts[ES_MOUNT_STARTS], take = 0;
+  while (take < ES_MOUNT_STARTS) {
+    const size_t e = pick(m, s, jobs, 0, nperm, *best_io, starts, take, 1);
+    if (e == SIZE_MAX) break;
+    starts[take++] = e;
+  }
+  st = es_local_from(m, s, starts, take, kind, ES_MOUNT_LOCAL, best_io, improved, err);
+done:
+  free(pts);
+  free(jobs);
   return st;
 }

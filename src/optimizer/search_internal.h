@@ -234,15 +234,29 @@ size_t es_hop_round_cost(const es_problem *pb, int trackable);
  * out; *best_io becomes the best they reach when it is better (*improved). k <= ES_CMA_MAX_RUNS. */
 eqtune_status es_refine_basins(es_main *m, const es_scalar *s, size_t k, size_t skip, size_t each, es_job_kind kind,
                                size_t *best_io, int *improved, eqtune_error *err);
-/* After the hops (trackable objectives): tracked searches of ES_LATE_LOCAL from the 2nd to the
- * (ES_LATE_REFINE + 1)th best distinct designs, when that leaves the final tracked search at
- * least ES_LATE_KEEP evaluations. Measured on emu-trailer-layout seeds 1-90 (73 meet the target,
- * as without) and metro-6var 1-40 (33, without 31), docs/search.md "Refine before choosing". */
+/* After the hops and the mount permutations (trackable objectives): tracked searches of
+ * ES_LATE_LOCAL from the 2nd to the (k + 1)th best distinct designs, k as many as leave the final
+ * tracked search ES_LATE_KEEP evaluations, at most ES_LATE_REFINE. Measured on emu-trailer-layout
+ * seeds 1-90 (73 meet the target, as without) and metro-6var 1-40 (33, without 31), with 3
+ * always (session 7), docs/search.md "Refine before choosing". */
 #define ES_LATE_REFINE 3
 #define ES_LATE_LOCAL 80
 #define ES_LATE_KEEP 50
 eqtune_status es_hop(es_main *m, const es_scalar *s, size_t *best_io, size_t budget, es_job_kind local,
                      int trackable, size_t *rounds, size_t *used, eqtune_error *err);
+/* Mount frequencies permuted among the units (after the hops, before the late refinement;
+ * trackable objectives): from *best_io, every non-identity permutation of the frequency
+ * variables' values (5 for three units, pairwise swaps beyond; each clipped to its bounds) in one
+ * batch, then local searches (`kind`, ES_MOUNT_LOCAL each, one batch) from the ES_MOUNT_STARTS of
+ * the lowest value that are distinct from the best and from each other. Measured on metro-6var
+ * seeds 1-100 (93 meet the target, without 78) and emu-trailer-layout 1-150 (119, the same),
+ * docs/search.md "Mount frequencies permuted". es_mount_permutation_cost: what it spends at most
+ * (0: fewer than two frequency variables, nothing to permute). */
+#define ES_MOUNT_STARTS 3
+#define ES_MOUNT_LOCAL 60
+size_t es_mount_permutation_cost(const es_problem *pb);
+eqtune_status es_permute_mounts(es_main *m, const es_scalar *s, size_t *best_io, es_job_kind kind, int *improved,
+                                eqtune_error *err);
 
 /* splitmix64: a seeded generator with its state on the stack (no global state). */
 static inline uint64_t es_rng_next(uint64_t *s) {
