@@ -220,6 +220,16 @@ def main():
     check(front300 and single and min(p["peak1"] for p in front300) <= single["peak1"]["value"] * (1 + 1e-6),
           "pareto: the peak1 extreme reaches the single-objective optimum (one budget for the whole front)")
 
+    # same seed, same bytes for any --threads (issue 10): the front search, and the whole auto
+    # search on metro-6var at its 3000 evaluations (every stage runs: race, hops, mount
+    # permutations, late refinement)
+    metro = os.path.join(src, "problems", "metro-6var.cfg")
+    for name, args in (("pareto", ["pareto", par, "--set", "optimize.algorithm.max_evaluations=300"]),
+                       ("optimize", ["optimize", metro])):
+        outs = [run(*args, "--format", "json", "--threads", th) for th in ("1", "2", "3")]
+        check(all(o[0] == 0 for o in outs) and outs[0][1] and outs[0][1] == outs[1][1] == outs[2][1],
+              "%s: --threads 1, 2, 3 print the same bytes" % name)
+
     # libconfig's own test inputs: none is an eqtune problem
     lt = os.path.join(src, "tests", "data", "libconfig-testdata")
     if os.path.isdir(lt):
