@@ -37,7 +37,7 @@
  * On metro-6var seed 3 the search ended at 0.029831 with the battery's mount at 10.97 Hz and the
  * resistor's at 8.67 Hz; the best of that order of the units, 0.027588, has them the other way
  * round. The permutations are ranked by value as the orders are, but a permuted design is far from
- * its own optimum (there the swap that works ranks third of five), so three of them get tracked
+ * its own optimum (the swap that works ranks second or third of five), so three of them get tracked
  * searches, not one; and not inside the rounds, where that cost more than it found on
  * emu-trailer-layout (docs/search.md "Mount frequencies permuted"). */
 #include <math.h>
@@ -59,8 +59,8 @@ static size_t position_variables(const es_problem *pb, size_t *idx, size_t cap) 
   return param_variables(pb, EQTUNE_PARAM_POSITION, idx, cap);
 }
 
-/* Non-identity permutations of np position values: all of them for np <= 3 (1 or 5), the
- * pairwise swaps beyond (np(np-1)/2). */
+/* Non-identity permutations of np values (positions or mount frequencies): all of them for
+ * np <= 3 (1 or 5), the pairwise swaps beyond (np(np-1)/2). */
 static size_t permutation_count(size_t np) {
   if (np < 2) return 0;
   if (np == 2) return 1;
