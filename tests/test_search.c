@@ -420,8 +420,8 @@ static void test_refine(void) {
   TEST_COND("refine: the best's own tracked search does not get there (> 0.0285)", own > 0.0285);
 }
 
-/* es_permute_mounts (search_hop.c), as the auto strategy calls it after the late refinement:
- * metro-6var seed 3's end before it (0.029831; the order battery, aux converter, resistor, with
+/* es_permute_mounts (search_hop.c), as the auto strategy calls it after the hops: metro-6var
+ * seed 3's end before it (0.029831; the order battery, aux converter, resistor, with
  * the battery and resistor mounts at 10.97 and 8.67 Hz). The best of that order, 0.027588, has them
  * the other way round (8.36 and 12.44 Hz): no continuous step joins the two assignments, as the
  * two mounts would have to pass through each other's tuning. The permutations and three tracked

@@ -22,8 +22,11 @@ def hv(front):
     h, prev2 = 0.0, REF[1]
     for a, b in pts:
         if b < prev2:
-            h += (REF[0] - a) * (prev2 - b); prev2 = b
+            h += (REF[0] - a) * (prev2 - b)
+            prev2 = b
     return h
+
+
 runs = [("old: 15 eps-searches x 200 (3000 in all)", OLD, ["--set", "optimize.pareto.points=15", "--set", "optimize.algorithm.max_evaluations=200"]),
         ("old: 15 eps-searches x 3000 (the issue's default)", OLD, ["--set", "optimize.pareto.points=15", "--set", "optimize.algorithm.max_evaluations=3000"]),
         ("new: one front search of 3000", NEW, ["--set", "optimize.algorithm.max_evaluations=3000", "--threads", "1"]),
