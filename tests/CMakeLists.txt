@@ -149,11 +149,11 @@ endif()
 # the "auto" search and the Pareto front (issue 10; docs/search.md)
 eqtune_unit_test(test_search)
 target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# `build/tests/test_search emu` (five seeds of problems/emu-trailer-layout.cfg against the
-# issue's target, 0.2 % above the best known 0.12868) is a measurement, not a ctest: the target is
-# not met for every seed at 3000 evaluations (docs/search.md). The ctests below are regression guards
-# (how many of seeds 1-5 meet it: 5 x 3000 evaluations each, ~15 s and ~8 s here; "long": minutes
-# under the sanitizers).
+# The ctests below are the issue's target on seeds 1-5 of the two 6-variable problems: each within
+# 0.2 % of the best known (0.12868 for problems/emu-trailer-layout.cfg, 0.027560 for
+# problems/metro-6var.cfg), 5 x 3000 evaluations each, ~10 s and ~6 s here ("long": minutes under
+# the sanitizers). It is not met for every seed (about 79 % and 93 %, docs/search.md):
+# `build/tests/test_search emu S0 S1` and `own 3000 S0 S1` measure more seeds.
 add_test(NAME test_search_emu COMMAND test_search emu-guard)
 add_test(NAME test_search_metro COMMAND test_search metro-guard)
 set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 900 LABELS long)
