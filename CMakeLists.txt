@@ -69,20 +69,30 @@ endfunction()
 
 eqtune_require_pkg(LAPACKE lapacke liblapacke-dev)
 
-# Start-up (issue 8): the shared LAPACK pulls in BLAS, libgfortran, libquadmath, libtmglib and,
-# when the machine's BLAS alternative is OpenBLAS, its thread pool: 3 ms of a 5 ms run before
-# main. eqtune needs LAPACK only for systems above 16 attachments and the FE model, where the
-# reference BLAS is ample, so by default it links the static archives Debian ships
-# (liblapacke.a, liblapack.a, libblas.a; libgfortran.a, libquadmath.a from gcc). The machine's
-# BLAS alternative is then not used. Falls back to the shared libraries when an archive is
-# missing.
-option(EQTUNE_STATIC_LAPACK "Link LAPACKE/LAPACK/BLAS/libgfortran statically (faster start-up)" ON)
+# Start-up and the same answers on every machine: the shared LAPACK pulls in BLAS, libgfortran,
+# libquadmath, libtmglib and, when the machine's BLAS alternative is OpenBLAS, its thread pool
+# (3 ms of a 5 ms run before main), and OpenBLAS's results depend on its CPU kernel and thread
+# count. eqtune needs LAPACK only for systems above 16 attachments, the mode shapes and the FE
+# model, where the reference BLAS is ample, so by default it links the static archives of
+# Debian's reference implementation by path (liblapacke.a; lapack/liblapack.a and
+# blas/libblas.a, which stay the reference ones when an OpenBLAS package makes itself the
+# system's libblas/liblapack; libgfortran.a, libquadmath.a from gcc). The machine's BLAS
+# alternative is then not used. Falls back to the system's archives (a non-Debian layout), and
+# to the shared libraries when an archive is missing.
+option(EQTUNE_STATIC_LAPACK "Link the reference LAPACKE/LAPACK/BLAS and libgfortran statically (faster start-up, the same results whatever the system's BLAS)" ON)
 set(EQTUNE_LAPACK_LINK PkgConfig::LAPACKE)
 # A shared libeqtune links the shared LAPACK: Debian's static archives are not built as
 # position-independent code.
 if(EQTUNE_STATIC_LAPACK AND NOT BUILD_SHARED_LIBS)
   find_library(EQTUNE_LAPACKE_A NAMES liblapacke.a HINTS ${LAPACKE_LIBRARY_DIRS})
+  # the reference archives first, by path: no default path may find the alternatives' links
+  set(_eqtune_ref_dirs)
+  foreach(dir ${LAPACKE_LIBRARY_DIRS} ${CMAKE_LIBRARY_ARCHITECTURE_DIRS} /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE})
+    list(APPEND _eqtune_ref_dirs ${dir}/lapack ${dir}/blas)
+  endforeach()
+  find_library(EQTUNE_LAPACK_A NAMES liblapack.a PATHS ${_eqtune_ref_dirs} NO_DEFAULT_PATH)
   find_library(EQTUNE_LAPACK_A NAMES liblapack.a HINTS ${LAPACKE_LIBRARY_DIRS})
+  find_library(EQTUNE_BLAS_A NAMES libblas.a PATHS ${_eqtune_ref_dirs} NO_DEFAULT_PATH)
   find_library(EQTUNE_BLAS_A NAMES libblas.a HINTS ${LAPACKE_LIBRARY_DIRS})
   foreach(lib gfortran quadmath)
     execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=lib${lib}.a
@@ -97,7 +107,7 @@ if(EQTUNE_STATIC_LAPACK AND NOT BUILD_SHARED_LIBS)
     target_link_libraries(eqtune_lapack_static INTERFACE ${EQTUNE_LAPACKE_A} ${EQTUNE_LAPACK_A}
                           ${EQTUNE_BLAS_A} ${EQTUNE_gfortran_A} ${EQTUNE_quadmath_A} m)
     set(EQTUNE_LAPACK_LINK eqtune_lapack_static)
-    message(STATUS "eqtune: LAPACK, BLAS and libgfortran linked statically")
+    message(STATUS "eqtune: LAPACK, BLAS and libgfortran linked statically (${EQTUNE_LAPACK_A}, ${EQTUNE_BLAS_A})")
   else()
     message(STATUS "eqtune: static LAPACK/BLAS/libgfortran not found: linking the shared ones")
   endif()
@@ -131,6 +141,7 @@ add_library(eqtune
   src/optimizer/search.c
   src/optimizer/search_cma.c
   src/optimizer/search_hop.c
+  src/optimizer/search_restarts.c
   src/optimizer/pareto.c
   src/sweep/sweep.c
   src/config/source.c

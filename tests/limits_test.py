@@ -37,7 +37,8 @@ def main():
     layout = os.path.join(src, "problems", "paper-layout.cfg")
     pareto = os.path.join(src, "problems", "paper-pareto.cfg")
     cases = [
-        ("a grid of 1e6 frequencies x 1e5 points", ["peaks", paper, "--set", "analysis.step_Hz=2.2e-5",
+        ("a grid of 1e7 frequencies x 1e5 points", ["peaks", paper, "--set", "analysis.scan=\"grid\"",
+                                                    "--set", "analysis.step_Hz=2.2e-6",
                                                     "--set", "analysis.response_step_m=2.5e-4"], "analysis.step_Hz"),
         ("max_evaluations = 2^63 - 1", ["optimize", layout, "--set",
                                         "optimize.algorithm.max_evaluations=9223372036854775807"],
@@ -50,10 +51,10 @@ def main():
         # at 0.0005 km/h more than its 4e6 samples (was: exit 1 after the model was built)
         ("an adaptive scan beyond its sample cap", ["peaks", paper, "--set", "excitation.coherent=false",
                                                     "--set", "excitation.speed_kmh=0.0005"], "analysis.scan"),
-        # ... and at 0.05 km/h an objective of seconds: 3000 of them are refused up front (was:
-        # estimated from the grid, 50 ms each)
+        # ... and at 0.05 km/h an objective of seconds: 3000 of them are refused up front
         ("a search over a slow train's many peaks", ["optimize", layout, "--set", "excitation.coherent=false",
-                                                     "--set", "excitation.speed_kmh=0.05"],
+                                                     "--set", "excitation.speed_kmh=0.05",
+                                                     "--set", "optimize.algorithm.max_evaluations=3000"],
          "optimize.algorithm.max_evaluations"),
     ]
     for what, args, key in cases:

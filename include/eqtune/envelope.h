@@ -142,11 +142,13 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
 /* The adaptive scan refuses (EINVAL) to start with more initial samples than this. */
 #define EQTUNE_SCAN_MAX_SAMPLES 4000000
 
-/* An upper estimate of the envelope evaluations E(f) one eqtune_objective_eval makes on ws,
- * for work limits before a long run: the grid's frequencies (scan = grid), or five times the
- * adaptive scan's initial samples (their spacing follows the damping and the wheelbase
- * filter's period, so a slow train with a long wheelbase needs far more than the grid);
- * INFINITY when the adaptive scan would refuse (more than EQTUNE_SCAN_MAX_SAMPLES). */
+/* An estimate of the envelope evaluations E(f) one eqtune_objective_eval makes on ws, for work
+ * limits before a run: the grid's frequencies and a tenth more for the refinement (scan =
+ * grid), or 3.5 times the adaptive scan's initial samples (their spacing follows the damping
+ * and the wheelbase filter's period, so a slow train with a long wheelbase needs far more than
+ * the grid; the bisection and the refinement of the peaks make the whole 1.5 to 5.2 times the
+ * initial samples on the shipped problems, more where the peaks are dense); INFINITY when the
+ * adaptive scan would refuse (more than EQTUNE_SCAN_MAX_SAMPLES). */
 double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws);
 
 #ifdef __cplusplus

@@ -145,11 +145,17 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
               "eqtune %s --help)", pb->path, os->set.local_algorithm, os->info.name);
     return EXIT_USAGE;
   }
-  if ((rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
+  if ((rc = check_work(&os->s, opt_comfort_spec(&os->set.objective), (double)os->set.max_evaluations,
+                      "optimize.algorithm.max_evaluations")))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();
   return -1;
+}
+
+const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(f->kind);
+  return k && (k->needs & EQTUNE_NEEDS_COMFORT) && f->track ? f : NULL;
 }
 
 void opt_end(opt_session *os) {

@@ -32,6 +32,9 @@ const char *opt_extra_help(char *buf, size_t size);
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
 int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s);
+/* `f` when its kind needs the comfort indices (and it has a track), else NULL: what check_work
+ * evaluates. */
+const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f);
 
 /* session_begin (the command's --help gets the shared help of opt_extra_help), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only

@@ -29,10 +29,6 @@ int cmd_pareto(int argc, char **argv) {
   eqtune_pareto_front front;
   memset(&front, 0, sizeof front);
   output o = {0}, js = {0};
-  if ((rc = check_work(&os.s, (double)os.set.max_evaluations, "optimize.algorithm.max_evaluations")) != 0) {
-    opt_end(&os);
-    return rc;
-  }
   eqtune_pareto_settings ps = eqtune_pareto_settings_default();
   ps.search = os.set;
   const char *names[2];
@@ -44,6 +40,18 @@ int cmd_pareto(int argc, char **argv) {
       rc = EXIT_USAGE;
       goto done;
     }
+  }
+  {
+    /* the work: an evaluation computes comfort when either objective needs it */
+    eqtune_objective_spec w[2] = {os.set.objective, os.set.objective};
+    const eqtune_objective_spec *comfort = NULL;
+    for (int k = 0; k < 2 && !comfort; k++) {
+      w[k].kind = ps.objectives[k];
+      comfort = opt_comfort_spec(&w[k]);
+    }
+    if ((rc = check_work(&os.s, comfort, (double)os.set.max_evaluations,
+                         "optimize.algorithm.max_evaluations")) != 0)
+      goto done;
   }
   char conflicts[2048] = "";
   const size_t n_conflicts =

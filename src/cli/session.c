@@ -18,6 +18,7 @@
 #include "cli/output.h"
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
+#include "eqtune/objective.h"
 #include "eqtune/solver.h"
 #include "util/format.h"
 
@@ -424,46 +425,103 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
     error_msg("%s: %s", s->opt.problem, err.msg);
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
   }
-  if ((rc = check_work(s, 1.0, "analysis.step_Hz, analysis.response_step_m")) != 0) return rc;
+  if ((rc = check_work(s, NULL, 1.0, "analysis.step_Hz, analysis.response_step_m")) != 0) return rc;
   clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
   if (!s->opt.quiet && isatty(STDERR_FILENO))
     eqtune_envelope_ws_set_progress(s->ws, progress_cb, &s->progress);
   return -1;
 }
 
-/* Seconds of one objective evaluation on the analysis grid, from the measured growth
- * (docs/performance.md): ~1 us per frequency, 25 ns per response point and frequency (a large
- * grid's own figure; 6 ns on the paper vehicle), and the
- * (2+n)^3 attachment solve. An upper estimate: the adaptive scan needs fewer frequencies. */
-static double evaluation_seconds(const session *s) {
-  const eqtune_problem *p = s->problem;
-  const double L = p->vehicle.body.length_m;
-  /* the grid, or what the adaptive scan will sample if that is more (slow trains, long
-   * wheelbases: the wheelbase filter's peaks come every 1/delay Hz) */
-  const double freqs = fmax((p->analysis.band_Hz[1] - p->analysis.band_Hz[0]) / p->analysis.step_Hz + 2.0,
-                            s->ws ? eqtune_objective_eval_cost(s->ws) : 0.0);
-  const double points = L / p->analysis.response_step_m + 2.0;
-  const double A = 2.0 + (double)p->vehicle.equipment_count;
-  return freqs * (1.0e-6 + 25e-9 * points + 3e-9 * A * A * A);
+/* CPU seconds of this thread: the work limit is time on one core, and a machine busy with other
+ * processes stretches the wall clock, not this */
+static double cpu_now_s(void) {
+  struct timespec t;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
-int check_work(const session *s, double evaluations, const char *keys) {
-  const double per = evaluation_seconds(s), total = per * evaluations;
-  if (total <= s->opt.max_work_s) return 0;
-  if (!isfinite(per)) {
+/* Seconds of one envelope evaluation, for the guard before a single evaluation (which cannot be
+ * timed without doing it): the frequencies the scan will solve at (eqtune_objective_eval_cost:
+ * the grid, or the adaptive scan's estimate) times the cost of one solve, timed at 16
+ * frequencies across the band (the fastest of two passes). Without a workspace, or when the
+ * timing fails, the cost of a solve is counted instead: ~1 us per frequency, 25 ns per response
+ * point and frequency, and the (2+n)^3 attachment solve (docs/performance.md; an upper figure). */
+static double counted_evaluation_seconds(const session *s) {
+  const eqtune_problem *p = s->problem;
+  const double *band = p->analysis.band_Hz;
+  const double freqs = s->ws ? eqtune_objective_eval_cost(s->ws) : (band[1] - band[0]) / p->analysis.step_Hz + 2.0;
+  if (!isfinite(freqs)) return freqs;
+  enum { PROBES = 16 };
+  double f[PROBES], value[PROBES], position[PROBES], per_solve = INFINITY;
+  for (int k = 0; k < PROBES; k++) f[k] = band[0] + (band[1] - band[0]) * (k + 0.5) / PROBES;
+  for (int pass = 0; s->ws && pass < 2; pass++) {
+    eqtune_error err;
+    const double t0 = cpu_now_s();
+    if (eqtune_envelope_at(s->ws, PROBES, f, value, position, &err) != EQTUNE_OK) break;
+    const double dt = (cpu_now_s() - t0) / PROBES;
+    if (dt < per_solve) per_solve = dt;
+  }
+  if (!isfinite(per_solve)) {
+    const double points = p->vehicle.body.length_m / p->analysis.response_step_m + 2.0;
+    const double A = 2.0 + (double)p->vehicle.equipment_count;
+    per_solve = 1.0e-6 + 25e-9 * points + 3e-9 * A * A * A;
+  }
+  return freqs * per_solve;
+}
+
+/* Seconds of one evaluation as the searches and sweeps make it (the model built, the envelope and
+ * its peaks, the comfort indices when `comfort` is given), timed on the problem's own design: the
+ * fastest of up to three runs (the first also touches the memory), or of one run when it alone
+ * takes more than 0.1 s. NAN if the evaluation fails (the command then reports why). */
+static double timed_evaluation_seconds(const session *s, const eqtune_objective_spec *comfort) {
+  const eqtune_problem *p = s->problem;
+  double best = INFINITY, spent = 0.0;
+  for (int run = 0; run < 3 && spent < 0.1; run++) {
+    eqtune_objective_evaluation ev;
+    eqtune_error err;
+    const double t0 = cpu_now_s();
+    if (eqtune_objective_evaluate_all(&p->vehicle, &p->analysis, comfort, &ev, NULL, 0, NULL, &err) != EQTUNE_OK)
+      return NAN;
+    const double dt = cpu_now_s() - t0;
+    spent += dt;
+    if (dt < best) best = dt;
+  }
+  return best;
+}
+
+int check_work(const session *s, const eqtune_objective_spec *comfort, double evaluations, const char *keys) {
+  const double counted = counted_evaluation_seconds(s);
+  if (!isfinite(counted)) {
     error_msg("%s: analysis.scan: found an adaptive scan of more than %d samples for this "
               "damping and speed, expected at most %d; use analysis.scan = \"grid\", a narrower "
               "analysis.band_Hz or a higher excitation.speed_kmh",
               s->problem->path, EQTUNE_SCAN_MAX_SAMPLES, EQTUNE_SCAN_MAX_SAMPLES);
     return EXIT_USAGE;
   }
-  char est[40], lim[40];
-  eqtune_format_real(est, sizeof est, total < 1e6 ? round(total) : total);
+  /* many evaluations: one timed (cheap beside them), unless one alone is counted above 50 ms
+   * (then the count's answer comes at once; a slow train's many peaks, say) */
+  const int timed = evaluations > 1.0 && counted <= 0.05;
+  double per = timed ? timed_evaluation_seconds(s, comfort) : counted;
+  if (timed && isnan(per)) return 0; /* the evaluation fails: the command itself says why */
+  const double total = per * evaluations;
+  if (total <= s->opt.max_work_s) return 0;
+  char est[40], lim[40], one[40];
+  snprintf(est, sizeof est, "%.3g", total);
   eqtune_format_real(lim, sizeof lim, s->opt.max_work_s);
-  error_msg("%s: %s: found work of about %s s on one core (%.3g evaluations of %.3g s: "
-            "analysis.band_Hz / step_Hz, analysis.response_step_m, %zu units), expected at most "
-            "%s s; reduce it, or raise the limit with --max-work SECONDS",
-            s->problem->path, keys, est, evaluations, per, s->problem->vehicle.equipment_count, lim);
+  if (per < 1.0) snprintf(one, sizeof one, "%.3g ms", 1e3 * per);
+  else snprintf(one, sizeof one, "%.3g s", per);
+  if (timed) {
+    error_msg("%s: %s: found work of about %s s on one core (%.3g evaluations of %s each, as one "
+              "evaluation of the problem's design took here), expected at most %s s; reduce it, or "
+              "raise the limit with --max-work SECONDS",
+              s->problem->path, keys, est, evaluations, one, lim);
+  } else {
+    error_msg("%s: %s: found work of about %s s on one core (%.3g evaluation%s of %s each: the "
+              "frequencies analysis.band_Hz and analysis.step_Hz or the adaptive scan take, times "
+              "one solve at analysis.response_step_m's points, timed here), expected at most %s s; "
+              "reduce it, or raise the limit with --max-work SECONDS",
+              s->problem->path, keys, est, evaluations, evaluations == 1.0 ? "" : "s", one, lim);
+  }
   return EXIT_USAGE;
 }
 

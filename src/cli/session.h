@@ -11,6 +11,7 @@
 #include "cli/record.h"
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
+#include "eqtune/objective.h"
 
 enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
        OPT_VARY, OPT_THREADS, OPT_MAX_WORK };
@@ -94,11 +95,14 @@ void session_end(session *s);
 int session_begin(session *s, int argc, char **argv, const command_info *ci);
 /* The same, with parse_options_ext's `extra` options. */
 int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra);
-/* Refuse, before computing, work estimated beyond --max-work (default an hour on one core):
- * `evaluations` objective evaluations of the problem's analysis. `keys` names what sets the
- * count ("optimize.algorithm.max_evaluations"). Returns 0 or EXIT_USAGE after a message naming
- * the keys, the estimate and how to raise the limit. */
-int check_work(const session *s, double evaluations, const char *keys);
+/* Refuse, before computing, work estimated beyond --max-work (default half an hour on one
+ * core): `evaluations` evaluations of the problem's design (with the comfort indices when
+ * `comfort`, a spec with track and comfort settings, is given). More than one: one evaluation is
+ * timed and multiplied; one: counted from the grid, the points and the units (an upper
+ * estimate). `keys` names what sets the count ("optimize.algorithm.max_evaluations"). Returns 0
+ * or EXIT_USAGE after a message naming the keys, the estimate, its basis and how to raise the
+ * limit. */
+int check_work(const session *s, const eqtune_objective_spec *comfort, double evaluations, const char *keys);
 int finish(session *s, output *o);
 int compute_failed(session *s, output *o, const eqtune_error *err);
 const char *quantity_unit(eqtune_quantity q);

@@ -131,7 +131,8 @@ int cmd_whatif(int argc, char **argv) {
   }
   if ((rc = opt_settings_from_problem(after, &os.set)) != 0) goto done;
   if (os.s.opt.optimize &&
-      (rc = check_work(&os.s, 2.0 * (double)os.set.max_evaluations, "optimize.algorithm.max_evaluations (twice)")))
+      (rc = check_work(&os.s, opt_comfort_spec(&os.set.objective), 2.0 * (double)os.set.max_evaluations,
+                       "optimize.algorithm.max_evaluations (twice)")))
     goto done;
   opt_progress_install(&os, &os.set, "whatif");
   cli_install_stop_handlers();

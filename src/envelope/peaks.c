@@ -491,14 +491,15 @@ static double initial_sample_count(const scan_rule *rule, double f_lo, double f_
 }
 
 double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws) {
-  if (ws->analysis.scan == EQTUNE_SCAN_GRID) return (double)ws->grid_count;
+  if (ws->analysis.scan == EQTUNE_SCAN_GRID) return 1.1 * (double)ws->grid_count;
   const scan_rule rule = make_rule(ws);
   /* Refinement: about 30 evaluations per peak and valley (Brent to 1e-4 Hz), and where the
    * peaks are densest (the wheelbase filter's period 1/τ) the rule puts 8 samples per period:
-   * at most about 4 more evaluations per initial sample there (measured: 447 436 in all for
-   * 144 000 initial samples and 17 957 peaks), far fewer elsewhere. */
+   * about 4 more evaluations per initial sample there (a slow train: 1 400 524 for 259 779
+   * initial samples), far fewer where the peaks are few (the paper vehicle in phase: 222 for
+   * 146). 3.5 is between the two (`eqtune_bench --scan` prints both counts). */
   const double n = initial_sample_count(&rule, ws->analysis.band_Hz[0], ws->analysis.band_Hz[1]);
-  return n > SCAN_MAX_SAMPLES ? INFINITY : 5.0 * n;
+  return n > SCAN_MAX_SAMPLES ? INFINITY : 3.5 * n;
 }
 
 /* Samples of E over the band such that every local maximum is a local maximum of the samples

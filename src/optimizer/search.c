@@ -1396,9 +1396,9 @@ static eqtune_status point_of(const es_main *m, const es_scalar *s, size_t i, eq
   return EQTUNE_OK;
 }
 
-eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
-                               const eqtune_optimizer_settings *set,
-                               eqtune_optimizer_outcome *out, eqtune_error *err) {
+eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysis *an,
+                                    const eqtune_optimizer_settings *set,
+                                    eqtune_optimizer_outcome *out, eqtune_error *err) {
   es_problem pb;
   es_main m;
   eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);

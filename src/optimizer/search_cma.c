@@ -1,31 +1,150 @@
 /* The CMA-ES stages of the auto strategy (search_internal.h, docs/search.md): the race of
  * CMA-ES runs from distinct basins (Hansen's (mu/mu_w, lambda) with the active update, successive
  * halving) and the final approach, a (1+1)-CMA-ES with constraint and "wall" handling (Arnold &
- * Hansen 2012). LAPACK for the linear algebra: dsyev (eigen-decomposition of C), dpotrf (its
- * Cholesky factor), dgesv (A^-1 v). */
+ * Hansen 2012).
+ *
+ * The linear algebra here (eigen-decomposition of the covariance, its Cholesky factor, A^-1 v)
+ * is written out rather than taken from LAPACK: the matrices have at most ES_CMA_MAX_N rows, and
+ * the search turns a last-bit difference in them into another trajectory and often another
+ * basin. Through LAPACK the result of a search would depend on which BLAS the machine provides
+ * (reference or OpenBLAS), on OpenBLAS's CPU kernel and on its thread count; with these few
+ * lines it is a function of the design problem and the seed alone, in every build. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <lapacke.h>
-
 #include "optimizer/search_internal.h"
 
-/* ---- CMA-ES race ------------------------------------------------------------------------------- */
+/* ---- small dense linear algebra ---------------------------------------------------------------- */
 
-/* dsyev's workspace: at least 3n − 1, (block size + 2)·n for its blocked reduction */
-#define ES_CMA_EIG_WORK (66 * ES_CMA_MAX_N)
+/* C = B diag(D) B^T by the cyclic Jacobi method (Golub & Van Loan, "Matrix Computations",
+ * 4th ed., Algorithm 8.5.3): rotations that zero each off-diagonal entry in turn, sweep after
+ * sweep, until the off-diagonal part is below the rounding of the diagonal. Quadratically
+ * convergent; for a covariance matrix of n <= 32 rows a handful of sweeps, and accurate to a few
+ * ulps in every eigenvalue relative to the largest (as dsyev). c[n*n] (row-major, symmetric) is
+ * overwritten by the eigenvectors as columns, d[n] gets the eigenvalues in ascending order.
+ * Returns nonzero if it did not converge in ES_JACOBI_SWEEPS sweeps (not seen). n <= ES_CMA_MAX_N. */
+#define ES_JACOBI_SWEEPS 60
 
-/* C = B diag(D) B^T by LAPACK's dsyev (the project's rule: LAPACK for linear algebra). c[n*n]
- * (row-major, symmetric) is overwritten by the eigenvectors as columns, d[n] gets the eigenvalues
- * (ascending). The _work variant with a stack workspace: no allocation, so the only failure is
- * dsyev's own (no convergence), returned as nonzero. n <= ES_CMA_MAX_N. */
 static int sym_eigen(size_t n, double *c, double *d) {
-  double work[ES_CMA_EIG_WORK];
-  const lapack_int info = LAPACKE_dsyev_work(LAPACK_ROW_MAJOR, 'V', 'U', (lapack_int)n, c, (lapack_int)n, d,
-                                             work, (lapack_int)ES_CMA_EIG_WORK);
-  return info != 0;
+  double v[ES_CMA_MAX_N * ES_CMA_MAX_N];
+  for (size_t i = 0; i < n * n; i++) v[i] = (i % (n + 1) == 0);
+  int converged = 0;
+  for (int sweep = 0; sweep < ES_JACOBI_SWEEPS && !converged; sweep++) {
+    double off = 0.0, diag = 0.0;
+    for (size_t i = 0; i < n; i++) {
+      diag += c[i * n + i] * c[i * n + i];
+      for (size_t j = i + 1; j < n; j++) off += c[i * n + j] * c[i * n + j];
+    }
+    if (off <= 1e-32 * diag || off == 0.0) {
+      converged = 1;
+      break;
+    }
+    for (size_t p = 0; p + 1 < n; p++)
+      for (size_t q = p + 1; q < n; q++) {
+        const double apq = c[p * n + q];
+        if (apq == 0.0) continue;
+        /* the rotation (cs, sn) that zeroes c[p][q]: tan of the angle the smaller root of
+         * t^2 + 2 theta t - 1 = 0 (Golub & Van Loan's sym.schur2) */
+        const double theta = (c[q * n + q] - c[p * n + p]) / (2.0 * apq);
+        const double t = (theta >= 0.0 ? 1.0 : -1.0) / (fabs(theta) + sqrt(theta * theta + 1.0));
+        const double cs = 1.0 / sqrt(t * t + 1.0), sn = t * cs;
+        for (size_t k = 0; k < n; k++) { /* columns p and q */
+          const double ckp = c[k * n + p], ckq = c[k * n + q];
+          c[k * n + p] = cs * ckp - sn * ckq;
+          c[k * n + q] = sn * ckp + cs * ckq;
+        }
+        for (size_t k = 0; k < n; k++) { /* rows p and q */
+          const double cpk = c[p * n + k], cqk = c[q * n + k];
+          c[p * n + k] = cs * cpk - sn * cqk;
+          c[q * n + k] = sn * cpk + cs * cqk;
+        }
+        c[p * n + q] = c[q * n + p] = 0.0;
+        for (size_t k = 0; k < n; k++) {
+          const double vkp = v[k * n + p], vkq = v[k * n + q];
+          v[k * n + p] = cs * vkp - sn * vkq;
+          v[k * n + q] = sn * vkp + cs * vkq;
+        }
+      }
+  }
+  if (!converged) return 1;
+  /* eigenvalues ascending, their vectors with them (insertion sort: n is small) */
+  size_t order[ES_CMA_MAX_N];
+  for (size_t i = 0; i < n; i++) {
+    d[i] = c[i * n + i];
+    order[i] = i;
+  }
+  for (size_t i = 1; i < n; i++) {
+    const size_t k = order[i];
+    size_t j = i;
+    while (j > 0 && d[order[j - 1]] > d[k]) {
+      order[j] = order[j - 1];
+      j--;
+    }
+    order[j] = k;
+  }
+  double dv[ES_CMA_MAX_N];
+  for (size_t j = 0; j < n; j++) dv[j] = d[order[j]];
+  for (size_t j = 0; j < n; j++) {
+    d[j] = dv[j];
+    for (size_t i = 0; i < n; i++) c[i * n + j] = v[i * n + order[j]];
+  }
+  return 0;
+}
+
+/* The lower Cholesky factor of a symmetric positive definite a[n*n] (row-major) in place: the
+ * entries on and below the diagonal become L (L L^T = a); those above are left as they were.
+ * Returns nonzero if a is not positive definite (a pivot <= 0). */
+static int cholesky_lower(size_t n, double *a) {
+  for (size_t j = 0; j < n; j++) {
+    double djj = a[j * n + j];
+    for (size_t k = 0; k < j; k++) djj -= a[j * n + k] * a[j * n + k];
+    if (!(djj > 0.0)) return 1;
+    const double ljj = sqrt(djj);
+    a[j * n + j] = ljj;
+    for (size_t i = j + 1; i < n; i++) {
+      double s = a[i * n + j];
+      for (size_t k = 0; k < j; k++) s -= a[i * n + k] * a[j * n + k];
+      a[i * n + j] = s / ljj;
+    }
+  }
+  return 0;
+}
+
+/* v = A^{-1} u by Gaussian elimination with partial pivoting (A[n*n] row-major, not triangular
+ * after the (1+1)-CMA-ES's rank-one updates). Returns nonzero if A is singular. */
+static int solve_a(size_t n, const double *A, const double *u, double *v) {
+  double lu[ES_CMA_MAX_N * ES_CMA_MAX_N];
+  memcpy(lu, A, n * n * sizeof *lu);
+  memcpy(v, u, n * sizeof *v);
+  for (size_t k = 0; k < n; k++) {
+    size_t piv = k;
+    for (size_t i = k + 1; i < n; i++)
+      if (fabs(lu[i * n + k]) > fabs(lu[piv * n + k])) piv = i;
+    if (lu[piv * n + k] == 0.0) return 1;
+    if (piv != k) {
+      for (size_t j = 0; j < n; j++) {
+        const double t = lu[k * n + j];
+        lu[k * n + j] = lu[piv * n + j];
+        lu[piv * n + j] = t;
+      }
+      const double t = v[k];
+      v[k] = v[piv];
+      v[piv] = t;
+    }
+    for (size_t i = k + 1; i < n; i++) {
+      const double f = lu[i * n + k] / lu[k * n + k];
+      for (size_t j = k + 1; j < n; j++) lu[i * n + j] -= f * lu[k * n + j];
+      v[i] -= f * v[k];
+    }
+  }
+  for (size_t k = n; k-- > 0;) {
+    double s = v[k];
+    for (size_t j = k + 1; j < n; j++) s -= lu[k * n + j] * v[j];
+    v[k] = s / lu[k * n + k];
+  }
+  return 0;
 }
 
 /* ---- the layout constraints alone ------------------------------------------------------------ */
@@ -229,7 +348,7 @@ static void cma_update(cma_run *r, const cma_params *p, const size_t *rank) {
       r->C[i * n + j] = r->C[j * n + i] = v;
     }
   r->sigma *= exp((cs / p->damps) * (psn / p->chiN - 1.0));
-  /* a failed decomposition (dsyev did not converge: not seen) keeps the previous B and D, which
+  /* a failed decomposition (Jacobi did not converge: not seen) keeps the previous B and D, which
    * still sample a valid normal distribution; C goes on being updated */
   double cb[ES_CMA_MAX_N * ES_CMA_MAX_N], ev[ES_CMA_MAX_N];
   memcpy(cb, r->C, n * n * sizeof *cb);
@@ -426,15 +545,6 @@ out:
 
 /* ---- final approach: (1+1)-CMA-ES with active constraint handling --------------------------- */
 
-/* v = A^{-1} u by LAPACK's dgesv (A is not triangular after the rank-one updates). 0 on success. */
-static int solve_a(size_t n, const double *A, const double *u, double *v) {
-  double lu[ES_CMA_MAX_N * ES_CMA_MAX_N];
-  lapack_int piv[ES_CMA_MAX_N];
-  memcpy(lu, A, n * n * sizeof *lu);
-  memcpy(v, u, n * sizeof *v);
-  return LAPACKE_dgesv_work(LAPACK_ROW_MAJOR, (lapack_int)n, 1, lu, (lapack_int)n, piv, v, 1) != 0;
-}
-
 /* Peaks changing identity between a parent and a worse offspring: peak1 or peak2 appearing,
  * vanishing or moving by more than this. The objective jumps there (peak2 becomes another body
  * mode); the step to it is treated as a constraint violation, so the search learns to step along
@@ -482,7 +592,7 @@ eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sig
   {
     double tr = 0.0;
     for (size_t i = 0; i < n; i++) tr += A[i * n + i];
-    if (C0 && LAPACKE_dpotrf_work(LAPACK_ROW_MAJOR, 'L', (lapack_int)n, A, (lapack_int)n) == 0 && tr > 0) {
+    if (C0 && cholesky_lower(n, A) == 0 && tr > 0) {
       for (size_t i = 0; i < n; i++)
         for (size_t j = 0; j < n; j++) A[i * n + j] = j <= i ? A[i * n + j] / sqrt(tr / (double)n) : 0.0;
       a_scale = sqrt(tr / (double)n);

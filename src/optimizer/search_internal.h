@@ -268,7 +268,14 @@ static inline uint64_t es_rng_next(uint64_t *s) {
 
 static inline double es_rng_uniform(uint64_t *s) { return (double)(es_rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
 
-/* The auto strategy of eqtune_optimize (search.c). */
+/* One auto search on the settings' budget (search.c). */
+eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysis *an,
+                                    const eqtune_optimizer_settings *set,
+                                    eqtune_optimizer_outcome *out, eqtune_error *err);
+
+/* The auto strategy of eqtune_optimize (search_restarts.c): one search up to ES_BASE_BUDGET
+ * evaluations, independent searches of ES_BASE_BUDGET after it for a larger budget. */
+#define ES_BASE_BUDGET 3000
 eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
                                const eqtune_optimizer_settings *set,
                                eqtune_optimizer_outcome *out, eqtune_error *err);
