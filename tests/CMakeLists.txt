@@ -149,14 +149,26 @@ endif()
 # the "auto" search and the Pareto front (issue 10; docs/search.md)
 eqtune_unit_test(test_search)
 target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# The ctests below are the issue's target on seeds 1-5 of the two 6-variable problems: each within
-# 0.2 % of the best known (0.12868 for problems/emu-trailer-layout.cfg, 0.027560 for
-# problems/metro-6var.cfg), 5 x 3000 evaluations each, ~10 s and ~6 s here ("long": minutes under
-# the sanitizers). It is not met for every seed (about 79 % and 93 %, docs/search.md):
-# `build/tests/test_search emu S0 S1` and `own 3000 S0 S1` measure more seeds.
+# The ctests below are what a search of 3000 evaluations promises on the two 6-variable problems
+# (problems/emu-trailer-layout.cfg, problems/metro-6var.cfg), over seeds 1-20: at least 14 within
+# 0.2 % of the best known optimum, 16 within 1 %, all within 10 % (test_search.c, guard). 20 x 3000
+# evaluations each, about a minute here ("long": far more under the sanitizers);
+# `build/tests/test_search emu S0 S1` and `own 3000 S0 S1` measure more seeds (docs/search.md).
 add_test(NAME test_search_emu COMMAND test_search emu-guard)
 add_test(NAME test_search_metro COMMAND test_search metro-guard)
-set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 900 LABELS long)
+set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 1800 LABELS long)
+# the same search, the same bytes under BLAS and OpenMP environment variables
+if(Python3_Interpreter_FOUND)
+  add_test(NAME determinism
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/determinism_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(determinism PROPERTIES TIMEOUT 600)
+  # the work estimates against the work, every shipped problem (a factor 4 allowed: a busy machine)
+  add_test(NAME work_estimate
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/work_estimate_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(work_estimate PROPERTIES TIMEOUT 900)
+endif()
 eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200 LABELS long)

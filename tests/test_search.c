@@ -2,12 +2,15 @@
  *
  *   test_search          quick checks: 1-D against a grid, the strict budget, thread-count
  *                        independence, max_evaluations near LONG_MAX (the global stage runs),
- *                        the peak-tracked search (ES_JOB_TRACK) against the reference optimum,
+ *                        budgets above 3000 (restarts), the peak-tracked search (ES_JOB_TRACK)
+ *                        against the reference optimum,
  *                        the basin hops (es_hop) from two ends of the search before them
- *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
- *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
- *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
- *   test_search emu-guard, metro-guard  the ctests: how many of seeds 1-5 meet the target (see main)
+ *   test_search emu [A B [T]]  problems/emu-trailer-layout.cfg, default settings (global =
+ *                        "auto"), max_evaluations = 3000 (or $EQTUNE_TEST_EVALS), seeds A-B
+ *                        (default 1-5) on T threads, each checked against 0.128937 (0.2 % above
+ *                        pagmo2's 0.12868 with 15 000 evaluations)
+ *   test_search emu-guard, metro-guard  the ctests: what a search promises at 3000 evaluations,
+ *                        over seeds 1-20 (guard)
  *   test_search emu-file the same with the file's own algorithms (GN_ISRES + LN_COBYLA): before
  *   test_search own [S [A B]]  problems/metro-6var.cfg at 3000 evaluations (or S), seeds A-B
  *                        (default 1-5), printed; checked against METRO6_TARGET when that is set
@@ -113,6 +116,61 @@ static void test_budget_threads(void) {
     if (budgets[b] == 301) printf("  stages: %s\n", out[0].stages);
     eqtune_optimizer_outcome_free(&out[0]);
     eqtune_optimizer_outcome_free(&out[1]);
+  }
+  eqtune_design_destroy(d);
+}
+
+/* Budgets above 3000: the 3000-evaluation search first, then independent searches of 3000
+ * (search_restarts.c). For a seed, a larger budget never ends worse than a multiple of 3000
+ * below it (6000 vs 3000, 7500 vs 6000), the cap holds, the alternatives stay away from the best
+ * and no better than it, and 1 and 2 threads give the same design bit for bit. */
+static void test_budget_more(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eq[0].length_m = eq[2].length_m = 2.0;
+  eqtune_variable_spec vars[3] = {{"eq1.position_m", 13.5, 20.5}, {"eq3.position_m", 4.5, 11.5},
+                                  {"*.frequency_Hz", 6.0, 12.0}};
+  eqtune_design *d;
+  eqtune_design_create(&v, 3, vars, &d, NULL);
+  eqtune_analysis an = coarse();
+  an.step_Hz = 0.1;
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  s.constraints.min_gap_m = 0.5;
+  s.objective.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX;
+  s.alternatives = 3;
+  const long budgets[] = {3000, 6000, 7500};
+  for (unsigned long seed = 1; seed <= 2; seed++) {
+    s.seed = seed;
+    double prev = INFINITY;
+    for (size_t b = 0; b < 3; b++) {
+      eqtune_optimizer_outcome out, out2;
+      s.max_evaluations = budgets[b];
+      s.threads = 1;
+      TEST_COND("auto runs", eqtune_optimize(d, &an, &s, &out, NULL) == EQTUNE_OK);
+      printf("  seed %lu, budget %ld: best %.10g, %zu evaluations%s%s\n", seed, budgets[b], out.best.value,
+             out.evaluations, b ? "; " : "", b ? out.stages : "");
+      TEST_COND("budget: strict cap", out.evaluations <= (size_t)budgets[b]);
+      TEST_COND("budget: a larger budget is never worse than a multiple of 3000 below it", out.best.value <= prev);
+      if (b > 0) TEST_COND("budget: the searches are named", strstr(out.stages, "independent searches") != NULL);
+      int distinct = 1;
+      for (size_t a = 0; a < out.alternative_count; a++) {
+        double far = 0.0;
+        for (size_t i = 0; i < 3; i++)
+          far = fmax(far, fabs(out.alternatives[a].x[i] - out.best.x[i]) / (vars[i].max - vars[i].min));
+        distinct &= far > 0.05 && out.alternatives[a].value >= out.best.value;
+      }
+      TEST_COND("budget: alternatives away from the best and not better", distinct);
+      if (b == 1) {
+        s.threads = 2;
+        TEST_COND("auto runs (2 threads)", eqtune_optimize(d, &an, &s, &out2, NULL) == EQTUNE_OK);
+        TEST_COND("budget 6000: 1 and 2 threads, the same design bit for bit",
+                  out.evaluations == out2.evaluations && out.best.value == out2.best.value &&
+                      memcmp(out.best.x, out2.best.x, 3 * sizeof(double)) == 0 && strcmp(out.stages, out2.stages) == 0);
+        eqtune_optimizer_outcome_free(&out2);
+      }
+      prev = out.best.value;
+      eqtune_optimizer_outcome_free(&out);
+    }
   }
   eqtune_design_destroy(d);
 }
@@ -560,9 +618,10 @@ static void test_comfort(void) {
 /* ---- the long runs --------------------------------------------------------------------------- */
 
 /* Returns how many seeds end at or below `count_below` (NAN: none counted); `target`, when not
- * NAN, is checked per seed. */
+ * NAN, is checked per seed. `values` (NULL: not wanted) gets each seed's best value, INFINITY
+ * for a failed or infeasible run. */
 static int run_seeds(const char *file, long evals, int first_seed, int last_seed, double target,
-                     size_t threads, int file_algorithms, double count_below) {
+                     size_t threads, int file_algorithms, double count_below, double *values) {
   int met = 0;
   loaded_problem lp;
   if (load_problem(file, &lp)) {
@@ -593,6 +652,7 @@ static int run_seeds(const char *file, long evals, int first_seed, int last_seed
     const eqtune_status st = eqtune_optimize(lp.design, &an, &s, &out, &err);
     const double t1 = wall_s();
     TEST_COND("search runs", st == EQTUNE_OK);
+    if (values) values[seed - first_seed] = st == EQTUNE_OK && out.best.feasible ? out.best.value : INFINITY;
     if (st != EQTUNE_OK) {
       printf("  %s\n", err.msg);
       continue;
@@ -622,46 +682,73 @@ static int run_seeds(const char *file, long evals, int first_seed, int last_seed
   return met;
 }
 
+/* The best known optima of the two 6-variable problems: pagmo2's with 15 000 evaluations
+ * (emu-trailer-layout) and a 30 000-evaluation search (metro-6var); docs/search.md. */
+#define EMU_BEST_KNOWN 0.12868
+#define METRO_BEST_KNOWN 0.027560
+#define GUARD_SEEDS 20
+
+/* What a search of the default 3000 evaluations promises on a 6-variable layout problem, checked
+ * on seeds 1-GUARD_SEEDS: at least 14 of 20 end within 0.2 % of the best known optimum, 16
+ * within 1 %, and every one within 10 % (the rest are other basins: docs/search.md gives the
+ * distribution over seeds 1-100, 81 and 92 within 0.2 %). The search is a function of the
+ * problem and the seed alone (no BLAS in it), so these are the same runs on every machine; a
+ * change that moves a few seeds between basins passes, one that makes the search worse on
+ * average does not. */
+static void guard(const char *file, double best_known) {
+  double v[GUARD_SEEDS];
+  run_seeds(file, 3000, 1, GUARD_SEEDS, NAN, 1, 0, NAN, v);
+  int near = 0, within1 = 0, within10 = 0;
+  for (int k = 0; k < GUARD_SEEDS; k++) {
+    near += v[k] <= best_known * 1.002;
+    within1 += v[k] <= best_known * 1.01;
+    within10 += v[k] <= best_known * 1.10;
+  }
+  printf("  %s: of seeds 1-%d, %d within 0.2 %%, %d within 1 %%, %d within 10 %% of %.6f\n", file, GUARD_SEEDS, near,
+         within1, within10, best_known);
+  char descr[160];
+  snprintf(descr, sizeof descr, "%s: at least 14 of seeds 1-20 within 0.2 %% of %.6f (%d)", file, best_known, near);
+  TEST_COND(descr, near >= 14);
+  snprintf(descr, sizeof descr, "%s: at least 16 of seeds 1-20 within 1 %% (%d)", file, within1);
+  TEST_COND(descr, within1 >= 16);
+  snprintf(descr, sizeof descr, "%s: every seed within 10 %% (%d of 20)", file, within10);
+  TEST_COND(descr, within10 == GUARD_SEEDS);
+}
+
 int main(int argc, char **argv) {
   if (argc > 1 && strcmp(argv[1], "emu") == 0) {
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
     const size_t threads = argc > 4 ? (size_t)atoi(argv[4]) : 1;
     const char *ev = getenv("EQTUNE_TEST_EVALS"); /* a longer run: no target */
-    run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937);
+    run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937, NULL);
     return test_report();
   }
-  /* ctests test_search_emu and test_search_metro: the issue's target, each of seeds 1-5 within
-   * 0.2 % of the best known (emu 0.12868: met since the hops' refinement, session 7; metro
-   * 0.027560: met since the mount permutations, session 8, 4 of 5 before them). Each seed is a
-   * draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs, metro 1-100 in
-   * 86): a change of the random stream's mapping, or of the solver's floating-point results, can
-   * move a seed from one side to the other without the search being worse on average;
-   * docs/search.md says how to tell. */
+  /* ctests test_search_emu and test_search_metro: what the search promises at the default
+   * budget (docs/search.md, "What a search promises"), over seeds 1-20 */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
-    const int met = run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, NAN, 1, 0, 0.128937);
-    TEST_COND("emu-trailer-layout: each of seeds 1-5 within 0.2 % of 0.12868", met == 5);
+    guard("problems/emu-trailer-layout.cfg", EMU_BEST_KNOWN);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "metro-guard") == 0) {
-    const int met = run_seeds("problems/metro-6var.cfg", 3000, 1, 5, NAN, 1, 0, 0.027615);
-    TEST_COND("metro-6var: each of seeds 1-5 within 0.2 % of 0.027560", met == 5);
+    guard("problems/metro-6var.cfg", METRO_BEST_KNOWN);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "emu-file") == 0) { /* the file's own algorithms: the "before" */
     const int s0 = argc > 2 ? atoi(argv[2]) : 1, s1 = argc > 3 ? atoi(argv[3]) : 5;
-    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, NAN, 1, 1, 0.128937);
+    run_seeds("problems/emu-trailer-layout.cfg", 3000, s0, s1, NAN, 1, 1, 0.128937, NULL);
     return test_report();
   }
   if (argc > 1 && strcmp(argv[1], "own") == 0) {
     const long ev = argc > 2 ? atol(argv[2]) : 3000;
     const int s0 = argc > 3 ? atoi(argv[3]) : 1, s1 = argc > 4 ? atoi(argv[4]) : 5;
     /* reference: docs/search.md (30 000 evaluations); the target 0.5 % above it */
-    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1, 0, 0.027615);
+    run_seeds("problems/metro-6var.cfg", ev, s0, s1, ev == 3000 ? METRO6_TARGET : NAN, 1, 0, 0.027615, NULL);
     return test_report();
   }
   test_local_refused();
   test_1d();
   test_budget_threads();
+  test_budget_more();
   test_huge_budget();
   test_tracked();
   test_hop();

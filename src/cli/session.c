@@ -504,12 +504,18 @@ int check_work(const session *s, const eqtune_objective_spec *comfort, double ev
   double per = timed ? timed_evaluation_seconds(s, comfort) : counted;
   if (timed && isnan(per)) return 0; /* the evaluation fails: the command itself says why */
   const double total = per * evaluations;
-  if (total <= s->opt.max_work_s) return 0;
   char est[40], lim[40], one[40];
   snprintf(est, sizeof est, "%.3g", total);
   eqtune_format_real(lim, sizeof lim, s->opt.max_work_s);
   if (per < 1.0) snprintf(one, sizeof one, "%.3g ms", 1e3 * per);
   else snprintf(one, sizeof one, "%.3g s", per);
+  if (total <= s->opt.max_work_s) {
+    /* a long run says so once, before it starts, terminal or not */
+    if (total > 5.0 && !s->opt.quiet)
+      fprintf(stderr, "eqtune: about %s s of work on one core (%.3g evaluation%s of %s each); Ctrl-C stops it "
+              "with the best so far\n", est, evaluations, evaluations == 1.0 ? "" : "s", one);
+    return 0;
+  }
   if (timed) {
     error_msg("%s: %s: found work of about %s s on one core (%.3g evaluations of %s each, as one "
               "evaluation of the problem's design took here), expected at most %s s; reduce it, or "

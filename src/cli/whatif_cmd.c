@@ -130,10 +130,15 @@ int cmd_whatif(int argc, char **argv) {
     goto done;
   }
   if ((rc = opt_settings_from_problem(after, &os.set)) != 0) goto done;
-  if (os.s.opt.optimize &&
-      (rc = check_work(&os.s, opt_comfort_spec(&os.set.objective), 2.0 * (double)os.set.max_evaluations,
-                       "optimize.algorithm.max_evaluations (twice)")))
-    goto done;
+  if (os.s.opt.optimize) {
+    /* two searches: the file's budget before the change, the changed one's after it */
+    eqtune_optimizer_settings before_set;
+    if ((rc = opt_settings_from_problem(before, &before_set)) != 0) goto done;
+    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective),
+                         (double)before_set.max_evaluations + (double)os.set.max_evaluations,
+                         "optimize.algorithm.max_evaluations (before and after)")))
+      goto done;
+  }
   opt_progress_install(&os, &os.set, "whatif");
   cli_install_stop_handlers();
   if ((rc = whatif_side_run(&os, before, os.s.opt.optimize, &wb)) != 0) goto done;

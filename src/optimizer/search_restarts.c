@@ -215,17 +215,13 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
     if (runs[k].interrupted) break;
   }
   if (st == EQTUNE_OK && done > 0) {
-    char first[sizeof out->stages], each[48];
+    char first[sizeof out->stages];
     snprintf(first, sizeof first, "%s", runs[best].stages);
-    const size_t last = runs[done - 1].evaluations;
-    if (done > 1 && last != ES_BASE_BUDGET)
-      snprintf(each, sizeof each, "%d each, the last %zu", ES_BASE_BUDGET, last);
-    else
-      snprintf(each, sizeof each, "%d each", ES_BASE_BUDGET);
     if ((st = combine(&pb, set, runs, done, best, out, err)) == EQTUNE_OK) {
       /* the best search's stages after the count; cut at the end of the field */
-      int len = snprintf(out->stages, sizeof out->stages, "%zu independent searches (%s), the best from search %zu: ",
-                         done, each, best + 1);
+      int len = snprintf(out->stages, sizeof out->stages,
+                         "%zu independent searches of up to %d evaluations, the best from search %zu: ", done,
+                         ES_BASE_BUDGET, best + 1);
       if (len > 0 && (size_t)len < sizeof out->stages) {
         const size_t room = sizeof out->stages - (size_t)len - 1, fl = strlen(first);
         memcpy(out->stages + len, first, fl < room ? fl : room);

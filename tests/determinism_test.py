@@ -1,0 +1,56 @@
+#!/usr/bin/env python3
+"""The same search, the same bytes, whatever the environment: `eqtune optimize` on a 6-variable
+layout problem (problems/metro-6var.cfg, every stage of the auto strategy runs) prints the same
+JSON under OMP_NUM_THREADS=1, OPENBLAS_NUM_THREADS=1, OPENBLAS_CORETYPE=Sandybridge and a plain
+environment, with one thread and with two. The search's linear algebra is its own and the
+solver's small systems are solved in-house, so neither the BLAS the machine provides (reference
+or OpenBLAS), nor its CPU kernel, nor its thread count may change a bit; CI runs this test with
+OpenBLAS as the system's BLAS too.
+
+usage: determinism_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N failed".
+"""
+import os
+import subprocess
+import sys
+
+passed = 0
+failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print("FAIL", what)
+
+
+def main():
+    exe, src = sys.argv[1], sys.argv[2]
+    problem = os.path.join(src, "problems", "metro-6var.cfg")
+    base = {k: v for k, v in os.environ.items()
+            if not k.startswith(("OMP_", "OPENBLAS_", "GOTO_", "MKL_"))}
+    environments = [
+        ("plain", {}),
+        ("OMP_NUM_THREADS=1", {"OMP_NUM_THREADS": "1"}),
+        ("OPENBLAS_NUM_THREADS=1", {"OPENBLAS_NUM_THREADS": "1"}),
+        ("OPENBLAS_CORETYPE=Sandybridge", {"OPENBLAS_CORETYPE": "Sandybridge"}),
+    ]
+    for threads in ("1", "2"):
+        outputs = []
+        for name, extra in environments:
+            env = dict(base, **extra)
+            p = subprocess.run([exe, "optimize", problem, "--format", "json", "--threads", threads, "--quiet"],
+                               capture_output=True, env=env, timeout=600)
+            check(p.returncode == 0 and p.stdout.startswith(b"{"),
+                  "--threads %s, %s: exit 0 with JSON (%d: %s)" % (threads, name, p.returncode, p.stderr[:200]))
+            outputs.append((name, p.stdout))
+        for name, out in outputs[1:]:
+            check(out == outputs[0][1], "--threads %s: %s prints the plain environment's bytes" % (threads, name))
+    print("%d passed, %d failed" % (passed, failed))
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
