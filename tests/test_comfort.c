@@ -147,6 +147,7 @@ typedef struct {
   eqtune_comfort_ws *ws;
   size_t point_count;
   double *points;
+  double breaks[64];
 } setup;
 
 static void setup_free(setup *s) {
@@ -184,6 +185,12 @@ static int setup_load_rule(setup *s, const char *path, double step_Hz, int use_s
   if (rule >= 0) spec.quadrature = (eqtune_comfort_quadrature)rule;
   double support[2];
   eqtune_track_support_n_per_m(s->track, support);
+  spec.spectrum_break_count = eqtune_track_breaks_n_per_m(s->track, 64, s->breaks);
+  spec.spectrum_breaks_n_per_m = s->breaks;
+  if (spec.spectrum_break_count > 64) {
+    printf("%s: more than 64 spectrum breaks\n", path);
+    return 0;
+  }
   if (eqtune_comfort_ws_create(&spec, &p->vehicle.excitation, s->point_count, s->points,
                                eqtune_track_psd_cb, s->track, use_support ? support : NULL, &s->ws, &err) != EQTUNE_OK) {
     printf("ws %s: %s\n", path, err.msg);
@@ -198,13 +205,17 @@ static int setup_load(setup *s, const char *path, double step_Hz, int use_suppor
 
 static double worst_dev[2][NI];
 
-/* One reference case. The library's way (cut-offs as nodes, Simpson): every value within 2e-3
- * of the reference (the agreement §4 and the reference README promise); with the plain grid
- * and the trapezoid rule the quadrature is the reference's own (zero outside the wavelength
- * range), so the values must agree to rounding: this checks the FRF, the spectrum, the
- * weightings and the units apart from the quadrature. */
+/* One reference case: the library's default (adaptive Gauss-Kronrod split at the cut-offs,
+ * Sperling's range and the spectrum's breaks), and the plain 0.01 Hz grid with the trapezoid
+ * rule (zero outside the wavelength range). */
 static void test_reference_case(int c, int use_support) {
-  const double rtol = use_support ? 2e-3 : 1e-10;
+  /* The library's adaptive rule: 1e-5. The reference is converged to about 1e-6 where its
+   * Simpson pieces are smooth; in case03 (china_ballastless) they straddle the spectrum's
+   * breaks, where the published pieces jump by up to 0.4 %, which leaves about 5e-6 in the
+   * reference (test_converged reproduces this case to 1e-8 with pieces split there). The plain
+   * 0.01 Hz grid with the trapezoid rule straddles the cut-offs: within the 2e-3 the reference
+   * README quotes, no better. */
+  const double rtol = use_support ? 1e-5 : 2e-3;
   char cfg[1024], js[1024];
   snprintf(cfg, sizeof cfg, "%s/comfort/case%02d.cfg", DATA, c);
   snprintf(js, sizeof js, "%s/comfort/case%02d.expected.json", DATA, c);
@@ -321,7 +332,10 @@ static void simpson_indices(eqtune_solver *solver, size_t np, const eqtune_track
   double *hr = malloc(2 * np * sizeof *hr);
   for (size_t j = 0; j <= m; j++) {
     const double f = j == m ? b : a + j * h;
-    double n = f / v;
+    /* the spectrum at the ends is its limit from inside [a, b]: at a break of a piecewise
+     * spectrum f/v could round to the other piece, an O(h) error */
+    const double fs = j == 0 ? a + 1e-9 * (b - a) : j == m ? b - 1e-9 * (b - a) : f;
+    double n = fs / v;
     if (n < sup[0]) n = sup[0]; /* the edges of the support are included */
     if (n > sup[1]) n = sup[1];
     const double st = eqtune_track_psd(track, n) / v;
@@ -349,21 +363,24 @@ static void test_quadrature(void) {
   /* case02: german_high with wavelength_m = [3.28, 185]: the short-wave cut-off 337/3.6/3.28
    * = 28.5 Hz lies inside the band and inside Sperling's range */
   snprintf(cfg, sizeof cfg, "%s/comfort/case02.cfg", DATA);
-  setup s, fine;
+  setup s, fine, simp01;
   eqtune_error err;
-  if (!setup_load(&s, cfg, 0, 1) || !setup_load(&fine, cfg, 0.0025, 1)) {
+  if (!setup_load(&s, cfg, 0, 1) ||
+      !setup_load_rule(&simp01, cfg, 0, 1, EQTUNE_COMFORT_QUADRATURE_SIMPSON) ||
+      !setup_load_rule(&fine, cfg, 0.0025, 1, EQTUNE_COMFORT_QUADRATURE_SIMPSON)) {
     TEST_COND("quadrature setups", 0);
     return;
   }
-  const eqtune_comfort_result *r = NULL, *rf = NULL;
+  const eqtune_comfort_result *r = NULL, *rf = NULL, *r01 = NULL;
   TEST_COND("eval", eqtune_comfort_eval(s.ws, &s.problem->vehicle, &r, &err) == EQTUNE_OK);
+  TEST_COND("eval simpson", eqtune_comfort_eval(simp01.ws, &simp01.problem->vehicle, &r01, &err) == EQTUNE_OK);
   TEST_COND("eval fine", eqtune_comfort_eval(fine.ws, &fine.problem->vehicle, &rf, &err) == EQTUNE_OK);
   const size_t np = s.point_count;
   double conv = 0, simp = 0;
   for (size_t k = 0; k < np; k++)
     for (int i = 0; i < NI; i++) {
-      const double a = eqtune_comfort_value(r, 0, i, k), b = eqtune_comfort_value(rf, 0, i, k);
-      CHECK_CLOSE(a, b, 1e-5, 0, "0.01 vs 0.0025 Hz grid, %s at %g",
+      const double a = eqtune_comfort_value(r01, 0, i, k), b = eqtune_comfort_value(rf, 0, i, k);
+      CHECK_CLOSE(a, b, 1e-5, 0, "simpson: 0.01 vs 0.0025 Hz grid, %s at %g",
                   eqtune_comfort_index_name(i), s.points[k]);
       if (fabs(a - b) / b > conv) conv = fabs(a - b) / b;
     }
@@ -420,14 +437,99 @@ static void test_quadrature(void) {
       }
   TEST_COND("trapezoid with the cut-offs as nodes within 1e-4", trap_dev < 1e-4);
   setup_free(&plain);
-  printf("quadrature (case02): library 0.01 vs 0.0025 Hz max rel %.2e; vs Simpson here %.2e; "
+  printf("quadrature (case02): simpson 0.01 vs 0.0025 Hz max rel %.2e; library vs Simpson here %.2e; "
          "trapezoid, cut-offs as nodes %.2e; plain 0.01 Hz trapezoid, as the reference %.2e\n",
          conv, simp, trap_dev, plain_dev);
   free(acc);
   eqtune_solver_destroy(sol);
   eqtune_model_destroy(m);
   setup_free(&s);
+  setup_free(&simp01);
   setup_free(&fine);
+}
+
+/* ---- the library's integrals against converged ones ------------------------------------------
+ * Composite Simpson here (simpson_indices: the solver's FRF, the track and the weightings, not
+ * the workspace) at about 0.0025 Hz on every piece between the cut-offs, Sperling's 0.5 and
+ * 30 Hz and the spectrum's breaks: smooth pieces, so converged to about 1e-8 (Simpson's h⁴:
+ * 0.01 Hz gives about 1e-6 on case02). The library's adaptive default must agree to 1e-6 on
+ * every integral (the integrals: rms², Wz^(1/0.15)); measured: below 1e-7. */
+static double worst_converged = 0.0;
+
+static void test_converged(const char *path) {
+  setup s;
+  eqtune_error err;
+  if (!setup_load(&s, path, 0, 1)) {
+    TEST_COND("converged: setup", 0);
+    setup_free(&s);
+    return;
+  }
+  const eqtune_comfort_result *r = NULL;
+  if (eqtune_comfort_eval(s.ws, &s.problem->vehicle, &r, &err) != EQTUNE_OK) {
+    printf("  %s\n", err.msg);
+    TEST_COND("converged: eval", 0);
+    setup_free(&s);
+    return;
+  }
+  const size_t np = s.point_count;
+  double sup[2], brk_n[64];
+  eqtune_track_support_n_per_m(s.track, sup);
+  const size_t nbn = eqtune_track_breaks_n_per_m(s.track, 64, brk_n);
+  double *acc = malloc(NI * np * sizeof *acc);
+  double dev = 0.0;
+  for (size_t sp = 0; sp < r->speed_count; sp++) {
+    const double v = r->speeds_kmh[sp] / 3.6;
+    const double lo = fmax(s.problem->comfort.band_Hz[0], v * sup[0]);
+    const double hi = fmin(s.problem->comfort.band_Hz[1], v * sup[1]);
+    double b[80];
+    size_t nb = 0;
+    b[nb++] = lo;
+    for (size_t i = 0; i < nbn && nb < 78; i++)
+      if (v * brk_n[i] > lo && v * brk_n[i] < hi) b[nb++] = v * brk_n[i];
+    if (0.5 > lo && 0.5 < hi) b[nb++] = 0.5;
+    if (30.0 > lo && 30.0 < hi) b[nb++] = 30.0;
+    b[nb++] = hi;
+    for (size_t i = 1; i < nb; i++) /* insertion sort: a few entries */
+      for (size_t j = i; j > 0 && b[j] < b[j - 1]; j--) {
+        const double t = b[j];
+        b[j] = b[j - 1];
+        b[j - 1] = t;
+      }
+    eqtune_vehicle veh = s.problem->vehicle;
+    veh.excitation.coherent = 0;
+    veh.excitation.speed_kmh = r->speeds_kmh[sp];
+    eqtune_model *m = NULL;
+    eqtune_solver *sol = NULL;
+    memset(acc, 0, NI * np * sizeof *acc);
+    if (eqtune_model_create(&veh, &m, &err) == EQTUNE_OK &&
+        eqtune_solver_create(m, np, s.points, &sol, &err) == EQTUNE_OK)
+      for (size_t i = 0; i + 1 < nb; i++) {
+        simpson_indices(sol, np, s.track, v, b[i], b[i + 1], 0.0025, 0, acc);
+        if (b[i] >= 0.5 && b[i + 1] <= 30.0)
+          simpson_indices(sol, np, s.track, v, b[i], b[i + 1], 0.0025, 1, acc);
+      }
+    else
+      TEST_COND("converged: model", 0);
+    for (size_t k = 0; k < np; k++)
+      for (int i = 0; i < NI; i++) {
+        const double x = eqtune_comfort_value(r, sp, (eqtune_comfort_index)i, k);
+        const double got = i == EQTUNE_COMFORT_SPERLING ? pow(x, 1.0 / 0.15) : x * x;
+        const double want = acc[i * np + k];
+        CHECK_CLOSE(got, want, 1e-6, 0, "%s %.0f km/h: integral of %s at x = %g", path,
+                    r->speeds_kmh[sp], eqtune_comfort_index_name((eqtune_comfort_index)i),
+                    s.points[k]);
+        const double d = fabs(got - want) / fabs(want);
+        if (d > dev) dev = d;
+      }
+    eqtune_solver_destroy(sol);
+    eqtune_model_destroy(m);
+  }
+  if (dev > worst_converged) worst_converged = dev;
+  printf("converged (%s, %zu points x %zu speeds): library %zu FRFs, max rel dev of the integrals "
+         "%.2e\n",
+         path, np, r->speed_count, eqtune_comfort_ws_frequency_count(s.ws), dev);
+  free(acc);
+  setup_free(&s);
 }
 
 /* ---- rigid-body limit ---------------------------------------------------------------------------
@@ -673,6 +775,19 @@ int main(void) {
            u ? "support" : "plain grid", worst_dev[u][0], worst_dev[u][1], worst_dev[u][2],
            worst_dev[u][3]);
   test_quadrature();
+  {
+    char path[1024];
+    for (int c = 1; c <= 6; c++) {
+      snprintf(path, sizeof path, "%s/comfort/case%02d.cfg", DATA, c);
+      test_converged(path);
+    }
+    static const char *const shipped[] = {"paper-comfort.cfg", "paper-comfort-tune.cfg"};
+    for (size_t i = 0; i < 2; i++) {
+      snprintf(path, sizeof path, "%s/../../problems/%s", DATA, shipped[i]);
+      test_converged(path);
+    }
+    printf("converged: worst relative deviation of the library's integrals %.2e\n", worst_converged);
+  }
   test_rigid_limit();
   return test_report();
 }

@@ -189,6 +189,10 @@ static void test_table_and_ranges(void) {
     CHECK_CLOSE(eqtune_track_psd(t, sqrt(0.01 * 0.1)), 1e-5, 1e-12, 0, "table log-log midpoint");
     CHECK_CLOSE(eqtune_track_psd(t, 0.5), 1e-6 * pow(0.5 / 0.1, -3.0), 1e-12, 0, "table slope -3");
     TEST_COND("table zero outside", eqtune_track_psd(t, 0.0099) == 0.0 && eqtune_track_psd(t, 1.01) == 0.0);
+    /* breaks strictly inside the support: the middle node only (the ends are the support's) */
+    double b[4] = {0};
+    TEST_COND("table: one break inside", eqtune_track_breaks_n_per_m(t, 4, b) == 1);
+    CHECK_CLOSE(b[0], 0.1, 1e-14, 0, "table break at its middle node");
     eqtune_track_destroy(t);
   }
   /* a custom wavelength range cuts the table further: 2–50 m → n in [0.02, 0.5] */
@@ -196,6 +200,7 @@ static void test_table_and_ranges(void) {
   spec.wavelength_m[1] = 50.0;
   t = make(spec);
   if (t) {
+    TEST_COND("cut table: the node 0.1 is still a break", eqtune_track_breaks_n_per_m(t, 0, NULL) == 1);
     TEST_COND("wavelength cut below", eqtune_track_psd(t, 0.0199) == 0.0 && eqtune_track_psd(t, 0.0201) > 0);
     TEST_COND("wavelength cut above", eqtune_track_psd(t, 0.501) == 0.0 && eqtune_track_psd(t, 0.499) > 0);
     eqtune_track_destroy(t);
@@ -206,7 +211,31 @@ static void test_table_and_ranges(void) {
   g.wavelength_m[1] = 300.0;
   t = make(g);
   if (t) {
+    TEST_COND("german: no breaks", eqtune_track_breaks_n_per_m(t, 0, NULL) == 0);
     TEST_COND("extended german range", eqtune_track_psd(t, 0.9) > 0 && eqtune_track_psd(t, 1.0 / 290) > 0);
+    eqtune_track_destroy(t);
+  }
+  /* china_ballastless: its three breaks where each piece meets the next (the value jumps
+   * there: the upper piece differs from the lower one's limit), and only those inside a
+   * narrower range (10–40 m: n in [0.025, 0.1] holds 0.0474 alone) */
+  eqtune_track_spec c = eqtune_track_spec_default();
+  c.kind = EQTUNE_SPECTRUM_CHINA_BALLASTLESS;
+  t = make(c);
+  if (t) {
+    double b[3] = {0};
+    TEST_COND("china: three breaks", eqtune_track_breaks_n_per_m(t, 3, b) == 3);
+    TEST_COND("china: the breaks", b[0] == 0.0187 && b[1] == 0.0474 && b[2] == 0.1533);
+    for (int i = 0; i < 3; i++)
+      TEST_COND("china: the spectrum jumps at each break",
+                eqtune_track_psd(t, b[i]) != eqtune_track_psd(t, b[i] * (1 - 1e-12)));
+    eqtune_track_destroy(t);
+  }
+  c.wavelength_m[0] = 10.0;
+  c.wavelength_m[1] = 40.0;
+  t = make(c);
+  if (t) {
+    double b[3] = {0};
+    TEST_COND("china 10-40 m: one break", eqtune_track_breaks_n_per_m(t, 3, b) == 1 && b[0] == 0.0474);
     eqtune_track_destroy(t);
   }
 }

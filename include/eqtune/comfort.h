@@ -13,10 +13,11 @@
  * The spectrum comes in as a callback, so that this module does not depend on track.h (the two
  * are peers); eqtune_track_psd_cb (track.h) has the right signature.
  *
- * Life cycle: eqtune_comfort_ws_create (spec, speeds, points, spectrum: the spectrum and the
- * weightings are sampled once per speed per frequency here), then eqtune_comfort_eval for any
- * number of vehicles (one model and one FRF per frequency per speed, reused for every point),
- * eqtune_comfort_ws_destroy. A workspace is used by one thread at a time.
+ * Life cycle: eqtune_comfort_ws_create (spec, speeds, points, spectrum), then
+ * eqtune_comfort_eval for any number of vehicles (one model per speed and one FRF per
+ * quadrature node, reused for every point), eqtune_comfort_ws_destroy. The default rule is
+ * adaptive (its nodes follow the vehicle's resonances), so the spectrum callback is called by
+ * eqtune_comfort_eval as well. A workspace is used by one thread at a time.
  */
 #ifndef EQTUNE_COMFORT_H
 #define EQTUNE_COMFORT_H
@@ -61,23 +62,32 @@ void eqtune_weighting_value(eqtune_weighting w, double f_Hz, double reim[2]);
 
 /* The quadrature on the frequency grid (docs/comfort.md, "Integration"). */
 typedef enum {
-  EQTUNE_COMFORT_QUADRATURE_SIMPSON = 0,   /* three-point rule on pairs of panels (default) */
-  EQTUNE_COMFORT_QUADRATURE_TRAPEZOID = 1, /* the reference implementation's rule (§4) */
+  EQTUNE_COMFORT_QUADRATURE_SIMPSON = 0,   /* three-point rule on pairs of step_Hz panels */
+  EQTUNE_COMFORT_QUADRATURE_TRAPEZOID = 1, /* the trapezoid rule on the step_Hz grid */
+  EQTUNE_COMFORT_QUADRATURE_ADAPTIVE = 2,  /* adaptive Gauss-Kronrod between the breaks (default) */
   EQTUNE_COMFORT_QUADRATURE_COUNT
 } eqtune_comfort_quadrature;
 
-/* "simpson", "trapezoid" (the problem-file spelling of comfort.quadrature); NULL if unknown. */
+/* "simpson", "trapezoid", "adaptive" (the problem-file spelling of comfort.quadrature); NULL if
+ * unknown. */
 const char *eqtune_comfort_quadrature_name(eqtune_comfort_quadrature q);
 
 typedef struct {
   double band_Hz[2];         /* 0 < lo < hi; default [0.5, 40] */
-  double step_Hz;            /* grid step, > 0, at most the band width; default 0.01 */
-  eqtune_comfort_quadrature quadrature; /* default Simpson */
+  double step_Hz;            /* grid step of simpson and trapezoid, > 0, at most the band
+                              * width; default 0.01 (checked, not used by adaptive) */
+  eqtune_comfort_quadrature quadrature; /* default adaptive */
   size_t speed_count;        /* 0: the excitation's speed_kmh (coherent → EQTUNE_EINVAL) */
   const double *speeds_kmh;  /* speed_count entries, each > 0 (borrowed; the ws copies) */
+  /* Spatial frequencies (cycles/m) where the spectrum is not smooth (eqtune_track_breaks_n_per_m);
+   * the adaptive rule splits its pieces at v·n (borrowed; the ws copies). Not a problem-file key:
+   * whoever connects the track sets it. */
+  size_t spectrum_break_count;
+  const double *spectrum_breaks_n_per_m;
 } eqtune_comfort_spec;
 
-/* band [0.5, 40] Hz, step 0.01 Hz, Simpson, no speeds (use the excitation's). */
+/* band [0.5, 40] Hz, step 0.01 Hz, adaptive, no speeds (use the excitation's), no spectrum
+ * breaks. */
 eqtune_comfort_spec eqtune_comfort_spec_default(void);
 
 /* Returns 1 if `spec` is valid and, with `excitation` as the fallback when it lists no speed,
@@ -117,13 +127,16 @@ static inline double eqtune_comfort_value(const eqtune_comfort_result *r, size_t
 
 typedef struct eqtune_comfort_ws eqtune_comfort_ws;
 
-/* Build a workspace: the speeds (spec's, else excitation->speed_kmh), the frequency grid of
- * each speed, the spectrum psd(user, f/v)/v and the weightings on it. `psd` is called here
- * only (`psd_user` need not outlive the call). `support_n_per_m` (may be NULL = [0, ∞)) is
- * where the spectrum is nonzero: its edges f = v·n become grid nodes so that no quadrature
- * panel straddles the cut-off (docs/comfort.md, "Integration"). `x_m`: point_count
- * response positions (copied). Errors: EQTUNE_EINVAL ("comfort.speeds_kmh: ..." etc.),
- * EQTUNE_ENOMEM. */
+/* Build a workspace: the speeds (spec's, else excitation->speed_kmh) and, per speed, the
+ * pieces of the band between the breaks (band edges, the cut-offs, Sperling's 0.5 and 30 Hz,
+ * the spectrum's breaks v·n of spec->spectrum_breaks_n_per_m); the fixed rules (simpson,
+ * trapezoid) also sample the spectrum psd(user, f/v)/v and the weightings on their grid here.
+ * `psd` and `psd_user` must stay valid until the workspace is destroyed (the adaptive rule
+ * calls psd in eqtune_comfort_eval; here it checks the spectrum at 65 points per piece).
+ * `support_n_per_m` (may be NULL = [0, ∞)) is where the spectrum is nonzero: its edges
+ * f = v·n are breaks, so that no quadrature panel straddles the cut-off (docs/comfort.md,
+ * "Integration"). `x_m`: point_count response positions (copied). Errors: EQTUNE_EINVAL
+ * ("comfort.speeds_kmh: ..." etc.), EQTUNE_ENOMEM. */
 eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
                                        const eqtune_excitation *excitation, size_t point_count,
                                        const double *x_m, eqtune_spatial_psd_fn psd,
@@ -131,7 +144,8 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
                                        eqtune_comfort_ws **out, eqtune_error *err);
 void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws); /* NULL does nothing */
 
-/* Number of frequencies (FRF evaluations) one eqtune_comfort_eval costs, over all speeds. */
+/* Number of frequencies (FRF evaluations) one eqtune_comfort_eval costs, over all speeds
+ * (adaptive rule: those of the last evaluation, 0 before the first). */
 size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws);
 
 /* The indices of `vehicle` (its excitation is ignored: the workspace's speeds are used, with

@@ -81,6 +81,13 @@ eqtune_spectrum_kind eqtune_track_kind(const eqtune_track *track);
  * effective wavelength range (intersected with the table's range for `table`). */
 void eqtune_track_support_n_per_m(const eqtune_track *track, double n_lo_hi[2]);
 
+/* The spatial frequencies strictly inside the support where S_n is not smooth: the breaks of
+ * the piecewise china_ballastless fit (0.0187, 0.0474, 0.1533 cycle/m, where the rounded
+ * published pieces jump by up to 0.4 %) and a table's nodes (kinks in log-log); none for the
+ * closed-form spectra. Writes up to `cap` of them, ascending, to `out` (may be NULL) and
+ * returns how many there are. A quadrature splits there (comfort.h). */
+size_t eqtune_track_breaks_n_per_m(const eqtune_track *track, size_t cap, double *out);
+
 /* S_n(n) in m²/(cycle/m); 0 outside the support and for n <= 0. Never fails. */
 double eqtune_track_psd(const eqtune_track *track, double n_cycles_per_m);
 /* The same with the signature of eqtune_spatial_psd_fn (comfort.h); `user` is the track. */

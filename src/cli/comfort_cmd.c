@@ -308,7 +308,7 @@ int cmd_comfort(int argc, char **argv) {
   eqtune_issue is;
   eqtune_track *track = NULL;
   eqtune_comfort_ws *ws = NULL;
-  double *x = NULL;
+  double *x = NULL, *breaks = NULL;
   const eqtune_problem *p = s.problem;
   /* §4: a comfort command needs a track and a speed (exit 2) */
   if (!p->has_track) {
@@ -333,9 +333,21 @@ int cmd_comfort(int argc, char **argv) {
   }
   eqtune_response_points(L, p->analysis.response_step_m, x);
   const eqtune_comfort_result *r = NULL;
-  if (eqtune_track_create(&p->track, &track, &err) != EQTUNE_OK ||
+  eqtune_comfort_spec cs = p->comfort;
+  if (eqtune_track_create(&p->track, &track, &err) == EQTUNE_OK) {
+    /* the spectrum's breaks: the comfort quadrature splits there (comfort.h) */
+    cs.spectrum_break_count = eqtune_track_breaks_n_per_m(track, 0, NULL);
+    if (cs.spectrum_break_count > 0 && !(breaks = malloc(cs.spectrum_break_count * sizeof *breaks))) {
+      error_msg("out of memory");
+      rc = EXIT_FAILURE_OTHER;
+      goto done;
+    }
+    eqtune_track_breaks_n_per_m(track, cs.spectrum_break_count, breaks);
+    cs.spectrum_breaks_n_per_m = breaks;
+  }
+  if (!track ||
       (eqtune_track_support_n_per_m(track, support),
-       eqtune_comfort_ws_create(&p->comfort, &p->vehicle.excitation, np, x, eqtune_track_psd_cb,
+       eqtune_comfort_ws_create(&cs, &p->vehicle.excitation, np, x, eqtune_track_psd_cb,
                                 track, support, &ws, &err)) != EQTUNE_OK) {
     error_msg("%s: %s", s.opt.problem, err.msg);
     rc = err.code == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
@@ -365,6 +377,7 @@ int cmd_comfort(int argc, char **argv) {
 done:
   eqtune_comfort_ws_destroy(ws);
   eqtune_track_destroy(track);
+  free(breaks);
   free(x);
   session_end(&s);
   free(av);

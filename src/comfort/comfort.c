@@ -1,11 +1,13 @@
 /* Ride-comfort indices under track irregularity (interface spec §4; formulas, sources and the
  * integration accuracy in docs/comfort.md).
  *
- * Cost model: for each speed, one model and one solver; one acceleration FRF per frequency of
- * the speed's grid, reused for every point. The spectrum and the weightings do not depend on
- * the vehicle, so the workspace samples them once (at creation) per speed per frequency,
- * folded with the quadrature weights into one coefficient per index per node: an evaluation
- * is then sum_j c[i][j] |H_a(x_k, f_j)|².
+ * Cost model: for each speed, one model and one solver; one acceleration FRF per quadrature
+ * node, reused for every point. Every integral has the form ∫ c_i(f) |H(x_k, f)|² df with
+ * c_i = weighting² × S_t: the default rule (integrate_adaptive) places Gauss-Kronrod panels
+ * between the breaks of the integrand (band edges, cut-offs, Sperling's range, the spectrum's
+ * breaks) and halves them where the response needs it; the fixed rules (simpson, trapezoid)
+ * fold spectrum, weightings and weights into one coefficient per index per grid node at
+ * creation, and an evaluation is then sum_j c[i][j] |H_a(x_k, f_j)|².
  */
 #include "eqtune/comfort.h"
 
@@ -27,8 +29,8 @@
 #define SPERLING_LO_HZ 0.5
 #define SPERLING_HI_HZ 30.0
 
-static const char *const quadrature_names[EQTUNE_COMFORT_QUADRATURE_COUNT] = {"simpson",
-                                                                             "trapezoid"};
+static const char *const quadrature_names[EQTUNE_COMFORT_QUADRATURE_COUNT] = {
+    "simpson", "trapezoid", "adaptive"};
 
 const char *eqtune_comfort_quadrature_name(eqtune_comfort_quadrature q) {
   return (q >= 0 && q < EQTUNE_COMFORT_QUADRATURE_COUNT) ? quadrature_names[q] : NULL;
@@ -104,7 +106,7 @@ eqtune_comfort_spec eqtune_comfort_spec_default(void) {
   s.band_Hz[0] = 0.5; /* §4: comfort.band_Hz default [0.5, 40.0] */
   s.band_Hz[1] = 40.0;
   s.step_Hz = 0.01;   /* the reference's grid (§4) */
-  s.quadrature = EQTUNE_COMFORT_QUADRATURE_SIMPSON;
+  s.quadrature = EQTUNE_COMFORT_QUADRATURE_ADAPTIVE;
   return s;
 }
 
@@ -133,8 +135,10 @@ int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitatio
   }
   if (!(spec->quadrature >= 0 && spec->quadrature < EQTUNE_COMFORT_QUADRATURE_COUNT)) {
     snprintf(found, sizeof found, "%d", (int)spec->quadrature);
-    return issue_set(issue, "comfort.quadrature", found, "\"simpson\" or \"trapezoid\"");
+    return issue_set(issue, "comfort.quadrature", found, "\"adaptive\", \"simpson\" or \"trapezoid\"");
   }
+  if (spec->spectrum_break_count > 0 && !spec->spectrum_breaks_n_per_m)
+    return issue_set(issue, "comfort.spectrum_breaks_n_per_m", "nothing", "the spectrum's breaks (cycles/m)");
   if (spec->speed_count > 0) {
     if (!spec->speeds_kmh) return issue_set(issue, "comfort.speeds_kmh", "nothing", "speeds > 0 (km/h)");
     for (size_t i = 0; i < spec->speed_count; i++) {
@@ -161,15 +165,41 @@ int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitatio
 
 /* ---- workspace ------------------------------------------------------------------------------ */
 
+/* The nodes of one speed and their quadrature weights. The spectrum and the weightings do not
+ * depend on the vehicle, so they are folded with the weights into one coefficient per index
+ * per node (comfort_coefficients); the weights stay for any further integrand. */
 typedef struct {
   double speed_kmh;
-  size_t count;   /* nodes of this speed's grid (0: the spectrum misses the band) */
+  double v_m_s;
+  size_t break_count; /* 0: the spectrum misses the band */
+  double *breaks_Hz;   /* band edges / cut-offs, Sperling's 0.5, 30 Hz, the spectrum's breaks v·n,
+                        * ascending, distinct */
+  size_t count;   /* nodes of this speed's fixed grid (simpson, trapezoid; else 0) */
   double *f_Hz;   /* [count] */
-  double *coef;   /* [NI][count]: quadrature weight × weighting² × S_t (× 2·100² for Sperling) */
+  double *w;      /* [count] quadrature weights over the band within the spectrum's support */
+  double *w_sp;   /* [count] the same over Sperling's 0.5–30 Hz within them */
+  double *st;     /* [count] S_t(f) = S_n(f/v)/v (m²/Hz) */
+  double *coef;   /* [NI][count]: weight × weighting² × S_t (× 2·100² for Sperling) */
 } speed_grid;
+
+/* A panel of the adaptive rule: [a, b] and its Kronrod sums (nval values, in ws->kron). */
+typedef struct {
+  double a, b;
+  int state; /* PANEL_NEW, PANEL_DONE, PANEL_SPLIT */
+} panel;
 
 struct eqtune_comfort_ws {
   size_t point_count, speed_count;
+  eqtune_comfort_quadrature rule;
+  eqtune_spatial_psd_fn psd; /* adaptive: called by eqtune_comfort_eval */
+  const void *psd_user;
+  double support[2];
+  /* adaptive rule's work: panels, their Kronrod and Gauss sums [panel_cap][NI·np], the
+   * integrands at one node [NI·np] */
+  size_t panel_cap;
+  panel *panels;
+  double *kron, *gsum, *fval;
+  size_t frequency_count; /* adaptive: FRFs of the last evaluation */
   double *points_m;
   double *speeds_kmh;
   speed_grid *grids;
@@ -180,14 +210,24 @@ struct eqtune_comfort_ws {
   eqtune_comfort_result result;
 };
 
+static void grid_free(speed_grid *g) {
+  free(g->breaks_Hz);
+  free(g->f_Hz);
+  free(g->w);
+  free(g->w_sp);
+  free(g->st);
+  free(g->coef);
+}
+
 void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
   if (!ws) return;
   if (ws->grids)
-    for (size_t s = 0; s < ws->speed_count; s++) {
-      free(ws->grids[s].f_Hz);
-      free(ws->grids[s].coef);
-    }
+    for (size_t s = 0; s < ws->speed_count; s++) grid_free(&ws->grids[s]);
   free(ws->grids);
+  free(ws->panels);
+  free(ws->kron);
+  free(ws->fval);
+  free(ws->gsum);
   free(ws->points_m);
   free(ws->speeds_kmh);
   free(ws->hbuf);
@@ -198,6 +238,7 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
 }
 
 size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws) {
+  if (ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) return ws->frequency_count;
   size_t n = 0;
   for (size_t s = 0; s < ws->speed_count; s++) n += ws->grids[s].count;
   return n;
@@ -216,17 +257,15 @@ static size_t nearest_node(const double *f, size_t n, double x) {
   return best;
 }
 
-/* Quadrature weights of the nodes a..b (inclusive) of the sorted grid f, times `scale`·g[j],
- * added to coef[j]. Trapezoid: the reference's rule (§4). Simpson: the three-point rule on
- * pairs of panels, for unequal panels h0, h1 the interpolating-parabola weights
+/* Quadrature weights of the nodes a..b (inclusive) of the sorted grid f, added to w[j].
+ * Trapezoid: the plain rule. Simpson: the three-point rule on pairs of panels, for unequal
+ * panels h0, h1 the interpolating-parabola weights
  *   (h0+h1)/6·(2 − h1/h0),  (h0+h1)³/(6 h0 h1),  (h0+h1)/6·(2 − h0/h1),
  * used only when the panels differ by at most a factor 2 (else the weights grow without
  * bound); a panel left over (an odd count, or next to a short panel at an inserted node)
- * takes the trapezoid rule, whose O(h³) local error is negligible for one panel. On the
- * uniform 0.01 Hz grid this takes the h² error of the trapezoid (≈ 7e-5 on case02) to ≈ 1e-6
- * at the same number of FRFs (docs/comfort.md, "Integration"). */
-static void add_quadrature(const double *f, size_t a, size_t b, const double *g, double scale,
-                           eqtune_comfort_quadrature rule, double *coef) {
+ * takes the trapezoid rule, whose O(h³) local error is negligible for one panel. */
+static void add_grid_weights(const double *f, size_t a, size_t b, eqtune_comfort_quadrature rule,
+                             double *w) {
   if (b <= a) return; /* one node or none: a zero-width range integrates to 0 */
   size_t j = a;
   while (j < b) {
@@ -234,115 +273,186 @@ static void add_quadrature(const double *f, size_t a, size_t b, const double *g,
     if (rule == EQTUNE_COMFORT_QUADRATURE_SIMPSON && j + 2 <= b) {
       const double h1 = f[j + 2] - f[j + 1];
       if (h1 <= 2.0 * h0 && h0 <= 2.0 * h1) {
-        const double w = (h0 + h1) / 6.0;
-        coef[j] += scale * w * (2.0 - h1 / h0) * g[j];
-        coef[j + 1] += scale * w * (h0 + h1) * (h0 + h1) / (h0 * h1) * g[j + 1];
-        coef[j + 2] += scale * w * (2.0 - h0 / h1) * g[j + 2];
+        const double c = (h0 + h1) / 6.0;
+        w[j] += c * (2.0 - h1 / h0);
+        w[j + 1] += c * (h0 + h1) * (h0 + h1) / (h0 * h1);
+        w[j + 2] += c * (2.0 - h0 / h1);
         j += 2;
         continue;
       }
     }
-    coef[j] += scale * 0.5 * h0 * g[j];
-    coef[j + 1] += scale * 0.5 * h0 * g[j + 1];
+    w[j] += 0.5 * h0;
+    w[j + 1] += 0.5 * h0;
     j += 1;
   }
 }
 
-/* The grid of one speed and its coefficients (see the file comment). Nodes: the band grid
- * f_lo + i·step (eqtune_band_grid) restricted to where the spectrum is nonzero, with the
- * support edges v·n_lo, v·n_hi and Sperling's 0.5 and 30 Hz added as nodes, so that no
- * quadrature panel straddles a discontinuity (docs/comfort.md, "Integration"). */
+/* The integrand's coefficients on one speed's nodes: out[j] = scale · weight_j · S_t(f_j) ·
+ * gain2[j] (gain2 NULL: 1), with Sperling's weights (0.5–30 Hz) when `sperling`. Every §4
+ * integral ∫ G(f) |H(x, f)|² S_t(f) df is then Σ_j out[j] |H(x, f_j)|²: the one quadrature of
+ * this module, whatever response H is squared. */
+static void comfort_coefficients(const speed_grid *g, const double *gain2, double scale,
+                                 int sperling, double *out) {
+  const double *w = sperling ? g->w_sp : g->w;
+  for (size_t j = 0; j < g->count; j++)
+    out[j] = scale * w[j] * g->st[j] * (gain2 ? gain2[j] : 1.0);
+}
+
+/* The nodes and weights of one speed for the fixed rules (simpson, trapezoid): the band grid
+ * f_lo + i·step (eqtune_band_grid) within the support, with the cut-offs v·n_lo and v·n_hi
+ * (where the spectrum jumps to zero) and Sperling's 0.5 and 30 Hz added as nodes, so that no
+ * panel straddles one (§4: split there, docs/comfort.md, "Integration"). */
+static eqtune_status grid_nodes(speed_grid *g, const eqtune_comfort_spec *spec, double flo,
+                                double fhi, double slo, double shi, eqtune_error *err) {
+  const double step = spec->step_Hz;
+  double brk[4];
+  size_t nbrk = 0;
+  brk[nbrk++] = flo;
+  if (slo > flo && slo < fhi) brk[nbrk++] = slo;
+  if (shi > flo && shi < fhi) brk[nbrk++] = shi;
+  brk[nbrk++] = fhi;
+  double *f = NULL, *w = NULL, *wsp = NULL;
+  size_t n = 0;
+  {
+    const size_t nb = eqtune_band_grid(spec->band_Hz, step, NULL);
+    double *band = malloc(nb * sizeof *band);
+    f = malloc((nb + 4) * sizeof *f);
+    if (!band || !f) {
+      free(band);
+      goto nomem;
+    }
+    eqtune_band_grid(spec->band_Hz, step, band);
+    for (size_t b = 0; b < nbrk; b++) f[n++] = brk[b];
+    const double tol = 1e-6 * step; /* closer nodes than this are one node */
+    for (size_t i = 0; i < nb; i++)
+      if (band[i] > flo + tol && band[i] < fhi - tol) f[n++] = band[i];
+    free(band);
+    qsort(f, n, sizeof *f, cmp_double);
+    size_t m = 1;
+    for (size_t j = 1; j < n; j++)
+      if (f[j] - f[m - 1] > tol) f[m++] = f[j];
+    n = m;
+    w = calloc(n, sizeof *w);
+    wsp = calloc(n, sizeof *wsp);
+    if (!w || !wsp) goto nomem;
+    add_grid_weights(f, 0, n - 1, spec->quadrature, w);
+    if (shi > flo && slo < fhi) {
+      const size_t a = slo > flo ? nearest_node(f, n, slo) : 0;
+      const size_t b = shi < fhi ? nearest_node(f, n, shi) : n - 1;
+      add_grid_weights(f, a, b, spec->quadrature, wsp);
+    }
+  }
+  g->count = n;
+  g->f_Hz = f;
+  g->w = w;
+  g->w_sp = wsp;
+  return EQTUNE_OK;
+nomem:
+  free(f);
+  free(w);
+  free(wsp);
+  return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort grid");
+}
+
+/* S_n(f/v)/v: the temporal spectrum S_t (§4) at a node f of the support. n = f/v is clamped
+ * into the support so that rounding at the edge nodes cannot drop them to the zero outside.
+ * Returns 0 (and sets err) when the spectrum gives a negative or non-finite value. */
+static int temporal_psd(eqtune_spatial_psd_fn psd, const void *user, const double support[2],
+                        double v_m_s, double f, double *st, eqtune_error *err) {
+  double nn = f / v_m_s;
+  if (nn < support[0]) nn = support[0];
+  if (nn > support[1]) nn = support[1];
+  const double sn = psd(user, nn);
+  if (!(isfinite(sn) && sn >= 0.0)) {
+    char t1[40], t2[40];
+    eqtune_error_set(err, EQTUNE_EINVAL,
+                     "track spectrum: found %s at n = %s cycle/m, expected a finite value >= 0 "
+                     "(m^2/(cycle/m))",
+                     num(t1, sizeof t1, sn), num(t2, sizeof t2, nn));
+    return 0;
+  }
+  *st = sn / v_m_s;
+  return 1;
+}
+
+/* Nodes at which the adaptive rule checks the spectrum when the workspace is built (so that a
+ * bad spectrum fails there, not in the middle of an optimisation): this many per piece. */
+#define SPECTRUM_CHECKS_PER_PIECE 64
+
+/* The grid of one speed, its spectrum and its coefficients (see the file comment). */
 static eqtune_status build_grid(speed_grid *g, const eqtune_comfort_spec *spec, double v_m_s,
                                 const double support[2], eqtune_spatial_psd_fn psd,
                                 const void *user, eqtune_error *err) {
-  const double lo = spec->band_Hz[0], hi = spec->band_Hz[1], step = spec->step_Hz;
+  const double lo = spec->band_Hz[0], hi = spec->band_Hz[1];
   const double flo = fmax(lo, v_m_s * support[0]);
   const double fhi = isfinite(support[1]) ? fmin(hi, v_m_s * support[1]) : hi;
   g->count = 0;
+  g->break_count = 0;
+  g->v_m_s = v_m_s;
   if (!(flo < fhi)) return EQTUNE_OK; /* the spectrum is zero over the whole band */
-  const size_t nb = eqtune_band_grid(spec->band_Hz, step, NULL);
-  double *band = malloc(nb * sizeof *band);
-  double *f = malloc((nb + 4) * sizeof *f);
-  if (!band || !f) {
-    free(band);
-    free(f);
-    return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort grid");
-  }
-  eqtune_band_grid(spec->band_Hz, step, band);
   const double slo = fmax(SPERLING_LO_HZ, lo), shi = fmin(SPERLING_HI_HZ, hi);
-  size_t n = 0;
-  f[n++] = flo;
-  f[n++] = fhi;
-  if (slo > flo && slo < fhi) f[n++] = slo;
-  if (shi > flo && shi < fhi) f[n++] = shi;
-  const double tol = 1e-6 * step; /* closer nodes than this are one node */
-  for (size_t i = 0; i < nb; i++)
-    if (band[i] > flo + tol && band[i] < fhi - tol) f[n++] = band[i];
-  free(band);
-  qsort(f, n, sizeof *f, cmp_double);
+  g->breaks_Hz = malloc((4 + spec->spectrum_break_count) * sizeof *g->breaks_Hz);
+  if (!g->breaks_Hz) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort grid");
+  size_t nb = 0;
+  g->breaks_Hz[nb++] = flo;
+  g->breaks_Hz[nb++] = fhi;
+  if (slo > flo && slo < fhi) g->breaks_Hz[nb++] = slo;
+  if (shi > flo && shi < fhi) g->breaks_Hz[nb++] = shi;
+  for (size_t i = 0; i < spec->spectrum_break_count; i++) {
+    const double fb = v_m_s * spec->spectrum_breaks_n_per_m[i];
+    if (fb > flo && fb < fhi) g->breaks_Hz[nb++] = fb; /* NaN fails both tests */
+  }
+  qsort(g->breaks_Hz, nb, sizeof *g->breaks_Hz, cmp_double);
+  /* breaks closer than 1e-9 of the band are one (a zero-width piece integrates to 0 anyway) */
   size_t m = 1;
-  for (size_t j = 1; j < n; j++)
-    if (f[j] - f[m - 1] > tol) f[m++] = f[j];
-  n = m;
-
-  double *coef = calloc(NI * n, sizeof *coef);
+  for (size_t j = 1; j < nb; j++)
+    if (g->breaks_Hz[j] - g->breaks_Hz[m - 1] > 1e-9 * (fhi - flo)) g->breaks_Hz[m++] = g->breaks_Hz[j];
+  g->breaks_Hz[m - 1] = fhi;
+  g->break_count = m;
+  if (spec->quadrature == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) {
+    for (size_t b = 0; b + 1 < g->break_count; b++)
+      for (int q = 0; q <= SPECTRUM_CHECKS_PER_PIECE; q++) {
+        const double t = (double)q / SPECTRUM_CHECKS_PER_PIECE, a = g->breaks_Hz[b];
+        double st;
+        if (!temporal_psd(psd, user, support, v_m_s, a + t * (g->breaks_Hz[b + 1] - a), &st, err))
+          return EQTUNE_EINVAL;
+      }
+    return EQTUNE_OK;
+  }
+  eqtune_status status = grid_nodes(g, spec, flo, fhi, slo, shi, err);
+  if (status != EQTUNE_OK) return status;
+  const size_t n = g->count;
+  const double *f = g->f_Hz;
+  g->st = malloc(n * sizeof *g->st);
+  g->coef = malloc(NI * n * sizeof *g->coef);
   double *gv = malloc(n * sizeof *gv);
-  double *st = malloc(n * sizeof *st);
-  if (!coef || !gv || !st) {
-    free(f);
-    free(coef);
+  if (!g->st || !g->coef || !gv) {
     free(gv);
-    free(st);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort grid");
   }
-  /* S_t(f) = S_n(f/v)/v (§4). Every node lies in the support; n = f/v is clamped into it so
-   * that rounding at the edge nodes cannot drop them to the zero outside. */
-  for (size_t j = 0; j < n; j++) {
-    double nn = f[j] / v_m_s;
-    if (nn < support[0]) nn = support[0];
-    if (nn > support[1]) nn = support[1];
-    const double sn = psd(user, nn);
-    if (!(isfinite(sn) && sn >= 0.0)) {
-      char t1[40], t2[40];
-      free(f);
-      free(coef);
+  for (size_t j = 0; j < n; j++)
+    if (!temporal_psd(psd, user, support, v_m_s, f[j], &g->st[j], err)) {
       free(gv);
-      free(st);
-      return eqtune_error_set(err, EQTUNE_EINVAL,
-                              "track spectrum: found %s at n = %s cycle/m, expected a finite "
-                              "value >= 0 (m^2/(cycle/m))",
-                              num(t1, sizeof t1, sn), num(t2, sizeof t2, nn));
+      return EQTUNE_EINVAL;
     }
-    st[j] = sn / v_m_s;
-  }
-  /* a_rms: unweighted */
-  for (size_t j = 0; j < n; j++) gv[j] = st[j];
-  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_A_RMS * n);
+  comfort_coefficients(g, NULL, 1.0, 0, g->coef + EQTUNE_COMFORT_A_RMS * n); /* unweighted */
   for (size_t j = 0; j < n; j++) {
-    const double w = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f[j]);
-    gv[j] = w * w * st[j];
+    const double wb = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f[j]);
+    gv[j] = wb * wb;
   }
-  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_WB_RMS * n);
+  comfort_coefficients(g, gv, 1.0, 0, g->coef + EQTUNE_COMFORT_WB_RMS * n);
   for (size_t j = 0; j < n; j++) {
-    const double w = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f[j]);
-    gv[j] = w * w * st[j];
+    const double wk = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f[j]);
+    gv[j] = wk * wk;
   }
-  add_quadrature(f, 0, n - 1, gv, 1.0, spec->quadrature, coef + EQTUNE_COMFORT_WK_RMS * n);
+  comfort_coefficients(g, gv, 1.0, 0, g->coef + EQTUNE_COMFORT_WK_RMS * n);
   /* Sperling: (2 ∫ (100 B)² S_a df)^0.15 over 0.5–30 Hz within the band (§4) */
-  if (shi > flo && slo < fhi) {
-    const size_t a = slo > flo ? nearest_node(f, n, slo) : 0;
-    const size_t b = shi < fhi ? nearest_node(f, n, shi) : n - 1;
-    for (size_t j = 0; j < n; j++) {
-      const double bw = 100.0 * sperling_b(f[j]);
-      gv[j] = bw * bw * st[j];
-    }
-    add_quadrature(f, a, b, gv, 2.0, spec->quadrature, coef + EQTUNE_COMFORT_SPERLING * n);
+  for (size_t j = 0; j < n; j++) {
+    const double bw = 100.0 * sperling_b(f[j]);
+    gv[j] = bw * bw;
   }
+  comfort_coefficients(g, gv, 2.0, 1, g->coef + EQTUNE_COMFORT_SPERLING * n);
   free(gv);
-  free(st);
-  g->count = n;
-  g->f_Hz = f;
-  g->coef = coef;
   return EQTUNE_OK;
 }
 
@@ -382,12 +492,18 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
   ws->acc = malloc(NI * point_count * sizeof *ws->acc);
   ws->values = malloc(ns * NI * point_count * sizeof *ws->values);
   ws->per_speed = malloc(ns * NI * sizeof *ws->per_speed);
+  ws->fval = malloc(point_count * sizeof *ws->fval);
   if (!ws->points_m || !ws->speeds_kmh || !ws->grids || !ws->hbuf || !ws->acc || !ws->values ||
-      !ws->per_speed) {
+      !ws->per_speed || !ws->fval) {
     eqtune_comfort_ws_destroy(ws);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort workspace");
   }
   memcpy(ws->points_m, x_m, point_count * sizeof *x_m);
+  ws->rule = spec->quadrature;
+  ws->psd = psd;
+  ws->psd_user = psd_user;
+  ws->support[0] = support[0];
+  ws->support[1] = support[1];
   for (size_t s = 0; s < ns; s++)
     ws->speeds_kmh[s] = spec->speed_count > 0 ? spec->speeds_kmh[s] : excitation->speed_kmh;
   for (size_t s = 0; s < ns; s++) {
@@ -405,12 +521,193 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
 
 /* ---- evaluation ----------------------------------------------------------------------------- */
 
+/* Gauss-Kronrod 7-15 on [-1, 1] (the QUADPACK qk15 rule): the 15 Kronrod nodes ±x[i] with
+ * weights wk[i] (x[7] = 0), and the 7-point Gauss rule on the odd ones x[1], x[3], x[5], x[7]
+ * with weights wg[]. Kronrod integrates polynomials of degree 22 exactly, Gauss of degree 13. */
+static const double gk_x[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
+                               0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
+                               0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
+                               0.207784955007898467600689403773245, 0.0};
+static const double gk_wk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
+                                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
+                                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
+                                0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
+static const double gk_wg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
+                                0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
+#define GK_NODES 15
+
+/* The adaptive rule (docs/comfort.md, "Integration"): each piece between breaks starts as
+ * panels of at most ADAPTIVE_PANEL_HZ; a panel is halved while its |Kronrod − Gauss| exceeds
+ * its share (width / total width) of ADAPTIVE_TOL times the current total, for any of the
+ * integrals; halving stops at ADAPTIVE_MIN_PANEL_HZ and at ADAPTIVE_MAX_PANELS panels. */
+#define ADAPTIVE_PANEL_HZ 2.0
+#define ADAPTIVE_TOL 3e-3
+#define ADAPTIVE_MIN_PANEL_HZ 1e-5
+#define ADAPTIVE_MAX_PANELS 16384
+
+/* An integrand family of the form c_i(f) · r_k(f): at frequency f the nc spectral
+ * coefficients (e.g. weighting² × S_t) into coef[nc] and the np responses (e.g. |H_a(x_k, f)|²)
+ * into resp[np]. Returns EQTUNE_OK or an error (err set). */
+typedef eqtune_status (*integrand_fn)(void *ctx, double f_Hz, double *coef, double *resp,
+                                      eqtune_error *err);
+
+/* Kronrod and Gauss sums of one panel [a, b] into kron[nc·np] and gauss[nc·np]. */
+static eqtune_status panel_sums(eqtune_comfort_ws *ws, size_t nc, size_t np, integrand_fn fn,
+                                void *ctx, double a, double b, double *kron, double *gauss,
+                                eqtune_error *err) {
+  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
+  const size_t nval = nc * np;
+  double coef[NI];
+  memset(kron, 0, nval * sizeof *kron);
+  memset(gauss, 0, nval * sizeof *gauss);
+  for (int q = 0; q < GK_NODES; q++) {
+    const int i = q < 8 ? q : GK_NODES - 1 - q; /* nodes 0..7: mid − x[i]·half; 8..14: mid + */
+    const double f = q < 8 ? mid - half * gk_x[i] : mid + half * gk_x[i];
+    double *r = ws->fval;
+    const eqtune_status st = fn(ctx, f, coef, r, err);
+    if (st != EQTUNE_OK) return st;
+    ws->frequency_count++;
+    for (size_t c = 0; c < nc; c++) {
+      const double wk = half * gk_wk[i] * coef[c];
+      double *kc = kron + c * np;
+      for (size_t k = 0; k < np; k++) kc[k] += wk * r[k];
+      if (i % 2) {
+        const double wg = half * gk_wg[i / 2] * coef[c];
+        double *gc = gauss + c * np;
+        for (size_t k = 0; k < np; k++) gc[k] += wg * r[k];
+      }
+    }
+  }
+  return EQTUNE_OK;
+}
+
+enum { PANEL_NEW = 0, PANEL_DONE = 1, PANEL_SPLIT = 2 };
+
+static eqtune_status grow_panels(eqtune_comfort_ws *ws, size_t need, size_t nval, eqtune_error *err) {
+  if (need <= ws->panel_cap) return EQTUNE_OK;
+  size_t cap = ws->panel_cap ? ws->panel_cap : 64;
+  while (cap < need) cap *= 2;
+  panel *p = realloc(ws->panels, cap * sizeof *p);
+  if (p) ws->panels = p;
+  double *k = p ? realloc(ws->kron, cap * nval * sizeof *k) : NULL;
+  if (k) ws->kron = k;
+  double *g = k ? realloc(ws->gsum, cap * nval * sizeof *g) : NULL;
+  if (g) ws->gsum = g;
+  if (!p || !k || !g) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort quadrature");
+  ws->panel_cap = cap;
+  return EQTUNE_OK;
+}
+
+/* ∫ over the pieces between breaks[0..nbreak-1] of the nc × np integrands c_i(f) r_k(f) of fn,
+ * into out[i·np + k]: the one quadrature of this module, for any response squared against the
+ * spectrum (the comfort indices; another response, e.g. a relative displacement, reuses it
+ * with its own fn). ws->fval must hold np values, nc <= NI.
+ * Rounds: every new panel is evaluated (Kronrod and Gauss sums) and its Kronrod sums added to
+ * the running totals; a new panel whose |Kronrod − Gauss| exceeds its share (width / total
+ * width) of ADAPTIVE_TOL × |total| for any integrand is replaced by its halves (its sums taken
+ * off the totals), new in the next round. The panels are visited in a fixed order and the
+ * result is the sum over the final panels in that order: an evaluation is reproducible. */
+static eqtune_status integrate_adaptive(eqtune_comfort_ws *ws, const double *breaks, size_t nbreak,
+                                        size_t nc, size_t np, integrand_fn fn, void *ctx,
+                                        double *out, eqtune_error *err) {
+  const size_t nval = nc * np;
+  memset(out, 0, nval * sizeof *out);
+  if (nbreak < 2) return EQTUNE_OK;
+  const double width = breaks[nbreak - 1] - breaks[0];
+  size_t n = 0;
+  for (size_t b = 0; b + 1 < nbreak; b++) {
+    const double a = breaks[b], len = breaks[b + 1] - a;
+    const size_t m = (size_t)fmax(1.0, ceil(len / ADAPTIVE_PANEL_HZ - 1e-9));
+    const eqtune_status st = grow_panels(ws, n + m, nval, err);
+    if (st != EQTUNE_OK) return st;
+    for (size_t i = 0; i < m; i++) {
+      ws->panels[n].a = a + len * (double)i / (double)m;
+      ws->panels[n].b = i + 1 == m ? breaks[b + 1] : a + len * (double)(i + 1) / (double)m;
+      ws->panels[n].state = PANEL_NEW;
+      n++;
+    }
+  }
+  size_t first_new = 0;
+  while (first_new < n) {
+    for (size_t p = first_new; p < n; p++) {
+      double *k = ws->kron + p * nval;
+      const eqtune_status st = panel_sums(ws, nc, np, fn, ctx, ws->panels[p].a, ws->panels[p].b,
+                                          k, ws->gsum + p * nval, err);
+      if (st != EQTUNE_OK) return st;
+      for (size_t v = 0; v < nval; v++) out[v] += k[v];
+    }
+    const size_t n_round = n;
+    for (size_t p = first_new; p < n_round; p++) {
+      const double a = ws->panels[p].a, b = ws->panels[p].b;
+      const double limit = ADAPTIVE_TOL * (b - a) / width;
+      const double *k = ws->kron + p * nval, *g = ws->gsum + p * nval;
+      int fails = 0;
+      for (size_t v = 0; v < nval && !fails; v++) fails = fabs(k[v] - g[v]) > limit * fabs(out[v]);
+      if (!fails || b - a < 2.0 * ADAPTIVE_MIN_PANEL_HZ || n + 2 > ADAPTIVE_MAX_PANELS) {
+        ws->panels[p].state = PANEL_DONE;
+        continue;
+      }
+      const eqtune_status st = grow_panels(ws, n + 2, nval, err);
+      if (st != EQTUNE_OK) return st;
+      ws->panels[p].state = PANEL_SPLIT;
+      ws->panels[n] = (panel){a, 0.5 * (a + b), PANEL_NEW};
+      ws->panels[n + 1] = (panel){0.5 * (a + b), b, PANEL_NEW};
+      n += 2;
+      const double *kp = ws->kron + p * nval;
+      for (size_t v = 0; v < nval; v++) out[v] -= kp[v];
+    }
+    first_new = n_round;
+  }
+  /* the result: the final panels' sums in panel order (not the running totals, whose
+   * subtractions leave rounding behind) */
+  memset(out, 0, nval * sizeof *out);
+  for (size_t p = 0; p < n; p++)
+    if (ws->panels[p].state == PANEL_DONE) {
+      const double *k = ws->kron + p * nval;
+      for (size_t v = 0; v < nval; v++) out[v] += k[v];
+    }
+  return EQTUNE_OK;
+}
+
+/* The comfort integrands at one frequency: the coefficients S_t, |W_b|² S_t, |W_k|² S_t and
+ * 2·100² B² S_t (Sperling, within 0.5–30 Hz; else 0) and the responses |H_a(x_k, f)|². */
+typedef struct {
+  eqtune_comfort_ws *ws;
+  const speed_grid *g;
+  eqtune_solver *solver;
+} comfort_ctx;
+
+static eqtune_status comfort_integrand(void *vctx, double f, double *coef, double *resp,
+                                       eqtune_error *err) {
+  comfort_ctx *c = vctx;
+  eqtune_comfort_ws *ws = c->ws;
+  const size_t np = ws->point_count;
+  double st;
+  if (!temporal_psd(ws->psd, ws->psd_user, ws->support, c->g->v_m_s, f, &st, err))
+    return EQTUNE_EINVAL;
+  const eqtune_status s = eqtune_solver_frf(c->solver, f, EQTUNE_QUANTITY_ACCELERATION, ws->hbuf, err);
+  if (s != EQTUNE_OK) return s;
+  const double wb = eqtune_weighting_gain(EQTUNE_WEIGHTING_WB, f);
+  const double wk = eqtune_weighting_gain(EQTUNE_WEIGHTING_WK, f);
+  /* the pieces split at 0.5 and 30 Hz: no node sits on either, a node is inside or outside */
+  const double bs = (f >= SPERLING_LO_HZ && f <= SPERLING_HI_HZ) ? 100.0 * sperling_b(f) : 0.0;
+  coef[EQTUNE_COMFORT_A_RMS] = st;
+  coef[EQTUNE_COMFORT_WB_RMS] = wb * wb * st;
+  coef[EQTUNE_COMFORT_WK_RMS] = wk * wk * st;
+  coef[EQTUNE_COMFORT_SPERLING] = 2.0 * bs * bs * st;
+  for (size_t k = 0; k < np; k++) {
+    const double re = ws->hbuf[2 * k], im = ws->hbuf[2 * k + 1];
+    resp[k] = re * re + im * im; /* |H_a|²: S_a = |H_a|² S_t (§4) */
+  }
+  return EQTUNE_OK;
+}
+
 static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_vehicle *vehicle,
                                 eqtune_error *err) {
   const size_t np = ws->point_count;
   const speed_grid *g = &ws->grids[s];
   memset(ws->acc, 0, NI * np * sizeof *ws->acc);
-  if (g->count > 0) {
+  if (g->break_count > 0) {
     /* the wheelset delays at this speed (§4: never coherent), whatever the vehicle says */
     eqtune_vehicle v = *vehicle;
     v.excitation.coherent = 0;
@@ -419,7 +716,13 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     eqtune_solver *solver = NULL;
     eqtune_status st = eqtune_model_create(&v, &model, err);
     if (st == EQTUNE_OK) st = eqtune_solver_create(model, np, ws->points_m, &solver, err);
-    for (size_t j = 0; st == EQTUNE_OK && j < g->count; j++) {
+    if (st == EQTUNE_OK && ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) {
+      comfort_ctx ctx = {ws, g, solver};
+      st = integrate_adaptive(ws, g->breaks_Hz, g->break_count, NI, np, comfort_integrand, &ctx,
+                              ws->acc, err);
+    }
+    for (size_t j = 0; st == EQTUNE_OK && ws->rule != EQTUNE_COMFORT_QUADRATURE_ADAPTIVE &&
+                       j < g->count; j++) {
       st = eqtune_solver_frf(solver, g->f_Hz[j], EQTUNE_QUANTITY_ACCELERATION, ws->hbuf, err);
       if (st != EQTUNE_OK) break;
       const double c0 = g->coef[0 * g->count + j], c1 = g->coef[1 * g->count + j],
@@ -452,6 +755,7 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
   if (!ws || !vehicle || !result)
     return eqtune_error_set(err, EQTUNE_EINVAL, "eqtune_comfort_eval: NULL argument");
   const size_t np = ws->point_count;
+  ws->frequency_count = 0;
   for (size_t s = 0; s < ws->speed_count; s++) {
     const eqtune_status st = eval_speed(ws, s, vehicle, err);
     if (st != EQTUNE_OK) return st;

@@ -2,7 +2,7 @@
  *   track   = { spectrum = "german_low"; wavelength_m = [3.0, 150.0];
  *               table_n_per_m = [...]; table_psd_m2_per_cycle_m = [...]; };
  *   comfort = { band_Hz = [0.5, 40.0]; speeds_kmh = [250.0, 300.0];
- *               step_Hz = 0.01; quadrature = "simpson"; };      # the last two: extensions
+ *               step_Hz = 0.01; quadrature = "adaptive"; };     # the last two: extensions
  * Both are optional. The rules of the values are the track and comfort modules' own
  * (eqtune_track_check, eqtune_comfort_check); this file reads the keys and points their
  * findings at a line. Runs after the vehicle (the comfort speeds fall back on its excitation).

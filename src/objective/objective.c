@@ -106,17 +106,29 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
   double *x = malloc(n * sizeof *x);
   if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
   eqtune_response_points(v->body.length_m, an->response_step_m, x);
+  double *breaks = NULL;
   eqtune_status st = eqtune_track_create(spec->track, &track, err);
   if (st == EQTUNE_OK) {
+    /* the spectrum's support and breaks: the comfort quadrature splits there (comfort.h) */
     double support[2];
     eqtune_track_support_n_per_m(track, support);
-    st = eqtune_comfort_ws_create(spec->comfort, &v->excitation, n, x, eqtune_track_psd_cb, track,
-                                  support, &ws, err);
+    eqtune_comfort_spec cs = *spec->comfort;
+    cs.spectrum_break_count = eqtune_track_breaks_n_per_m(track, 0, NULL);
+    if (cs.spectrum_break_count > 0 &&
+        !(breaks = malloc(cs.spectrum_break_count * sizeof *breaks)))
+      st = eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
+    if (st == EQTUNE_OK) {
+      eqtune_track_breaks_n_per_m(track, cs.spectrum_break_count, breaks);
+      cs.spectrum_breaks_n_per_m = breaks;
+      st = eqtune_comfort_ws_create(&cs, &v->excitation, n, x, eqtune_track_psd_cb, track,
+                                    support, &ws, err);
+    }
   }
   if (st == EQTUNE_OK) st = eqtune_comfort_eval(ws, v, &r, err);
   if (st == EQTUNE_OK) memcpy(worst, r->worst, sizeof r->worst);
   eqtune_comfort_ws_destroy(ws);
   eqtune_track_destroy(track);
+  free(breaks);
   free(x);
   return st;
 }

@@ -187,6 +187,33 @@ void eqtune_track_support_n_per_m(const eqtune_track *track, double n_lo_hi[2]) 
   n_lo_hi[1] = track->n_hi;
 }
 
+size_t eqtune_track_breaks_n_per_m(const eqtune_track *track, size_t cap, double *out) {
+  static const double china_brk[3] = {0.0187, 0.0474, 0.1533}; /* china_mm2's breaks */
+  size_t n = 0;
+  const double *list = NULL;
+  size_t count = 0;
+  if (track->spec.kind == EQTUNE_SPECTRUM_CHINA_BALLASTLESS) {
+    list = china_brk;
+    count = 3;
+  }
+  for (size_t i = 0; i < count; i++)
+    if (list[i] > track->n_lo && list[i] < track->n_hi) {
+      if (n < cap && out) out[n] = list[i];
+      n++;
+    }
+  if (track->spec.kind == EQTUNE_SPECTRUM_TABLE)
+    for (size_t i = 0; i < track->table_count; i++) {
+      /* the table's nodes, to rounding: its first and last are (or lie beyond) the support's
+       * edges, hence the margin */
+      const double b = exp(track->log_n[i]);
+      if (b > track->n_lo * (1.0 + 1e-12) && b < track->n_hi * (1.0 - 1e-12)) {
+        if (n < cap && out) out[n] = b;
+        n++;
+      }
+    }
+  return n;
+}
+
 /* German high-speed spectra, per rad/m (§4): S_Ω = A_v Ω_c² / ((Ω² + Ω_r²)(Ω² + Ω_c²)). */
 static double german_omega(double a_v, double omega) {
   const double oc = 0.8246, orr = 0.0206;
