@@ -116,7 +116,7 @@ def main():
         comfort = os.path.abspath(os.path.join(src, "problems", "paper-comfort.cfg"))
         for fmt in ("csv", "json"):
             rc, out, err = run(exe, "comfort", comfort, "--format", fmt, "--speeds", "250,300",
-                               "--set", "analysis.response_step_m=2.5")
+                               "--set", 'comfort.points="analysis"', "--set", "analysis.response_step_m=2.5")
             check(rc == 0, "comfort %s: exit 0 (%s)" % (fmt, err.strip()))
             if fmt == "csv":
                 rows = check_csv("comfort", out)

@@ -95,8 +95,11 @@ def main():
              ("pareto", [pareto] + long_budget),
              ("whatif", [layout, "--optimize", "--set", "equipment.eq2.mass_kg=5500"] + long_budget),
              ("sweep", [layout, "--vary", "eq1.position_m=13.5:20.5:0.001"]),
-             # a comfort objective stops the same way (issue 11)
-             ("tune", [os.path.join(problems, "paper-comfort-tune.cfg")] + long_budget)]
+             # a comfort objective stops the same way (issue 11); over the analysis' response
+             # points, whose best design so far keeps the envelope off the band edge (at the
+             # file's seats it lies there, and the band-edge warning would be a second line)
+             ("tune", [os.path.join(problems, "paper-comfort-tune.cfg"),
+                       "--set", 'comfort.points="analysis"'] + long_budget)]
     for cmd, args in cases:
         rc, out, err = interrupted_run(exe, [cmd, *args, "--format", "json", "--quiet"], 1.5)
         doc = parse(out)

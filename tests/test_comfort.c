@@ -163,18 +163,19 @@ static void setup_free(setup *s) {
  * (its cut-offs become grid nodes), with the default quadrature unless `rule` >= 0 sets it;
  * 0: sample the spectrum on the plain grid with the trapezoid rule, as the reference
  * implementation does. */
-static int setup_load_rule(setup *s, const char *path, double step_Hz, int use_support, int rule) {
+static int setup_load_over(setup *s, const char *path, size_t nov, const char *const *ov,
+                           double step_Hz, int use_support, int rule) {
   eqtune_error err;
   memset(s, 0, sizeof *s);
-  if (eqtune_problem_load(path, 0, NULL, &s->problem, &err) != EQTUNE_OK) {
+  if (eqtune_problem_load(path, nov, ov, &s->problem, &err) != EQTUNE_OK) {
     printf("load %s: %s\n", path, err.msg);
     return 0;
   }
   const eqtune_problem *p = s->problem;
-  const double L = p->vehicle.body.length_m;
-  s->point_count = eqtune_response_points(L, p->analysis.response_step_m, NULL);
+  /* the comfort points of the file (comfort.points, points_m, passenger_area_m) */
+  s->point_count = eqtune_comfort_points(&p->comfort, &p->vehicle, p->analysis.response_step_m, NULL);
   s->points = malloc(s->point_count * sizeof *s->points);
-  eqtune_response_points(L, p->analysis.response_step_m, s->points);
+  eqtune_comfort_points(&p->comfort, &p->vehicle, p->analysis.response_step_m, s->points);
   if (eqtune_track_create(&p->track, &s->track, &err) != EQTUNE_OK) {
     printf("track %s: %s\n", path, err.msg);
     return 0;
@@ -197,6 +198,10 @@ static int setup_load_rule(setup *s, const char *path, double step_Hz, int use_s
     return 0;
   }
   return 1;
+}
+
+static int setup_load_rule(setup *s, const char *path, double step_Hz, int use_support, int rule) {
+  return setup_load_over(s, path, 0, NULL, step_Hz, use_support, rule);
 }
 
 static int setup_load(setup *s, const char *path, double step_Hz, int use_support) {
@@ -456,10 +461,10 @@ static void test_quadrature(void) {
  * every integral (the integrals: rms², Wz^(1/0.15)); measured: below 1e-7. */
 static double worst_converged = 0.0;
 
-static void test_converged(const char *path) {
+static void test_converged(const char *path, size_t nov, const char *const *ov) {
   setup s;
   eqtune_error err;
-  if (!setup_load(&s, path, 0, 1)) {
+  if (!setup_load_over(&s, path, nov, ov, 0, 1, -1)) {
     TEST_COND("converged: setup", 0);
     setup_free(&s);
     return;
@@ -530,6 +535,98 @@ static void test_converged(const char *path) {
          path, np, r->speed_count, eqtune_comfort_ws_frequency_count(s.ws), dev);
   free(acc);
   setup_free(&s);
+}
+
+/* ---- comfort at the seats ------------------------------------------------------------------------
+ * comfort.points = "en12299" (problems/paper-comfort.cfg's; bogies at 21.5 and 3.5 m, body
+ * 25 m): the points are the bogie centres and exactly L/2, computed here from the vehicle; the
+ * values equal those of the same positions given as a points_m list (the same points, the same
+ * quadrature: bit for bit) and, to 1e-7, those at the same x among the analysis' 0.1 m response
+ * points (the adaptive panels depend on the whole set of points, to the rule's ~1e-8); and the
+ * integrals at the seats agree with composite Simpson from the solver's FRF at those x
+ * (test_converged). A passenger area keeps the grid points inside it and adds its ends. */
+static void test_seats(void) {
+  char path[1024];
+  snprintf(path, sizeof path, "%s/../../problems/paper-comfort.cfg", DATA);
+  const char *en[] = {"comfort.points=\"en12299\""};
+  setup a, b, g;
+  if (!setup_load_over(&a, path, 1, en, 0, 1, -1)) {
+    TEST_COND("seats: en12299 loads", 0);
+    return;
+  }
+  const eqtune_vehicle *v = &a.problem->vehicle;
+  const double L = v->body.length_m;
+  double want[3] = {v->bogies.positions_m[0], v->bogies.positions_m[1], 0.5 * L};
+  if (want[0] > want[1]) {
+    const double t = want[0];
+    want[0] = want[1];
+    want[1] = t;
+  }
+  const double tmp = want[1]; /* ascending: front bogie, centre, rear bogie */
+  want[1] = want[2];
+  want[2] = tmp;
+  TEST_COND("en12299: three points", a.point_count == 3);
+  if (a.point_count == 3)
+    TEST_COND("en12299: the bogie centres and exactly L/2",
+              a.points[0] == want[0] && a.points[1] == want[1] && a.points[2] == want[2] &&
+                  a.points[1] == 12.5);
+  char list[128];
+  snprintf(list, sizeof list, "comfort.points_m=[%.17g, %.17g, %.17g]", want[0], want[1], want[2]);
+  const char *lo[] = {"comfort.points=\"list\"", list};
+  const char *grid[] = {"comfort.points=\"analysis\""};
+  eqtune_error err;
+  const eqtune_comfort_result *ra = NULL, *rb = NULL, *rg = NULL;
+  if (setup_load_over(&b, path, 2, lo, 0, 1, -1) && setup_load_over(&g, path, 1, grid, 0, 1, -1) &&
+      eqtune_comfort_eval(a.ws, &a.problem->vehicle, &ra, &err) == EQTUNE_OK &&
+      eqtune_comfort_eval(b.ws, &b.problem->vehicle, &rb, &err) == EQTUNE_OK &&
+      eqtune_comfort_eval(g.ws, &g.problem->vehicle, &rg, &err) == EQTUNE_OK) {
+    double dev = 0.0;
+    for (size_t k = 0; k < 3; k++) {
+      size_t kg = g.point_count;
+      for (size_t j = 0; j < g.point_count; j++)
+        if (fabs(g.points[j] - want[k]) < 1e-9) kg = j;
+      TEST_COND("seat is on the 0.1 m grid", kg < g.point_count);
+      if (kg == g.point_count) continue;
+      for (size_t sp = 0; sp < ra->speed_count; sp++)
+        for (int i = 0; i < NI; i++) {
+          const double x = eqtune_comfort_value(ra, sp, (eqtune_comfort_index)i, k);
+          TEST_COND("en12299 = the same points as a list, bit for bit",
+                    x == eqtune_comfort_value(rb, sp, (eqtune_comfort_index)i, k));
+          const double y = eqtune_comfort_value(rg, sp, (eqtune_comfort_index)i, kg);
+          CHECK_CLOSE(x, y, 1e-7, 0, "en12299 vs the grid at x = %g, %.0f km/h %s", want[k],
+                      ra->speeds_kmh[sp], eqtune_comfort_index_name((eqtune_comfort_index)i));
+          if (fabs(x - y) / y > dev) dev = fabs(x - y) / y;
+        }
+    }
+    /* the worst seat among the three: the body ends are not among them */
+    for (int i = 0; i < NI; i++)
+      TEST_COND("worst seat is a seat", ra->worst[i].position_m == want[0] ||
+                                            ra->worst[i].position_m == want[1] ||
+                                            ra->worst[i].position_m == want[2]);
+    printf("seats (paper-comfort.cfg, en12299 at %g, %g, %g m): vs the 0.1 m grid at those x, max "
+           "rel %.2e; worst Wz %.4f at %g m (grid: %.4f at %g m)\n",
+           want[0], want[1], want[2], dev, ra->worst[EQTUNE_COMFORT_SPERLING].value,
+           ra->worst[EQTUNE_COMFORT_SPERLING].position_m, rg->worst[EQTUNE_COMFORT_SPERLING].value,
+           rg->worst[EQTUNE_COMFORT_SPERLING].position_m);
+  } else
+    TEST_COND("seats: setups and evaluations", 0);
+  setup_free(&a);
+  setup_free(&b);
+  setup_free(&g);
+  test_converged(path, 1, en);
+  /* a passenger area: the 0.1 m grid points inside [2.05, 23.0] and both ends */
+  const char *ar[] = {"comfort.points=\"analysis\"", "comfort.passenger_area_m=[2.05, 23.0]"};
+  if (setup_load_over(&a, path, 2, ar, 0, 1, -1)) {
+    /* 2.05, then 2.1, 2.2, ..., 22.9 (209 points), then 23.0 */
+    TEST_COND("passenger area: count", a.point_count == 1 + 209 + 1);
+    if (a.point_count == 211) {
+      TEST_COND("passenger area: ends", a.points[0] == 2.05 && a.points[210] == 23.0);
+      CHECK_CLOSE(a.points[1], 2.1, 1e-12, 0, "passenger area: first grid point");
+      CHECK_CLOSE(a.points[209], 22.9, 1e-12, 0, "passenger area: last grid point");
+    }
+  } else
+    TEST_COND("passenger area loads", 0);
+  setup_free(&a);
 }
 
 /* ---- rigid-body limit ---------------------------------------------------------------------------
@@ -705,6 +802,11 @@ static void test_bad_files(void) {
       {"comfort-coherent-no-speed.cfg", "comfort.speeds_kmh", 22},
       {"comfort-negative-speed.cfg", "comfort.speeds_kmh.[1]", 23},
       {"comfort-unknown-key.cfg", "comfort.speed_kmh", 23},
+      {"comfort-point-off-body.cfg", "comfort.points_m.[2]", 23},
+      {"comfort-points-twice.cfg", "comfort.points_m", 24},
+      {"comfort-points-unknown.cfg", "comfort.points", 23},
+      {"comfort-area-off-body.cfg", "comfort.passenger_area_m", 23},
+      {"comfort-area-with-points.cfg", "comfort.passenger_area_m", 24},
   };
   for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
     char path[1024], head[1100];
@@ -779,13 +881,14 @@ int main(void) {
     char path[1024];
     for (int c = 1; c <= 6; c++) {
       snprintf(path, sizeof path, "%s/comfort/case%02d.cfg", DATA, c);
-      test_converged(path);
+      test_converged(path, 0, NULL);
     }
     static const char *const shipped[] = {"paper-comfort.cfg", "paper-comfort-tune.cfg"};
     for (size_t i = 0; i < 2; i++) {
       snprintf(path, sizeof path, "%s/../../problems/%s", DATA, shipped[i]);
-      test_converged(path);
+      test_converged(path, 0, NULL);
     }
+    test_seats();
     printf("converged: worst relative deviation of the library's integrals %.2e\n", worst_converged);
   }
   test_rigid_limit();

@@ -72,6 +72,19 @@ typedef enum {
  * unknown. */
 const char *eqtune_comfort_quadrature_name(eqtune_comfort_quadrature q);
 
+/* Where the comfort indices are evaluated (comfort.points / comfort.points_m). */
+typedef enum {
+  EQTUNE_COMFORT_POINTS_ANALYSIS = 0, /* the analysis' response points (default), or with
+                                       * passenger_area_m those within it plus its ends */
+  EQTUNE_COMFORT_POINTS_LIST = 1,     /* points_m as given */
+  EQTUNE_COMFORT_POINTS_EN12299 = 2,  /* EN 12299's measuring positions: the floor over each
+                                       * bogie centre and at the body centre L/2, ascending */
+  EQTUNE_COMFORT_POINTS_COUNT
+} eqtune_comfort_points_kind;
+
+/* "analysis", "list", "en12299" (the spelling of comfort.points); NULL if unknown. */
+const char *eqtune_comfort_points_name(eqtune_comfort_points_kind kind);
+
 typedef struct {
   double band_Hz[2];         /* 0 < lo < hi; default [0.5, 40] */
   double step_Hz;            /* grid step of simpson and trapezoid, > 0, at most the band
@@ -84,6 +97,13 @@ typedef struct {
    * whoever connects the track sets it. */
   size_t spectrum_break_count;
   const double *spectrum_breaks_n_per_m;
+  /* The response points (eqtune_comfort_points): kind, the list (LIST: point_count >= 1
+   * positions on the body, borrowed) and the passenger area [a, b] (ANALYSIS only; {0, 0} =
+   * none, else 0 <= a < b <= L). */
+  eqtune_comfort_points_kind points_kind;
+  size_t point_count;
+  const double *points_m;
+  double passenger_area_m[2];
 } eqtune_comfort_spec;
 
 /* band [0.5, 40] Hz, step 0.01 Hz, adaptive, no speeds (use the excitation's), no spectrum
@@ -96,6 +116,20 @@ eqtune_comfort_spec eqtune_comfort_spec_default(void);
  * (no fallback). */
 int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
                          eqtune_issue *issue);
+
+/* Returns 1 if the response points of `spec` fit `vehicle`'s body (LIST: at least one, each
+ * in [0, L]; the passenger area 0 <= a < b <= L and only with the ANALYSIS kind), else 0 and
+ * fills `issue` (keys "comfort.points_m", "comfort.points_m.[i]", "comfort.passenger_area_m"). */
+int eqtune_comfort_check_points(const eqtune_comfort_spec *spec, const eqtune_vehicle *vehicle,
+                                eqtune_issue *issue);
+
+/* The comfort response points of `spec` for `vehicle` (checked by eqtune_comfort_check_points)
+ * with the analysis' response step: writes them to x_m (may be NULL) and returns how many
+ * there are. ANALYSIS: eqtune_response_points(L, response_step_m), with a passenger area the
+ * points inside [a, b] and a and b themselves; LIST: points_m; EN12299: the two bogie centres
+ * and exactly L/2, ascending. */
+size_t eqtune_comfort_points(const eqtune_comfort_spec *spec, const eqtune_vehicle *vehicle,
+                             double response_step_m, double *x_m);
 
 /* The worst seat of one index: its value, where, and at which speed. */
 typedef struct {

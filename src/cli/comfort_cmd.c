@@ -21,11 +21,14 @@
 
 static const command_info COMFORT_INFO = {
     "comfort", "[--speeds V,...] [options]",
-    "Ride comfort under the track irregularity of the `track` section: at every response\n"
+    "Ride comfort under the track irregularity of the `track` section: at every comfort\n"
     "point and running speed the body's acceleration rms, the EN 12299 W_b and ISO 2631-1\n"
     "W_k weighted rms (m/s^2) and Sperling's Wz, over comfort.band_Hz (default 0.5-40 Hz),\n"
-    "with the wheelset delays at each speed; per speed the worst seat of each index, and\n"
-    "the worst over speeds. Formulas: docs/comfort.md.",
+    "with the wheelset delays at each speed; per speed the worst seat of each index and the\n"
+    "value at the body centre L/2, and the worst over speeds. The points: comfort.points =\n"
+    "\"en12299\" (the floor over each bogie centre and at L/2), comfort.points_m = [...], or\n"
+    "the analysis' response points (default; within comfort.passenger_area_m = [a, b] if\n"
+    "given). Formulas: docs/comfort.md.",
     "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
     "                         excitation.speed_kmh)\n"
     "  --report DIR           also write comfort.json, comfort.csv, an SVG of each index along\n"
@@ -247,19 +250,16 @@ static const char *verdict(eqtune_comfort_index i, double v) {
   return "";
 }
 
-/* Table for people: per speed the worst seat of each index and the value at the response
- * point nearest the body centre, with a verdict where a standard gives one; then the worst
- * over speeds. */
+/* Table for people: per speed the worst seat of each index and the value at the body centre
+ * L/2 (centre[s * NI + i]), with a verdict where a standard gives one; then the worst over
+ * speeds. */
 static void write_table(output *o, const char *spectrum, double length_m,
-                        const eqtune_comfort_result *r) {
+                        const eqtune_comfort_result *r, const double *centre) {
   static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"index", NULL, 1, 12},
                                        {"worst", "%.5g", 0, 10},   {"at_m", "%.3f", 0, 8},
                                        {"centre", "%.5g", 0, 10}, {"verdict (worst)", NULL, 1, 0}};
-  size_t kc = 0;
-  for (size_t k = 1; k < r->point_count; k++)
-    if (fabs(r->points_m[k] - 0.5 * length_m) < fabs(r->points_m[kc] - 0.5 * length_m)) kc = k;
   fprintf(o->mem, "# ride comfort, track spectrum %s; centre = x %.3f m\n", spectrum,
-          r->points_m[kc]);
+          0.5 * length_m);
   record_table t;
   record_begin(&t, o, FORMAT_TABLE, 6, cols, 0);
   for (size_t s = 0; s < r->speed_count; s++)
@@ -269,7 +269,7 @@ static void write_table(output *o, const char *spectrum, double length_m,
       record_text(&t, eqtune_comfort_index_name((eqtune_comfort_index)i));
       record_number(&t, x->value);
       record_number(&t, x->position_m);
-      record_number(&t, eqtune_comfort_value(r, s, (eqtune_comfort_index)i, kc));
+      record_number(&t, centre[s * NI + (size_t)i]);
       record_text(&t, verdict((eqtune_comfort_index)i, x->value));
       record_end_row(&t);
     }
@@ -307,8 +307,8 @@ int cmd_comfort(int argc, char **argv) {
   eqtune_error err;
   eqtune_issue is;
   eqtune_track *track = NULL;
-  eqtune_comfort_ws *ws = NULL;
-  double *x = NULL, *breaks = NULL;
+  eqtune_comfort_ws *ws = NULL, *ws_centre = NULL;
+  double *x = NULL, *breaks = NULL, *centre = NULL;
   const eqtune_problem *p = s.problem;
   /* §4: a comfort command needs a track and a speed (exit 2) */
   if (!p->has_track) {
@@ -324,14 +324,15 @@ int cmd_comfort(int argc, char **argv) {
     goto done;
   }
   const double L = p->vehicle.body.length_m;
-  const size_t np = eqtune_response_points(L, p->analysis.response_step_m, NULL);
+  /* the comfort points: the analysis' response points, or the seats (comfort.points) */
+  const size_t np = eqtune_comfort_points(&p->comfort, &p->vehicle, p->analysis.response_step_m, NULL);
   double support[2];
   if (!(x = malloc(np * sizeof *x))) {
     error_msg("out of memory");
     rc = EXIT_FAILURE_OTHER;
     goto done;
   }
-  eqtune_response_points(L, p->analysis.response_step_m, x);
+  eqtune_comfort_points(&p->comfort, &p->vehicle, p->analysis.response_step_m, x);
   const eqtune_comfort_result *r = NULL;
   eqtune_comfort_spec cs = p->comfort;
   if (eqtune_track_create(&p->track, &track, &err) == EQTUNE_OK) {
@@ -366,8 +367,36 @@ int cmd_comfort(int argc, char **argv) {
     write_json(&o, spectrum, r);
   else if (s.opt.format == FORMAT_CSV)
     write_csv(&o, r);
-  else
-    write_table(&o, spectrum, L, r);
+  else {
+    /* the table's centre column: exactly L/2, one more point's evaluation when it is not one
+     * of the response points */
+    const size_t nc = r->speed_count * NI;
+    if (!(centre = malloc(nc * sizeof *centre))) {
+      output_discard(&o);
+      error_msg("out of memory");
+      rc = EXIT_FAILURE_OTHER;
+      goto done;
+    }
+    size_t kc = np;
+    for (size_t k = 0; k < np; k++)
+      if (x[k] == 0.5 * L) kc = k;
+    const eqtune_comfort_result *rc_res = r;
+    size_t kk = kc;
+    if (kc == np) {
+      const double xc = 0.5 * L;
+      if (eqtune_comfort_ws_create(&cs, &p->vehicle.excitation, 1, &xc, eqtune_track_psd_cb, track,
+                                   support, &ws_centre, &err) != EQTUNE_OK ||
+          eqtune_comfort_eval(ws_centre, &p->vehicle, &rc_res, &err) != EQTUNE_OK) {
+        rc = compute_failed(&s, &o, &err);
+        goto done;
+      }
+      kk = 0;
+    }
+    for (size_t sp = 0; sp < r->speed_count; sp++)
+      for (int i = 0; i < NI; i++)
+        centre[sp * NI + (size_t)i] = eqtune_comfort_value(rc_res, sp, (eqtune_comfort_index)i, kk);
+    write_table(&o, spectrum, L, r, centre);
+  }
   if (s.opt.report_dir && write_report(s.opt.report_dir, s.opt.problem, spectrum, track, r) != 0) {
     output_discard(&o);
     rc = EXIT_FAILURE_OTHER;
@@ -376,8 +405,10 @@ int cmd_comfort(int argc, char **argv) {
   rc = finish(&s, &o);
 done:
   eqtune_comfort_ws_destroy(ws);
+  eqtune_comfort_ws_destroy(ws_centre);
   eqtune_track_destroy(track);
   free(breaks);
+  free(centre);
   free(x);
   session_end(&s);
   free(av);

@@ -43,6 +43,13 @@ const char *eqtune_comfort_index_name(eqtune_comfort_index index) {
   return (index >= 0 && index < NI) ? index_names[index] : NULL;
 }
 
+static const char *const points_names[EQTUNE_COMFORT_POINTS_COUNT] = {"analysis", "list",
+                                                                        "en12299"};
+
+const char *eqtune_comfort_points_name(eqtune_comfort_points_kind kind) {
+  return (kind >= 0 && kind < EQTUNE_COMFORT_POINTS_COUNT) ? points_names[kind] : NULL;
+}
+
 /* ---- weightings --------------------------------------------------------------------------- */
 
 /* The band-limiting, transition and step filters shared by W_b and W_k (EN 12299 Annex A,
@@ -163,6 +170,92 @@ int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitatio
   return 1;
 }
 
+static int cmp_double(const void *a, const void *b) {
+  const double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+/* ---- response points ------------------------------------------------------------------------ */
+
+int eqtune_comfort_check_points(const eqtune_comfort_spec *spec, const eqtune_vehicle *vehicle,
+                                eqtune_issue *issue) {
+  char found[96], expected[96], t1[40], t2[40];
+  const double L = vehicle->body.length_m;
+  const double a = spec->passenger_area_m[0], b = spec->passenger_area_m[1];
+  const int has_area = !(a == 0.0 && b == 0.0);
+  if (!(spec->points_kind >= 0 && spec->points_kind < EQTUNE_COMFORT_POINTS_COUNT)) {
+    snprintf(found, sizeof found, "%d", (int)spec->points_kind);
+    return issue_set(issue, "comfort.points", found, "\"analysis\", \"list\" or \"en12299\"");
+  }
+  if (has_area) {
+    snprintf(found, sizeof found, "[%s, %s]", num(t1, sizeof t1, a), num(t2, sizeof t2, b));
+    snprintf(expected, sizeof expected, "[a, b] with 0 <= a < b <= %s (the body length, m)",
+             num(t1, sizeof t1, L));
+    if (!(isfinite(a) && isfinite(b) && a >= 0.0 && a < b && b <= L))
+      return issue_set(issue, "comfort.passenger_area_m", found, expected);
+    if (spec->points_kind != EQTUNE_COMFORT_POINTS_ANALYSIS)
+      return issue_set(issue, "comfort.passenger_area_m",
+                       spec->points_kind == EQTUNE_COMFORT_POINTS_LIST
+                           ? "a passenger area together with comfort.points_m"
+                           : "a passenger area together with comfort.points = \"en12299\"",
+                       "either the passenger area (the analysis' response points within it) or "
+                       "a list of points, not both");
+  }
+  if (spec->points_kind == EQTUNE_COMFORT_POINTS_LIST) {
+    if (spec->point_count == 0 || !spec->points_m)
+      return issue_set(issue, "comfort.points_m", "no point", "at least one position on the body (m)");
+    for (size_t i = 0; i < spec->point_count; i++) {
+      const double x = spec->points_m[i];
+      if (!(isfinite(x) && x >= 0.0 && x <= L)) {
+        char key[64];
+        snprintf(key, sizeof key, "comfort.points_m.[%zu]", i);
+        snprintf(expected, sizeof expected, "a position on the body, 0 <= x <= %s (m)",
+                 num(t1, sizeof t1, L));
+        return issue_set(issue, key, num(t2, sizeof t2, x), expected);
+      }
+    }
+  }
+  return 1;
+}
+
+size_t eqtune_comfort_points(const eqtune_comfort_spec *spec, const eqtune_vehicle *vehicle,
+                             double response_step_m, double *x_m) {
+  const double L = vehicle->body.length_m;
+  switch (spec->points_kind) {
+  case EQTUNE_COMFORT_POINTS_LIST:
+    if (x_m) memcpy(x_m, spec->points_m, spec->point_count * sizeof *x_m);
+    return spec->point_count;
+  case EQTUNE_COMFORT_POINTS_EN12299: {
+    /* EN 12299: the floor over each bogie centre and at the body centre */
+    double p[3] = {vehicle->bogies.positions_m[0], vehicle->bogies.positions_m[1], 0.5 * L};
+    qsort(p, 3, sizeof *p, cmp_double);
+    if (x_m) memcpy(x_m, p, sizeof p);
+    return 3;
+  }
+  default: break;
+  }
+  const double a = spec->passenger_area_m[0], b = spec->passenger_area_m[1];
+  if (a == 0.0 && b == 0.0) return eqtune_response_points(L, response_step_m, x_m);
+  /* the analysis grid (k·step, then L: eqtune_response_points) strictly inside (a, b), with a
+   * and b themselves as the ends; a grid point within 1e-9 m of an end is that end */
+  size_t m = 0;
+  if (x_m) x_m[m] = a;
+  m++;
+  for (size_t k = 0;; k++) {
+    const double xk = (double)k * response_step_m;
+    const int last = xk >= L - 1e-9 * response_step_m;
+    const double x = last ? L : xk;
+    if (x > a + 1e-9 && x < b - 1e-9) {
+      if (x_m) x_m[m] = x;
+      m++;
+    }
+    if (last || x >= b) break;
+  }
+  if (x_m) x_m[m] = b;
+  m++;
+  return m;
+}
+
 /* ---- workspace ------------------------------------------------------------------------------ */
 
 /* The nodes of one speed and their quadrature weights. The spectrum and the weightings do not
@@ -242,11 +335,6 @@ size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws) {
   size_t n = 0;
   for (size_t s = 0; s < ws->speed_count; s++) n += ws->grids[s].count;
   return n;
-}
-
-static int cmp_double(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
 }
 
 /* Index of the node nearest to f in the sorted grid. */

@@ -2,6 +2,8 @@
  *   track   = { spectrum = "german_low"; wavelength_m = [3.0, 150.0];
  *               table_n_per_m = [...]; table_psd_m2_per_cycle_m = [...]; };
  *   comfort = { band_Hz = [0.5, 40.0]; speeds_kmh = [250.0, 300.0];
+ *               points = "en12299";  (or points_m = [...]; or passenger_area_m = [a, b];
+ *               points = "analysis" | "list" | "en12299", default "analysis")
  *               step_Hz = 0.01; quadrature = "adaptive"; };     # the last two: extensions
  * Both are optional. The rules of the values are the track and comfort modules' own
  * (eqtune_track_check, eqtune_comfort_check); this file reads the keys and points their
@@ -102,7 +104,14 @@ static int read_track(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
 
 static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                         eqtune_problem *p) {
-  static const char *const known[] = {"band_Hz", "step_Hz", "quadrature", "speeds_kmh", NULL};
+  static const char *const known[] = {"band_Hz",  "step_Hz",  "quadrature",       "speeds_kmh",
+                                      "points",   "points_m", "passenger_area_m", NULL};
+  /* comfort.points: "analysis", "list" (the points_m given) or "en12299"; points_m alone
+   * means "list" */
+  const char *point_names[EQTUNE_COMFORT_POINTS_COUNT];
+  for (int i = 0; i < EQTUNE_COMFORT_POINTS_COUNT; i++)
+    point_names[i] = eqtune_comfort_points_name((eqtune_comfort_points_kind)i);
+  int points = 0, has_points = 0;
   const char *rules[EQTUNE_COMFORT_QUADRATURE_COUNT];
   eqtune_cfg_section sec;
   eqtune_issue is;
@@ -128,6 +137,29 @@ static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   p->comfort.quadrature = (eqtune_comfort_quadrature)rule;
   p->comfort.speeds_kmh = v;
   p->comfort.speed_count = n;
+  double *pts = NULL;
+  size_t npts = 0;
+  if (!eqtune_cfg_get_enum(&sec, "points", 0, point_names, EQTUNE_COMFORT_POINTS_COUNT,
+                           &has_points, &points) ||
+      !get_real_array(&sec, "points_m", " (m)", &pts, &npts))
+    return 0;
+  p->comfort.points_m = pts; /* the problem's from here on */
+  p->comfort.point_count = npts;
+  if (pts && has_points && points != EQTUNE_COMFORT_POINTS_LIST) {
+    char found[96];
+    snprintf(found, sizeof found, "a list with points = \"%s\"", point_names[points]);
+    return eqtune_cfg_sec_fail(&sec, "points_m", found,
+                               "a list only without points or with points = \"list\"");
+  }
+  if (!pts && has_points && points == EQTUNE_COMFORT_POINTS_LIST)
+    return eqtune_cfg_sec_fail_missing(&sec, "points_m", "points",
+                                       "a list of positions (m) with points = \"list\"");
+  p->comfort.points_kind = pts ? EQTUNE_COMFORT_POINTS_LIST : (eqtune_comfort_points_kind)points;
+  if (!eqtune_cfg_get_pair(&sec, "passenger_area_m", 0,
+                           "an array [a, b] of 2 numbers (m), e.g. [2.0, 23.0]",
+                           p->comfort.passenger_area_m))
+    return 0;
+  if (!eqtune_comfort_check_points(&p->comfort, &p->vehicle, &is)) return eqtune_cfg_fail_issue(rd, &is);
   /* §4: without speeds_kmh the excitation's speed is used; a coherent one has none (exit 2
    * naming comfort.speeds_kmh). */
   if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
@@ -146,6 +178,7 @@ void eqtune_cfg_comfort_free(eqtune_problem *p) {
   free((void *)p->track.table_n_per_m);
   free((void *)p->track.table_psd_m2_per_cycle_m);
   free((void *)p->comfort.speeds_kmh);
+  free((void *)p->comfort.points_m);
 }
 
 int eqtune_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,

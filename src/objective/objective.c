@@ -102,10 +102,15 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
   eqtune_track *track = NULL;
   eqtune_comfort_ws *ws = NULL;
   const eqtune_comfort_result *r = NULL;
-  const size_t n = eqtune_response_points(v->body.length_m, an->response_step_m, NULL);
+  /* the comfort response points: the analysis' by default, or the seats (comfort.points) */
+  eqtune_issue is;
+  if (!eqtune_comfort_check_points(spec->comfort, v, &is))
+    return eqtune_error_set(err, EQTUNE_EINVAL, "%s: found %s, expected %s", is.key, is.found,
+                            is.expected);
+  const size_t n = eqtune_comfort_points(spec->comfort, v, an->response_step_m, NULL);
   double *x = malloc(n * sizeof *x);
   if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
-  eqtune_response_points(v->body.length_m, an->response_step_m, x);
+  eqtune_comfort_points(spec->comfort, v, an->response_step_m, x);
   double *breaks = NULL;
   eqtune_status st = eqtune_track_create(spec->track, &track, err);
   if (st == EQTUNE_OK) {

@@ -4,9 +4,10 @@
  * comfort part alone (eqtune_objective_evaluate_all with and without the comfort spec: the
  * difference). Medians (and minima) over `repeats` runs, wall clock and thread CPU time.
  * Public API only, so that the same file builds against an older tree for a before/after.
- * Usage: eqtune_bench_comfort [repeats [PROBLEM.cfg ...]]
- *        (default problems/paper-comfort.cfg and problems/paper-comfort-tune.cfg, relative to
- *        the working directory: run it from the repository root) */
+ * Usage: eqtune_bench_comfort [repeats [KEY=VALUE ...] [PROBLEM.cfg ...]]
+ *        (KEY=VALUE: overrides as eqtune --set gives them, for every problem; default problems
+ *        problems/paper-comfort.cfg and problems/paper-comfort-tune.cfg, relative to the
+ *        working directory: run it from the repository root) */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,10 +34,10 @@ static double median(double *v, int n) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-static int bench_problem(const char *path, int repeats) {
+static int bench_problem(const char *path, int repeats, size_t nov, const char *const *ov) {
   eqtune_error err;
   eqtune_problem *p = NULL;
-  if (eqtune_problem_load(path, 0, NULL, &p, &err) != EQTUNE_OK) {
+  if (eqtune_problem_load(path, nov, ov, &p, &err) != EQTUNE_OK) {
     fprintf(stderr, "%s: %s\n", path, err.msg);
     return 1;
   }
@@ -95,11 +96,18 @@ int main(int argc, char **argv) {
   }
   static const char *const defaults[] = {"problems/paper-comfort.cfg",
                                          "problems/paper-comfort-tune.cfg"};
-  int rc = 0;
-  if (argc > 2)
-    for (int i = 2; i < argc; i++) rc |= bench_problem(argv[i], repeats);
-  else
+  int rc = 0, first = 2, files = 0;
+  const char *ov[64];
+  size_t nov = 0;
+  for (int i = 2; i < argc; i++)
+    if (strchr(argv[i], '=') && nov < 64) ov[nov++] = argv[i];
+  for (int i = first; i < argc; i++)
+    if (!strchr(argv[i], '=')) {
+      rc |= bench_problem(argv[i], repeats, nov, ov);
+      files++;
+    }
+  if (!files)
     for (size_t i = 0; i < sizeof defaults / sizeof *defaults; i++)
-      rc |= bench_problem(defaults[i], repeats);
+      rc |= bench_problem(defaults[i], repeats, nov, ov);
   return rc;
 }
