@@ -15,6 +15,8 @@ endfunction()
 
 # ---- library unit tests ----
 eqtune_unit_test(test_model)
+# mounts stated by stiffness or by frequency: closed form, the same model bit for bit
+eqtune_unit_test(test_mounts)
 eqtune_unit_test(test_solver)
 # the fast envelope/frf paths against an independent slow evaluation (issue 8)
 eqtune_unit_test(test_solver_fast)

@@ -53,15 +53,40 @@ typedef enum { EQTUNE_MOUNT_RIGID = 0, EQTUNE_MOUNT_ELASTIC = 1 } eqtune_mount;
 
 #define EQTUNE_NAME_SIZE 64
 
+/* Which number of a pair states an elastic mount: the spring by its frequency on the unit's
+ * mass (frequency_Hz) or by its stiffness (stiffness_N_m), the damper by its ratio
+ * (damping_ratio) or its coefficient (damping_Ns_m). The stated one is kept when the mass
+ * changes; the other follows from k = m (2π f)² and c = 2 ζ √(k m). The zero values (the
+ * frequency and the ratio) are the seed paper's form. */
+typedef enum { EQTUNE_SPRING_BY_FREQUENCY = 0, EQTUNE_SPRING_BY_STIFFNESS = 1 } eqtune_spring_given;
+typedef enum { EQTUNE_DAMPER_BY_RATIO = 0, EQTUNE_DAMPER_BY_COEFFICIENT = 1 } eqtune_damper_given;
+
 typedef struct {
   char name[EQTUNE_NAME_SIZE]; /* unique, non-empty */
   double mass_kg;              /* > 0 */
   double position_m;           /* centre of mass, in [0, L] */
   double length_m;             /* footprint along the body (layout constraints only), >= 0 */
   eqtune_mount mount;
-  double frequency_Hz;         /* elastic only: k = m (2π f)², > 0 */
-  double damping_ratio;        /* elastic only: c = 2 ζ √(k m), >= 0 (dimensionless) */
+  eqtune_spring_given spring;  /* elastic only: which of frequency_Hz, stiffness_N_m is stated */
+  double frequency_Hz;         /* elastic, stated: k = m (2π f)², > 0 */
+  double stiffness_N_m;        /* elastic, stated: k > 0 */
+  eqtune_damper_given damper;  /* elastic only: which of damping_ratio, damping_Ns_m is stated */
+  double damping_ratio;        /* elastic, stated: c = 2 ζ √(k m), >= 0 (dimensionless) */
+  double damping_Ns_m;         /* elastic, stated: c >= 0 */
 } eqtune_equipment;
+
+/* An elastic mount in both forms, each pair's unstated number derived from the stated one. */
+typedef struct {
+  double frequency_Hz;
+  double stiffness_N_m;
+  double damping_ratio;
+  double damping_Ns_m;
+} eqtune_mount_values;
+
+/* Both forms of the mount of `unit` (elastic; the fields its `spring` and `damper` do not name
+ * are not read): f = √(k/m) / 2π or k = m (2π f)², ζ = c / (2 √(k m)) or c = 2 ζ √(k m). A unit
+ * whose stated number gives the same k and c as another's gives bit for bit the same values. */
+eqtune_mount_values eqtune_equipment_mount_values(const eqtune_equipment *unit);
 
 typedef struct {
   int coherent;     /* nonzero: all wheelsets excited in phase (v → ∞) */
@@ -120,7 +145,8 @@ eqtune_status eqtune_model_create(const eqtune_vehicle *vehicle, eqtune_model **
 /* NULL does nothing. */
 void eqtune_model_destroy(eqtune_model *model);
 
-/* The vehicle as validated (equipment array borrowed from the model, valid for its lifetime). */
+/* The vehicle as validated (equipment array borrowed from the model, valid for its lifetime).
+ * Its elastic units have all four mount fields filled (eqtune_equipment_mount_values). */
 const eqtune_vehicle *eqtune_model_vehicle(const eqtune_model *model);
 
 /* Names of enum values as the problem file spells them; NULL for out-of-range values. */

@@ -1,7 +1,7 @@
 /* eqtune: the optimiser — design variables, layout constraints, and the NLopt search.
  *
  * A design is a vector x of the variables of the problem file's `optimize.variables`; each
- * variable sets one parameter (position_m, mass_kg, frequency_Hz, damping_ratio) of one or
+ * variable sets one parameter (position_m, mass_kg, frequency_Hz, stiffness_N_m, damping_ratio) of one or
  * more equipment units (`NAME.param`, `*.param`, `a,b.param`), within [min, max]. Units and
  * parameters not named stay as in the base vehicle.
  *
@@ -31,21 +31,31 @@ typedef enum {
   EQTUNE_PARAM_MASS = 1,     /* mass_kg */
   EQTUNE_PARAM_FREQUENCY = 2,/* frequency_Hz (elastic units only) */
   EQTUNE_PARAM_DAMPING = 3,  /* damping_ratio (elastic units only) */
+  EQTUNE_PARAM_STIFFNESS = 4,/* stiffness_N_m (elastic units only) */
   EQTUNE_PARAM_COUNT
 } eqtune_param;
 
 const char *eqtune_param_name(eqtune_param p); /* "position_m", ... */
-/* The field of `unit` that parameter p sets (p < EQTUNE_PARAM_COUNT). */
-double *eqtune_equipment_param(eqtune_equipment *unit, eqtune_param p);
+/* Parameter p of `unit` (p < EQTUNE_PARAM_COUNT): for an elastic unit's mount, the stated
+ * number or the one derived from it (eqtune_equipment_mount_values). */
+double eqtune_equipment_get_param(const eqtune_equipment *unit, eqtune_param p);
+/* Set parameter p of `unit`. Setting frequency_Hz or stiffness_N_m makes it the stated number
+ * of the spring (the other follows from the mass), and damping_ratio the stated number of the
+ * damper; a mass keeps whichever the unit states. */
+void eqtune_equipment_set_param(eqtune_equipment *unit, eqtune_param p, double value);
+/* Whether p and q set the same property of a unit (equal, or frequency_Hz and stiffness_N_m,
+ * the two forms of its spring): two variables or sweep axes may not share one. */
+int eqtune_param_same_property(eqtune_param p, eqtune_param q);
 
 /* The target grammar, in one place (the problem-file reader, the optimiser and sweeps all
  * resolve targets here):
- *     TARGET = UNITS "." PARAM        PARAM one of position_m, mass_kg, frequency_Hz, damping_ratio
+ *     TARGET = UNITS "." PARAM        PARAM one of position_m, mass_kg, frequency_Hz,
+ *                                     stiffness_N_m, damping_ratio
  *     UNITS  = "*" | NAME { "," NAME }
  * Blanks (spaces, tabs) are allowed around every NAME, "*" and PARAM: "eq1, eq3.mass_kg" is
- * "eq1,eq3.mass_kg". "*" is every unit that has the parameter (frequency_Hz and damping_ratio:
- * the elastic units). Each unit may be named once; frequency_Hz and damping_ratio need elastic
- * units. `units` receives the indices (into v->equipment, in the order named; v->equipment_count
+ * "eq1,eq3.mass_kg". "*" is every unit that has the parameter (frequency_Hz, stiffness_N_m
+ * and damping_ratio: the elastic units). Each unit may be named once; frequency_Hz,
+ * stiffness_N_m and damping_ratio need elastic units. `units` receives the indices (into v->equipment, in the order named; v->equipment_count
  * entries must fit) and *unit_count their number. On failure returns 0 and, when `issue` is not
  * NULL, fills issue->found (the target, quoted, control characters escaped) and
  * issue->expected; issue->key is "target". */

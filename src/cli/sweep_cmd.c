@@ -41,7 +41,7 @@ static const command_info SWEEP_INFO = {
     "  --vary TARGET=START:STOP:STEP  vary TARGET over START, START+STEP, ... up to STOP\n"
     "                         (within 1e-9 STEP; repeatable, at most 5; TARGET as in the\n"
     "                         optimize section: eq1.position_m, *.frequency_Hz,\n"
-    "                         eq1,eq3.mass_kg)\n"
+    "                         eq2.stiffness_N_m, eq1,eq3.mass_kg)\n"
     "  --vary TARGET=v1,v2,...  vary TARGET over the values listed\n"
     "  --at X,...             also the largest response at these body positions (m) over the\n"
     "                         band grid, and its frequency\n"

@@ -13,13 +13,15 @@
 /* ---- optimize ------------------------------------------------------------------------------ */
 
 /* the design parameters, spelled as in targets (optimizer.h) */
-enum { PARAM_POSITION = EQTUNE_PARAM_POSITION, PARAM_MASS = EQTUNE_PARAM_MASS,
-       PARAM_FREQUENCY = EQTUNE_PARAM_FREQUENCY, PARAM_DAMPING = EQTUNE_PARAM_DAMPING,
-       PARAM_COUNT = EQTUNE_PARAM_COUNT };
+enum { PARAM_COUNT = EQTUNE_PARAM_COUNT };
 #define PARAM_NAME(p) eqtune_param_name((eqtune_param)(p))
 
-static double *param_field(eqtune_equipment *e, int param) {
-  return eqtune_equipment_param(e, (eqtune_param)param);
+/* The slot of owner[] (read_variables) of a parameter: frequency_Hz and stiffness_N_m are the
+ * same spring, so they share one. */
+static size_t property_slot(int param) {
+  return eqtune_param_same_property((eqtune_param)param, EQTUNE_PARAM_FREQUENCY)
+             ? (size_t)EQTUNE_PARAM_FREQUENCY
+             : (size_t)param;
 }
 
 /* A target (optimizer.h's grammar, eqtune_target_resolve) into the units it sets (hit[i] = 1)
@@ -47,7 +49,7 @@ static int check_bound(const eqtune_cfg_section *var, const char *which, const e
   eqtune_vehicle trial = *v;
   memcpy(scratch, v->equipment, v->equipment_count * sizeof *scratch);
   for (size_t i = 0; i < v->equipment_count; i++)
-    if (hit[i]) *param_field(&scratch[i], param) = bound;
+    if (hit[i]) eqtune_equipment_set_param(&scratch[i], (eqtune_param)param, bound);
   trial.equipment = scratch;
   if (eqtune_vehicle_check(&trial, &is)) return 1;
   eqtune_format_real(found, sizeof found, bound);
@@ -116,14 +118,16 @@ static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
       goto done;
     }
     for (size_t u = 0; u < units; u++) {
-      int *who = &owner[u * PARAM_COUNT + (size_t)param];
+      int *who = &owner[u * PARAM_COUNT + property_slot(param)];
       if (!hit[u]) continue;
       if (*who) {
+        const int spring = property_slot(param) == (size_t)EQTUNE_PARAM_FREQUENCY;
         snprintf(found, sizeof found, "\"%.60s\"", target);
         eqtune_cfg_sec_fail(&vs, "target", found,
                  "a parameter no other variable sets (%s.%s is already set by "
-                 "optimize.variables.[%d])",
-                 v->equipment[u].name, PARAM_NAME(param), *who - 1);
+                 "optimize.variables.[%d]%s)",
+                 v->equipment[u].name, PARAM_NAME(param), *who - 1,
+                 spring ? ": frequency_Hz and stiffness_N_m are one spring" : "");
         goto done;
       }
       *who = (int)i + 1;

@@ -13,6 +13,9 @@
  *  - excitation has exactly one meaningful form: setting excitation.speed_kmh removes
  *    excitation.coherent, and setting excitation.coherent = true removes excitation.speed_kmh,
  *    so that `--set excitation.speed_kmh=250` works on a file that says coherent = true.
+ *  - An elastic unit states its spring by frequency_Hz or stiffness_N_m and its damper by
+ *    damping_ratio or damping_Ns_m: setting one of a pair removes the other, so that
+ *    `--set equipment.eq1.stiffness_N_m=2.5e6` works on a file that gives frequency_Hz.
  *  - Overrides apply in the order given; a later one wins.
  *
  * Settings created here carry the override text in their libconfig hook (the config has no
@@ -412,5 +415,13 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
              config_setting_get_member(cur, "speed_kmh"))
       config_setting_remove(cur, "speed_kmh");
   }
+  /* The pairs of a unit's mount (see the top of this file). */
+  static const char *const pairs[][2] = {{"frequency_Hz", "stiffness_N_m"},
+                                         {"damping_ratio", "damping_Ns_m"}};
+  if (parent && is_equipment_list(parent))
+    for (size_t i = 0; i < sizeof pairs / sizeof pairs[0]; i++)
+      for (int w = 0; w < 2; w++)
+        if (strcmp(leaf, pairs[i][w]) == 0 && config_setting_get_member(cur, pairs[i][!w]))
+          config_setting_remove(cur, pairs[i][!w]);
   return EQTUNE_OK;
 }

@@ -81,16 +81,35 @@ static int read_bogies(const eqtune_cfg_section *top, eqtune_bogies *b) {
 
 static const char UNIT_NAME_RULE[] = "a name of 1 to 63 letters, digits, '_' or '-'";
 
+/* The unit's key `a` or `b` (a pair that states one quantity two ways): 0 when it gives both,
+ * refused at the second one's line; else *which is 1 when it gives b. */
+static int read_either(const eqtune_cfg_section *sec, const char *a, const char *b, int *which) {
+  const config_setting_t *sa = eqtune_cfg_member(sec, a), *sb = eqtune_cfg_member(sec, b);
+  char found[96];
+  *which = sb != NULL;
+  if (!sa || !sb) return 1;
+  const int b_later = config_setting_source_line(sb) >= config_setting_source_line(sa);
+  const config_setting_t *second = b_later ? sb : sa;
+  eqtune_cfg_describe(second, found, sizeof found);
+  return eqtune_cfg_sec_fail(sec, b_later ? b : a, found, "either %s or %s, not both (%s is given)",
+                             a, b, b_later ? a : b);
+}
+
 static int read_unit(const eqtune_cfg_reader *rd, const config_setting_t *s, unsigned index,
                      eqtune_equipment *e) {
-  static const char *const known[] = {"name",  "mass_kg",      "position_m",    "length_m",
-                                      "mount", "frequency_Hz", "damping_ratio", NULL};
+  static const char *const known[] = {"name",          "mass_kg",       "position_m",
+                                      "length_m",      "mount",         "frequency_Hz",
+                                      "stiffness_N_m", "damping_ratio", "damping_Ns_m",
+                                      NULL};
+  /* the keys that describe a spring or a damper, in the order a message names them */
+  static const char *const elastic_keys[] = {"frequency_Hz", "stiffness_N_m", "damping_ratio",
+                                             "damping_Ns_m", NULL};
   const char *mounts[2] = {eqtune_mount_name(EQTUNE_MOUNT_RIGID),
                            eqtune_mount_name(EQTUNE_MOUNT_ELASTIC)};
   char prefix[96], found[96];
   const char *name = NULL;
   eqtune_cfg_section sec;
-  int mount = EQTUNE_MOUNT_RIGID, mount_given = 0;
+  int mount = EQTUNE_MOUNT_RIGID, mount_given = 0, by_stiffness = 0, by_coefficient = 0;
   /* Keys name the unit when it has a usable name, else its 0-based index. */
   if (config_setting_is_group(s) && config_setting_lookup_string(s, "name", &name) &&
       eqtune_cfg_valid_unit_name(name))
@@ -116,21 +135,30 @@ static int read_unit(const eqtune_cfg_reader *rd, const config_setting_t *s, uns
       !eqtune_cfg_get_real(&sec, "length_m", 0, " (m)", &e->length_m) ||
       !eqtune_cfg_get_enum(&sec, "mount", 0, mounts, 2, &mount_given, &mount) ||
       !eqtune_cfg_get_real(&sec, "frequency_Hz", 0, " (Hz)", &e->frequency_Hz) ||
-      !eqtune_cfg_get_real(&sec, "damping_ratio", 0, " (dimensionless)", &e->damping_ratio))
+      !eqtune_cfg_get_real(&sec, "stiffness_N_m", 0, " (N/m)", &e->stiffness_N_m) ||
+      !eqtune_cfg_get_real(&sec, "damping_ratio", 0, " (dimensionless)", &e->damping_ratio) ||
+      !eqtune_cfg_get_real(&sec, "damping_Ns_m", 0, " (N*s/m)", &e->damping_Ns_m) ||
+      !read_either(&sec, "frequency_Hz", "stiffness_N_m", &by_stiffness) ||
+      !read_either(&sec, "damping_ratio", "damping_Ns_m", &by_coefficient))
     return 0;
-  const int has_frequency = eqtune_cfg_member(&sec, "frequency_Hz") != NULL;
+  const int has_spring = eqtune_cfg_member(&sec, "frequency_Hz") || eqtune_cfg_member(&sec, "stiffness_N_m");
+  const char *cause = NULL;
+  for (int k = 0; elastic_keys[k] && !cause; k++)
+    if (eqtune_cfg_member(&sec, elastic_keys[k])) cause = elastic_keys[k];
   /* mount defaults to "rigid". A unit that gives elastic parameters without saying how it is
    * mounted is ambiguous (forgot mount = "elastic"?), so it is refused rather than guessed. */
-  if (!mount_given && (has_frequency || eqtune_cfg_member(&sec, "damping_ratio"))) {
-    const char *cause = has_frequency ? "frequency_Hz" : "damping_ratio";
+  if (!mount_given && cause)
     return eqtune_cfg_sec_fail_missing(&sec, "mount", cause,
                             "mount = \"elastic\" or \"rigid\" stated, since %s is given (mount "
                             "defaults to \"rigid\", which has no spring)",
                             cause);
-  }
   e->mount = (eqtune_mount)mount;
-  if (e->mount == EQTUNE_MOUNT_ELASTIC && !has_frequency)
-    return eqtune_cfg_sec_fail_missing(&sec, "frequency_Hz", "mount", "a number (Hz) for an elastic mount");
+  e->spring = by_stiffness ? EQTUNE_SPRING_BY_STIFFNESS : EQTUNE_SPRING_BY_FREQUENCY;
+  e->damper = by_coefficient ? EQTUNE_DAMPER_BY_COEFFICIENT : EQTUNE_DAMPER_BY_RATIO;
+  if (e->mount == EQTUNE_MOUNT_ELASTIC && !has_spring)
+    return eqtune_cfg_sec_fail_missing(&sec, "frequency_Hz", "mount",
+                                       "a number (Hz) for an elastic mount, or stiffness_N_m "
+                                       "(N/m) in its place");
   return 1;
 }
 

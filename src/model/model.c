@@ -198,8 +198,19 @@ int eqtune_vehicle_check(const eqtune_vehicle *v, eqtune_issue *out) {
     if (e->mount != EQTUNE_MOUNT_RIGID && e->mount != EQTUNE_MOUNT_ELASTIC)
       return issue(out, EQ_KEY("mount"), (double)e->mount, "\"rigid\" or \"elastic\"");
     if (e->mount == EQTUNE_MOUNT_ELASTIC) {
-      if (!check_positive(out, EQ_KEY("frequency_Hz"), e->frequency_Hz, 1, "Hz")) return 0;
-      if (!check_positive(out, EQ_KEY("damping_ratio"), e->damping_ratio, 0, "dimensionless"))
+      if (e->spring != EQTUNE_SPRING_BY_FREQUENCY && e->spring != EQTUNE_SPRING_BY_STIFFNESS)
+        return issue(out, EQ_KEY("frequency_Hz"), (double)e->spring,
+                     "frequency_Hz or stiffness_N_m stated");
+      if (e->damper != EQTUNE_DAMPER_BY_RATIO && e->damper != EQTUNE_DAMPER_BY_COEFFICIENT)
+        return issue(out, EQ_KEY("damping_ratio"), (double)e->damper,
+                     "damping_ratio or damping_Ns_m stated");
+      if (e->spring == EQTUNE_SPRING_BY_FREQUENCY
+              ? !check_positive(out, EQ_KEY("frequency_Hz"), e->frequency_Hz, 1, "Hz")
+              : !check_positive(out, EQ_KEY("stiffness_N_m"), e->stiffness_N_m, 1, "N/m"))
+        return 0;
+      if (e->damper == EQTUNE_DAMPER_BY_RATIO
+              ? !check_positive(out, EQ_KEY("damping_ratio"), e->damping_ratio, 0, "dimensionless")
+              : !check_positive(out, EQ_KEY("damping_Ns_m"), e->damping_Ns_m, 0, "N*s/m"))
         return 0;
     }
 #undef EQ_KEY
@@ -240,6 +251,15 @@ eqtune_status eqtune_model_create(const eqtune_vehicle *v, eqtune_model **out,
     return eqtune_error_set(err, EQTUNE_ENOMEM, "model: out of memory");
   }
   if (n) memcpy(m->equipment, v->equipment, n * sizeof *m->equipment);
+  for (size_t j = 0; j < n; j++) {
+    eqtune_equipment *e = &m->equipment[j];
+    if (e->mount != EQTUNE_MOUNT_ELASTIC) continue;
+    const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
+    e->frequency_Hz = mv.frequency_Hz;
+    e->stiffness_N_m = mv.stiffness_N_m;
+    e->damping_ratio = mv.damping_ratio;
+    e->damping_Ns_m = mv.damping_Ns_m;
+  }
   m->vehicle.equipment = m->equipment;
   m->rho_kg_m = v->body.mass_kg / v->body.length_m;
 
@@ -300,9 +320,31 @@ double complex eqtune_model_bogie_input(const eqtune_model *m, int bogie, double
   return s;
 }
 
+eqtune_mount_values eqtune_equipment_mount_values(const eqtune_equipment *e) {
+  /* Paper eqs. (33) and (34): k = m (2π f)², c = 2 ζ √(k m), solved for whichever of each pair
+   * the unit does not state. */
+  eqtune_mount_values mv;
+  if (e->spring == EQTUNE_SPRING_BY_STIFFNESS) {
+    mv.stiffness_N_m = e->stiffness_N_m;
+    mv.frequency_Hz = sqrt(e->stiffness_N_m / e->mass_kg) / TWO_PI;
+  } else {
+    const double w = TWO_PI * e->frequency_Hz;
+    mv.frequency_Hz = e->frequency_Hz;
+    mv.stiffness_N_m = e->mass_kg * w * w;
+  }
+  const double critical = sqrt(mv.stiffness_N_m * e->mass_kg); /* half the critical damping */
+  if (e->damper == EQTUNE_DAMPER_BY_COEFFICIENT) {
+    mv.damping_Ns_m = e->damping_Ns_m;
+    mv.damping_ratio = e->damping_Ns_m / (2.0 * critical);
+  } else {
+    mv.damping_ratio = e->damping_ratio;
+    mv.damping_Ns_m = 2.0 * e->damping_ratio * critical;
+  }
+  return mv;
+}
+
 void eqtune_equipment_spring(const eqtune_equipment *e, double *k_N_m, double *c_Ns_m) {
-  const double w = TWO_PI * e->frequency_Hz;
-  const double k = e->mass_kg * w * w;
-  *k_N_m = k;
-  *c_Ns_m = 2.0 * e->damping_ratio * sqrt(k * e->mass_kg);
+  const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
+  *k_N_m = mv.stiffness_N_m;
+  *c_Ns_m = mv.damping_Ns_m;
 }

@@ -7,8 +7,8 @@
 
 #include "eqtune/optimizer.h"
 
-static const char *const PARAM_NAMES[EQTUNE_PARAM_COUNT] = {"position_m", "mass_kg",
-                                                            "frequency_Hz", "damping_ratio"};
+static const char *const PARAM_NAMES[EQTUNE_PARAM_COUNT] = {
+    "position_m", "mass_kg", "frequency_Hz", "damping_ratio", "stiffness_N_m"};
 
 const char *eqtune_param_name(eqtune_param p) {
   return (unsigned)p < EQTUNE_PARAM_COUNT ? PARAM_NAMES[p] : NULL;
@@ -94,7 +94,7 @@ static int target_issue(eqtune_issue *is, const char *target, const char *fmt, .
   return 0;
 }
 
-static const char PARAM_LIST[] = "position_m, mass_kg, frequency_Hz, damping_ratio";
+static const char PARAM_LIST[] = "position_m, mass_kg, frequency_Hz, stiffness_N_m, damping_ratio";
 
 int eqtune_target_resolve(const eqtune_vehicle *v, const char *target, eqtune_param *param,
                           size_t *units, size_t *unit_count, eqtune_issue *issue) {
@@ -113,7 +113,8 @@ int eqtune_target_resolve(const eqtune_vehicle *v, const char *target, eqtune_pa
     return target_issue(issue, target, "a parameter after the '.' that is one of %s", PARAM_LIST);
   if (v->equipment_count == 0)
     return target_issue(issue, target, "a target that names equipment (the problem has none)");
-  const int elastic_only = p == EQTUNE_PARAM_FREQUENCY || p == EQTUNE_PARAM_DAMPING;
+  const int elastic_only = p == EQTUNE_PARAM_FREQUENCY || p == EQTUNE_PARAM_DAMPING ||
+                           p == EQTUNE_PARAM_STIFFNESS;
   size_t n = 0;
   const char *ua = target, *ub = dot;
   trim(&ua, &ub);
@@ -213,19 +214,51 @@ const size_t *eqtune_design_units(const eqtune_design *d, size_t i, size_t *coun
 }
 const eqtune_vehicle *eqtune_design_base(const eqtune_design *d) { return &d->base; }
 
-double *eqtune_equipment_param(eqtune_equipment *e, eqtune_param p) {
+double eqtune_equipment_get_param(const eqtune_equipment *e, eqtune_param p) {
   switch (p) {
-  case EQTUNE_PARAM_POSITION: return &e->position_m;
-  case EQTUNE_PARAM_MASS: return &e->mass_kg;
-  case EQTUNE_PARAM_FREQUENCY: return &e->frequency_Hz;
-  default: return &e->damping_ratio;
+  case EQTUNE_PARAM_POSITION: return e->position_m;
+  case EQTUNE_PARAM_MASS: return e->mass_kg;
+  default: break;
   }
+  if (e->mount != EQTUNE_MOUNT_ELASTIC)
+    return p == EQTUNE_PARAM_FREQUENCY ? e->frequency_Hz
+           : p == EQTUNE_PARAM_STIFFNESS ? e->stiffness_N_m
+                                         : e->damping_ratio;
+  const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
+  return p == EQTUNE_PARAM_FREQUENCY ? mv.frequency_Hz
+         : p == EQTUNE_PARAM_STIFFNESS ? mv.stiffness_N_m
+                                       : mv.damping_ratio;
+}
+
+void eqtune_equipment_set_param(eqtune_equipment *e, eqtune_param p, double value) {
+  switch (p) {
+  case EQTUNE_PARAM_POSITION: e->position_m = value; break;
+  case EQTUNE_PARAM_MASS: e->mass_kg = value; break;
+  case EQTUNE_PARAM_FREQUENCY:
+    e->frequency_Hz = value;
+    e->spring = EQTUNE_SPRING_BY_FREQUENCY;
+    break;
+  case EQTUNE_PARAM_STIFFNESS:
+    e->stiffness_N_m = value;
+    e->spring = EQTUNE_SPRING_BY_STIFFNESS;
+    break;
+  default:
+    e->damping_ratio = value;
+    e->damper = EQTUNE_DAMPER_BY_RATIO;
+    break;
+  }
+}
+
+int eqtune_param_same_property(eqtune_param p, eqtune_param q) {
+  const int spring_p = p == EQTUNE_PARAM_FREQUENCY || p == EQTUNE_PARAM_STIFFNESS;
+  const int spring_q = q == EQTUNE_PARAM_FREQUENCY || q == EQTUNE_PARAM_STIFFNESS;
+  return p == q || (spring_p && spring_q);
 }
 
 void eqtune_design_start(const eqtune_design *d, double *x) {
   for (size_t i = 0; i < d->count; i++) {
     const variable *v = &d->vars[i];
-    double value = *eqtune_equipment_param(&d->equipment[v->units[0]], v->param);
+    double value = eqtune_equipment_get_param(&d->equipment[v->units[0]], v->param);
     if (value < v->spec.min) value = v->spec.min;
     if (value > v->spec.max) value = v->spec.max;
     x[i] = value;
@@ -240,5 +273,5 @@ void eqtune_design_apply(const eqtune_design *d, const double *x, eqtune_vehicle
   vehicle->equipment = equipment;
   for (size_t i = 0; i < d->count; i++)
     for (size_t k = 0; k < d->vars[i].unit_count; k++)
-      *eqtune_equipment_param(&equipment[d->vars[i].units[k]], d->vars[i].param) = x[i];
+      eqtune_equipment_set_param(&equipment[d->vars[i].units[k]], d->vars[i].param, x[i]);
 }

@@ -226,7 +226,7 @@ static eqtune_status check_axis_value(const eqtune_sweep *sw, size_t a, double v
   size_t nu;
   const size_t *units = eqtune_design_units(sw->design, a, &nu);
   const eqtune_param p = eqtune_design_param(sw->design, a);
-  for (size_t k = 0; k < nu; k++) *eqtune_equipment_param(&equipment[units[k]], p) = value;
+  for (size_t k = 0; k < nu; k++) eqtune_equipment_set_param(&equipment[units[k]], p, value);
   eqtune_issue is;
   if (!eqtune_vehicle_check(&v, &is))
     return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": value %.17g: %s: found %s, expected %s",
@@ -329,10 +329,13 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
   if ((st = eqtune_design_create(base, sw->axis_count, vars, &sw->design, err)) != EQTUNE_OK)
     goto fail;
 
-  /* no two axes may set the same parameter of the same unit: the later would silently win */
+  /* no two axes may set the same parameter of the same unit (frequency_Hz and stiffness_N_m
+   * are one spring): the later would silently win */
   for (size_t a = 0; a < sw->axis_count; a++)
     for (size_t b = a + 1; b < sw->axis_count; b++) {
-      if (eqtune_design_param(sw->design, a) != eqtune_design_param(sw->design, b)) continue;
+      if (!eqtune_param_same_property(eqtune_design_param(sw->design, a),
+                                      eqtune_design_param(sw->design, b)))
+        continue;
       size_t na, nb;
       const size_t *ua = eqtune_design_units(sw->design, a, &na);
       const size_t *ub = eqtune_design_units(sw->design, b, &nb);
