@@ -7,6 +7,7 @@ usage: cli_test.py EQTUNE_BINARY SOURCE_DIR
 Prints "N passed, N failed"; exit status 1 on any failure.
 """
 import json
+import math
 import os
 import subprocess
 import sys
@@ -202,6 +203,61 @@ def main():
           "whatif: before, after and their difference")
     rc, out, err = run("whatif", layout)
     check(rc == 2 and "--set" in err and out == "", "whatif without --set: exit 2")
+    # ---- mounts stated by stiffness: the mass what-if keeps k, the tables show f and k ----
+    k2 = 5000.0 * (2 * math.pi * 8.0) ** 2
+    by_k = ["--set", "equipment.eq2.stiffness_N_m=%r" % k2]
+    rc, out, err = run("whatif", paper, "--format", "json", *by_k, "--set", "equipment.eq2.mass_kg=6000")
+    doc = json.loads(out) if rc == 0 else {}
+    m2 = [m for m in doc.get("mounts", []) if m["unit"] == "eq2"]
+    ok = rc == 0 and len(m2) == 1 and len(doc["mounts"]) == 3
+    if ok:
+        b, a = m2[0]["before"], m2[0]["after"]
+        ok = (b["stated"] == "frequency_Hz" and a["stated"] == "stiffness_N_m" and a["stiffness_N_m"] == k2
+              and abs(a["frequency_Hz"] - 8.0 * math.sqrt(5000.0 / 6000.0)) < 1e-12
+              and abs(b["stiffness_N_m"] - k2) < 1e-6 * k2)
+    check(ok, "whatif: a k-stated unit made heavier keeps k, its f falls as 1/sqrt(m) (%d: %s %s)" % (rc, err, m2))
+    # the same vehicle stated by the frequency of the heavier unit gives the same response
+    f6 = math.sqrt(k2 / 6000.0) / (2 * math.pi)
+    rc2, out2, _ = run("peaks", paper, "--format", "json", "--set", "equipment.eq2.mass_kg=6000",
+                       "--set", "equipment.eq2.frequency_Hz=%r" % f6)
+    twin = json.loads(out2) if rc2 == 0 else {}
+    check(ok and rc2 == 0 and abs(doc["after"]["envelope_max"] - twin["envelope_max"]) <= 1e-9 * twin["envelope_max"],
+          "whatif after (k stated) = peaks of its frequency-stated twin (%s vs %s)"
+          % (doc.get("after", {}).get("envelope_max"), twin.get("envelope_max")))
+    rc, out, err = run("whatif", paper, "--format", "json", "--set", "equipment.eq2.mass_kg=6000")
+    doc = json.loads(out) if rc == 0 else {}
+    m2 = [m for m in doc.get("mounts", []) if m["unit"] == "eq2"]
+    check(rc == 0 and len(m2) == 1 and m2[0]["after"]["frequency_Hz"] == 8.0
+          and abs(m2[0]["after"]["stiffness_N_m"] - 1.2 * m2[0]["before"]["stiffness_N_m"]) < 1e-6 * k2,
+          "whatif: an f-stated unit made heavier keeps f, its k grows as m (%s)" % m2)
+    rc, out, err = run("whatif", paper, *by_k, "--set", "equipment.eq2.mass_kg=6000")
+    rows = [l.split() for l in out.splitlines() if l.startswith(("eq1 ", "eq2 ", "eq3 "))]
+    check(rc == 0 and "k before [N/m]" in out and "f after [Hz]" in out and len(rows) == 3
+          and "stiffness_N_m" in out.split("eq2", 1)[1].splitlines()[0],
+          "whatif table: f and k before and after for every elastic unit, the stated one named")
+    rc, out, err = run("tune", tune, "--set", "optimize.algorithm.max_evaluations=80")
+    check(rc == 0 and "k tuned [N/m]" in out and "f as given [Hz]" in out
+          and sum(l.startswith(("eq1 ", "eq2 ", "eq3 ")) for l in out.splitlines()) == 3,
+          "tune table: f and k as given and tuned for every elastic unit")
+    var = 'optimize.variables=( { target = "eq2.stiffness_N_m"; min = 5.0e6; max = 2.0e7; } )'
+    rc, out, err = run("optimize", layout, "--format", "json", "--set", var, *small)
+    doc = json.loads(out) if rc == 0 else {}
+    k = doc.get("design", {}).get("eq2.stiffness_N_m", 0.0)
+    m2 = [m["after"] for m in doc.get("mounts", []) if m["unit"] == "eq2"]
+    check(rc == 0 and 5.0e6 <= k <= 2.0e7 and m2 and m2[0]["stated"] == "stiffness_N_m"
+          and m2[0]["stiffness_N_m"] == k and abs(m2[0]["frequency_Hz"] - math.sqrt(k / 5000.0) / (2 * math.pi)) < 1e-12,
+          "optimize over eq2.stiffness_N_m: the best design states that k (%d: %s)" % (rc, err))
+    rc, out, err = run("sweep", paper, "--format", "json", "--vary", "eq2.stiffness_N_m=%r" % k2)
+    row = (json.loads(out).get("rows") or [{}])[0] if rc == 0 else {}
+    rc2, out2, _ = run("peaks", paper, "--format", "json")
+    base = json.loads(out2) if rc2 == 0 else {}
+    check(rc == 0 and rc2 == 0 and abs(row.get("envelope_max", 0) - base["envelope_max"]) <= 1e-9 * base["envelope_max"],
+          "sweep over eq2.stiffness_N_m at m (2 pi 8 Hz)^2 = the 8 Hz vehicle (%s)" % row.get("envelope_max"))
+    rc, out, err = run("sweep", paper, "--vary", "eq2.frequency_Hz=7,8", "--vary", "eq2.stiffness_N_m=1e7")
+    check(rc == 2 and out == "" and "eq2" in err, "sweep: frequency_Hz and stiffness_N_m of one unit refused (%r)" % err)
+    rc, out, err = run("peaks", paper, "--set", "equipment.eq2.stiffness_N_m=-1")
+    check(rc == 2 and out == "" and "equipment.eq2.stiffness_N_m" in err and "> 0" in err,
+          "a negative stiffness: exit 2 naming the key (%r)" % err)
     par = os.path.join(src, "problems", "paper-pareto.cfg")
     pset = ["--set", "optimize.pareto.points=4", "--set", "optimize.algorithm.max_evaluations=60"]
     rc, out, err = run("pareto", par, "--format", "json", *pset)

@@ -364,6 +364,113 @@ void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune
   json_write_design_peaks(w, peaks);
   json_key(w, "start");
   json_write_point(w, d, &out->start);
+  eqtune_vehicle best;
+  eqtune_equipment *eq = NULL;
+  if (opt_vehicle_at(d, out->best.x, &best, &eq) == 0) json_write_mounts(w, eqtune_design_base(d), &best);
+  free(eq);
+}
+
+/* the mount of unit j of v, when it is elastic */
+static const eqtune_equipment *elastic_unit(const eqtune_vehicle *v, size_t j) {
+  return j < v->equipment_count && v->equipment[j].mount == EQTUNE_MOUNT_ELASTIC ? &v->equipment[j] : NULL;
+}
+
+static const char *stated_name(const eqtune_equipment *e) {
+  return e->spring == EQTUNE_SPRING_BY_STIFFNESS ? "stiffness_N_m" : "frequency_Hz";
+}
+
+void table_mounts(output *o, const eqtune_vehicle *before, const eqtune_vehicle *after,
+                  const char *before_name, const char *after_name) {
+  const size_t n = before->equipment_count > after->equipment_count ? before->equipment_count
+                                                                    : after->equipment_count;
+  int any = 0;
+  for (size_t j = 0; j < n; j++) any |= elastic_unit(before, j) || elastic_unit(after, j);
+  if (!any) return;
+  char h[4][48];
+  snprintf(h[0], sizeof h[0], "f %s [Hz]", before_name);
+  snprintf(h[1], sizeof h[1], "f %s [Hz]", after_name);
+  snprintf(h[2], sizeof h[2], "k %s [N/m]", before_name);
+  snprintf(h[3], sizeof h[3], "k %s [N/m]", after_name);
+  const record_column cols[] = {{"mount (elastic units)", NULL, 1, 22}, {"stated", NULL, 1, 13},
+                                {h[0], "%.4f", 0, 12}, {h[1], "%.4f", 0, 12},
+                                {h[2], "%.6e", 0, 14}, {h[3], "%.6e", 0, 14}};
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 6, cols, 0);
+  for (size_t j = 0; j < n; j++) {
+    const eqtune_equipment *side[2] = {elastic_unit(before, j), elastic_unit(after, j)};
+    if (!side[0] && !side[1]) continue;
+    eqtune_mount_values mv[2];
+    for (int s = 0; s < 2; s++)
+      if (side[s]) mv[s] = eqtune_equipment_mount_values(side[s]);
+    char stated[40];
+    if (side[0] && side[1] && side[0]->spring != side[1]->spring)
+      snprintf(stated, sizeof stated, "%s, then %s", stated_name(side[0]), stated_name(side[1]));
+    else
+      snprintf(stated, sizeof stated, "%s", stated_name(side[1] ? side[1] : side[0]));
+    record_text(&t, (side[1] ? side[1] : side[0])->name);
+    record_text(&t, stated);
+    for (int q = 0; q < 2; q++)
+      for (int s = 0; s < 2; s++) {
+        if (side[s]) record_number(&t, q ? mv[s].stiffness_N_m : mv[s].frequency_Hz);
+        else record_empty(&t);
+      }
+    record_end_row(&t);
+  }
+  record_end(&t);
+}
+
+static void json_mount_side(json_writer *w, const char *key, const eqtune_equipment *e) {
+  json_key(w, key);
+  if (!e) {
+    json_null(w);
+    return;
+  }
+  const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
+  json_begin_object(w);
+  json_key_string(w, "stated", stated_name(e));
+  json_key_number(w, "frequency_Hz", mv.frequency_Hz);
+  json_key_number(w, "stiffness_N_m", mv.stiffness_N_m);
+  json_key_number(w, "damping_ratio", mv.damping_ratio);
+  json_key_number(w, "damping_Ns_m", mv.damping_Ns_m);
+  json_end_object(w);
+}
+
+void json_write_mounts(json_writer *w, const eqtune_vehicle *before, const eqtune_vehicle *after) {
+  const size_t n = before->equipment_count > after->equipment_count ? before->equipment_count
+                                                                    : after->equipment_count;
+  json_key(w, "mounts");
+  json_begin_array(w);
+  for (size_t j = 0; j < n; j++) {
+    const eqtune_equipment *b = elastic_unit(before, j), *a = elastic_unit(after, j);
+    if (!a && !b) continue;
+    json_begin_object(w);
+    json_key_string(w, "unit", (a ? a : b)->name);
+    json_mount_side(w, "before", b);
+    json_mount_side(w, "after", a);
+    json_end_object(w);
+  }
+  json_end_array(w);
+}
+
+int opt_vehicle_at(const eqtune_design *d, const double *x, eqtune_vehicle *v,
+                   eqtune_equipment **equipment) {
+  const eqtune_vehicle *base = eqtune_design_base(d);
+  *equipment = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof **equipment);
+  if (!*equipment) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  eqtune_design_apply(d, x, v, *equipment);
+  return 0;
+}
+
+int table_mounts_at(output *o, const eqtune_design *d, const double *x, const char *after_name) {
+  eqtune_vehicle v;
+  eqtune_equipment *eq = NULL;
+  if (opt_vehicle_at(d, x, &v, &eq) != 0) return EXIT_FAILURE_OTHER;
+  table_mounts(o, eqtune_design_base(d), &v, "as given", after_name);
+  free(eq);
+  return 0;
 }
 
 void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r) {

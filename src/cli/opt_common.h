@@ -74,7 +74,8 @@ void opt_design_peaks_free(opt_design_peaks *p);
 /* "peaks": [...] and "warnings": [...] */
 void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);
 /* What optimize and tune both report after their own keys: "constraints", "violated",
- * "conflicts" (NULL: none), the design's "peaks" and "warnings", and the "start" point. */
+ * "conflicts" (NULL: none), the design's "peaks" and "warnings", the "start" point, and the
+ * "mounts" as given and at the best design (json_write_mounts). */
 void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune_optimizer_outcome *out,
                             const char *conflicts, const opt_design_peaks *peaks);
 /* The peaks as a table for people (peak1/peak2 labelled). */
@@ -103,6 +104,24 @@ void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value
 void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r);
 /* The constraint slacks as an aligned table (record writer). */
 void table_constraints(output *o, size_t n, const eqtune_constraint_value *c);
+
+/* The mounts of the elastic units of two vehicles with the same units (before: as given,
+ * after: as changed or optimised), both forms of each: the frequency f and the stiffness k
+ * (eqtune_equipment_mount_values), and which of them the unit states. A unit rigid on one
+ * side has empty cells there; no elastic unit on either side: nothing is written. The column
+ * heads name the sides ("as given", "tuned"). */
+void table_mounts(output *o, const eqtune_vehicle *before, const eqtune_vehicle *after,
+                  const char *before_name, const char *after_name);
+/* "mounts": [{"unit", "before": {"stated": "frequency_Hz"|"stiffness_N_m", "frequency_Hz",
+ * "stiffness_N_m", "damping_ratio", "damping_Ns_m"}|null, "after": {...}|null}, ...], one
+ * entry per unit elastic on either side (null on a side where it is rigid). */
+void json_write_mounts(json_writer *w, const eqtune_vehicle *before, const eqtune_vehicle *after);
+/* The vehicle design x of d produces, its units in *equipment (free it); 0 or
+ * EXIT_FAILURE_OTHER (out of memory, after a message). */
+int opt_vehicle_at(const eqtune_design *d, const double *x, eqtune_vehicle *v,
+                   eqtune_equipment **equipment);
+/* table_mounts of the base of d (as given) and design x (named after_name). */
+int table_mounts_at(output *o, const eqtune_design *d, const double *x, const char *after_name);
 
 /* One line on stderr naming the violated constraints of `c` ("" when none). */
 void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c);

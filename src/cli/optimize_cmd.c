@@ -105,6 +105,7 @@ int cmd_optimize(int argc, char **argv) {
     table_peak_line(m, "before", &out.start.result);
     table_peak_line(m, "after", &out.best.result);
     table_design_peaks(&o, &bp, &out.best.result);
+    if ((rc = table_mounts_at(&o, d, out.best.x, "best")) != 0) goto done;
     table_constraints(&o, out.constraint_count, out.constraints);
     if (out.alternative_count) {
       fputs("alternatives (distinct feasible designs):\n", m);

@@ -170,6 +170,7 @@ int cmd_tune(int argc, char **argv) {
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);
     table_design_peaks(&o, &bp, &out.best.result);
+    if ((rc = table_mounts_at(&o, d, out.best.x, "tuned")) != 0) goto done;
     if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
   }
   if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;

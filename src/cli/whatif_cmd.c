@@ -75,6 +75,27 @@ static int whatif_side_run(opt_session *os, const eqtune_problem *pb, int optimi
   return 0;
 }
 
+/* The vehicle of one side: the problem's as given, or its optimised design (x). */
+static int side_vehicle(const eqtune_problem *pb, const double *x, eqtune_vehicle *v,
+                        eqtune_equipment **eq) {
+  *eq = NULL;
+  if (!x) {
+    *v = pb->vehicle;
+    return 0;
+  }
+  eqtune_design *d = NULL;
+  eqtune_error err;
+  if (eqtune_design_create(&pb->vehicle, pb->optimize.variable_count, pb->optimize.variables, &d,
+                           &err) != EQTUNE_OK) {
+    error_msg("%s: optimize.variables: %s", pb->path, err.msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  const int rc = opt_vehicle_at(d, x, v, eq);
+  if (rc == 0) v->equipment = *eq;
+  eqtune_design_destroy(d);
+  return rc;
+}
+
 static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const whatif_side *s) {
   json_begin_object(w);
   json_key_number(w, "value", s->value);
@@ -109,6 +130,8 @@ int cmd_whatif(int argc, char **argv) {
   }
   eqtune_problem *before = NULL;
   whatif_side wb = {0}, wa = {0};
+  eqtune_vehicle vb, va;
+  eqtune_equipment *eqb = NULL, *eqa = NULL;
   output o = {0}, js = {0};
   eqtune_error err;
   if (os.s.opt.set_count == 0) {
@@ -145,6 +168,9 @@ int cmd_whatif(int argc, char **argv) {
   }
   const int interrupted = wb.interrupted || wa.interrupted;
   const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";
+  /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
+  if ((rc = side_vehicle(before, wb.x, &vb, &eqb)) != 0 || (rc = side_vehicle(after, wa.x, &va, &eqa)) != 0)
+    goto done;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
@@ -178,6 +204,7 @@ int cmd_whatif(int argc, char **argv) {
       }
     }
     json_end_object(&w);
+    json_write_mounts(&w, &vb, &va);
     json_end_object(&w);
     json_finish(&w);
     fflush(js.mem);
@@ -218,6 +245,8 @@ int cmd_whatif(int argc, char **argv) {
       record_end_row(&t);
     }
     record_end(&t);
+    if (!csv) table_mounts(&o, &vb, &va, os.s.opt.optimize ? "before, optimised" : "before",
+                           os.s.opt.optimize ? "after, optimised" : "after");
     if (!csv && os.s.opt.optimize) {
       /* both optimised designs, side by side */
       static const record_column dcols[] = {{"optimised design", NULL, 1, 22},
@@ -269,6 +298,8 @@ done:
   if (o.mem) output_discard(&o);
   free(wb.x);
   free(wa.x);
+  free(eqb);
+  free(eqa);
   eqtune_problem_destroy(before);
   session_end(&os.s);
   return rc;
