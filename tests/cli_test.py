@@ -203,6 +203,18 @@ def main():
           "whatif: before, after and their difference")
     rc, out, err = run("whatif", layout)
     check(rc == 2 and "--set" in err and out == "", "whatif without --set: exit 2")
+    # ---- mode labels name the units with >= 25 % of the mode's energy ----
+    rc, out, err = run("modes", paper, "--format", "json")
+    modes = json.loads(out)["modes"] if rc == 0 else []
+    check(len(modes) == 10 and [m["units"] for m in modes[4:7]] == [["eq2"], ["eq1", "eq3"], ["eq1", "eq3"]]
+          and [m["label"] for m in modes[4:8]] == ["eq2", "eq1+eq3", "eq1+eq3", "body_bending 1"]
+          and all(m["units"] == [] for m in modes[:4] + modes[7:]),
+          "modes json: units and label of paper.cfg's modes (%s)" % [m.get("label") for m in modes])
+    check(all(m["unit"] == "eq1" for m in modes[5:7]), "modes json: unit is still the largest unit's")
+    rc, out, err = run("modes", paper)
+    rows = [l.split() for l in out.splitlines() if l.strip()[:1].isdigit()]
+    check(rc == 0 and [r[4] for r in rows[4:7]] == ["eq2", "eq1+eq3", "eq1+eq3"],
+          "modes table: the unit column names eq1+eq3 for modes 6-7")
     # ---- mounts stated by stiffness: the mass what-if keeps k, the tables show f and k ----
     k2 = 5000.0 * (2 * math.pi * 8.0) ** 2
     by_k = ["--set", "equipment.eq2.stiffness_N_m=%r" % k2]

@@ -9,6 +9,9 @@
  *  - An asymmetric vehicle: every share against the FE eigenvectors.
  *  - A light unit on a soft mount far from every body mode: an equipment mode, share > 0.9.
  *  - A bare body on stiff suspension: bending orders 1, 2, 3 in order.
+ *  - The units a label names (elastic units with >= 25 % of the energy): Table 2's modes 6-7
+ *    are eq1+eq3, the trailer's split modes body_bending 1 + transformer, against the rule
+ *    applied to the FE eigenvectors' shares.
  *  - The mass-normalised shape, argument errors, the kind names.
  */
 #include <math.h>
@@ -353,6 +356,138 @@ static void test_asymmetric(void) {
   eqtune_model_destroy(m);
 }
 
+/* The trailer of the new-user case (26.5 m, 38 t, four units elastic at 9 Hz, the 2.8 t
+ * transformer at the centre), built here from its description. */
+static eqtune_vehicle trailer(eqtune_equipment eq[4]) {
+  eqtune_vehicle v = eqtune_vehicle_default();
+  v.body.length_m = 26.5;
+  v.body.mass_kg = 38000.0;
+  v.body.bending_stiffness_Nm2 = 4.5e9;
+  v.body.damping_value = 0.02;
+  v.bogies.positions_m[0] = 4.5;
+  v.bogies.positions_m[1] = 22.0;
+  v.bogies.mass_kg = 2600.0;
+  v.bogies.wheelset_half_spacing_m = 1.25;
+  v.bogies.primary.stiffness_N_m = 1.8e6;
+  v.bogies.primary.damping_Ns_m = 2.0e4;
+  v.bogies.secondary.stiffness_N_m = 3.0e5;
+  v.bogies.secondary.damping_Ns_m = 2.5e4;
+  static const char *const names[4] = {"transformer", "converter", "water_tank", "battery"};
+  const double mass[4] = {2800.0, 900.0, 600.0, 400.0}, pos[4] = {13.25, 9.0, 17.5, 19.2},
+               len[4] = {3.0, 2.0, 1.5, 1.0};
+  for (int j = 0; j < 4; j++) {
+    eq[j] = eqtune_equipment_default();
+    snprintf(eq[j].name, sizeof eq[j].name, "%s", names[j]);
+    eq[j].mass_kg = mass[j];
+    eq[j].position_m = pos[j];
+    eq[j].length_m = len[j];
+    eq[j].mount = EQTUNE_MOUNT_ELASTIC;
+    eq[j].frequency_Hz = 9.0;
+    eq[j].damping_ratio = 0.06;
+  }
+  v.equipment = eq;
+  v.equipment_count = 4;
+  v.excitation.coherent = 0;
+  v.excitation.speed_kmh = 300.0;
+  return v;
+}
+
+/* The units a label names: "eq1+eq3" for the in-phase and anti-phase modes of Table 2's two
+ * 1 t units, "body_bending 1 + transformer" for the trailer's split modes; the rule (elastic
+ * units with >= 25 % of the energy) checked against the FE eigenvectors' shares. */
+static void test_named_units(void) {
+  char buf[128];
+  size_t named[MAXU];
+  eqtune_error err = {0};
+  {
+    eqtune_equipment eq[3];
+    eqtune_vehicle v = paper_vehicle(eq, 1);
+    eqtune_model *m = NULL;
+    TEST_COND("Table 2 elastic model", eqtune_model_create(&v, &m, &err) == EQTUNE_OK);
+    double f[MAXM], shares[MAXM * MAXU];
+    eqtune_mode_info mi[MAXM];
+    const size_t n = describe(m, 10, f, mi, shares);
+    if (n == 10) {
+      for (size_t k = 5; k < 7; k++) {
+        const size_t nn = eqtune_mode_named_units(m, &mi[k], named);
+        eqtune_mode_label(m, &mi[k], buf, sizeof buf);
+        snprintf(buf + 64, 64, "Table 2 mode %zu (%.3f Hz) is eq1+eq3", k + 1, f[k]);
+        TEST_COND(buf + 64, nn == 2 && named[0] == 0 && named[1] == 2 && strcmp(buf, "eq1+eq3") == 0);
+        if (strcmp(buf, "eq1+eq3") != 0) printf("  got \"%s\"\n", buf);
+      }
+      eqtune_mode_label(m, &mi[4], buf, sizeof buf);
+      TEST_COND("Table 2 mode 5 (7.502 Hz) is eq2", strcmp(buf, "eq2") == 0);
+      eqtune_mode_label(m, &mi[0], buf, sizeof buf);
+      TEST_COND("Table 2 mode 1 is body_bounce, no unit with 25 %", strcmp(buf, "body_bounce") == 0);
+      eqtune_mode_label(m, &mi[7], buf, sizeof buf);
+      TEST_COND("Table 2 mode 8 is body_bending 1, no unit with 25 %", strcmp(buf, "body_bending 1") == 0);
+      /* a short buffer: cut, terminated, the whole length returned */
+      char small[5];
+      const size_t len = eqtune_mode_label(m, &mi[5], small, sizeof small);
+      TEST_COND("a label cut to its buffer, with its whole length returned",
+                len == strlen("eq1+eq3") && strcmp(small, "eq1+") == 0);
+    }
+    eqtune_model_destroy(m);
+  }
+  {
+    eqtune_equipment eq[4];
+    eqtune_vehicle v = trailer(eq);
+    /* the labels with the trailer's damping; the FE comparison below on its undamped twin */
+    eqtune_model *md = NULL;
+    TEST_COND("trailer model (damped)", eqtune_model_create(&v, &md, &err) == EQTUNE_OK);
+    {
+      double f[MAXM], shares[MAXM * MAXU];
+      eqtune_mode_info mi[MAXM];
+      const size_t n = describe(md, 10, f, mi, shares);
+      int split = 0;
+      for (size_t k = 0; k < n; k++) {
+        if (!(fabs(f[k] - 7.7) < 0.1 || fabs(f[k] - 11.0) < 0.1)) continue;
+        split++;
+        eqtune_mode_label(md, &mi[k], buf, sizeof buf);
+        snprintf(buf + 64, 64, "trailer %.2f Hz is body_bending 1 + transformer", f[k]);
+        TEST_COND(buf + 64, strcmp(buf, "body_bending 1 + transformer") == 0);
+        if (strcmp(buf, "body_bending 1 + transformer") != 0) printf("  got \"%s\"\n", buf);
+        CHECK_CLOSE(mi[k].energy_unit[0], 0.4, 0.0, 0.1, "trailer %.2f Hz: transformer's share", f[k]);
+      }
+      TEST_COND("the trailer has its two split modes near 7.7 and 11.0 Hz", split == 2);
+    }
+    eqtune_model_destroy(md);
+    for (int j = 0; j < 4; j++) eq[j].damping_ratio = 0.0;
+    v = undamped(v);
+    eqtune_model *m = NULL;
+    TEST_COND("trailer model", eqtune_model_create(&v, &m, &err) == EQTUNE_OK);
+    double f[MAXM], shares[MAXM * MAXU];
+    eqtune_mode_info mi[MAXM];
+    const size_t n = describe(m, 10, f, mi, shares);
+    print_modes("the trailer, undamped (four units elastic at 9 Hz)", n, mi, 4);
+    /* the rule from the FE eigenvectors. 530 elements put every attachment on a node; so fine
+     * a mesh makes dsygv's eigenpairs inexact (frequencies to 3e-3 for the rigid-body modes,
+     * unit shares to 6e-3: the stiffness matrix's condition grows as ne^4), so the FE decides
+     * only the rule's outcome, and every FE share must lie at least 0.02 from 25 % for that
+     * outcome to be its own. */
+    double f_fe[MAXM], sh_fe[MAXM * (3 + MAXU)];
+    const int fe_ok = fe_mode_shares(&v, 530, n, f_fe, sh_fe);
+    TEST_COND("trailer FE eigenvectors", fe_ok);
+    for (size_t k = 0; fe_ok && k < n; k++) {
+      size_t want[MAXU], nw = 0;
+      for (size_t j = 0; j < 4; j++)
+        if (sh_fe[k * 7 + 3 + j] >= 0.25 || (int)j == mi[k].unit) want[nw++] = j;
+      const size_t nn = eqtune_mode_named_units(m, &mi[k], named);
+      snprintf(buf, sizeof buf, "trailer mode %zu (%.3f Hz): the named units are the FE's >= 25 %%", k + 1, f[k]);
+      TEST_COND(buf, nn == nw && memcmp(named, want, nn * sizeof *named) == 0);
+      double d = 0.0, margin = 1.0;
+      for (size_t j = 0; j < 4; j++) {
+        d = fmax(d, fabs(sh_fe[k * 7 + 3 + j] - mi[k].energy_unit[j]));
+        margin = fmin(margin, fabs(sh_fe[k * 7 + 3 + j] - 0.25));
+      }
+      snprintf(buf, sizeof buf, "trailer mode %zu: every FE unit share >= 0.02 from 25 %%", k + 1);
+      TEST_COND(buf, margin >= 0.02);
+      printf("  trailer mode %zu: FE %.6f Hz, exact %.6f Hz, unit shares differ by %.2e\n", k + 1, f_fe[k], f[k], d);
+    }
+    eqtune_model_destroy(m);
+  }
+}
+
 static void test_light_unit(void) {
   eqtune_vehicle v = eqtune_vehicle_default();
   eqtune_equipment e = eqtune_equipment_default();
@@ -457,6 +592,7 @@ int main(void) {
   test_table2_rigid();
   test_table2_elastic();
   test_asymmetric();
+  test_named_units();
   test_light_unit();
   test_bare_body();
   test_errors();

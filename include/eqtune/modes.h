@@ -44,7 +44,10 @@ eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_H
  *     −1 (in antiphase);
  *   - an equipment mode names the elastic unit with the largest share (ties within 1e-9:
  *     the lowest index).
- * Mixed modes get the dominant label; the shares tell the rest. */
+ * Mixed modes get the dominant kind; besides, every elastic unit with at least 25 % of the
+ * mode's kinetic energy is named (eqtune_mode_named_units, eqtune_mode_label): the split modes
+ * of a heavy unit and the first bending are "body_bending 1 + transformer", the in-phase and
+ * anti-phase modes of two equal units "eq1+eq3". */
 typedef enum {
   EQTUNE_MODE_BODY_BOUNCE = 0,
   EQTUNE_MODE_BODY_PITCH = 1,
@@ -79,6 +82,21 @@ typedef struct {
 eqtune_status eqtune_modes_describe(const eqtune_model *model, size_t count,
                                     const double *frequencies_Hz, eqtune_mode_info *out,
                                     double *unit_energy, eqtune_error *err);
+
+/* The units the label of `info` (a mode of `model`, from eqtune_modes_describe) names, in
+ * index order: every elastic unit with at least 25 % of the mode's kinetic energy, and an
+ * equipment mode's own unit. Writes their indices to `units` (room for equipment_count) and
+ * returns their number. */
+size_t eqtune_mode_named_units(const eqtune_model *model, const eqtune_mode_info *info,
+                               size_t *units);
+
+/* The label of `info` as text: the kind with its order when it has one ("body_bounce",
+ * "body_bending 1", "bogie 2"), then " + " and the named units joined by "+"
+ * ("body_bending 1 + transformer"); an equipment mode is its units alone ("eq1+eq3"). Writes
+ * at most size bytes (cut, always terminated when size > 0) and returns the length of the
+ * whole label, as snprintf does. */
+size_t eqtune_mode_label(const eqtune_model *model, const eqtune_mode_info *info, char *buf,
+                         size_t size);
 
 /* The mode shape at the natural frequency frequency_Hz, mass-normalised (∫ρZ² + Σ m z² = 1 kg
  * times 1 m², i.e. modal mass 1) with the attachment of largest |Z| moving up: body

@@ -1,6 +1,7 @@
 /* eqtune modes (interface spec §3): the undamped natural frequencies of the whole system. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
+#include <string.h>
 
 #include "cli/record.h"
 #include "cli/session.h"
@@ -27,6 +28,8 @@ int cmd_modes(int argc, char **argv) {
   double *fr = malloc((size_t)s.opt.count * sizeof *fr);
   eqtune_mode_info *info = NULL;
   double *unit_energy = NULL;
+  size_t *named = NULL;
+  char *label = NULL;
   size_t n = 0;
   if (!fr || output_open(&o) != 0) {
     rc = EXIT_FAILURE_OTHER;
@@ -47,7 +50,12 @@ int cmd_modes(int argc, char **argv) {
   const size_t nu = v->equipment_count;
   info = calloc(n ? n : 1, sizeof *info);
   unit_energy = calloc((n ? n : 1) * (nu ? nu : 1), sizeof *unit_energy);
-  if (!info || !unit_energy) { rc = EXIT_FAILURE_OTHER; goto done; }
+  /* a label names at most every unit: room for all the names, the separators and the kind */
+  size_t label_size = 64;
+  for (size_t j = 0; j < nu; j++) label_size += strlen(v->equipment[j].name) + 3;
+  named = malloc((nu ? nu : 1) * sizeof *named);
+  label = malloc(label_size);
+  if (!info || !unit_energy || !named || !label) { rc = EXIT_FAILURE_OTHER; goto done; }
   if (n && eqtune_modes_describe(s.model, n, fr, info, unit_energy, &err) != EQTUNE_OK) {
     rc = compute_failed(&s, &o, &err);
     goto done;
@@ -68,6 +76,13 @@ int cmd_modes(int argc, char **argv) {
       json_key(&w, "unit");
       if (info[i].unit >= 0) json_string(&w, v->equipment[info[i].unit].name);
       else json_null(&w);
+      json_key(&w, "units");
+      json_begin_array(&w);
+      const size_t nn = eqtune_mode_named_units(s.model, &info[i], named);
+      for (size_t k = 0; k < nn; k++) json_string(&w, v->equipment[named[k]].name);
+      json_end_array(&w);
+      eqtune_mode_label(s.model, &info[i], label, label_size);
+      json_key_string(&w, "label", label);
       json_key(&w, "energy_share");
       json_begin_object(&w);
       json_key_number(&w, "body", info[i].energy_body);
@@ -97,7 +112,16 @@ int cmd_modes(int argc, char **argv) {
       record_number(&t, fr[i]);
       record_text(&t, eqtune_mode_kind_name(info[i].kind));
       record_integer(&t, info[i].order);
-      record_text(&t, info[i].unit >= 0 ? v->equipment[info[i].unit].name : "");
+      /* the units the label names, "eq1+eq3" */
+      size_t used = 0;
+      const size_t nn = eqtune_mode_named_units(s.model, &info[i], named);
+      label[0] = '\0';
+      for (size_t k = 0; k < nn; k++) {
+        const int wr = snprintf(label + used, label_size - used, "%s%s", k ? "+" : "",
+                                v->equipment[named[k]].name);
+        if (wr > 0) used += (size_t)wr;
+      }
+      record_text(&t, label);
       record_number(&t, info[i].energy_body);
       record_number(&t, info[i].energy_bogie[0] + info[i].energy_bogie[1]);
       record_number(&t, units);
@@ -109,6 +133,8 @@ int cmd_modes(int argc, char **argv) {
 done:
   free(info);
   free(unit_energy);
+  free(named);
+  free(label);
   free(fr);
   session_end(&s);
   return rc;

@@ -19,6 +19,7 @@
  */
 #include <lapacke.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -31,6 +32,7 @@ static const double TWO_PI = 6.283185307179586476925286766559;
 #define RIGID_SHARE_MIN 0.5      /* body rigid-body share for bounce/pitch */
 #define BOGIE_FRAME_MIN (2.0 / 3.0) /* one frame's part of the bogie energy for order 1|2 */
 #define NODE_TOL 1e-3            /* |flexible part| below this × its maximum is no sign */
+#define NAMED_SHARE_MIN 0.25     /* an elastic unit's share of the mode's energy to be named */
 
 const char *eqtune_mode_kind_name(eqtune_mode_kind kind) {
   switch (kind) {
@@ -309,6 +311,59 @@ static eqtune_status classify(const shape_ws *w, double f_Hz, eqtune_mode_info *
     info->unit = unit;
   }
   return EQTUNE_OK;
+}
+
+/* Whether the label of `info` names unit j: an elastic unit holding at least a quarter of the
+ * mode's kinetic energy moves in it visibly, whatever the dominant part is (the split modes of
+ * a heavy elastic unit and the first bending mode, and a pair of equal units moving together,
+ * as in the seed paper's Table 2 vehicle); an equipment mode names at least its largest unit. */
+static int names_unit(const eqtune_vehicle *v, const eqtune_mode_info *info, size_t j) {
+  if ((int)j == info->unit) return 1;
+  return v->equipment[j].mount == EQTUNE_MOUNT_ELASTIC && info->energy_unit &&
+         info->energy_unit[j] >= NAMED_SHARE_MIN;
+}
+
+size_t eqtune_mode_named_units(const eqtune_model *model, const eqtune_mode_info *info,
+                               size_t *units) {
+  const eqtune_vehicle *v = &model->vehicle;
+  size_t n = 0;
+  for (size_t j = 0; j < v->equipment_count; j++)
+    if (names_unit(v, info, j)) units[n++] = j;
+  return n;
+}
+
+/* Append text to buf[size] at *used (cut at the end, always terminated); *used counts what a
+ * large enough buffer would hold. */
+static void append(char *buf, size_t size, size_t *used, const char *text) {
+  const size_t n = strlen(text);
+  if (*used < size) {
+    const size_t room = size - 1 - *used, k = n < room ? n : room;
+    memcpy(buf + *used, text, k);
+    buf[*used + k] = '\0';
+  }
+  *used += n;
+}
+
+size_t eqtune_mode_label(const eqtune_model *model, const eqtune_mode_info *info, char *buf,
+                         size_t size) {
+  const eqtune_vehicle *v = &model->vehicle;
+  size_t used = 0, named = 0;
+  char head[48];
+  if (size) buf[0] = '\0';
+  if (info->kind != EQTUNE_MODE_EQUIPMENT) {
+    const char *kind = eqtune_mode_kind_name(info->kind);
+    if (info->order > 0) snprintf(head, sizeof head, "%s %d", kind ? kind : "?", info->order);
+    else snprintf(head, sizeof head, "%s", kind ? kind : "?");
+    append(buf, size, &used, head);
+  }
+  for (size_t j = 0; j < v->equipment_count; j++) {
+    if (!names_unit(v, info, j)) continue;
+    append(buf, size, &used, named ? "+" : info->kind != EQTUNE_MODE_EQUIPMENT ? " + " : "");
+    append(buf, size, &used, v->equipment[j].name);
+    named++;
+  }
+  if (info->kind == EQTUNE_MODE_EQUIPMENT && named == 0) append(buf, size, &used, "equipment");
+  return used;
 }
 
 static eqtune_status check_frequency(double f_Hz, eqtune_error *err) {
