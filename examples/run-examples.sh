@@ -17,6 +17,7 @@ run envelope-paper-csv envelope problems/paper.cfg --freq 6,7,7.5,8,9,10,11,12,1
 run peaks-paper-300kmh peaks problems/paper-300kmh.cfg
 run peaks-metro peaks problems/metro-19m.cfg
 run peaks-emu-trailer peaks problems/emu-trailer.cfg
+run whatif-same-rubber-heavier-box whatif problems/paper.cfg --set equipment.eq2.stiffness_N_m=12633093.63339438 --set equipment.eq2.mass_kg=6000
 run whatif-stiffer-mounts peaks problems/paper.cfg --set equipment.eq1.frequency_Hz=10 --set equipment.eq2.frequency_Hz=10 --set equipment.eq3.frequency_Hz=10
 run error-bad-value peaks problems/paper.cfg --set body.mass_kg=-30000
 run tune-paper tune problems/paper-tune.cfg --quiet
