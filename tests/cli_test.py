@@ -267,6 +267,12 @@ def main():
           "sweep over eq2.stiffness_N_m at m (2 pi 8 Hz)^2 = the 8 Hz vehicle (%s)" % row.get("envelope_max"))
     rc, out, err = run("sweep", paper, "--vary", "eq2.frequency_Hz=7,8", "--vary", "eq2.stiffness_N_m=1e7")
     check(rc == 2 and out == "" and "eq2" in err, "sweep: frequency_Hz and stiffness_N_m of one unit refused (%r)" % err)
+    rep = os.path.join(tmp, "report-k")
+    rc, out, err = run("whatif", layout, "--quiet", "--report", rep, "--set", "equipment.eq2.stiffness_N_m=1e7")
+    svg = open(os.path.join(rep, "layout.svg")).read() if rc == 0 else ""
+    f7 = "elastic, %.4g Hz" % (math.sqrt(1e7 / 5000.0) / (2 * math.pi))
+    check(rc == 0 and f7 in svg and "elastic, 0 Hz" not in svg,
+          "--report of a k-stated unit shows its frequency (%s)" % f7)
     rc, out, err = run("peaks", paper, "--set", "equipment.eq2.stiffness_N_m=-1")
     check(rc == 2 and out == "" and "equipment.eq2.stiffness_N_m" in err and "> 0" in err,
           "a negative stiffness: exit 2 naming the key (%r)" % err)

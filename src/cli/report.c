@@ -737,7 +737,7 @@ static size_t panel_blocks(const frame *fr, const eqtune_vehicle *v, const eqtun
     snprintf(b->text[0], sizeof b->text[0], "%s", e->name);
     snprintf(b->text[1], sizeof b->text[1], "%s kg", m);
     if (e->mount == EQTUNE_MOUNT_ELASTIC) {
-      snprintf(fq, sizeof fq, "%.3g", e->frequency_Hz);
+      snprintf(fq, sizeof fq, "%.3g", eqtune_equipment_mount_values(e).frequency_Hz);
       snprintf(b->text[2], sizeof b->text[2], "%s Hz", fq);
     } else {
       snprintf(b->text[2], sizeof b->text[2], "rigid");
@@ -745,7 +745,8 @@ static size_t panel_blocks(const frame *fr, const eqtune_vehicle *v, const eqtun
     if (o) {
       b->bold[1] = o->mass_kg != e->mass_kg;
       b->bold[2] = o->mount != e->mount ||
-                   (e->mount == EQTUNE_MOUNT_ELASTIC && o->frequency_Hz != e->frequency_Hz);
+                   (e->mount == EQTUNE_MOUNT_ELASTIC && eqtune_equipment_mount_values(o).frequency_Hz !=
+                                                           eqtune_equipment_mount_values(e).frequency_Hz);
     }
     size_t w = 0;
     for (int l = 0; l < 3; l++)
@@ -884,9 +885,12 @@ static double draw_panel(FILE *f, const frame *fr, const report_input *in, const
             x0, r.unit_top, w, r.unit_bottom - r.unit_top, colour, colour);
     xml_text(f, e->name);
     fprintf(f, ": %s kg at %s m, %s m long, ", m, pos, len);
-    if (e->mount == EQTUNE_MOUNT_ELASTIC)
-      fprintf(f, "elastic, %.4g Hz, damping ratio %.3g</title></rect>\n", e->frequency_Hz,
-              e->damping_ratio);
+    if (e->mount == EQTUNE_MOUNT_ELASTIC) {
+      /* the unit may state k and c instead: its f and zeta follow from them */
+      const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
+      fprintf(f, "elastic, %.4g Hz, damping ratio %.3g</title></rect>\n", mv.frequency_Hz,
+              mv.damping_ratio);
+    }
     else
       fputs("rigid</title></rect>\n", f);
   }
@@ -1707,13 +1711,13 @@ static void html_equipment(FILE *f, const report_input *in) {
     const char *mb = eqtune_mount_name(o->mount), *ma = eqtune_mount_name(e->mount);
     fprintf(f, "<td>%s</td><td%s>%s</td>", mb ? mb : "?", o->mount != e->mount ? " class=\"changed\"" : "",
             ma ? ma : "?");
-    if (o->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[0], sizeof s[0], o->frequency_Hz);
+    if (o->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[0], sizeof s[0], eqtune_equipment_mount_values(o).frequency_Hz);
     else snprintf(s[0], sizeof s[0], "\xe2\x80\x94");
-    if (e->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[1], sizeof s[1], e->frequency_Hz);
+    if (e->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[1], sizeof s[1], eqtune_equipment_mount_values(e).frequency_Hz);
     else snprintf(s[1], sizeof s[1], "\xe2\x80\x94");
     fprintf(f, "<td class=\"num\">%s</td><td class=\"num%s\">%s</td>", s[0],
             strcmp(s[0], s[1]) ? " changed" : "", s[1]);
-    if (e->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[0], sizeof s[0], e->damping_ratio);
+    if (e->mount == EQTUNE_MOUNT_ELASTIC) num_text(s[0], sizeof s[0], eqtune_equipment_mount_values(e).damping_ratio);
     else snprintf(s[0], sizeof s[0], "\xe2\x80\x94");
     fprintf(f, "<td class=\"num\">%s</td></tr>\n", s[0]);
   }
