@@ -16,7 +16,7 @@ endfunction()
 # ---- library unit tests ----
 eqtune_unit_test(test_model)
 eqtune_unit_test(test_solver)
-# the fast envelope/frf paths against an independent slow evaluation (issue 8)
+# the fast envelope/frf paths against an independent slow evaluation
 eqtune_unit_test(test_solver_fast)
 target_link_libraries(test_solver_fast PRIVATE ${EQTUNE_LAPACK_LINK}) # its oracle calls zgesv
 # shortest round-trip numbers: the fast formatter against the snprintf/strtod reference
@@ -45,7 +45,7 @@ eqtune_unit_test(test_envelope)
 eqtune_unit_test(test_objective)
 target_compile_definitions(test_objective PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# the adaptive band scan against a fine grid (issue 8)
+# the adaptive band scan against a fine grid
 eqtune_unit_test(test_scan)
 
 # ---- benchmark (not a test: run build/tests/bench/eqtune_bench) ----
@@ -117,7 +117,7 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(formats PROPERTIES TIMEOUT 300)
 endif()
 
-# issue 9: impossible problems, SIGINT, unwritable destinations, peak warnings (CLI)
+# impossible problems, SIGINT, unwritable destinations, peak warnings (CLI)
 if(Python3_Interpreter_FOUND)
   add_test(NAME results
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/results_test.py
@@ -129,14 +129,14 @@ endif()
 eqtune_unit_test(test_mode_labels)
 target_link_libraries(test_mode_labels PRIVATE PkgConfig::LAPACKE)
 
-# issue 13: work limits up front, escaped user strings, algorithm names at their line
+# work limits up front, escaped user strings, algorithm names at their line
 if(Python3_Interpreter_FOUND)
   add_test(NAME limits
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/limits_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
 endif()
 
-# track spectra and ride comfort (issue 11, interface spec §4; cases in tests/data/comfort)
+# track spectra and ride comfort (interface spec §4; cases in tests/data/comfort)
 eqtune_unit_test(test_track)
 eqtune_unit_test(test_comfort)
 if(Python3_Interpreter_FOUND)
@@ -146,7 +146,7 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(comfort_cli PROPERTIES TIMEOUT 300)
 endif()
 
-# the "auto" search and the Pareto front (issue 10; docs/search.md)
+# the "auto" search and the Pareto front (docs/search.md)
 eqtune_unit_test(test_search)
 target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The ctests below are the issue's target on seeds 1-5 of the two 6-variable problems: each within
@@ -161,7 +161,7 @@ eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200 LABELS long)
 
-# the installed copy (issue 12): cmake --install into a temporary prefix, examples/embed built
+# the installed copy: cmake --install into a temporary prefix, examples/embed built
 # against it with find_package and with pkg-config; for a shared build the exported symbols
 # (not in a sanitizer build: the example would have to link the sanitizer runtimes too)
 find_program(BASH_FOR_INSTALL_TEST bash)
@@ -190,7 +190,7 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(report_html PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
 
-# modes --count beyond the solver's limit (issue 13 item 4)
+# modes --count beyond the solver's limit
 if(Python3_Interpreter_FOUND)
   add_test(NAME modes_count
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/modes_count_test.py
@@ -198,7 +198,7 @@ if(Python3_Interpreter_FOUND)
   set_tests_properties(modes_count PROPERTIES TIMEOUT 300)
 endif()
 
-# --output FILE against links, devices, FIFOs, long names, signals (issue 13 item 1, output.c)
+# --output FILE against links, devices, FIFOs, long names, signals (output.c)
 if(Python3_Interpreter_FOUND)
   add_test(NAME output
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/output_test.py

@@ -220,7 +220,7 @@ def main():
     check(front300 and single and min(p["peak1"] for p in front300) <= single["peak1"]["value"] * (1 + 1e-6),
           "pareto: the peak1 extreme reaches the single-objective optimum (one budget for the whole front)")
 
-    # same seed, same bytes for any --threads (issue 10): the front search, and the whole auto
+    # same seed, same bytes for any --threads: the front search, and the whole auto
     # search on metro-6var at its 3000 evaluations (every stage runs: race, hops, mount
     # permutations, late refinement)
     metro = os.path.join(src, "problems", "metro-6var.cfg")

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The installed eqtune (issue 12): `cmake --install BUILD --prefix TMP`, then the embedding
+# The installed eqtune: `cmake --install BUILD --prefix TMP`, then the embedding
 # example (examples/embed) built and run against the installed copy both ways: CMake
 # (find_package(eqtune), target eqtune::eqtune) and make (pkg-config eqtune). For a shared
 # build (-DBUILD_SHARED_LIBS=ON) also: the SONAME, and `nm -D --defined-only` exports exactly

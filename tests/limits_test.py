@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Hostile inputs (issue 13), through the command line: impossible work is refused up front
+"""Hostile inputs, through the command line: impossible work is refused up front
 (exit 2 in under a second, the keys and the estimate named, --max-work to raise the limit), a
 budget near 2^63 does not overflow, user strings are escaped in messages, and the algorithm
 names are checked with their line.

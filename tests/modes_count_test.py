@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""eqtune modes --count N for N beyond the modes the solver can reach (issue 13 item 4).
+"""eqtune modes --count N for N beyond the modes the solver can reach.
 
 `--help` promises up to --count 1000; the solver works up to kappa*L = 300 (about 42 kHz for the
 paper's body, some 100 modes). Asking for more must give the modes that exist below that limit,

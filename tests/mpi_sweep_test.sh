@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# eqtune sweep under mpirun (an -DEQTUNE_MPI=ON build, issue 4 item 3): the bytes of the serial
+# eqtune sweep under mpirun (an -DEQTUNE_MPI=ON build): the bytes of the serial
 # run of the same binary, in every format, with --at, --threads, --output; grids with more
 # blocks than ranks (several rounds, the last one partial) and with fewer rows than ranks;
 # errors reported once, by rank 0, with the serial exit status and nothing on stdout or in
@@ -102,7 +102,7 @@ check "bad --vary: no output file" test -z "$(find "$tmp" -name 'bad.json*')"
 "${mpi[@]}" "$exe" sweep "$paper" "${small[@]}" --vary eq1.position_m=13:14:1 \
   --output "$tmp/no/such/dir.json" >"$tmp/nodir.stdout" 2>"$tmp/nodir.err"
 rc=$?
-# refused before computing (issue 9): exit 2 on every rank, rank 0 says so
+# refused before computing: exit 2 on every rank, rank 0 says so
 check "--output in a missing directory: exit 2 ($rc)" test "$rc" -eq 2
 check "--output in a missing directory: one message" \
   test "$(grep -c '^eqtune: error:' "$tmp/nodir.err")" -eq 1

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""--output FILE against the kinds of FILE a user can name (issue 13 item 1, output.c):
+"""--output FILE against the kinds of FILE a user can name (output.c):
 
   - a symbolic link: written through, the link kept, its target (in another directory) replaced,
     no temporary file left in either directory;

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Results an engineer can sign (issue 9), through the command line:
+"""Results an engineer can sign, through the command line:
 
   - an impossible problem: optimize, tune and pareto exit 3, name the constraint on stderr and
     still print their whole JSON with "feasible": false;
@@ -95,7 +95,7 @@ def main():
              ("pareto", [pareto] + long_budget),
              ("whatif", [layout, "--optimize", "--set", "equipment.eq2.mass_kg=5500"] + long_budget),
              ("sweep", [layout, "--vary", "eq1.position_m=13.5:20.5:0.001"]),
-             # a comfort objective stops the same way (issue 11)
+             # a comfort objective stops the same way
              ("tune", [os.path.join(problems, "paper-comfort-tune.cfg")] + long_budget)]
     for cmd, args in cases:
         rc, out, err = interrupted_run(exe, [cmd, *args, "--format", "json", "--quiet"], 1.5)

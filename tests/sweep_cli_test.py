@@ -163,7 +163,7 @@ def main():
     check(rc == 0 and out == "" and open(outfile).read() == js, "--output: the same bytes as stdout")
     check(os.listdir(outdir) == ["sweep.json"], "--output leaves no temporary file")
     rc, out, err = run("sweep", paper, *SMALL, *vary, "--output", os.path.join(tmp, "nodir", "x.json"))
-    # refused before computing anything (issue 9): exit 2, the path named
+    # refused before computing anything: exit 2, the path named
     check(rc == 2 and out == "" and "cannot create" in err, "--output in a missing directory: exit 2 (%r)" % err)
 
     # ---- bad command lines: exit 2, one message, nothing on stdout, no output file ----

@@ -594,7 +594,7 @@ static void test_io_and_edges(void) {
   remove("config-nul.cfg");
 
   /* A long list is fine up to EQTUNE_MAX_UNITS (1000) units, each with a long but valid name;
-   * one more is refused with the key named (issue 13: a hard bound on units). */
+   * one more is refused with the key named (a hard bound on units). */
   for (size_t n = EQTUNE_MAX_UNITS; n <= EQTUNE_MAX_UNITS + 1; n++)
   {
     size_t cap = 4096 + n * 160, len = 0;

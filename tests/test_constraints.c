@@ -896,7 +896,7 @@ static void test_precheck_no_false_conflicts(void) {
 }
 
 
-/* Issue 9: a layout exactly at min_gap_m is feasible for any decimal positions (its slack comes
+/* A layout exactly at min_gap_m is feasible for any decimal positions (its slack comes
  * out as -4e-16 and the like in binary), 1e-4 m inside it is not; in the constraint evaluation
  * and in the sweep's feasibility column alike. */
 static void test_exactly_at_the_gap_limit(void) {

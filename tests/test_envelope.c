@@ -191,7 +191,7 @@ static void test_analysis_rules(void) {
 }
 
 
-/* analysis.peak_pair = bending_split (issue 9): peak1 the highest peak below, peak2 the highest
+/* analysis.peak_pair = bending_split: peak1 the highest peak below, peak2 the highest
  * above the first bending frequency with the units rigid (9.235 Hz for Table 2). */
 static void test_bending_split(void) {
   eqtune_equipment eq[3];

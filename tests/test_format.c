@@ -1,5 +1,5 @@
 /* eqtune_format_number (src/util/format.c) must write exactly the text of the snprintf/strtod
- * reference below (the implementation before issue 8, kept here verbatim) for every double:
+ * reference below (the printf-based implementation, kept here verbatim) for every double:
  * several million values from distributions that cover its fast path (1e-4 <= |x| < 1e15,
  * exact integer arithmetic) and the fallback, plus the edge cases (ties at 15-17 digits, powers
  * of 2 and 10 and their neighbours, the range limits, 0, -0, inf, nan, subnormals). */

@@ -131,7 +131,7 @@ static void test_evaluate(void) {
 
 
 /* A comfort objective through the optimiser: tune the shared suspension frequency of
- * problems/paper-comfort-tune.cfg for sperling_max, against a brute-force scan (issue 11). */
+ * problems/paper-comfort-tune.cfg for sperling_max, against a brute-force scan. */
 static void test_comfort_tuning(void) {
   eqtune_problem *p = NULL;
   eqtune_error err;

@@ -1,4 +1,4 @@
-/* The adaptive band scan (issue 8) against the step_Hz grid at a fine step: on every shared
+/* The adaptive band scan against the step_Hz grid at a fine step: on every shared
  * reference case and on generated vehicles (0-10 units, rigid and elastic, light damping of
  * every model, coherent and 50-400 km/h, every quantity, coarse and fine response points), the
  * adaptive scan must find the same peaks (every peak of prominence >= 1e-3 envelope_max that

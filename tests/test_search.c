@@ -260,7 +260,7 @@ static double tracked_from(const char *file, const double *x0, size_t budget, do
 static void test_tracked(void) {
   /* emu-trailer-layout: where a 3000-evaluation run of the search before the tracked stage ended
    * (seed 1: 0.128989, 0.24 % above the reference); the reference optimum is pagmo2's 0.12868
-   * (15 000 evaluations of DE, CMA-ES, SADE; issue 10) at 14.54, 9.15, 18.75 m, 7.86, 9.44,
+   * (15 000 evaluations of DE, CMA-ES, SADE) at 14.54, 9.15, 18.75 m, 7.86, 9.44,
    * 6.99 Hz. Compass search and COBYLA from here do not improve it (docs/search.md). */
   const double emu0[6] = {14.67656975, 9.437210594, 18.17137995, 7.810168943, 9.389754095, 7.1830405};
   double x[8];
@@ -631,10 +631,9 @@ int main(int argc, char **argv) {
     return test_report();
   }
   /* ctests test_search_emu and test_search_metro: the issue's target, each of seeds 1-5 within
-   * 0.2 % of the best known (emu 0.12868: met since the hops' refinement, session 7; metro
-   * 0.027560: met since the mount permutations, session 8, 4 of 5 before them). Each seed is a
-   * draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs, metro 1-100 in
-   * 86): a change of the random stream's mapping, or of the solver's floating-point results, can
+   * 0.2 % of the best known (emu 0.12868, metro 0.027560; docs/search.md, "Today's figures").
+   * Each seed is a draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs,
+   * metro 1-100 in 86): a change of the random stream's mapping, or of the solver's floating-point results, can
    * move a seed from one side to the other without the search being worse on average;
    * docs/search.md says how to tell. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {

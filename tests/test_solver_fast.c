@@ -1,4 +1,4 @@
-/* The solver's fast paths (issue 8) against an independent slow evaluation.
+/* The solver's fast paths against an independent slow evaluation.
  *
  * The oracle builds the attachment system itself, G_ab = G(l_a, l_b) from eqtune_green_eval
  * (one Green's-function evaluation per pair, no shared basis), T and C from the formulas of

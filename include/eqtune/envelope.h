@@ -21,7 +21,7 @@ typedef enum {
    * where the samples suggest a hidden extremum; independent of step_Hz except for the floor
    * of the spacing. The default: ~10x fewer envelope evaluations than the grid. */
   EQTUNE_SCAN_ADAPTIVE = 0,
-  /* Every frequency of the step_Hz band grid (the behaviour before issue 8, bit for bit). */
+  /* Every frequency of the step_Hz band grid (what the adaptive scan is tested against). */
   EQTUNE_SCAN_GRID = 1,
   EQTUNE_SCAN_COUNT
 } eqtune_scan;

@@ -35,7 +35,7 @@ static const command_info COMFORT_INFO = {
 static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r);
 static void write_csv(output *o, const eqtune_comfort_result *r);
 
-/* --report DIR (issue 11): the documents of the command, each index along the body with one
+/* --report DIR: the documents of the command, each index along the body with one
  * curve per speed (up to four speeds per plot), and the spectrum as log10 S_n over log10 n
  * within its support. Written whole or not at all (report_write_files). */
 static int write_report(const char *dir, const char *problem, const char *spectrum,

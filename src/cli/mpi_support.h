@@ -1,4 +1,4 @@
-/* The command line's use of MPI (issue 4 item 3): only the CLI links MPI, the library stays
+/* The command line's use of MPI: only the CLI links MPI, the library stays
  * MPI-free. Without EQTUNE_HAVE_MPI (the normal build) every function here is a stub of a
  * run with one rank, so callers need no #ifdef.
  *

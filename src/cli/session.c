@@ -344,7 +344,7 @@ static void dir_of(const char *path, char *dir, size_t size) {
 }
 
 /* Refuse, before any computation, an --output or --report destination that cannot be written
- * (issue 9: a search of minutes must not end in "cannot write"). A file: an existing directory
+ * (a search of minutes must not end in "cannot write"). A file: an existing directory
  * is refused, an existing file must be writable (a FIFO or a device is written directly), a new
  * one needs a writable directory. A report directory: an existing one must be a writable
  * directory, a new one needs a writable parent. Returns 0 or EXIT_USAGE after a message. */

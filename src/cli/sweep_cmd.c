@@ -1,4 +1,4 @@
-/* The sweep command (interface spec §3 `sweep`, issue 4): the envelope peaks on every point of
+/* The sweep command (interface spec §3 `sweep`): the envelope peaks on every point of
  * a grid of designs, streamed out in grid order.
  *
  * A sweep can have a million rows, so unlike the other commands it does not build its document
@@ -10,7 +10,7 @@
  * renamed when the last row is written and removed on any failure or stop signal: the file is
  * written whole or not at all (a FIFO or device is written in place).
  *
- * compute_block and write_rows are separate so that a distributed run (MPI, issue 4 item 3,
+ * compute_block and write_rows are separate so that a distributed run (MPI,
  * "many ranks" below) computes blocks on other ranks and hands them to the same writer on
  * rank 0. */
 #define _POSIX_C_SOURCE 200809L
@@ -328,7 +328,7 @@ static eqtune_status compute_block(const sweep_job *j, size_t i0, size_t i1, eqt
   return eqtune_sweep_eval(j->sweep, i0, i1, j->threads, rows, at, err);
 }
 
-/* ---- many ranks (MPI, -DEQTUNE_MPI=ON, issue 4 item 3) -------------------------------------
+/* ---- many ranks (MPI, -DEQTUNE_MPI=ON) ----------------------------------------------------
  *
  * Under mpirun with N > 1 ranks every rank runs this command on the same arguments and builds
  * the same sweep (creation is deterministic, sweep.h). The grid is cut into blocks of B rows as

@@ -238,7 +238,7 @@ eqtune_status es_refine_basins(es_main *m, const es_scalar *s, size_t k, size_t 
  * ES_LATE_LOCAL from the 2nd to the (k + 1)th best distinct designs, k as many as leave the final
  * tracked search ES_LATE_KEEP evaluations, at most ES_LATE_REFINE. Measured on emu-trailer-layout
  * seeds 1-90 (73 meet the target, as without) and metro-6var 1-40 (33, without 31), with 3
- * always (session 7), docs/search.md "Refine before choosing". */
+ * always; docs/search.md "Refine before choosing". */
 #define ES_LATE_REFINE 3
 #define ES_LATE_LOCAL 80
 #define ES_LATE_KEEP 50

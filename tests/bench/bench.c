@@ -1,6 +1,6 @@
 /* eqtune benchmark (a program, not a timed test): µs per frequency of the envelope, ms per
  * objective evaluation, and how both grow with the number of units and response points;
- * the objective evaluation with the grid and the adaptive scan (issue 8) on problem files;
+ * the objective evaluation with the grid and the adaptive scan on problem files;
  * with --process, the whole-process time of `eqtune envelope PROBLEM [ARGS...]`.
  * Prints medians (and minima: on a shared machine the least disturbed run) of repeated runs.
  * Usage: eqtune_bench [repeats]
@@ -89,7 +89,7 @@ static void run(int units, double step_m, int repeats, int objective) {
   eqtune_envelope_ws *ws;
   eqtune_analysis an = eqtune_analysis_default(); /* 3-25 Hz at 0.01 Hz */
   an.response_step_m = step_m;
-  an.scan = EQTUNE_SCAN_GRID; /* the per-frequency figures of issue 2 (scan_compare for both) */
+  an.scan = EQTUNE_SCAN_GRID; /* the per-frequency figures (scan_compare for both) */
   if (eqtune_model_create(&v, &m, NULL) != EQTUNE_OK || eqtune_envelope_ws_create(m, &an, &ws, NULL) != EQTUNE_OK) {
     fprintf(stderr, "bench: setup failed\n");
     exit(1);

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""eqtune pareto's front search against the epsilon-constraint sweep it replaced (issue 10), at
+"""eqtune pareto's front search against the epsilon-constraint sweep it replaced, at
 the same budget: hypervolumes against one fixed reference point (test_pareto's), wall-clock
 medians. The sweep needs the old binary: the tree before 20c0aca (`git worktree add --detach
 /work/oldpareto 20c0aca^` and a Release build of eqtune_cli there; OLD= its path).
