@@ -633,8 +633,9 @@ int main(int argc, char **argv) {
   /* ctests test_search_emu and test_search_metro: the issue's target, each of seeds 1-5 within
    * 0.2 % of the best known (emu 0.12868, metro 0.027560; docs/search.md, "Today's figures").
    * Each seed is a draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs,
-   * metro 1-100 in 86): a change of the random stream's mapping, or of the solver's floating-point results, can
-   * move a seed from one side to the other without the search being worse on average;
+   * metro 1-100 in 86): a change of the random stream's mapping, or of the solver's
+   * floating-point results, can move a seed from one side to the other without the search being
+   * worse on average;
    * docs/search.md says how to tell. */
   if (argc > 1 && strcmp(argv[1], "emu-guard") == 0) {
     const int met = run_seeds("problems/emu-trailer-layout.cfg", 3000, 1, 5, NAN, 1, 0, 0.128937);
