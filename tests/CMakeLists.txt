@@ -1,6 +1,6 @@
 # Every test is a program (or script) that prints "N passed, N failed" and exits non-zero on
-# any failure. Data lives in tests/data (copied from ../shared; nothing outside the repository
-# is read).
+# any failure. Data lives in tests/data (reference sets copied verbatim into the repository;
+# nothing outside it is read).
 set(EQTUNE_TEST_DATA_DIR ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 function(eqtune_unit_test name)

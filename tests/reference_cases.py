@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The shared reference cases (tests/data/reference, copied verbatim from shared/reference/solver):
+"""The reference cases (tests/data/reference, copied verbatim from an independent implementation):
 generated vehicles whose FRF, envelope, peaks and natural frequencies were computed by an
 independent implementation. Runs the eqtune command on each and compares:
 

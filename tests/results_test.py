@@ -132,7 +132,7 @@ def main():
     check(rc == 0 and doc and any("higher than peak2" in w for w in doc.get("warnings", [])),
           "peaks case06: JSON warnings name the higher, less prominent peak")
     check("warning" in err and "higher than peak2" in err, "peaks case06: the warning on stderr")
-    # 5. modes labelled: Table 2 with rigid units (ERRATA: bounce, pitch, two bogie modes, first
+    # 5. modes labelled: Table 2 with rigid units (docs/model.md §5: bounce, pitch, two bogie modes, first
     # bending at 9.235 Hz), and with the units elastic at 8 Hz (equipment modes near 8 Hz)
     paper = os.path.join(problems, "paper.cfg")
     rigid = ["--set", "equipment.eq1.mount=rigid", "--set", "equipment.eq2.mount=rigid",

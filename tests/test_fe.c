@@ -1,6 +1,6 @@
-/* The finite-element model (src/fe): analytic free–free beam frequencies, the ERRATA
- * frequencies of the paper's Table 2 vehicle, mesh convergence of the FRF against an exact
- * solution, the quasi-static limit, and the power balance.
+/* The finite-element model (src/fe): analytic free–free beam frequencies, the errata's
+ * frequencies (docs/model.md §5) of the paper's Table 2 vehicle, mesh convergence of the FRF
+ * against an exact solution, the quasi-static limit, and the power balance.
  *
  * The exact solution used here is an independent dynamic-stiffness model written for this test
  * (not the Green's-function solver): between consecutive attachments (and body ends) the body
@@ -369,7 +369,7 @@ static void test_beam_modes(void) {
   }
 }
 
-/* ---- (b) the ERRATA frequencies of Table 2 ---------------------------------------------- */
+/* ---- (b) the errata's frequencies of Table 2 (docs/model.md §5) ------------------------- */
 
 /* x rounded to `decimals` places, as text. */
 static void round_to(double x, int decimals, char *buf, size_t size) {
@@ -377,7 +377,7 @@ static void round_to(double x, int decimals, char *buf, size_t size) {
 }
 
 static void check_printed(double got, const char *printed, const char *what) {
-  /* Match to the printed digits: got rounds to the printed text. ERRATA's 27.68 and 28.61 are
+  /* Match to the printed digits: got rounds to the printed text. The errata's 27.68 and 28.61 are
    * the exact 27.67497 and 28.60493 rounded twice (to 27.675 and 28.605 first, then to four
    * digits), so rounding via three decimals is accepted as well; every other value rounds
    * directly. */

@@ -3,7 +3,7 @@
  * mounts, all three damping models, coherent and speed-delayed excitation) agree to 1e-6
  * relative over 0.5-30 Hz, at the ends, the centre, every attachment and a few other points;
  * the FE error falls at its h^4 rate as the mesh is refined; natural frequencies agree; and the
- * undamped frequencies of Table 2 printed in ERRATA.md are reproduced. */
+ * undamped frequencies of Table 2 listed in docs/model.md §5 are reproduced. */
 #include <math.h>
 #include <stdint.h>
 #include <stdlib.h>
@@ -92,7 +92,7 @@ static void test_generated_vehicles(void) {
 
 static void test_modes(void) {
   eqtune_equipment eq[3];
-  /* ERRATA.md: Table 2, wheelsets fixed, printed to the digits given there */
+  /* docs/model.md §5: Table 2, wheelsets fixed, to the digits given there */
   const double rigid[] = {0.577, 0.797, 7.003, 7.006, 9.235, 27.68, 49.97};
   const double elastic[] = {0.577, 0.797, 6.998, 7.006, 7.502, 8.005, 8.006, 12.230, 28.61, 56.15};
   for (int el = 0; el < 2; el++) {

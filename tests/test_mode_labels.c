@@ -1,8 +1,8 @@
 /* Mode shapes, energy shares and labels (eqtune_modes_describe, eqtune_mode_shape,
  * eqtune_first_bending_Hz; docs/model.md "Mode labels").
  *
- *  - Table 2, rigid units: bounce, pitch, bogie, bogie, bending 1, 2, 3 at ERRATA's
- *    frequencies; first bending 9.235 Hz.
+ *  - Table 2, rigid units: bounce, pitch, bogie, bogie, bending 1, 2, 3 at the errata's
+ *    frequencies (docs/model.md §5); first bending 9.235 Hz.
  *  - Table 2, units elastic at 8 Hz: the modes near 8 Hz are the units', labelled with them;
  *    shares sum to 1; the shares agree with the FE model's eigenvector (its resonance shape,
  *    an independent FE model written here (plain nodal, LAPACK dsygv).

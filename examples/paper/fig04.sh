@@ -6,7 +6,7 @@
 #   raw/modes_rigid.json   eqtune modes, Table 2 with every unit rigid (9.235 Hz bending)
 #   raw/frf_rigid_m<M>.csv, raw/frf_elastic_m<M>.csv    M = 1...7 t
 #   raw/readings/frf_rigid_m<M>_<reading>.csv           M = 1, 7 t, every unit rigid, under
-#       the other readings of ERRATA.md: modal-ratio body damping 0.015 at 9.235 Hz
+#       the other readings of docs/model.md §5: modal-ratio body damping 0.015 at 9.235 Hz
 #       ("modal"), and wheelbase time delays at 300 km/h ("300kmh"); and the acceleration
 #       response instead of the displacement ("accel"); they show whether the direction of
 #       the rigid peak's change with m_eq2 depends on the reading.

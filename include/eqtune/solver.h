@@ -1,5 +1,5 @@
 /* eqtune: the exact frequency-response solver (Green's-function method of the seed paper,
- * Section II, with the corrections of ERRATA.md).
+ * Section II, with the corrections of docs/model.md §5).
  *
  * A solver is a workspace bound to one model and one sorted set of response points. All
  * per-frequency work (the Green's function between attachments, the attachment system
