@@ -929,7 +929,7 @@ static void test_exactly_at_the_gap_limit(void) {
   TEST_COND("binary rounding makes some slacks at the limit negative (the case matters)", rounding_seen);
   TEST_COND("layouts exactly at min_gap_m are feasible, for 1501 decimal positions", at_limit_ok);
   TEST_COND("1e-4 m inside min_gap_m is infeasible, for every position", inside_refused);
-  /* the issue's own case: units at 13.15 m and 16.15 m */
+  /* the case that showed it: units at 13.15 m and 16.15 m */
   eq[0].position_m = 13.15;
   eq[1].position_m = 16.15;
   eqtune_constraints_eval(&s, &v, c);

@@ -302,7 +302,7 @@ static void comfort_front(void) {
   const size_t levels[2] = {41, 41}; /* 4..14 Hz by 0.25 Hz: 1681 evaluations */
   size_t grid_evals;
   fset g = grid_front(&lp, &an, &ps, levels, &grid_evals);
-  /* [0]: the budget, 3000, against the grid; [1], [2]: the file's 200 on 1 and 2 threads */
+  /* [0]: the default budget, 3000, against the grid; [1], [2]: the file's 200 on 1 and 2 threads */
   eqtune_pareto_front fr[3];
   const long budget[3] = {3000, 200, 200};
   int ran = 0;

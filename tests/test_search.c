@@ -4,7 +4,7 @@
  *                        independence, max_evaluations near LONG_MAX (the global stage runs),
  *                        the peak-tracked search (ES_JOB_TRACK) against the reference optimum,
  *                        the basin hops (es_hop) from two ends of the search before them
- *   test_search emu      the issue-10 target: problems/emu-trailer-layout.cfg, default settings
+ *   test_search emu      the target: problems/emu-trailer-layout.cfg, default settings
  *                        (global = "auto"), max_evaluations = 3000, seeds 1-5: every best value
  *                        <= 0.128937 (0.2 % above pagmo2's 0.12868 with 15 000 evaluations)
  *   test_search emu-guard, metro-guard  the ctests: how many of seeds 1-5 meet the target (see main)
@@ -630,7 +630,7 @@ int main(int argc, char **argv) {
     run_seeds("problems/emu-trailer-layout.cfg", ev ? atol(ev) : 3000, s0, s1, ev ? NAN : 0.128937, threads, 0, 0.128937);
     return test_report();
   }
-  /* ctests test_search_emu and test_search_metro: the issue's target, each of seeds 1-5 within
+  /* ctests test_search_emu and test_search_metro: the target, each of seeds 1-5 within
    * 0.2 % of the best known (emu 0.12868, metro 0.027560; docs/search.md, "Today's figures").
    * Each seed is a draw of a lottery of basins (seeds 1-150 of emu meet the bound in 119 runs,
    * metro 1-100 in 86): a change of the random stream's mapping, or of the solver's
