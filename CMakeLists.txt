@@ -132,6 +132,7 @@ add_library(eqtune
   src/optimizer/search_cma.c
   src/optimizer/search_hop.c
   src/optimizer/pareto.c
+  src/optimizer/tune.c
   src/sweep/sweep.c
   src/config/source.c
   src/config/reader.c

@@ -207,6 +207,18 @@ eqtune_status eqtune_optimize(const eqtune_design *design, const eqtune_analysis
                               eqtune_optimizer_outcome *outcome, eqtune_error *err);
 void eqtune_optimizer_outcome_free(eqtune_optimizer_outcome *outcome);
 
+/* The range of variable i around the design x (normally an optimum) within which the
+ * objective stays at or below `threshold` (`eqtune tune`: 1.05 times the optimum's value): from
+ * x[i] toward each bound of the variable in steps of 2 % of its range until the objective
+ * exceeds the threshold, then bisection to 1e-3 of the range; the other variables stay at x.
+ * *low and *high are the last values found inside (a bound when the objective stays below the
+ * threshold up to it). EQTUNE_EINTERRUPTED when *stop becomes nonzero (stop may be NULL);
+ * outputs untouched on failure. Thread-safe. */
+eqtune_status eqtune_tune_range(const eqtune_design *design, const eqtune_analysis *analysis,
+                                const eqtune_objective_spec *objective, const double *x, size_t i,
+                                double threshold, volatile const sig_atomic_t *stop, double *low,
+                                double *high, eqtune_error *err);
+
 /* ---- Pareto fronts ----------------------------------------------------------------------
  *
  * (A capability of the optimiser module: the front search runs the optimiser's searches.

@@ -17,59 +17,6 @@ static const command_info TUNE_INFO = {
     "(exit status 3, the constraint named).",
     NULL, 0, 0, 0, 0, 1, 0};
 
-/* Objective with variable i set to v, the others at x. */
-static int eval_at(opt_session *os, const double *x, size_t i, double v, double *value) {
-  const eqtune_vehicle *base = eqtune_design_base(os->design);
-  const size_t n = eqtune_design_dimension(os->design);
-  double *y = malloc(n * sizeof *y);
-  eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
-  int rc = 0;
-  if (!y || !eq) rc = -1;
-  if (!rc) {
-    memcpy(y, x, n * sizeof *y);
-    y[i] = v;
-    eqtune_vehicle veh;
-    eqtune_design_apply(os->design, y, &veh, eq);
-    eqtune_error err;
-    if (eqtune_objective_evaluate(&veh, &os->s.problem->analysis, &os->set.objective, value, NULL, &err) != EQTUNE_OK) {
-      error_msg("%s: %s", os->s.problem->path, err.msg);
-      rc = -1;
-    }
-  }
-  free(y);
-  free(eq);
-  return rc;
-}
-
-/* The edge of the 5 % band on one side: the last v (from the optimum toward `limit`) with
- * f(v) <= threshold, located to 1e-3 of the variable's range by stepping then bisection.
- * Returns 1 when interrupted (Ctrl-C), -1 on failure, else 0. */
-static int band_edge(opt_session *os, const double *x, size_t i, double limit, double threshold,
-                     double *edge) {
-  const eqtune_variable_spec *var = eqtune_design_variable(os->design, i);
-  const double range = var->max - var->min, step = 0.02 * range * (limit > x[i] ? 1 : -1);
-  double inside = x[i], outside = NAN, f;
-  for (;;) {
-    if (cli_stop_requested) return 1;
-    double v = inside + step;
-    if ((step > 0 && v >= limit) || (step < 0 && v <= limit)) v = limit;
-    if (eval_at(os, x, i, v, &f) != 0) return -1;
-    if (f > threshold) { outside = v; break; }
-    inside = v;
-    if (v == limit) break;
-  }
-  if (!isnan(outside)) {
-    while (fabs(outside - inside) > 1e-3 * range) {
-      if (cli_stop_requested) return 1;
-      const double mid = 0.5 * (inside + outside);
-      if (eval_at(os, x, i, mid, &f) != 0) return -1;
-      if (f > threshold) outside = mid; else inside = mid;
-    }
-  }
-  *edge = inside;
-  return 0;
-}
-
 /* One row per frequency variable: its target, and the recommendation with its range (x NULL:
  * none, the row holds the target only). */
 static void write_ranges(record_table *t, const eqtune_design *d, const double *x, const double *lo,
@@ -106,11 +53,18 @@ int cmd_tune(int argc, char **argv) {
   int have_ranges = feasible && !out.interrupted;
   const double threshold = 1.05 * out.best.value;
   for (size_t i = 0; i < n && have_ranges; i++) {
-    const eqtune_variable_spec *v = eqtune_design_variable(d, i);
-    int r = band_edge(&os, out.best.x, i, v->min, threshold, &lo[i]);
-    if (r == 0) r = band_edge(&os, out.best.x, i, v->max, threshold, &hi[i]);
-    if (r < 0) { rc = EXIT_FAILURE_OTHER; goto done; }
-    if (r > 0) { out.interrupted = 1; have_ranges = 0; }
+    eqtune_error err;
+    const eqtune_status st = eqtune_tune_range(d, &os.s.problem->analysis, &os.set.objective,
+                                               out.best.x, i, threshold, &cli_stop_requested,
+                                               &lo[i], &hi[i], &err);
+    if (st == EQTUNE_EINTERRUPTED) {
+      out.interrupted = 1;
+      have_ranges = 0;
+    } else if (st != EQTUNE_OK) {
+      error_msg("%s: %s", os.s.problem->path, err.msg);
+      rc = EXIT_FAILURE_OTHER;
+      goto done;
+    }
   }
   const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
