@@ -3,6 +3,13 @@ project(eqtune VERSION 0.1.0 LANGUAGES C)
 include(GNUInstallDirs)
 # Static by default; -DBUILD_SHARED_LIBS=ON builds libeqtune.so.0 (public API only exported).
 option(BUILD_SHARED_LIBS "Build libeqtune as a shared library" OFF)
+# The Python binding (python/, docs/python.md) loads libeqtune.so: it implies the shared library.
+option(EQTUNE_PYTHON "Build the Python package eqtune (needs python3-cffi, python3-numpy, python3-dev)" OFF)
+if(EQTUNE_PYTHON)
+  set(BUILD_SHARED_LIBS ON)
+  # before any find_package(Python3): the interpreter that has cffi and numpy (Debian's)
+  include(cmake/EqtunePython.cmake)
+endif()
 
 # A plain `cmake -S . -B build` gives an optimised build: users run the tool, not a debugger.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -216,6 +223,10 @@ endif()
 
 # ---- version.h, shared-library exports, install, eqtune.pc, eqtuneConfig.cmake -----------------
 include(cmake/EqtuneInstall.cmake)
+
+if(EQTUNE_PYTHON)
+  add_subdirectory(python)
+endif()
 
 if(EQTUNE_BUILD_TESTS)
   enable_testing()

@@ -205,3 +205,14 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(output PROPERTIES TIMEOUT 300)
 endif()
+
+# ---- the Python binding (-DEQTUNE_PYTHON=ON; python/, docs/python.md): pytest against the
+# command's JSON, the error kinds, Ctrl-C, threads ----
+if(EQTUNE_PYTHON)
+  add_test(NAME python
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                   ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(python PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EQTUNE_CLI=$<TARGET_FILE:eqtune_cli>;EQTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
+    TIMEOUT 600)
+endif()

@@ -1,0 +1,34 @@
+"""Writes the C source of eqtune._eqtune_ffi (cffi, API mode) for CMake to compile.
+
+    python3 build_ffi.py OUTPUT.c
+
+The declarations are in _cdef.h (the part of include/eqtune/*.h the binding calls); the
+generated source includes the real headers, so the compiler checks every declaration and
+lays out every struct (the `...` in _cdef.h)."""
+import os
+import sys
+
+import cffi
+
+here = os.path.dirname(os.path.abspath(__file__))
+ffi = cffi.FFI()
+with open(os.path.join(here, "_cdef.h")) as f:
+    ffi.cdef(f.read())
+SOURCE = r"""
+#include <signal.h>
+#include <stdlib.h>
+#include "eqtune/eqtune.h"
+
+static eqtune_status eqtune_py_frf(eqtune_solver *solver, size_t nf, const double *frequency_Hz,
+                                   eqtune_quantity quantity, size_t point_count, double *h,
+                                   eqtune_error *err) {
+  for (size_t i = 0; i < nf; i++) {
+    const eqtune_status st = eqtune_solver_frf(solver, frequency_Hz[i], quantity,
+                                               h + 2 * point_count * i, err);
+    if (st != EQTUNE_OK) return st;
+  }
+  return EQTUNE_OK;
+}
+"""
+ffi.set_source("eqtune._eqtune_ffi", SOURCE)
+ffi.emit_c_code(sys.argv[1])

@@ -1,0 +1,768 @@
+"""eqtune from Python: a thin layer over the C library libeqtune (docs/python.md).
+
+    import eqtune
+    with eqtune.load("problems/paper.cfg") as p:
+        print(p.peaks()["peak1"])
+        h = p.frf([0.0, 12.5], [5.0, 9.0])        # complex, shape (2, 2)
+        p.set("equipment.eq1.position_m", 17)
+        print(p.evaluate("envelope_max"))
+
+Results are plain dicts with the keys of the command's JSON (`eqtune COMMAND --format json`),
+NumPy arrays for the arrays of numbers. Errors raise eqtune.Error or its subclasses BadInput
+(the command's exit status 2), Infeasible (3) and Interrupted (Ctrl-C during a search). Every
+call that computes releases the GIL (cffi does around each C call), so threads run in
+parallel; a Problem may be used by several threads at once, except for set() and close().
+"""
+import math
+import threading
+
+import numpy as np
+
+from . import _results as _r
+from ._eqtune_ffi import ffi, lib
+
+__all__ = ["Error", "BadInput", "Infeasible", "Interrupted", "Problem", "load", "objective_kinds",
+           "version"]
+
+
+class Error(Exception):
+    """An eqtune failure; `message` is the library's one sentence, `code` its status name."""
+
+    def __init__(self, message, code=None, result=None):
+        super().__init__(message)
+        self.message = message
+        self.code = code
+        #: the result computed before the failure, when there is one (Infeasible, Interrupted)
+        self.result = result
+
+
+class BadInput(Error):
+    """Invalid problem file, override or argument (the command's exit status 2); the message
+    names the file, the line where known, the key, what was found and what is expected."""
+
+
+class Infeasible(Error):
+    """No design satisfies the constraints (exit status 3); `result` holds the document the
+    command prints in that case (with "feasible": false and the violated constraints)."""
+
+
+class Interrupted(Error, KeyboardInterrupt):
+    """A search stopped by Ctrl-C (SIGINT); `result` holds the best design so far. Also a
+    KeyboardInterrupt, so that `except KeyboardInterrupt` still catches it."""
+
+
+_STATUS_NAMES = {}
+for _name in ("EQTUNE_OK", "EQTUNE_EINVAL", "EQTUNE_ENOMEM", "EQTUNE_EIO", "EQTUNE_ENUMERIC",
+              "EQTUNE_ELAPACK", "EQTUNE_EPARSE", "EQTUNE_EINFEASIBLE", "EQTUNE_EINTERRUPTED"):
+    _STATUS_NAMES[getattr(lib, _name)] = _name[len("EQTUNE_"):].lower()
+_BAD_INPUT = {lib.EQTUNE_EINVAL, lib.EQTUNE_EPARSE, lib.EQTUNE_EIO}
+
+
+def _raise(status, err, prefix=""):
+    msg = prefix + (_r.text(err.msg) or _r.text(lib.eqtune_strerror(status)))
+    code = _STATUS_NAMES.get(status, str(status))
+    if status in _BAD_INPUT:
+        raise BadInput(msg, code)
+    if status == lib.EQTUNE_EINFEASIBLE:
+        raise Infeasible(msg, code)
+    if status == lib.EQTUNE_EINTERRUPTED:
+        raise Interrupted(msg, code)
+    raise Error(msg, code)
+
+
+def _check(status, err, prefix=""):
+    if status != lib.EQTUNE_OK:
+        _raise(status, err, prefix)
+
+
+def version():
+    """The library's version, e.g. "0.1.0"."""
+    return _r.text(lib.eqtune_version())
+
+
+def objective_kinds():
+    """The objective table: {name: description}, in the library's order (every kind that
+    evaluate() and the problem file's optimize.objective accept)."""
+    kinds = {}
+    k = 0
+    while True:
+        info = lib.eqtune_objective_kind_info_of(k)
+        if info == ffi.NULL:
+            return kinds
+        kinds[_r.text(info.name)] = _r.text(info.description)
+        k += 1
+
+
+def _override_text(key, value):
+    """KEY=VALUE for --set: numbers as the shortest decimal that reads back as the same
+    double, booleans true/false, sequences as [a, b, ...]; a str is passed as written (libconfig
+    syntax, a bare word being a string, as on the command line)."""
+    def fmt(v):
+        if isinstance(v, (bool, np.bool_)):
+            return "true" if v else "false"
+        if isinstance(v, (int, np.integer)):
+            return str(int(v))
+        if isinstance(v, (float, np.floating)):
+            return repr(float(v))
+        if isinstance(v, str):
+            return v
+        if isinstance(v, (list, tuple, np.ndarray)):
+            return "[" + ", ".join(fmt(x) for x in v) + "]"
+        raise BadInput("override %s: found a %s, expected a number, a bool, a str or a list"
+                       % (key, type(v).__name__), "einval")
+    if not isinstance(key, str) or not key:
+        raise BadInput("override key: found %r, expected a dotted key such as "
+                       "\"equipment.eq1.position_m\"" % (key,), "einval")
+    return "%s=%s" % (key, fmt(value))
+
+
+def _load_problem(path, overrides):
+    err = ffi.new("eqtune_error *")
+    out = ffi.new("eqtune_problem **")
+    keep = [ffi.new("char[]", o.encode()) for o in overrides]
+    arr = ffi.new("const char *[]", keep) if keep else ffi.NULL
+    st = lib.eqtune_problem_load(path.encode(), len(keep), arr, out, err)
+    _check(st, err)
+    return ffi.gc(out[0], lib.eqtune_problem_destroy)
+
+
+def load(path, overrides=None):
+    """Load and validate a problem file; `overrides` a dict {KEY: value} with the keys of
+    `--set` (applied in order, before validation). Raises BadInput with the command's message."""
+    p = Problem.__new__(Problem)
+    p._path = str(path)
+    p._overrides = [_override_text(k, v) for k, v in (overrides or {}).items()]
+    p._lock = threading.Lock()
+    p._ptr = _load_problem(p._path, p._overrides)
+    return p
+
+
+def _doubles(values, name, lo=None, hi=None, what="numbers"):
+    """A 1-D float64 array of finite values within [lo, hi]; BadInput naming `name` else."""
+    try:
+        a = np.ascontiguousarray(np.atleast_1d(np.asarray(values, dtype=np.float64)))
+    except (TypeError, ValueError):
+        raise BadInput("%s: found %r, expected %s" % (name, values, what), "einval") from None
+    if a.ndim != 1 or a.size == 0:
+        raise BadInput("%s: found an array of shape %s, expected a non-empty list of %s"
+                       % (name, a.shape, what), "einval")
+    for v in a:
+        if not math.isfinite(v) or (lo is not None and not lo <= v <= hi):
+            rng = " (%s to %s)" % (_r._g(lo, 6), _r._g(hi, 6)) if lo is not None else ""
+            raise BadInput("%s: found %s, expected %s%s" % (name, _r._g(v, 6), what, rng), "einval")
+    return a
+
+
+class _Owned:
+    """C objects created by one call, destroyed when it ends (whatever happens)."""
+
+    def __init__(self):
+        self.items = []
+
+    def add(self, ptr, destroy):
+        self.items.append((ptr, destroy))
+        return ptr
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        for ptr, destroy in reversed(self.items):
+            destroy(ptr)
+        self.items.clear()
+
+
+def _interruptible(work):
+    """Run work(stop) where stop is the library's interrupt hook (a sig_atomic_t the searches
+    poll, as the command's signal flag). In the main thread the work runs on a helper thread
+    so that the main thread stays free to receive SIGINT: KeyboardInterrupt there sets the flag
+    and waits for the search to stop at its next evaluation. Returns (work's value,
+    interrupted)."""
+    stop = ffi.new("sig_atomic_t *")
+    if threading.current_thread() is not threading.main_thread():
+        return work(stop), False
+    box = {}
+    done = threading.Event()
+
+    def run():
+        try:
+            box["value"] = work(stop)
+        except BaseException as e:  # re-raised in the caller's thread
+            box["error"] = e
+        finally:
+            done.set()
+
+    t = threading.Thread(target=run, name="eqtune-search", daemon=True)
+    t.start()
+    interrupted = False
+    # wait on an Event, not on Thread.join: a join interrupted by KeyboardInterrupt may report
+    # the thread finished while it still runs (and still uses the C objects)
+    while not done.is_set():
+        try:
+            done.wait()
+        except KeyboardInterrupt:
+            interrupted = True
+            stop[0] = 1
+    t.join()
+    if "error" in box:
+        raise box["error"]
+    return box["value"], interrupted or bool(stop[0])
+
+
+class Problem:
+    """A loaded problem file (eqtune.load). Use it as a context manager, or call close(), to
+    free it at once; otherwise the garbage collector frees it."""
+
+    def __init__(self, path, overrides=None):
+        other = load(path, overrides)
+        self.__dict__.update(other.__dict__)
+        other._ptr = None
+
+    # ---- life cycle ---------------------------------------------------------------------------
+
+    def close(self):
+        """Free the C problem now (the object is unusable afterwards)."""
+        with self._lock:
+            if self._ptr is not None:
+                ffi.release(self._ptr)
+                self._ptr = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def _p(self):
+        p = self._ptr
+        if p is None:
+            raise Error("the problem is closed", "einval")
+        return p
+
+    @property
+    def path(self):
+        return self._path
+
+    @property
+    def overrides(self):
+        """The KEY=VALUE overrides applied so far, in order."""
+        return list(self._overrides)
+
+    def set(self, key, value):
+        """As `--set KEY=VALUE`, on this object: the file is read again with every override so
+        far plus this one. On BadInput the problem stays as it was."""
+        text = _override_text(key, value)
+        with self._lock:
+            new = _load_problem(self._path, self._overrides + [text])
+            self._overrides.append(text)
+            old, self._ptr = self._ptr, new
+        if old is not None:
+            ffi.release(old)
+
+    def robust(self):
+        """The robust design over operating cases and scatter (interface spec §5): not yet
+        available, the library has no robust search yet."""
+        raise NotImplementedError("eqtune: Problem.robust() is not available yet: the library "
+                                  "has no robust search (interface spec section 5)")
+
+    # ---- building blocks ------------------------------------------------------------------------
+
+    def _model(self, own, p, vehicle=None):
+        err = ffi.new("eqtune_error *")
+        m = ffi.new("eqtune_model **")
+        v = vehicle if vehicle is not None else ffi.addressof(p, "vehicle")
+        _check(lib.eqtune_model_create(v, m, err), err, self._prefix(p))
+        return own.add(m[0], lib.eqtune_model_destroy)
+
+    def _ws(self, own, p, model):
+        err = ffi.new("eqtune_error *")
+        w = ffi.new("eqtune_envelope_ws **")
+        _check(lib.eqtune_envelope_ws_create(model, ffi.addressof(p, "analysis"), w, err), err,
+               self._prefix(p))
+        return own.add(w[0], lib.eqtune_envelope_ws_destroy)
+
+    @staticmethod
+    def _prefix(p):
+        return _r.text(p.path) + ": "
+
+    def _peaks_of(self, p, vehicle=None):
+        """peaks, peak1, peak2, envelope_max, scan, evaluations, warnings of a vehicle."""
+        err = ffi.new("eqtune_error *")
+        r = ffi.new("eqtune_objective_result *")
+        peaks = ffi.new("const eqtune_peak **")
+        with _Owned() as own:
+            ws = self._ws(own, p, self._model(own, p, vehicle))
+            _check(lib.eqtune_objective_eval(ws, r, peaks, err), err, self._prefix(p))
+            out = {"peaks": [_r.peak(peaks[0][k]) for k in range(r.peak_count)]}
+            out.update(_r.peak_pair(r))
+            # the command writes envelope_max after the pair
+            out["envelope_max"] = out.pop("envelope_max")
+            out["scan"] = _r.text(lib.eqtune_scan_name(p.analysis.scan))
+            out["evaluations"] = r.evaluations
+            out["warnings"] = _r.warnings(p.analysis, r[0], peaks[0])
+        return out
+
+    # ---- the commands ---------------------------------------------------------------------------
+
+    def peaks(self):
+        """The envelope's peaks (`eqtune peaks`): {"peaks": [...], "peak1", "peak2",
+        "envelope_max", "scan", "evaluations", "warnings"}."""
+        return self._peaks_of(self._p())
+
+    def envelope(self, freq_Hz=None):
+        """The upper envelope over the body (`eqtune envelope [--freq ...]`): {"frequency_Hz",
+        "value", "position_m"} as arrays; default the band grid."""
+        p = self._p()
+        err = ffi.new("eqtune_error *")
+        with _Owned() as own:
+            ws = self._ws(own, p, self._model(own, p))
+            if freq_Hz is None:
+                n = ffi.new("size_t *")
+                grid = lib.eqtune_envelope_ws_grid(ws, n)
+                f = _r.array(grid, n[0])
+            else:
+                f = _doubles(freq_Hz, "freq_Hz", 1e-3, 1e4, "frequencies in Hz")
+            value = np.empty(f.size)
+            pos = np.empty(f.size)
+            _check(lib.eqtune_envelope_at(ws, f.size, ffi.from_buffer("double[]", f),
+                                          ffi.from_buffer("double[]", value),
+                                          ffi.from_buffer("double[]", pos), err), err,
+                   self._prefix(p))
+        return {"frequency_Hz": f, "value": value, "position_m": pos}
+
+    def frf(self, x_m, freq_Hz):
+        """The complex response H(x, f) in the problem's quantity (analysis.quantity), per
+        unit track amplitude: a complex array of shape (len(x_m), len(freq_Hz))."""
+        p = self._p()
+        L = p.vehicle.body.length_m
+        x = _doubles(x_m, "x_m", 0.0, L, "positions on the body in m")
+        f = _doubles(freq_Hz, "freq_Hz", 1e-3, 1e4, "frequencies in Hz")
+        err = ffi.new("eqtune_error *")
+        h = np.empty((f.size, x.size, 2))
+        with _Owned() as own:
+            model = self._model(own, p)
+            s = ffi.new("eqtune_solver **")
+            _check(lib.eqtune_solver_create(model, x.size, ffi.from_buffer("double[]", x), s, err),
+                   err, self._prefix(p))
+            solver = own.add(s[0], lib.eqtune_solver_destroy)
+            _check(lib.eqtune_py_frf(solver, f.size, ffi.from_buffer("double[]", f),
+                                     p.analysis.quantity, x.size, ffi.from_buffer("double[]", h),
+                                     err), err, self._prefix(p))
+        return np.ascontiguousarray(h.view(np.complex128)[:, :, 0].T)
+
+    def modes(self, count=None, max_Hz=None):
+        """Undamped natural frequencies with their labels and kinetic-energy shares (`eqtune
+        modes [--count N] [--max-Hz F]`): {"frequencies_Hz": array, "modes": [...]}."""
+        p = self._p()
+        count = 10 if count is None else count
+        if not isinstance(count, (int, np.integer)) or isinstance(count, bool) or not 1 <= count <= 1000:
+            raise BadInput("count: found %r, expected an integer from 1 to 1000" % (count,), "einval")
+        max_Hz = 0.0 if max_Hz is None else float(max_Hz)
+        if not (math.isfinite(max_Hz) and max_Hz >= 0):
+            raise BadInput("max_Hz: found %r, expected a frequency > 0 in Hz" % (max_Hz,), "einval")
+        err = ffi.new("eqtune_error *")
+        fr = ffi.new("double[]", int(count))
+        found = ffi.new("size_t *")
+        v = p.vehicle
+        nu = v.equipment_count
+        names = [_r.text(v.equipment[j].name) for j in range(nu)]
+        with _Owned() as own:
+            model = self._model(own, p)
+            _check(lib.eqtune_modes(model, int(count), max_Hz, fr, found, err), err, self._prefix(p))
+            n = found[0]
+            info = ffi.new("eqtune_mode_info[]", max(n, 1))
+            unit_energy = ffi.new("double[]", max(n * nu, 1))
+            if n:
+                _check(lib.eqtune_modes_describe(model, n, fr, info, unit_energy, err), err,
+                       self._prefix(p))
+        modes = []
+        for i in range(n):
+            m = info[i]
+            share = {"body": m.energy_body, "bogie1": m.energy_bogie[0], "bogie2": m.energy_bogie[1]}
+            for j in range(nu):
+                share[names[j]] = m.energy_unit[j]
+            modes.append({"frequency_Hz": fr[i], "kind": _r.text(lib.eqtune_mode_kind_name(m.kind)),
+                          "order": m.order, "unit": names[m.unit] if m.unit >= 0 else None,
+                          "energy_share": share})
+        return {"frequencies_Hz": _r.array(fr, n), "modes": modes}
+
+    def comfort(self, speeds_kmh=None):
+        """Ride comfort under the track spectrum (`eqtune comfort [--speeds ...]`, interface
+        spec §4): {"spectrum", "points_m", "results": [per speed], "worst"}."""
+        if speeds_kmh is not None:
+            s = _doubles(speeds_kmh, "speeds_kmh", 1e-3, 1e4, "speeds in km/h")
+            with self._lock:
+                ptr = _load_problem(self._path, self._overrides +
+                                    [_override_text("comfort.speeds_kmh", list(s))])
+            try:
+                return self._comfort(ptr)
+            finally:
+                ffi.release(ptr)
+        return self._comfort(self._p())
+
+    def _comfort(self, p):
+        pre = self._prefix(p)
+        if not p.has_track:
+            raise BadInput(pre + "track: found nothing, expected a section track = { spectrum = "
+                           "\"german_low\"; } for the comfort command", "einval")
+        issue = ffi.new("eqtune_issue *")
+        if not lib.eqtune_comfort_check(ffi.addressof(p, "comfort"),
+                                        ffi.addressof(p.vehicle, "excitation"), issue):
+            raise BadInput(pre + "%s: found %s, expected %s" % (_r.text(issue.key),
+                           _r.text(issue.found), _r.text(issue.expected)), "einval")
+        L = p.vehicle.body.length_m
+        n = lib.eqtune_response_points(L, p.analysis.response_step_m, ffi.NULL)
+        x = ffi.new("double[]", n)
+        lib.eqtune_response_points(L, p.analysis.response_step_m, x)
+        err = ffi.new("eqtune_error *")
+        res = ffi.new("const eqtune_comfort_result **")
+        with _Owned() as own:
+            t = ffi.new("eqtune_track **")
+            _check(lib.eqtune_track_create(ffi.addressof(p, "track"), t, err), err, pre)
+            track = own.add(t[0], lib.eqtune_track_destroy)
+            support = ffi.new("double[2]")
+            lib.eqtune_track_support_n_per_m(track, support)
+            w = ffi.new("eqtune_comfort_ws **")
+            _check(lib.eqtune_comfort_ws_create(ffi.addressof(p, "comfort"),
+                                                ffi.addressof(p.vehicle, "excitation"), n, x,
+                                                ffi.addressof(lib, "eqtune_track_psd_cb"), track,
+                                                support, w, err), err, pre)
+            ws = own.add(w[0], lib.eqtune_comfort_ws_destroy)
+            _check(lib.eqtune_comfort_eval(ws, ffi.addressof(p, "vehicle"), res, err), err, pre)
+            r = res[0]
+            names = []
+            while True:
+                nm = lib.eqtune_comfort_index_name(len(names))
+                if nm == ffi.NULL:
+                    break
+                names.append(_r.text(nm))
+            ni, npt = len(names), r.point_count
+            values = _r.array(r.values, r.speed_count * ni * npt).reshape(r.speed_count, ni, npt)
+            results = []
+            for s in range(r.speed_count):
+                row = {"speed_kmh": r.speeds_kmh[s]}
+                for i, nm in enumerate(names):
+                    row[nm] = values[s, i].copy()
+                row["worst"] = {nm: {"value": r.per_speed[s * ni + i].value,
+                                     "position_m": r.per_speed[s * ni + i].position_m}
+                                for i, nm in enumerate(names)}
+                results.append(row)
+            return {"spectrum": _r.text(lib.eqtune_spectrum_name(p.track.kind)),
+                    "points_m": _r.array(r.points_m, npt), "results": results,
+                    "worst": {nm: {"value": r.worst[i].value, "position_m": r.worst[i].position_m,
+                                   "speed_kmh": r.worst[i].speed_kmh}
+                              for i, nm in enumerate(names)}}
+
+    # ---- objectives -----------------------------------------------------------------------------
+
+    def _settings(self, p):
+        err = ffi.new("eqtune_error *")
+        s = ffi.new("eqtune_optimizer_settings *")
+        _check(lib.eqtune_problem_optimizer_settings(p, s, err), err)
+        return s
+
+    @staticmethod
+    def _kind(kind):
+        k = ffi.new("eqtune_objective_kind *")
+        if not isinstance(kind, str) or not lib.eqtune_objective_kind_from_name(kind.encode(), k):
+            raise BadInput("objective kind: found %r, expected one of %s"
+                           % (kind, ", ".join(objective_kinds())), "einval")
+        return k[0]
+
+    def evaluate(self, kind=None):
+        """The value of the objective `kind` (a name of objective_kinds(); default the problem's
+        optimize.objective) for the design as it is: one eqtune_objective_evaluate call."""
+        p = self._p()
+        s = self._settings(p)
+        spec = ffi.addressof(s, "objective")
+        if kind is not None:
+            spec.kind = self._kind(kind)
+        value = ffi.new("double *")
+        err = ffi.new("eqtune_error *")
+        _check(lib.eqtune_objective_evaluate(ffi.addressof(p, "vehicle"), ffi.addressof(p, "analysis"),
+                                             spec, value, ffi.NULL, err), err, self._prefix(p))
+        return value[0]
+
+    # ---- optimisation ---------------------------------------------------------------------------
+
+    def _design(self, own, p, frequencies_only):
+        """The design variables as the command builds them (src/cli/opt_common.c): all of the
+        optimize section's, or for tune its frequency_Hz ones, else one frequency shared by
+        every elastic unit (2-20 Hz)."""
+        pre = self._prefix(p)
+        o = p.optimize
+        keep = []
+        for i in range(o.variable_count):
+            v = o.variables[i]
+            if frequencies_only:
+                param = ffi.new("eqtune_param *")
+                units = ffi.new("size_t[]", max(p.vehicle.equipment_count, 1))
+                count = ffi.new("size_t *")
+                ok = lib.eqtune_target_resolve(ffi.addressof(p, "vehicle"), v.target, param, units,
+                                               count, ffi.NULL)
+                if not (ok and param[0] == lib.EQTUNE_PARAM_FREQUENCY):
+                    continue
+            keep.append((bytes(ffi.string(v.target)), v.min, v.max))
+        if not keep and frequencies_only:
+            elastic = any(p.vehicle.equipment[j].mount == 1 for j in range(p.vehicle.equipment_count))
+            if not elastic:
+                raise BadInput(pre + "tune: the vehicle has no elastically mounted unit to tune",
+                               "einval")
+            keep.append((b"*.frequency_Hz", 2.0, 20.0))
+        if not keep:
+            raise BadInput(pre + "optimize.variables: found none, expected at least one design "
+                           "variable, e.g. variables = ( { target = \"eq1.position_m\"; min = "
+                           "13.5; max = 20.5; } );", "einval")
+        vars_ = ffi.new("eqtune_variable_spec[]", len(keep))
+        for i, (t, lo, hi) in enumerate(keep):
+            vars_[i].target = t
+            vars_[i].min = lo
+            vars_[i].max = hi
+        err = ffi.new("eqtune_error *")
+        d = ffi.new("eqtune_design **")
+        _check(lib.eqtune_design_create(ffi.addressof(p, "vehicle"), len(keep), vars_, d, err), err,
+               pre + "optimize.variables: ")
+        return own.add(d[0], lib.eqtune_design_destroy)
+
+    def _search_settings(self, p, threads):
+        pre = self._prefix(p)
+        s = self._settings(p)
+        for key, name in (("global", s.global_algorithm), ("local", s.local_algorithm)):
+            if name[0] != b"\0" and not lib.eqtune_algorithm_known(name):
+                raise BadInput(pre + "optimize.algorithm.%s: found \"%s\", expected an NLopt "
+                               "algorithm name (see eqtune optimize --help)" % (key, _r.text(name)),
+                               "einval")
+        if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 0:
+            raise BadInput("threads: found %r, expected an integer >= 0 (0: every processor)"
+                           % (threads,), "einval")
+        s.threads = lib.eqtune_sweep_threads(int(threads)) if threads != 1 else 1
+        return s
+
+    def _design_peaks(self, p, d, x):
+        eq = ffi.new("eqtune_equipment[]", max(p.vehicle.equipment_count, 1))
+        v = ffi.new("eqtune_vehicle *")
+        lib.eqtune_design_apply(d, x, v, eq)
+        return self._peaks_of(p, v)
+
+    def _search(self, p, d, s, stop):
+        """precheck, then the search (the command's opt_precheck_and_search)."""
+        msg = ffi.new("char[]", 2048)
+        n_conflicts = lib.eqtune_constraints_precheck(ffi.addressof(s, "constraints"), d, msg, 2048)
+        run = ffi.new("eqtune_optimizer_settings *", s[0])
+        if n_conflicts:
+            run.global_algorithm = b""
+            run.local_algorithm = b"LN_COBYLA"
+            run.max_evaluations = 1
+        run.stop = stop
+        out = ffi.gc(ffi.new("eqtune_optimizer_outcome *"), lib.eqtune_optimizer_outcome_free)
+        err = ffi.new("eqtune_error *")
+        _check(lib.eqtune_optimize(d, ffi.addressof(p, "analysis"), run, out, err), err,
+               self._prefix(p))
+        return out, (_r.text(msg) if n_conflicts else None)
+
+    @staticmethod
+    def _finish(result, interrupted, feasible, pre, what):
+        if interrupted:
+            raise Interrupted(pre + "interrupted after %d evaluations: %s"
+                              % (result.get("evaluations", 0), what), "einterrupted", result)
+        if not feasible:
+            why = result.get("conflicts") or "; ".join(result.get("violated", []))
+            raise Infeasible(pre + "no design satisfies the constraints: " + why, "einfeasible",
+                             result)
+        return result
+
+    def optimize(self, threads=1):
+        """The optimize section's search (`eqtune optimize`): the command's JSON document as a
+        dict. Raises Infeasible (result attached) when no design satisfies the constraints,
+        Interrupted (best so far attached) on Ctrl-C. threads: for the independent searches of
+        "auto" (the result does not depend on it; 0 = every processor)."""
+        p = self._p()
+        pre = self._prefix(p)
+        with _Owned() as own:
+            d = self._design(own, p, False)
+            s = self._search_settings(p, threads)
+            (out, conflicts), stopped = _interruptible(lambda stop: self._search(p, d, s, stop))
+            feasible = bool(out.best.feasible) and conflicts is None
+            nc = out.constraint_count
+            start_c = ffi.new("eqtune_constraint_value[]", max(nc, 1))
+            eq = ffi.new("eqtune_equipment[]", max(p.vehicle.equipment_count, 1))
+            v = ffi.new("eqtune_vehicle *")
+            lib.eqtune_design_apply(d, out.start.x, v, eq)
+            lib.eqtune_constraints_eval(ffi.addressof(s, "constraints"), v, start_c)
+            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(s.objective.kind)), d, out,
+                                  feasible)
+            res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
+            res["start_violated"] = _r.violated(nc, start_c)
+            res["alternatives"] = [_r.point(d, out.alternatives[a]) for a in range(out.alternative_count)]
+            res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
+        return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
+                            "the result is the best design so far")
+
+    def tune(self, threads=1):
+        """Recommended suspension frequencies with their 5 % ranges (`eqtune tune`): the
+        command's JSON document as a dict ("ranges": {TARGET: {"recommended", "low",
+        "high"}}). Raises Infeasible or Interrupted as optimize()."""
+        p = self._p()
+        pre = self._prefix(p)
+        with _Owned() as own:
+            d = self._design(own, p, True)
+            s = self._search_settings(p, threads)
+            n = lib.eqtune_design_dimension(d)
+
+            def work(stop):
+                out, conflicts = self._search(p, d, s, stop)
+                feasible = bool(out.best.feasible) and conflicts is None
+                ranges = None
+                if feasible and not out.interrupted:
+                    ranges = {}
+                    threshold = 1.05 * out.best.value
+                    lo, hi = ffi.new("double *"), ffi.new("double *")
+                    err = ffi.new("eqtune_error *")
+                    for i in range(n):
+                        st = lib.eqtune_tune_range(d, ffi.addressof(p, "analysis"),
+                                                   ffi.addressof(s, "objective"), out.best.x, i,
+                                                   threshold, stop, lo, hi, err)
+                        if st == lib.EQTUNE_EINTERRUPTED:
+                            out.interrupted = 1
+                            ranges = None
+                            break
+                        _check(st, err, pre)
+                        ranges[_r.text(lib.eqtune_design_variable(d, i).target)] = {
+                            "recommended": out.best.x[i], "low": lo[0], "high": hi[0]}
+                return out, conflicts, feasible, ranges
+
+            (out, conflicts, feasible, ranges), stopped = _interruptible(work)
+            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(s.objective.kind)), d, out,
+                                  feasible)
+            res["tolerance"] = 0.05
+            res["ranges"] = ranges
+            res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
+            res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
+        return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
+                            "no recommendation")
+
+    def pareto(self, threads=1):
+        """The front of optimize.pareto.objectives (default peak1, peak2) over the design
+        (`eqtune pareto`): {"front": [{"design", OBJ1, OBJ2}], "hypervolume",
+        "reference_point", "objectives", "feasible", ...}. Raises Infeasible / Interrupted."""
+        p = self._p()
+        pre = self._prefix(p)
+        with _Owned() as own:
+            d = self._design(own, p, False)
+            s = self._search_settings(p, threads)
+            ps = ffi.new("eqtune_pareto_settings *", lib.eqtune_pareto_settings_default())
+            ps.search = s[0]
+            names = [_r.text(p.optimize.pareto_objectives[k]) for k in range(2)]
+            for k in range(2):
+                ps.objectives[k] = self._kind(names[k])
+            msg = ffi.new("char[]", 2048)
+            n_conflicts = lib.eqtune_constraints_precheck(ffi.addressof(s, "constraints"), d, msg, 2048)
+            front = ffi.gc(ffi.new("eqtune_pareto_front *"), lib.eqtune_pareto_front_free)
+            stopped = False
+            if n_conflicts == 0:
+                def work(stop):
+                    ps.search.stop = stop
+                    err = ffi.new("eqtune_error *")
+                    _check(lib.eqtune_pareto_search(d, ffi.addressof(p, "analysis"), ps, front, err),
+                           err, pre)
+                _, stopped = _interruptible(work)
+            interrupted = bool(front.interrupted) or stopped
+            conflicts = _r.text(msg) if n_conflicts else None
+            feasible = n_conflicts == 0 and front.count > 0
+            res = {"front": [{"design": _r.design(d, front.points[i].x),
+                              names[0]: front.points[i].f[0], names[1]: front.points[i].f[1]}
+                             for i in range(front.count)],
+                   "hypervolume": front.hypervolume,
+                   "reference_point": np.array([front.reference[0], front.reference[1]]),
+                   "objectives": names, "feasible": feasible, "evaluations": front.evaluations,
+                   "feasible_evaluations": front.feasible_evaluations, "interrupted": interrupted,
+                   "conflicts": conflicts,
+                   "algorithm": "not run (conflicts)" if n_conflicts else _r.text(front.stages)}
+        if interrupted:
+            raise Interrupted(pre + "interrupted after %d evaluations: the front so far"
+                              % front.evaluations, "einterrupted", res)
+        if not feasible:
+            raise Infeasible(pre + "no design satisfies the constraints" +
+                             (": " + conflicts if conflicts else ""), "einfeasible", res)
+        return res
+
+    # ---- sweeps ---------------------------------------------------------------------------------
+
+    def sweep(self, vary, threads=1):
+        """The envelope peaks over a grid (`eqtune sweep --vary ...`). `vary`: {TARGET: values}
+        (a sequence of numbers, or "START:STOP:STEP" / "v1,v2" as for --vary), up to five, the
+        last varying fastest. Returns a dict of equal-length arrays, one per column of the
+        command's CSV (the targets, envelope_max, peak1_frequency_Hz, peak1, peak1_position_m,
+        peak2_*, feasible, and the optimize section's objective when there is one; a missing
+        peak is NaN): pandas.DataFrame(result) takes it as it is."""
+        p = self._p()
+        pre = self._prefix(p)
+        if not isinstance(vary, dict) or not vary:
+            raise BadInput("vary: found %r, expected a dict {TARGET: values} with 1 to 5 entries"
+                           % (vary,), "einval")
+        err = ffi.new("eqtune_error *")
+        axes = ffi.new("eqtune_sweep_axis[]", len(vary))
+        parsed = 0
+        try:
+            for a, (target, values) in enumerate(vary.items()):
+                if isinstance(values, str):
+                    text_ = values
+                else:
+                    text_ = ",".join(repr(float(v)) for v in _doubles(values, "vary[%r]" % target))
+                st = lib.eqtune_sweep_axis_parse(("%s=%s" % (target, text_)).encode(),
+                                                 ffi.addressof(axes[a]), err)
+                _check(st, err, "vary %s: " % target)
+                parsed = a + 1
+            spec = ffi.new("eqtune_sweep_spec *", lib.eqtune_sweep_spec_default())
+            spec.vehicle = ffi.addressof(p, "vehicle")
+            spec.analysis = ffi.addressof(p, "analysis")
+            s = self._settings(p)
+            if p.optimize.present:
+                spec.constraints = ffi.addressof(s, "constraints")
+                spec.objective = ffi.addressof(s, "objective")
+            spec.axis_count = len(vary)
+            spec.axes = axes
+            sw = ffi.new("eqtune_sweep **")
+            _check(lib.eqtune_sweep_create(spec, sw, err), err, pre + "sweep: vary: ")
+            sweep = ffi.gc(sw[0], lib.eqtune_sweep_destroy)
+            nrows = lib.eqtune_sweep_row_count(sweep)
+            nthreads = lib.eqtune_sweep_threads(int(threads))
+            rows = ffi.new("eqtune_sweep_row[]", nrows)
+
+            def work(stop):
+                block = 64 * max(nthreads, 1)
+                e = ffi.new("eqtune_error *")
+                for i0 in range(0, nrows, block):
+                    if stop[0]:
+                        return i0
+                    i1 = min(i0 + block, nrows)
+                    _check(lib.eqtune_sweep_eval(sweep, i0, i1, nthreads, rows + i0, ffi.NULL, e),
+                           e, pre)
+                return nrows
+
+            done, stopped = _interruptible(work)
+            cols = {}
+            for a, target in enumerate(vary):
+                cols[target] = np.array([rows[i].values[a] for i in range(done)])
+            get = {
+                "envelope_max": lambda r: r.envelope_max,
+                "peak1_frequency_Hz": lambda r: r.peak1.frequency_Hz if r.has_peak1 else math.nan,
+                "peak1": lambda r: r.peak1.value if r.has_peak1 else math.nan,
+                "peak1_position_m": lambda r: r.peak1.position_m if r.has_peak1 else math.nan,
+                "peak2_frequency_Hz": lambda r: r.peak2.frequency_Hz if r.has_peak2 else math.nan,
+                "peak2": lambda r: r.peak2.value if r.has_peak2 else math.nan,
+                "peak2_position_m": lambda r: r.peak2.position_m if r.has_peak2 else math.nan,
+            }
+            for name, fn in get.items():
+                cols[name] = np.array([fn(rows[i].result) for i in range(done)])
+            cols["feasible"] = np.array([bool(rows[i].feasible) for i in range(done)], dtype=bool)
+            if p.optimize.present:
+                kind = _r.text(lib.eqtune_objective_kind_name(s.objective.kind))
+                cols[kind] = np.array([rows[i].objective for i in range(done)])
+        finally:
+            for a in range(parsed):
+                lib.eqtune_sweep_axis_free(ffi.addressof(axes[a]))
+        if stopped and done < nrows:
+            raise Interrupted(pre + "sweep interrupted after %d of %d rows" % (done, nrows),
+                              "einterrupted", cols)
+        return cols

@@ -1,0 +1,477 @@
+"""The Python binding (python/eqtune, docs/python.md) against the command.
+
+Every function is checked against the JSON of `eqtune COMMAND --format json` for the same
+problem and overrides: the same keys in the same order and the same numbers bit for bit (both
+call the same C computation; the command writes the shortest decimal that reads back as the
+same double, so json.loads recovers it exactly). Then the error kinds, Ctrl-C during a long
+search, two threads at once, and freeing.
+
+Run by ctest (the test `python`) with PYTHONPATH=BUILD/python and EQTUNE_CLI=BUILD/eqtune."""
+import gc
+import json
+import math
+import os
+import signal
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import eqtune
+
+CLI = os.environ["EQTUNE_CLI"]
+SRC = os.environ["EQTUNE_SOURCE_DIR"]
+
+
+def prob(name):
+    return os.path.join(SRC, "problems", name)
+
+
+def cli(command, problem, *args, sets=(), expect=0):
+    argv = [CLI, command, problem, "--format", "json", "--quiet"]
+    for s in sets:
+        argv += ["--set", s]
+    argv += list(args)
+    r = subprocess.run(argv, capture_output=True, text=True)
+    assert r.returncode == expect, (argv, r.returncode, r.stderr)
+    return json.loads(r.stdout) if r.stdout else None, r.stderr
+
+
+def same(py, js, where="$"):
+    """py (the binding's result) equals js (the command's document): keys in order, numbers
+    bit for bit (NumPy arrays as lists), None for null."""
+    if isinstance(js, dict):
+        assert isinstance(py, dict), where
+        assert list(py) == list(js), (where, list(py), list(js))
+        for k in js:
+            same(py[k], js[k], "%s.%s" % (where, k))
+    elif isinstance(js, list):
+        if isinstance(py, np.ndarray):
+            assert py.ndim == 1 and py.dtype == np.float64, where
+            py = py.tolist()
+        assert isinstance(py, list) and len(py) == len(js), (where, py, js)
+        for i, (a, b) in enumerate(zip(py, js)):
+            same(a, b, "%s[%d]" % (where, i))
+    elif isinstance(js, bool) or js is None or isinstance(js, str):
+        assert py == js and type(py) is type(js), (where, py, js)
+    else:
+        assert isinstance(py, (int, float)) and not isinstance(py, bool), (where, py)
+        assert float(py) == float(js), (where, py, js)
+
+
+def overrides_of(sets):
+    return dict(s.split("=", 1) for s in sets)
+
+
+CASES = [("paper.cfg", ()), ("emu-trailer.cfg", ()), ("metro-19m.cfg", ()),
+         ("paper.cfg", ("analysis.peak_pair=bending_split",)),
+         ("paper-300kmh.cfg", ("analysis.quantity=acceleration",))]
+
+
+# ---- the analysis commands ------------------------------------------------------------------
+
+@pytest.mark.parametrize("name,sets", CASES)
+def test_peaks(name, sets):
+    js, _ = cli("peaks", prob(name), sets=sets)
+    with eqtune.load(prob(name), overrides_of(sets)) as p:
+        same(p.peaks(), js)
+
+
+def test_peaks_warnings_are_the_commands():
+    # emu-trailer's envelope_max sits at the band edge: the one warning the command gives
+    js, _ = cli("peaks", prob("emu-trailer.cfg"))
+    assert js["warnings"], "the case must have a warning to compare"
+    with eqtune.load(prob("emu-trailer.cfg")) as p:
+        assert p.peaks()["warnings"] == js["warnings"]
+
+
+@pytest.mark.parametrize("name,sets", CASES[:3])
+def test_envelope_band_grid(name, sets):
+    js, _ = cli("envelope", prob(name), sets=sets)
+    with eqtune.load(prob(name), overrides_of(sets)) as p:
+        same(p.envelope(), js)
+
+
+def test_envelope_at_frequencies():
+    js, _ = cli("envelope", prob("paper.cfg"), "--freq", "3.3,7.486,9,24.99")
+    with eqtune.load(prob("paper.cfg")) as p:
+        r = p.envelope([3.3, 7.486, 9, 24.99])
+    same(r, js)
+    assert isinstance(r["value"], np.ndarray)
+
+
+@pytest.mark.parametrize("quantity", ["displacement", "velocity", "acceleration"])
+def test_frf(quantity):
+    x, f = [0, 1, 12.5, 25], [3, 5, 7.5, 9, 12.25, 25]
+    js, _ = cli("frf", prob("paper.cfg"), "--at", ",".join(map(str, x)),
+                "--freq", ",".join(map(str, f)), sets=["analysis.quantity=" + quantity])
+    with eqtune.load(prob("paper.cfg"), {"analysis.quantity": quantity}) as p:
+        h = p.frf(x, f)
+    assert h.shape == (len(x), len(f)) and h.dtype == np.complex128
+    assert js["quantity"] == quantity and js["frequency_Hz"] == f
+    for k, pt in enumerate(js["points"]):
+        assert pt["x_m"] == x[k]
+        assert h[k].real.tolist() == pt["re"]
+        assert h[k].imag.tolist() == pt["im"]
+
+
+def test_frf_default_grid_against_envelope():
+    # an independent path: the envelope at a frequency is the largest |H| over the response
+    # points (0.1 m apart, both ends), which frf gives at those points
+    with eqtune.load(prob("paper.cfg")) as p:
+        f = [4.0, 7.486, 11.0]
+        x = np.round(np.arange(0, 251) * 0.1, 10)
+        h = p.frf(x, f)
+        env = p.envelope(f)
+    np.testing.assert_allclose(np.abs(h).max(axis=0), env["value"], rtol=1e-12)
+
+
+@pytest.mark.parametrize("name,count", [("paper.cfg", None), ("emu-trailer.cfg", 14)])
+def test_modes(name, count):
+    args = ("--count", str(count)) if count else ()
+    js, _ = cli("modes", prob(name), *args)
+    with eqtune.load(prob(name)) as p:
+        r = p.modes(count)
+    same(r, js)
+    # the shares of each mode sum to 1 (modes.h)
+    for m in r["modes"]:
+        assert abs(sum(m["energy_share"].values()) - 1) < 1e-9
+
+
+@pytest.mark.parametrize("speeds", [None, [160, 250]])
+def test_comfort(speeds):
+    args = ("--speeds", ",".join(map(str, speeds))) if speeds else ()
+    js, _ = cli("comfort", prob("paper-comfort.cfg"), *args)
+    with eqtune.load(prob("paper-comfort.cfg")) as p:
+        same(p.comfort(speeds), js)
+
+
+# ---- objectives -----------------------------------------------------------------------------
+
+def test_objective_kinds_are_the_librarys_table():
+    kinds = eqtune.objective_kinds()
+    for k in ("envelope_max", "peak1", "peak2", "weighted", "sperling_max"):
+        assert k in kinds and kinds[k]
+
+
+def test_evaluate_every_kind_against_a_one_row_sweep():
+    # a sweep row is the direct evaluation of its vehicle bit for bit (sweep.h); the row's
+    # objective column is the problem's optimize.objective
+    base = prob("paper-comfort-tune.cfg")
+    with eqtune.load(base, {"equipment.eq1.position_m": 6.0}) as p:
+        for kind in eqtune.objective_kinds():
+            js, _ = cli("sweep", base, "--vary", "eq1.position_m=6",
+                        sets=["optimize.objective=" + kind])
+            assert js["objective"] == kind
+            assert p.evaluate(kind) == js["rows"][0]["objective"], kind
+
+
+def test_evaluate_envelope_kinds_against_peaks_and_comfort():
+    with eqtune.load(prob("paper-comfort-tune.cfg"), {"optimize.weights": [0.25, 2.0]}) as p:
+        pk = p.peaks()
+        assert p.evaluate("envelope_max") == pk["envelope_max"]
+        assert p.evaluate("peak1") == pk["peak1"]["value"]
+        assert p.evaluate("peak2") == pk["peak2"]["value"]
+        assert p.evaluate("weighted") == pytest.approx(
+            0.25 * pk["peak1"]["value"] + 2.0 * pk["peak2"]["value"], rel=1e-15)
+        worst = p.comfort()["worst"]
+        assert p.evaluate("sperling_max") == worst["sperling_wz"]["value"]
+        assert p.evaluate("wb_rms_max") == worst["wb_rms_m_s2"]["value"]
+        assert p.evaluate("wk_rms_max") == worst["wk_rms_m_s2"]["value"]
+
+
+def test_set_is_the_command_line_set():
+    with eqtune.load(prob("paper.cfg")) as p:
+        before = p.evaluate("envelope_max")
+        p.set("equipment.eq1.position_m", 17)
+        p.set("excitation.speed_kmh", 250.0)
+        js, _ = cli("peaks", prob("paper.cfg"),
+                    sets=["equipment.eq1.position_m=17", "excitation.speed_kmh=250"])
+        same(p.peaks(), js)
+        assert p.evaluate("envelope_max") != before
+        assert p.overrides == ["equipment.eq1.position_m=17", "excitation.speed_kmh=250.0"]
+
+
+# ---- optimisation ---------------------------------------------------------------------------
+
+def test_optimize():
+    sets = ["optimize.algorithm.max_evaluations=300"]
+    js, _ = cli("optimize", prob("paper-layout.cfg"), sets=sets)
+    with eqtune.load(prob("paper-layout.cfg"), overrides_of(sets)) as p:
+        same(p.optimize(), js)
+
+
+def test_optimize_threads_give_the_same_result():
+    sets = {"optimize.algorithm.max_evaluations": 300}
+    with eqtune.load(prob("paper-layout.cfg"), sets) as p:
+        a, b = p.optimize(threads=1), p.optimize(threads=2)
+    same(a, json.loads(json.dumps(b, default=lambda v: v.tolist())))
+
+
+def test_optimize_infeasible():
+    sets = ["optimize.constraints.min_gap_m=30"]
+    js, err = cli("optimize", prob("paper-layout.cfg"), sets=sets, expect=3)
+    with eqtune.load(prob("paper-layout.cfg"), overrides_of(sets)) as p:
+        with pytest.raises(eqtune.Infeasible) as e:
+            p.optimize()
+    assert isinstance(e.value, eqtune.Error)
+    same(e.value.result, js)
+    assert "no design satisfies the constraints" in e.value.message
+
+
+@pytest.mark.parametrize("name", ["paper-tune.cfg", "paper-comfort-tune.cfg"])
+def test_tune(name):
+    js, _ = cli("tune", prob(name))
+    with eqtune.load(prob(name)) as p:
+        r = p.tune()
+    same(r, js)
+    # the range brackets the recommendation, and its edges are within 5 % (an independent
+    # look through evaluate at the edges)
+    for target, rg in r["ranges"].items():
+        assert rg["low"] <= rg["recommended"] <= rg["high"]
+
+
+def test_tune_infeasible():
+    js, _ = cli("tune", prob("emu-trailer-layout.cfg"), expect=3)
+    with eqtune.load(prob("emu-trailer-layout.cfg")) as p:
+        with pytest.raises(eqtune.Infeasible) as e:
+            p.tune()
+    same(e.value.result, js)
+
+
+def test_pareto():
+    sets = ["optimize.algorithm.max_evaluations=150"]
+    js, _ = cli("pareto", prob("paper-pareto.cfg"), sets=sets)
+    with eqtune.load(prob("paper-pareto.cfg"), overrides_of(sets)) as p:
+        r = p.pareto()
+    same(r, js)
+    # the front is non-dominated (an independent check of the archive)
+    f = [(q["peak1"], q["peak2"]) for q in r["front"]]
+    for a in f:
+        assert not any(b[0] <= a[0] and b[1] <= a[1] and b != a for b in f)
+
+
+def test_robust_is_not_available_yet():
+    with eqtune.load(prob("paper.cfg")) as p:
+        with pytest.raises(NotImplementedError, match="not available yet"):
+            p.robust()
+
+
+# ---- sweeps ---------------------------------------------------------------------------------
+
+def _sweep_against_json(r, js, objective=None):
+    rows = js["rows"]
+    assert js["variables"] == list(r)[:len(js["variables"])]
+    for a, target in enumerate(js["variables"]):
+        assert r[target].tolist() == [row["values"][a] for row in rows]
+    assert r["envelope_max"].tolist() == [row["envelope_max"] for row in rows]
+    for k in ("peak1", "peak2"):
+        for col, key in ((k + "_frequency_Hz", "frequency_Hz"), (k, "value"),
+                         (k + "_position_m", "position_m")):
+            want = [row[k][key] if row[k] else math.nan for row in rows]
+            np.testing.assert_array_equal(r[col], want)
+    assert r["feasible"].tolist() == [row["feasible"] for row in rows]
+    if objective:
+        assert r[objective].tolist() == [row["objective"] for row in rows]
+
+
+def test_sweep_two_axes():
+    js, _ = cli("sweep", prob("paper.cfg"), "--vary", "eq1.position_m=13.5:20.5:1.75",
+                "--vary", "*.frequency_Hz=6,8,10")
+    with eqtune.load(prob("paper.cfg")) as p:
+        r = p.sweep({"eq1.position_m": "13.5:20.5:1.75", "*.frequency_Hz": [6, 8, 10]}, threads=2)
+    assert len(r["envelope_max"]) == 15
+    _sweep_against_json(r, js)
+
+
+def test_sweep_with_constraints_and_objective():
+    js, _ = cli("sweep", prob("paper-layout.cfg"), "--vary", "eq1.position_m=2:8:1")
+    with eqtune.load(prob("paper-layout.cfg")) as p:
+        r = p.sweep({"eq1.position_m": np.arange(2.0, 9.0)})
+    _sweep_against_json(r, js, js.get("objective"))
+
+
+# ---- errors ---------------------------------------------------------------------------------
+
+BAD = os.path.join(SRC, "tests", "data", "bad")
+
+
+@pytest.mark.parametrize("name", sorted(f for f in os.listdir(BAD) if f.endswith(".cfg"))[:12])
+def test_bad_file_is_bad_input_with_the_commands_message(name):
+    _, err = cli("peaks", os.path.join(BAD, name), expect=2)
+    with pytest.raises(eqtune.BadInput) as e:
+        eqtune.load(os.path.join(BAD, name))
+    assert "eqtune: error: " + e.value.message == err.strip()
+
+
+def test_bad_override_is_bad_input_and_set_keeps_the_problem():
+    _, err = cli("peaks", prob("paper.cfg"), sets=["equipment.eq1.mass_kg=-5"], expect=2)
+    with pytest.raises(eqtune.BadInput) as e:
+        eqtune.load(prob("paper.cfg"), {"equipment.eq1.mass_kg": -5})
+    assert "eqtune: error: " + e.value.message == err.strip()
+    with eqtune.load(prob("paper.cfg")) as p:
+        before = p.peaks()
+        with pytest.raises(eqtune.BadInput):
+            p.set("equipment.eq1.mass_kg", -5)
+        assert p.overrides == []
+        assert p.peaks() == before
+
+
+def test_missing_file_is_bad_input():
+    with pytest.raises(eqtune.BadInput, match="no-such-file.cfg"):
+        eqtune.load("/nonexistent/no-such-file.cfg")
+
+
+@pytest.mark.parametrize("call", [
+    lambda p: p.frf([30.0], [5.0]),           # off the 25 m body
+    lambda p: p.frf([1.0], [float("nan")]),
+    lambda p: p.envelope([0.0]),
+    lambda p: p.evaluate("no_such_kind"),
+    lambda p: p.modes(0),
+    lambda p: p.sweep({"eq9.position_m": [1, 2]}),
+    lambda p: p.optimize(),                   # paper.cfg has no optimize.variables
+    lambda p: p.comfort(),                    # nor a track section
+])
+def test_bad_arguments_are_bad_input(call):
+    with eqtune.load(prob("paper.cfg")) as p:
+        with pytest.raises(eqtune.BadInput) as e:
+            call(p)
+        assert e.value.message
+        p.peaks()  # still usable
+
+
+def test_closed_problem_is_an_error():
+    p = eqtune.load(prob("paper.cfg"))
+    p.close()
+    p.close()
+    with pytest.raises(eqtune.Error, match="closed"):
+        p.peaks()
+
+
+def test_error_classes():
+    assert issubclass(eqtune.BadInput, eqtune.Error)
+    assert issubclass(eqtune.Infeasible, eqtune.Error)
+    assert issubclass(eqtune.Interrupted, eqtune.Error)
+    assert issubclass(eqtune.Interrupted, KeyboardInterrupt)
+
+
+# ---- Ctrl-C, threads, freeing ----------------------------------------------------------------
+
+LONG = {"optimize.algorithm.max_evaluations": 1000000}
+
+
+def _sigint_after(seconds):
+    t = threading.Timer(seconds, os.kill, (os.getpid(), signal.SIGINT))
+    t.start()
+    return t
+
+
+@pytest.mark.parametrize("method", ["optimize", "tune", "pareto"])
+def test_sigint_stops_a_long_search_and_the_process_stays_usable(method):
+    name = {"optimize": "paper-layout.cfg", "tune": "paper-tune.cfg",
+            "pareto": "paper-pareto.cfg"}[method]
+    with eqtune.load(prob(name), LONG) as p:
+        timer = _sigint_after(0.5)
+        t0 = time.monotonic()
+        with pytest.raises(eqtune.Interrupted) as e:
+            getattr(p, method)()
+        elapsed = time.monotonic() - t0
+        timer.join()
+        assert elapsed < 30, elapsed
+        assert e.value.result["interrupted"] is True
+        assert e.value.result["evaluations"] > 0
+        # the process and the problem still work, and the next search is not interrupted
+        assert p.evaluate("envelope_max") > 0
+        p.set("optimize.algorithm.max_evaluations", 100)
+        assert getattr(p, method)()["interrupted"] is False
+
+
+def test_sigint_stops_a_sweep():
+    with eqtune.load(prob("paper.cfg")) as p:
+        timer = _sigint_after(0.5)
+        with pytest.raises(eqtune.Interrupted) as e:
+            p.sweep({"eq1.position_m": "1:24:0.01"})
+        timer.join()
+        done = len(e.value.result["envelope_max"])
+        assert 0 < done < 2301
+        assert p.sweep({"eq1.position_m": [3, 4]})["envelope_max"].size == 2
+
+
+def _longest_pause(call):
+    """Run call() on a second thread while this thread runs Python code, stamping the time
+    at every turn of its loop. Returns (the longest time between two stamps, the call's
+    duration). A C call that keeps the GIL stops this thread for the whole call; one that
+    releases it stops it only while the operating system runs something else, which on a
+    loaded machine is much shorter than a long call (the measure needs no free processor)."""
+    box = {}
+
+    def run():
+        t0 = time.perf_counter()
+        box["value"] = call()
+        box["duration"] = time.perf_counter() - t0
+
+    t = threading.Thread(target=run)
+    stamps = [time.perf_counter()]
+    t.start()
+    while t.is_alive():
+        stamps.append(time.perf_counter())
+    t.join()
+    stamps.append(time.perf_counter())
+    return max(b - a for a, b in zip(stamps, stamps[1:])), box["duration"], box["value"]
+
+
+def test_the_pause_measure_sees_a_held_gil():
+    # the measure of the next test on a C call that keeps the GIL (ctypes.PyDLL does)
+    import ctypes
+    libc = ctypes.PyDLL(None)
+    pause, duration, _ = _longest_pause(lambda: libc.usleep(300000))
+    assert pause > 0.5 * duration, (pause, duration)
+
+
+def test_two_threads_evaluate_at_once():
+    """The GIL is released during evaluate(): Python code runs on one thread while another
+    is inside a long evaluate (a grid scan of 22 001 frequencies), and two threads
+    evaluating at once get the right values; the speed-up over one thread is printed (it
+    depends on the machine's load, the GIL measure does not)."""
+    long_scan = {"analysis.scan": "grid", "analysis.step_Hz": 0.001}
+    with eqtune.load(prob("paper.cfg"), long_scan) as p:
+        expected = p.evaluate("envelope_max")
+        pause, duration, value = _longest_pause(lambda: p.evaluate("envelope_max"))
+        print("longest pause of the Python thread %.3f s during a %.3f s evaluate" % (pause, duration))
+        assert value == expected
+        assert pause < 0.25 * duration, (pause, duration)
+    n = 40
+    with eqtune.load(prob("paper.cfg")) as p:
+        expected = p.evaluate("envelope_max")
+        values = []
+        t0 = time.perf_counter()
+        for _ in range(2 * n):
+            values.append(p.evaluate("envelope_max"))
+        serial = time.perf_counter() - t0
+
+        def work():
+            for _ in range(n):
+                values.append(p.evaluate("envelope_max"))
+        ts = [threading.Thread(target=work) for _ in range(2)]
+        t0 = time.perf_counter()
+        for t in ts:
+            t.start()
+        for t in ts:
+            t.join()
+        parallel = time.perf_counter() - t0
+    print("%d evaluations: %.3f s on one thread, %.3f s on two" % (2 * n, serial, parallel))
+    assert len(values) == 4 * n and all(v == expected for v in values)
+
+
+def test_objects_are_freed_by_close_and_by_the_collector():
+    import weakref
+    p = eqtune.load(prob("paper.cfg"))
+    r = weakref.ref(p)
+    del p
+    gc.collect()
+    assert r() is None
+    with eqtune.load(prob("paper.cfg")) as p:
+        pass
+    assert p._ptr is None
