@@ -200,7 +200,8 @@ void eqtune_problem_destroy(eqtune_problem *problem);
 eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *problem,
                                                eqtune_optimizer_settings *settings, eqtune_error *err);
 
-/* The binding's own helper (build_ffi.py): the complex response at every point for each of nf
- * frequencies, into h[2 * point_count * i ...] (one C loop, the GIL released once). */
+/* The binding's own helper (build_ffi.py): the complex response at point_count points for
+ * each of nf frequencies, point k of frequency i at h[2 (k nf + i)] (the layout of a NumPy
+ * complex array of shape (points, frequencies)); one C loop, the GIL released once. */
 eqtune_status eqtune_py_frf(eqtune_solver *solver, size_t nf, const double *frequency_Hz,
                             eqtune_quantity quantity, size_t point_count, double *h, eqtune_error *err);

@@ -22,12 +22,18 @@ SOURCE = r"""
 static eqtune_status eqtune_py_frf(eqtune_solver *solver, size_t nf, const double *frequency_Hz,
                                    eqtune_quantity quantity, size_t point_count, double *h,
                                    eqtune_error *err) {
-  for (size_t i = 0; i < nf; i++) {
-    const eqtune_status st = eqtune_solver_frf(solver, frequency_Hz[i], quantity,
-                                               h + 2 * point_count * i, err);
-    if (st != EQTUNE_OK) return st;
+  double *one = malloc((point_count ? 2 * point_count : 1) * sizeof *one);
+  if (!one) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory");
+  eqtune_status st = EQTUNE_OK;
+  for (size_t i = 0; i < nf && st == EQTUNE_OK; i++) {
+    st = eqtune_solver_frf(solver, frequency_Hz[i], quantity, one, err);
+    for (size_t k = 0; k < point_count && st == EQTUNE_OK; k++) {
+      h[2 * (k * nf + i)] = one[2 * k];
+      h[2 * (k * nf + i) + 1] = one[2 * k + 1];
+    }
   }
-  return EQTUNE_OK;
+  free(one);
+  return st;
 }
 """
 ffi.set_source("eqtune._eqtune_ffi", SOURCE)

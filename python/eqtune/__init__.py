@@ -146,10 +146,13 @@ def _doubles(values, name, lo=None, hi=None, what="numbers"):
     if a.ndim != 1 or a.size == 0:
         raise BadInput("%s: found an array of shape %s, expected a non-empty list of %s"
                        % (name, a.shape, what), "einval")
-    for v in a:
-        if not math.isfinite(v) or (lo is not None and not lo <= v <= hi):
-            rng = " (%s to %s)" % (_r._g(lo, 6), _r._g(hi, 6)) if lo is not None else ""
-            raise BadInput("%s: found %s, expected %s%s" % (name, _r._g(v, 6), what, rng), "einval")
+    ok = np.isfinite(a)
+    if lo is not None:
+        ok &= (a >= lo) & (a <= hi)
+    if not ok.all():
+        v = a[np.argmin(ok)]
+        rng = " (%s to %s)" % (_r._g(lo, 6), _r._g(hi, 6)) if lo is not None else ""
+        raise BadInput("%s: found %s, expected %s%s" % (name, _r._g(v, 6), what, rng), "einval")
     return a
 
 
@@ -338,7 +341,7 @@ class Problem:
         x = _doubles(x_m, "x_m", 0.0, L, "positions on the body in m")
         f = _doubles(freq_Hz, "freq_Hz", 1e-3, 1e4, "frequencies in Hz")
         err = ffi.new("eqtune_error *")
-        h = np.empty((f.size, x.size, 2))
+        h = np.empty((x.size, f.size), dtype=np.complex128)
         with _Owned() as own:
             model = self._model(own, p)
             s = ffi.new("eqtune_solver **")
@@ -348,7 +351,7 @@ class Problem:
             _check(lib.eqtune_py_frf(solver, f.size, ffi.from_buffer("double[]", f),
                                      p.analysis.quantity, x.size, ffi.from_buffer("double[]", h),
                                      err), err, self._prefix(p))
-        return np.ascontiguousarray(h.view(np.complex128)[:, :, 0].T)
+        return h
 
     def modes(self, count=None, max_Hz=None):
         """Undamped natural frequencies with their labels and kinetic-energy shares (`eqtune
