@@ -13,6 +13,7 @@ import math
 import os
 import signal
 import subprocess
+import sys
 import threading
 import time
 
@@ -475,3 +476,27 @@ def test_objects_are_freed_by_close_and_by_the_collector():
     with eqtune.load(prob("paper.cfg")) as p:
         pass
     assert p._ptr is None
+
+
+def test_cmake_install_puts_it_where_python3_finds_it(tmp_path):
+    # installed under a temporary prefix, the package imports from there (no build tree on
+    # the path; the extension finds libeqtune.so.0 through its RUNPATH) and computes the same
+    build = os.environ["EQTUNE_BUILD_DIR"]
+    subprocess.run(["cmake", "--install", build, "--prefix", str(tmp_path)], check=True,
+                   capture_output=True)
+    site = tmp_path / os.environ["EQTUNE_PYTHON_INSTALL_DIR"]
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "LD_LIBRARY_PATH")}
+    env["PYTHONPATH"] = str(site)
+    code = ("import eqtune, sys; p = eqtune.load(sys.argv[1]); "
+            "print(eqtune.__file__); print(repr(p.evaluate('envelope_max')))")
+    r = subprocess.run([sys.executable, "-c", code, prob("paper.cfg")], env=env, cwd=str(tmp_path),
+                       capture_output=True, text=True, check=True)
+    where, value = r.stdout.split()
+    assert where.startswith(str(site))
+    with eqtune.load(prob("paper.cfg")) as p:
+        assert float(value) == p.evaluate("envelope_max")
+    # with the configured prefix, that directory is on Debian's python3 path
+    default = os.path.join(os.environ["EQTUNE_INSTALL_PREFIX"], os.environ["EQTUNE_PYTHON_INSTALL_DIR"])
+    r = subprocess.run([sys.executable, "-c", "import sys; print(chr(10).join(sys.path))"],
+                       env=env, capture_output=True, text=True, check=True)
+    assert default in r.stdout.split("\n"), (default, r.stdout)
