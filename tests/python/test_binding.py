@@ -500,3 +500,13 @@ def test_cmake_install_puts_it_where_python3_finds_it(tmp_path):
     r = subprocess.run([sys.executable, "-c", "import sys; print(chr(10).join(sys.path))"],
                        env=env, capture_output=True, text=True, check=True)
     assert default in r.stdout.split("\n"), (default, r.stdout)
+
+
+def test_the_example_runs(tmp_path):
+    # examples/python/paper_study.py: tune, sweep, plot to a file
+    out = tmp_path / "envelopes.png"
+    r = subprocess.run([sys.executable, os.path.join(SRC, "examples", "python", "paper_study.py"),
+                        str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert out.stat().st_size > 10000
+    assert "tuned: 5.355 Hz" in r.stdout
