@@ -696,8 +696,9 @@ class Problem:
         (a sequence of numbers, or "START:STOP:STEP" / "v1,v2" as for --vary), up to five, the
         last varying fastest. Returns a dict of equal-length arrays, one per column of the
         command's CSV (the targets, envelope_max, peak1_frequency_Hz, peak1, peak1_position_m,
-        peak2_*, feasible, and the optimize section's objective when there is one; a missing
-        peak is NaN): pandas.DataFrame(result) takes it as it is."""
+        peak2_*, feasible, and with an optimize section "objective", the value of its
+        optimize.objective; a missing peak is NaN): pandas.DataFrame(result) takes it as it
+        is."""
         p = self._p()
         pre = self._prefix(p)
         if not isinstance(vary, dict) or not vary:
@@ -759,9 +760,8 @@ class Problem:
             for name, fn in get.items():
                 cols[name] = np.array([fn(rows[i].result) for i in range(done)])
             cols["feasible"] = np.array([bool(rows[i].feasible) for i in range(done)], dtype=bool)
-            if p.optimize.present:
-                kind = _r.text(lib.eqtune_objective_kind_name(s.objective.kind))
-                cols[kind] = np.array([rows[i].objective for i in range(done)])
+            if p.optimize.present:  # the optimize section's objective (its kind: "objective" of
+                cols["objective"] = np.array([rows[i].objective for i in range(done)])  # the JSON)
         finally:
             for a in range(parsed):
                 lib.eqtune_sweep_axis_free(ffi.addressof(axes[a]))

@@ -275,7 +275,9 @@ def _sweep_against_json(r, js, objective=None):
             np.testing.assert_array_equal(r[col], want)
     assert r["feasible"].tolist() == [row["feasible"] for row in rows]
     if objective:
-        assert r[objective].tolist() == [row["objective"] for row in rows]
+        assert r["objective"].tolist() == [row["objective"] for row in rows]
+    else:
+        assert "objective" not in r
 
 
 def test_sweep_two_axes():
@@ -288,10 +290,15 @@ def test_sweep_two_axes():
 
 
 def test_sweep_with_constraints_and_objective():
-    js, _ = cli("sweep", prob("paper-layout.cfg"), "--vary", "eq1.position_m=2:8:1")
-    with eqtune.load(prob("paper-layout.cfg")) as p:
-        r = p.sweep({"eq1.position_m": np.arange(2.0, 9.0)})
-    _sweep_against_json(r, js, js.get("objective"))
+    js, _ = cli("sweep", prob("paper-layout.cfg"), "--vary", "eq1.position_m=2:20:3",
+                sets=["optimize.objective=peak2"])
+    assert js["objective"] == "peak2"
+    with eqtune.load(prob("paper-layout.cfg"), {"optimize.objective": "peak2"}) as p:
+        r = p.sweep({"eq1.position_m": np.arange(2.0, 21.0, 3.0)})
+    # the layout rules make some of these positions infeasible, not all
+    assert r["feasible"].any() and not r["feasible"].all()
+    assert not np.array_equal(r["objective"], r["envelope_max"])
+    _sweep_against_json(r, js, "peak2")
 
 
 # ---- errors ---------------------------------------------------------------------------------
