@@ -18,7 +18,7 @@ set_target_properties(eqtune_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${EQTUNE_PY_PACKAGE_DIR})
 
 # the pure-Python part, copied at build time (an edit is picked up by the next build)
-set(_py_sources __init__.py _results.py)
+set(_py_sources __init__.py _results.py _vehicle.py)
 set(_py_copies "")
 foreach(_f ${_py_sources})
   add_custom_command(

@@ -14,15 +14,20 @@ call that computes releases the GIL (cffi does around each C call), so threads r
 parallel; a Problem may be used by several threads at once, except for set() and close().
 """
 import math
+import os
+import tempfile
 import threading
+import weakref
 
 import numpy as np
 
 from . import _results as _r
 from ._eqtune_ffi import ffi, lib
+from ._vehicle import Body, Bogies, Damping, Equipment, Excitation, Suspension, Vehicle, problem_text
 
-__all__ = ["Error", "BadInput", "Infeasible", "Interrupted", "Problem", "load", "objective_kinds",
-           "version"]
+__all__ = ["Error", "BadInput", "Infeasible", "Interrupted", "Problem", "load", "build",
+           "objective_kinds", "version", "Vehicle", "Body", "Damping", "Bogies", "Suspension",
+           "Equipment", "Excitation"]
 
 
 class Error(Exception):
@@ -134,6 +139,30 @@ def load(path, overrides=None):
     p._overrides = [_override_text(k, v) for k, v in (overrides or {}).items()]
     p._lock = threading.Lock()
     p._ptr = _load_problem(p._path, p._overrides)
+    return p
+
+
+def build(vehicle, analysis=None, optimize=None, track=None, comfort=None, overrides=None):
+    """A problem from a Vehicle built in Python (dataclasses with the problem file's keys) and
+    the other sections as dicts of their keys, e.g. analysis={"band_Hz": [3, 25]}. It is
+    written as a problem file (Problem.text; in a temporary file that lives as long as the
+    Problem) and loaded like any other, so the library's defaults and rules apply and a
+    BadInput message names the line of that text."""
+    try:
+        text = problem_text(vehicle, analysis=analysis, optimize=optimize, track=track,
+                            comfort=comfort)
+    except ValueError as e:
+        raise BadInput(str(e), "einval") from None
+    fd, path = tempfile.mkstemp(prefix="eqtune-vehicle-", suffix=".cfg")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        p = load(path, overrides)
+    except BaseException:
+        os.unlink(path)
+        raise
+    p.text = text
+    weakref.finalize(p, os.unlink, path)
     return p
 
 

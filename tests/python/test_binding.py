@@ -517,3 +517,49 @@ def test_the_example_runs(tmp_path):
     assert r.returncode == 0, r.stderr
     assert out.stat().st_size > 10000
     assert "tuned: 5.355 Hz" in r.stdout
+
+
+# ---- a vehicle built in Python ------------------------------------------------------------------
+
+def paper_vehicle():
+    """Table 2 as in problems/paper.cfg, field by field."""
+    units = [("eq1", 1000.0, 15.0), ("eq2", 5000.0, 12.5), ("eq3", 1000.0, 10.0)]
+    return eqtune.Vehicle(
+        body=eqtune.Body(25.0, 30000.0, 3.96e9, eqtune.Damping("loss_factor", 0.015)),
+        bogies=eqtune.Bogies([21.5, 3.5], 2200.0, 1.25, eqtune.Suspension(2.0e6, 2.0e4),
+                             eqtune.Suspension(2.6e5, 2.0e4)),
+        equipment=[eqtune.Equipment(n, m, x, 2.0, "elastic", 8.0, 0.06) for n, m, x in units])
+
+
+def test_build_gives_the_problem_file():
+    with eqtune.build(paper_vehicle()) as built, eqtune.load(prob("paper.cfg")) as p:
+        assert built.peaks() == p.peaks()
+        same(built.modes(), json.loads(json.dumps(p.modes(), default=lambda a: a.tolist())))
+    v = paper_vehicle()
+    v.excitation = eqtune.Excitation(speed_kmh=300.0)
+    layout = {"variables": [{"target": "eq1.position_m", "min": 13.5, "max": 20.5}],
+              "constraints": {"min_gap_m": 0.5, "keep_out_m": [[0.0, 1.0], [24.0, 25.0]]},
+              "algorithm": {"max_evaluations": 60}}
+    with eqtune.build(v, optimize=layout) as built:
+        js, _ = cli("optimize", prob("paper-300kmh.cfg"), sets=[
+            'optimize.variables=({target="eq1.position_m"; min=13.5; max=20.5;})',
+            "optimize.constraints.min_gap_m=0.5", "optimize.constraints.keep_out_m=([0,1],[24,25])",
+            "optimize.algorithm.max_evaluations=60"])
+        same(built.optimize(), js)
+
+
+def test_build_bad_vehicle_names_the_line_and_removes_its_file():
+    v = paper_vehicle()
+    v.equipment[1].mass_kg = -5.0
+    with pytest.raises(eqtune.BadInput) as e:
+        eqtune.build(v)
+    path, line = e.value.message.split(":")[:2]
+    assert line == "6" and "equipment.eq2.mass_kg: found -5" in e.value.message
+    assert not os.path.exists(path)
+    p = eqtune.build(paper_vehicle())
+    path = p.path
+    assert os.path.exists(path) and "eq3" in p.text
+    p.set("equipment.eq1.position_m", 17)  # set() reads the file again
+    del p
+    gc.collect()
+    assert not os.path.exists(path)
