@@ -215,4 +215,15 @@ if(EQTUNE_PYTHON)
   set_tests_properties(python PROPERTIES
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EQTUNE_CLI=$<TARGET_FILE:eqtune_cli>;EQTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};EQTUNE_BUILD_DIR=${PROJECT_BINARY_DIR};EQTUNE_PYTHON_INSTALL_DIR=${EQTUNE_PYTHON_INSTALL_DIR};EQTUNE_INSTALL_PREFIX=${CMAKE_INSTALL_PREFIX}"
     TIMEOUT 600)
+  if(EQTUNE_SANITIZE)
+    # python3 is not built with the sanitizers: their runtimes must be loaded first, and
+    # Python does not free everything at exit (leak checking off)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
+                    OUTPUT_VARIABLE _asan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libubsan.so
+                    OUTPUT_VARIABLE _ubsan OUTPUT_STRIP_TRAILING_WHITESPACE)
+    set_property(TEST python APPEND PROPERTY ENVIRONMENT
+                 "LD_PRELOAD=${_asan} ${_ubsan}" "ASAN_OPTIONS=detect_leaks=0"
+                 "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+  endif()
 endif()

@@ -563,3 +563,16 @@ def test_build_bad_vehicle_names_the_line_and_removes_its_file():
     del p
     gc.collect()
     assert not os.path.exists(path)
+
+
+def test_the_library_writes_nothing(capfd):
+    # not to stdout nor stderr, at the file-descriptor level (the command's notes and progress
+    # are the command's)
+    with eqtune.load(prob("paper-layout.cfg"), {"optimize.algorithm.max_evaluations": 40}) as p:
+        p.peaks()
+        p.modes(12)
+        p.optimize()
+        with pytest.raises(eqtune.BadInput):
+            p.set("equipment.eq1.mass_kg", -1)
+    out, err = capfd.readouterr()
+    assert out == "" and err == ""
