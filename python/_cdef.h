@@ -14,6 +14,7 @@ const char *eqtune_strerror(eqtune_status code);
 /* model */
 typedef int... eqtune_quantity;
 typedef int... eqtune_mount;
+#define EQTUNE_MOUNT_ELASTIC ...
 typedef struct { double length_m; double mass_kg; ...; } eqtune_body;
 typedef struct { double positions_m[2]; ...; } eqtune_bogies;
 typedef struct { char name[...]; double mass_kg; double position_m; double length_m;

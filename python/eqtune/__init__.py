@@ -536,7 +536,8 @@ class Problem:
                     continue
             keep.append((bytes(ffi.string(v.target)), v.min, v.max))
         if not keep and frequencies_only:
-            elastic = any(p.vehicle.equipment[j].mount == 1 for j in range(p.vehicle.equipment_count))
+            elastic = any(p.vehicle.equipment[j].mount == lib.EQTUNE_MOUNT_ELASTIC
+                          for j in range(p.vehicle.equipment_count))
             if not elastic:
                 raise BadInput(pre + "tune: the vehicle has no elastically mounted unit to tune",
                                "einval")

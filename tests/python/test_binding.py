@@ -350,6 +350,15 @@ def test_bad_arguments_are_bad_input(call):
         p.peaks()  # still usable
 
 
+def test_tune_without_an_elastic_unit_is_bad_input():
+    rigid = ["equipment.%s.mount=rigid" % n for n in ("eq1", "eq2", "eq3")]
+    _, err = cli("tune", prob("paper.cfg"), sets=rigid, expect=2)
+    with eqtune.load(prob("paper.cfg"), overrides_of(rigid)) as p:
+        with pytest.raises(eqtune.BadInput) as e:
+            p.tune()
+    assert "eqtune: error: " + e.value.message == err.strip()
+
+
 def test_closed_problem_is_an_error():
     p = eqtune.load(prob("paper.cfg"))
     p.close()
