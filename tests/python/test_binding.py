@@ -228,10 +228,26 @@ def test_tune(name):
     with eqtune.load(prob(name)) as p:
         r = p.tune()
     same(r, js)
-    # the range brackets the recommendation, and its edges are within 5 % (an independent
-    # look through evaluate at the edges)
-    for target, rg in r["ranges"].items():
-        assert rg["low"] <= rg["recommended"] <= rg["high"]
+    # an independent look at the 5 % band: the vehicle re-read with the frequency at each
+    # edge evaluates within 1.05 times the optimum, and 1e-3 of the variable's range (the
+    # bisection's resolution) beyond an edge inside the bounds it does not
+    (target, rg), = r["ranges"].items()
+    assert target == "*.frequency_Hz" and rg["low"] < rg["recommended"] < rg["high"]
+    lo_bound, hi_bound = 4.0, 14.0  # the variable's bounds in both files
+    step = 1e-3 * (hi_bound - lo_bound)
+    threshold = 1.05 * r["value"]
+    with eqtune.load(prob(name)) as p:
+        def objective_at(f):
+            for unit in ("eq1", "eq2", "eq3"):
+                p.set("equipment.%s.frequency_Hz" % unit, f)
+            return p.evaluate()
+        assert objective_at(rg["recommended"]) == r["value"]
+        assert objective_at(rg["low"]) <= threshold
+        assert objective_at(rg["high"]) <= threshold
+        # an edge at the variable's bound: the band reaches it (nothing to check beyond)
+        assert rg["low"] == lo_bound or objective_at(rg["low"] - step) > threshold
+        assert rg["high"] == hi_bound or objective_at(rg["high"] + step) > threshold
+        assert lo_bound < rg["high"] < hi_bound  # both files: a band that ends inside
 
 
 def test_tune_infeasible():
