@@ -78,7 +78,11 @@ void eqtune_track_support_n_per_m(const eqtune_track *track, double n_lo_hi[2]);
 double eqtune_track_psd_cb(const void *user, double n_cycles_per_m);
 typedef int... eqtune_comfort_index;
 const char *eqtune_comfort_index_name(eqtune_comfort_index index);
-typedef struct { size_t speed_count; const double *speeds_kmh; ...; } eqtune_comfort_spec;
+typedef struct { size_t speed_count; const double *speeds_kmh; size_t spectrum_break_count;
+                 const double *spectrum_breaks_n_per_m; ...; } eqtune_comfort_spec;
+size_t eqtune_comfort_points(const eqtune_comfort_spec *spec, const eqtune_vehicle *vehicle,
+                             double response_step_m, double *x_m);
+size_t eqtune_track_breaks_n_per_m(const eqtune_track *track, size_t cap, double *out);
 int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
                          eqtune_issue *issue);
 typedef struct { double value; double position_m; double speed_kmh; ...; } eqtune_comfort_worst;

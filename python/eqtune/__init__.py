@@ -442,20 +442,28 @@ class Problem:
                                         ffi.addressof(p.vehicle, "excitation"), issue):
             raise BadInput(pre + "%s: found %s, expected %s" % (_r.text(issue.key),
                            _r.text(issue.found), _r.text(issue.expected)), "einval")
-        L = p.vehicle.body.length_m
-        n = lib.eqtune_response_points(L, p.analysis.response_step_m, ffi.NULL)
-        x = ffi.new("double[]", n)
-        lib.eqtune_response_points(L, p.analysis.response_step_m, x)
+        # the comfort points: the analysis' response points, or the seats (comfort.points)
+        vehicle, step = ffi.addressof(p, "vehicle"), p.analysis.response_step_m
+        n = lib.eqtune_comfort_points(ffi.addressof(p, "comfort"), vehicle, step, ffi.NULL)
+        x = ffi.new("double[]", max(n, 1))
+        lib.eqtune_comfort_points(ffi.addressof(p, "comfort"), vehicle, step, x)
         err = ffi.new("eqtune_error *")
         res = ffi.new("const eqtune_comfort_result **")
         with _Owned() as own:
             t = ffi.new("eqtune_track **")
             _check(lib.eqtune_track_create(ffi.addressof(p, "track"), t, err), err, pre)
             track = own.add(t[0], lib.eqtune_track_destroy)
+            # the spectrum's breaks, where the comfort quadrature splits its pieces (comfort.h)
+            spec = ffi.new("eqtune_comfort_spec *", p.comfort)
+            nb = lib.eqtune_track_breaks_n_per_m(track, 0, ffi.NULL)
+            breaks = ffi.new("double[]", max(nb, 1))
+            lib.eqtune_track_breaks_n_per_m(track, nb, breaks)
+            spec.spectrum_break_count = nb
+            spec.spectrum_breaks_n_per_m = breaks
             support = ffi.new("double[2]")
             lib.eqtune_track_support_n_per_m(track, support)
             w = ffi.new("eqtune_comfort_ws **")
-            _check(lib.eqtune_comfort_ws_create(ffi.addressof(p, "comfort"),
+            _check(lib.eqtune_comfort_ws_create(spec,
                                                 ffi.addressof(p.vehicle, "excitation"), n, x,
                                                 ffi.addressof(lib, "eqtune_track_psd_cb"), track,
                                                 support, w, err), err, pre)
