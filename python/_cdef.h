@@ -17,8 +17,14 @@ typedef int... eqtune_mount;
 #define EQTUNE_MOUNT_ELASTIC ...
 typedef struct { double length_m; double mass_kg; ...; } eqtune_body;
 typedef struct { double positions_m[2]; ...; } eqtune_bogies;
+typedef int... eqtune_spring_given;
+#define EQTUNE_SPRING_BY_STIFFNESS ...
 typedef struct { char name[...]; double mass_kg; double position_m; double length_m;
-                 eqtune_mount mount; double frequency_Hz; double damping_ratio; ...; } eqtune_equipment;
+                 eqtune_mount mount; eqtune_spring_given spring; double frequency_Hz;
+                 double damping_ratio; ...; } eqtune_equipment;
+typedef struct { double frequency_Hz; double stiffness_N_m; double damping_ratio;
+                 double damping_Ns_m; ...; } eqtune_mount_values;
+eqtune_mount_values eqtune_equipment_mount_values(const eqtune_equipment *unit);
 typedef struct { int coherent; double speed_kmh; ...; } eqtune_excitation;
 typedef struct { eqtune_body body; eqtune_bogies bogies; size_t equipment_count;
                  const eqtune_equipment *equipment; eqtune_excitation excitation; ...; } eqtune_vehicle;
@@ -62,6 +68,8 @@ typedef int... eqtune_mode_kind;
 typedef struct { double frequency_Hz; eqtune_mode_kind kind; int order; int unit; double energy_body;
                  double energy_bogie[2]; double *energy_unit; ...; } eqtune_mode_info;
 const char *eqtune_mode_kind_name(eqtune_mode_kind kind);
+size_t eqtune_mode_named_units(const eqtune_model *model, const eqtune_mode_info *info, size_t *units);
+size_t eqtune_mode_label(const eqtune_model *model, const eqtune_mode_info *info, char *buf, size_t size);
 eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_Hz,
                            double *frequencies_Hz, size_t *found, eqtune_error *err);
 eqtune_status eqtune_modes_describe(const eqtune_model *model, size_t count, const double *frequencies_Hz,

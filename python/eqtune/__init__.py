@@ -407,15 +407,23 @@ class Problem:
             if n:
                 _check(lib.eqtune_modes_describe(model, n, fr, info, unit_energy, err), err,
                        self._prefix(p))
-        modes = []
-        for i in range(n):
-            m = info[i]
-            share = {"body": m.energy_body, "bogie1": m.energy_bogie[0], "bogie2": m.energy_bogie[1]}
-            for j in range(nu):
-                share[names[j]] = m.energy_unit[j]
-            modes.append({"frequency_Hz": fr[i], "kind": _r.text(lib.eqtune_mode_kind_name(m.kind)),
-                          "order": m.order, "unit": names[m.unit] if m.unit >= 0 else None,
-                          "energy_share": share})
+            modes = []
+            named = ffi.new("size_t[]", max(nu, 1))
+            for i in range(n):
+                m = info[i]
+                share = {"body": m.energy_body, "bogie1": m.energy_bogie[0],
+                         "bogie2": m.energy_bogie[1]}
+                for j in range(nu):
+                    share[names[j]] = m.energy_unit[j]
+                nn = lib.eqtune_mode_named_units(model, ffi.addressof(info[i]), named)
+                size = lib.eqtune_mode_label(model, ffi.addressof(info[i]), ffi.NULL, 0) + 1
+                label = ffi.new("char[]", size)
+                lib.eqtune_mode_label(model, ffi.addressof(info[i]), label, size)
+                modes.append({"frequency_Hz": fr[i],
+                              "kind": _r.text(lib.eqtune_mode_kind_name(m.kind)),
+                              "order": m.order, "unit": names[m.unit] if m.unit >= 0 else None,
+                              "units": [names[named[k]] for k in range(nn)],
+                              "label": _r.text(label), "energy_share": share})
         return {"frequencies_Hz": _r.array(fr, n), "modes": modes}
 
     def comfort(self, speeds_kmh=None):
@@ -585,6 +593,15 @@ class Problem:
         lib.eqtune_design_apply(d, x, v, eq)
         return self._peaks_of(p, v)
 
+    @staticmethod
+    def _mounts(d, x):
+        """"mounts": each unit elastic as given or at design x, both sides' mount values."""
+        base = lib.eqtune_design_base(d)
+        eq = ffi.new("eqtune_equipment[]", max(base.equipment_count, 1))
+        v = ffi.new("eqtune_vehicle *")
+        lib.eqtune_design_apply(d, x, v, eq)
+        return _r.mounts(base, v)
+
     def _search(self, p, d, s, stop):
         """precheck, then the search (the command's opt_precheck_and_search)."""
         msg = ffi.new("char[]", 2048)
@@ -633,6 +650,7 @@ class Problem:
             res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(s.objective.kind)), d, out,
                                   feasible)
             res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
+            res["mounts"] = self._mounts(d, out.best.x)
             res["start_violated"] = _r.violated(nc, start_c)
             res["alternatives"] = [_r.point(d, out.alternatives[a]) for a in range(out.alternative_count)]
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
@@ -678,6 +696,7 @@ class Problem:
             res["tolerance"] = 0.05
             res["ranges"] = ranges
             res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
+            res["mounts"] = self._mounts(d, out.best.x)
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
         return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
                             "no recommendation")

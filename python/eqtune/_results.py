@@ -119,3 +119,30 @@ def search_tail(d, out, conflicts, design_peaks):
             "conflicts": conflicts,
             "peaks": design_peaks["peaks"], "warnings": design_peaks["warnings"],
             "start": point(d, out.start)}
+
+
+def _mount_side(e):
+    if e is None:
+        return None
+    mv = lib.eqtune_equipment_mount_values(e)
+    by_k = e.spring == lib.EQTUNE_SPRING_BY_STIFFNESS
+    return {"stated": "stiffness_N_m" if by_k else "frequency_Hz",
+            "frequency_Hz": mv.frequency_Hz, "stiffness_N_m": mv.stiffness_N_m,
+            "damping_ratio": mv.damping_ratio, "damping_Ns_m": mv.damping_Ns_m}
+
+
+def mounts(before, after):
+    """"mounts" of the search documents: one entry per unit elastic on either side (as given,
+    at the design), both forms of each mount (eqtune_equipment_mount_values)."""
+    def elastic(v, j):
+        if j < v.equipment_count and v.equipment[j].mount == lib.EQTUNE_MOUNT_ELASTIC:
+            return ffi.addressof(v.equipment[j])
+        return None
+    out = []
+    for j in range(max(before.equipment_count, after.equipment_count)):
+        b, a = elastic(before, j), elastic(after, j)
+        if a is None and b is None:
+            continue
+        out.append({"unit": text((a if a is not None else b).name), "before": _mount_side(b),
+                    "after": _mount_side(a)})
+    return out

@@ -47,6 +47,8 @@ class Equipment:
     mount: Optional[str] = None          # "rigid" (default) or "elastic"
     frequency_Hz: Optional[float] = None
     damping_ratio: Optional[float] = None
+    stiffness_N_m: Optional[float] = None   # in place of frequency_Hz
+    damping_Ns_m: Optional[float] = None    # in place of damping_ratio
 
 
 @dataclass

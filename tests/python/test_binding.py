@@ -573,6 +573,25 @@ def test_build_gives_the_problem_file():
         same(built.optimize(), js)
 
 
+def test_build_with_mounts_by_stiffness():
+    # k = m (2 pi f)^2 and c = 2 zeta sqrt(k m) stated instead of f and zeta: the same modes as
+    # paper.cfg to rounding, and the mounts of a search say which form each unit states
+    v = paper_vehicle()
+    for e in v.equipment:
+        e.stiffness_N_m = e.mass_kg * (2 * math.pi * e.frequency_Hz) ** 2
+        e.damping_Ns_m = 2 * e.damping_ratio * math.sqrt(e.stiffness_N_m * e.mass_kg)
+        e.frequency_Hz = e.damping_ratio = None
+    opt = {"variables": [{"target": "eq1.position_m", "min": 13.5, "max": 20.5}],
+           "algorithm": {"max_evaluations": 30}}
+    with eqtune.build(v, optimize=opt) as built, eqtune.load(prob("paper.cfg")) as p:
+        np.testing.assert_allclose(built.modes()["frequencies_Hz"], p.modes()["frequencies_Hz"],
+                                   rtol=1e-12)
+        m = built.optimize()["mounts"]
+    assert [x["unit"] for x in m] == ["eq1", "eq2", "eq3"]
+    assert all(x["before"]["stated"] == x["after"]["stated"] == "stiffness_N_m" for x in m)
+    assert m[0]["after"]["frequency_Hz"] == pytest.approx(8.0, rel=1e-14)
+
+
 def test_build_bad_vehicle_names_the_line_and_removes_its_file():
     v = paper_vehicle()
     v.equipment[1].mass_kg = -5.0
