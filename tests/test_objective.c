@@ -52,6 +52,13 @@ static void test_values(void) {
   CHECK_CLOSE(eqtune_objective_value(&s, &r), 0.9, 0, 0, "a missing peak2 is envelope_max");
   s.kind = EQTUNE_OBJECTIVE_WEIGHTED;
   CHECK_CLOSE(eqtune_objective_value(&s, &r), 2.0 * 0.5 + 3.0 * 0.9, 1e-15, 0, "weighted with peak2 missing");
+  /* peak_max: the highest peak in the band, not envelope_max (set by a band edge here) */
+  s.kind = EQTUNE_OBJECTIVE_PEAK_MAX;
+  r.has_peak_max = 1;
+  r.peak_max.value = 0.6;
+  CHECK_CLOSE(eqtune_objective_value(&s, &r), 0.6, 0, 0, "peak_max");
+  r.has_peak_max = 0; /* no peak in the band: envelope_max */
+  CHECK_CLOSE(eqtune_objective_value(&s, &r), 0.9, 0, 0, "peak_max without a peak is envelope_max");
 }
 
 static void test_evaluate(void) {
@@ -114,6 +121,28 @@ static void test_evaluate(void) {
     int same = nm == rl.peak_count && rl.peak_count <= 64;
     for (size_t i = 0; same && i < nm; i++) same = memcmp(&many[i], &list[i], sizeof many[i]) == 0;
     TEST_COND("evaluate_all: a cap above the count keeps the whole list", same);
+    /* peak_max is the highest of the whole list, found here by a walk over it */
+    double highest = -1.0;
+    for (size_t i = 0; i < rl.peak_count; i++) highest = list[i].value > highest ? list[i].value : highest;
+    TEST_COND("peak_max is the highest listed peak", rl.has_peak_max && rl.peak_max.value == highest);
+    {
+      eqtune_equipment eq300[3];
+      eqtune_vehicle v300 = paper_vehicle(eq300, 1);
+      v300.excitation.coherent = 0;
+      v300.excitation.speed_kmh = 300.0;
+      const eqtune_objective_spec pm = {.kind = EQTUNE_OBJECTIVE_PEAK_MAX};
+      eqtune_objective_result r300;
+      double v_pm = NAN;
+      eqtune_analysis an3 = an;
+      TEST_COND("peak_max at 300 km/h", eqtune_objective_evaluate(&v300, &an3, &pm, &v_pm, &r300, NULL) == EQTUNE_OK);
+      /* peak_max, the highest peak inside the band, does not depend on where the band starts
+       * while the band holds that peak (envelope_max would, when set by the band edge) */
+      an3.band_Hz[0] = 4.0;
+      double v_pm4 = NAN;
+      eqtune_objective_evaluate(&v300, &an3, &pm, &v_pm4, NULL, NULL);
+      CHECK_CLOSE(v_pm4, v_pm, 1e-9, 0, "peak_max does not move with the band's lower edge (3 -> 4 Hz)");
+      TEST_COND("peak_max <= envelope_max", v_pm <= r300.envelope_max);
+    }
     eqtune_envelope_ws_destroy(ws);
     eqtune_model_destroy(m);
   }

@@ -93,6 +93,8 @@ typedef struct {
   size_t peak_count;           /* all peaks kept after the prominence filter */
   size_t evaluations;          /* envelope evaluations E(f) this result took (scan, peak and
                                 * valley refinement): the cost measure of the scan */
+  int has_peak_max;            /* 0 when no peak is kept (then peak_max is not set) */
+  eqtune_peak peak_max;        /* the highest kept peak, strictly inside the band */
 } eqtune_objective_result;
 
 typedef struct eqtune_envelope_ws eqtune_envelope_ws;

@@ -26,6 +26,10 @@ typedef enum {
   EQTUNE_OBJECTIVE_SPERLING_MAX = 4, /* the worst Sperling Wz over points and speeds (spec §4) */
   EQTUNE_OBJECTIVE_WB_RMS_MAX = 5,   /* the worst EN 12299 W_b rms, m/s² */
   EQTUNE_OBJECTIVE_WK_RMS_MAX = 6,   /* the worst ISO 2631-1 W_k rms, m/s² */
+  /* the highest peak strictly inside the band (spec §1's peaks); with no peak, envelope_max:
+   * unlike envelope_max it cannot be set by a band edge, i.e. by the tail of a resonance
+   * outside the band (docs/model.md, "Objectives and the band edge") */
+  EQTUNE_OBJECTIVE_PEAK_MAX = 7,
   EQTUNE_OBJECTIVE_COUNT
 } eqtune_objective_kind;
 
@@ -67,8 +71,8 @@ const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective
 int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kind);
 const char *eqtune_objective_kind_name(eqtune_objective_kind kind);
 
-/* The value of an envelope objective for an evaluated envelope. A missing peak (reported as null)
- * counts as envelope_max: an optimiser must not be able to win by making a peak disappear into
+/* The value of an envelope objective for an evaluated envelope. A missing peak (reported as null,
+ * or for peak_max no peak in the band) counts as envelope_max: an optimiser must not be able to win by making a peak disappear into
  * a shoulder of the other one. A comfort kind needs the comfort evaluation: NAN here (use
  * eqtune_objective_evaluate). */
 double eqtune_objective_value(const eqtune_objective_spec *spec,

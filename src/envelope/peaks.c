@@ -667,6 +667,16 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
   }
   ws->peak_count = kept;
 
+  /* peak_max: the highest kept peak, strictly inside the band (spec §1's peaks), so that a
+   * resonance outside the band, whose tail sets envelope_max at a band edge, cannot set it */
+  res->has_peak_max = 0;
+  memset(&res->peak_max, 0, sizeof res->peak_max);
+  for (size_t p = 0; p < kept; p++)
+    if (!res->has_peak_max || ws->peaks[p].value > res->peak_max.value) {
+      res->peak_max = ws->peaks[p];
+      res->has_peak_max = 1;
+    }
+
   /* peak1, peak2: the two most prominent (ties: the higher, then the lower frequency), ordered
    * by frequency; or, with BENDING_SPLIT, the highest below and the highest above the first
    * bending frequency of the vehicle with its units rigid (envelope.h). */

@@ -29,6 +29,10 @@ static double value_peak2(const eqtune_objective_spec *s, const eqtune_objective
 static double value_weighted(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
   return s->weights[0] * peak1_of(in->envelope) + s->weights[1] * peak2_of(in->envelope);
 }
+static double value_peak_max(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  (void)s;
+  return in->envelope->has_peak_max ? in->envelope->peak_max.value : in->envelope->envelope_max;
+}
 static double comfort_worst(const eqtune_objective_inputs *in, eqtune_comfort_index i) {
   return in->comfort_worst ? in->comfort_worst[i].value : NAN;
 }
@@ -64,6 +68,9 @@ static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
     {EQTUNE_OBJECTIVE_WK_RMS_MAX, "wk_rms_max",
      "the worst ISO 2631-1 W_k weighted rms acceleration (m/s^2) over points and speeds",
      EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_wk},
+    {EQTUNE_OBJECTIVE_PEAK_MAX, "peak_max",
+     "the highest peak strictly inside the band (no peak: envelope_max); immune to the band edge",
+     EQTUNE_NEEDS_ENVELOPE, value_peak_max},
 };
 
 const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind) {
