@@ -129,6 +129,7 @@ add_library(eqtune
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/optimizer/search.c
+  src/optimizer/search_1d.c
   src/optimizer/search_cma.c
   src/optimizer/search_hop.c
   src/optimizer/pareto.c

@@ -207,6 +207,12 @@ eqtune_status eqtune_optimize(const eqtune_design *design, const eqtune_analysis
                               eqtune_optimizer_outcome *outcome, eqtune_error *err);
 void eqtune_optimizer_outcome_free(eqtune_optimizer_outcome *outcome);
 
+/* The evaluations eqtune_optimize is expected to spend on the design with these settings, for
+ * work estimates before a run: max_evaluations, except for one variable under "auto", whose
+ * search stops at its tolerance (at most about 200 evaluations, docs/search.md). */
+size_t eqtune_optimizer_expected_evaluations(const eqtune_design *design,
+                                             const eqtune_optimizer_settings *settings);
+
 /* ---- Pareto fronts ----------------------------------------------------------------------
  *
  * (A capability of the optimiser module: the front search runs the optimiser's searches.

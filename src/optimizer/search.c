@@ -1399,6 +1399,7 @@ static eqtune_status point_of(const es_main *m, const es_scalar *s, size_t i, eq
 eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an,
                                const eqtune_optimizer_settings *set,
                                eqtune_optimizer_outcome *out, eqtune_error *err) {
+  if (eqtune_design_dimension(d) == 1) return es_search_1d(d, an, set, out, err); /* search_1d.c */
   es_problem pb;
   es_main m;
   eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);

@@ -273,4 +273,12 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
                                const eqtune_optimizer_settings *set,
                                eqtune_optimizer_outcome *out, eqtune_error *err);
 
+/* The auto strategy's one-variable search (search_1d.c): a grid, then Brent's method on its best
+ * local minima, each run stopped at the tolerance; es_optimize_auto's first step for n = 1.
+ * es_search_1d_expected: the evaluations it takes at most in practice for a budget (work
+ * estimates before a run). */
+eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, const eqtune_optimizer_settings *set,
+                           eqtune_optimizer_outcome *out, eqtune_error *err);
+size_t es_search_1d_expected(long max_evaluations);
+
 #endif
