@@ -183,6 +183,7 @@ add_executable(eqtune_cli
   src/cli/record.c
   src/cli/report.c
   src/cli/session.c
+  src/cli/band_edge.c
   src/cli/commands.c
   src/cli/frf_cmd.c
   src/cli/envelope_cmd.c

@@ -29,4 +29,6 @@ run pareto-paper pareto problems/paper-pareto.cfg --quiet --set optimize.algorit
 run comfort-paper comfort problems/paper-comfort.cfg
 run tune-paper-comfort tune problems/paper-comfort-tune.cfg --quiet
 run tune-emu-trailer-infeasible tune problems/emu-trailer-layout.cfg --quiet
+run tune-trailer tune problems/trailer-300kmh.cfg --quiet
+run tune-trailer-band-edge tune problems/trailer-300kmh.cfg --quiet --set optimize.objective=envelope_max
 run peaks-bending-split peaks problems/paper.cfg --set analysis.peak_pair=bending_split

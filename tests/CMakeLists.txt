@@ -205,3 +205,13 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(output PROPERTIES TIMEOUT 300)
 endif()
+
+# tune and optimize: peak_max and the band-edge rule on problems/trailer-300kmh.cfg, the
+# recommended range (--tolerance, on the acceleration for Sperling), bounds, the one-variable
+# search's evaluations and optimum, the estimate of a long run (brute-force sweeps as reference)
+if(Python3_FOUND)
+  add_test(NAME recommendation
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/recommendation_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(recommendation PROPERTIES TIMEOUT 600)
+endif()

@@ -22,7 +22,8 @@ static const char *const OPT_ALGORITHM_HELP =
     "other algorithm is run inside AUGLAG when the problem has constraints. Gradient-based\n"
     "algorithms (LD_*, GD_*) are refused (eqtune computes no analytic gradients), and so is GN_AGS,\n"
     "which Debian's NLopt does not compile. Default \"auto\" (docs/search.md): one variable gets\n"
-    "a deterministic grid refined by midpoints with local polishes; more get a Latin hypercube\n"
+    "a grid and Brent's method from its best local minima, stopped at 5e-5 of the range (at most\n"
+    "about 200 evaluations); more get a Latin hypercube\n"
     "with clustered local searches (COBYLA, BOBYQA), coordinate scans, a race of CMA-ES runs,\n"
     "a constrained (1+1)-CMA-ES final approach (differential evolution above 32 variables) and\n"
     "a peak-tracked SLSQP finish on the peaks' heights and prominences (finite differences),\n"
@@ -31,8 +32,9 @@ static const char *const OPT_ALGORITHM_HELP =
     "the best design so far, marked interrupted (exit status 1).\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
 
-const char *opt_extra_help(char *buf, size_t size) {
-  size_t used = (size_t)snprintf(buf, size, "%s\nObjectives (optimize.objective):\n", OPT_ALGORITHM_HELP);
+const char *opt_extra_help(char *buf, size_t size, const char *own) {
+  size_t used = (size_t)snprintf(buf, size, "%s%s\nObjectives (optimize.objective):\n", own ? own : "",
+                                 OPT_ALGORITHM_HELP);
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT && used < size; k++) {
     const eqtune_objective_kind_info *info = eqtune_objective_kind_info_of((eqtune_objective_kind)k);
     used += (size_t)snprintf(buf + used, size - used, "  %-14s %s\n", info->name, info->description);
@@ -40,9 +42,23 @@ const char *opt_extra_help(char *buf, size_t size) {
   return buf;
 }
 
+/* After the first evaluation, the run's estimate from its cost, once, on stderr (unless
+ * --quiet) when it exceeds 5 s: also when stderr is not a terminal, where nothing else would say
+ * that a long run is under way. Then, on a terminal, the progress line. */
 static int opt_progress_cb(void *user, size_t evaluations, double best) {
   opt_progress *p = user;
-  if (evaluations % 10 != 0) return 0;
+  const double t0 = elapsed_s(&p->state->start);
+  /* at the first record (the start design): later ones arrive in batches, merged at once */
+  if (!p->estimated && evaluations > 0) {
+    p->estimated = 1;
+    const double per = t0 / (double)evaluations, total = per * p->expected;
+    if (total > 5.0) {
+      fprintf(stderr, "eqtune: %s: about %.0f s estimated (%.0f evaluations of %.3g s)\n", p->what, total,
+              p->expected, per);
+      fflush(stderr);
+    }
+  }
+  if (!p->tty || evaluations % 10 != 0) return 0;
   const double t = elapsed_s(&p->state->start);
   if (t < 0.5) return 0;
   const double eta = t * (double)((long)p->max_evaluations - (long)evaluations) / (double)evaluations;
@@ -56,7 +72,15 @@ void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const
   os->progress.state = &os->s.progress;
   os->progress.max_evaluations = set->max_evaluations;
   os->progress.what = what;
-  if (!os->s.opt.quiet && isatty(STDERR_FILENO)) {
+  os->progress.tty = isatty(STDERR_FILENO);
+  os->progress.estimated = 0;
+  /* the search's own expectation (one variable under "auto" stops at its tolerance), and
+   * tune's range scans: about 30 evaluations per variable */
+  os->progress.expected = os->design && strcmp(what, "pareto") != 0 ? (double)eqtune_optimizer_expected_evaluations(os->design, set)
+                                     : (double)set->max_evaluations;
+  if (os->design && os->info.name && strcmp(os->info.name, "tune") == 0)
+    os->progress.expected += 30.0 * (double)eqtune_design_dimension(os->design);
+  if (!os->s.opt.quiet) {
     set->progress = opt_progress_cb;
     set->progress_user = &os->progress;
   }
@@ -78,14 +102,16 @@ int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               int frequencies_only) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
-  os->info.extra_help = opt_extra_help(os->help, sizeof os->help);
+  os->info.extra_help = opt_extra_help(os->help, sizeof os->help, ci->extra_help);
   const int rc = opt_begin_session(os, argc, argv, frequencies_only);
   if (rc >= 0) opt_end(os);
   return rc;
 }
 
 static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
-  int rc = session_begin_ext(&os->s, argc, argv, &os->info, ALLOW_THREADS);
+  /* --tolerance: tune's range (tune is the command that optimises the frequencies only) */
+  int rc = session_begin_ext(&os->s, argc, argv, &os->info,
+                             ALLOW_THREADS | (frequencies_only ? ALLOW_TOLERANCE : 0u));
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
@@ -145,7 +171,8 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
               "eqtune %s --help)", pb->path, os->set.local_algorithm, os->info.name);
     return EXIT_USAGE;
   }
-  if ((rc = check_work(&os->s, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations")))
+  if ((rc = check_work(&os->s, (double)eqtune_optimizer_expected_evaluations(os->design, &os->set),
+                       "optimize.algorithm.max_evaluations")))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();
@@ -311,7 +338,7 @@ void opt_say_violated(const char *path, const char *what, size_t n, const eqtune
 }
 
 int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
-                        const char *path, opt_design_peaks *out) {
+                        const eqtune_objective_spec *objective, const char *path, opt_design_peaks *out) {
   memset(out, 0, sizeof *out);
   eqtune_model *m = NULL;
   eqtune_envelope_ws *ws = NULL;
@@ -328,7 +355,8 @@ int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an
   if (st == EQTUNE_OK) {
     if (r.peak_count) memcpy(out->peaks, peaks, r.peak_count * sizeof *peaks);
     out->count = r.peak_count;
-    out->warning_count = envelope_warnings(an, &r, peaks, out->warnings, 8);
+    band_edge_find(m, ws, an, &r, &out->edge);
+    out->warning_count = envelope_warnings(an, &r, peaks, &out->edge, objective, out->warnings, 8);
   }
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
@@ -393,7 +421,7 @@ int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks
   }
   eqtune_vehicle v;
   eqtune_design_apply(os->design, x, &v, eq);
-  const int rc = opt_design_peaks_of(&v, &os->s.problem->analysis, os->s.problem->path, out);
+  const int rc = opt_design_peaks_of(&v, &os->s.problem->analysis, &os->set.objective, os->s.problem->path, out);
   free(eq);
   return rc;
 }

@@ -14,6 +14,9 @@ typedef struct {
   progress_state *state;
   long max_evaluations;
   const char *what;
+  double expected; /* evaluations the run is expected to take (the estimate after the first) */
+  int tty;         /* stderr is a terminal: the progress line too */
+  int estimated;   /* the estimate was made */
 } opt_progress;
 
 typedef struct {
@@ -25,9 +28,10 @@ typedef struct {
   char help[4096];
 } opt_session;
 
-/* The help shared by optimize, tune, pareto (their --help): the --report option, the
- * algorithms, and the objectives listed from the objective table. Writes into buf. */
-const char *opt_extra_help(char *buf, size_t size);
+/* The help shared by optimize, tune, pareto (their --help): the command's own option lines
+ * (`own`, may be NULL), the --report option, the algorithms, and the objectives listed from the
+ * objective table. Writes into buf. */
+const char *opt_extra_help(char *buf, size_t size, const char *own);
 
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
@@ -39,7 +43,8 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
  * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
 void opt_end(opt_session *os);
-/* Progress for the search on a terminal (unless --quiet). */
+/* Progress for the search (unless --quiet): the estimate of a run longer than 5 s once, after
+ * its first evaluation, and on a terminal the progress line. */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
 
 /* Run the search of os->design; exit status 2 if NLopt refuses the algorithm, 1 on another
@@ -67,9 +72,11 @@ typedef struct {
   size_t count;
   char warnings[8][WARNING_SIZE];
   size_t warning_count;
+  band_edge_finding edge; /* envelope_max at a band edge, and the remedy */
 } opt_design_peaks;
+/* `objective`: the one in use (the band-edge warning is not given for a comfort kind). */
 int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
-                        const char *path, opt_design_peaks *out);
+                        const eqtune_objective_spec *objective, const char *path, opt_design_peaks *out);
 void opt_design_peaks_free(opt_design_peaks *p);
 /* "peaks": [...] and "warnings": [...] */
 void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);

@@ -1,5 +1,6 @@
 /* eqtune optimize (interface spec §3): the best design of the problem's optimize section. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -41,6 +42,16 @@ int cmd_optimize(int argc, char **argv) {
     free(eq);
   }
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
+  /* an optimum set by the band edge is no recommendation (docs/model.md); alternatives all
+   * within 1 % of the best say that the objective hardly depends on the variables there */
+  const int by_edge = feasible && band_edge_sets_objective(&os.set.objective, &os.s.problem->analysis, &out.best.result);
+  char edge_note[WARNING_SIZE] = "";
+  if (by_edge) band_edge_sentence(&bp.edge, &os.s.problem->analysis, &os.set.objective, edge_note, sizeof edge_note);
+  double spread = 0.0;
+  for (size_t a = 0; a < out.alternative_count; a++)
+    if ((out.alternatives[a].value - out.best.value) / fabs(out.best.value) > spread)
+      spread = (out.alternatives[a].value - out.best.value) / fabs(out.best.value);
+  const int flat = feasible && out.alternative_count > 0 && spread <= 0.01;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     /* the JSON document is always built: it is also the report's result.json */
@@ -54,6 +65,10 @@ int cmd_optimize(int argc, char **argv) {
     json_begin_array(&w);
     for (size_t a = 0; a < out.alternative_count; a++) json_write_point(&w, d, &out.alternatives[a]);
     json_end_array(&w);
+    json_key_bool(&w, "recommendation", feasible && !by_edge && !out.interrupted);
+    json_key(&w, "band_edge");
+    if (by_edge) json_string(&w, edge_note); else json_null(&w);
+    json_key_bool(&w, "flat", flat);
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
     json_end_object(&w);
     json_finish(&w);
@@ -87,6 +102,7 @@ int cmd_optimize(int argc, char **argv) {
             objective, out.evaluations, out.interrupted ? " (INTERRUPTED: best so far)" : "");
     fprintf(m, "%s\n", feasible ? "feasible design found" : "NO DESIGN SATISFIES THE CONSTRAINTS");
     if (n_conflicts) fprintf(m, "conflicts: %s\n", conflicts);
+    if (by_edge) fprintf(m, "NOT A RECOMMENDATION: the optimum is set by the band edge: %s\n", edge_note);
     static const record_column cols[] = {{"variable", NULL, 1, 32}, {"start", "%.6g", 0, 14}, {"best", "%.6g", 0, 14}};
     record_table t;
     record_begin(&t, &o, FORMAT_TABLE, 3, cols, 0);
@@ -114,6 +130,9 @@ int cmd_optimize(int argc, char **argv) {
           fprintf(m, " %s=%.6g", eqtune_design_variable(d, i)->target, out.alternatives[a].x[i]);
         fputc('\n', m);
       }
+      if (flat)
+        fprintf(m, "note: the alternatives are within %.2g %% of the best: the objective hardly depends on the "
+                   "variables there\n", 100.0 * spread);
     }
     fprintf(m, "algorithm: %s\n", n_conflicts ? "not run (the conflicts above)" : out.stages);
   }

@@ -53,7 +53,12 @@ int cmd_peaks(int argc, char **argv) {
     goto done;
   }
   char warnings[8][WARNING_SIZE];
-  const size_t nw = envelope_warnings(&s.problem->analysis, &r, peaks, warnings, 8);
+  /* the objective of the optimize section, if any: no band-edge warning for a comfort one */
+  eqtune_objective_spec objective = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX};
+  if (s.problem->optimize.present) eqtune_objective_kind_from_name(s.problem->optimize.objective, &objective.kind);
+  band_edge_finding edge;
+  band_edge_find(s.model, ws, &s.problem->analysis, &r, &edge);
+  const size_t nw = envelope_warnings(&s.problem->analysis, &r, peaks, &edge, &objective, warnings, 8);
   if (s.opt.format == FORMAT_JSON) {
     json_writer w;
     json_init(&w, &o);

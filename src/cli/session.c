@@ -111,13 +111,15 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       {"optimize", no_argument, NULL, OPT_OPTIMIZE},
       {"vary", required_argument, NULL, OPT_VARY},
       {"threads", required_argument, NULL, OPT_THREADS},
-      {"max-work", required_argument, NULL, OPT_MAX_WORK},   {NULL, 0, NULL, 0}};
+      {"max-work", required_argument, NULL, OPT_MAX_WORK},
+      {"tolerance", required_argument, NULL, OPT_TOLERANCE},  {NULL, 0, NULL, 0}};
   memset(o, 0, sizeof *o);
   o->command = ci->name;
   o->count = 10;
   *done = 0;
   o->threads = 1;
   o->max_work_s = 1800.0;
+  o->tolerance_pct = 5.0;
   o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
   o->varies = calloc((size_t)argc + 1, sizeof *o->varies);
   if (!o->sets || !o->varies) {
@@ -205,6 +207,23 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
         return EXIT_USAGE;
       }
       o->max_work_s = v;
+      break;
+    }
+    case OPT_TOLERANCE: {
+      if (!(extra & ALLOW_TOLERANCE)) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, OPTION_NAME(), ci->name);
+        return EXIT_USAGE;
+      }
+      char *end;
+      errno = 0;
+      const double v = strtod(optarg, &end);
+      if (end == optarg || *end || errno || !isfinite(v) || v <= 0 || v > 100) {
+        error_msg("eqtune %s: --tolerance: found '%s', expected a percentage of the objective, "
+                  "more than 0 and at most 100", ci->name, optarg);
+        return EXIT_USAGE;
+      }
+      o->tolerance_pct = v;
       break;
     }
     case OPT_REPORT:
@@ -541,14 +560,16 @@ const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p) {
 }
 
 size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
-                         const eqtune_peak *peaks, char (*warnings)[WARNING_SIZE], size_t max) {
+                         const eqtune_peak *peaks, const band_edge_finding *edge,
+                         const eqtune_objective_spec *objective, char (*warnings)[WARNING_SIZE],
+                         size_t max) {
   size_t n = 0;
-  const double f = r->envelope_max_frequency_Hz;
-  if (n < max && (f == an->band_Hz[0] || f == an->band_Hz[1]))
-    snprintf(warnings[n++], WARNING_SIZE,
-             "envelope_max %.6g lies at the band edge %g Hz: it belongs to a resonance outside "
-             "the band (an objective set by it hardly depends on the layout)",
-             r->envelope_max, f);
+  const eqtune_objective_kind_info *k = objective ? eqtune_objective_kind_info_of(objective->kind) : NULL;
+  const int comfort = k && (k->needs & EQTUNE_NEEDS_COMFORT);
+  /* the band-edge rule (docs/model.md): never for a comfort objective, which does not use the
+   * envelope's maximum */
+  if (n < max && edge && edge->at_edge && !comfort)
+    band_edge_sentence(edge, an, objective, warnings[n++], WARNING_SIZE);
   size_t unlisted = 0; /* such peaks beyond the last slot */
   for (size_t p = 0; p < r->peak_count; p++) {
     const char *label = peak_label(r, &peaks[p]);

@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <time.h>
 
+#include "cli/band_edge.h"
 #include "cli/commands.h"
 #include "cli/output.h"
 #include "cli/record.h"
@@ -13,12 +14,13 @@
 #include "eqtune/envelope.h"
 
 enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
-       OPT_VARY, OPT_THREADS, OPT_MAX_WORK };
+       OPT_VARY, OPT_THREADS, OPT_MAX_WORK,
+       OPT_TOLERANCE };
 
 /* Options beyond command_info's allow_* flags, passed to parse_options_ext/session_begin_ext as
  * a bit set (a new command_info field would leave every existing positional initializer one
  * short: -Wmissing-field-initializers). */
-enum { ALLOW_VARY = 1u << 0, ALLOW_THREADS = 1u << 1 };
+enum { ALLOW_VARY = 1u << 0, ALLOW_THREADS = 1u << 1, ALLOW_TOLERANCE = 1u << 2 };
 
 typedef struct {
   const char *command;
@@ -40,6 +42,7 @@ typedef struct {
   long threads;           /* --threads N (sweep): default 1; 0 = every processor */
   int threads_given;      /* --threads was on the command line */
   double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
+  double tolerance_pct;   /* --tolerance PCT (tune): the recommended range, % (default 5) */
 } cli_options;
 
 typedef struct {
@@ -110,12 +113,15 @@ void json_write_peak(json_writer *w, const eqtune_peak *p);
 /* "peak1": {...}|null, "peak2": {...}|null of an evaluation. */
 void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r);
 /* Warnings about an evaluation that an engineer must see (interface spec §1): envelope_max at a
- * band edge (set by a resonance outside the band), and a kept peak that is not peak1/peak2 but
+ * band edge (`edge`, band_edge.h: set by a resonance outside the band; with its remedy; not for a
+ * comfort `objective`; objective NULL: none in use), and a kept peak that is not peak1/peak2 but
  * higher than one of them (the prominence ranking passed it over). Writes up to `max` sentences
  * into warnings[i] and returns how many. */
-enum { WARNING_SIZE = 320 };
+enum { WARNING_SIZE = 480 };
 size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
-                         const eqtune_peak *peaks, char (*warnings)[WARNING_SIZE], size_t max);
+                         const eqtune_peak *peaks, const band_edge_finding *edge,
+                         const eqtune_objective_spec *objective, char (*warnings)[WARNING_SIZE],
+                         size_t max);
 /* Each warning on stderr ("eqtune: warning: ...") and as the JSON key "warnings". */
 void print_warnings(const char *path, size_t n, char (*warnings)[WARNING_SIZE]);
 void json_write_warnings(json_writer *w, size_t n, char (*warnings)[WARNING_SIZE]);

@@ -72,6 +72,9 @@ typedef struct {
   char names[2 * 64][64];   /* --at column names */
   const char *objective;    /* the objective column's name (its kind), NULL without one */
   size_t written;           /* rows written so far */
+  size_t at_edge;           /* rows whose envelope_max lies at a band edge */
+  double edge_Hz;           /* the edge of the first of them */
+  const eqtune_analysis *analysis;
 } writer;
 
 static void write_header(writer *w, const eqtune_problem *pb) {
@@ -138,6 +141,11 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
     const eqtune_sweep_row *r = &rows[i];
     const eqtune_objective_result *res = &r->result;
     const eqtune_sweep_at *ra = nat ? &at[i * nat] : NULL;
+    if (res->envelope_max_frequency_Hz == w->analysis->band_Hz[0] ||
+        res->envelope_max_frequency_Hz == w->analysis->band_Hz[1]) {
+      if (!w->at_edge) w->edge_Hz = res->envelope_max_frequency_Hz;
+      w->at_edge++;
+    }
     if (w->format == FORMAT_JSON) {
       json_writer *j = &w->json;
       json_begin_object(j);
@@ -446,6 +454,23 @@ static void run_abandon(run_state *r) {
   run_free(r);
 }
 
+/* The band-edge rule (docs/model.md), once for the whole grid: how many rows have envelope_max at
+ * a band edge, with the remedy computed for the vehicle as given; not for a comfort objective. */
+static void edge_warning(const session *s, const sweep_job *j, const writer *w, size_t total) {
+  const eqtune_objective_kind_info *k = j->has_objective ? eqtune_objective_kind_info_of(j->objective.kind) : NULL;
+  if (k && (k->needs & EQTUNE_NEEDS_COMFORT)) return;
+  eqtune_objective_result r;
+  memset(&r, 0, sizeof r);
+  r.envelope_max_frequency_Hz = w->edge_Hz;
+  band_edge_finding edge;
+  band_edge_find(s->model, s->ws, w->analysis, &r, &edge);
+  edge.value = NAN; /* many rows: no one value */
+  char sentence[WARNING_SIZE - 48], msg[WARNING_SIZE];
+  band_edge_sentence(&edge, w->analysis, j->has_objective ? &j->objective : NULL, sentence, sizeof sentence);
+  snprintf(msg, sizeof msg, "in %zu of %zu rows %s", w->at_edge, total, sentence);
+  print_warnings(s->problem->path, 1, &msg);
+}
+
 static int run(session *s, const sweep_job *j, run_state *r) {
   const eqtune_sweep *sw = j->sweep;
   const size_t total = eqtune_sweep_row_count(sw);
@@ -462,6 +487,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
     w.format = s->opt.format;
     w.sweep = sw;
     w.objective = j->has_objective ? eqtune_objective_kind_name(j->objective.kind) : NULL;
+    w.analysis = &s->problem->analysis;
     s->progress.what = "sweep, row";
     clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
     write_header(&w, s->problem);
@@ -538,6 +564,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
     }
     rc = close_destination(d, ok);
     r->open = 0;
+    if (ok && rc == 0 && w.at_edge) edge_warning(s, j, &w, total);
   } else {
     rc = ok ? 0 : EXIT_FAILURE_OTHER; /* not used: every rank exits with rank 0's status */
   }

@@ -1,21 +1,31 @@
 /* eqtune tune: recommended suspension frequencies for the layout as given, with the range
- * around each within which the objective stays within 5 % of the optimum. */
+ * around each within which the objective stays within a tolerance (--tolerance, default 5 %)
+ * of the optimum, and what the recommendation means: range ends and optima at a variable's
+ * bound, an objective that hardly depends on the frequencies, an optimum set by the band edge. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/opt_common.h"
+#include "util/format.h"
 
 static const command_info TUNE_INFO = {
-    "tune", "[--report DIR] [options]",
+    "tune", "[--tolerance PCT] [--report DIR] [options]",
     "Recommended suspension frequencies for the layout as given: optimises only the\n"
     "frequency_Hz variables of the optimize section (or, if there are none, one frequency\n"
     "shared by every elastic unit, 2-20 Hz), then scans each around its optimum and reports\n"
-    "the range within which the objective stays within 5 % of the optimum. The layout\n"
+    "the range within which the objective stays within PCT % of the optimum (for Sperling's\n"
+    "Wz, which goes as acceleration^0.3, within PCT % in the weighted acceleration). A range\n"
+    "end or an optimum at a variable's bound is marked (widen the range); alternatives within\n"
+    "1 % of the best say the objective hardly depends on the frequency; an optimum set by the\n"
+    "band edge (envelope_max of a resonance outside the band) is no recommendation. The layout\n"
     "constraints are those of the layout as given: if it violates one, no frequency helps\n"
     "(exit status 3, the constraint named).",
-    NULL, 0, 0, 0, 0, 1, 0};
+    "  --tolerance PCT        the recommended range: the objective within PCT % of the optimum\n"
+    "                         (default 5; comfort indices: PCT % in the underlying acceleration)\n",
+    0, 0, 0, 0, 1, 0};
 
 /* Objective with variable i set to v, the others at x. */
 static int eval_at(opt_session *os, const double *x, size_t i, double v, double *value) {
@@ -41,10 +51,10 @@ static int eval_at(opt_session *os, const double *x, size_t i, double v, double 
   return rc;
 }
 
-/* The edge of the 5 % band on one side: the last v (from the optimum toward `limit`) with
+/* The edge of the tolerance band on one side: the last v (from the optimum toward `limit`) with
  * f(v) <= threshold, located to 1e-3 of the variable's range by stepping then bisection.
  * Returns 1 when interrupted (Ctrl-C), -1 on failure, else 0. */
-static int band_edge(opt_session *os, const double *x, size_t i, double limit, double threshold,
+static int range_end(opt_session *os, const double *x, size_t i, double limit, double threshold,
                      double *edge) {
   const eqtune_variable_spec *var = eqtune_design_variable(os->design, i);
   const double range = var->max - var->min, step = 0.02 * range * (limit > x[i] ? 1 : -1);
@@ -68,6 +78,76 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
   }
   *edge = inside;
   return 0;
+}
+
+/* How the tolerance is applied: on the objective, or for Sperling's Wz (mean square to the power
+ * 0.15: Wz goes as the acceleration to the power 0.3, docs/comfort.md) on the weighted
+ * acceleration, so that the range means the same rise in acceleration for every index. */
+typedef struct {
+  double fraction;   /* --tolerance / 100 */
+  double exponent;   /* the objective goes as (what the tolerance is on)^exponent */
+  const char *on;    /* "objective" or "acceleration" */
+  double threshold;  /* the objective's largest value inside the range */
+} tune_tolerance;
+
+static tune_tolerance tolerance_of(const opt_session *os, double best) {
+  tune_tolerance t = {os->s.opt.tolerance_pct / 100.0, 1.0, "objective", NAN};
+  if (os->set.objective.kind == EQTUNE_OBJECTIVE_SPERLING_MAX) {
+    t.exponent = 0.3;
+    t.on = "acceleration";
+  } else if (os->set.objective.kind == EQTUNE_OBJECTIVE_WB_RMS_MAX ||
+             os->set.objective.kind == EQTUNE_OBJECTIVE_WK_RMS_MAX) {
+    t.on = "acceleration"; /* the weighted rms accelerations themselves */
+  }
+  t.threshold = best * pow(1.0 + t.fraction, t.exponent);
+  return t;
+}
+
+/* Where variable i's recommendation sits against its bounds: to 1e-3 of the range, the
+ * precision of the range scan. */
+enum { AT_NONE = 0, AT_LOWER = 1, AT_UPPER = 2 };
+static int at_bound(const eqtune_variable_spec *v, double x) {
+  const double eps = 1e-3 * (v->max - v->min);
+  return x <= v->min + eps ? AT_LOWER : x >= v->max - eps ? AT_UPPER : AT_NONE;
+}
+
+/* The notes a recommendation needs (each one sentence, into notes[k], their number returned):
+ * ends and optima at a bound, alternatives within 1 % of the best. */
+enum { NOTE_SIZE = 400, NOTE_MAX = 12 };
+static size_t tune_notes(const eqtune_design *d, const eqtune_optimizer_outcome *out, const double *lo,
+                         const double *hi, int have_ranges, char notes[][NOTE_SIZE], int *flat) {
+  size_t k = 0;
+  const size_t n = eqtune_design_dimension(d);
+  for (size_t i = 0; i < n && have_ranges; i++) {
+    const eqtune_variable_spec *v = eqtune_design_variable(d, i);
+    char mn[40], mx[40];
+    eqtune_format_real(mn, sizeof mn, v->min);
+    eqtune_format_real(mx, sizeof mx, v->max);
+    const int xb = at_bound(v, out->best.x[i]);
+    if (xb && k < NOTE_MAX)
+      snprintf(notes[k++], NOTE_SIZE, "%s: the optimum is at the %s bound %s Hz: widen the range (optimize.variables)",
+               v->target, xb == AT_LOWER ? "lower" : "upper", xb == AT_LOWER ? mn : mx);
+    if (lo[i] == v->min && xb != AT_LOWER && k < NOTE_MAX)
+      snprintf(notes[k++], NOTE_SIZE, "%s: the range's low end is at the lower bound %s Hz: widen the range", v->target, mn);
+    if (hi[i] == v->max && xb != AT_UPPER && k < NOTE_MAX)
+      snprintf(notes[k++], NOTE_SIZE, "%s: the range's high end is at the upper bound %s Hz: widen the range", v->target, mx);
+  }
+  /* the other local optima the search found (1-D: the basins of the grid's minima) */
+  size_t others = 0, close = 0;
+  double worst = 0.0;
+  for (size_t a = 1; a < out->local_optimum_count; a++) {
+    if (!out->local_optima[a].feasible) continue;
+    others++;
+    const double rel = (out->local_optima[a].value - out->best.value) / fabs(out->best.value);
+    if (rel <= 0.01) close++;
+    if (rel > worst) worst = rel;
+  }
+  *flat = others > 0 && close == others;
+  if (*flat && k < NOTE_MAX)
+    snprintf(notes[k++], NOTE_SIZE,
+             "the %zu other local optim%s %s within %.2g %% of the best: the objective hardly depends on "
+             "the frequencies there", others, others == 1 ? "um" : "a", others == 1 ? "is" : "are", 100.0 * worst);
+  return k;
 }
 
 /* One row per frequency variable: its target, and the recommendation with its range (x NULL:
@@ -104,37 +184,63 @@ int cmd_tune(int argc, char **argv) {
   const int feasible = out.best.feasible && n_conflicts == 0;
   /* ranges only around a feasible optimum that the search reached */
   int have_ranges = feasible && !out.interrupted;
-  const double threshold = 1.05 * out.best.value;
+  const tune_tolerance tol = tolerance_of(&os, out.best.value);
   for (size_t i = 0; i < n && have_ranges; i++) {
     const eqtune_variable_spec *v = eqtune_design_variable(d, i);
-    int r = band_edge(&os, out.best.x, i, v->min, threshold, &lo[i]);
-    if (r == 0) r = band_edge(&os, out.best.x, i, v->max, threshold, &hi[i]);
+    int r = range_end(&os, out.best.x, i, v->min, tol.threshold, &lo[i]);
+    if (r == 0) r = range_end(&os, out.best.x, i, v->max, tol.threshold, &hi[i]);
     if (r < 0) { rc = EXIT_FAILURE_OTHER; goto done; }
     if (r > 0) { out.interrupted = 1; have_ranges = 0; }
   }
   const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
+  /* an optimum set by the band edge is no recommendation (docs/model.md) */
+  const int by_edge = feasible && band_edge_sets_objective(&os.set.objective, &os.s.problem->analysis, &out.best.result);
+  char edge_note[WARNING_SIZE] = "";
+  if (by_edge) band_edge_sentence(&bp.edge, &os.s.problem->analysis, &os.set.objective, edge_note, sizeof edge_note);
+  char notes[NOTE_MAX][NOTE_SIZE];
+  int flat = 0;
+  const size_t n_notes = tune_notes(d, &out, lo, hi, have_ranges, notes, &flat);
+  const int recommendation = have_ranges && !by_edge;
+  char tol_text[40];
+  eqtune_format_real(tol_text, sizeof tol_text, os.s.opt.tolerance_pct);
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
     json_init(&w, &js);
     json_write_outcome_head(&w, objective, d, &out, feasible);
-    json_key_number(&w, "tolerance", 0.05);
+    json_key_number(&w, "tolerance", tol.fraction);
+    json_key_string(&w, "tolerance_on", tol.on);
+    json_key_number(&w, "threshold", have_ranges ? tol.threshold : NAN);
     json_key(&w, "ranges");
     if (have_ranges) {
       json_begin_object(&w);
       for (size_t i = 0; i < n; i++) {
-        json_key(&w, eqtune_design_variable(d, i)->target);
+        const eqtune_variable_spec *v = eqtune_design_variable(d, i);
+        json_key(&w, v->target);
         json_begin_object(&w);
         json_key_number(&w, "recommended", out.best.x[i]);
         json_key_number(&w, "low", lo[i]);
         json_key_number(&w, "high", hi[i]);
+        const int xb = at_bound(v, out.best.x[i]);
+        json_key(&w, "recommended_at_bound");
+        if (xb) json_string(&w, xb == AT_LOWER ? "lower" : "upper"); else json_null(&w);
+        json_key_bool(&w, "low_at_bound", lo[i] == v->min);
+        json_key_bool(&w, "high_at_bound", hi[i] == v->max);
         json_end_object(&w);
       }
       json_end_object(&w);
     } else {
       json_null(&w); /* no recommendation: infeasible or interrupted */
     }
+    json_key_bool(&w, "recommendation", recommendation);
+    json_key(&w, "band_edge");
+    if (by_edge) json_string(&w, edge_note); else json_null(&w);
+    json_key_bool(&w, "flat", flat);
+    json_key(&w, "notes");
+    json_begin_array(&w);
+    for (size_t k = 0; k < n_notes; k++) json_string(&w, notes[k]);
+    json_end_array(&w);
     json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
     json_end_object(&w);
@@ -158,14 +264,25 @@ int cmd_tune(int argc, char **argv) {
       fputs("NO RECOMMENDATION: the layout as given violates its constraints\n", m);
       if (n_conflicts) fprintf(m, "conflicts: %s\n", conflicts);
     }
-    static const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
-                                         {"recommended [Hz]", "%.3f", 0, 12},
-                                         {"5 % range low [Hz]", "%.3f", 0, 0},
-                                         {"high [Hz]", "%.3f", 0, 0}};
+    if (by_edge) fprintf(m, "NOT A RECOMMENDATION: the optimum is set by the band edge: %s\n", edge_note);
+    char range_head[64];
+    snprintf(range_head, sizeof range_head, "%s %% range low [Hz]", tol_text);
+    const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
+                                  {"recommended [Hz]", "%.3f", 0, 12},
+                                  {range_head, "%.3f", 0, 0},
+                                  {"high [Hz]", "%.3f", 0, 0}};
     record_table t;
     record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
     write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
     record_end(&t);
+    if (have_ranges && tol.exponent != 1.0)
+      fprintf(m, "range: within %s %% in the weighted acceleration, i.e. %s <= %.6g (Sperling's Wz goes as "
+                 "acceleration^0.3: %.3g %% in Wz)\n",
+              tol_text, objective, tol.threshold, 100.0 * (tol.threshold / out.best.value - 1.0));
+    else if (have_ranges && strcmp(tol.on, "acceleration") == 0)
+      fprintf(m, "range: within %s %% in the weighted acceleration %s (<= %.6g m/s^2)\n", tol_text, objective,
+              tol.threshold);
+    for (size_t k = 0; k < n_notes; k++) fprintf(m, "note: %s\n", notes[k]);
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);

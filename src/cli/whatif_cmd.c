@@ -144,6 +144,30 @@ int cmd_whatif(int argc, char **argv) {
     goto done;
   }
   const int interrupted = wb.interrupted || wa.interrupted;
+  /* the band-edge rule (docs/model.md), once: the vehicle after the change, else before it */
+  char warnings[1][WARNING_SIZE];
+  size_t n_warnings = 0;
+  {
+    const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(os.set.objective.kind);
+    const int comfort = k && (k->needs & EQTUNE_NEEDS_COMFORT);
+    band_edge_finding edge;
+    int side = 0; /* 1 after, 2 before */
+    if (!comfort && !wa.interrupted) {
+      band_edge_find_vehicle(&after->vehicle, &after->analysis, &wa.result, &edge);
+      if (edge.at_edge) side = 1;
+    }
+    if (!comfort && !side && !wb.interrupted) {
+      band_edge_find_vehicle(&before->vehicle, &before->analysis, &wb.result, &edge);
+      if (edge.at_edge) side = 2;
+    }
+    if (side) {
+      char sentence[WARNING_SIZE - 24];
+      band_edge_sentence(&edge, side == 1 ? &after->analysis : &before->analysis, &os.set.objective, sentence,
+                         sizeof sentence);
+      snprintf(warnings[0], WARNING_SIZE, "%s%s", side == 2 ? "before the change: " : "", sentence);
+      n_warnings = 1;
+    }
+  }
   const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
@@ -178,6 +202,7 @@ int cmd_whatif(int argc, char **argv) {
       }
     }
     json_end_object(&w);
+    json_write_warnings(&w, n_warnings, warnings);
     json_end_object(&w);
     json_finish(&w);
     fflush(js.mem);
@@ -254,6 +279,7 @@ int cmd_whatif(int argc, char **argv) {
     }
   }
   rc = finish(&os.s, &o);
+  if (rc == EXIT_OK) print_warnings(after->path, n_warnings, warnings);
   if (rc == EXIT_OK && interrupted) {
     error_msg("%s: interrupted: the output shows the best designs found so far", after->path);
     rc = EXIT_FAILURE_OTHER;
