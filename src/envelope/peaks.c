@@ -614,6 +614,8 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
                                     const eqtune_peak **peaks_out, eqtune_error *err) {
   eqtune_status st;
   samples S;
+  /* every byte defined, padding included: sweeps compare results byte for byte */
+  memset(res, 0, sizeof *res);
   const int adaptive = ws->analysis.scan == EQTUNE_SCAN_ADAPTIVE;
   ws->evaluations = 0;
   if (adaptive) {
