@@ -194,6 +194,32 @@ def main():
           and rows[0][1] < rows[1][1] < rows[2][1]
           and any("optimum is at the lower bound 8.5 Hz: widen the range" in n for n in dn["notes"]),
           "an optimum at the bound is marked (%s)" % dn["notes"])
+    # ---- objectives that hardly depend on the variables: the 400 kg battery ----
+    battery = os.path.join(tmp, "trailer-battery.cfg")
+    open(battery, "w").write(open(trailer).read().replace('target = "transformer.frequency_Hz"',
+                                                          'target = "battery.frequency_Hz"'))
+    db, _ = tune(battery)
+    rows = sweep(battery, "battery.frequency_Hz", [4 + 0.5 * k for k in range(33)])
+    worst = max(r[1] for r in rows)
+    check(db is not None and db["ranges"]["battery.frequency_Hz"]["low_at_bound"]
+          and db["ranges"]["battery.frequency_Hz"]["high_at_bound"] and worst <= db["threshold"]
+          and any("within 5 % over the whole range 4-20 Hz: it hardly depends" in n for n in db["notes"]),
+          "a range over the whole variable range says the objective hardly depends on it (sweep: "
+          "worst %.6g <= %.6g)" % (worst, db["threshold"] if db else float("nan")))
+    battpos = os.path.join(tmp, "trailer-battery-position.cfg")
+    open(battpos, "w").write(open(trailer).read().replace(
+        'target = "transformer.frequency_Hz"; min = 4.0; max = 20.0;',
+        'target = "battery.position_m"; min = 17.0; max = 20.0;'))
+    rc, out, err = run("optimize", battpos, "--format", "json", "--quiet")
+    do = json.loads(out)
+    alts = [a["design"]["battery.position_m"] for a in do["alternatives"]]
+    rows = sweep(battpos, "battery.position_m", alts)
+    spread = max(r[1] for r in rows) / do["value"] - 1
+    check(rc == 0 and do["flat"] and len(alts) >= 2 and spread <= 0.01,
+          "optimize: alternatives within 1 %% of the best are called flat (re-evaluated: %.3g %%)" % (100 * spread))
+    rc, table, _ = run("optimize", battpos, "--quiet")
+    check("the objective hardly depends on the variables there" in table, "... in the table too")
+
     rc, out, err = run("tune", trailer, "--tolerance", "0")
     check(rc == 2 and "--tolerance" in err and out == "", "--tolerance 0 is refused (exit 2)")
     rc, out, err = run("peaks", trailer, "--tolerance", "5")

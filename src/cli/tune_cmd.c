@@ -113,9 +113,10 @@ static int at_bound(const eqtune_variable_spec *v, double x) {
 
 /* The notes a recommendation needs (each one sentence, into notes[k], their number returned):
  * ends and optima at a bound, alternatives within 1 % of the best. */
-enum { NOTE_SIZE = 400, NOTE_MAX = 12 };
+enum { NOTE_SIZE = 480, NOTE_MAX = 12 };
 static size_t tune_notes(const eqtune_design *d, const eqtune_optimizer_outcome *out, const double *lo,
-                         const double *hi, int have_ranges, char notes[][NOTE_SIZE], int *flat) {
+                         const double *hi, int have_ranges, const char *tol_text, char notes[][NOTE_SIZE],
+                         int *flat) {
   size_t k = 0;
   const size_t n = eqtune_design_dimension(d);
   for (size_t i = 0; i < n && have_ranges; i++) {
@@ -127,6 +128,13 @@ static size_t tune_notes(const eqtune_design *d, const eqtune_optimizer_outcome 
     if (xb && k < NOTE_MAX)
       snprintf(notes[k++], NOTE_SIZE, "%s: the optimum is at the %s bound %s Hz: widen the range (optimize.variables)",
                v->target, xb == AT_LOWER ? "lower" : "upper", xb == AT_LOWER ? mn : mx);
+    if (lo[i] == v->min && hi[i] == v->max && !xb) {
+      if (k < NOTE_MAX)
+        snprintf(notes[k++], NOTE_SIZE,
+                 "%s: the objective stays within %s %% over the whole range %s-%s Hz: it hardly depends on "
+                 "this frequency", v->target, tol_text, mn, mx);
+      continue;
+    }
     if (lo[i] == v->min && xb != AT_LOWER && k < NOTE_MAX)
       snprintf(notes[k++], NOTE_SIZE, "%s: the range's low end is at the lower bound %s Hz: widen the range", v->target, mn);
     if (hi[i] == v->max && xb != AT_UPPER && k < NOTE_MAX)
@@ -200,10 +208,10 @@ int cmd_tune(int argc, char **argv) {
   if (by_edge) band_edge_sentence(&bp.edge, &os.s.problem->analysis, &os.set.objective, edge_note, sizeof edge_note);
   char notes[NOTE_MAX][NOTE_SIZE];
   int flat = 0;
-  const size_t n_notes = tune_notes(d, &out, lo, hi, have_ranges, notes, &flat);
-  const int recommendation = have_ranges && !by_edge;
   char tol_text[40];
   eqtune_format_real(tol_text, sizeof tol_text, os.s.opt.tolerance_pct);
+  const size_t n_notes = tune_notes(d, &out, lo, hi, have_ranges, tol_text, notes, &flat);
+  const int recommendation = have_ranges && !by_edge;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;

@@ -29,9 +29,11 @@
  * returned point from the minimiser of a unimodal bracket is at most 2 tol: tol = 2.5e-5 gives
  * 5e-5, within the 1e-4 promised) */
 #define ES_1D_XTOL 2.5e-5
-/* a run's evaluations at most (the golden-section bound from a bracket of two grid spacings,
- * log(0.04 / 5e-5) / log(1.618) = 14, plus parabolic steps that did not shrink it) */
-#define ES_1D_RUN_MAX 40
+/* a run's iterations at most (the golden-section bound from a bracket of two grid spacings,
+ * log(0.04 / 5e-5) / log(1.618) = 14, plus parabolic steps that did not shrink it); with the
+ * golden-section steps from a range end (at most 13) the whole search stays within
+ * 1 + 51 + 4 (13 + 25) = 204 evaluations */
+#define ES_1D_RUN_MAX 25
 
 size_t es_search_1d_expected(long max_evaluations) {
   const size_t cap = 1 + ES_1D_GRID + ES_1D_MINIMA * 20; /* a run takes ~10-20 (measured) */
