@@ -13,7 +13,7 @@
 - the one-variable search of the auto strategy: at most 200 evaluations, and the optimum of
   DIRECT-L (the shipped algorithm of these files) and of a fine sweep around it, to 1e-4 of the
   range, on problems/paper-tune.cfg and paper-comfort-tune.cfg;
-- a run estimated beyond 5 s says so on stderr although stderr is not a terminal.
+- the work estimate of a one-variable search counts the evaluations it takes, not the budget.
 
 usage: recommendation_test.py EQTUNE_BINARY SOURCE_DIR
 Prints "N passed, N failed"; exit status 1 on any failure.
@@ -244,24 +244,32 @@ def main():
         check(min(r[1] for r in coarse) >= auto["value"] * (1 - 1e-9), "%s: no better basin on a "
               "0.25 Hz sweep" % name)
 
-    # ---- a long run's estimate, on stderr that is not a terminal ----
+    # ---- the work estimate of a one-variable search counts what it takes, not the budget ----
+    # (check_work prints a run above 5 s once on stderr, terminal or not: "about N s of work on
+    # one core (E evaluations of ...)"); a large budget must not inflate it
     slow = ["tune", ct, "--set", "optimize.algorithm.global=auto", "--set", "analysis.response_step_m=0.02",
-            "--set", "comfort.speeds_kmh=[250,275,300,325,350]", "--threads", "1"]
+            "--set", "optimize.algorithm.max_evaluations=100000"]
     p = subprocess.Popen([EXE, *slow], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     t0 = time.time()
     line = ""
-    while time.time() - t0 < 60:
+    while time.time() - t0 < 120:
         line = p.stderr.readline()
-        if line or p.poll() is not None:
+        if not line or "of work on one core" in line or p.poll() is not None:
             break
     p.send_signal(signal.SIGINT)
     try:
-        p.communicate(timeout=60)
+        p.communicate(timeout=120)
     except subprocess.TimeoutExpired:
         p.kill()
         p.communicate()
-    m = re.match(r"eqtune: tune: about (\d+) s estimated \((\d+) evaluations of ([0-9.e+-]+) s\)", line)
-    check(m is not None and float(m.group(1)) > 5, "a long run prints its estimate once on stderr (%r)" % line)
+    m = re.search(r"about \S+ s of work on one core \(([0-9.e+]+) evaluations", line)
+    check(m is not None and float(m.group(1)) <= 250 and p.returncode != 2,
+          "a 1-D tune's estimate counts <= 250 evaluations, not the budget of 100000, and is not "
+          "refused at the default --max-work (%r, exit %s)" % (line, p.returncode))
+    rc, out, err = run("tune", ct, "--set", "optimize.algorithm.global=auto", "--set",
+                       "optimize.algorithm.max_evaluations=100000", "--quiet", "--format", "json")
+    check(rc == 0 and json.loads(out)["evaluations"] <= 200, "... and the search stops at its tolerance "
+          "whatever the budget (%s evaluations)" % (json.loads(out)["evaluations"] if rc == 0 else rc))
 
     print("%d passed, %d failed" % (passed, failed))
     sys.exit(1 if failed else 0)

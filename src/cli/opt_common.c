@@ -42,23 +42,9 @@ const char *opt_extra_help(char *buf, size_t size, const char *own) {
   return buf;
 }
 
-/* After the first evaluation, the run's estimate from its cost, once, on stderr (unless
- * --quiet) when it exceeds 5 s: also when stderr is not a terminal, where nothing else would say
- * that a long run is under way. Then, on a terminal, the progress line. */
 static int opt_progress_cb(void *user, size_t evaluations, double best) {
   opt_progress *p = user;
-  const double t0 = elapsed_s(&p->state->start);
-  /* at the first record (the start design): later ones arrive in batches, merged at once */
-  if (!p->estimated && evaluations > 0) {
-    p->estimated = 1;
-    const double per = t0 / (double)evaluations, total = per * p->expected;
-    if (total > 5.0) {
-      fprintf(stderr, "eqtune: %s: about %.0f s estimated (%.0f evaluations of %.3g s)\n", p->what, total,
-              p->expected, per);
-      fflush(stderr);
-    }
-  }
-  if (!p->tty || evaluations % 10 != 0) return 0;
+  if (evaluations % 10 != 0) return 0;
   const double t = elapsed_s(&p->state->start);
   if (t < 0.5) return 0;
   const double eta = t * (double)((long)p->max_evaluations - (long)evaluations) / (double)evaluations;
@@ -68,19 +54,24 @@ static int opt_progress_cb(void *user, size_t evaluations, double best) {
   return 0;
 }
 
+/* The evaluations a run of os->design is expected to take: the search's own expectation (one
+ * variable under "auto" stops at its tolerance, at most about 200), and tune's range scans,
+ * about 30 evaluations per variable. */
+static double opt_expected_evaluations(const opt_session *os, const eqtune_optimizer_settings *set) {
+  if (!os->design) return (double)set->max_evaluations;
+  double e = (double)eqtune_optimizer_expected_evaluations(os->design, set);
+  if (os->info.name && strcmp(os->info.name, "tune") == 0) e += 30.0 * (double)eqtune_design_dimension(os->design);
+  return e;
+}
+
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what) {
   os->progress.state = &os->s.progress;
-  os->progress.max_evaluations = set->max_evaluations;
+  /* the progress line's "of N" and time left: what the search is expected to take (pareto: its
+   * budget, which the front search spends) */
+  os->progress.max_evaluations = strcmp(what, "pareto") != 0 ? (long)opt_expected_evaluations(os, set)
+                                                             : set->max_evaluations;
   os->progress.what = what;
-  os->progress.tty = isatty(STDERR_FILENO);
-  os->progress.estimated = 0;
-  /* the search's own expectation (one variable under "auto" stops at its tolerance), and
-   * tune's range scans: about 30 evaluations per variable */
-  os->progress.expected = os->design && strcmp(what, "pareto") != 0 ? (double)eqtune_optimizer_expected_evaluations(os->design, set)
-                                     : (double)set->max_evaluations;
-  if (os->design && os->info.name && strcmp(os->info.name, "tune") == 0)
-    os->progress.expected += 30.0 * (double)eqtune_design_dimension(os->design);
-  if (!os->s.opt.quiet) {
+  if (!os->s.opt.quiet && isatty(STDERR_FILENO)) {
     set->progress = opt_progress_cb;
     set->progress_user = &os->progress;
   }
@@ -171,12 +162,17 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
               "eqtune %s --help)", pb->path, os->set.local_algorithm, os->info.name);
     return EXIT_USAGE;
   }
-  if ((rc = check_work(&os->s, (double)eqtune_optimizer_expected_evaluations(os->design, &os->set),
+  if ((rc = check_work(&os->s, opt_comfort_spec(&os->set.objective), opt_expected_evaluations(os, &os->set),
                        "optimize.algorithm.max_evaluations")))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();
   return -1;
+}
+
+const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(f->kind);
+  return k && (k->needs & EQTUNE_NEEDS_COMFORT) && f->track ? f : NULL;
 }
 
 void opt_end(opt_session *os) {

@@ -14,9 +14,6 @@ typedef struct {
   progress_state *state;
   long max_evaluations;
   const char *what;
-  double expected; /* evaluations the run is expected to take (the estimate after the first) */
-  int tty;         /* stderr is a terminal: the progress line too */
-  int estimated;   /* the estimate was made */
 } opt_progress;
 
 typedef struct {
@@ -36,6 +33,9 @@ const char *opt_extra_help(char *buf, size_t size, const char *own);
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
 int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_settings *s);
+/* `f` when its kind needs the comfort indices (and it has a track), else NULL: what check_work
+ * evaluates. */
+const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f);
 
 /* session_begin (the command's --help gets the shared help of opt_extra_help), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only
@@ -43,8 +43,7 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
  * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
 void opt_end(opt_session *os);
-/* Progress for the search (unless --quiet): the estimate of a run longer than 5 s once, after
- * its first evaluation, and on a terminal the progress line. */
+/* Progress for the search on a terminal (unless --quiet). */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
 
 /* Run the search of os->design; exit status 2 if NLopt refuses the algorithm, 1 on another
