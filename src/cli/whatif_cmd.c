@@ -99,6 +99,18 @@ static double peak_field(const eqtune_objective_result *r, int which, int freque
   return has ? (frequency ? p->frequency_Hz : p->value) : NAN;
 }
 
+/* The evaluations a search of the problem's optimize section is expected to take
+ * (eqtune_optimizer_expected_evaluations); its budget when the design cannot be made (the
+ * search itself then says why). */
+static double expected_evaluations(const eqtune_problem *pb, const eqtune_optimizer_settings *set) {
+  eqtune_design *d = NULL;
+  if (eqtune_design_create(&pb->vehicle, pb->optimize.variable_count, pb->optimize.variables, &d, NULL) != EQTUNE_OK)
+    return (double)set->max_evaluations;
+  const double e = (double)eqtune_optimizer_expected_evaluations(d, set);
+  eqtune_design_destroy(d);
+  return e;
+}
+
 int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
@@ -134,8 +146,9 @@ int cmd_whatif(int argc, char **argv) {
     /* two searches: the file's budget before the change, the changed one's after it */
     eqtune_optimizer_settings before_set;
     if ((rc = opt_settings_from_problem(before, &before_set)) != 0) goto done;
-    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective),
-                         (double)before_set.max_evaluations + (double)os.set.max_evaluations,
+    /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
+    const double e = expected_evaluations(before, &before_set) + expected_evaluations(after, &os.set);
+    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective), e,
                          "optimize.algorithm.max_evaluations (before and after)")))
       goto done;
   }
