@@ -146,6 +146,7 @@ add_library(eqtune
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/optimizer/search.c
+  src/optimizer/search_1d.c
   src/optimizer/search_cma.c
   src/optimizer/search_hop.c
   src/optimizer/search_restarts.c
@@ -201,6 +202,7 @@ add_executable(eqtune_cli
   src/cli/record.c
   src/cli/report.c
   src/cli/session.c
+  src/cli/band_edge.c
   src/cli/commands.c
   src/cli/frf_cmd.c
   src/cli/envelope_cmd.c

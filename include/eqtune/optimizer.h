@@ -229,6 +229,12 @@ eqtune_status eqtune_tune_range(const eqtune_design *design, const eqtune_analys
                                 double threshold, volatile const sig_atomic_t *stop, double *low,
                                 double *high, eqtune_error *err);
 
+/* The evaluations eqtune_optimize is expected to spend on the design with these settings, for
+ * work estimates before a run: max_evaluations, except for one variable under "auto", whose
+ * search stops at its tolerance (at most about 200 evaluations, docs/search.md). */
+size_t eqtune_optimizer_expected_evaluations(const eqtune_design *design,
+                                             const eqtune_optimizer_settings *settings);
+
 /* ---- Pareto fronts ----------------------------------------------------------------------
  *
  * (A capability of the optimiser module: the front search runs the optimiser's searches.

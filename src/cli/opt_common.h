@@ -25,9 +25,10 @@ typedef struct {
   char help[4096];
 } opt_session;
 
-/* The help shared by optimize, tune, pareto (their --help): the --report option, the
- * algorithms, and the objectives listed from the objective table. Writes into buf. */
-const char *opt_extra_help(char *buf, size_t size);
+/* The help shared by optimize, tune, pareto (their --help): the command's own option lines
+ * (`own`, may be NULL), the --report option, the algorithms, and the objectives listed from the
+ * objective table. Writes into buf. */
+const char *opt_extra_help(char *buf, size_t size, const char *own);
 
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
@@ -70,9 +71,11 @@ typedef struct {
   size_t count;
   char warnings[8][WARNING_SIZE];
   size_t warning_count;
+  band_edge_finding edge; /* envelope_max at a band edge, and the remedy */
 } opt_design_peaks;
+/* `objective`: the one in use (the band-edge warning is not given for a comfort kind). */
 int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
-                        const char *path, opt_design_peaks *out);
+                        const eqtune_objective_spec *objective, const char *path, opt_design_peaks *out);
 void opt_design_peaks_free(opt_design_peaks *p);
 /* "peaks": [...] and "warnings": [...] */
 void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);

@@ -120,6 +120,18 @@ static double peak_field(const eqtune_objective_result *r, int which, int freque
   return has ? (frequency ? p->frequency_Hz : p->value) : NAN;
 }
 
+/* The evaluations a search of the problem's optimize section is expected to take
+ * (eqtune_optimizer_expected_evaluations); its budget when the design cannot be made (the
+ * search itself then says why). */
+static double expected_evaluations(const eqtune_problem *pb, const eqtune_optimizer_settings *set) {
+  eqtune_design *d = NULL;
+  if (eqtune_design_create(&pb->vehicle, pb->optimize.variable_count, pb->optimize.variables, &d, NULL) != EQTUNE_OK)
+    return (double)set->max_evaluations;
+  const double e = (double)eqtune_optimizer_expected_evaluations(d, set);
+  eqtune_design_destroy(d);
+  return e;
+}
+
 int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
@@ -157,8 +169,9 @@ int cmd_whatif(int argc, char **argv) {
     /* two searches: the file's budget before the change, the changed one's after it */
     eqtune_optimizer_settings before_set;
     if ((rc = opt_settings_from_problem(before, &before_set)) != 0) goto done;
-    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective),
-                         (double)before_set.max_evaluations + (double)os.set.max_evaluations,
+    /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
+    const double e = expected_evaluations(before, &before_set) + expected_evaluations(after, &os.set);
+    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective), e,
                          "optimize.algorithm.max_evaluations (before and after)")))
       goto done;
   }
@@ -173,6 +186,30 @@ int cmd_whatif(int argc, char **argv) {
     goto done;
   }
   const int interrupted = wb.interrupted || wa.interrupted;
+  /* the band-edge rule (docs/model.md), once: the vehicle after the change, else before it */
+  char warnings[1][WARNING_SIZE];
+  size_t n_warnings = 0;
+  {
+    const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(os.set.objective.kind);
+    const int comfort = k && (k->needs & EQTUNE_NEEDS_COMFORT);
+    band_edge_finding edge;
+    int side = 0; /* 1 after, 2 before */
+    if (!comfort && !wa.interrupted) {
+      band_edge_find_vehicle(&after->vehicle, &after->analysis, &wa.result, &edge);
+      if (edge.at_edge) side = 1;
+    }
+    if (!comfort && !side && !wb.interrupted) {
+      band_edge_find_vehicle(&before->vehicle, &before->analysis, &wb.result, &edge);
+      if (edge.at_edge) side = 2;
+    }
+    if (side) {
+      char sentence[WARNING_SIZE - 24];
+      band_edge_sentence(&edge, side == 1 ? &after->analysis : &before->analysis, &os.set.objective, sentence,
+                         sizeof sentence);
+      snprintf(warnings[0], WARNING_SIZE, "%s%s", side == 2 ? "before the change: " : "", sentence);
+      n_warnings = 1;
+    }
+  }
   const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";
   /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
   if ((rc = side_vehicle(before, wb.x, &vb, &eqb)) != 0 || (rc = side_vehicle(after, wa.x, &va, &eqa)) != 0)
@@ -211,6 +248,7 @@ int cmd_whatif(int argc, char **argv) {
     }
     json_end_object(&w);
     json_write_mounts(&w, &vb, &va);
+    json_write_warnings(&w, n_warnings, warnings);
     json_end_object(&w);
     json_finish(&w);
     fflush(js.mem);
@@ -289,6 +327,7 @@ int cmd_whatif(int argc, char **argv) {
     }
   }
   rc = finish(&os.s, &o);
+  if (rc == EXIT_OK) print_warnings(after->path, n_warnings, warnings);
   if (rc == EXIT_OK && interrupted) {
     error_msg("%s: interrupted: the output shows the best designs found so far", after->path);
     rc = EXIT_FAILURE_OTHER;
