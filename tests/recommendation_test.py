@@ -245,27 +245,14 @@ def main():
               "0.25 Hz sweep" % name)
 
     # ---- the work estimate of a one-variable search counts what it takes, not the budget ----
-    # (check_work prints a run above 5 s once on stderr, terminal or not: "about N s of work on
-    # one core (E evaluations of ...)"); a large budget must not inflate it
-    slow = ["tune", ct, "--set", "optimize.algorithm.global=auto", "--set", "analysis.response_step_m=0.02",
-            "--set", "optimize.algorithm.max_evaluations=100000"]
-    p = subprocess.Popen([EXE, *slow], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    t0 = time.time()
-    line = ""
-    while time.time() - t0 < 120:
-        line = p.stderr.readline()
-        if not line or "of work on one core" in line or p.poll() is not None:
-            break
-    p.send_signal(signal.SIGINT)
-    try:
-        p.communicate(timeout=120)
-    except subprocess.TimeoutExpired:
-        p.kill()
-        p.communicate()
-    m = re.search(r"about \S+ s of work on one core \(([0-9.e+]+) evaluations", line)
-    check(m is not None and float(m.group(1)) <= 250 and p.returncode != 2,
-          "a 1-D tune's estimate counts <= 250 evaluations, not the budget of 100000, and is not "
-          "refused at the default --max-work (%r, exit %s)" % (line, p.returncode))
+    # (the refusal at a tiny --max-work states the estimate: "found work of about N s on one core
+    # (E evaluations of ..."); a large budget must not inflate it, and the default limit takes it
+    big = ["tune", ct, "--set", "optimize.algorithm.global=auto", "--set", "optimize.algorithm.max_evaluations=100000"]
+    rc, out, err = run(*big, "--max-work", "0.001")
+    m = re.search(r"found work of about ([0-9.e+-]+) s on one core \(([0-9.e+]+) evaluations", err)
+    check(rc == 2 and m is not None and float(m.group(2)) <= 250 and float(m.group(1)) < 1800,
+          "a 1-D tune's estimate counts <= 250 evaluations, not the budget of 100000, and fits the default "
+          "--max-work (%r, exit %s)" % (err.strip()[:300], rc))
     rc, out, err = run("tune", ct, "--set", "optimize.algorithm.global=auto", "--set",
                        "optimize.algorithm.max_evaluations=100000", "--quiet", "--format", "json")
     check(rc == 0 and json.loads(out)["evaluations"] <= 200, "... and the search stops at its tolerance "
