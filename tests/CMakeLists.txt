@@ -157,6 +157,8 @@ target_compile_definitions(test_search PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOUR
 add_test(NAME test_search_emu COMMAND test_search emu-guard)
 add_test(NAME test_search_metro COMMAND test_search metro-guard)
 set_tests_properties(test_search_emu test_search_metro PROPERTIES TIMEOUT 900 LABELS long)
+# the front for people: knee, even spread, peak-identity flags (fast)
+eqtune_unit_test(test_pareto_view)
 eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200 LABELS long)

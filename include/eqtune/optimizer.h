@@ -315,6 +315,39 @@ eqtune_status eqtune_pareto_search(const eqtune_design *design, const eqtune_ana
                                    eqtune_pareto_front *front, eqtune_error *err);
 void eqtune_pareto_front_free(eqtune_pareto_front *front); /* NULL does nothing */
 
+/* ---- a front for people ------------------------------------------------------------------
+ *
+ * A search keeps every non-dominated design it evaluates: hundreds of points, many a hair
+ * apart. These pick the few an engineer reads (docs/cli.md, "eqtune pareto"). `use` (NULL: every
+ * point) leaves out points, e.g. designs equal at the printed precision to a neighbour. */
+
+/* The knee of f[count][2] (two minimised objectives, any order): the point nearest the ideal
+ * point (the best value of each objective among the used points) in objectives normalised by
+ * their range over the used points, in the Chebyshev distance max_k (f_k - best_k) / range_k
+ * (an objective of zero range counts 0); the first such point on a tie. (size_t)-1 when no
+ * point is used. */
+size_t eqtune_pareto_knee(size_t count, const double *f, const int *use);
+
+/* Up to max_shown used points of f[count][2], sorted by f[0] (a front), spread evenly along it:
+ * the arc length of the front's polyline through the used points, in objectives normalised by
+ * their range, is divided into max_shown - 1 equal parts, and the used point nearest each of
+ * the max_shown division points (both ends included) is shown (shown[i] = 1, else 0); at most
+ * max_shown points, fewer where two division points fall nearest the same point. Every used
+ * point is shown when there are at most max_shown. Returns the number shown. */
+size_t eqtune_pareto_spread(size_t count, const double *f, const int *use, size_t max_shown,
+                            int *shown);
+
+/* Neighbours on a front whose peak1 or peak2 is not the same peak: the labelling of the two
+ * most prominent peaks changed between them (a third peak overtook one), so the objectives
+ * jump without a trade-off. For points i and i+1 of the front (by f[0]), peak k changed
+ * identity when one has it and the other not, or when its frequency moved by more than
+ * 0.1 Hz + band_width_Hz * d, with d the largest change of a design variable as a fraction of
+ * its range: a peak that follows the design moves at most about the band over the whole range
+ * of a variable. jumps[i] gets bit 0 (peak1) and bit 1 (peak2) set for both points of such a
+ * pair; check_mask selects the peaks looked at (bit 0 peak1, bit 1 peak2). */
+void eqtune_pareto_peak_jumps(const eqtune_pareto_front *front, const eqtune_design *design,
+                              double band_width_Hz, unsigned check_mask, unsigned *jumps);
+
 #ifdef __cplusplus
 }
 #endif

@@ -472,16 +472,8 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     const double *fa = eqtune_pareto_archive_f(fc.arch, 0), *fz = eqtune_pareto_archive_f(fc.arch, F - 1);
     const double z0 = fa[0], z1 = fz[1], R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
     if (R0 > 0 && R1 > 0) {
-      size_t knee = 0;
-      double best = INFINITY;
-      for (size_t i = 0; i < F; i++) {
-        const double *f = eqtune_pareto_archive_f(fc.arch, i);
-        const double dd = fmax((f[0] - z0) / R0, (f[1] - z1) / R1);
-        if (dd < best) {
-          best = dd;
-          knee = i;
-        }
-      }
+      /* the members are stored one after the other: the archive's f is the front's f[F][2] */
+      const size_t knee = eqtune_pareto_knee(F, fa, NULL);
       memcpy(x, eqtune_pareto_archive_x(fc.arch, knee), n * sizeof *x);
       es_job jk;
       memset(&jk, 0, sizeof jk);
@@ -585,4 +577,119 @@ done:
   es_main_free(&m);
   es_problem_free(&pb);
   return st;
+}
+
+/* ---- a front for people ------------------------------------------------------------------ */
+
+/* The best value and the range of each objective over the used points; 0 when none is used. */
+static size_t used_ranges(size_t count, const double *f, const int *use, double lo[2], double range[2]) {
+  size_t used = 0;
+  lo[0] = lo[1] = INFINITY;
+  double hi[2] = {-INFINITY, -INFINITY};
+  for (size_t i = 0; i < count; i++) {
+    if (use && !use[i]) continue;
+    used++;
+    for (int k = 0; k < 2; k++) {
+      lo[k] = fmin(lo[k], f[2 * i + k]);
+      hi[k] = fmax(hi[k], f[2 * i + k]);
+    }
+  }
+  for (int k = 0; k < 2; k++) range[k] = used ? hi[k] - lo[k] : 0.0;
+  return used;
+}
+
+size_t eqtune_pareto_knee(size_t count, const double *f, const int *use) {
+  double lo[2], range[2];
+  if (used_ranges(count, f, use, lo, range) == 0) return (size_t)-1;
+  size_t knee = (size_t)-1;
+  double best = INFINITY;
+  for (size_t i = 0; i < count; i++) {
+    if (use && !use[i]) continue;
+    double d = 0.0;
+    for (int k = 0; k < 2; k++)
+      if (range[k] > 0) d = fmax(d, (f[2 * i + k] - lo[k]) / range[k]);
+    if (knee == (size_t)-1 || d < best) {
+      best = d;
+      knee = i;
+    }
+  }
+  return knee;
+}
+
+size_t eqtune_pareto_spread(size_t count, const double *f, const int *use, size_t max_shown,
+                            int *shown) {
+  for (size_t i = 0; i < count; i++) shown[i] = 0;
+  double lo[2], range[2];
+  const size_t used = used_ranges(count, f, use, lo, range);
+  if (used == 0 || max_shown == 0) return 0;
+  if (used <= max_shown) {
+    for (size_t i = 0; i < count; i++) shown[i] = !use || use[i];
+    return used;
+  }
+  /* arc length at each used point, normalised objectives (a zero range adds nothing) */
+  const double w0 = range[0] > 0 ? 1.0 / range[0] : 0.0, w1 = range[1] > 0 ? 1.0 / range[1] : 0.0;
+  double total = 0.0;
+  size_t prev = (size_t)-1, first = (size_t)-1;
+  for (size_t i = 0; i < count; i++) {
+    if (use && !use[i]) continue;
+    if (prev != (size_t)-1)
+      total += hypot((f[2 * i] - f[2 * prev]) * w0, (f[2 * i + 1] - f[2 * prev + 1]) * w1);
+    else
+      first = i;
+    prev = i;
+  }
+  if (!(total > 0) || max_shown == 1) {
+    shown[first] = 1;
+    return 1;
+  }
+  /* walk the used points once; division point m sits at m * total / (max_shown - 1) */
+  size_t m = 0, n = 0;
+  double s = 0.0, s_prev = 0.0;
+  prev = (size_t)-1;
+  for (size_t i = 0; i < count && m < max_shown; i++) {
+    if (use && !use[i]) continue;
+    if (prev != (size_t)-1)
+      s += hypot((f[2 * i] - f[2 * prev]) * w0, (f[2 * i + 1] - f[2 * prev + 1]) * w1);
+    /* every division point between the previous used point and this one goes to the nearer */
+    for (; m < max_shown; m++) {
+      const double t = m + 1 == max_shown ? total : total * (double)m / (double)(max_shown - 1);
+      if (t > s) break;
+      const size_t pick = prev != (size_t)-1 && t - s_prev < s - t ? prev : i;
+      n += !shown[pick];
+      shown[pick] = 1;
+    }
+    s_prev = s;
+    prev = i;
+  }
+  for (; m < max_shown; m++) { /* rounding left the last division point past the end */
+    n += !shown[prev];
+    shown[prev] = 1;
+  }
+  return n;
+}
+
+void eqtune_pareto_peak_jumps(const eqtune_pareto_front *front, const eqtune_design *design,
+                              double band_width_Hz, unsigned check_mask, unsigned *jumps) {
+  const size_t n = eqtune_design_dimension(design);
+  for (size_t i = 0; i < front->count; i++) jumps[i] = 0;
+  for (size_t i = 0; i + 1 < front->count; i++) {
+    const eqtune_pareto_point *a = &front->points[i], *b = &front->points[i + 1];
+    double d = 0.0;
+    for (size_t v = 0; v < n; v++) {
+      const eqtune_variable_spec *s = eqtune_design_variable(design, v);
+      d = fmax(d, fabs(a->x[v] - b->x[v]) / (s->max - s->min));
+    }
+    for (unsigned k = 0; k < 2; k++) {
+      if (!(check_mask & (1u << k))) continue;
+      const int ha = k ? a->result.has_peak2 : a->result.has_peak1;
+      const int hb = k ? b->result.has_peak2 : b->result.has_peak1;
+      const double fa = k ? a->result.peak2.frequency_Hz : a->result.peak1.frequency_Hz;
+      const double fb = k ? b->result.peak2.frequency_Hz : b->result.peak1.frequency_Hz;
+      const int jump = ha != hb || (ha && fabs(fa - fb) > 0.1 + band_width_Hz * d);
+      if (jump) {
+        jumps[i] |= 1u << k;
+        jumps[i + 1] |= 1u << k;
+      }
+    }
+  }
 }
