@@ -33,6 +33,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference_cases cli PROPERTIES TIMEOUT 600)
+  # pareto for people: the shown designs, the knee, --design, the marks, peak jumps, infeasible
+  add_test(NAME pareto_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pareto_cli_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pareto_cli PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()

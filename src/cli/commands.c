@@ -8,7 +8,7 @@ const command eqtune_commands[] = {
     {"modes", "undamped natural frequencies", cmd_modes},
     {"optimize", "best design under the layout constraints, with alternatives", cmd_optimize},
     {"tune", "recommended suspension frequencies for the layout as given", cmd_tune},
-    {"pareto", "trade-off between peak1 and peak2 (epsilon-constraint sweep)", cmd_pareto},
+    {"pareto", "the Pareto front between two objectives (default peak1 and peak2)", cmd_pareto},
     {"whatif", "the same evaluation before and after --set changes", cmd_whatif},
     {"sweep", "envelope peaks over a grid of designs (streamed, threads)", cmd_sweep},
     {"comfort", "ride comfort under track irregularity (a_rms, W_b, W_k, Sperling)", cmd_comfort},

@@ -72,20 +72,31 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   return 0;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
+                             unsigned extra);
 
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               int frequencies_only) {
+  return opt_begin_ext(os, argc, argv, ci, frequencies_only, 0);
+}
+
+int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
+                  int frequencies_only, unsigned extra) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
-  os->info.extra_help = opt_extra_help(os->help, sizeof os->help);
-  const int rc = opt_begin_session(os, argc, argv, frequencies_only);
+  /* the command's own option lines first, then the shared options and notes */
+  const size_t own = ci->extra_help ? (size_t)snprintf(os->help, sizeof os->help, "%s", ci->extra_help) : 0;
+  opt_extra_help(os->help + (own < sizeof os->help ? own : sizeof os->help - 1),
+                 sizeof os->help - (own < sizeof os->help ? own : sizeof os->help - 1));
+  os->info.extra_help = os->help;
+  const int rc = opt_begin_session(os, argc, argv, frequencies_only, extra);
   if (rc >= 0) opt_end(os);
   return rc;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
-  int rc = session_begin_ext(&os->s, argc, argv, &os->info, ALLOW_THREADS);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
+                             unsigned extra) {
+  int rc = session_begin_ext(&os->s, argc, argv, &os->info, ALLOW_THREADS | extra);
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
@@ -184,6 +195,12 @@ int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_
 
 int opt_report(opt_session *os, const double *x_after, const char *json,
                const eqtune_pareto_front *front, const char *const *names) {
+  return opt_report_front(os, x_after, json, front, names, NULL, 0, 0);
+}
+
+int opt_report_front(opt_session *os, const double *x_after, const char *json,
+                     const eqtune_pareto_front *front, const char *const *names,
+                     const int *shown, size_t knee, size_t chosen) {
   if (!os->s.opt.report_dir) return 0;
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   eqtune_vehicle after = *base;
@@ -209,7 +226,10 @@ int opt_report(opt_session *os, const double *x_after, const char *json,
                      .reference_point = front ? front->reference : NULL,
                      .pareto_names = {names ? names[0] : NULL, names ? names[1] : NULL},
                      .cloud_count = front ? front->cloud_count : 0,
-                     .cloud_f = front ? front->cloud_f : NULL, .json = json};
+                     .cloud_f = front ? front->cloud_f : NULL, .json = json,
+                     .pareto_shown = shown,
+                     .pareto_knee = front && front->count ? knee + 1 : 0,
+                     .pareto_chosen = front && front->count ? chosen + 1 : 0};
   char msg[512];
   const int rc = report_write(os->s.opt.report_dir, &in, msg, sizeof msg);
   free(eq);

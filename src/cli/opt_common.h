@@ -38,6 +38,10 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
  * the frequency_Hz ones (tune; none given: one shared frequency of every elastic unit,
  * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
+/* The same, also accepting the options of `extra` (session.h: ALLOW_FRONT); ci->extra_help,
+ * when given, holds the command's own option lines, put before the shared help. */
+int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
+                  int frequencies_only, unsigned extra);
 void opt_end(opt_session *os);
 /* Progress for the search on a terminal (unless --quiet). */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
@@ -58,6 +62,11 @@ int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_
  * `front` is given (its objectives named by names[2]); 0 or EXIT_FAILURE_OTHER. */
 int opt_report(opt_session *os, const double *x_after, const char *json,
                const eqtune_pareto_front *front, const char *const *names);
+/* The same for pareto: shown[front->count] marks the designs of the front table (NULL: all),
+ * knee and chosen are 0-based indices into the front (the report's "after" is `chosen`). */
+int opt_report_front(opt_session *os, const double *x_after, const char *json,
+                     const eqtune_pareto_front *front, const char *const *names,
+                     const int *shown, size_t knee, size_t chosen);
 
 /* Every kept peak of design x (a new array, free it) and its warnings (envelope_warnings):
  * optimize, tune and whatif list them for the reported design. Returns 0 or EXIT_FAILURE_OTHER

@@ -1118,37 +1118,95 @@ static int write_pareto_svg(FILE *f, const report_names *nm, const char *title,
     rx = px(&fr, ref[0]), ry = py(&fr, ref[1]);
     if (obstacles_add(&o, (box){rx - 6, ry - 6, rx + 6, ry + 6})) goto done;
   }
-  if (obstacles_add(&o, (box){fr.left + fr.width - 200, fr.top + 4, fr.left + fr.width - 4,
-                              fr.top + (in->cloud_count ? 64 : 36)}))
-    goto done;
-  const box area = {fr.left + 2, fr.top + 2, fr.left + fr.width - 2, fr.top + fr.height - 2};
-  /* a dense front gets numbers at PARETO_LABELS chosen points, evenly along it (both ends
-   * included); every point keeps its tooltip and its row in index.html */
+  /* which points get a number: the ones of the front table (pareto_shown), else PARETO_LABELS
+   * evenly along the front (both ends included); every point keeps its tooltip */
   enum { PARETO_LABELS = 12 };
+  const size_t knee = in->pareto_knee, chosen = in->pareto_chosen;
   size_t next_label = 0, labelled = 0;
+  int *label = calloc(n ? n : 1, sizeof *label);
+  if (!label) goto done;
+  for (size_t i = 0; i < n; i++) {
+    if (in->pareto_shown) label[i] = in->pareto_shown[pt[i].number - 1] != 0;
+    else if (n <= PARETO_LABELS) label[i] = 1;
+    else if (i == next_label) {
+      label[i] = 1;
+      next_label = (size_t)llround((double)(++labelled) * (double)(n - 1) / (PARETO_LABELS - 1));
+    }
+    label[i] |= pt[i].number == knee || pt[i].number == chosen;
+  }
+  size_t n_labelled = 0;
+  for (size_t i = 0; i < n; i++) n_labelled += (size_t)label[i];
+  /* the notes: in the corner of the frame that crosses the front, its markers and the cloud
+   * least (the corner below the front is empty of designs: none dominates the front) */
+  char note[3][160];
+  size_t n_notes = 0;
+  snprintf(note[n_notes++], sizeof note[0], "%zu designs, %zu numbered as in the front table", n,
+           n_labelled);
+  if (knee) snprintf(note[n_notes++], sizeof note[0], "ringed: the knee (design %zu)%s", knee,
+                     chosen && chosen != knee ? ", the report's design" : "");
+  if (in->cloud_count > 0) {
+    if (cloud_beyond > 0)
+      snprintf(note[n_notes++], sizeof note[0], "grey: %zu feasible designs evaluated (%zu beyond the axes)",
+               in->cloud_count, cloud_beyond);
+    else
+      snprintf(note[n_notes++], sizeof note[0], "grey: %zu feasible designs evaluated", in->cloud_count);
+  }
+  size_t longest = 0;
+  for (size_t k = 0; k < n_notes; k++) longest = strlen(note[k]) > longest ? strlen(note[k]) : longest;
+  const double nw = CHAR_PX * (double)longest + 8, nh = 14.0 * (double)n_notes + 6;
+  box notes = {0, 0, 0, 0};
+  {
+    const double xs[2] = {fr.left + fr.width - nw - 6, fr.left + 6};
+    const double ys[2] = {fr.top + 6, fr.top + fr.height - nh - 6};
+    /* bottom left first: below the front */
+    static const int order[4][2] = {{1, 1}, {0, 0}, {1, 0}, {0, 1}};
+    size_t best_hits = (size_t)-1;
+    for (int c = 0; c < 4; c++) {
+      const box b = {xs[order[c][0]], ys[order[c][1]], xs[order[c][0]] + nw, ys[order[c][1]] + nh};
+      size_t hits = 4 * collisions(&o, &b);
+      for (size_t i = 0; i < in->cloud_count && in->cloud_f; i++) {
+        const double a = px(&fr, in->cloud_f[2 * i]), bb = py(&fr, in->cloud_f[2 * i + 1]);
+        hits += a >= b.x0 && a <= b.x1 && bb >= b.y0 && bb <= b.y1;
+      }
+      if (hits < best_hits) best_hits = hits, notes = b;
+    }
+  }
+  if (obstacles_add(&o, notes)) goto done;
+  const box area = {fr.left + 2, fr.top + 2, fr.left + fr.width - 2, fr.top + fr.height - 2};
   for (size_t i = 0; i < n; i++) {
     const double x = px(&fr, pt[i].p1), y = py(&fr, pt[i].p2);
     char a[40], b[40], num[24];
     format_number(a, sizeof a, pt[i].p1);
     format_number(b, sizeof b, pt[i].p2);
     snprintf(num, sizeof num, "%zu", pt[i].number);
-    int label = 1;
-    if (n > PARETO_LABELS) {
-      label = i == next_label;
-      if (label) next_label = (size_t)llround((double)(++labelled) * (double)(n - 1) / (PARETO_LABELS - 1));
-    }
     fprintf(f,
             "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%s\" fill=\"%s\" stroke=\"white\">"
-            "<title>design %zu: %s %s, %s %s</title></circle>\n",
-            x, y, label ? "4" : "3", COLOUR_BEFORE, pt[i].number, name1, a, name2, b);
-    if (!label) continue;
-    const label_spot s = place_label(&o, &area, x, y, strlen(num));
-    if (s.leader)
-      fprintf(f, "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#777\" "
-                 "stroke-width=\"0.8\"/>\n", x, y, s.lead_x, s.lead_y);
-    fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"%s\" font-size=\"11\">%s</text>\n", s.x,
-            s.y, anchor_attr(s.anchor), num);
+            "<title>design %zu%s: %s %s, %s %s</title></circle>\n",
+            x, y, label[i] ? "4" : "3", COLOUR_BEFORE, pt[i].number,
+            pt[i].number == knee ? " (the knee)" : "", name1, a, name2, b);
+    if (pt[i].number == knee || pt[i].number == chosen)
+      fprintf(f, "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"8\" fill=\"none\" stroke=\"%s\" "
+                 "stroke-width=\"2\"%s/>\n",
+              x, y, COLOUR_AFTER, pt[i].number == knee ? "" : " stroke-dasharray=\"3 2\"");
   }
+  /* the ringed points' labels first: they get the nearest free places */
+  for (int pass = 0; pass < 2; pass++)
+    for (size_t i = 0; i < n; i++) {
+      if (!label[i]) continue;
+      const int ringed = pt[i].number == knee || pt[i].number == chosen;
+      if (ringed != (pass == 0)) continue;
+      const double x = px(&fr, pt[i].p1), y = py(&fr, pt[i].p2);
+      char num[40];
+      if (pt[i].number == knee) snprintf(num, sizeof num, "%zu knee", pt[i].number);
+      else snprintf(num, sizeof num, "%zu", pt[i].number);
+      const label_spot sp = place_label(&o, &area, x, y, strlen(num));
+      if (sp.leader)
+        fprintf(f, "<line x1=\"%.2f\" y1=\"%.2f\" x2=\"%.2f\" y2=\"%.2f\" stroke=\"#777\" "
+                   "stroke-width=\"0.8\"/>\n", x, y, sp.lead_x, sp.lead_y);
+      fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"%s\" font-size=\"11\"%s>%s</text>\n",
+              sp.x, sp.y, anchor_attr(sp.anchor), ringed ? " font-weight=\"bold\"" : "", num);
+    }
+  free(label);
   if (has_ref) {
     char a[40], b[40];
     format_number(a, sizeof a, ref[0]);
@@ -1163,20 +1221,12 @@ static int write_pareto_svg(FILE *f, const report_names *nm, const char *title,
                "reference of the hypervolume</text>\n",
             s.x, s.y, COLOUR_KEEP_OUT, anchor_attr(s.anchor));
   }
-  fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\">%zu designs%s, "
-             "numbered as in</text>\n<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" "
-             "font-size=\"11\">the front table of index.html</text>\n",
-          fr.left + fr.width - 8, fr.top + 16, n, n > PARETO_LABELS ? " (12 labelled)" : "",
-          fr.left + fr.width - 8, fr.top + 30);
-  if (in->cloud_count > 0) {
-    fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\" fill=\"#777\">"
-               "grey: %zu feasible designs evaluated</text>\n",
-            fr.left + fr.width - 8, fr.top + 46, in->cloud_count);
-    if (cloud_beyond > 0)
-      fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" text-anchor=\"end\" font-size=\"11\" fill=\"#777\">"
-                 "(%zu of them beyond the axes)</text>\n",
-              fr.left + fr.width - 8, fr.top + 60, cloud_beyond);
-  }
+  fprintf(f, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"white\" "
+             "fill-opacity=\"0.9\" stroke=\"#999\"/>\n", notes.x0, notes.y0, nw, nh);
+  for (size_t k = 0; k < n_notes; k++)
+    fprintf(f, "<text x=\"%.2f\" y=\"%.2f\" font-size=\"11\"%s>%s</text>\n", notes.x0 + 4,
+            notes.y0 + 14 + 14.0 * (double)k, k + 1 == n_notes && in->cloud_count ? " fill=\"#777\"" : "",
+            note[k]);
   rc = 0;
 done:
   fputs("</svg>\n", f);
@@ -1507,10 +1557,19 @@ static int html_array_table(FILE *f, const jn *a, int numbered) {
     fputs("</th>", f);
   }
   fputs("</tr></thead>\n<tbody>\n", f);
+  /* rows marked "shown": false (the designs of a front that its table leaves out) are left
+   * out here too, and rows with a "number" are labelled by it */
+  size_t hidden = 0;
   for (size_t r = 0; r < a->count; r++) {
     const jn *row = &a->items[r];
+    const jn *sh = jn_member(row, "shown"), *num = jn_member(row, "number");
+    if (sh && sh->type == JN_FALSE) {
+      hidden++;
+      continue;
+    }
     fputs("<tr>", f);
-    if (numbered) fprintf(f, "<th>%zu</th>", r + 1);
+    if (numbered && num && num->type == JN_NUMBER) fprintf(f, "<th>%s</th>", num->text);
+    else if (numbered) fprintf(f, "<th>%zu</th>", r + 1);
     for (size_t c = 0; c < n; c++) {
       const jn *v = jn_member(row, cols[c].key);
       if (v && cols[c].sub) v = jn_member(v, cols[c].sub);
@@ -1521,6 +1580,9 @@ static int html_array_table(FILE *f, const jn *a, int numbered) {
     fputs("</tr>\n", f);
   }
   fputs("</tbody></table></div>\n", f);
+  if (hidden)
+    fprintf(f, "<p>%zu of the %zu rows shown; every row is in <a href=\"result.json\">result.json</a>.</p>\n",
+            a->count - hidden, a->count);
   free(cols);
   return 0;
 }
@@ -1789,6 +1851,13 @@ static int write_index_html(FILE *f, const report_names *nm, const char *title,
   fputs("</code>. <span class=\"before\">Before</span>: the vehicle as given; "
         "<span class=\"after\">after</span>: ", f);
   if (strcmp(cmd, "whatif") == 0) fputs("with the <code>--set</code> changes", f);
+  else if (strcmp(cmd, "pareto") == 0 && in->pareto_chosen && in->pareto_chosen == in->pareto_knee)
+    fprintf(f, "the knee of the front, design %zu (the design nearest the ideal point in objectives "
+               "normalised by their range on the front; <code>--design N</code> picks another)",
+            in->pareto_chosen);
+  else if (strcmp(cmd, "pareto") == 0 && in->pareto_chosen)
+    fprintf(f, "design %zu of the front (<code>--design %zu</code>; the knee is design %zu)",
+            in->pareto_chosen, in->pareto_chosen, in->pareto_knee);
   else if (strcmp(cmd, "pareto") == 0) fputs("design 1 of the front", f);
   else fputs("the proposed design", f);
   fputs(". Changed values are highlighted.</p>\n<div class=\"cols\">\n", f);

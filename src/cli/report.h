@@ -34,6 +34,9 @@ typedef struct {
   size_t cloud_count;                    /* every feasible design evaluated, for pareto.svg: */
   const double *cloud_f;                 /* [2 × cloud_count] both objectives (the dominated cloud) */
   const char *json;                      /* the command's JSON document (NUL-terminated) */
+  const int *pareto_shown;               /* [pareto_count] 1: in the front table and labelled
+                                            in pareto.svg; NULL: every point */
+  size_t pareto_knee, pareto_chosen;     /* 1-based numbers of the knee and of "after"; 0: none */
 } report_input;
 
 /* Returns 0, or -1 with a one-sentence message in msg. */

@@ -111,7 +111,9 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       {"optimize", no_argument, NULL, OPT_OPTIMIZE},
       {"vary", required_argument, NULL, OPT_VARY},
       {"threads", required_argument, NULL, OPT_THREADS},
-      {"max-work", required_argument, NULL, OPT_MAX_WORK},   {NULL, 0, NULL, 0}};
+      {"max-work", required_argument, NULL, OPT_MAX_WORK},
+      {"all", no_argument, NULL, OPT_ALL},
+      {"design", required_argument, NULL, OPT_DESIGN},       {NULL, 0, NULL, 0}};
   memset(o, 0, sizeof *o);
   o->command = ci->name;
   o->count = 10;
@@ -244,6 +246,27 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
         }
         o->threads = v;
         o->threads_given = 1;
+      }
+      break;
+    case OPT_ALL:
+    case OPT_DESIGN:
+      if (!(extra & ALLOW_FRONT)) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, OPTION_NAME(), ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_ALL) {
+        o->all = 1;
+      } else {
+        char *end;
+        errno = 0;
+        const long v = strtol(optarg, &end, 10);
+        if (errno || end == optarg || *end || v < 1) {
+          error_msg("eqtune %s: --design: found '%s', expected a design number of the front "
+                    "(1, 2, ...: the # column)", ci->name, optarg);
+          return EXIT_USAGE;
+        }
+        o->design = v;
       }
       break;
     case ':':

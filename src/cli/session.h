@@ -13,12 +13,12 @@
 #include "eqtune/envelope.h"
 
 enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
-       OPT_VARY, OPT_THREADS, OPT_MAX_WORK };
+       OPT_VARY, OPT_THREADS, OPT_MAX_WORK, OPT_ALL, OPT_DESIGN };
 
 /* Options beyond command_info's allow_* flags, passed to parse_options_ext/session_begin_ext as
  * a bit set (a new command_info field would leave every existing positional initializer one
  * short: -Wmissing-field-initializers). */
-enum { ALLOW_VARY = 1u << 0, ALLOW_THREADS = 1u << 1 };
+enum { ALLOW_VARY = 1u << 0, ALLOW_THREADS = 1u << 1, ALLOW_FRONT = 1u << 2 /* --all, --design */ };
 
 typedef struct {
   const char *command;
@@ -40,6 +40,8 @@ typedef struct {
   long threads;           /* --threads N (sweep): default 1; 0 = every processor */
   int threads_given;      /* --threads was on the command line */
   double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
+  int all;                /* pareto --all: every point of the front in the table */
+  long design;            /* pareto --design N: design N of the front (1-based); 0 = the knee */
 } cli_options;
 
 typedef struct {
