@@ -10,11 +10,16 @@ For a report of each of optimize, tune, pareto and whatif (problems/paper-*.cfg,
     page's), and every image decodes (a copy of the page with a checking script added, read
     back with --dump-dom);
   - the screenshot is not blank (enough ink and colours), and the page has the problem summary,
-    the comparison, the plots and the result tables.
+    the comparison, the plots and the result tables;
+  - pareto (problems/paper-pareto.cfg as shipped): "after" is the knee, the front table of the
+    page lists at most 25 designs, and in pareto.svg as Chromium lays it out (getBBox of every
+    element) no two text boxes overlap and no text covers a numbered point, the knee's ring or
+    the reference-point marker.
 Skipped (exit 77) with a message when Chromium is not installed (apt-get install chromium).
 
 Usage: report_html_test.py EQTUNE SOURCE_DIR [--keep DIR]
 """
+import html
 import html.parser
 import json
 import os
@@ -231,6 +236,68 @@ def check_report(name, browser, tmp, outdir, expect_pareto):
         os.unlink(probe)
 
 
+def svg_boxes(browser, tmp, svg_path):
+    """Chromium's boxes of pareto.svg's elements: [(kind, text, x0, y0, x1, y1)], kind "text" or
+    "marker" (a numbered front point, a ring, the reference point's cross)."""
+    svg = open(svg_path, encoding="utf-8").read()
+    svg = re.sub(r"^<\?xml[^>]*>", "", svg)
+    script = ("<script>window.addEventListener('load', function () {"
+              "var out = [];"
+              "function add(kind, e) { var b = e.getBBox();"
+              " out.push([kind, e.textContent, b.x, b.y, b.x + b.width, b.y + b.height]); }"
+              "document.querySelectorAll('svg > text').forEach(function (e) { add('text', e); });"
+              "document.querySelectorAll('svg > circle').forEach(function (e) {"
+              " if (parseFloat(e.getAttribute('r')) >= 4) add('marker', e); });"
+              "document.querySelectorAll('svg > g').forEach(function (e) {"
+              " var t = e.querySelector('title');"
+              " if (t && t.textContent.indexOf('reference point') === 0) add('marker', e); });"
+              "var p = document.createElement('pre'); p.id = 'boxes';"
+              "p.textContent = 'BOXES ' + JSON.stringify(out) + ' END';"
+              "document.body.appendChild(p); });</script>")
+    probe = os.path.join(tmp, "probe-pareto.html")
+    with open(probe, "w", encoding="utf-8") as f:
+        f.write("<!DOCTYPE html><html><body style=\"margin:0\">" + svg + script + "</body></html>")
+    r = chromium(browser, tempfile.mkdtemp(dir=tmp, prefix="profile-"),
+                 ["--virtual-time-budget=10000", "--dump-dom", "file://" + probe])
+    m = re.search(r'<pre id="boxes">BOXES (.*?) END</pre>', r.stdout, re.S)
+    return json.loads(html_unescape(m.group(1))) if m else None
+
+
+def html_unescape(text):
+    return html.unescape(text)
+
+
+def overlap(a, b, margin):
+    return (min(a[4], b[4]) - max(a[2], b[2]) > margin and
+            min(a[5], b[5]) - max(a[3], b[3]) > margin)
+
+
+def check_pareto(browser, tmp, outdir):
+    page = open(os.path.join(outdir, "index.html"), encoding="utf-8").read()
+    doc = json.load(open(os.path.join(outdir, "result.json")))
+    check("pareto: after is the knee (design %s)" % doc.get("knee"),
+          "after</span>: the knee of the front, design %d " % doc["knee"] in page)
+    m = re.search(r'id="result-front".*?<tbody>(.*?)</tbody>', page, re.S)
+    rows = m.group(1).count("<tr>") if m else 0
+    check("pareto: the front table lists the shown designs, at most 25 (%d of %d)"
+          % (rows, len(doc["front"])), m and 2 <= rows <= 25
+          and rows == sum(p["shown"] for p in doc["front"]))
+    boxes = svg_boxes(browser, tmp, os.path.join(outdir, "pareto.svg"))
+    if not check("pareto.svg: Chromium's text boxes read back", boxes is not None):
+        return
+    texts = [b for b in boxes if b[0] == "text" and b[1].strip()]
+    markers = [b for b in boxes if b[0] == "marker"]
+    check("pareto.svg: the knee is labelled", any(t[1] == "%d knee" % doc["knee"] for t in texts),
+          " ".join(t[1] for t in texts))
+    clashes = ["%r / %r" % (a[1], b[1]) for i, a in enumerate(texts) for b in texts[i + 1:]
+               if overlap(a, b, 0.5)]
+    check("pareto.svg: no two of %d text boxes overlap" % len(texts), not clashes, "; ".join(clashes))
+    covered = ["%r on a marker at (%.0f, %.0f)" % (t[1], 0.5 * (m[2] + m[4]), 0.5 * (m[3] + m[5]))
+               for t in texts for m in markers if overlap(t, m, 1.0)]
+    check("pareto.svg: no text covers one of %d markers (points, ring, reference)" % len(markers),
+          not covered, "; ".join(covered))
+
+
 def main():
     if len(sys.argv) < 3:
         sys.exit(__doc__)
@@ -246,8 +313,7 @@ def main():
         cases = [
             ("optimize", ["optimize", "problems/paper-layout.cfg"] + quick, False),
             ("tune", ["tune", "problems/paper-tune.cfg"] + quick, False),
-            ("pareto", ["pareto", "problems/paper-pareto.cfg", "--set", "optimize.pareto.points=4"]
-             + quick, True),
+            ("pareto", ["pareto", "problems/paper-pareto.cfg"], True),
             ("whatif", ["whatif", "problems/paper.cfg", "--set", "equipment.eq1.position_m=17",
                         "--set", "equipment.eq2.frequency_Hz=6"], False),
         ]
@@ -258,6 +324,8 @@ def main():
             if check("eqtune %s --report exits 0" % " ".join(args), r.returncode == 0,
                      r.stderr.strip()):
                 check_report(name, browser, tmp, outdir, pareto)
+                if pareto:
+                    check_pareto(browser, tmp, outdir)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     print("%d passed, %d failed" % (passed, failed))

@@ -1529,6 +1529,8 @@ static int html_array_table(FILE *f, const jn *a, int numbered) {
     const jn *row = &a->items[r];
     for (size_t k = 0; k < row->count; k++) {
       const char *key = row->keys[k];
+      /* "shown" selects the rows and "number" labels them (below): no columns of their own */
+      if (numbered && (strcmp(key, "shown") == 0 || strcmp(key, "number") == 0)) continue;
       /* split only if no row has this member as anything but a flat object */
       int split = 1;
       for (size_t s = 0; s < a->count && split; s++) {
