@@ -24,7 +24,7 @@ run optimize-paper-layout optimize problems/paper-layout.cfg --quiet
 run optimize-infeasible optimize problems/paper-layout.cfg --quiet --set optimize.constraints.min_gap_m=30
 run whatif-paper-layout whatif problems/paper-layout.cfg --set equipment.eq1.position_m=17
 run whatif-paper-layout-optimized whatif problems/paper-layout.cfg --quiet --optimize --set equipment.eq2.mass_kg=7000
-run pareto-paper pareto problems/paper-pareto.cfg --quiet --set optimize.algorithm.max_evaluations=150
+run pareto-paper pareto problems/paper-pareto.cfg --quiet
 "$exe" optimize problems/paper-layout.cfg --quiet --report examples/report-paper-layout > /dev/null
 run comfort-paper comfort problems/paper-comfort.cfg
 run tune-paper-comfort tune problems/paper-comfort-tune.cfg --quiet
