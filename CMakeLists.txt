@@ -113,7 +113,9 @@ find_library(MATH_LIBRARY m REQUIRED)
 add_library(eqtune
   src/error/error.c
   src/util/format.c
+  src/util/names.c
   src/model/model.c
+  src/model/plausibility.c
   src/solver/green.c
   src/solver/solver.c
   src/modes/modes.c

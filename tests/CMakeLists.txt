@@ -38,6 +38,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pareto_cli_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(pareto_cli PROPERTIES TIMEOUT 600)
+  # input mistakes: plausibility warnings, a length in mm, did you mean, keep-out around bogies
+  add_test(NAME input
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/input_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(input PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()

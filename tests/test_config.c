@@ -246,6 +246,8 @@ static const bad_case BAD[] = {
     {"reversed-band.cfg", EQTUNE_EINVAL, 27, "analysis.band_Hz", "0 < lo < hi", NULL},
     {"response-step-too-long.cfg", EQTUNE_EINVAL, 29, "analysis.response_step_m",
      "at most the body length", NULL},
+    /* the default response step refused because of the body length: the length is named */
+    {"lengths-in-mm.cfg", EQTUNE_EINVAL, 4, "body.length_m", "mm as m?", NULL},
     {"step-wider-than-band.cfg", EQTUNE_EINVAL, 28, "analysis.step_Hz", "at most the band width",
      NULL},
     {"step-too-fine.cfg", EQTUNE_EINVAL, 28, "analysis.step_Hz", "at least", NULL},
@@ -305,6 +307,8 @@ static const bad_case BAD[] = {
      "a list of [lo, hi]", NULL},
     {"negative-weight.cfg", EQTUNE_EINVAL, 35, "optimize.weights", ">= 0", NULL},
     {"negative-min-gap.cfg", EQTUNE_EINVAL, 41, "optimize.constraints.min_gap_m", ">= 0", NULL},
+    {"keep-out-around-bogies-negative.cfg", EQTUNE_EINVAL, 43,
+     "optimize.constraints.keep_out_around_bogies_m", "a number > 0", NULL},
     {"zero-total-mass.cfg", EQTUNE_EINVAL, 44, "optimize.constraints.total_mass_kg", "> 0", NULL},
     {"zero-max-evaluations.cfg", EQTUNE_EINVAL, 46, "optimize.algorithm.max_evaluations",
      "integer >= 1", NULL},

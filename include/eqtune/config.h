@@ -23,6 +23,8 @@ extern "C" {
 
 /* One design variable of the `optimize` section: eqtune_variable_spec (optimizer.h). */
 
+#define EQTUNE_PROBLEM_WARNINGS 16
+
 typedef struct {
   int present;                  /* 1 if the file has an `optimize` section */
   char objective[32];           /* "envelope_max" (default), "peak1", "peak2", "weighted" */
@@ -57,6 +59,11 @@ typedef struct eqtune_problem {
   eqtune_track_spec track;      /* table arrays owned by the problem */
   int has_comfort;              /* 1 if the file has a `comfort` section */
   eqtune_comfort_spec comfort;  /* speeds_kmh owned by the problem; none = excitation's */
+  /* Values outside the range of real rail vehicles (eqtune_vehicle_plausibility): warnings,
+   * the problem is valid. Each is one message "FILE:LINE: KEY: found X, expected Y: SLIP?";
+   * warning_count may exceed EQTUNE_PROBLEM_WARNINGS (the first ones are kept). */
+  size_t warning_count;
+  char warnings[EQTUNE_PROBLEM_WARNINGS][480];
 } eqtune_problem;
 
 /* Load and validate `path` ("-" reads standard input), after applying `override_count`

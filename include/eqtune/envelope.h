@@ -63,6 +63,10 @@ typedef struct {
 /* band 3–25 Hz, 0.01 Hz, 0.1 m, displacement, min_prominence 0, adaptive scan. */
 eqtune_analysis eqtune_analysis_default(void);
 
+/* The most response points along the body eqtune_analysis_check accepts (body length over
+ * response_step_m): more is a slip (a length in mm), not a finer analysis. */
+#define EQTUNE_MAX_RESPONSE_POINTS 100000
+
 /* Returns 1 if valid for a body of the given length, else 0 and fills `issue` (keys
  * "analysis.band_Hz", "analysis.step_Hz", ...). */
 int eqtune_analysis_check(const eqtune_analysis *analysis, double body_length_m,

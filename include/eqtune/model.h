@@ -111,6 +111,14 @@ int eqtune_issue_set(eqtune_issue *issue, const char *key, const char *found, co
  * and, if `issue` is not NULL, describes the first problem found. */
 int eqtune_vehicle_check(const eqtune_vehicle *vehicle, eqtune_issue *issue);
 
+/* Values of a valid vehicle outside the range of real rail vehicles (a wide one: body length
+ * 5-60 m, body mass 100-10000 kg per metre, EI 1e7-1e12 N·m², bogie frame 200-20000 kg,
+ * primary and secondary stiffness 1e4-1e9 N/m, elastic mount frequencies 1-40 Hz): warnings,
+ * not refusals. Each is an issue (key, the value found, the range expected and the likely
+ * slip: "tonnes as kg?", "mm as m?", "rad/s as Hz?", ...); up to `max` are written into
+ * issues[]. Returns how many there are (may exceed max). */
+size_t eqtune_vehicle_plausibility(const eqtune_vehicle *vehicle, eqtune_issue *issues, size_t max);
+
 typedef struct eqtune_model eqtune_model;
 
 /* Validate `vehicle` and build an immutable model. On failure *out is untouched and err names

@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "cli/mpi_support.h"
 #include "eqtune/error.h"
+#include "util/names.h"
 
 static void usage(FILE *f) {
   fputs("usage: eqtune COMMAND PROBLEM.cfg [options]\n"
@@ -33,6 +34,15 @@ static int dispatch(int argc, char **argv) {
   for (int i = 0; i < eqtune_command_count; i++)
     if (strcmp(argv[1], eqtune_commands[i].name) == 0)
       return eqtune_commands[i].run(argc - 1, argv + 1);
+  const char *names[64] = {0};
+  int n = 0;
+  for (int i = 0; i < eqtune_command_count && n < 64; i++) names[n++] = eqtune_commands[i].name;
+  const char *near = eqtune_suggest_name(argv[1], names, (size_t)n);
+  if (near) {
+    fprintf(stderr, "eqtune: error: unknown command '%s' (did you mean %s? see eqtune --help)\n",
+            argv[1], near);
+    return EXIT_USAGE;
+  }
   fprintf(stderr, "eqtune: error: unknown command '%s' (commands: ", argv[1]);
   for (int i = 0; i < eqtune_command_count; i++)
     fprintf(stderr, "%s%s", i ? ", " : "", eqtune_commands[i].name);

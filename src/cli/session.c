@@ -20,6 +20,7 @@
 #include "eqtune/envelope.h"
 #include "eqtune/solver.h"
 #include "util/format.h"
+#include "util/names.h"
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 1, 2)))
@@ -273,10 +274,23 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
                 argv[optind - 1], ci->name);
       return EXIT_USAGE;
-    default:
-      error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name,
-                argv[optind - 1], ci->name);
+    default: {
+      /* did you mean: the nearest long option (of every command: a wrong one is named then) */
+      const char *opt = argv[optind - 1];
+      const char *names[sizeof longopts / sizeof longopts[0]];
+      size_t n = 0;
+      for (size_t k = 0; longopts[k].name; k++) names[n++] = longopts[k].name;
+      char typed[64];
+      snprintf(typed, sizeof typed, "%s", opt + strspn(opt, "-"));
+      typed[strcspn(typed, "=")] = '\0';
+      const char *near = eqtune_suggest_name(typed, names, n);
+      if (near)
+        error_msg("eqtune %s: unknown option '%s' (did you mean --%s? see eqtune %s --help)",
+                  ci->name, opt, near, ci->name);
+      else
+        error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name, opt, ci->name);
       return EXIT_USAGE;
+    }
     }
   }
   if (optind >= argc) {
@@ -439,6 +453,12 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
     error_msg("%s", err.msg);
     return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
   }
+  /* values no rail vehicle has: computed anyway, said once, on stderr */
+  for (size_t i = 0; i < s->problem->warning_count && i < EQTUNE_PROBLEM_WARNINGS; i++)
+    fprintf(stderr, "eqtune: warning: %s\n", s->problem->warnings[i]);
+  if (s->problem->warning_count > EQTUNE_PROBLEM_WARNINGS)
+    fprintf(stderr, "eqtune: warning: %s: %zu more values outside the range of rail vehicles\n",
+            s->problem->path, s->problem->warning_count - EQTUNE_PROBLEM_WARNINGS);
   if ((st = eqtune_model_create(&s->problem->vehicle, &s->model, &err)) != EQTUNE_OK) {
     error_msg("%s: %s", s->opt.problem, err.msg);
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;

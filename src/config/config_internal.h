@@ -112,6 +112,8 @@ void eqtune_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, 
                        size_t loc_size, char *suffix, size_t suffix_size);
 int eqtune_cfg_vfail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
                         const char *found, const char *fmt, va_list ap);
+/* A plausibility finding as a warning "FILE:LINE: KEY: found X, expected Y" into buf. */
+void eqtune_cfg_warn_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is, char *buf, size_t size);
 /* Report at setting `at`; returns 0. */
 int eqtune_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
                        const char *found, const char *fmt, ...) EQTUNE_PRINTF(5, 6);

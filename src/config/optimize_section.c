@@ -187,6 +187,31 @@ static int read_keep_out(const eqtune_cfg_section *con, eqtune_optimize_spec *o)
   return 1;
 }
 
+/* keep_out_around_bogies_m = d: a keep-out zone [p - d, p + d] around each bogie centre p of
+ * the vehicle as read (after --set), added to the keep_out_m zones: zones that follow the
+ * bogies when they move. */
+static int read_keep_out_bogies(const eqtune_cfg_section *con, const eqtune_problem *p,
+                                eqtune_optimize_spec *o) {
+  double d = NAN;
+  if (!eqtune_cfg_get_real(con, "keep_out_around_bogies_m", 0, " (m)", &d)) return 0;
+  if (isnan(d)) return 1;
+  if (!(d > 0.0))
+    return eqtune_cfg_sec_fail_real(con, "keep_out_around_bogies_m", d,
+                                    "a number > 0 (m): the half width of a zone around each bogie centre");
+  double(*zones)[2] = realloc(o->keep_out_m, (o->keep_out_count + 2) * sizeof *zones);
+  if (!zones) {
+    eqtune_error_set(con->rd->err, EQTUNE_ENOMEM, "%s: out of memory", con->rd->src->files[0]);
+    return 0;
+  }
+  o->keep_out_m = zones;
+  for (int b = 0; b < 2; b++) {
+    zones[o->keep_out_count][0] = p->vehicle.bogies.positions_m[b] - d;
+    zones[o->keep_out_count][1] = p->vehicle.bogies.positions_m[b] + d;
+    o->keep_out_count++;
+  }
+  return 1;
+}
+
 int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p) {
   (void)rd;
@@ -194,7 +219,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                                       "algorithm", "pareto",  NULL};
   const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
-                                                  "total_mass_kg", NULL};
+                                                  "keep_out_around_bogies_m", "total_mass_kg", NULL};
   static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
                                                 "max_time_s", "seed",  NULL};
   static const char *const pareto_known[] = {"points", "objectives", NULL};
@@ -226,7 +251,8 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
       !eqtune_cfg_sec_known(&con, constraints_known) ||
       !eqtune_cfg_get_real(&con, "min_gap_m", 0, " (m)", &o->min_gap_m) ||
       !eqtune_cfg_get_real(&con, "balance_tolerance_m", 0, " (m)", &o->balance_tolerance_m) ||
-      !eqtune_cfg_get_real(&con, "total_mass_kg", 0, " (kg)", &o->total_mass_kg) || !read_keep_out(&con, o))
+      !eqtune_cfg_get_real(&con, "total_mass_kg", 0, " (kg)", &o->total_mass_kg) || !read_keep_out(&con, o) ||
+      !read_keep_out_bogies(&con, p, o))
     return 0;
   if (o->min_gap_m < 0.0)
     return eqtune_cfg_sec_fail_real(&con, "min_gap_m", o->min_gap_m, "a number >= 0 (m)");

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "config/config_internal.h"
+#include "util/names.h"
 
 /* ---- validation messages ------------------------------------------------------------------ */
 
@@ -105,28 +106,6 @@ void eqtune_cfg_describe(const config_setting_t *s, char *buf, size_t size) {
 
 /* Optimal-string-alignment distance (Levenshtein plus adjacent transposition: "lenght" is one
  * edit from "length"). Names are compared on their first 63 characters. */
-static int edit_distance(const char *a, const char *b) {
-  enum { N = 64 };
-  int d[N][N];
-  size_t m = strlen(a), n = strlen(b);
-  if (m > N - 1) m = N - 1;
-  if (n > N - 1) n = N - 1;
-  for (size_t i = 0; i <= m; i++) d[i][0] = (int)i;
-  for (size_t j = 0; j <= n; j++) d[0][j] = (int)j;
-  for (size_t i = 1; i <= m; i++) {
-    for (size_t j = 1; j <= n; j++) {
-      const int cost = a[i - 1] != b[j - 1];
-      int v = d[i - 1][j] + 1;
-      if (d[i][j - 1] + 1 < v) v = d[i][j - 1] + 1;
-      if (d[i - 1][j - 1] + cost < v) v = d[i - 1][j - 1] + cost;
-      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] && d[i - 2][j - 2] + 1 < v)
-        v = d[i - 2][j - 2] + 1;
-      d[i][j] = v;
-    }
-  }
-  return d[m][n];
-}
-
 /* ---- typed access, one group ("section") at a time ------------------------------------------ */
 
 
@@ -211,12 +190,11 @@ int eqtune_cfg_sec_known(const eqtune_cfg_section *sec, const char *const *known
     if (known[k]) continue;
     char list[320], key[256];
     size_t used = 0;
-    const char *nearest = known[0];
-    int best = INT_MAX;
     list[0] = '\0';
+    size_t count = 0;
+    while (known[count]) count++;
+    const char *nearest = eqtune_nearest_name(name, known, count, NULL);
     for (k = 0; known[k]; k++) {
-      const int dist = edit_distance(name, known[k]);
-      if (dist < best) best = dist, nearest = known[k];
       int w = snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "", known[k]);
       if (w > 0 && (size_t)w < sizeof list - used) used += (size_t)w;
     }
@@ -385,6 +363,14 @@ int eqtune_cfg_sec_fail_real(const eqtune_cfg_section *sec, const char *name, do
   char found[40];
   eqtune_format_real(found, sizeof found, v);
   return eqtune_cfg_sec_fail(sec, name, found, "%s", expected);
+}
+
+/* A plausibility finding (eqtune_vehicle_plausibility) as a warning at its line: the message
+ * of eqtune_cfg_fail_issue, written into buf instead of the error. */
+void eqtune_cfg_warn_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is, char *buf, size_t size) {
+  char loc[320], suffix[320];
+  eqtune_cfg_locate(rd, eqtune_cfg_resolve_key(rd->root, is->key), loc, sizeof loc, suffix, sizeof suffix);
+  snprintf(buf, size, "%s: %s: found %s, expected %s%s", loc, is->key, is->found, is->expected, suffix);
 }
 
 /* Point a finding of eqtune_vehicle_check / eqtune_analysis_check at its line. */

@@ -219,6 +219,11 @@ int eqtune_cfg_read_vehicle(const eqtune_cfg_reader *rd, const eqtune_cfg_sectio
       !read_equipment(rd, p) || !read_excitation(top, &p->vehicle.excitation))
     return 0;
   if (!eqtune_vehicle_check(&p->vehicle, &is)) return eqtune_cfg_fail_issue(rd, &is);
+  /* valid, but is it a rail vehicle? warnings at the lines of the values */
+  eqtune_issue w[EQTUNE_PROBLEM_WARNINGS];
+  p->warning_count = eqtune_vehicle_plausibility(&p->vehicle, w, EQTUNE_PROBLEM_WARNINGS);
+  for (size_t i = 0; i < p->warning_count && i < EQTUNE_PROBLEM_WARNINGS; i++)
+    eqtune_cfg_warn_issue(rd, &w[i], p->warnings[i], sizeof p->warnings[i]);
   return 1;
 }
 
@@ -226,7 +231,24 @@ int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                              eqtune_problem *p) {
   eqtune_issue is;
   if (!read_analysis_keys(top, &p->analysis)) return 0;
-  if (!eqtune_analysis_check(&p->analysis, p->vehicle.body.length_m, &is))
+  if (!eqtune_analysis_check(&p->analysis, p->vehicle.body.length_m, &is)) {
+    /* A refusal of the response step the file does not set (the default 0.1 m) is the body
+     * length's doing: name the key the user wrote. */
+    const config_setting_t *step_at = eqtune_cfg_resolve_key(rd->root, "analysis.response_step_m");
+    const int step_written = step_at && config_setting_name(step_at) &&
+                             strcmp(config_setting_name(step_at), "response_step_m") == 0;
+    if (strcmp(is.key, "analysis.response_step_m") == 0 && !step_written) {
+      char found[48], most[48], step[48], expected[240];
+      const double L = p->vehicle.body.length_m;
+      eqtune_format_real(found, sizeof found, L);
+      eqtune_format_real(step, sizeof step, p->analysis.response_step_m);
+      eqtune_format_real(most, sizeof most, p->analysis.response_step_m * EQTUNE_MAX_RESPONSE_POINTS);
+      snprintf(expected, sizeof expected,
+               "at most %s m, %d response points every %s m (the default analysis.response_step_m)%s",
+               most, EQTUNE_MAX_RESPONSE_POINTS, step, L > 1000.0 ? ": mm as m?" : "");
+      eqtune_issue_set(&is, "body.length_m", found, expected);
+    }
     return eqtune_cfg_fail_issue(rd, &is);
+  }
   return 1;
 }

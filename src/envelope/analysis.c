@@ -13,7 +13,7 @@
 /* Upper limits on the work one analysis may ask for. Without them a typo such as
  * step_Hz = 1e-12 passes every sign check and then asks the envelope module for 2e13
  * frequencies (and a size_t conversion of a count that may not fit). */
-enum { MAX_BAND_FREQUENCIES = 1000000, MAX_RESPONSE_POINTS = 100000 };
+enum { MAX_BAND_FREQUENCIES = 1000000, MAX_RESPONSE_POINTS = EQTUNE_MAX_RESPONSE_POINTS };
 
 static const char *const PEAK_PAIR_NAMES[EQTUNE_PEAK_PAIR_COUNT] = {"prominence", "bending_split"};
 
