@@ -134,6 +134,9 @@ const eqtune_vehicle *eqtune_model_vehicle(const eqtune_model *model);
 /* Names of enum values as the problem file spells them; NULL for out-of-range values. */
 const char *eqtune_damping_model_name(eqtune_damping_model m);
 const char *eqtune_quantity_name(eqtune_quantity q);
+/* The unit of a response quantity per unit track displacement, the one text every output
+ * uses: "m/m", "(m/s)/m", "(m/s²)/m" (UTF-8); NULL for out-of-range values. */
+const char *eqtune_quantity_unit(eqtune_quantity q);
 const char *eqtune_mount_name(eqtune_mount m);
 
 #ifdef __cplusplus

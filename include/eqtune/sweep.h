@@ -140,6 +140,9 @@ typedef struct {
                                           * (always 1 without constraints), else 0 */
   double objective;                      /* the spec's objective (eqtune_objective_evaluate),
                                           * NaN without one */
+  long violated_first;                   /* the first violated constraint, an index into
+                                          * eqtune_constraints_eval's values; -1 if feasible */
+  size_t violated_count;                 /* how many are violated */
 } eqtune_sweep_row;
 
 /* The largest response at one --at position: max over the band grid (not refined) of

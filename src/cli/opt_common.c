@@ -304,9 +304,12 @@ void table_constraints(output *o, size_t n, const eqtune_constraint_value *c) {
   record_begin(&t, o, FORMAT_TABLE, 4, cols, 0);
   for (size_t k = 0; k < n; k++) {
     record_text(&t, c[k].name);
-    record_number(&t, c[k].slack);
+    /* a slack satisfied within the constraint's tolerance is 0 for a reader (-1.4e-11 m, the
+     * rounding of a design on the boundary, is on it); JSON keeps the number */
+    const int ok = eqtune_constraints_satisfied(1, &c[k]);
+    record_number(&t, ok && c[k].slack < 0 ? 0.0 : c[k].slack);
     record_text(&t, c[k].unit);
-    record_text(&t, eqtune_constraints_satisfied(1, &c[k]) ? "ok" : "VIOLATED");
+    record_text(&t, ok ? "ok" : "VIOLATED");
     record_end_row(&t);
   }
   record_end(&t);

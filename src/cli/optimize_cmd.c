@@ -97,8 +97,14 @@ int cmd_optimize(int argc, char **argv) {
       record_end_row(&t);
     }
     record_text(&t, objective);
-    record_number(&t, out.start.value);
-    record_number(&t, out.best.value);
+    {
+      /* the objective as every response value of the tables: 7 significant digits */
+      char a[40], b[40];
+      snprintf(a, sizeof a, "%.6e", out.start.value);
+      snprintf(b, sizeof b, "%.6e", out.best.value);
+      record_text(&t, a);
+      record_text(&t, b);
+    }
     record_end_row(&t);
     record_end(&t);
     fputs("envelope peaks:\n", m);

@@ -288,11 +288,8 @@ static void draw_axes(FILE *f, const frame *fr, const char *xlabel, const char *
 
 /* Units of the envelope: the response per unit track displacement. */
 static const char *quantity_unit(eqtune_quantity q) {
-  switch (q) {
-  case EQTUNE_QUANTITY_VELOCITY: return "(m/s)/m";
-  case EQTUNE_QUANTITY_ACCELERATION: return "(m/s\xc2\xb2)/m";
-  default: return "m/m";
-  }
+  const char *u = eqtune_quantity_unit(q);
+  return u ? u : "m/m";
 }
 
 static const char *quantity_label(eqtune_quantity q) {

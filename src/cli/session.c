@@ -528,11 +528,8 @@ int compute_failed(session *s, output *o, const eqtune_error *err) {
 }
 
 const char *quantity_unit(eqtune_quantity q) {
-  switch (q) {
-  case EQTUNE_QUANTITY_VELOCITY: return "1/s";
-  case EQTUNE_QUANTITY_ACCELERATION: return "1/s^2";
-  default: return "-";
-  }
+  const char *u = eqtune_quantity_unit(q); /* the one text of the report, the tables, the docs */
+  return u ? u : "m/m";
 }
 
 /* The frequencies of --freq, or the band grid. */

@@ -70,7 +70,9 @@ typedef struct {
   record_table table;
   record_column cols[SWEEP_MAX_COLUMNS];
   char names[2 * 64][64];   /* --at column names */
-  const char *objective;    /* the objective column's name (its kind), NULL without one */
+  const char *objective;    /* the objective's kind (the column is "objective"), NULL without one */
+  eqtune_constraint_value *cons; /* the constraints at the problem's vehicle: their names, by
+                                  * index (a row names its first violated one); NULL: none */
   size_t written;           /* rows written so far */
 } writer;
 
@@ -97,33 +99,33 @@ static void write_header(writer *w, const eqtune_problem *pb) {
   size_t c = 0;
   for (size_t a = 0; a < na; a++)
     w->cols[c++] = (record_column){eqtune_sweep_axis_at(sw, a)->target, "%.6g", 0, 12};
-  static const record_column csv_cols[] = {
-      {"envelope_max", NULL, 0, 0}, {"peak1_frequency_Hz", NULL, 0, 0}, {"peak1", NULL, 0, 0},
-      {"peak1_position_m", NULL, 0, 0}, {"peak2_frequency_Hz", NULL, 0, 0}, {"peak2", NULL, 0, 0},
-      {"peak2_position_m", NULL, 0, 0}, {"feasible", NULL, 0, 0}};
+  /* the same names in the table and the CSV; the objective is "objective" (its kind in the
+   * title line), so that it cannot take the name of another column (envelope_max) */
   static const record_column table_cols[] = {
-      {"envelope_max", "%.6e", 0, 13}, {"peak1_Hz", "%.4f", 0, 9}, {"peak1", "%.6e", 0, 13},
-      {"peak1_x", "%.3f", 0, 8},       {"peak2_Hz", "%.4f", 0, 9}, {"peak2", "%.6e", 0, 13},
-      {"peak2_x", "%.3f", 0, 8},       {"feasible", NULL, 0, 8}};
-  for (size_t k = 0; k < 8; k++) w->cols[c++] = csv ? csv_cols[k] : table_cols[k];
+      {"envelope_max", "%.6e", 0, 13}, {"peak1_frequency_Hz", "%.4f", 0, 9}, {"peak1", "%.6e", 0, 13},
+      {"peak1_position_m", "%.3f", 0, 8}, {"peak2_frequency_Hz", "%.4f", 0, 9}, {"peak2", "%.6e", 0, 13},
+      {"peak2_position_m", "%.3f", 0, 8}, {"feasible", NULL, 0, 8}};
+  for (size_t k = 0; k < 8; k++) w->cols[c++] = table_cols[k];
   for (size_t k = 0; k < nat; k++) {
     char num[40];
-    if (csv) format_number(num, sizeof num, at[k]);
-    else snprintf(num, sizeof num, "%.10g", at[k]);
+    format_number(num, sizeof num, at[k]);
     snprintf(w->names[2 * k], sizeof w->names[0], "at_%s_max", num);
-    snprintf(w->names[2 * k + 1], sizeof w->names[0], csv ? "at_%s_frequency_Hz" : "at_%s_Hz", num);
+    snprintf(w->names[2 * k + 1], sizeof w->names[0], "at_%s_frequency_Hz", num);
     w->cols[c++] = (record_column){w->names[2 * k], "%.6e", 0, 13};
     w->cols[c++] = (record_column){w->names[2 * k + 1], "%.4f", 0, 9};
   }
-  if (w->objective) w->cols[c++] = (record_column){w->objective, "%.6e", 0, 13};
+  if (w->objective) w->cols[c++] = (record_column){"objective", "%.6e", 0, 13};
+  if (w->cons) w->cols[c++] = (record_column){"violated", NULL, 1, 8};
   if (!csv) {
     const eqtune_quantity q = pb->analysis.quantity;
     fprintf(f, "# eqtune sweep %s: %zu rows (grid ", pb->path, eqtune_sweep_row_count(sw));
     for (size_t a = 0; a < na; a++)
       fprintf(f, "%s%zu", a ? " x " : "", eqtune_sweep_axis_at(sw, a)->count);
-    fprintf(f, "); envelope %s [%s], peaks: Hz, value, x_m", eqtune_quantity_name(q),
+    fprintf(f, "); envelope %s [%s], peaks: frequency_Hz, value, position_m", eqtune_quantity_name(q),
             quantity_unit(q));
-    if (eqtune_sweep_has_constraints(sw)) fputs("; feasible: the optimize constraints", f);
+    if (eqtune_sweep_has_constraints(sw))
+      fputs("; feasible: the optimize constraints, violated: the first that fails", f);
+    if (w->objective) fprintf(f, "; objective: %s", w->objective);
     fputc('\n', f);
   }
   record_begin(&w->table, &w->o, w->format, c, w->cols, 1);
@@ -147,6 +149,11 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
       json_write_peak_pair(j, res);
       json_key_bool(j, "feasible", r->feasible);
       if (w->objective) json_key_number(j, "objective", r->objective);
+      if (w->cons) {
+        json_key(j, "violated");
+        if (r->violated_first >= 0) json_string(j, w->cons[r->violated_first].name);
+        else json_null(j);
+      }
       if (nat) {
         json_key(j, "at");
         json_begin_array(j);
@@ -178,6 +185,13 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
         record_number(t, ra[k].frequency_Hz);
       }
       if (w->objective) record_number(t, r->objective);
+      if (w->cons) {
+        char text[EQTUNE_CONSTRAINT_NAME_SIZE + 32] = "";
+        if (r->violated_first >= 0)
+          snprintf(text, sizeof text, r->violated_count > 1 ? "%s (and %zu more)" : "%s",
+                   w->cons[r->violated_first].name, r->violated_count - 1);
+        record_text(t, text);
+      }
       record_end_row(t);
     }
     w->written++;
@@ -462,6 +476,15 @@ static int run(session *s, const sweep_job *j, run_state *r) {
     w.format = s->opt.format;
     w.sweep = sw;
     w.objective = j->has_objective ? eqtune_objective_kind_name(j->objective.kind) : NULL;
+    if (eqtune_sweep_has_constraints(sw)) {
+      /* the names of the constraints, from the problem's vehicle (a name does not depend on
+       * where the units are) */
+      const eqtune_problem *pb = s->problem;
+      const eqtune_constraint_spec cons = constraints_of(pb);
+      const size_t nc = eqtune_constraint_count(&cons, pb->vehicle.equipment_count);
+      w.cons = calloc(nc ? nc : 1, sizeof *w.cons);
+      if (w.cons) eqtune_constraints_eval(&cons, &pb->vehicle, w.cons);
+    }
     s->progress.what = "sweep, row";
     clock_gettime(CLOCK_MONOTONIC, &s->progress.start);
     write_header(&w, s->problem);
@@ -541,6 +564,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
   } else {
     rc = ok ? 0 : EXIT_FAILURE_OTHER; /* not used: every rank exits with rank 0's status */
   }
+  free(w.cons);
   run_free(r);
   return rc;
 }

@@ -207,9 +207,23 @@ int cmd_whatif(int argc, char **argv) {
     /* the objective row only when it is not envelope_max itself */
     for (int r = strcmp(objective, "envelope_max") == 0 ? 1 : 0; r < 6; r++) {
       record_text(&t, names[r]);
-      record_number(&t, rows[r][0]);
-      record_number(&t, rows[r][1]);
-      record_number(&t, rows[r][1] - rows[r][0]);
+      if (!csv && (r == 3 || r == 5)) {
+        /* frequencies as in every table: Hz with 4 decimals */
+        char cell[3][40];
+        snprintf(cell[0], sizeof cell[0], "%.4f", rows[r][0]);
+        snprintf(cell[1], sizeof cell[1], "%.4f", rows[r][1]);
+        snprintf(cell[2], sizeof cell[2], "%+.4f", rows[r][1] - rows[r][0]);
+        const int have[3] = {isfinite(rows[r][0]), isfinite(rows[r][1]),
+                             isfinite(rows[r][0]) && isfinite(rows[r][1])};
+        for (int k = 0; k < 3; k++) {
+          if (have[k]) record_text(&t, cell[k]);
+          else record_empty(&t);
+        }
+      } else {
+        record_number(&t, rows[r][0]);
+        record_number(&t, rows[r][1]);
+        record_number(&t, rows[r][1] - rows[r][0]);
+      }
       if (!csv) {
         const int relative = r != 3 && r != 5 && rows[r][0] != 0.0;
         if (relative) record_number(&t, 100.0 * (rows[r][1] - rows[r][0]) / rows[r][0]);

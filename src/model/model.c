@@ -61,6 +61,15 @@ const char *eqtune_quantity_name(eqtune_quantity q) {
   }
 }
 
+const char *eqtune_quantity_unit(eqtune_quantity q) {
+  switch (q) {
+  case EQTUNE_QUANTITY_DISPLACEMENT: return "m/m";
+  case EQTUNE_QUANTITY_VELOCITY: return "(m/s)/m";
+  case EQTUNE_QUANTITY_ACCELERATION: return "(m/s\xc2\xb2)/m";
+  default: return NULL;
+  }
+}
+
 const char *eqtune_mount_name(eqtune_mount m) {
   switch (m) {
   case EQTUNE_MOUNT_RIGID: return "rigid";

@@ -473,6 +473,7 @@ static eqtune_status row_error(const eqtune_sweep *sw, const eqtune_sweep_row *r
 static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row *row,
                               eqtune_sweep_at *at, const scratch *sc, eqtune_error *err) {
   memset(row, 0, sizeof *row); /* padding too: rows compare with memcmp */
+  row->violated_first = -1;
   row->index = i;
   eqtune_sweep_row_decode(sw, i, NULL, row->values);
   eqtune_vehicle v;
@@ -497,9 +498,16 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
   if (st == EQTUNE_OK) {
     row->result = r;
     row->feasible = 1;
+    row->violated_first = -1;
+    row->violated_count = 0;
     if (sw->has_constraints) {
       eqtune_constraints_eval(&sw->constraints, &v, sc->constraints);
       row->feasible = eqtune_constraints_satisfied(sw->constraint_count, sc->constraints);
+      /* which ones failed, for a reader of the row */
+      for (size_t k = 0; k < sw->constraint_count; k++)
+        if (!eqtune_constraints_satisfied(1, &sc->constraints[k])) {
+          if (row->violated_count++ == 0) row->violated_first = (long)k;
+        }
     }
   }
   if (st == EQTUNE_OK && sw->at_count) {
