@@ -43,6 +43,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/input_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(input PROPERTIES TIMEOUT 600)
+  # examples/ are what the commands print today; every --help option is in docs/cli.md
+  add_test(NAME examples
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/examples_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(examples PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()
