@@ -48,6 +48,11 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/examples_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(examples PROPERTIES TIMEOUT 600)
+  # one number style and one set of column names, every record table of every shipped problem
+  add_test(NAME number_style
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/number_style_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(number_style PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()

@@ -51,13 +51,12 @@ int cmd_envelope(int argc, char **argv) {
     json_finish(&w);
   } else {
     const eqtune_quantity q = s.problem->analysis.quantity;
-    char head[64];
-    snprintf(head, sizeof head, "envelope [%s]", quantity_unit(q));
-    const record_column cols[] = {{"frequency_Hz", "%.4f", 0, 12},
-                                  {s.opt.format == FORMAT_CSV ? "value" : head, "%.6e", 0, 16},
+    /* the CSV's column names; the unit in the title line */
+    const record_column cols[] = {{"frequency_Hz", "%.4f", 0, 12}, {"value", "%.6e", 0, 16},
                                   {"position_m", "%.3f", 0, 10}};
     if (s.opt.format == FORMAT_TABLE)
-      fprintf(o.mem, "# upper envelope of the %s over the body\n", eqtune_quantity_name(q));
+      fprintf(o.mem, "# upper envelope of the %s over the body [%s]\n", eqtune_quantity_name(q),
+              quantity_unit(q));
     record_table t;
     record_begin(&t, &o, s.opt.format, 3, cols, 1);
     for (size_t i = 0; i < nf; i++) {

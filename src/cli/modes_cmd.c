@@ -81,7 +81,7 @@ int cmd_modes(int argc, char **argv) {
     json_end_object(&w);
     json_finish(&w);
   } else {
-    static const record_column cols[] = {{"mode", NULL, 0, 4},       {"frequency_Hz", "%.6f", 0, 14},
+    static const record_column cols[] = {{"mode", NULL, 0, 4},       {"frequency_Hz", "%.4f", 0, 14},
                                          {"kind", NULL, 1, 12},      {"order", NULL, 0, 5},
                                          {"unit", NULL, 1, 4},       {"body_share", "%.3f", 0, 10},
                                          {"bogie_share", "%.3f", 0, 11}, {"unit_share", "%.3f", 0, 10}};

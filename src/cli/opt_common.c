@@ -404,7 +404,7 @@ void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objec
     record_end_row(&t);
   }
   record_end(&t);
-  for (size_t i = 0; i < p->warning_count; i++) fprintf(o->mem, "warning: %s\n", p->warnings[i]);
+  /* the warnings go to stderr once (print_warnings), as for peaks; not into the table too */
 }
 
 int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks *out) {

@@ -86,7 +86,8 @@ void json_write_design_peaks(json_writer *w, const opt_design_peaks *p);
  * "conflicts" (NULL: none), the design's "peaks" and "warnings", and the "start" point. */
 void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune_optimizer_outcome *out,
                             const char *conflicts, const opt_design_peaks *peaks);
-/* The peaks as a table for people (peak1/peak2 labelled). */
+/* The peaks as a table for people (peak1/peak2 labelled); the warnings are the caller's to
+ * print on stderr (print_warnings), once. */
 void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r);
 
 /* The same for design x of os->design (the vehicle it produces). */
