@@ -4,8 +4,9 @@
   - every examples/*.txt starts with "$ eqtune ARGS" and holds exactly what that command prints
     today (stdout and stderr, as examples/run-examples.sh writes them);
   - examples/run-examples.sh makes every one of them (no example nobody regenerates);
-  - every option of every command's --help is in docs/cli.md (the man page is checked against
-    the help texts by tests/man_test.sh).
+  - every option of every command's --help is in docs/cli.md, and every option of its table of
+    common options is in every --help (the man page is checked against the help texts by
+    tests/man_test.sh).
 To update the examples after an output changed on purpose: examples/run-examples.sh build/eqtune
 
 usage: examples_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N failed".
@@ -63,6 +64,14 @@ def main():
         for opt in re.findall(r"^  (--[A-Za-z][-A-Za-z]*)", h, re.M):
             check(re.search(r"[`\[]" + re.escape(opt) + r"\b", docs),
                   "eqtune %s %s: in docs/cli.md" % (c, opt))
+    # and the other way: every option of docs/cli.md's table of common options is in each --help
+    table = docs.split("## Options of every command", 1)[1].split("\n## ", 1)[0]
+    common = re.findall(r"^\| `(--[A-Za-z][-A-Za-z]*)", table, re.M)
+    check(len(common) >= 5, "docs/cli.md: the table of common options (%s)" % common)
+    for c in commands:
+        h = subprocess.run([exe, c, "--help"], stdout=subprocess.PIPE, text=True).stdout
+        for opt in common:
+            check(re.search(r"^  " + re.escape(opt) + r"\b", h, re.M), "docs/cli.md's %s: in eqtune %s --help" % (opt, c))
     print("%d passed, %d failed" % (passed, failed))
     return 1 if failed else 0
 
