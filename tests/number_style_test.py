@@ -136,7 +136,12 @@ def main():
                                                   "--set", "analysis.step_Hz=0.05"], pareto=True)
     # whatif: the frequency rows in Hz with 4 decimals, the values with 7 significant digits
     rc, out, err = run(exe, "whatif", os.path.join(src, "problems", "paper.cfg"), "--set", "equipment.eq1.position_m=17")
-    rows = [l.split() for l in out.splitlines()[2:]]
+    rows = []
+    for l in out.splitlines()[2:]:  # the comparison table, up to the next table's header
+        r = l.split()
+        if len(r) < 4 or not re.match(r"[-+]?\d", r[1]):
+            break
+        rows.append(r)
     check(rc == 0 and rows and all(re.fullmatch(HZ, r[1]) and re.fullmatch(HZ, r[2]) for r in rows if r[0].endswith("_frequency_Hz"))
           and all(re.fullmatch(SCI, r[1]) for r in rows if not r[0].endswith("_frequency_Hz")),
           "whatif: frequencies %s, values %s (%s)" % (HZ, SCI, out))
