@@ -35,6 +35,26 @@ if(Python3_Interpreter_FOUND)
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(reference_cases cli PROPERTIES TIMEOUT 600)
+  # pareto for people: the shown designs, the knee, --design, the marks, peak jumps, infeasible
+  add_test(NAME pareto_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/pareto_cli_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(pareto_cli PROPERTIES TIMEOUT 600)
+  # input mistakes: plausibility warnings, a length in mm, did you mean, keep-out around bogies
+  add_test(NAME input
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/input_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(input PROPERTIES TIMEOUT 600)
+  # examples/ are what the commands print today; every --help option is in docs/cli.md
+  add_test(NAME examples
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/examples_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(examples PROPERTIES TIMEOUT 600)
+  # one number style and one set of column names, every record table of every shipped problem
+  add_test(NAME number_style
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/number_style_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(number_style PROPERTIES TIMEOUT 600)
 else()
   message(WARNING "python3 not found: the reference-case and CLI tests will not run")
 endif()
@@ -176,6 +196,8 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(work_estimate PROPERTIES TIMEOUT 900)
 endif()
+# the front for people: knee, even spread, peak-identity flags (fast)
+eqtune_unit_test(test_pareto_view)
 eqtune_unit_test(test_pareto)
 target_compile_definitions(test_pareto PRIVATE EQTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_tests_properties(test_pareto PROPERTIES TIMEOUT 1200 LABELS long)

@@ -87,22 +87,29 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   return 0;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
+                             unsigned extra);
 
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
               int frequencies_only) {
+  return opt_begin_ext(os, argc, argv, ci, frequencies_only, 0);
+}
+
+int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
+                  int frequencies_only, unsigned extra) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
   os->info.extra_help = opt_extra_help(os->help, sizeof os->help, ci->extra_help);
-  const int rc = opt_begin_session(os, argc, argv, frequencies_only);
+  const int rc = opt_begin_session(os, argc, argv, frequencies_only, extra);
   if (rc >= 0) opt_end(os);
   return rc;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
+                             unsigned extra) {
   /* --tolerance: tune's range (tune is the command that optimises the frequencies only) */
   int rc = session_begin_ext(&os->s, argc, argv, &os->info,
-                             ALLOW_THREADS | (frequencies_only ? ALLOW_TOLERANCE : 0u));
+                             ALLOW_THREADS | extra | (frequencies_only ? ALLOW_TOLERANCE : 0u));
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;
@@ -207,6 +214,12 @@ int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_
 
 int opt_report(opt_session *os, const double *x_after, const char *json,
                const eqtune_pareto_front *front, const char *const *names) {
+  return opt_report_front(os, x_after, json, front, names, NULL, 0, 0);
+}
+
+int opt_report_front(opt_session *os, const double *x_after, const char *json,
+                     const eqtune_pareto_front *front, const char *const *names,
+                     const int *shown, size_t knee, size_t chosen) {
   if (!os->s.opt.report_dir) return 0;
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   eqtune_vehicle after = *base;
@@ -232,7 +245,10 @@ int opt_report(opt_session *os, const double *x_after, const char *json,
                      .reference_point = front ? front->reference : NULL,
                      .pareto_names = {names ? names[0] : NULL, names ? names[1] : NULL},
                      .cloud_count = front ? front->cloud_count : 0,
-                     .cloud_f = front ? front->cloud_f : NULL, .json = json};
+                     .cloud_f = front ? front->cloud_f : NULL, .json = json,
+                     .pareto_shown = shown,
+                     .pareto_knee = front && front->count ? knee + 1 : 0,
+                     .pareto_chosen = front && front->count ? chosen + 1 : 0};
   char msg[512];
   const int rc = report_write(os->s.opt.report_dir, &in, msg, sizeof msg);
   free(eq);
@@ -307,9 +323,12 @@ void table_constraints(output *o, size_t n, const eqtune_constraint_value *c) {
   record_begin(&t, o, FORMAT_TABLE, 4, cols, 0);
   for (size_t k = 0; k < n; k++) {
     record_text(&t, c[k].name);
-    record_number(&t, c[k].slack);
+    /* a slack satisfied within the constraint's tolerance is 0 for a reader (-1.4e-11 m, the
+     * rounding of a design on the boundary, is on it); JSON keeps the number */
+    const int ok = eqtune_constraints_satisfied(1, &c[k]);
+    record_number(&t, ok && c[k].slack < 0 ? 0.0 : c[k].slack);
     record_text(&t, c[k].unit);
-    record_text(&t, eqtune_constraints_satisfied(1, &c[k]) ? "ok" : "VIOLATED");
+    record_text(&t, ok ? "ok" : "VIOLATED");
     record_end_row(&t);
   }
   record_end(&t);
@@ -512,7 +531,7 @@ void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objec
     record_end_row(&t);
   }
   record_end(&t);
-  for (size_t i = 0; i < p->warning_count; i++) fprintf(o->mem, "warning: %s\n", p->warnings[i]);
+  /* the warnings go to stderr once (print_warnings), as for peaks; not into the table too */
 }
 
 int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks *out) {

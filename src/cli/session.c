@@ -21,6 +21,7 @@
 #include "eqtune/objective.h"
 #include "eqtune/solver.h"
 #include "util/format.h"
+#include "util/names.h"
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 1, 2)))
@@ -113,7 +114,9 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
       {"vary", required_argument, NULL, OPT_VARY},
       {"threads", required_argument, NULL, OPT_THREADS},
       {"max-work", required_argument, NULL, OPT_MAX_WORK},
-      {"tolerance", required_argument, NULL, OPT_TOLERANCE},  {NULL, 0, NULL, 0}};
+      {"tolerance", required_argument, NULL, OPT_TOLERANCE},
+      {"all", no_argument, NULL, OPT_ALL},
+      {"design", required_argument, NULL, OPT_DESIGN},       {NULL, 0, NULL, 0}};
   memset(o, 0, sizeof *o);
   o->command = ci->name;
   o->count = 10;
@@ -266,14 +269,48 @@ int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned ex
         o->threads_given = 1;
       }
       break;
+    case OPT_ALL:
+    case OPT_DESIGN:
+      if (!(extra & ALLOW_FRONT)) {
+        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
+                  ci->name, OPTION_NAME(), ci->name);
+        return EXIT_USAGE;
+      }
+      if (c == OPT_ALL) {
+        o->all = 1;
+      } else {
+        char *end;
+        errno = 0;
+        const long v = strtol(optarg, &end, 10);
+        if (errno || end == optarg || *end || v < 1) {
+          error_msg("eqtune %s: --design: found '%s', expected a design number of the front "
+                    "(1, 2, ...: the # column)", ci->name, optarg);
+          return EXIT_USAGE;
+        }
+        o->design = v;
+      }
+      break;
     case ':':
       error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
                 argv[optind - 1], ci->name);
       return EXIT_USAGE;
-    default:
-      error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name,
-                argv[optind - 1], ci->name);
+    default: {
+      /* did you mean: the nearest long option (of every command: a wrong one is named then) */
+      const char *opt = argv[optind - 1];
+      const char *names[sizeof longopts / sizeof longopts[0]];
+      size_t n = 0;
+      for (size_t k = 0; longopts[k].name; k++) names[n++] = longopts[k].name;
+      char typed[64];
+      snprintf(typed, sizeof typed, "%s", opt + strspn(opt, "-"));
+      typed[strcspn(typed, "=")] = '\0';
+      const char *near = eqtune_suggest_name(typed, names, n);
+      if (near)
+        error_msg("eqtune %s: unknown option '%s' (did you mean --%s? see eqtune %s --help)",
+                  ci->name, opt, near, ci->name);
+      else
+        error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name, opt, ci->name);
       return EXIT_USAGE;
+    }
     }
   }
   if (optind >= argc) {
@@ -436,6 +473,12 @@ int session_begin_ext(session *s, int argc, char **argv, const command_info *ci,
     error_msg("%s", err.msg);
     return st == EQTUNE_ENOMEM ? EXIT_FAILURE_OTHER : EXIT_USAGE;
   }
+  /* values no rail vehicle has: computed anyway, said once, on stderr */
+  for (size_t i = 0; i < s->problem->warning_count && i < EQTUNE_PROBLEM_WARNINGS; i++)
+    fprintf(stderr, "eqtune: warning: %s\n", s->problem->warnings[i]);
+  if (s->problem->warning_count > EQTUNE_PROBLEM_WARNINGS)
+    fprintf(stderr, "eqtune: warning: %s: %zu more values outside the range of rail vehicles\n",
+            s->problem->path, s->problem->warning_count - EQTUNE_PROBLEM_WARNINGS);
   if ((st = eqtune_model_create(&s->problem->vehicle, &s->model, &err)) != EQTUNE_OK) {
     error_msg("%s: %s", s->opt.problem, err.msg);
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
@@ -568,11 +611,8 @@ int compute_failed(session *s, output *o, const eqtune_error *err) {
 }
 
 const char *quantity_unit(eqtune_quantity q) {
-  switch (q) {
-  case EQTUNE_QUANTITY_VELOCITY: return "1/s";
-  case EQTUNE_QUANTITY_ACCELERATION: return "1/s^2";
-  default: return "-";
-  }
+  const char *u = eqtune_quantity_unit(q); /* the one text of the report, the tables, the docs */
+  return u ? u : "m/m";
 }
 
 /* The frequencies of --freq, or the band grid. */
