@@ -107,6 +107,12 @@ typedef struct {
   /* worst over points and speeds; ties: to the smaller x within a speed, to the earlier speed
    * across speeds */
   eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT];
+  /* Mount strokes (interface spec §5, "Service limits"): the rms of the relative displacement
+   * H_u − H(x_u) between each unit and the body under it, sqrt(∫ |H_u − H(x_u)|² S_t df) over
+   * the comfort band, in m, unit u at speed s: stroke_rms_m[s * unit_count + u] (0 for a rigid
+   * unit, which moves with the body). unit_count is the vehicle's equipment count. */
+  size_t unit_count;
+  const double *stroke_rms_m;
 } eqtune_comfort_result;
 
 /* The value of index i at speed s and point k of `r`. */
@@ -134,7 +140,7 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws); /* NULL does nothing */
 /* Number of frequencies (FRF evaluations) one eqtune_comfort_eval costs, over all speeds. */
 size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws);
 
-/* The indices of `vehicle` (its excitation is ignored: the workspace's speeds are used, with
+/* The indices and the mount strokes of `vehicle` (its excitation is ignored: the workspace's speeds are used, with
  * the wheelset delays of §1). Every response position must lie on the body. Errors: those of
  * eqtune_model_create / eqtune_solver_*; on failure *result is untouched, but a result
  * borrowed from an earlier call on this ws is no longer valid. Cost: one model and solver per

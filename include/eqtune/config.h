@@ -35,6 +35,9 @@ typedef struct {
   double total_mass_kg;
   size_t keep_out_count;
   double (*keep_out_m)[2];      /* [keep_out_count][2], each lo < hi */
+  double max_static_deflection_mm; /* service limits (interface spec §5), each > 0 */
+  double max_mount_stroke_mm;
+  double min_bending_frequency_Hz;
   /* algorithm */
   char global_algorithm[64];    /* default "auto"; "" = no global stage */
   char local_algorithm[64];     /* default "auto"; "" = no local stage */

@@ -26,6 +26,7 @@ typedef enum {
   EQTUNE_OBJECTIVE_SPERLING_MAX = 4, /* the worst Sperling Wz over points and speeds (spec §4) */
   EQTUNE_OBJECTIVE_WB_RMS_MAX = 5,   /* the worst EN 12299 W_b rms, m/s² */
   EQTUNE_OBJECTIVE_WK_RMS_MAX = 6,   /* the worst ISO 2631-1 W_k rms, m/s² */
+  EQTUNE_OBJECTIVE_STROKE_MAX_MM = 7,/* the largest 3σ mount stroke over units and speeds, mm (§5) */
   EQTUNE_OBJECTIVE_COUNT
 } eqtune_objective_kind;
 
@@ -41,11 +42,21 @@ typedef struct {
 /* What an objective needs computed for a vehicle (bit set). */
 enum { EQTUNE_NEEDS_ENVELOPE = 1u << 0, EQTUNE_NEEDS_COMFORT = 1u << 1 };
 
+/* The largest mount stroke of a vehicle under the track (interface spec §5, "Service limits"):
+ * 3 · sqrt(∫ |H_u − H(x_u)|² S_t df) in mm, the largest over the elastic units and the comfort
+ * speeds, which unit and at which speed (ties: the lower unit index, the earlier speed). */
+typedef struct {
+  double stroke_mm;  /* 0 with no elastic unit */
+  size_t unit;       /* index into the vehicle's equipment; SIZE_MAX with no elastic unit */
+  double speed_kmh;
+} eqtune_stroke_worst;
+
 /* What one evaluation computed: the envelope and its peaks, and with a comfort kind the worst
- * value of each comfort index over the response points and speeds. */
+ * value of each comfort index over the response points and speeds and the largest stroke. */
 typedef struct {
   const eqtune_objective_result *envelope;
   const eqtune_comfort_worst *comfort_worst; /* [EQTUNE_COMFORT_INDEX_COUNT] or NULL */
+  const eqtune_stroke_worst *stroke;          /* NULL without the comfort evaluation */
 } eqtune_objective_inputs;
 
 /* The objective kinds, in one table: the problem-file reader, the optimiser, sweeps, reports
@@ -88,8 +99,9 @@ eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle,
  * (the optimiser's archive of evaluations, a Pareto front of two kinds). */
 typedef struct {
   eqtune_objective_result envelope; /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
-  int has_comfort;                  /* comfort_worst computed */
+  int has_comfort;                  /* comfort_worst and stroke computed */
   eqtune_comfort_worst comfort_worst[EQTUNE_COMFORT_INDEX_COUNT];
+  eqtune_stroke_worst stroke;       /* the largest mount stroke (same pass as the comfort) */
 } eqtune_objective_evaluation;
 
 /* Evaluate a vehicle once for every objective kind: its model, the envelope over the analysis
@@ -105,6 +117,20 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle,
                                             eqtune_objective_evaluation *out, eqtune_peak *peaks,
                                             size_t peaks_cap, size_t *peak_count,
                                             eqtune_error *err);
+
+/* The largest mount stroke of `vehicle` under spec->track at spec->comfort's speeds (its kind
+ * is not used), from one comfort pass at a single response point: what
+ * eqtune_objective_evaluate_all reports as `stroke`, bit for bit. With `per_unit_mm` non-NULL
+ * (speed_count × equipment_count doubles, speed-major) also each unit's 3σ stroke in mm at each
+ * speed (0 for a rigid unit); *speed_count (may be NULL) receives the number of speeds.
+ * EQTUNE_EINVAL as for the comfort kinds. Thread-safe. */
+eqtune_status eqtune_objective_stroke(const eqtune_vehicle *vehicle, const eqtune_objective_spec *spec,
+                                      eqtune_stroke_worst *worst, double *per_unit_mm,
+                                      size_t per_unit_cap, size_t *speed_count, eqtune_error *err);
+
+/* The largest stroke of a comfort result (3σ, mm), as the evaluation reports it. */
+eqtune_stroke_worst eqtune_objective_stroke_of(const eqtune_comfort_result *r,
+                                               const eqtune_vehicle *vehicle);
 
 /* The value of `spec` for an evaluation; a comfort kind of an evaluation without comfort is
  * NAN. Equals eqtune_objective_evaluate's value for the same vehicle, bit for bit. */

@@ -90,9 +90,16 @@ typedef struct {
   const double (*keep_out_m)[2]; /* [keep_out_count] intervals [a, b] no footprint may overlap
                                   * (touching allowed); NULL = none; borrowed, not copied */
   int footprints_on_body;     /* nonzero: every footprint lies on [0, L] (default on) */
+  /* Service limits (interface spec §5; docs/constraints.md), NAN = none: */
+  double max_static_deflection_mm; /* every elastic unit's sag 1000 g/(2π f)² mm <= this */
+  double max_mount_stroke_mm;      /* every elastic unit's 3σ stroke at every speed <= this */
+  double min_bending_frequency_Hz; /* first body bending, every unit rigid, >= this */
+  /* The track and comfort settings the stroke is computed under (its kind is not used; track
+   * and comfort borrowed); needed with max_mount_stroke_mm; track NULL = none. */
+  eqtune_objective_spec stroke_settings;
 } eqtune_constraint_spec;
 
-/* A constraint spec with nothing but footprints_on_body. */
+/* A constraint spec with nothing but footprints_on_body (no service limit). */
 eqtune_constraint_spec eqtune_constraint_spec_default(void);
 
 #define EQTUNE_CONSTRAINT_NAME_SIZE 128
@@ -104,7 +111,7 @@ typedef struct {
   int equality;
   double tolerance; /* in the constraint's unit: lengths 1e-9 * max(1, L) m (rounding of a
                      * layout exactly at its limit), total mass relative (docs/constraints.md) */
-  char unit[8];   /* "m", "kg" */
+  char unit[8];   /* "m", "kg", "mm", "Hz" */
 } eqtune_constraint_value;
 
 /* Number of scalar constraints the spec produces for a vehicle with n units (fixed by the
@@ -114,15 +121,28 @@ typedef struct {
  *   keep-out: n × zones, by unit then zone   "eq1 outside keep-out [1.9, 5.1] m"
  *   balance_tolerance_m: 1       "centre of mass within 0.3 m of bogie midpoint 12.5 m"
  *   total_mass_kg: 1 (equality)  "total equipment mass = 7000 kg"
+ *   max_static_deflection_mm: 1  "static deflection <= 10 mm"  (the largest over the units)
+ *   max_mount_stroke_mm: 1       "mount stroke <= 12 mm"  (the largest over units and speeds)
+ *   min_bending_frequency_Hz: 1  "first bending frequency >= 10 Hz"
  * NULL spec: 0. */
 size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_count);
 
 /* Evaluate every constraint on `vehicle`: writes eqtune_constraint_count(spec,
  * vehicle->equipment_count) values, names included (distinct, NUL-terminated). Slacks are
  * finite: an overflow saturates at ±DBL_MAX and a NaN (non-finite input) is reported as −DBL_MAX,
- * violated. Allocates nothing; safe to call from several threads. */
+ * violated. The layout constraints and the static deflection allocate nothing; the bending
+ * frequency computes the rigid-unit modes and the stroke a comfort pass (a failure there is
+ * reported as violated, −DBL_MAX). Safe to call from several threads. */
 void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                              eqtune_constraint_value *values);
+/* The same, taking the stroke from `evaluation` when it has the comfort pass (the search
+ * evaluates the objective first, so the stroke is not computed twice); NULL = compute it. */
+void eqtune_constraints_eval_with(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
+                                  const eqtune_objective_evaluation *evaluation,
+                                  eqtune_constraint_value *values);
+/* Whether the spec has a service limit (these depend on frequencies and masses as well as on
+ * the layout, so the search passes them on whatever the variables are). */
+int eqtune_constraints_have_service_limits(const eqtune_constraint_spec *spec);
 
 /* 1 if every value is satisfied (slack >= -tolerance; equalities |slack| <= tolerance; NaN
  * never). */

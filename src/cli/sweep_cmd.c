@@ -205,6 +205,11 @@ static eqtune_constraint_spec constraints_of(const eqtune_problem *pb) {
   c.total_mass_kg = o->total_mass_kg;
   c.keep_out_count = o->keep_out_count;
   c.keep_out_m = (const double (*)[2])o->keep_out_m;
+  c.max_static_deflection_mm = o->max_static_deflection_mm;
+  c.max_mount_stroke_mm = o->max_mount_stroke_mm;
+  c.min_bending_frequency_Hz = o->min_bending_frequency_Hz;
+  c.stroke_settings.track = pb->has_track ? &pb->track : NULL;
+  c.stroke_settings.comfort = &pb->comfort;
   return c;
 }
 

@@ -22,6 +22,8 @@
 
 #define TWO_PI 6.283185307179586476925286766559
 #define NI EQTUNE_COMFORT_INDEX_COUNT
+/* eqtune_solver_attachments gives the body at the two bogies first, then at each unit. */
+#define BOGIES 2
 
 /* Sperling's weighting is defined over 0.5–30 Hz (§4). */
 #define SPERLING_LO_HZ 0.5
@@ -177,6 +179,11 @@ struct eqtune_comfort_ws {
   double *acc;    /* NI × point_count accumulators */
   double *values; /* speed_count × NI × point_count */
   eqtune_comfort_worst *per_speed;
+  /* mount strokes (docs/constraints.md): grown to the vehicle's unit count on evaluation */
+  size_t unit_cap;
+  double *unit_reim, *body_reim; /* 2 × unit_cap, 2 × (2 + unit_cap) */
+  double *stroke_acc;            /* unit_cap accumulators */
+  double *stroke_rms;            /* speed_count × unit_cap */
   eqtune_comfort_result result;
 };
 
@@ -194,6 +201,10 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
   free(ws->acc);
   free(ws->values);
   free(ws->per_speed);
+  free(ws->unit_reim);
+  free(ws->body_reim);
+  free(ws->stroke_acc);
+  free(ws->stroke_rms);
   free(ws);
 }
 
@@ -405,6 +416,32 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
 
 /* ---- evaluation ----------------------------------------------------------------------------- */
 
+/* The weight of node j in an unweighted integral ∫ X(f) S_t(f) df over the comfort band: the
+ * quadrature weight times the track spectrum, i.e. the a_rms coefficient. The mount stroke
+ * (∫ |H_u − H(x_u)|² S_t df) is integrated with it, so that the stroke and the comfort
+ * indices share one grid and one quadrature whatever the rule is. */
+static double plain_weight(const speed_grid *g, size_t j) {
+  return g->coef[EQTUNE_COMFORT_A_RMS * g->count + j];
+}
+
+/* Room for the strokes of `units` units. */
+static eqtune_status stroke_buffers(eqtune_comfort_ws *ws, size_t units, eqtune_error *err) {
+  if (units <= ws->unit_cap && ws->stroke_rms) return EQTUNE_OK;
+  const size_t cap = units > 0 ? units : 1;
+  double *u = realloc(ws->unit_reim, 2 * cap * sizeof *u);
+  if (u) ws->unit_reim = u;
+  double *b = realloc(ws->body_reim, 2 * (BOGIES + cap) * sizeof *b);
+  if (b) ws->body_reim = b;
+  double *a = realloc(ws->stroke_acc, cap * sizeof *a);
+  if (a) ws->stroke_acc = a;
+  double *r = realloc(ws->stroke_rms, ws->speed_count * cap * sizeof *r);
+  if (r) ws->stroke_rms = r;
+  if (!u || !b || !a || !r)
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the mount strokes");
+  ws->unit_cap = cap;
+  return EQTUNE_OK;
+}
+
 static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_vehicle *vehicle,
                                 eqtune_error *err) {
   const size_t np = ws->point_count;
@@ -419,9 +456,25 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     eqtune_solver *solver = NULL;
     eqtune_status st = eqtune_model_create(&v, &model, err);
     if (st == EQTUNE_OK) st = eqtune_solver_create(model, np, ws->points_m, &solver, err);
+    const size_t nu = vehicle->equipment_count;
+    for (size_t u = 0; u < nu; u++) ws->stroke_acc[u] = 0.0;
     for (size_t j = 0; st == EQTUNE_OK && j < g->count; j++) {
       st = eqtune_solver_frf(solver, g->f_Hz[j], EQTUNE_QUANTITY_ACCELERATION, ws->hbuf, err);
       if (st != EQTUNE_OK) break;
+      if (nu > 0) {
+        /* The unit's own displacement H_u and the body's under it H(x_u) come from the same
+         * attachment solution as the FRF (cached per frequency by the solver): the stroke
+         * H_u − H(x_u) per unit track amplitude, integrated like a_rms. */
+        st = eqtune_solver_attachments(solver, g->f_Hz[j], EQTUNE_QUANTITY_DISPLACEMENT, NULL,
+                                       ws->unit_reim, ws->body_reim, err);
+        if (st != EQTUNE_OK) break;
+        const double w = plain_weight(g, j);
+        for (size_t u = 0; u < nu; u++) {
+          const double re = ws->unit_reim[2 * u] - ws->body_reim[2 * (BOGIES + u)];
+          const double im = ws->unit_reim[2 * u + 1] - ws->body_reim[2 * (BOGIES + u) + 1];
+          ws->stroke_acc[u] += w * (re * re + im * im);
+        }
+      }
       const double c0 = g->coef[0 * g->count + j], c1 = g->coef[1 * g->count + j],
                    c2 = g->coef[2 * g->count + j], c3 = g->coef[3 * g->count + j];
       for (size_t k = 0; k < np; k++) {
@@ -444,6 +497,10 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     val[EQTUNE_COMFORT_WK_RMS * np + k] = sqrt(ws->acc[EQTUNE_COMFORT_WK_RMS * np + k]);
     val[EQTUNE_COMFORT_SPERLING * np + k] = pow(ws->acc[EQTUNE_COMFORT_SPERLING * np + k], 0.15);
   }
+  for (size_t u = 0; u < vehicle->equipment_count; u++)
+    ws->stroke_rms[s * vehicle->equipment_count + u] =
+        vehicle->equipment[u].mount == EQTUNE_MOUNT_ELASTIC && g->count > 0
+            ? sqrt(ws->stroke_acc[u]) : 0.0;
   return EQTUNE_OK;
 }
 
@@ -452,6 +509,8 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
   if (!ws || !vehicle || !result)
     return eqtune_error_set(err, EQTUNE_EINVAL, "eqtune_comfort_eval: NULL argument");
   const size_t np = ws->point_count;
+  eqtune_status sb = stroke_buffers(ws, vehicle->equipment_count, err);
+  if (sb != EQTUNE_OK) return sb;
   for (size_t s = 0; s < ws->speed_count; s++) {
     const eqtune_status st = eval_speed(ws, s, vehicle, err);
     if (st != EQTUNE_OK) return st;
@@ -463,6 +522,8 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
   r->speeds_kmh = ws->speeds_kmh;
   r->values = ws->values;
   r->per_speed = ws->per_speed;
+  r->unit_count = vehicle->equipment_count;
+  r->stroke_rms_m = ws->stroke_rms;
   for (size_t i = 0; i < NI; i++) {
     r->worst[i].value = -1.0;
     r->worst[i].position_m = NAN;

@@ -194,7 +194,9 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                                       "algorithm", "pareto",  NULL};
   const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
-                                                  "total_mass_kg", NULL};
+                                                  "total_mass_kg", "max_static_deflection_mm",
+                                                  "max_mount_stroke_mm", "min_bending_frequency_Hz",
+                                                  NULL};
   static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
                                                 "max_time_s", "seed",  NULL};
   static const char *const pareto_known[] = {"points", "objectives", NULL};
@@ -234,6 +236,32 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
     return eqtune_cfg_sec_fail_real(&con, "balance_tolerance_m", o->balance_tolerance_m, "a number >= 0 (m)");
   if (o->total_mass_kg <= 0.0)
     return eqtune_cfg_sec_fail_real(&con, "total_mass_kg", o->total_mass_kg, "a number > 0 (kg)");
+  if (!eqtune_cfg_get_real(&con, "max_static_deflection_mm", 0, " (mm)", &o->max_static_deflection_mm) ||
+      !eqtune_cfg_get_real(&con, "max_mount_stroke_mm", 0, " (mm)", &o->max_mount_stroke_mm) ||
+      !eqtune_cfg_get_real(&con, "min_bending_frequency_Hz", 0, " (Hz)", &o->min_bending_frequency_Hz))
+    return 0;
+  if (o->max_static_deflection_mm <= 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "max_static_deflection_mm", o->max_static_deflection_mm,
+                                    "a number > 0 (mm)");
+  if (o->max_mount_stroke_mm <= 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "max_mount_stroke_mm", o->max_mount_stroke_mm,
+                                    "a number > 0 (mm)");
+  if (o->min_bending_frequency_Hz <= 0.0)
+    return eqtune_cfg_sec_fail_real(&con, "min_bending_frequency_Hz", o->min_bending_frequency_Hz,
+                                    "a number > 0 (Hz)");
+  /* a deflection or stroke limit on a problem without an elastic unit would hold silently */
+  {
+    int elastic = 0;
+    for (size_t j = 0; j < p->vehicle.equipment_count; j++)
+      elastic = elastic || p->vehicle.equipment[j].mount == EQTUNE_MOUNT_ELASTIC;
+    const char *limits[2] = {"max_static_deflection_mm", "max_mount_stroke_mm"};
+    const double values[2] = {o->max_static_deflection_mm, o->max_mount_stroke_mm};
+    for (int k = 0; k < 2 && !elastic; k++)
+      if (!isnan(values[k]))
+        return eqtune_cfg_sec_fail_real(&con, limits[k], values[k],
+                                        "an elastic unit to limit (every unit of the problem is "
+                                        "rigid), or no such limit");
+  }
 
   /* Algorithm names are checked by the optimizer module, which knows NLopt's list. */
   if (!eqtune_cfg_sec_open(&alg, &sec, "algorithm", 0, "a group algorithm = { global = \"auto\"; ... }") ||
@@ -304,6 +332,7 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
   snprintf(o->objective, sizeof o->objective, "envelope_max");
   o->weights[0] = o->weights[1] = 1.0;
   o->min_gap_m = o->balance_tolerance_m = o->total_mass_kg = NAN;
+  o->max_static_deflection_mm = o->max_mount_stroke_mm = o->min_bending_frequency_Hz = NAN;
   /* "auto": the optimiser chooses by the problem (docs/search.md): a deterministic 1-D global
    * method for one variable, sampling + clustered local searches + DE otherwise */
   snprintf(o->global_algorithm, sizeof o->global_algorithm, "auto");
@@ -316,6 +345,12 @@ void eqtune_cfg_optimize_default(eqtune_optimize_spec *o) {
   snprintf(o->pareto_objectives[1], sizeof o->pareto_objectives[1], "peak2");
 }
 
+
+static int has_elastic(const eqtune_problem *p) {
+  for (size_t j = 0; j < p->vehicle.equipment_count; j++)
+    if (p->vehicle.equipment[j].mount == EQTUNE_MOUNT_ELASTIC) return 1;
+  return 0;
+}
 
 int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p) {
@@ -345,6 +380,32 @@ int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_c
     eqtune_issue is;
     if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
       return eqtune_cfg_fail_issue(rd, &is);
+    /* the stroke is the elastic units' */
+    if (kind == EQTUNE_OBJECTIVE_STROKE_MAX_MM && !has_elastic(p))
+      return eqtune_cfg_sec_fail(at, key, found, "an objective of a problem with an elastic unit "
+                                 "(every unit is rigid: no mount strokes)");
+  }
+  /* max_mount_stroke_mm is computed under the track at the comfort speeds (spec §5) */
+  if (!isnan(p->optimize.max_mount_stroke_mm)) {
+    eqtune_cfg_section opt, con;
+    char found[64];
+    if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group") ||
+        !eqtune_cfg_sec_open(&con, &opt, "constraints", 0, "a group"))
+      return 0;
+    eqtune_format_real(found, sizeof found, p->optimize.max_mount_stroke_mm);
+    if (!p->has_track)
+      return eqtune_cfg_sec_fail(&con, "max_mount_stroke_mm", found,
+                                 "a track section (track = { spectrum = \"german_low\"; }) to "
+                                 "compute the mount stroke under, or no stroke limit");
+    eqtune_issue is;
+    if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is)) {
+      /* a bad comfort section is its own key's fault; no speed at all is the limit's need */
+      if (strcmp(is.key, "comfort.speeds_kmh") != 0 || p->comfort.speed_count > 0)
+        return eqtune_cfg_fail_issue(rd, &is);
+      return eqtune_cfg_sec_fail(&con, "max_mount_stroke_mm", found,
+                                 "a speed to compute the stroke at (comfort.speeds_kmh = [...], "
+                                 "or excitation.speed_kmh), or no stroke limit");
+    }
   }
   return 1;
 }
@@ -367,6 +428,12 @@ eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune
   s->constraints.total_mass_kg = o->total_mass_kg;
   s->constraints.keep_out_count = o->keep_out_count;
   s->constraints.keep_out_m = (const double (*)[2])o->keep_out_m;
+  s->constraints.max_static_deflection_mm = o->max_static_deflection_mm;
+  s->constraints.max_mount_stroke_mm = o->max_mount_stroke_mm;
+  s->constraints.min_bending_frequency_Hz = o->min_bending_frequency_Hz;
+  /* the stroke under the problem's track at its comfort speeds: the objective's settings */
+  s->constraints.stroke_settings.track = pb->has_track ? &pb->track : NULL;
+  s->constraints.stroke_settings.comfort = &pb->comfort;
   snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
   snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
   s->max_evaluations = o->max_evaluations;

@@ -3,6 +3,7 @@
 #include "eqtune/objective.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,6 +46,11 @@ static double value_wk(const eqtune_objective_spec *s, const eqtune_objective_in
   return comfort_worst(in, EQTUNE_COMFORT_WK_RMS);
 }
 
+static double value_stroke(const eqtune_objective_spec *s, const eqtune_objective_inputs *in) {
+  (void)s;
+  return in->stroke ? in->stroke->stroke_mm : NAN;
+}
+
 static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
     {EQTUNE_OBJECTIVE_ENVELOPE_MAX, "envelope_max",
      "the largest envelope value over the closed band", EQTUNE_NEEDS_ENVELOPE, value_envelope_max},
@@ -64,6 +70,10 @@ static const eqtune_objective_kind_info KINDS[EQTUNE_OBJECTIVE_COUNT] = {
     {EQTUNE_OBJECTIVE_WK_RMS_MAX, "wk_rms_max",
      "the worst ISO 2631-1 W_k weighted rms acceleration (m/s^2) over points and speeds",
      EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_wk},
+    /* service limits (spec §5): the stroke comes from the comfort pass */
+    {EQTUNE_OBJECTIVE_STROKE_MAX_MM, "stroke_max_mm",
+     "the largest 3-sigma mount stroke (mm) over elastic units and comfort speeds (needs track)",
+     EQTUNE_NEEDS_ENVELOPE | EQTUNE_NEEDS_COMFORT, value_stroke},
 };
 
 const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind) {
@@ -86,15 +96,36 @@ const char *eqtune_objective_kind_name(eqtune_objective_kind kind) {
 
 double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_objective_result *r) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
-  const eqtune_objective_inputs in = {r, NULL};
+  const eqtune_objective_inputs in = {r, NULL, NULL};
   return k ? k->value(spec, &in) : r->envelope_max;
 }
 
-/* The comfort indices of a vehicle at the analysis' response points: the worst of each. */
-static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis *an,
-                                  const eqtune_objective_spec *spec,
-                                  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
-                                  eqtune_error *err) {
+/* The stroke per unit track amplitude is a displacement ratio; 3σ in mm (spec §5). */
+static double stroke_mm(double rms_m) { return 3.0 * 1000.0 * rms_m; }
+
+eqtune_stroke_worst eqtune_objective_stroke_of(const eqtune_comfort_result *r,
+                                               const eqtune_vehicle *v) {
+  eqtune_stroke_worst w = {0.0, SIZE_MAX, NAN};
+  for (size_t s = 0; s < r->speed_count; s++)
+    for (size_t u = 0; u < r->unit_count && u < v->equipment_count; u++) {
+      if (v->equipment[u].mount != EQTUNE_MOUNT_ELASTIC) continue;
+      const double mm = stroke_mm(r->stroke_rms_m[s * r->unit_count + u]);
+      if (w.unit == SIZE_MAX || mm > w.stroke_mm) {
+        w.stroke_mm = mm;
+        w.unit = u;
+        w.speed_kmh = r->speeds_kmh[s];
+      }
+    }
+  return w;
+}
+
+/* The comfort indices of a vehicle at the response points x (n of them): the worst of each,
+ * and the largest mount stroke; with per_unit_mm each unit's stroke at each speed. */
+static eqtune_status comfort_at(const eqtune_vehicle *v, size_t n, const double *x,
+                                const eqtune_objective_spec *spec,
+                                eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
+                                eqtune_stroke_worst *stroke, double *per_unit_mm,
+                                size_t per_unit_cap, size_t *speed_count, eqtune_error *err) {
   if (!spec->track || !spec->comfort)
     return eqtune_error_set(err, EQTUNE_EINVAL,
                             "optimize.objective: a comfort objective needs a track section and "
@@ -102,10 +133,6 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
   eqtune_track *track = NULL;
   eqtune_comfort_ws *ws = NULL;
   const eqtune_comfort_result *r = NULL;
-  const size_t n = eqtune_response_points(v->body.length_m, an->response_step_m, NULL);
-  double *x = malloc(n * sizeof *x);
-  if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
-  eqtune_response_points(v->body.length_m, an->response_step_m, x);
   eqtune_status st = eqtune_track_create(spec->track, &track, err);
   if (st == EQTUNE_OK) {
     double support[2];
@@ -114,10 +141,41 @@ static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis
                                   support, &ws, err);
   }
   if (st == EQTUNE_OK) st = eqtune_comfort_eval(ws, v, &r, err);
-  if (st == EQTUNE_OK) memcpy(worst, r->worst, sizeof r->worst);
+  if (st == EQTUNE_OK) {
+    if (worst) memcpy(worst, r->worst, sizeof r->worst);
+    if (stroke) *stroke = eqtune_objective_stroke_of(r, v);
+    if (speed_count) *speed_count = r->speed_count;
+    for (size_t k = 0; per_unit_mm && k < r->speed_count * r->unit_count && k < per_unit_cap; k++)
+      per_unit_mm[k] = stroke_mm(r->stroke_rms_m[k]);
+  }
   eqtune_comfort_ws_destroy(ws);
   eqtune_track_destroy(track);
+  return st;
+}
+
+/* The comfort indices of a vehicle at the analysis' response points: the worst of each. */
+static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis *an,
+                                  const eqtune_objective_spec *spec,
+                                  eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
+                                  eqtune_stroke_worst *stroke, eqtune_error *err) {
+  const size_t n = eqtune_response_points(v->body.length_m, an->response_step_m, NULL);
+  double *x = malloc(n * sizeof *x);
+  if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
+  eqtune_response_points(v->body.length_m, an->response_step_m, x);
+  const eqtune_status st = comfort_at(v, n, x, spec, worst, stroke, NULL, 0, NULL, err);
   free(x);
+  return st;
+}
+
+eqtune_status eqtune_objective_stroke(const eqtune_vehicle *v, const eqtune_objective_spec *spec,
+                                      eqtune_stroke_worst *worst, double *per_unit_mm,
+                                      size_t per_unit_cap, size_t *speed_count, eqtune_error *err) {
+  /* The strokes do not depend on the response points: one point, the body centre. */
+  const double centre = 0.5 * v->body.length_m;
+  eqtune_stroke_worst w;
+  const eqtune_status st = comfort_at(v, 1, &centre, spec, NULL, &w, per_unit_mm, per_unit_cap,
+                                      speed_count, err);
+  if (st == EQTUNE_OK && worst) *worst = w;
   return st;
 }
 
@@ -153,7 +211,7 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
     if (peak_count) *peak_count = kept;
   }
   if (st == EQTUNE_OK && comfort) {
-    st = comfort_eval(vehicle, an, comfort, out->comfort_worst, err);
+    st = comfort_eval(vehicle, an, comfort, out->comfort_worst, &out->stroke, err);
     out->has_comfort = st == EQTUNE_OK;
   }
   eqtune_envelope_ws_destroy(ws);
@@ -164,7 +222,8 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
 double eqtune_objective_value_of(const eqtune_objective_spec *spec,
                                  const eqtune_objective_evaluation *ev) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
-  const eqtune_objective_inputs in = {&ev->envelope, ev->has_comfort ? ev->comfort_worst : NULL};
+  const eqtune_objective_inputs in = {&ev->envelope, ev->has_comfort ? ev->comfort_worst : NULL,
+                                      ev->has_comfort ? &ev->stroke : NULL};
   return k ? k->value(spec, &in) : ev->envelope.envelope_max;
 }
 

@@ -1,11 +1,13 @@
 /* Layout constraints (docs/constraints.md): footprints on the body, gaps between footprints,
- * keep-out zones, balance over the bogies, total equipment mass; and the check, before a
- * search, for conflicts that no design within the variable bounds can resolve.
+ * keep-out zones, balance over the bogies, total equipment mass; the service limits (static
+ * deflection, mount stroke, first bending frequency: interface spec §5); and the check, before
+ * a search, for conflicts that no design within the variable bounds can resolve.
  *
- * Every constraint is a slack in its own unit (m or kg), >= 0 when satisfied. Evaluation fills
- * in the names too, so a report of the violated constraints needs nothing but the values. No
- * function here allocates: the optimiser calls eqtune_constraints_eval once per evaluation, and
- * the precheck has no way to report an allocation failure. */
+ * Every constraint is a slack in its own unit (m, kg, mm, Hz), >= 0 when satisfied. Evaluation
+ * fills in the names too, so a report of the violated constraints needs nothing but the values.
+ * The layout constraints and the deflection allocate nothing; the bending frequency (a modes
+ * computation) and the stroke (a comfort pass, unless the evaluation at hand has it) do, and a
+ * failure there is a violated slack (−DBL_MAX), never an unreported error. */
 #include <float.h>
 #include <math.h>
 #include <stdarg.h>
@@ -13,8 +15,17 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "eqtune/modes.h"
 #include "eqtune/optimizer.h"
 #include "util/format.h"
+
+/* Standard gravity (interface spec §5: static deflection 1000 g/(2π f)² mm). */
+static const double GRAVITY_M_S2 = 9.80665;
+static const double TWO_PI = 6.283185307179586476925286766559;
+
+/* Service limits hold to this relative tolerance (rounding of a design exactly at its limit,
+ * e.g. the frequency sqrt(1000 g / limit)/(2π) itself). */
+static const double SERVICE_RTOL = 1e-9;
 
 /* total_mass_kg is an equality; it holds to this relative tolerance (plus rounding). */
 static const double TOTAL_MASS_RTOL = 1e-6;
@@ -40,7 +51,28 @@ eqtune_constraint_spec eqtune_constraint_spec_default(void) {
   s.keep_out_count = 0;
   s.keep_out_m = NULL;
   s.footprints_on_body = 1;
+  s.max_static_deflection_mm = NAN;
+  s.max_mount_stroke_mm = NAN;
+  s.min_bending_frequency_Hz = NAN;
+  s.stroke_settings.track = NULL;
+  s.stroke_settings.comfort = NULL;
   return s;
+}
+
+int eqtune_constraints_have_service_limits(const eqtune_constraint_spec *s) {
+  return s && (!isnan(s->max_static_deflection_mm) || !isnan(s->max_mount_stroke_mm) ||
+               !isnan(s->min_bending_frequency_Hz));
+}
+
+/* The static deflection of a unit of natural frequency f on its mount: the spring carries m g,
+ * so it sags m g / k = g / (2π f)² (k = m (2π f)², spec §1), in mm. */
+static double sag_mm(double frequency_Hz) {
+  const double w = TWO_PI * frequency_Hz;
+  return 1000.0 * GRAVITY_M_S2 / (w * w);
+}
+/* The lowest frequency whose sag is at most `limit_mm`. */
+static double frequency_for_sag_Hz(double limit_mm) {
+  return sqrt(1000.0 * GRAVITY_M_S2 / limit_mm) / TWO_PI;
 }
 
 /* A NULL interval array counts as no intervals, in the count and in the evaluation alike. */
@@ -63,6 +95,18 @@ static size_t count_total_mass(const eqtune_constraint_spec *s, size_t n) {
   (void)n;
   return !isnan(s->total_mass_kg);
 }
+static size_t count_deflection(const eqtune_constraint_spec *s, size_t n) {
+  (void)n;
+  return !isnan(s->max_static_deflection_mm);
+}
+static size_t count_stroke(const eqtune_constraint_spec *s, size_t n) {
+  (void)n;
+  return !isnan(s->max_mount_stroke_mm);
+}
+static size_t count_bending(const eqtune_constraint_spec *s, size_t n) {
+  (void)n;
+  return !isnan(s->min_bending_frequency_Hz);
+}
 
 /* ---- the kinds of constraint, in one table ------------------------------------------------
  *
@@ -80,6 +124,18 @@ typedef struct {
                  eqtune_constraint_value *out);
   void (*precheck)(precheck_ctx *x);
 } constraint_kind;
+
+/* The kinds' eval functions take the spec and the vehicle; the stroke (eval NULL in the table)
+ * also takes the evaluation at hand, which may carry it from the comfort pass. */
+static size_t eval_deflection(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out);
+static size_t eval_stroke_with(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                               const eqtune_objective_evaluation *ev, eqtune_constraint_value *out);
+static size_t eval_bending(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                           eqtune_constraint_value *out);
+static void precheck_deflection(precheck_ctx *x);
+static void precheck_stroke(precheck_ctx *x);
+static void precheck_bending(precheck_ctx *x);
 
 static size_t eval_footprints(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
                               eqtune_constraint_value *out);
@@ -102,6 +158,9 @@ static const constraint_kind KINDS[] = {
     {"keep_out_m", count_keep_out, eval_keep_out, NULL}, /* checked with the footprints */
     {"balance_tolerance_m", count_balance, eval_balance, precheck_balance},
     {"total_mass_kg", count_total_mass, eval_total_mass, precheck_total_mass},
+    {"max_static_deflection_mm", count_deflection, eval_deflection, precheck_deflection},
+    {"max_mount_stroke_mm", count_stroke, NULL, precheck_stroke}, /* eval_stroke_with */
+    {"min_bending_frequency_Hz", count_bending, eval_bending, precheck_bending},
 };
 enum { KIND_COUNT = sizeof KINDS / sizeof KINDS[0] };
 
@@ -280,11 +339,72 @@ static size_t eval_total_mass(const eqtune_constraint_spec *s, const eqtune_vehi
   return k;
 }
 
-void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
-                             eqtune_constraint_value *out) {
+static size_t eval_deflection(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                              eqtune_constraint_value *out) {
+  if (isnan(s->max_static_deflection_mm)) return 0;
+  const double limit = s->max_static_deflection_mm;
+  /* the softest mount sags most; no elastic unit: nothing sags (the reader refuses the limit
+   * then, docs/constraints.md) */
+  double worst = 0.0;
+  for (size_t j = 0; j < v->equipment_count; j++)
+    if (v->equipment[j].mount == EQTUNE_MOUNT_ELASTIC)
+      worst = max2(worst, sag_mm(v->equipment[j].frequency_Hz));
+  char t1[REAL_TEXT_SIZE];
+  set_value(&out[0], limit - worst, "mm", 0, SERVICE_RTOL * fabs(limit),
+            "static deflection <= %s mm", real_text(t1, limit));
+  return 1;
+}
+
+static size_t eval_stroke_with(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                               const eqtune_objective_evaluation *ev, eqtune_constraint_value *out) {
+  if (isnan(s->max_mount_stroke_mm)) return 0;
+  const double limit = s->max_mount_stroke_mm;
+  double worst = NAN; /* not computable (no track settings, a failed pass): violated */
+  if (ev && ev->has_comfort) {
+    worst = ev->stroke.stroke_mm;
+  } else if (s->stroke_settings.track && s->stroke_settings.comfort) {
+    eqtune_stroke_worst w;
+    if (eqtune_objective_stroke(v, &s->stroke_settings, &w, NULL, 0, NULL, NULL) == EQTUNE_OK)
+      worst = w.stroke_mm;
+  }
+  char t1[REAL_TEXT_SIZE];
+  set_value(&out[0], limit - worst, "mm", 0, SERVICE_RTOL * fabs(limit),
+            "mount stroke <= %s mm", real_text(t1, limit));
+  return 1;
+}
+
+/* The first bending frequency with every unit rigid (spec §5), NAN when it cannot be found. */
+static double bending_Hz(const eqtune_vehicle *v) {
+  eqtune_model *m = NULL;
+  double f = NAN;
+  if (eqtune_model_create(v, &m, NULL) == EQTUNE_OK && eqtune_first_bending_Hz(m, &f, NULL) != EQTUNE_OK)
+    f = NAN;
+  eqtune_model_destroy(m);
+  return f;
+}
+
+static size_t eval_bending(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                           eqtune_constraint_value *out) {
+  if (isnan(s->min_bending_frequency_Hz)) return 0;
+  const double limit = s->min_bending_frequency_Hz;
+  char t1[REAL_TEXT_SIZE];
+  set_value(&out[0], bending_Hz(v) - limit, "Hz", 0, SERVICE_RTOL * fabs(limit),
+            "first bending frequency >= %s Hz", real_text(t1, limit));
+  return 1;
+}
+
+void eqtune_constraints_eval_with(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                                  const eqtune_objective_evaluation *ev,
+                                  eqtune_constraint_value *out) {
   if (!s || !v || !out) return;
   size_t k = 0;
-  for (size_t i = 0; i < KIND_COUNT; i++) k += KINDS[i].eval(s, v, out + k);
+  for (size_t i = 0; i < KIND_COUNT; i++)
+    k += KINDS[i].eval ? KINDS[i].eval(s, v, out + k) : eval_stroke_with(s, v, ev, out + k);
+}
+
+void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                             eqtune_constraint_value *out) {
+  eqtune_constraints_eval_with(s, v, NULL, out);
 }
 
 int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values) {
@@ -726,6 +846,131 @@ static void precheck_balance(precheck_ctx *x) {
       }
     }
   }
+}
+
+/* 6. Static deflection: a unit's sag falls with its frequency, so the top of its frequency
+ *    reach decides (closed form, exact). */
+static void precheck_deflection(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  if (isnan(s->max_static_deflection_mm)) return;
+  const double limit = s->max_static_deflection_mm;
+  const eqtune_vehicle *v = eqtune_design_base(x->d);
+  const int NAME = EQTUNE_NAME_SIZE - 1;
+  const double f_min = frequency_for_sag_Hz(limit);
+  for (size_t j = 0; j < v->equipment_count; j++) {
+    const eqtune_equipment *e = &v->equipment[j];
+    if (e->mount != EQTUNE_MOUNT_ELASTIC) continue;
+    const reach f = unit_reach(x->d, j, EQTUNE_PARAM_FREQUENCY, e->frequency_Hz);
+    if (sag_mm(f.hi) <= limit * (1.0 + SERVICE_RTOL)) continue;
+    if (f.vars == 0)
+      conflict(x->c, "%.*s is mounted at " R " Hz (no frequency variable) and sags %.3g mm, more "
+               "than max_static_deflection_mm = " R " mm (which needs at least %.4g Hz)", NAME,
+               e->name, f.hi, sag_mm(f.hi), limit, f_min);
+    else
+      conflict(x->c, "every frequency of %.*s in [" R ", " R "] Hz sags more than " R " mm (at "
+               R " Hz: %.3g mm; max_static_deflection_mm = " R " mm needs at least %.4g Hz)",
+               NAME, e->name, f.lo, f.hi, limit, f.hi, sag_mm(f.hi), limit, f_min);
+  }
+}
+
+/* Whether any variable moves or weighs a unit. */
+static int layout_varies(const eqtune_design *d) {
+  for (size_t i = 0; i < eqtune_design_dimension(d); i++) {
+    const eqtune_param p = eqtune_design_param(d, i);
+    if (p == EQTUNE_PARAM_POSITION || p == EQTUNE_PARAM_MASS) return 1;
+  }
+  return 0;
+}
+
+/* 7. Bending frequency: it depends on the masses and positions of the (rigidly attached) units
+ *    only. With none varied it is one number. Otherwise an upper bound: by Rayleigh's principle
+ *    taking mass off the body raises its natural frequencies, so the body with every movable
+ *    unit left out and every mass variable at its minimum bends at least as high as any design
+ *    (docs/constraints.md); below the limit there, no design meets it. */
+static void precheck_bending(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  if (isnan(s->min_bending_frequency_Hz)) return;
+  const double limit = s->min_bending_frequency_Hz;
+  const eqtune_design *d = x->d;
+  const eqtune_vehicle *base = eqtune_design_base(d);
+  const size_t n = base->equipment_count;
+  eqtune_equipment *eq = malloc((n ? n : 1) * sizeof *eq);
+  if (!eq) return; /* no room to check: the search finds out */
+  size_t kept = 0, left_out = 0;
+  for (size_t j = 0; j < n; j++) {
+    const reach p = unit_reach(d, j, EQTUNE_PARAM_POSITION, base->equipment[j].position_m);
+    const reach m = unit_reach(d, j, EQTUNE_PARAM_MASS, base->equipment[j].mass_kg);
+    if (p.vars > 0) {
+      left_out++;
+      continue;
+    }
+    eq[kept] = base->equipment[j];
+    eq[kept].mass_kg = m.lo;
+    kept++;
+  }
+  eqtune_vehicle v = *base;
+  v.equipment = eq;
+  v.equipment_count = kept;
+  const double f = bending_Hz(&v);
+  free(eq);
+  if (!(f < limit * (1.0 - SERVICE_RTOL))) return; /* NaN: not known, the search finds out */
+  if (!layout_varies(d))
+    conflict(x->c, "the first bending frequency with every unit rigid is %.4g Hz (no variable "
+             "moves or weighs a unit), below min_bending_frequency_Hz = " R " Hz", f, limit);
+  else
+    conflict(x->c, "no design reaches min_bending_frequency_Hz = " R " Hz: even with %s the "
+             "first bending frequency is %.4g Hz", limit,
+             left_out ? "the units the variables move left out and the mass variables at their "
+                        "minimum"
+                      : "every mass variable at its minimum",
+             f);
+}
+
+/* 8. Mount stroke: evaluated at the stiffest mounts the variables allow (every elastic unit at
+ *    the top of its frequency and damping-ratio reach), when no variable moves or weighs a
+ *    unit. Softer or less damped mounts swing further under the track, whose spectrum puts its
+ *    energy below the mounts' frequencies (docs/constraints.md says where this stops holding);
+ *    above the limit there, the problem is refused. A layout variable changes the body's motion
+ *    under the units in ways no single design bounds: then the search finds out. */
+static void precheck_stroke(precheck_ctx *x) {
+  const eqtune_constraint_spec *s = x->s;
+  if (isnan(s->max_mount_stroke_mm) || !s->stroke_settings.track || !s->stroke_settings.comfort)
+    return;
+  const double limit = s->max_mount_stroke_mm;
+  const eqtune_design *d = x->d;
+  if (layout_varies(d)) return;
+  const eqtune_vehicle *base = eqtune_design_base(d);
+  const size_t n = base->equipment_count;
+  eqtune_equipment *eq = malloc((n ? n : 1) * sizeof *eq);
+  if (!eq) return;
+  int varied = 0;
+  for (size_t j = 0; j < n; j++) {
+    eq[j] = base->equipment[j];
+    if (eq[j].mount != EQTUNE_MOUNT_ELASTIC) continue;
+    const reach f = unit_reach(d, j, EQTUNE_PARAM_FREQUENCY, eq[j].frequency_Hz);
+    const reach z = unit_reach(d, j, EQTUNE_PARAM_DAMPING, eq[j].damping_ratio);
+    eq[j].frequency_Hz = f.hi;
+    eq[j].damping_ratio = z.hi;
+    varied = varied || f.vars > 0 || z.vars > 0;
+  }
+  eqtune_vehicle v = *base;
+  v.equipment = eq;
+  eqtune_stroke_worst w;
+  const eqtune_status st = eqtune_objective_stroke(&v, &s->stroke_settings, &w, NULL, 0, NULL, NULL);
+  if (st == EQTUNE_OK && w.unit < n && w.stroke_mm > limit * (1.0 + SERVICE_RTOL)) {
+    const int NAME = EQTUNE_NAME_SIZE - 1;
+    if (varied)
+      conflict(x->c, "even with the stiffest mounts the variables allow (%.*s at " R " Hz, "
+               "damping ratio " R ") the mount stroke of %.*s at " R " km/h is %.4g mm, more "
+               "than max_mount_stroke_mm = " R " mm", NAME, eq[w.unit].name,
+               eq[w.unit].frequency_Hz, eq[w.unit].damping_ratio, NAME, eq[w.unit].name,
+               w.speed_kmh, w.stroke_mm, limit);
+    else
+      conflict(x->c, "the mount stroke of %.*s at " R " km/h is %.4g mm (no variable changes a "
+               "unit), more than max_mount_stroke_mm = " R " mm", NAME, eq[w.unit].name,
+               w.speed_kmh, w.stroke_mm, limit);
+  }
+  free(eq);
 }
 
 /* Where the units can lie: the lengths against the free stretches, then each unit. */

@@ -171,15 +171,27 @@ static int evaluate(run_ctx *c, const double *x) {
   }
   eqtune_design_apply(c->design, x, &c->vehicle, c->equipment);
   record r = {0};
-  eqtune_status st = eqtune_objective_evaluate(&c->vehicle, c->analysis, &c->set->objective,
-                                               &r.value, &r.result, c->err);
+  /* one evaluation for the objective and the constraints: a comfort kind's pass, or a stroke
+   * limit's, gives the stroke to both (eqtune_objective_evaluate's value, bit for bit) */
+  const eqtune_objective_kind_info *kind = eqtune_objective_kind_info_of(c->set->objective.kind);
+  const eqtune_objective_spec *pass =
+      kind && (kind->needs & EQTUNE_NEEDS_COMFORT) ? &c->set->objective
+      : !isnan(c->set->constraints.max_mount_stroke_mm) ? &c->set->constraints.stroke_settings
+                                                        : NULL;
+  eqtune_objective_evaluation ev;
+  eqtune_status st = kind ? eqtune_objective_evaluate_all(&c->vehicle, c->analysis, pass, &ev, NULL,
+                                                          0, NULL, c->err)
+                          : eqtune_error_set(c->err, EQTUNE_EINVAL, "objective: unknown kind %d",
+                                             (int)c->set->objective.kind);
   if (st != EQTUNE_OK) {
     c->status = st;
     request_stop(c);
     return 0;
   }
+  r.value = eqtune_objective_value_of(&c->set->objective, &ev);
+  r.result = ev.envelope;
   c->evaluations++;
-  eqtune_constraints_eval(&c->set->constraints, &c->vehicle, c->cvals);
+  eqtune_constraints_eval_with(&c->set->constraints, &c->vehicle, &ev, c->cvals);
   r.violation = 0.0;
   for (size_t k = 0; k < c->n_cons; k++) {
     const eqtune_constraint_value *v = &c->cvals[k];
@@ -456,6 +468,8 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
     const eqtune_param p = eqtune_design_param(d, i);
     if (p == EQTUNE_PARAM_POSITION || p == EQTUNE_PARAM_MASS) c.layout_varies = 1;
   }
+  /* the service limits depend on frequencies and damping too: always handed on */
+  if (eqtune_constraints_have_service_limits(&set->constraints)) c.layout_varies = 1;
   for (size_t k = 0; k < c.n_cons && c.layout_varies; k++) {
     if (c.cvals[k].equality) c.n_eq++;
     else c.n_ineq++;

@@ -320,6 +320,8 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     fc.spec[k].comfort = set->search.objective.comfort;
     if (es_needs_comfort(fc.spec[k].kind)) pb.comfort = &fc.spec[k];
   }
+  if (!pb.comfort && !isnan(set->search.constraints.max_mount_stroke_mm))
+    pb.comfort = &set->search.constraints.stroke_settings;
   double *x = malloc((n ? n : 1) * sizeof *x), *step = malloc((n ? n : 1) * sizeof *step);
   double *x0s = malloc(ES_BATCH * (n ? n : 1) * sizeof *x0s);
   double *steps = malloc(ES_BATCH * (n ? n : 1) * sizeof *steps);

@@ -127,6 +127,8 @@ eqtune_status es_problem_init(es_problem *p, const eqtune_design *d, const eqtun
     const eqtune_param q = eqtune_design_param(d, i);
     if (q == EQTUNE_PARAM_POSITION || q == EQTUNE_PARAM_MASS) p->layout_varies = 1;
   }
+  /* the service limits depend on frequencies and damping too: always passed on */
+  if (eqtune_constraints_have_service_limits(cons)) p->layout_varies = 1;
   /* as in optimizer.c: layout constraints go to NLopt only when positions or masses vary */
   eqtune_vehicle v;
   eqtune_design_start(d, x);
@@ -297,7 +299,7 @@ static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
                                                          ES_PEAKS_KEPT, &kept, &w->err);
   if (st != EQTUNE_OK) return st;
   ev->peak_kept = (unsigned)kept;
-  eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+  eqtune_constraints_eval_with(pb->constraints, &w->vehicle, &ev->o, w->cvals);
   ev->violation = 0.0;
   for (size_t k = 0; k < pb->n_cons; k++) {
     const eqtune_constraint_value *v = &w->cvals[k];
@@ -377,7 +379,7 @@ static void w_inequalities(unsigned m, double *result, unsigned n, const double 
   unsigned k = 0;
   if (pb->layout_varies && pb->n_ineq > 0) {
     eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
-    eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+    eqtune_constraints_eval_with(pb->constraints, &w->vehicle, &w->cur.o, w->cvals);
     for (size_t i = 0; i < pb->n_cons; i++)
       if (!w->cvals[i].equality) result[k++] = -w->cvals[i].slack;
   }
@@ -395,7 +397,7 @@ static void w_equalities(unsigned m, double *result, unsigned n, const double *x
     return;
   }
   eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
-  eqtune_constraints_eval(pb->constraints, &w->vehicle, w->cvals);
+  eqtune_constraints_eval_with(pb->constraints, &w->vehicle, &w->cur.o, w->cvals);
   unsigned k = 0;
   for (size_t i = 0; i < pb->n_cons; i++)
     if (w->cvals[i].equality) result[k++] = w->cvals[i].slack;
@@ -1407,6 +1409,9 @@ eqtune_status es_optimize_auto(const eqtune_design *d, const eqtune_analysis *an
   pb.threads = set->threads > 0 ? set->threads : 1;
   pb.stop_flag = set->stop;
   pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
+  /* a stroke limit: the stroke comes from the same comfort pass */
+  if (!pb.comfort && !isnan(set->constraints.max_mount_stroke_mm))
+    pb.comfort = &set->constraints.stroke_settings;
   const double t0 = es_now();
   if (set->max_time_s > 0) pb.deadline = t0 + set->max_time_s;
   es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);

@@ -51,6 +51,7 @@ static void layout_checker_free(es_layout_checker *r) {
 
 static void layout_eval(const es_problem *pb, es_layout_checker *r, const double *x, eqtune_constraint_value *cv) {
   eqtune_design_apply(pb->design, x, &r->vehicle, r->equipment);
+  /* with a stroke limit this is a comfort pass of its own before the evaluation proper */
   eqtune_constraints_eval(pb->constraints, &r->vehicle, cv);
 }
 
