@@ -118,6 +118,7 @@ add_library(eqtune
   src/solver/solver.c
   src/modes/modes.c
   src/modes/shapes.c
+  src/modes/absorber.c
   src/fe/fe.c
   src/envelope/analysis.c
   src/envelope/envelope.c
@@ -188,6 +189,7 @@ add_executable(eqtune_cli
   src/cli/peaks_cmd.c
   src/cli/modes_cmd.c
   src/cli/opt_common.c
+  src/cli/fixed_point.c
   src/cli/optimize_cmd.c
   src/cli/tune_cmd.c
   src/cli/pareto_cmd.c

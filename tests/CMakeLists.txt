@@ -139,6 +139,8 @@ endif()
 # track spectra and ride comfort (issue 11, interface spec §4; cases in tests/data/comfort)
 eqtune_unit_test(test_track)
 eqtune_unit_test(test_comfort)
+# service limits (interface spec §5): deflection, stroke, bending, prechecks, fixed points
+eqtune_unit_test(test_service_limits)
 if(Python3_Interpreter_FOUND)
   add_test(NAME comfort_cli
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/comfort_cli_test.py

@@ -96,6 +96,27 @@ eqtune_status eqtune_mode_shape(const eqtune_model *model, double frequency_Hz, 
 eqtune_status eqtune_first_bending_Hz(const eqtune_model *model, double *f_Hz,
                                       eqtune_error *err);
 
+/* ---- The tuned-absorber estimate (src/modes/absorber.c) ----------------------------------
+ *
+ * For elastic unit `unit` of `vehicle`: the primary system is the vehicle without the unit and
+ * with every other unit rigidly attached; its first bending mode (eqtune_first_bending_Hz)
+ * has frequency f_b and, mass-normalised (eqtune_mode_shape), the value φ at the unit's
+ * position, so its modal mass there is 1/φ²; μ = m/(that modal mass), and Den Hartog's fixed
+ * points give f = f_b/(1 + μ), ζ = sqrt(3μ / (8(1 + μ)³)). An explanation and a starting
+ * point: it assumes one unit on one undamped mode under a force, not base excitation through
+ * the bogies, several units, or the envelope over the whole body (docs/constraints.md). A unit
+ * near a node of the mode has μ → 0 (nothing to tune). */
+typedef struct {
+  double bending_Hz;    /* f_b of the primary system */
+  double modal_mass_kg; /* 1/φ² at the unit's position */
+  double mass_ratio;    /* μ */
+  double frequency_Hz;  /* f_b/(1 + μ) */
+  double damping_ratio; /* sqrt(3μ/(8(1 + μ)³)) */
+} eqtune_fixed_point;
+
+eqtune_status eqtune_fixed_point_estimate(const eqtune_vehicle *vehicle, size_t unit,
+                                          eqtune_fixed_point *out, eqtune_error *err);
+
 #ifdef __cplusplus
 }
 #endif

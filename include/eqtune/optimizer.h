@@ -99,6 +99,10 @@ typedef struct {
   eqtune_objective_spec stroke_settings;
 } eqtune_constraint_spec;
 
+/* The static deflection of an elastic unit of natural frequency f on its mount (interface spec
+ * §5): the spring carries m g, so it sags g / (2π f)², 1000 g/(2π f)² mm, g = 9.80665 m/s². */
+double eqtune_static_deflection_mm(double frequency_Hz);
+
 /* A constraint spec with nothing but footprints_on_body (no service limit). */
 eqtune_constraint_spec eqtune_constraint_spec_default(void);
 

@@ -15,6 +15,7 @@
 #include "cli/report.h"
 #include "cli/session.h"
 #include "eqtune/comfort.h"
+#include "eqtune/optimizer.h"
 #include "eqtune/track.h"
 
 #define NI EQTUNE_COMFORT_INDEX_COUNT
@@ -25,21 +26,24 @@ static const command_info COMFORT_INFO = {
     "point and running speed the body's acceleration rms, the EN 12299 W_b and ISO 2631-1\n"
     "W_k weighted rms (m/s^2) and Sperling's Wz, over comfort.band_Hz (default 0.5-40 Hz),\n"
     "with the wheelset delays at each speed; per speed the worst seat of each index, and\n"
-    "the worst over speeds. Formulas: docs/comfort.md.",
+    "the worst over speeds; each elastic unit's mount stroke (3 sigma, mm) per speed and its\n"
+    "static deflection. Formulas: docs/comfort.md, docs/constraints.md.",
     "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
     "                         excitation.speed_kmh)\n"
     "  --report DIR           also write comfort.json, comfort.csv, an SVG of each index along\n"
     "                         the body at every speed and the track spectrum (spectrum.svg)\n",
     0, 0, 0, 0, 1, 0};
 
-static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r);
+static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r,
+                       const eqtune_vehicle *v);
 static void write_csv(output *o, const eqtune_comfort_result *r);
 
 /* --report DIR (issue 11): the documents of the command, each index along the body with one
  * curve per speed (up to four speeds per plot), and the spectrum as log10 S_n over log10 n
  * within its support. Written whole or not at all (report_write_files). */
 static int write_report(const char *dir, const char *problem, const char *spectrum,
-                        const eqtune_track *track, const eqtune_comfort_result *r) {
+                        const eqtune_track *track, const eqtune_comfort_result *r,
+                        const eqtune_vehicle *v) {
   enum { NDOC = 2 + NI + 1 };
   const char *names[NDOC] = {"comfort.json", "comfort.csv", "a_rms_m_s2.svg", "wb_rms_m_s2.svg",
                              "wk_rms_m_s2.svg", "sperling_wz.svg", "spectrum.svg"};
@@ -58,7 +62,7 @@ static int write_report(const char *dir, const char *problem, const char *spectr
   for (int d = 0; d < NDOC; d++) {
     output o = {0};
     if (output_open(&o) != 0) goto done;
-    if (d == 0) write_json(&o, spectrum, r);
+    if (d == 0) write_json(&o, spectrum, r, v);
     else if (d == 1) write_csv(&o, r);
     else if (d < 2 + NI) {
       const eqtune_comfort_index i = (eqtune_comfort_index)(d - 2);
@@ -165,7 +169,41 @@ static int take_speeds(int argc, char **argv, char ***out_argv, int *out_argc, c
   return -1;
 }
 
-static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r) {
+/* 1 if the vehicle has an elastic unit: then the outputs list the mounts (spec §5). */
+static int has_mounts(const eqtune_vehicle *v) {
+  for (size_t j = 0; j < v->equipment_count; j++)
+    if (v->equipment[j].mount == EQTUNE_MOUNT_ELASTIC) return 1;
+  return 0;
+}
+
+/* The 3σ stroke of unit u at speed s, mm (spec §5: 3 · sqrt(∫ |H_u − H(x_u)|² S_t df)). */
+static double stroke_mm(const eqtune_comfort_result *r, size_t s, size_t u) {
+  return 3000.0 * r->stroke_rms_m[s * r->unit_count + u];
+}
+
+/* "mounts": each elastic unit's static deflection and its stroke at every speed. */
+static void write_json_mounts(json_writer *w, const eqtune_comfort_result *r,
+                              const eqtune_vehicle *v) {
+  json_key(w, "mounts");
+  json_begin_array_lines(w);
+  for (size_t u = 0; u < v->equipment_count && u < r->unit_count; u++) {
+    const eqtune_equipment *e = &v->equipment[u];
+    if (e->mount != EQTUNE_MOUNT_ELASTIC) continue;
+    json_begin_object(w);
+    json_key_string(w, "name", e->name);
+    json_key_number(w, "frequency_Hz", e->frequency_Hz);
+    json_key_number(w, "static_deflection_mm", eqtune_static_deflection_mm(e->frequency_Hz));
+    json_key(w, "stroke_mm");
+    json_begin_array(w);
+    for (size_t s = 0; s < r->speed_count; s++) json_number(w, stroke_mm(r, s, u));
+    json_end_array(w);
+    json_end_object(w);
+  }
+  json_end_array(w);
+}
+
+static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r,
+                       const eqtune_vehicle *v) {
   json_writer w;
   json_init(&w, o);
   json_begin_object(&w);
@@ -206,6 +244,7 @@ static void write_json(output *o, const char *spectrum, const eqtune_comfort_res
     json_end_object(&w);
   }
   json_end_object(&w);
+  if (has_mounts(v)) write_json_mounts(&w, r, v);
   json_end_object(&w);
   json_finish(&w);
 }
@@ -250,8 +289,31 @@ static const char *verdict(eqtune_comfort_index i, double v) {
 /* Table for people: per speed the worst seat of each index and the value at the response
  * point nearest the body centre, with a verdict where a standard gives one; then the worst
  * over speeds. */
+/* The mounts for people: per speed each elastic unit's 3σ stroke, and its static sag. */
+static void write_table_mounts(output *o, const eqtune_comfort_result *r, const eqtune_vehicle *v) {
+  static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"unit", NULL, 1, 12},
+                                       {"frequency_Hz", "%.4g", 0, 12},
+                                       {"stroke_3sigma_mm", "%.4g", 0, 16},
+                                       {"static_deflection_mm", "%.4g", 0, 20}};
+  fputs("# mounts: relative displacement unit - body (3 sigma) and static sag\n", o->mem);
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 5, cols, 0);
+  for (size_t s = 0; s < r->speed_count; s++)
+    for (size_t u = 0; u < v->equipment_count && u < r->unit_count; u++) {
+      const eqtune_equipment *e = &v->equipment[u];
+      if (e->mount != EQTUNE_MOUNT_ELASTIC) continue;
+      record_number(&t, r->speeds_kmh[s]);
+      record_text(&t, e->name);
+      record_number(&t, e->frequency_Hz);
+      record_number(&t, stroke_mm(r, s, u));
+      record_number(&t, eqtune_static_deflection_mm(e->frequency_Hz));
+      record_end_row(&t);
+    }
+  record_end(&t);
+}
+
 static void write_table(output *o, const char *spectrum, double length_m,
-                        const eqtune_comfort_result *r) {
+                        const eqtune_comfort_result *r, const eqtune_vehicle *v) {
   static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"index", NULL, 1, 12},
                                        {"worst", "%.5g", 0, 10},   {"at_m", "%.3f", 0, 8},
                                        {"centre", "%.5g", 0, 10}, {"verdict (worst)", NULL, 1, 0}};
@@ -288,6 +350,7 @@ static void write_table(output *o, const char *spectrum, double length_m,
     record_end_row(&t);
   }
   record_end(&t);
+  if (has_mounts(v)) write_table_mounts(o, r, v);
 }
 
 int cmd_comfort(int argc, char **argv) {
@@ -351,12 +414,12 @@ int cmd_comfort(int argc, char **argv) {
   }
   const char *spectrum = eqtune_spectrum_name(p->track.kind);
   if (s.opt.format == FORMAT_JSON)
-    write_json(&o, spectrum, r);
+    write_json(&o, spectrum, r, &p->vehicle);
   else if (s.opt.format == FORMAT_CSV)
     write_csv(&o, r);
   else
-    write_table(&o, spectrum, L, r);
-  if (s.opt.report_dir && write_report(s.opt.report_dir, s.opt.problem, spectrum, track, r) != 0) {
+    write_table(&o, spectrum, L, r, &p->vehicle);
+  if (s.opt.report_dir && write_report(s.opt.report_dir, s.opt.problem, spectrum, track, r, &p->vehicle) != 0) {
     output_discard(&o);
     rc = EXIT_FAILURE_OTHER;
     goto done;

@@ -7,6 +7,7 @@
 
 #include "cli/record.h"
 #include "cli/session.h"
+#include "eqtune/modes.h"
 #include "eqtune/objective.h"
 #include "eqtune/optimizer.h"
 
@@ -103,6 +104,28 @@ void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value
 void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r);
 /* The constraint slacks as an aligned table (record writer). */
 void table_constraints(output *o, size_t n, const eqtune_constraint_value *c);
+
+/* The tuned-absorber estimate of every elastic unit of design x (src/cli/fixed_point.c):
+ * eqtune_fixed_point_estimate on the vehicle x produces, shown beside tune's and optimize's
+ * recommendation. */
+typedef struct {
+  int computed;
+  size_t count;                /* the vehicle's equipment count */
+  eqtune_vehicle vehicle;      /* the design's */
+  eqtune_equipment *equipment; /* [count] */
+  eqtune_fixed_point *estimate;/* [count], set for the elastic units */
+} opt_fixed_points;
+/* 1 if a variable sets a frequency (then optimize shows the estimate). */
+int opt_design_varies_frequency(const eqtune_design *d);
+/* 0, or EXIT_FAILURE_OTHER after a message. */
+int opt_fixed_points_at(const opt_session *os, const double *x, opt_fixed_points *out);
+void opt_fixed_points_free(opt_fixed_points *fp);
+/* "fixed_point": {"NAME": {"mass_ratio", "frequency_Hz", "damping_ratio", "bending_Hz",
+ * "modal_mass_kg", "recommended_frequency_Hz", "frequency_difference_percent",
+ * "recommended_damping_ratio", "damping_difference_percent"}, ...} */
+void json_write_fixed_points(json_writer *w, const opt_fixed_points *fp);
+/* The same as a table for people. */
+void table_fixed_points(output *o, const opt_fixed_points *fp);
 
 /* One line on stderr naming the violated constraints of `c` ("" when none). */
 void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c);

@@ -21,6 +21,7 @@ int cmd_optimize(int argc, char **argv) {
   output o = {0}, js = {0};
   eqtune_constraint_value *start_c = NULL;
   opt_design_peaks bp = {0};
+  opt_fixed_points fp = {0};
   char conflicts[2048] = "";
   size_t n_conflicts = 0;
   if ((rc = opt_precheck_and_search(&os, conflicts, sizeof conflicts, &n_conflicts, &out)) != 0) goto done;
@@ -41,12 +42,15 @@ int cmd_optimize(int argc, char **argv) {
     free(eq);
   }
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
+  /* the tuned-absorber estimate when the search sets a frequency */
+  if (opt_design_varies_frequency(d) && (rc = opt_fixed_points_at(&os, out.best.x, &fp)) != 0) goto done;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     /* the JSON document is always built: it is also the report's result.json */
     json_writer w;
     json_init(&w, &js);
     json_write_outcome_head(&w, objective, d, &out, feasible);
+    if (fp.computed) json_write_fixed_points(&w, &fp);
     json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
     json_key(&w, "start_violated");
     json_write_violated(&w, out.constraint_count, start_c);
@@ -101,6 +105,7 @@ int cmd_optimize(int argc, char **argv) {
     record_number(&t, out.best.value);
     record_end_row(&t);
     record_end(&t);
+    table_fixed_points(&o, &fp);
     fputs("envelope peaks:\n", m);
     table_peak_line(m, "before", &out.start.result);
     table_peak_line(m, "after", &out.best.result);
@@ -134,6 +139,7 @@ int cmd_optimize(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  opt_fixed_points_free(&fp);
   opt_design_peaks_free(&bp);
   free(start_c);
   output_discard(&js);

@@ -96,6 +96,7 @@ int cmd_tune(int argc, char **argv) {
   double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
   output o = {0}, js = {0};
   opt_design_peaks bp = {0};
+  opt_fixed_points fp = {0};
   if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
   /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
   char conflicts[2048] = "";
@@ -114,11 +115,13 @@ int cmd_tune(int argc, char **argv) {
   }
   const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
+  if ((rc = opt_fixed_points_at(&os, out.best.x, &fp)) != 0) goto done;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
     json_init(&w, &js);
     json_write_outcome_head(&w, objective, d, &out, feasible);
+    json_write_fixed_points(&w, &fp);
     json_key_number(&w, "tolerance", 0.05);
     json_key(&w, "ranges");
     if (have_ranges) {
@@ -166,6 +169,7 @@ int cmd_tune(int argc, char **argv) {
     record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
     write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
     record_end(&t);
+    table_fixed_points(&o, &fp);
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);
@@ -188,6 +192,7 @@ int cmd_tune(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  opt_fixed_points_free(&fp);
   opt_design_peaks_free(&bp);
   output_discard(&js);
   if (o.mem) output_discard(&o);

@@ -70,6 +70,8 @@ static double sag_mm(double frequency_Hz) {
   const double w = TWO_PI * frequency_Hz;
   return 1000.0 * GRAVITY_M_S2 / (w * w);
 }
+double eqtune_static_deflection_mm(double frequency_Hz) { return sag_mm(frequency_Hz); }
+
 /* The lowest frequency whose sag is at most `limit_mm`. */
 static double frequency_for_sag_Hz(double limit_mm) {
   return sqrt(1000.0 * GRAVITY_M_S2 / limit_mm) / TWO_PI;
