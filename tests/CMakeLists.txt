@@ -142,6 +142,12 @@ eqtune_unit_test(test_comfort)
 # service limits (interface spec §5): deflection, stroke, bending, prechecks, fixed points
 eqtune_unit_test(test_service_limits)
 if(Python3_Interpreter_FOUND)
+  add_test(NAME service_limits_cli
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/service_limits_test.py
+                   $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(service_limits_cli PROPERTIES TIMEOUT 600)
+endif()
+if(Python3_Interpreter_FOUND)
   add_test(NAME comfort_cli
            COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/comfort_cli_test.py
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})

@@ -12,12 +12,31 @@ static const command_info TUNE_INFO = {
     "Recommended suspension frequencies for the layout as given: optimises only the\n"
     "frequency_Hz variables of the optimize section (or, if there are none, one frequency\n"
     "shared by every elastic unit, 2-20 Hz), then scans each around its optimum and reports\n"
-    "the range within which the objective stays within 5 % of the optimum. The layout\n"
-    "constraints are those of the layout as given: if it violates one, no frequency helps\n"
-    "(exit status 3, the constraint named).",
+    "the range within which the objective stays within 5 % of the optimum (and the service\n"
+    "limits hold), with the tuned-absorber (Den Hartog) estimate of each unit beside it.\n"
+    "The layout constraints are those of the layout as given: if it violates one, no\n"
+    "frequency helps (exit status 3, the constraint named).",
     NULL, 0, 0, 0, 0, 1, 0};
 
-/* Objective with variable i set to v, the others at x. */
+/* Whether the service limits (which depend on the frequencies, docs/constraints.md) hold for
+ * `veh`: the 5 % range stops where a limit stops holding, so that every frequency in it can be
+ * built. 1 when the problem has none. */
+static int service_limits_hold(const opt_session *os, const eqtune_vehicle *veh) {
+  const eqtune_constraint_spec *c = &os->set.constraints;
+  if (!eqtune_constraints_have_service_limits(c)) return 1;
+  eqtune_constraint_spec only = eqtune_constraint_spec_default();
+  only.footprints_on_body = 0;
+  only.max_static_deflection_mm = c->max_static_deflection_mm;
+  only.max_mount_stroke_mm = c->max_mount_stroke_mm;
+  only.min_bending_frequency_Hz = c->min_bending_frequency_Hz;
+  only.stroke_settings = c->stroke_settings;
+  eqtune_constraint_value v[3];
+  const size_t n = eqtune_constraint_count(&only, veh->equipment_count);
+  eqtune_constraints_eval(&only, veh, v);
+  return eqtune_constraints_satisfied(n, v);
+}
+
+/* Objective with variable i set to v, the others at x (+inf where a service limit fails). */
 static int eval_at(opt_session *os, const double *x, size_t i, double v, double *value) {
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   const size_t n = eqtune_design_dimension(os->design);
@@ -34,6 +53,8 @@ static int eval_at(opt_session *os, const double *x, size_t i, double v, double 
     if (eqtune_objective_evaluate(&veh, &os->s.problem->analysis, &os->set.objective, value, NULL, &err) != EQTUNE_OK) {
       error_msg("%s: %s", os->s.problem->path, err.msg);
       rc = -1;
+    } else if (!service_limits_hold(os, &veh)) {
+      *value = INFINITY;
     }
   }
   free(y);
