@@ -158,7 +158,9 @@ int eqtune_constraints_satisfied(size_t n, const eqtune_constraint_value *values
  * that cannot reach the tolerance band). Writes one sentence per conflict, "; " between, into
  * `msg` (cut to msg_size, always NUL-terminated when msg_size > 0; msg may be NULL) and returns
  * their number, 0 for NULL spec or design. Necessary conditions only: 0 does not promise a
- * feasible design, but a conflict means there is none. */
+ * feasible design, but a conflict means there is none, except for max_mount_stroke_mm, which is
+ * checked at the stiffest mounts the variables allow (docs/constraints.md: softer mounts swing
+ * further under a track spectrum below the mounts' frequencies, which is not a theorem). */
 size_t eqtune_constraints_precheck(const eqtune_constraint_spec *spec, const eqtune_design *d,
                                    char *msg, size_t msg_size);
 
