@@ -317,6 +317,22 @@ static void test_bending(void) {
   s.min_bending_frequency_Hz = 9.5;
   eqtune_constraints_eval(&s, &v, c);
   TEST_COND("violated at 9.5 Hz", !eqtune_constraints_satisfied(1, c));
+  /* prepared for a search: computed once when no variable moves or weighs a unit, the same
+   * value; left to each evaluation when one does */
+  eqtune_variable_spec fv = {"*.frequency_Hz", 4.0, 14.0}, pv = {"eq1.position_m", 14.0, 20.0};
+  eqtune_design *d = NULL;
+  TEST_COND("design", eqtune_design_create(&v, 1, &fv, &d, &err) == EQTUNE_OK);
+  eqtune_constraint_spec prepared = s;
+  eqtune_constraints_prepare(&prepared, d);
+  eqtune_design_destroy(d);
+  TEST_COND("prepared with frequencies only", prepared.fixed_bending_Hz == f);
+  eqtune_constraints_eval(&prepared, &v, c2);
+  TEST_COND("the prepared constraint's value", c2[0].slack == f - 9.5);
+  TEST_COND("design", eqtune_design_create(&v, 1, &pv, &d, &err) == EQTUNE_OK);
+  prepared = s;
+  eqtune_constraints_prepare(&prepared, d);
+  eqtune_design_destroy(d);
+  TEST_COND("not prepared when a position varies", isnan(prepared.fixed_bending_Hz));
   eqtune_model_destroy(m);
 }
 

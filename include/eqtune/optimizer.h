@@ -97,6 +97,10 @@ typedef struct {
   /* The track and comfort settings the stroke is computed under (its kind is not used; track
    * and comfort borrowed); needed with max_mount_stroke_mm; track NULL = none. */
   eqtune_objective_spec stroke_settings;
+  /* The first bending frequency when no variable moves or weighs a unit: then it is one number
+   * for every design, set once by eqtune_constraints_prepare (the searches do); NAN (the
+   * default): computed at each evaluation. */
+  double fixed_bending_Hz;
 } eqtune_constraint_spec;
 
 /* The static deflection of an elastic unit of natural frequency f on its mount (interface spec
@@ -144,6 +148,11 @@ void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_ve
 void eqtune_constraints_eval_with(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                                   const eqtune_objective_evaluation *evaluation,
                                   eqtune_constraint_value *values);
+/* For a search of design d: computes what every design shares (the bending frequency when no
+ * variable moves or weighs a unit) into s, so that each evaluation need not. Leaves s as it was
+ * when nothing is shared or it cannot be computed. */
+void eqtune_constraints_prepare(eqtune_constraint_spec *spec, const eqtune_design *d);
+
 /* Whether the spec has a service limit (these depend on frequencies and masses as well as on
  * the layout, so the search passes them on whatever the variables are). */
 int eqtune_constraints_have_service_limits(const eqtune_constraint_spec *spec);

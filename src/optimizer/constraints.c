@@ -56,6 +56,7 @@ eqtune_constraint_spec eqtune_constraint_spec_default(void) {
   s.min_bending_frequency_Hz = NAN;
   s.stroke_settings.track = NULL;
   s.stroke_settings.comfort = NULL;
+  s.fixed_bending_Hz = NAN;
   return s;
 }
 
@@ -390,7 +391,8 @@ static size_t eval_bending(const eqtune_constraint_spec *s, const eqtune_vehicle
   if (isnan(s->min_bending_frequency_Hz)) return 0;
   const double limit = s->min_bending_frequency_Hz;
   char t1[REAL_TEXT_SIZE];
-  set_value(&out[0], bending_Hz(v) - limit, "Hz", 0, SERVICE_RTOL * fabs(limit),
+  const double f = isnan(s->fixed_bending_Hz) ? bending_Hz(v) : s->fixed_bending_Hz;
+  set_value(&out[0], f - limit, "Hz", 0, SERVICE_RTOL * fabs(limit),
             "first bending frequency >= %s Hz", real_text(t1, limit));
   return 1;
 }
@@ -882,6 +884,12 @@ static int layout_varies(const eqtune_design *d) {
     if (p == EQTUNE_PARAM_POSITION || p == EQTUNE_PARAM_MASS) return 1;
   }
   return 0;
+}
+
+void eqtune_constraints_prepare(eqtune_constraint_spec *s, const eqtune_design *d) {
+  if (!s || !d || isnan(s->min_bending_frequency_Hz) || layout_varies(d)) return;
+  /* frequencies and damping ratios do not change it: the units are rigid for this limit */
+  s->fixed_bending_Hz = bending_Hz(eqtune_design_base(d));
 }
 
 /* 7. Bending frequency: it depends on the masses and positions of the (rigidly attached) units

@@ -124,6 +124,7 @@ typedef struct {
   const eqtune_optimizer_settings *set;
   size_t n, n_ineq, n_eq, n_cons;
   int layout_varies; /* the layout constraints go to NLopt only if positions or masses vary */
+  eqtune_constraint_spec cons; /* the settings', prepared (eqtune_constraints_prepare) */
   eqtune_vehicle vehicle;
   eqtune_equipment *equipment;
   eqtune_constraint_value *cvals;
@@ -191,7 +192,7 @@ static int evaluate(run_ctx *c, const double *x) {
   r.value = eqtune_objective_value_of(&c->set->objective, &ev);
   r.result = ev.envelope;
   c->evaluations++;
-  eqtune_constraints_eval_with(&c->set->constraints, &c->vehicle, &ev, c->cvals);
+  eqtune_constraints_eval_with(&c->cons, &c->vehicle, &ev, c->cvals);
   r.violation = 0.0;
   for (size_t k = 0; k < c->n_cons; k++) {
     const eqtune_constraint_value *v = &c->cvals[k];
@@ -447,7 +448,9 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
   c.err = err;
   c.status = EQTUNE_OK;
   c.n = eqtune_design_dimension(d);
-  c.n_cons = eqtune_constraint_count(&set->constraints, base->equipment_count);
+  c.cons = set->constraints;
+  eqtune_constraints_prepare(&c.cons, d);
+  c.n_cons = eqtune_constraint_count(&c.cons, base->equipment_count);
   c.best_index = -1;
   c.last = -1;
   c.equipment = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *c.equipment);
@@ -459,7 +462,7 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
   }
   /* how many of each kind NLopt is told about */
   eqtune_design_apply(d, (eqtune_design_start(d, x), x), &c.vehicle, c.equipment);
-  eqtune_constraints_eval(&set->constraints, &c.vehicle, c.cvals);
+  eqtune_constraints_eval(&c.cons, &c.vehicle, c.cvals);
   /* Layout constraints depend on positions and masses only: when no variable moves or weighs a
    * unit they are constants, checked for feasibility but not handed to NLopt (which would
    * otherwise wrap every bound-only algorithm in AUGLAG for nothing). */
@@ -516,7 +519,7 @@ finish:
   out->constraints = malloc((c.n_cons ? c.n_cons : 1) * sizeof *out->constraints);
   if (!out->constraints) { st = EQTUNE_ENOMEM; goto done; }
   eqtune_design_apply(d, out->best.x, &c.vehicle, c.equipment);
-  eqtune_constraints_eval(&set->constraints, &c.vehicle, out->constraints);
+  eqtune_constraints_eval(&c.cons, &c.vehicle, out->constraints);
   out->best.feasible = eqtune_constraints_satisfied(c.n_cons, out->constraints) && out->best.feasible;
   /* alternatives: the best feasible evaluations, pairwise distinct and distinct from the best */
   if (set->alternatives > 0 && c.archive_count > 1) {

@@ -102,7 +102,11 @@ eqtune_status es_problem_init(es_problem *p, const eqtune_design *d, const eqtun
   memset(p, 0, sizeof *p);
   p->design = d;
   p->analysis = an;
-  p->constraints = cons;
+  if (cons) {
+    p->constraints_own = *cons;
+    eqtune_constraints_prepare(&p->constraints_own, d);
+    p->constraints = &p->constraints_own;
+  }
   p->n = eqtune_design_dimension(d);
   p->threads = 1;
   p->seed = 1;

@@ -67,7 +67,8 @@ static inline int es_needs_comfort(eqtune_objective_kind kind) {
 typedef struct {
   const eqtune_design *design;
   const eqtune_analysis *analysis;
-  const eqtune_constraint_spec *constraints;
+  const eqtune_constraint_spec *constraints; /* &constraints_own */
+  eqtune_constraint_spec constraints_own;    /* the caller's, prepared (eqtune_constraints_prepare) */
   volatile const sig_atomic_t *stop_flag;
   size_t n, n_cons, n_ineq, n_eq; /* n_ineq/n_eq: layout constraints handed to NLopt */
   int layout_varies;
