@@ -68,7 +68,7 @@ static double pass_stroke(const eqtune_vehicle *v, double speed_kmh, size_t u) {
     eqtune_track_support_n_per_m(track, support);
     if (eqtune_comfort_ws_create(&cs, &v->excitation, 1, &x, eqtune_track_psd_cb, track, support,
                                  &ws, &err) == EQTUNE_OK &&
-        eqtune_comfort_eval(ws, v, &r, &err) == EQTUNE_OK)
+        (eqtune_comfort_ws_set_strokes(ws, 1), eqtune_comfort_eval(ws, v, &r, &err)) == EQTUNE_OK)
       out = r->stroke_rms_m[u];
   }
   eqtune_comfort_ws_destroy(ws);
@@ -227,7 +227,7 @@ static void test_stroke_fe(void) {
   cs.speed_count = 1;
   cs.speeds_kmh = &sp;
   eqtune_track_spec ts = eqtune_track_spec_default();
-  eqtune_objective_spec os = {EQTUNE_OBJECTIVE_STROKE_MAX_MM, {1, 1}, &ts, &cs};
+  eqtune_objective_spec os = {EQTUNE_OBJECTIVE_STROKE_MAX_MM, {1, 1}, &ts, &cs, 0};
   eqtune_stroke_worst w;
   double per[3];
   size_t ns = 0;
@@ -241,6 +241,7 @@ static void test_stroke_fe(void) {
   eqtune_objective_evaluation ev;
   TEST_COND("evaluate_all with comfort",
             eqtune_objective_evaluate_all(&v, &an, &os, &ev, NULL, 0, NULL, &err) == EQTUNE_OK);
+  TEST_COND("the stroke kind's evaluation has the strokes", ev.has_stroke);
   TEST_COND("the evaluation's stroke equals the one-point pass", ev.stroke.stroke_mm == w.stroke_mm);
   TEST_COND("stroke_max_mm of the evaluation", eqtune_objective_value_of(&os, &ev) == w.stroke_mm);
   eqtune_fe_destroy(fe);

@@ -37,6 +37,9 @@ typedef struct {
    * borrowed for the duration of each call; NULL otherwise. */
   const eqtune_track_spec *track;
   const eqtune_comfort_spec *comfort;
+  /* With the comfort pass, also compute the mount strokes (the stroke_max_mm kind always
+   * does): set when a stroke limit is searched with a comfort objective, one pass for both. */
+  int strokes;
 } eqtune_objective_spec;
 
 /* What an objective needs computed for a vehicle (bit set). */
@@ -99,8 +102,9 @@ eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle,
  * (the optimiser's archive of evaluations, a Pareto front of two kinds). */
 typedef struct {
   eqtune_objective_result envelope; /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
-  int has_comfort;                  /* comfort_worst and stroke computed */
+  int has_comfort;                  /* comfort_worst computed */
   eqtune_comfort_worst comfort_worst[EQTUNE_COMFORT_INDEX_COUNT];
+  int has_stroke;                   /* stroke computed (a stroke_max_mm kind or spec.strokes) */
   eqtune_stroke_worst stroke;       /* the largest mount stroke (same pass as the comfort) */
 } eqtune_objective_evaluation;
 

@@ -210,10 +210,15 @@ static eqtune_constraint_spec constraints_of(const eqtune_problem *pb) {
   c.min_bending_frequency_Hz = o->min_bending_frequency_Hz;
   c.stroke_settings.track = pb->has_track ? &pb->track : NULL;
   c.stroke_settings.comfort = &pb->comfort;
+  c.stroke_settings.strokes = 1;
   return c;
 }
 
-typedef struct {
+struct sweep_job;
+static void prepare_constraints(eqtune_constraint_spec *c, const eqtune_problem *pb,
+                                const struct sweep_job *j);
+
+typedef struct sweep_job {
   eqtune_sweep_axis axes[EQTUNE_SWEEP_MAX_AXES];
   size_t axis_count;
   double *at;
@@ -223,6 +228,30 @@ typedef struct {
   int has_objective;
   eqtune_objective_spec objective;
 } sweep_job;
+
+/* What every row's constraints share, computed once (eqtune_constraints_prepare on a design of
+ * the axes' targets): the bending frequency when no axis moves or weighs a unit. */
+static void prepare_constraints(eqtune_constraint_spec *c, const eqtune_problem *pb,
+                                const struct sweep_job *j) {
+  if (isnan(c->min_bending_frequency_Hz) || j->axis_count == 0) return;
+  eqtune_variable_spec vars[EQTUNE_SWEEP_MAX_AXES];
+  for (size_t a = 0; a < j->axis_count; a++) {
+    snprintf(vars[a].target, sizeof vars[a].target, "%s", j->axes[a].target);
+    /* only what the targets set matters here; the bounds are the axis' own values */
+    double lo = j->axes[a].values[0], hi = lo;
+    for (size_t k = 1; k < j->axes[a].count; k++) {
+      lo = fmin(lo, j->axes[a].values[k]);
+      hi = fmax(hi, j->axes[a].values[k]);
+    }
+    vars[a].min = lo;
+    vars[a].max = hi > lo ? hi : lo * (1.0 + 1e-9) + 1e-9;
+  }
+  eqtune_design *d = NULL;
+  eqtune_error err;
+  if (eqtune_design_create(&pb->vehicle, j->axis_count, vars, &d, &err) != EQTUNE_OK) return;
+  eqtune_constraints_prepare(c, d);
+  eqtune_design_destroy(d);
+}
 
 static void job_free(sweep_job *j) {
   for (size_t a = 0; a < j->axis_count; a++) eqtune_sweep_axis_free(&j->axes[a]);
@@ -262,6 +291,7 @@ static int prepare(session *s, sweep_job *j) {
     }
   }
   eqtune_constraint_spec cons = constraints_of(pb);
+  prepare_constraints(&cons, pb, j);
   eqtune_sweep_spec spec = eqtune_sweep_spec_default();
   spec.vehicle = &pb->vehicle;
   spec.analysis = &pb->analysis;
@@ -285,7 +315,8 @@ static int prepare(session *s, sweep_job *j) {
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
   }
   {
-    const int rc = check_work(s, (double)eqtune_sweep_row_count(j->sweep), "--vary (the grid's points)");
+    const int rc = check_work(s, j->has_objective ? opt_comfort_spec(&j->objective) : NULL,
+                             (double)eqtune_sweep_row_count(j->sweep), "--vary (the grid's points)");
     if (rc) return rc;
   }
   j->threads = eqtune_sweep_threads((int)opt->threads);

@@ -18,26 +18,25 @@ static const command_info TUNE_INFO = {
     "frequency helps (exit status 3, the constraint named).",
     NULL, 0, 0, 0, 0, 1, 0};
 
-/* Whether the service limits (which depend on the frequencies, docs/constraints.md) hold for
- * `veh`: the 5 % range stops where a limit stops holding, so that every frequency in it can be
- * built. 1 when the problem has none. */
-static int service_limits_hold(const opt_session *os, const eqtune_vehicle *veh) {
+/* The service limits of the problem alone (they depend on the frequencies, docs/constraints.md),
+ * prepared for the fixed layout of tune: the 5 % range stops where one stops holding, so that
+ * every frequency in it can be built. */
+static eqtune_constraint_spec service_limits_of(const opt_session *os) {
   const eqtune_constraint_spec *c = &os->set.constraints;
-  if (!eqtune_constraints_have_service_limits(c)) return 1;
   eqtune_constraint_spec only = eqtune_constraint_spec_default();
   only.footprints_on_body = 0;
   only.max_static_deflection_mm = c->max_static_deflection_mm;
   only.max_mount_stroke_mm = c->max_mount_stroke_mm;
   only.min_bending_frequency_Hz = c->min_bending_frequency_Hz;
   only.stroke_settings = c->stroke_settings;
-  eqtune_constraint_value v[3];
-  const size_t n = eqtune_constraint_count(&only, veh->equipment_count);
-  eqtune_constraints_eval(&only, veh, v);
-  return eqtune_constraints_satisfied(n, v);
+  eqtune_constraints_prepare(&only, os->design);
+  return only;
 }
 
-/* Objective with variable i set to v, the others at x (+inf where a service limit fails). */
-static int eval_at(opt_session *os, const double *x, size_t i, double v, double *value) {
+/* Objective with variable i set to v, the others at x; +inf where a service limit of `limits`
+ * fails (the stroke from the objective's own evaluation when it has one). */
+static int eval_at(opt_session *os, const eqtune_constraint_spec *limits, const double *x, size_t i,
+                   double v, double *value) {
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   const size_t n = eqtune_design_dimension(os->design);
   double *y = malloc(n * sizeof *y);
@@ -50,11 +49,23 @@ static int eval_at(opt_session *os, const double *x, size_t i, double v, double 
     eqtune_vehicle veh;
     eqtune_design_apply(os->design, y, &veh, eq);
     eqtune_error err;
-    if (eqtune_objective_evaluate(&veh, &os->s.problem->analysis, &os->set.objective, value, NULL, &err) != EQTUNE_OK) {
+    const eqtune_objective_spec *obj = &os->set.objective;
+    const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(obj->kind);
+    const eqtune_objective_spec *pass = k && (k->needs & EQTUNE_NEEDS_COMFORT) ? obj
+                                        : !isnan(limits->max_mount_stroke_mm) ? &limits->stroke_settings
+                                                                              : NULL;
+    eqtune_objective_evaluation ev;
+    if (eqtune_objective_evaluate_all(&veh, &os->s.problem->analysis, pass, &ev, NULL, 0, NULL, &err) != EQTUNE_OK) {
       error_msg("%s: %s", os->s.problem->path, err.msg);
       rc = -1;
-    } else if (!service_limits_hold(os, &veh)) {
-      *value = INFINITY;
+    } else {
+      *value = eqtune_objective_value_of(obj, &ev);
+      if (eqtune_constraints_have_service_limits(limits)) {
+        eqtune_constraint_value c[3];
+        eqtune_constraints_eval_with(limits, &veh, &ev, c);
+        if (!eqtune_constraints_satisfied(eqtune_constraint_count(limits, veh.equipment_count), c))
+          *value = INFINITY;
+      }
     }
   }
   free(y);
@@ -65,8 +76,8 @@ static int eval_at(opt_session *os, const double *x, size_t i, double v, double 
 /* The edge of the 5 % band on one side: the last v (from the optimum toward `limit`) with
  * f(v) <= threshold, located to 1e-3 of the variable's range by stepping then bisection.
  * Returns 1 when interrupted (Ctrl-C), -1 on failure, else 0. */
-static int band_edge(opt_session *os, const double *x, size_t i, double limit, double threshold,
-                     double *edge) {
+static int band_edge(opt_session *os, const eqtune_constraint_spec *limits, const double *x,
+                     size_t i, double limit, double threshold, double *edge) {
   const eqtune_variable_spec *var = eqtune_design_variable(os->design, i);
   const double range = var->max - var->min, step = 0.02 * range * (limit > x[i] ? 1 : -1);
   double inside = x[i], outside = NAN, f;
@@ -74,7 +85,7 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
     if (cli_stop_requested) return 1;
     double v = inside + step;
     if ((step > 0 && v >= limit) || (step < 0 && v <= limit)) v = limit;
-    if (eval_at(os, x, i, v, &f) != 0) return -1;
+    if (eval_at(os, limits, x, i, v, &f) != 0) return -1;
     if (f > threshold) { outside = v; break; }
     inside = v;
     if (v == limit) break;
@@ -83,7 +94,7 @@ static int band_edge(opt_session *os, const double *x, size_t i, double limit, d
     while (fabs(outside - inside) > 1e-3 * range) {
       if (cli_stop_requested) return 1;
       const double mid = 0.5 * (inside + outside);
-      if (eval_at(os, x, i, mid, &f) != 0) return -1;
+      if (eval_at(os, limits, x, i, mid, &f) != 0) return -1;
       if (f > threshold) outside = mid; else inside = mid;
     }
   }
@@ -127,10 +138,11 @@ int cmd_tune(int argc, char **argv) {
   /* ranges only around a feasible optimum that the search reached */
   int have_ranges = feasible && !out.interrupted;
   const double threshold = 1.05 * out.best.value;
+  const eqtune_constraint_spec limits = service_limits_of(&os);
   for (size_t i = 0; i < n && have_ranges; i++) {
     const eqtune_variable_spec *v = eqtune_design_variable(d, i);
-    int r = band_edge(&os, out.best.x, i, v->min, threshold, &lo[i]);
-    if (r == 0) r = band_edge(&os, out.best.x, i, v->max, threshold, &hi[i]);
+    int r = band_edge(&os, &limits, out.best.x, i, v->min, threshold, &lo[i]);
+    if (r == 0) r = band_edge(&os, &limits, out.best.x, i, v->max, threshold, &hi[i]);
     if (r < 0) { rc = EXIT_FAILURE_OTHER; goto done; }
     if (r > 0) { out.interrupted = 1; have_ranges = 0; }
   }

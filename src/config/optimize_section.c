@@ -434,6 +434,9 @@ eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune
   /* the stroke under the problem's track at its comfort speeds: the objective's settings */
   s->constraints.stroke_settings.track = pb->has_track ? &pb->track : NULL;
   s->constraints.stroke_settings.comfort = &pb->comfort;
+  s->constraints.stroke_settings.strokes = 1;
+  /* a comfort objective's pass gives the stroke limit its strokes too */
+  s->objective.strokes = !isnan(o->max_mount_stroke_mm);
   snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
   snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
   s->max_evaluations = o->max_evaluations;

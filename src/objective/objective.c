@@ -126,21 +126,31 @@ static eqtune_status comfort_at(const eqtune_vehicle *v, size_t n, const double 
                                 eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
                                 eqtune_stroke_worst *stroke, double *per_unit_mm,
                                 size_t per_unit_cap, size_t *speed_count, eqtune_error *err) {
-  if (!spec->track || !spec->comfort)
-    return eqtune_error_set(err, EQTUNE_EINVAL,
-                            "optimize.objective: a comfort objective needs a track section and "
-                            "comfort speeds");
   eqtune_track *track = NULL;
   eqtune_comfort_ws *ws = NULL;
   const eqtune_comfort_result *r = NULL;
+  double *breaks = NULL;
   eqtune_status st = eqtune_track_create(spec->track, &track, err);
   if (st == EQTUNE_OK) {
+    /* the spectrum's support and breaks: the comfort quadrature splits there (comfort.h) */
     double support[2];
     eqtune_track_support_n_per_m(track, support);
-    st = eqtune_comfort_ws_create(spec->comfort, &v->excitation, n, x, eqtune_track_psd_cb, track,
-                                  support, &ws, err);
+    eqtune_comfort_spec cs = *spec->comfort;
+    cs.spectrum_break_count = eqtune_track_breaks_n_per_m(track, 0, NULL);
+    if (cs.spectrum_break_count > 0 &&
+        !(breaks = malloc(cs.spectrum_break_count * sizeof *breaks)))
+      st = eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
+    if (st == EQTUNE_OK) {
+      eqtune_track_breaks_n_per_m(track, cs.spectrum_break_count, breaks);
+      cs.spectrum_breaks_n_per_m = breaks;
+      st = eqtune_comfort_ws_create(&cs, &v->excitation, n, x, eqtune_track_psd_cb, track,
+                                    support, &ws, err);
+    }
   }
-  if (st == EQTUNE_OK) st = eqtune_comfort_eval(ws, v, &r, err);
+  if (st == EQTUNE_OK) {
+    eqtune_comfort_ws_set_strokes(ws, stroke != NULL);
+    st = eqtune_comfort_eval(ws, v, &r, err);
+  }
   if (st == EQTUNE_OK) {
     if (worst) memcpy(worst, r->worst, sizeof r->worst);
     if (stroke) *stroke = eqtune_objective_stroke_of(r, v);
@@ -150,19 +160,35 @@ static eqtune_status comfort_at(const eqtune_vehicle *v, size_t n, const double 
   }
   eqtune_comfort_ws_destroy(ws);
   eqtune_track_destroy(track);
+  free(breaks);
   return st;
 }
 
-/* The comfort indices of a vehicle at the analysis' response points: the worst of each. */
+static eqtune_status need_settings(const eqtune_objective_spec *spec, eqtune_error *err) {
+  if (!spec->track || !spec->comfort)
+    return eqtune_error_set(err, EQTUNE_EINVAL,
+                            "optimize.objective: a comfort objective needs a track section and "
+                            "comfort speeds");
+  return EQTUNE_OK;
+}
+
+/* The comfort indices of a vehicle at the comfort points (the analysis' response points by
+ * default, or the seats of comfort.points): the worst of each, and the largest stroke. */
 static eqtune_status comfort_eval(const eqtune_vehicle *v, const eqtune_analysis *an,
                                   const eqtune_objective_spec *spec,
                                   eqtune_comfort_worst worst[EQTUNE_COMFORT_INDEX_COUNT],
                                   eqtune_stroke_worst *stroke, eqtune_error *err) {
-  const size_t n = eqtune_response_points(v->body.length_m, an->response_step_m, NULL);
+  eqtune_status st = need_settings(spec, err);
+  if (st != EQTUNE_OK) return st;
+  eqtune_issue is;
+  if (!eqtune_comfort_check_points(spec->comfort, v, &is))
+    return eqtune_error_set(err, EQTUNE_EINVAL, "%s: found %s, expected %s", is.key, is.found,
+                            is.expected);
+  const size_t n = eqtune_comfort_points(spec->comfort, v, an->response_step_m, NULL);
   double *x = malloc(n * sizeof *x);
   if (!x) return eqtune_error_set(err, EQTUNE_ENOMEM, "objective: out of memory");
-  eqtune_response_points(v->body.length_m, an->response_step_m, x);
-  const eqtune_status st = comfort_at(v, n, x, spec, worst, stroke, NULL, 0, NULL, err);
+  eqtune_comfort_points(spec->comfort, v, an->response_step_m, x);
+  st = comfort_at(v, n, x, spec, worst, stroke, NULL, 0, NULL, err);
   free(x);
   return st;
 }
@@ -173,7 +199,9 @@ eqtune_status eqtune_objective_stroke(const eqtune_vehicle *v, const eqtune_obje
   /* The strokes do not depend on the response points: one point, the body centre. */
   const double centre = 0.5 * v->body.length_m;
   eqtune_stroke_worst w;
-  const eqtune_status st = comfort_at(v, 1, &centre, spec, NULL, &w, per_unit_mm, per_unit_cap,
+  eqtune_status st = need_settings(spec, err);
+  if (st != EQTUNE_OK) return st;
+  st = comfort_at(v, 1, &centre, spec, NULL, &w, per_unit_mm, per_unit_cap,
                                       speed_count, err);
   if (st == EQTUNE_OK && worst) *worst = w;
   return st;
@@ -211,8 +239,10 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
     if (peak_count) *peak_count = kept;
   }
   if (st == EQTUNE_OK && comfort) {
-    st = comfort_eval(vehicle, an, comfort, out->comfort_worst, &out->stroke, err);
+    const int strokes = comfort->strokes || comfort->kind == EQTUNE_OBJECTIVE_STROKE_MAX_MM;
+    st = comfort_eval(vehicle, an, comfort, out->comfort_worst, strokes ? &out->stroke : NULL, err);
     out->has_comfort = st == EQTUNE_OK;
+    out->has_stroke = strokes && st == EQTUNE_OK;
   }
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
@@ -223,7 +253,7 @@ double eqtune_objective_value_of(const eqtune_objective_spec *spec,
                                  const eqtune_objective_evaluation *ev) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
   const eqtune_objective_inputs in = {&ev->envelope, ev->has_comfort ? ev->comfort_worst : NULL,
-                                      ev->has_comfort ? &ev->stroke : NULL};
+                                      ev->has_stroke ? &ev->stroke : NULL};
   return k ? k->value(spec, &in) : ev->envelope.envelope_max;
 }
 

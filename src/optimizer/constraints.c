@@ -363,7 +363,7 @@ static size_t eval_stroke_with(const eqtune_constraint_spec *s, const eqtune_veh
   if (isnan(s->max_mount_stroke_mm)) return 0;
   const double limit = s->max_mount_stroke_mm;
   double worst = NAN; /* not computable (no track settings, a failed pass): violated */
-  if (ev && ev->has_comfort) {
+  if (ev && ev->has_stroke) {
     worst = ev->stroke.stroke_mm;
   } else if (s->stroke_settings.track && s->stroke_settings.comfort) {
     eqtune_stroke_worst w;

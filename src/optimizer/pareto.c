@@ -318,6 +318,7 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     fc.spec[k].weights[1] = set->search.objective.weights[1];
     fc.spec[k].track = set->search.objective.track; /* a comfort kind's settings */
     fc.spec[k].comfort = set->search.objective.comfort;
+    fc.spec[k].strokes = set->search.objective.strokes;
     if (es_needs_comfort(fc.spec[k].kind)) pb.comfort = &fc.spec[k];
   }
   if (!pb.comfort && !isnan(set->search.constraints.max_mount_stroke_mm))
