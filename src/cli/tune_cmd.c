@@ -17,7 +17,9 @@ static const command_info TUNE_INFO = {
     "frequency_Hz variables of the optimize section (or, if there are none, one frequency\n"
     "shared by every elastic unit, 2-20 Hz), then scans each around its optimum and reports\n"
     "the range within which the objective stays within PCT % of the optimum (for Sperling's\n"
-    "Wz, which goes as acceleration^0.3, within PCT % in the weighted acceleration). A range\n"
+    "Wz, which goes as acceleration^0.3, within PCT % in the weighted acceleration) and the\n"
+    "service limits hold, with the tuned-absorber (Den Hartog) estimate of each unit beside\n"
+    "the recommendation. A range\n"
     "end or an optimum at a variable's bound is marked (widen the range); alternatives within\n"
     "1 % of the best say the objective hardly depends on the frequency; an optimum set by the\n"
     "band edge (envelope_max of a resonance outside the band) is no recommendation. The layout\n"
@@ -48,6 +50,21 @@ static tune_tolerance tolerance_of(const opt_session *os, double best) {
   }
   t.threshold = best * pow(1.0 + t.fraction, t.exponent);
   return t;
+}
+
+/* The service limits of the problem alone (they depend on the frequencies, docs/constraints.md),
+ * prepared for the fixed layout of tune: the range stops where one stops holding, so that every
+ * frequency in it can be built. */
+static eqtune_constraint_spec service_limits_of(const opt_session *os) {
+  const eqtune_constraint_spec *c = &os->set.constraints;
+  eqtune_constraint_spec only = eqtune_constraint_spec_default();
+  only.footprints_on_body = 0;
+  only.max_static_deflection_mm = c->max_static_deflection_mm;
+  only.max_mount_stroke_mm = c->max_mount_stroke_mm;
+  only.min_bending_frequency_Hz = c->min_bending_frequency_Hz;
+  only.stroke_settings = c->stroke_settings;
+  eqtune_constraints_prepare(&only, os->design);
+  return only;
 }
 
 /* Where variable i's recommendation sits against its bounds: to 1e-3 of the range, the
@@ -131,6 +148,7 @@ int cmd_tune(int argc, char **argv) {
   double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
   output o = {0}, js = {0};
   opt_design_peaks bp = {0};
+  opt_fixed_points fp = {0};
   if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
   /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
   char conflicts[2048] = "";
@@ -140,11 +158,12 @@ int cmd_tune(int argc, char **argv) {
   /* ranges only around a feasible optimum that the search reached */
   int have_ranges = feasible && !out.interrupted;
   const tune_tolerance tol = tolerance_of(&os, out.best.value);
+  const eqtune_constraint_spec limits = service_limits_of(&os);
   for (size_t i = 0; i < n && have_ranges; i++) {
     eqtune_error err;
-    const eqtune_status st = eqtune_tune_range(d, &os.s.problem->analysis, &os.set.objective,
-                                               out.best.x, i, tol.threshold, &cli_stop_requested,
-                                               &lo[i], &hi[i], &err);
+    const eqtune_status st = eqtune_tune_range_limited(d, &os.s.problem->analysis, &os.set.objective, &limits,
+                                                       out.best.x, i, tol.threshold, &cli_stop_requested,
+                                                       &lo[i], &hi[i], &err);
     if (st == EQTUNE_EINTERRUPTED) {
       out.interrupted = 1;
       have_ranges = 0;
@@ -156,6 +175,7 @@ int cmd_tune(int argc, char **argv) {
   }
   const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
   if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
+  if ((rc = opt_fixed_points_at(&os, out.best.x, &fp)) != 0) goto done;
   /* an optimum set by the band edge is no recommendation (docs/model.md) */
   const int by_edge = feasible && band_edge_sets_objective(&os.set.objective, &os.s.problem->analysis, &out.best.result);
   char edge_note[WARNING_SIZE] = "";
@@ -171,6 +191,7 @@ int cmd_tune(int argc, char **argv) {
     json_writer w;
     json_init(&w, &js);
     json_write_outcome_head(&w, objective, d, &out, feasible);
+    json_write_fixed_points(&w, &fp);
     json_key_number(&w, "tolerance", tol.fraction);
     json_key_string(&w, "tolerance_on", tol.on);
     json_key_number(&w, "threshold", have_ranges ? tol.threshold : NAN);
@@ -245,6 +266,7 @@ int cmd_tune(int argc, char **argv) {
       fprintf(m, "range: within %s %% in the weighted acceleration %s (<= %.6g m/s^2)\n", tol_text, objective,
               tol.threshold);
     for (size_t k = 0; k < n_notes; k++) fprintf(m, "note: %s\n", notes[k]);
+    table_fixed_points(&o, &fp);
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);
@@ -268,6 +290,7 @@ int cmd_tune(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  opt_fixed_points_free(&fp);
   opt_design_peaks_free(&bp);
   output_discard(&js);
   if (o.mem) output_discard(&o);

@@ -24,6 +24,8 @@
 
 #define TWO_PI 6.283185307179586476925286766559
 #define NI EQTUNE_COMFORT_INDEX_COUNT
+/* eqtune_solver_attachments gives the body at the two bogies first, then at each unit. */
+#define BOGIES 2
 
 /* Sperling's weighting is defined over 0.5–30 Hz (§4). */
 #define SPERLING_LO_HZ 0.5
@@ -289,7 +291,7 @@ struct eqtune_comfort_ws {
   double support[2];
   /* adaptive rule's work: panels, their Kronrod and Gauss sums [panel_cap][NI·np], the
    * integrands at one node [NI·np] */
-  size_t panel_cap;
+  size_t panel_cap, panel_nval;
   panel *panels;
   double *kron, *gsum, *fval;
   size_t frequency_count; /* adaptive: FRFs of the last evaluation */
@@ -300,6 +302,13 @@ struct eqtune_comfort_ws {
   double *acc;    /* NI × point_count accumulators */
   double *values; /* speed_count × NI × point_count */
   eqtune_comfort_worst *per_speed;
+  /* mount strokes (docs/constraints.md), when asked (eqtune_comfort_ws_set_strokes): grown to
+   * the vehicle's unit count on evaluation */
+  int strokes;
+  size_t unit_cap;
+  double *unit_reim, *body_reim; /* 2 × unit_cap, 2 × (2 + unit_cap) */
+  double *stroke_acc;            /* unit_cap accumulators */
+  double *stroke_rms;            /* speed_count × unit_cap */
   eqtune_comfort_result result;
 };
 
@@ -327,7 +336,15 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
   free(ws->acc);
   free(ws->values);
   free(ws->per_speed);
+  free(ws->unit_reim);
+  free(ws->body_reim);
+  free(ws->stroke_acc);
+  free(ws->stroke_rms);
   free(ws);
+}
+
+void eqtune_comfort_ws_set_strokes(eqtune_comfort_ws *ws, int on) {
+  if (ws) ws->strokes = on != 0;
 }
 
 size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws) {
@@ -609,6 +626,38 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
 
 /* ---- evaluation ----------------------------------------------------------------------------- */
 
+/* The weight of node j in an unweighted integral ∫ X(f) S_t(f) df over the comfort band: the
+ * quadrature weight times the track spectrum, i.e. the a_rms coefficient. The mount stroke
+ * (∫ |H_u − H(x_u)|² S_t df) is integrated with it, so that the stroke and the comfort
+ * indices share one grid and one quadrature whatever the rule is. */
+static double plain_weight(const speed_grid *g, size_t j) {
+  return g->coef[EQTUNE_COMFORT_A_RMS * g->count + j];
+}
+
+/* Room for the strokes of `units` units. */
+static eqtune_status stroke_buffers(eqtune_comfort_ws *ws, size_t units, eqtune_error *err) {
+  if (units <= ws->unit_cap && ws->stroke_rms) return EQTUNE_OK;
+  const size_t cap = units > 0 ? units : 1;
+  /* the adaptive rule's node values: the points' or the units' responses, whichever more */
+  if (cap > ws->point_count) {
+    double *fv = realloc(ws->fval, cap * sizeof *fv);
+    if (!fv) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the mount strokes");
+    ws->fval = fv;
+  }
+  double *u = realloc(ws->unit_reim, 2 * cap * sizeof *u);
+  if (u) ws->unit_reim = u;
+  double *b = realloc(ws->body_reim, 2 * (BOGIES + cap) * sizeof *b);
+  if (b) ws->body_reim = b;
+  double *a = realloc(ws->stroke_acc, cap * sizeof *a);
+  if (a) ws->stroke_acc = a;
+  double *r = realloc(ws->stroke_rms, ws->speed_count * cap * sizeof *r);
+  if (r) ws->stroke_rms = r;
+  if (!u || !b || !a || !r)
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the mount strokes");
+  ws->unit_cap = cap;
+  return EQTUNE_OK;
+}
+
 /* Gauss-Kronrod 7-15 on [-1, 1] (the QUADPACK qk15 rule): the 15 Kronrod nodes ±x[i] with
  * weights wk[i] (x[7] = 0), and the 7-point Gauss rule on the odd ones x[1], x[3], x[5], x[7]
  * with weights wg[]. Kronrod integrates polynomials of degree 22 exactly, Gauss of degree 13. */
@@ -672,9 +721,11 @@ static eqtune_status panel_sums(eqtune_comfort_ws *ws, size_t nc, size_t np, int
 enum { PANEL_NEW = 0, PANEL_DONE = 1, PANEL_SPLIT = 2 };
 
 static eqtune_status grow_panels(eqtune_comfort_ws *ws, size_t need, size_t nval, eqtune_error *err) {
-  if (need <= ws->panel_cap) return EQTUNE_OK;
+  /* the strokes' integrals have their own count of values: the sums grow to the larger */
+  if (need <= ws->panel_cap && nval <= ws->panel_nval) return EQTUNE_OK;
   size_t cap = ws->panel_cap ? ws->panel_cap : 64;
   while (cap < need) cap *= 2;
+  if (nval < ws->panel_nval) nval = ws->panel_nval;
   panel *p = realloc(ws->panels, cap * sizeof *p);
   if (p) ws->panels = p;
   double *k = p ? realloc(ws->kron, cap * nval * sizeof *k) : NULL;
@@ -683,6 +734,7 @@ static eqtune_status grow_panels(eqtune_comfort_ws *ws, size_t need, size_t nval
   if (g) ws->gsum = g;
   if (!p || !k || !g) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort quadrature");
   ws->panel_cap = cap;
+  ws->panel_nval = nval;
   return EQTUNE_OK;
 }
 
@@ -763,6 +815,7 @@ typedef struct {
   eqtune_comfort_ws *ws;
   const speed_grid *g;
   eqtune_solver *solver;
+  size_t units; /* the strokes' integrand: the vehicle's units */
 } comfort_ctx;
 
 static eqtune_status comfort_integrand(void *vctx, double f, double *coef, double *resp,
@@ -790,11 +843,35 @@ static eqtune_status comfort_integrand(void *vctx, double f, double *coef, doubl
   return EQTUNE_OK;
 }
 
+/* The mount strokes' integrands at one frequency: the coefficient S_t (the a_rms integral's)
+ * and the responses |H_u − H(x_u)|² of every unit, from the attachment solution of the
+ * solver (its own unknowns include each unit's displacement, paper eq. (10)). */
+static eqtune_status stroke_integrand(void *vctx, double f, double *coef, double *resp,
+                                      eqtune_error *err) {
+  comfort_ctx *c = vctx;
+  eqtune_comfort_ws *ws = c->ws;
+  double st;
+  if (!temporal_psd(ws->psd, ws->psd_user, ws->support, c->g->v_m_s, f, &st, err))
+    return EQTUNE_EINVAL;
+  const eqtune_status s = eqtune_solver_attachments(c->solver, f, EQTUNE_QUANTITY_DISPLACEMENT,
+                                                    NULL, ws->unit_reim, ws->body_reim, err);
+  if (s != EQTUNE_OK) return s;
+  coef[0] = st;
+  for (size_t u = 0; u < c->units; u++) {
+    const double re = ws->unit_reim[2 * u] - ws->body_reim[2 * (BOGIES + u)];
+    const double im = ws->unit_reim[2 * u + 1] - ws->body_reim[2 * (BOGIES + u) + 1];
+    resp[u] = re * re + im * im;
+  }
+  return EQTUNE_OK;
+}
+
 static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_vehicle *vehicle,
                                 eqtune_error *err) {
   const size_t np = ws->point_count;
+  const size_t nu = ws->strokes ? vehicle->equipment_count : 0;
   const speed_grid *g = &ws->grids[s];
   memset(ws->acc, 0, NI * np * sizeof *ws->acc);
+  for (size_t u = 0; u < nu; u++) ws->stroke_acc[u] = 0.0;
   if (g->break_count > 0) {
     /* the wheelset delays at this speed (§4: never coherent), whatever the vehicle says */
     eqtune_vehicle v = *vehicle;
@@ -805,14 +882,34 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     eqtune_status st = eqtune_model_create(&v, &model, err);
     if (st == EQTUNE_OK) st = eqtune_solver_create(model, np, ws->points_m, &solver, err);
     if (st == EQTUNE_OK && ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) {
-      comfort_ctx ctx = {ws, g, solver};
+      comfort_ctx ctx = {ws, g, solver, nu};
       st = integrate_adaptive(ws, g->breaks_Hz, g->break_count, NI, np, comfort_integrand, &ctx,
                               ws->acc, err);
+      /* the strokes: the same rule over the same pieces, its own panels (their integrands are
+       * not the comfort indices', and adapting the comfort panels to them would change the
+       * indices) */
+      if (st == EQTUNE_OK && nu > 0)
+        st = integrate_adaptive(ws, g->breaks_Hz, g->break_count, 1, nu, stroke_integrand, &ctx,
+                                ws->stroke_acc, err);
     }
     for (size_t j = 0; st == EQTUNE_OK && ws->rule != EQTUNE_COMFORT_QUADRATURE_ADAPTIVE &&
                        j < g->count; j++) {
       st = eqtune_solver_frf(solver, g->f_Hz[j], EQTUNE_QUANTITY_ACCELERATION, ws->hbuf, err);
       if (st != EQTUNE_OK) break;
+      if (nu > 0) {
+        /* The unit's own displacement H_u and the body's under it H(x_u) come from the same
+         * attachment solution as the FRF (cached per frequency by the solver): the stroke
+         * H_u − H(x_u) per unit track amplitude, integrated like a_rms. */
+        st = eqtune_solver_attachments(solver, g->f_Hz[j], EQTUNE_QUANTITY_DISPLACEMENT, NULL,
+                                       ws->unit_reim, ws->body_reim, err);
+        if (st != EQTUNE_OK) break;
+        const double w = plain_weight(g, j);
+        for (size_t u = 0; u < nu; u++) {
+          const double re = ws->unit_reim[2 * u] - ws->body_reim[2 * (BOGIES + u)];
+          const double im = ws->unit_reim[2 * u + 1] - ws->body_reim[2 * (BOGIES + u) + 1];
+          ws->stroke_acc[u] += w * (re * re + im * im);
+        }
+      }
       const double c0 = g->coef[0 * g->count + j], c1 = g->coef[1 * g->count + j],
                    c2 = g->coef[2 * g->count + j], c3 = g->coef[3 * g->count + j];
       for (size_t k = 0; k < np; k++) {
@@ -835,6 +932,9 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     val[EQTUNE_COMFORT_WK_RMS * np + k] = sqrt(ws->acc[EQTUNE_COMFORT_WK_RMS * np + k]);
     val[EQTUNE_COMFORT_SPERLING * np + k] = pow(ws->acc[EQTUNE_COMFORT_SPERLING * np + k], 0.15);
   }
+  for (size_t u = 0; u < nu; u++)
+    ws->stroke_rms[s * nu + u] =
+        vehicle->equipment[u].mount == EQTUNE_MOUNT_ELASTIC ? sqrt(ws->stroke_acc[u]) : 0.0;
   return EQTUNE_OK;
 }
 
@@ -844,6 +944,10 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
     return eqtune_error_set(err, EQTUNE_EINVAL, "eqtune_comfort_eval: NULL argument");
   const size_t np = ws->point_count;
   ws->frequency_count = 0;
+  if (ws->strokes) {
+    const eqtune_status sb = stroke_buffers(ws, vehicle->equipment_count, err);
+    if (sb != EQTUNE_OK) return sb;
+  }
   for (size_t s = 0; s < ws->speed_count; s++) {
     const eqtune_status st = eval_speed(ws, s, vehicle, err);
     if (st != EQTUNE_OK) return st;
@@ -855,6 +959,8 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
   r->speeds_kmh = ws->speeds_kmh;
   r->values = ws->values;
   r->per_speed = ws->per_speed;
+  r->unit_count = ws->strokes ? vehicle->equipment_count : 0;
+  r->stroke_rms_m = ws->strokes ? ws->stroke_rms : NULL;
   for (size_t i = 0; i < NI; i++) {
     r->worst[i].value = -1.0;
     r->worst[i].position_m = NAN;
