@@ -135,6 +135,7 @@ add_library(eqtune
   src/track/track.c
   src/comfort/comfort.c
   src/objective/objective.c
+  src/objective/robust.c
   src/optimizer/design.c
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
@@ -148,6 +149,7 @@ add_library(eqtune
   src/config/reader.c
   src/config/vehicle.c
   src/config/optimize_section.c
+  src/config/robust_section.c
   src/config/comfort_section.c
   src/config/problem.c
   src/config/overrides.c

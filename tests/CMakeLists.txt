@@ -217,3 +217,7 @@ if(Python3_Interpreter_FOUND)
                    $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
   set_tests_properties(output PROPERTIES TIMEOUT 300)
 endif()
+
+# operating cases, scatter and robust values (interface spec §5)
+eqtune_unit_test(test_robust)
+target_compile_definitions(test_robust PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")

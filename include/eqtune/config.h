@@ -15,6 +15,7 @@
 #include "eqtune/error.h"
 #include "eqtune/model.h"
 #include "eqtune/optimizer.h"
+#include "eqtune/robust.h"
 #include "eqtune/track.h"
 
 #ifdef __cplusplus
@@ -46,6 +47,14 @@ typedef struct {
   char pareto_objectives[2][32];/* default "peak1", "peak2": names of the objective table */
 } eqtune_optimize_spec;
 
+/* One operating case's `set` entries as applied: "KEY=VALUE" with the resulting value written
+ * in the shortest form that reads back to the same double (KEY*=FACTOR resolved, and
+ * equipment.*. expanded to every unit), so that `--set` with them gives the case's vehicle. */
+typedef struct {
+  size_t count;
+  char (*entries)[192];
+} eqtune_case_sets;
+
 typedef struct eqtune_problem {
   char path[1024];              /* the file as given */
   eqtune_vehicle vehicle;       /* vehicle.equipment points into the problem (owned) */
@@ -57,6 +66,16 @@ typedef struct eqtune_problem {
   eqtune_track_spec track;      /* table arrays owned by the problem */
   int has_comfort;              /* 1 if the file has a `comfort` section */
   eqtune_comfort_spec comfort;  /* speeds_kmh owned by the problem; none = excitation's */
+  /* Operating cases and scatter (interface spec §5), src/config/robust_section.c. Without a
+   * `cases` list there is one case, "nominal", the vehicle above. */
+  int has_cases;                /* 1 if the file has a `cases` list */
+  size_t case_count;            /* >= 1 */
+  eqtune_robust_case *cases;    /* each vehicle's equipment owned by the problem */
+  eqtune_case_sets *case_sets;  /* [case_count] */
+  int cases_mean;               /* optimize.cases = "mean" (default "max") */
+  int has_scatter;              /* 1 if the file has a `scatter` section */
+  eqtune_scatter_spec scatter;  /* draws and params owned by the problem */
+  eqtune_statistic statistic;   /* scatter.statistic; default p95 */
 } eqtune_problem;
 
 /* Load and validate `path` ("-" reads standard input), after applying `override_count`

@@ -14,6 +14,7 @@
 #include "eqtune/track.h"
 #include "eqtune/comfort.h"
 #include "eqtune/objective.h"
+#include "eqtune/robust.h"
 #include "eqtune/optimizer.h"
 #include "eqtune/sweep.h"
 #include "eqtune/config.h"

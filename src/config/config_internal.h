@@ -165,6 +165,11 @@ int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
 void eqtune_cfg_optimize_default(eqtune_optimize_spec *o);
 int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p);
+/* cases, scatter and optimize.cases (robust_section.c), after the optimize section (a case may
+ * not set a design variable's target). */
+int eqtune_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                           eqtune_problem *p);
+void eqtune_cfg_robust_free(eqtune_problem *p);
 /* After every section: an objective's needs (a comfort objective: the track and a speed). */
 int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p);

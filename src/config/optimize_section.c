@@ -191,7 +191,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                              eqtune_problem *p) {
   (void)rd;
   static const char *const known[] = {"objective", "weights", "variables", "constraints",
-                                      "algorithm", "pareto",  NULL};
+                                      "algorithm", "pareto",  "cases", NULL};
   const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
                                                   "total_mass_kg", NULL};

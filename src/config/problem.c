@@ -8,6 +8,7 @@
  *   vehicle.c           body, bogies, equipment, excitation, analysis
  *   optimize_section.c  objective, variables, constraints, algorithm, pareto
  *   comfort_section.c   track, comfort (spec §4)
+ *   robust_section.c    cases, scatter, optimize.cases (spec §5)
  *   overrides.c         --set KEY=VALUE on the parsed tree
  * Physical rules of the vehicle and the analysis are not repeated here: eqtune_vehicle_check
  * (model.c) and eqtune_analysis_check (envelope/analysis.c) decide, and this module only points
@@ -25,12 +26,13 @@
  * then the optimize section. A new top-level section is one key here and one reader. */
 static const char *const TOP_KEYS[] = {"body",     "bogies",   "equipment", "excitation",
                                        "analysis", "optimize", "track",    "comfort",
-                                       NULL};
+                                       "cases",    "scatter",  NULL};
 
 typedef int (*section_reader)(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                               eqtune_problem *p);
 static const section_reader READERS[] = {eqtune_cfg_read_vehicle, eqtune_cfg_read_analysis,
-                                         eqtune_cfg_read_optimize, eqtune_cfg_read_comfort,
+                                         eqtune_cfg_read_optimize, eqtune_cfg_read_robust,
+                                         eqtune_cfg_read_comfort,
                                          eqtune_cfg_check_objective_needs};
 
 static int read_problem(const eqtune_cfg_reader *rd, eqtune_problem *p) {
@@ -51,6 +53,7 @@ void eqtune_problem_destroy(eqtune_problem *p) {
   free(p->optimize.variables);
   free(p->optimize.keep_out_m);
   eqtune_cfg_comfort_free(p);
+  eqtune_cfg_robust_free(p);
   free(p);
 }
 

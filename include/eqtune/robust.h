@@ -1,0 +1,168 @@
+/* eqtune: designs for the vehicle in service (interface spec §5) — operating cases, production
+ * scatter and robust values.
+ *
+ * A robust evaluation takes a design (a vehicle per operating case) and evaluates it, in every
+ * case, once as given (the nominal values) and once per scatter sample: the sample's relative
+ * factors multiply the scattered parameters of the case's vehicle. Every objective kind of the
+ * objective table is computed per evaluation; the robust value of a kind in a case is the
+ * statistic over the samples (without scatter, the nominal value), and over the cases the worst
+ * or the weighted mean.
+ *
+ * The samples are a Latin hypercube drawn from the seed alone, so every design sees the same
+ * factors (common random numbers): the robust value is a deterministic function of the design.
+ */
+#ifndef EQTUNE_ROBUST_H
+#define EQTUNE_ROBUST_H
+
+#include <stddef.h>
+
+#include "eqtune/envelope.h"
+#include "eqtune/error.h"
+#include "eqtune/model.h"
+#include "eqtune/objective.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* At most this many scatter samples (each is one evaluation per case). */
+#define EQTUNE_SCATTER_MAX_SAMPLES 100000
+
+typedef enum {
+  EQTUNE_SCATTER_NORMAL = 0,  /* factor 1 + relative·z, z standard normal truncated at ±3 */
+  EQTUNE_SCATTER_UNIFORM = 1, /* factor uniform on [1 − relative, 1 + relative] */
+  EQTUNE_SCATTER_DISTRIBUTION_COUNT
+} eqtune_scatter_distribution;
+
+/* The vehicle field a scattered parameter multiplies. */
+typedef enum {
+  EQTUNE_FIELD_BODY_MASS = 0,     /* body.mass_kg */
+  EQTUNE_FIELD_BODY_BENDING = 1,  /* body.bending_stiffness_Nm2 */
+  EQTUNE_FIELD_BODY_DAMPING = 2,  /* body.damping.value */
+  EQTUNE_FIELD_UNIT_POSITION = 3, /* equipment.NAME.position_m */
+  EQTUNE_FIELD_UNIT_MASS = 4,     /* equipment.NAME.mass_kg */
+  EQTUNE_FIELD_UNIT_FREQUENCY = 5,/* equipment.NAME.frequency_Hz */
+  EQTUNE_FIELD_UNIT_DAMPING = 6,  /* equipment.NAME.damping_ratio */
+  EQTUNE_FIELD_COUNT
+} eqtune_vehicle_field;
+
+/* The field `f` of `v` (unit `unit` for the unit fields); `equipment` is v's equipment,
+ * writable. */
+double *eqtune_vehicle_field_of(eqtune_vehicle *v, eqtune_equipment *equipment,
+                                eqtune_vehicle_field f, size_t unit);
+
+/* One scattered value: a concrete key, the field and unit it multiplies, and the draw (column
+ * of the Latin hypercube) whose factor it takes; parameters with `shared = true` share one
+ * draw. */
+typedef struct {
+  char key[128];              /* "equipment.eq1.frequency_Hz", "body.mass_kg" */
+  eqtune_vehicle_field field;
+  size_t unit;                /* unit fields only: index into the vehicle's equipment */
+  size_t draw;                /* < draw_count */
+} eqtune_scatter_param;
+
+/* One draw (column): its distribution and relative size. */
+typedef struct {
+  eqtune_scatter_distribution distribution;
+  double relative; /* normal: σ in [0, 1/3); uniform: half-width in [0, 1) */
+} eqtune_scatter_draw;
+
+typedef struct {
+  size_t samples;     /* >= 2 */
+  unsigned long seed;
+  size_t draw_count;
+  const eqtune_scatter_draw *draws;
+  size_t param_count;
+  const eqtune_scatter_param *params;
+} eqtune_scatter_spec;
+
+/* The statistic over the samples (spec §5). */
+typedef enum {
+  EQTUNE_STAT_MEAN = 0,
+  EQTUNE_STAT_MAX = 1,
+  EQTUNE_STAT_QUANTILE = 2,  /* p50, p90, p95, p99: linear interpolation (NumPy's default) */
+  EQTUNE_STAT_MEAN_KSTD = 3  /* mean+1std, mean+2std, mean+3std (n − 1) */
+} eqtune_statistic_kind;
+
+typedef struct {
+  eqtune_statistic_kind kind;
+  double q; /* quantile in (0, 1) */
+  double k; /* multiple of the standard deviation */
+  char name[16];
+} eqtune_statistic;
+
+/* "p95" etc. into *out; 0 if unknown. `names` (may be NULL) gets the accepted spellings. */
+int eqtune_statistic_parse(const char *name, eqtune_statistic *out);
+extern const char *const eqtune_statistic_names[]; /* NULL-terminated */
+
+/* The statistic of values[0..n) (n >= 1). `scratch` holds n doubles. All values equal give that
+ * value exactly. Sums are NumPy's pairwise sums, divided by n (n − 1 for the variance), so
+ * that mean, std and the quantiles equal NumPy's for the same values. */
+double eqtune_statistic_value(const eqtune_statistic *s, const double *values, size_t n,
+                              double *scratch);
+double eqtune_sample_mean(const double *values, size_t n);
+double eqtune_sample_std(const double *values, size_t n, double *scratch); /* n − 1; n >= 2 */
+/* The q-quantile of sorted[0..n), linear interpolation between order statistics. */
+double eqtune_quantile_sorted(const double *sorted, size_t n, double q);
+/* Spearman's rank correlation of a and b (average ranks for ties); NAN when either is
+ * constant. `scratch` holds 4n doubles and n size_t (index). */
+double eqtune_spearman(const double *a, const double *b, size_t n, double *scratch,
+                       size_t *index);
+
+/* The factors of the Latin hypercube: factors[i * draw_count + j] for sample i, draw j. */
+eqtune_status eqtune_scatter_factors(const eqtune_scatter_spec *s, double *factors,
+                                     eqtune_error *err);
+
+/* Apply sample factors (draw_count of them) to `v`, whose equipment is `equipment`
+ * (writable). */
+void eqtune_scatter_apply(const eqtune_scatter_spec *s, const double *factors,
+                          eqtune_vehicle *v, eqtune_equipment *equipment);
+
+/* One operating case: its vehicle (equipment borrowed) and weight. */
+typedef struct {
+  char name[64];
+  double weight; /* > 0 */
+  eqtune_vehicle vehicle;
+} eqtune_robust_case;
+
+typedef struct {
+  size_t case_count;               /* >= 1 */
+  const eqtune_robust_case *cases;
+  int cases_mean;                  /* 0: worst case; 1: weighted mean */
+  const eqtune_scatter_spec *scatter; /* NULL: no scatter */
+  eqtune_statistic statistic;
+  const eqtune_analysis *analysis;
+  /* The optimised kind (and the weights of "weighted"); its track and comfort, when both are
+   * set, also make every sample compute the comfort kinds. */
+  const eqtune_objective_spec *objective;
+  long threads; /* samples on this many threads (1 = serial); same results for any count */
+} eqtune_robust_spec;
+
+typedef struct {
+  double nominal[EQTUNE_OBJECTIVE_COUNT]; /* NAN for comfort kinds without comfort */
+  double robust[EQTUNE_OBJECTIVE_COUNT];
+  double *values; /* [samples][EQTUNE_OBJECTIVE_COUNT]; NULL without scatter */
+} eqtune_robust_case_result;
+
+typedef struct {
+  size_t case_count, samples, draw_count;
+  int has_comfort;
+  double *factors;                    /* [samples][draw_count]; NULL without scatter */
+  eqtune_robust_case_result *cases;
+  double value; /* the optimised kind's robust value over the cases */
+} eqtune_robust_result;
+
+/* A design: called on a writable copy of each case's vehicle (equipment writable) before the
+ * scatter; NULL = the cases as given. */
+typedef void (*eqtune_design_fn)(void *user, eqtune_vehicle *vehicle, eqtune_equipment *equipment);
+
+/* Evaluate a design under the cases and the scatter. Thread-safe; the result does not depend
+ * on spec->threads. Free with eqtune_robust_result_destroy. */
+eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *spec, eqtune_design_fn design,
+                                     void *user, eqtune_robust_result **out, eqtune_error *err);
+void eqtune_robust_result_destroy(eqtune_robust_result *r); /* NULL does nothing */
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* EQTUNE_ROBUST_H */
