@@ -207,6 +207,7 @@ add_executable(eqtune_cli
   src/cli/whatif_cmd.c
   src/cli/sweep_cmd.c
   src/cli/comfort_cmd.c
+  src/cli/robust_cmd.c
   src/cli/mpi_support.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)

@@ -221,3 +221,9 @@ endif()
 # operating cases, scatter and robust values (interface spec §5)
 eqtune_unit_test(test_robust)
 target_compile_definitions(test_robust PRIVATE SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# eqtune robust: every sample reproduced by eqtune peaks --set, the statistics against NumPy
+# (/usr/bin/python3 with Debian's python3-numpy, scripts/setup; a missing NumPy fails the test)
+add_test(NAME robust_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robust_test.py
+                 $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
+set_tests_properties(robust_cli PROPERTIES TIMEOUT 300)

@@ -72,6 +72,8 @@ def main():
         if has(path, 'mount = "elastic"'):
             cases.append(("tune", ["tune", path, "--set", "optimize.algorithm.max_evaluations=" + budget]))
             cases.append(("sweep", ["sweep", path, "--vary", "*.frequency_Hz=4:14:%s" % ("1" if comfort else "0.1")]))
+        if has(path, "scatter = {"):  # (samples + 1) x cases evaluations
+            cases.append(("robust", ["robust", path]))
         # the single evaluation every command guards: `peaks`, repeated to measure
         single, p = estimate(exe, ["peaks", path], 1e-12)
         check(single is not None and p.returncode == 2,

@@ -12,5 +12,6 @@ const command eqtune_commands[] = {
     {"whatif", "the same evaluation before and after --set changes", cmd_whatif},
     {"sweep", "envelope peaks over a grid of designs (streamed, threads)", cmd_sweep},
     {"comfort", "ride comfort under track irregularity (a_rms, W_b, W_k, Sperling)", cmd_comfort},
+    {"robust", "the design under operating cases and production scatter (quantiles, samples)", cmd_robust},
 };
 const int eqtune_command_count = (int)(sizeof eqtune_commands / sizeof eqtune_commands[0]);

@@ -22,6 +22,7 @@ int cmd_pareto(int argc, char **argv);
 int cmd_whatif(int argc, char **argv);
 int cmd_sweep(int argc, char **argv);
 int cmd_comfort(int argc, char **argv);
+int cmd_robust(int argc, char **argv);
 
 extern const command eqtune_commands[];
 extern const int eqtune_command_count;
