@@ -15,6 +15,7 @@
 """
 import json
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -203,7 +204,11 @@ def test_threads_and_errors(path):
         r = run("robust", path, "--set", "scatter.samples=1", "--output", out)
         check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples" in r.stderr,
               "--set scatter.samples=1: exit 2 naming the key")
-        r = run("robust", path, "--max-work", "0.001", "--output", out)
+        # at ten times the estimate of a single evaluation (which every command checks first)
+        one = run("peaks", path, "--max-work", "1e-12")
+        m = re.search(r"found work of about ([0-9.e+-]+) s", one.stderr)
+        limit = repr(10 * float(m.group(1))) if m else "0.001"
+        r = run("robust", path, "--max-work", limit, "--output", out)
         check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples and cases" in r.stderr
               and "130 evaluations" in r.stderr,
               "the work limit counts (samples + 1) x cases = 130 evaluations")
