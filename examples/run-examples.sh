@@ -30,3 +30,5 @@ run comfort-paper comfort problems/paper-comfort.cfg
 run tune-paper-comfort tune problems/paper-comfort-tune.cfg --quiet
 run tune-emu-trailer-infeasible tune problems/emu-trailer-layout.cfg --quiet
 run peaks-bending-split peaks problems/paper.cfg --set analysis.peak_pair=bending_split
+run robust-paper robust problems/paper-robust.cfg
+run robust-paper-nominal-optimum robust problems/paper-robust.cfg --set equipment.eq1.frequency_Hz=5.355 --set equipment.eq2.frequency_Hz=5.355 --set equipment.eq3.frequency_Hz=5.355
