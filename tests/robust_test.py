@@ -199,7 +199,7 @@ def test_threads_and_errors(path):
         r = run("robust", bad, "--output", out)
         check(r.returncode == 2 and r.stdout == "" and not os.path.exists(out),
               "a bad scatter: exit 2, nothing written")
-        check("scatter-unknown-statistic.cfg:52: scatter.statistic" in r.stderr and r.stderr.count("\n") == 1,
+        check("scatter-unknown-statistic.cfg:51: scatter.statistic" in r.stderr and r.stderr.count("\n") == 1,
               "a bad scatter: one message naming the file, line and key")
         r = run("robust", path, "--set", "scatter.samples=1", "--output", out)
         check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples" in r.stderr,
