@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Results an engineer can sign (issue 9), through the command line:
+"""Results an engineer can sign, through the command line:
 
   - an impossible problem: optimize, tune and pareto exit 3, name the constraint on stderr and
     still print their whole JSON with "feasible": false;
@@ -95,8 +95,11 @@ def main():
              ("pareto", [pareto] + long_budget),
              ("whatif", [layout, "--optimize", "--set", "equipment.eq2.mass_kg=5500"] + long_budget),
              ("sweep", [layout, "--vary", "eq1.position_m=13.5:20.5:0.001"]),
-             # a comfort objective stops the same way (issue 11)
-             ("tune", [os.path.join(problems, "paper-comfort-tune.cfg")] + long_budget)]
+             # a comfort objective stops the same way; over the analysis' response
+             # points, whose best design so far keeps the envelope off the band edge (at the
+             # file's seats it lies there, and the band-edge warning would be a second line)
+             ("tune", [os.path.join(problems, "paper-comfort-tune.cfg"),
+                       "--set", 'comfort.points="analysis"'] + long_budget)]
     for cmd, args in cases:
         rc, out, err = interrupted_run(exe, [cmd, *args, "--format", "json", "--quiet"], 1.5)
         doc = parse(out)
@@ -132,7 +135,7 @@ def main():
     check(rc == 0 and doc and any("higher than peak2" in w for w in doc.get("warnings", [])),
           "peaks case06: JSON warnings name the higher, less prominent peak")
     check("warning" in err and "higher than peak2" in err, "peaks case06: the warning on stderr")
-    # 5. modes labelled: Table 2 with rigid units (ERRATA: bounce, pitch, two bogie modes, first
+    # 5. modes labelled: Table 2 with rigid units (docs/model.md §5: bounce, pitch, two bogie modes, first
     # bending at 9.235 Hz), and with the units elastic at 8 Hz (equipment modes near 8 Hz)
     paper = os.path.join(problems, "paper.cfg")
     rigid = ["--set", "equipment.eq1.mount=rigid", "--set", "equipment.eq2.mount=rigid",

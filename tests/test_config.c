@@ -284,6 +284,17 @@ static const bad_case BAD[] = {
     {"negative-speed.cfg", EQTUNE_EINVAL, 25, "excitation.speed_kmh", "> 0", NULL},
     {"frequency-without-mount.cfg", EQTUNE_EINVAL, 21, "equipment.eq1.mount", "stated", NULL},
     {"negative-damping-ratio.cfg", EQTUNE_EINVAL, 22, "equipment.eq1.damping_ratio", ">= 0", NULL},
+    {"frequency-and-stiffness.cfg", EQTUNE_EINVAL, 22, "equipment.eq1.stiffness_N_m",
+     "either frequency_Hz or stiffness_N_m, not both", NULL},
+    {"ratio-and-damping-coefficient.cfg", EQTUNE_EINVAL, 23, "equipment.eq1.damping_ratio",
+     "either damping_ratio or damping_Ns_m, not both", NULL},
+    {"zero-stiffness.cfg", EQTUNE_EINVAL, 21, "equipment.eq1.stiffness_N_m", "> 0 (N/m)", NULL},
+    {"negative-damping-coefficient.cfg", EQTUNE_EINVAL, 22, "equipment.eq1.damping_Ns_m",
+     ">= 0 (N*s/m)", NULL},
+    {"stiffness-without-mount.cfg", EQTUNE_EINVAL, 21, "equipment.eq1.mount",
+     "since stiffness_N_m is given", NULL},
+    {"conflicting-spring-variables.cfg", EQTUNE_EINVAL, 39, "optimize.variables.[2].target",
+     "one spring", NULL},
     {"name-too-long.cfg", EQTUNE_EINVAL, 16, "equipment.[0].name", "1 to 63", NULL},
     {"empty-name.cfg", EQTUNE_EINVAL, 16, "equipment.[0].name", "1 to 63", NULL},
     {"name-with-dot.cfg", EQTUNE_EINVAL, 16, "equipment.[0].name", "letters, digits", NULL},
@@ -619,7 +630,7 @@ static void test_io_and_edges(void) {
   remove("config-nul.cfg");
 
   /* A long list is fine up to EQTUNE_MAX_UNITS (1000) units, each with a long but valid name;
-   * one more is refused with the key named (issue 13: a hard bound on units). */
+   * one more is refused with the key named (a hard bound on units). */
   for (size_t n = EQTUNE_MAX_UNITS; n <= EQTUNE_MAX_UNITS + 1; n++)
   {
     size_t cap = 4096 + n * 160, len = 0;

@@ -318,7 +318,7 @@ static double tracked_from(const char *file, const double *x0, size_t budget, do
 static void test_tracked(void) {
   /* emu-trailer-layout: where a 3000-evaluation run of the search before the tracked stage ended
    * (seed 1: 0.128989, 0.24 % above the reference); the reference optimum is pagmo2's 0.12868
-   * (15 000 evaluations of DE, CMA-ES, SADE; issue 10) at 14.54, 9.15, 18.75 m, 7.86, 9.44,
+   * (15 000 evaluations of DE, CMA-ES, SADE) at 14.54, 9.15, 18.75 m, 7.86, 9.44,
    * 6.99 Hz. Compass search and COBYLA from here do not improve it (docs/search.md). */
   const double emu0[6] = {14.67656975, 9.437210594, 18.17137995, 7.810168943, 9.389754095, 7.1830405};
   double x[8];

@@ -43,11 +43,14 @@ typedef enum {
   EQTUNE_FIELD_UNIT_MASS = 4,     /* equipment.NAME.mass_kg */
   EQTUNE_FIELD_UNIT_FREQUENCY = 5,/* equipment.NAME.frequency_Hz */
   EQTUNE_FIELD_UNIT_DAMPING = 6,  /* equipment.NAME.damping_ratio */
+  EQTUNE_FIELD_UNIT_STIFFNESS = 7,/* equipment.NAME.stiffness_N_m */
   EQTUNE_FIELD_COUNT
 } eqtune_vehicle_field;
 
 /* The field `f` of `v` (unit `unit` for the unit fields); `equipment` is v's equipment,
- * writable. */
+ * writable. A mount's field is the number its unit states (eqtune_equipment.spring, .damper):
+ * the problem-file reader only scatters stated numbers, so that a factor changes the mount as
+ * the file would, and the mass keeps whichever the unit states. */
 double *eqtune_vehicle_field_of(eqtune_vehicle *v, eqtune_equipment *equipment,
                                 eqtune_vehicle_field f, size_t unit);
 

@@ -92,8 +92,40 @@ static int parse_number(const char *a, const char *b, double *out) {
   return 1;
 }
 
-static int unit_has(const eqtune_equipment *u, eqtune_param p) {
-  return u->mount == EQTUNE_MOUNT_ELASTIC || (p != EQTUNE_PARAM_FREQUENCY && p != EQTUNE_PARAM_DAMPING);
+/* The field of `u` that an equipment key names, when the unit has it: the mount's numbers only
+ * in the form the unit states them (frequency_Hz or stiffness_N_m, damping_ratio or
+ * damping_Ns_m); NULL otherwise. */
+static double *unit_key_field(eqtune_equipment *u, const char *key) {
+  const int elastic = u->mount == EQTUNE_MOUNT_ELASTIC;
+  if (strcmp(key, "mass_kg") == 0) return &u->mass_kg;
+  if (strcmp(key, "position_m") == 0) return &u->position_m;
+  if (strcmp(key, "length_m") == 0) return &u->length_m;
+  if (strcmp(key, "frequency_Hz") == 0)
+    return elastic && u->spring == EQTUNE_SPRING_BY_FREQUENCY ? &u->frequency_Hz : NULL;
+  if (strcmp(key, "stiffness_N_m") == 0)
+    return elastic && u->spring == EQTUNE_SPRING_BY_STIFFNESS ? &u->stiffness_N_m : NULL;
+  if (strcmp(key, "damping_ratio") == 0)
+    return elastic && u->damper == EQTUNE_DAMPER_BY_RATIO ? &u->damping_ratio : NULL;
+  if (strcmp(key, "damping_Ns_m") == 0)
+    return elastic && u->damper == EQTUNE_DAMPER_BY_COEFFICIENT ? &u->damping_Ns_m : NULL;
+  return NULL;
+}
+
+/* What an equipment key is, for messages and the design-variable check (-1: no design
+ * parameter: length_m). */
+static int key_param(const char *key) {
+  if (strcmp(key, "damping_Ns_m") == 0) return EQTUNE_PARAM_DAMPING; /* the damper, either form */
+  for (int k = 0; k < EQTUNE_PARAM_COUNT; k++)
+    if (strcmp(key, eqtune_param_name((eqtune_param)k)) == 0) return k;
+  return -1;
+}
+
+static int known_unit_key(const char *key) {
+  static const char *const KEYS[] = {"mass_kg", "position_m", "length_m", "frequency_Hz", "stiffness_N_m",
+                                     "damping_ratio", "damping_Ns_m", NULL};
+  for (size_t i = 0; KEYS[i]; i++)
+    if (strcmp(key, KEYS[i]) == 0) return 1;
+  return 0;
 }
 
 typedef struct {
@@ -122,7 +154,7 @@ static long design_variable_of(const eqtune_problem *p, size_t unit, eqtune_para
     eqtune_param vp;
     size_t n = 0;
     if (!eqtune_target_resolve(&p->vehicle, p->optimize.variables[i].target, &vp, scratch, &n, NULL)) continue;
-    if (vp != param) continue;
+    if (!eqtune_param_same_property(vp, param)) continue;
     for (size_t k = 0; k < n; k++)
       if (scratch[k] == unit) return (long)i;
   }
@@ -169,28 +201,28 @@ static int apply_entry(const entry_ctx *e, eqtune_vehicle *v, eqtune_equipment *
     const char *unit = key + 10, *dot = strchr(unit, '.');
     if (!dot || strchr(dot + 1, '.') || dot == unit) return entry_fail(e, "%s", CASE_KEYS_TEXT);
     const char *param_name = dot + 1;
-    int param = -1;
-    for (int k = 0; k < EQTUNE_PARAM_COUNT; k++)
-      if (strcmp(param_name, eqtune_param_name((eqtune_param)k)) == 0) param = k;
-    const int is_length = strcmp(param_name, "length_m") == 0;
-    if (param < 0 && !is_length)
-      return entry_fail(e, "an equipment key mass_kg, position_m, length_m, frequency_Hz or damping_ratio");
+    if (!known_unit_key(param_name))
+      return entry_fail(e, "an equipment key mass_kg, position_m, length_m, frequency_Hz, stiffness_N_m, "
+                        "damping_ratio or damping_Ns_m");
+    const int param = key_param(param_name);
     const int all = dot - unit == 1 && *unit == '*';
     size_t hits = 0;
     for (size_t j = 0; j < v->equipment_count; j++) {
       const size_t nlen = strlen(eq[j].name);
       if (!all && !(nlen == (size_t)(dot - unit) && strncmp(eq[j].name, unit, nlen) == 0)) continue;
-      if (!is_length && !unit_has(&eq[j], (eqtune_param)param)) {
-        if (all) continue;
-        return entry_fail(e, "an elastic unit for %s (%s is rigid)", param_name, eq[j].name);
+      double *x = unit_key_field(&eq[j], param_name);
+      if (!x) {
+        if (all) continue; /* equipment.*.: the units that have the key */
+        return entry_fail(e, "a key that %s has (%s is %s)", eq[j].name, param_name,
+                          eq[j].mount != EQTUNE_MOUNT_ELASTIC ? "for elastic mounts; the unit is rigid"
+                          : "not the form its mount is stated in");
       }
-      if (!is_length) {
+      if (param >= 0) {
         const long var = design_variable_of(e->p, j, (eqtune_param)param, scratch);
         if (var >= 0)
           return entry_fail(e, "a key that no design variable sets (optimize.variables.[%ld] sets %s.%s; "
                             "the search chooses it)", var, eq[j].name, param_name);
       }
-      double *x = is_length ? &eq[j].length_m : eqtune_equipment_param(&eq[j], (eqtune_param)param);
       *x = multiply ? *x * value : value;
       char full[128];
       snprintf(full, sizeof full, "equipment.%s.%s", eq[j].name, param_name);
@@ -448,13 +480,32 @@ static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
                           "body.damping.value", is.expected);
       goto done;
     }
-    static const eqtune_vehicle_field FIELD[EQTUNE_PARAM_COUNT] = {
-        EQTUNE_FIELD_UNIT_POSITION, EQTUNE_FIELD_UNIT_MASS, EQTUNE_FIELD_UNIT_FREQUENCY, EQTUNE_FIELD_UNIT_DAMPING};
+    eqtune_vehicle_field field;
+    switch (param) {
+    case EQTUNE_PARAM_POSITION: field = EQTUNE_FIELD_UNIT_POSITION; break;
+    case EQTUNE_PARAM_MASS: field = EQTUNE_FIELD_UNIT_MASS; break;
+    case EQTUNE_PARAM_FREQUENCY: field = EQTUNE_FIELD_UNIT_FREQUENCY; break;
+    case EQTUNE_PARAM_STIFFNESS: field = EQTUNE_FIELD_UNIT_STIFFNESS; break;
+    default: field = EQTUNE_FIELD_UNIT_DAMPING; break;
+    }
     for (size_t k = 0; k < n; k++) {
       char key[128];
+      eqtune_equipment *u = (eqtune_equipment *)(uintptr_t)&p->vehicle.equipment[units[k]];
+      if (!unit_key_field(u, eqtune_param_name(param))) {
+        /* a factor on the unstated number of a mount would change the stated one by another
+         * law (k = m (2 pi f)^2); scatter the number the unit states */
+        char found[160];
+        snprintf(found, sizeof found, "\"%s\" (%s states its mount's %s by %s)", target, u->name,
+                 param == EQTUNE_PARAM_DAMPING ? "damper" : "spring",
+                 param == EQTUNE_PARAM_DAMPING ? "damping_Ns_m"
+                 : u->spring == EQTUNE_SPRING_BY_STIFFNESS ? "stiffness_N_m" : "frequency_Hz");
+        eqtune_cfg_sec_fail(&ps, "target", found, "a target on the number each unit states (frequency_Hz or "
+                            "stiffness_N_m, damping_ratio)");
+        goto done;
+      }
       snprintf(key, sizeof key, "equipment.%s.%s", p->vehicle.equipment[units[k]].name, eqtune_param_name(param));
       if ((k == 0 || !shared) && !add_draw(rd, p, d, &draws, &draw)) goto done;
-      if (!add_param(rd, p, &ps, key, FIELD[param], units[k], draw, &params)) goto done;
+      if (!add_param(rd, p, &ps, key, field, units[k], draw, &params)) goto done;
     }
   }
   ok = 1;

@@ -28,6 +28,7 @@ double *eqtune_vehicle_field_of(eqtune_vehicle *v, eqtune_equipment *eq, eqtune_
   case EQTUNE_FIELD_UNIT_POSITION: return &eq[unit].position_m;
   case EQTUNE_FIELD_UNIT_MASS: return &eq[unit].mass_kg;
   case EQTUNE_FIELD_UNIT_FREQUENCY: return &eq[unit].frequency_Hz;
+  case EQTUNE_FIELD_UNIT_STIFFNESS: return &eq[unit].stiffness_N_m;
   default: return &eq[unit].damping_ratio;
   }
 }
