@@ -23,7 +23,9 @@ import tempfile
 import numpy as np
 
 EQTUNE, SRC = sys.argv[1], sys.argv[2]
-PROBLEMS = [os.path.join(SRC, "problems", "paper-robust.cfg")]
+PROBLEMS = [os.path.join(SRC, "problems", "paper-robust.cfg"),
+            # mounts stated by frequency and by stiffness, a rigid unit, a shared case factor
+            os.path.join(SRC, "tests", "data", "good", "robust-stiffness.cfg")]
 passed = failed = 0
 
 
@@ -189,7 +191,8 @@ def test_zero_scatter():
           "no scatter: robust = nominal = eqtune peaks")
 
 
-def test_threads_and_errors(path):
+def test_threads_and_errors(path, doc):
+    count = (doc["samples"] + 1) * len(doc["cases"])
     _, one = robust_json(path, "--threads", "1")
     _, two = robust_json(path, "--threads", "2")
     check(one == two, "--threads 2 writes the bytes of --threads 1")
@@ -210,19 +213,20 @@ def test_threads_and_errors(path):
         limit = repr(10 * float(m.group(1))) if m else "0.001"
         r = run("robust", path, "--max-work", limit, "--output", out)
         check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples and cases" in r.stderr
-              and "130 evaluations" in r.stderr,
-              "the work limit counts (samples + 1) x cases = 130 evaluations")
-        if "130 evaluations" not in r.stderr:
+              and f"{count} evaluations" in r.stderr,
+              f"the work limit counts (samples + 1) x cases = {count} evaluations")
+        if f"{count} evaluations" not in r.stderr:
             print("  ", r.stderr.strip())
     # the table
     r = run("robust", path)
-    check(r.returncode == 0 and "laden" in r.stdout and "value = " in r.stdout, "the table names the cases and the value")
+    check(r.returncode == 0 and all(c["name"] in r.stdout for c in doc["cases"]) and "value = " in r.stdout,
+          "the table names the cases and the value")
 
 
 for path in PROBLEMS:
     doc = test_samples_reproduced(path)
     test_statistics(path, doc)
-    test_threads_and_errors(path)
+    test_threads_and_errors(path, doc)
 test_zero_scatter()
 print(f"{passed} passed, {failed} failed")
 sys.exit(1 if failed else 0)

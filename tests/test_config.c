@@ -359,6 +359,9 @@ static const bad_case BAD[] = {
     {"case-zero-factor.cfg", EQTUNE_EINVAL, 51, "cases.[1].set.[0]", "a factor > 0", NULL},
     {"case-duplicate-name.cfg", EQTUNE_EINVAL, 51, "cases.[1].name", "no other case", NULL},
     {"case-invalid-vehicle.cfg", EQTUNE_EINVAL, 51, "cases.[1].set", "for body.mass_kg in case", NULL},
+    {"scatter-unstated-spring.cfg", EQTUNE_EINVAL, 52, "scatter.parameters.[0].target",
+     "the number each unit states", NULL},
+    {"case-unstated-key.cfg", EQTUNE_EINVAL, 51, "cases.[1].set.[0]", "a key that eq1 has", NULL},
     {"case-unknown-mode.cfg", EQTUNE_EINVAL, 35, "optimize.cases", "\"max\", \"mean\"", NULL},
 };
 #define BAD_COUNT (sizeof BAD / sizeof BAD[0])

@@ -329,6 +329,61 @@ static void test_scattered(void) {
   eqtune_problem_destroy(p);
 }
 
+/* Mounts stated by stiffness and damping coefficient: a case multiplies the stated numbers
+ * (equipment.*. skips the units that state the other form), the scatter multiplies the
+ * stated stiffness, and a sample equals eqtune_objective_evaluate of the vehicle built by hand. */
+static void test_stated_forms(void) {
+  eqtune_problem *p = load(DATA "/good/robust-stiffness.cfg", 0, NULL);
+  TEST_COND("robust-stiffness.cfg loads", p != NULL);
+  if (!p) return;
+  const eqtune_vehicle *v0 = &p->vehicle, *cold = &p->cases[1].vehicle;
+  TEST_COND("cold: eq1's frequency times 1.15", unit(cold, "eq1")->frequency_Hz == unit(v0, "eq1")->frequency_Hz * 1.15);
+  TEST_COND("cold: eq2's stiffness times 1.3225, its spring still stated by stiffness",
+            unit(cold, "eq2")->stiffness_N_m == unit(v0, "eq2")->stiffness_N_m * 1.3225 &&
+                unit(cold, "eq2")->spring == EQTUNE_SPRING_BY_STIFFNESS);
+  TEST_COND("cold: eq2's damping coefficient times 1.5", unit(cold, "eq2")->damping_Ns_m == unit(v0, "eq2")->damping_Ns_m * 1.5);
+  TEST_COND("cold: eq1's damping ratio untouched (equipment.*.damping_Ns_m: the units that state it)",
+            unit(cold, "eq1")->damping_ratio == unit(v0, "eq1")->damping_ratio);
+  const eqtune_case_sets *cs = &p->case_sets[1];
+  TEST_COND("cold's set: eq1.frequency_Hz, eq2.stiffness_N_m, eq2.damping_Ns_m",
+            cs->count == 3 && strncmp(cs->entries[0], "equipment.eq1.frequency_Hz=", 27) == 0 &&
+                strncmp(cs->entries[1], "equipment.eq2.stiffness_N_m=", 28) == 0 &&
+                strncmp(cs->entries[2], "equipment.eq2.damping_Ns_m=", 27) == 0);
+  TEST_COND("scatter: eq2.stiffness_N_m multiplies the stiffness field",
+            p->scatter.param_count == 5 && strcmp(p->scatter.params[0].key, "equipment.eq2.stiffness_N_m") == 0 &&
+                p->scatter.params[0].field == EQTUNE_FIELD_UNIT_STIFFNESS);
+  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL};
+  eqtune_robust_spec rs = {p->case_count, p->cases, 0, &p->scatter, p->statistic, &p->analysis, &obj, 2};
+  eqtune_robust_result *r = NULL;
+  eqtune_error err;
+  if (eqtune_robust_evaluate(&rs, NULL, NULL, &r, &err) != EQTUNE_OK) {
+    TEST_COND("robust-stiffness.cfg evaluates", 0);
+    printf("  %s\n", err.msg);
+    eqtune_problem_destroy(p);
+    return;
+  }
+  for (size_t c = 0; c < 2; c++) {
+    const size_t i = 5;
+    const double *f = &r->factors[i * r->draw_count];
+    eqtune_equipment eq[3];
+    eqtune_vehicle v = p->cases[c].vehicle;
+    memcpy(eq, v.equipment, 3 * sizeof *eq);
+    v.equipment = eq;
+    eq[1].stiffness_N_m *= f[0];
+    eq[0].frequency_Hz *= f[1];
+    eq[0].mass_kg *= f[2];
+    eq[1].mass_kg *= f[3];
+    eq[2].mass_kg *= f[4];
+    double want[EQTUNE_OBJECTIVE_COUNT];
+    char d[160];
+    snprintf(d, sizeof d, "case %zu sample 5: every kind equals eqtune_objective_evaluate of the vehicle built by hand", c);
+    TEST_COND(d, nominal_of(&v, &p->analysis, &obj, want, 0) &&
+                     same_bits(&r->cases[c].values[i * EQTUNE_OBJECTIVE_COUNT], want, EQTUNE_OBJECTIVE_COUNT));
+  }
+  eqtune_robust_result_destroy(r);
+  eqtune_problem_destroy(p);
+}
+
 int main(void) {
   test_cases_read();
   test_latin_hypercube();
@@ -336,5 +391,6 @@ int main(void) {
   test_zero_scatter(PROBLEMS "/paper-tune.cfg", 0);
   test_zero_scatter(PROBLEMS "/paper-comfort.cfg", 1);
   test_scattered();
+  test_stated_forms();
   return test_report();
 }
