@@ -145,6 +145,7 @@ add_library(eqtune
   src/track/track.c
   src/comfort/comfort.c
   src/objective/objective.c
+  src/objective/robust.c
   src/optimizer/design.c
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
@@ -160,6 +161,7 @@ add_library(eqtune
   src/config/reader.c
   src/config/vehicle.c
   src/config/optimize_section.c
+  src/config/robust_section.c
   src/config/comfort_section.c
   src/config/problem.c
   src/config/overrides.c
@@ -219,6 +221,7 @@ add_executable(eqtune_cli
   src/cli/whatif_cmd.c
   src/cli/sweep_cmd.c
   src/cli/comfort_cmd.c
+  src/cli/robust_cmd.c
   src/cli/mpi_support.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)

@@ -33,3 +33,5 @@ run tune-emu-trailer-infeasible tune problems/emu-trailer-layout.cfg --quiet
 run tune-trailer tune problems/trailer-300kmh.cfg --quiet
 run tune-trailer-band-edge tune problems/trailer-300kmh.cfg --quiet --set optimize.objective=envelope_max
 run peaks-bending-split peaks problems/paper.cfg --set analysis.peak_pair=bending_split
+run robust-paper robust problems/paper-robust.cfg
+run robust-paper-nominal-optimum robust problems/paper-robust.cfg --set equipment.eq1.frequency_Hz=5.355 --set equipment.eq2.frequency_Hz=5.355 --set equipment.eq3.frequency_Hz=5.355
