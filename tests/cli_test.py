@@ -248,8 +248,9 @@ def main():
           and "stiffness_N_m" in out.split("eq2", 1)[1].splitlines()[0],
           "whatif table: f and k before and after for every elastic unit, the stated one named")
     rc, out, err = run("tune", tune, "--set", "optimize.algorithm.max_evaluations=80")
+    mounts = out.split("mount (elastic units)", 1)[1].splitlines()[1:] if "mount (elastic units)" in out else []
     check(rc == 0 and "k tuned [N/m]" in out and "f as given [Hz]" in out
-          and sum(l.startswith(("eq1 ", "eq2 ", "eq3 ")) for l in out.splitlines()) == 3,
+          and sum(l.startswith(("eq1 ", "eq2 ", "eq3 ")) for l in mounts) == 3,
           "tune table: f and k as given and tuned for every elastic unit")
     var = 'optimize.variables=( { target = "eq2.stiffness_N_m"; min = 5.0e6; max = 2.0e7; } )'
     rc, out, err = run("optimize", layout, "--format", "json", "--set", var, *small)

@@ -30,7 +30,9 @@ COLUMNS = {
     "position_m": M, "x_m": M, "peak1_position_m": M, "peak2_position_m": M,
     # response values: 7 significant digits
     "value": SCI, "prominence": SCI, "envelope_max": SCI, "peak1": SCI, "peak2": SCI, "re": SCI,
-    "im": SCI, "magnitude": SCI, "objective": SCI,
+    "im": SCI, "magnitude": SCI, "objective": SCI, "peak_max": SCI,
+    # the comfort and stroke objectives (a pareto front of them): 7 significant digits too
+    "sperling_max": SCI, "wb_rms_max": SCI, "wk_rms_max": SCI, "stroke_max_mm": SCI,
     "phase_deg": r"-?\d+\.\d{3}",
     "body_share": r"\d\.\d{3}", "bogie_share": r"\d\.\d{3}", "unit_share": r"\d\.\d{3}",
     "mode": r"\d+", "order": r"\d+", "point": r"\d+", "#": r"\d+",
