@@ -372,7 +372,12 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design
     eqtune_robust_result_destroy(r);
     return st;
   }
-  const eqtune_objective_spec *o = sp->objective;
+  /* with the comfort pass, the mount strokes as well when a unit is elastic: stroke_max_mm is a
+   * kind like the others (its value as eqtune_objective_evaluate gives it) */
+  eqtune_objective_spec with_strokes = *sp->objective;
+  for (size_t u = 0; u < sp->cases[0].vehicle.equipment_count; u++)
+    if (sp->cases[0].vehicle.equipment[u].mount == EQTUNE_MOUNT_ELASTIC) with_strokes.strokes = 1;
+  const eqtune_objective_spec *o = &with_strokes;
   job jb = {sp, design, user, (o->track && o->comfort) ? o : NULL, r};
   r->has_comfort = jb.comfort != NULL;
 
