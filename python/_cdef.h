@@ -32,7 +32,9 @@ typedef struct eqtune_model eqtune_model;
 typedef struct { char key[...]; char found[...]; char expected[...]; ...; } eqtune_issue;
 eqtune_status eqtune_model_create(const eqtune_vehicle *vehicle, eqtune_model **out, eqtune_error *err);
 void eqtune_model_destroy(eqtune_model *model);
+const eqtune_vehicle *eqtune_model_vehicle(const eqtune_model *model);
 const char *eqtune_quantity_name(eqtune_quantity q);
+const char *eqtune_quantity_unit(eqtune_quantity q);
 
 /* solver */
 typedef struct eqtune_solver eqtune_solver;
@@ -58,6 +60,10 @@ eqtune_status eqtune_envelope_ws_create(const eqtune_model *model, const eqtune_
                                         eqtune_envelope_ws **out, eqtune_error *err);
 void eqtune_envelope_ws_destroy(eqtune_envelope_ws *ws);
 const double *eqtune_envelope_ws_grid(const eqtune_envelope_ws *ws, size_t *count);
+const double *eqtune_envelope_ws_points(const eqtune_envelope_ws *ws, size_t *count);
+eqtune_status eqtune_envelope_ws_create_at(const eqtune_model *model, const eqtune_analysis *analysis,
+                                           size_t n_points, const double *x_m, eqtune_envelope_ws **out,
+                                           eqtune_error *err);
 eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double *frequency_Hz,
                                  double *value, double *position_m, eqtune_error *err);
 eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *result,
@@ -65,6 +71,8 @@ eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_res
 
 /* modes */
 typedef int... eqtune_mode_kind;
+#define EQTUNE_MODE_BODY_BOUNCE ...
+#define EQTUNE_MODE_BODY_PITCH ...
 typedef struct { double frequency_Hz; eqtune_mode_kind kind; int order; int unit; double energy_body;
                  double energy_bogie[2]; double *energy_unit; ...; } eqtune_mode_info;
 const char *eqtune_mode_kind_name(eqtune_mode_kind kind);
@@ -74,6 +82,10 @@ eqtune_status eqtune_modes(const eqtune_model *model, size_t count, double max_H
                            double *frequencies_Hz, size_t *found, eqtune_error *err);
 eqtune_status eqtune_modes_describe(const eqtune_model *model, size_t count, const double *frequencies_Hz,
                                     eqtune_mode_info *out, double *unit_energy, eqtune_error *err);
+typedef struct { double bending_Hz; double modal_mass_kg; double mass_ratio; double frequency_Hz;
+                 double damping_ratio; ...; } eqtune_fixed_point;
+eqtune_status eqtune_fixed_point_estimate(const eqtune_vehicle *vehicle, size_t unit,
+                                          eqtune_fixed_point *out, eqtune_error *err);
 
 /* track, comfort */
 typedef int... eqtune_spectrum_kind;
@@ -96,7 +108,8 @@ int eqtune_comfort_check(const eqtune_comfort_spec *spec, const eqtune_excitatio
 typedef struct { double value; double position_m; double speed_kmh; ...; } eqtune_comfort_worst;
 typedef struct { size_t point_count, speed_count; const double *points_m; const double *speeds_kmh;
                  const double *values; const eqtune_comfort_worst *per_speed;
-                 eqtune_comfort_worst worst[...]; ...; } eqtune_comfort_result;
+                 eqtune_comfort_worst worst[...]; size_t unit_count; const double *stroke_rms_m;
+                 ...; } eqtune_comfort_result;
 typedef struct eqtune_comfort_ws eqtune_comfort_ws;
 eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec, const eqtune_excitation *excitation,
                                        size_t point_count, const double *x_m,
@@ -104,12 +117,21 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec, const eq
                                        const double *support_n_per_m, eqtune_comfort_ws **out,
                                        eqtune_error *err);
 void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws);
+void eqtune_comfort_ws_set_strokes(eqtune_comfort_ws *ws, int on);
 eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *vehicle,
                                   const eqtune_comfort_result **out, eqtune_error *err);
 size_t eqtune_response_points(double body_length_m, double response_step_m, double *x_m);
 
 /* objectives */
 typedef int... eqtune_objective_kind;
+#define EQTUNE_OBJECTIVE_ENVELOPE_MAX ...
+#define EQTUNE_OBJECTIVE_PEAK1 ...
+#define EQTUNE_OBJECTIVE_PEAK2 ...
+#define EQTUNE_OBJECTIVE_WEIGHTED ...
+#define EQTUNE_OBJECTIVE_SPERLING_MAX ...
+#define EQTUNE_OBJECTIVE_WB_RMS_MAX ...
+#define EQTUNE_OBJECTIVE_WK_RMS_MAX ...
+#define EQTUNE_NEEDS_COMFORT ...
 typedef struct { eqtune_objective_kind kind; double weights[2]; const eqtune_track_spec *track;
                  const eqtune_comfort_spec *comfort; ...; } eqtune_objective_spec;
 typedef struct { eqtune_objective_kind kind; const char *name; const char *description;
@@ -117,12 +139,14 @@ typedef struct { eqtune_objective_kind kind; const char *name; const char *descr
 const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind);
 int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kind);
 const char *eqtune_objective_kind_name(eqtune_objective_kind kind);
+double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_objective_result *result);
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqtune_analysis *analysis,
                                         const eqtune_objective_spec *spec, double *value,
                                         eqtune_objective_result *result, eqtune_error *err);
 
 /* optimizer */
 typedef int... eqtune_param;
+const char *eqtune_param_name(eqtune_param p);
 #define EQTUNE_PARAM_FREQUENCY ...
 typedef struct { char target[...]; double min, max; ...; } eqtune_variable_spec;
 typedef struct eqtune_design eqtune_design;
@@ -135,10 +159,16 @@ void eqtune_design_destroy(eqtune_design *d);
 size_t eqtune_design_dimension(const eqtune_design *d);
 const eqtune_variable_spec *eqtune_design_variable(const eqtune_design *d, size_t i);
 const eqtune_vehicle *eqtune_design_base(const eqtune_design *d);
+eqtune_param eqtune_design_param(const eqtune_design *d, size_t i);
+const size_t *eqtune_design_units(const eqtune_design *d, size_t i, size_t *count);
 void eqtune_design_apply(const eqtune_design *d, const double *x, eqtune_vehicle *vehicle,
                          eqtune_equipment *equipment);
-typedef struct { double min_gap_m; double balance_tolerance_m; double total_mass_kg; ...; }
+typedef struct { double min_gap_m; double balance_tolerance_m; double total_mass_kg;
+                 int footprints_on_body; double max_static_deflection_mm; double max_mount_stroke_mm;
+                 double min_bending_frequency_Hz; eqtune_objective_spec stroke_settings; ...; }
     eqtune_constraint_spec;
+double eqtune_static_deflection_mm(double frequency_Hz);
+void eqtune_constraints_prepare(eqtune_constraint_spec *spec, const eqtune_design *d);
 eqtune_constraint_spec eqtune_constraint_spec_default(void);
 typedef struct { char name[...]; double slack; int equality; double tolerance; char unit[...]; ...; }
     eqtune_constraint_value;
@@ -158,6 +188,7 @@ typedef struct { double *x; double value; eqtune_objective_result result; int fe
 typedef struct { size_t dimension; eqtune_design_point best; eqtune_design_point start;
                  size_t alternative_count; eqtune_design_point *alternatives; size_t constraint_count;
                  eqtune_constraint_value *constraints; size_t evaluations; int interrupted;
+                 size_t local_optimum_count; eqtune_design_point *local_optima;
                  char stages[...]; ...; } eqtune_optimizer_outcome;
 eqtune_status eqtune_optimize(const eqtune_design *design, const eqtune_analysis *analysis,
                               const eqtune_optimizer_settings *settings,
@@ -167,6 +198,11 @@ eqtune_status eqtune_tune_range(const eqtune_design *design, const eqtune_analys
                                 const eqtune_objective_spec *objective, const double *x, size_t i,
                                 double threshold, volatile const sig_atomic_t *stop, double *low,
                                 double *high, eqtune_error *err);
+eqtune_status eqtune_tune_range_limited(const eqtune_design *design, const eqtune_analysis *analysis,
+                                        const eqtune_objective_spec *objective,
+                                        const eqtune_constraint_spec *limits, const double *x, size_t i,
+                                        double threshold, volatile const sig_atomic_t *stop, double *low,
+                                        double *high, eqtune_error *err);
 typedef struct { eqtune_optimizer_settings search; eqtune_objective_kind objectives[2];
                  double reference[2]; ...; } eqtune_pareto_settings;
 eqtune_pareto_settings eqtune_pareto_settings_default(void);
@@ -178,6 +214,11 @@ eqtune_status eqtune_pareto_search(const eqtune_design *design, const eqtune_ana
                                    const eqtune_pareto_settings *settings, eqtune_pareto_front *front,
                                    eqtune_error *err);
 void eqtune_pareto_front_free(eqtune_pareto_front *front);
+size_t eqtune_pareto_knee(size_t count, const double *f, const int *use);
+size_t eqtune_pareto_spread(size_t count, const double *f, const int *use, size_t max_shown,
+                            int *shown);
+void eqtune_pareto_peak_jumps(const eqtune_pareto_front *front, const eqtune_design *design,
+                              double band_width_Hz, unsigned check_mask, unsigned *jumps);
 
 /* sweep */
 typedef struct { char target[...]; size_t count; double *values; ...; } eqtune_sweep_axis;

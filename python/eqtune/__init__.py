@@ -241,6 +241,16 @@ def _interruptible(work):
     return box["value"], interrupted or bool(stop[0])
 
 
+_PARETO_SHOWN = 20  # designs spread along the front for people, as the command's table
+
+
+def _at_bound(v, x):
+    """Where a recommendation x sits against variable v's bounds, to 1e-3 of the range (the
+    range scan's precision): 0 inside, 1 at the lower bound, 2 at the upper (tune_cmd.c)."""
+    eps = 1e-3 * (v.max - v.min)
+    return 1 if x <= v.min + eps else 2 if x >= v.max - eps else 0
+
+
 class Problem:
     """A loaded problem file (eqtune.load). Use it as a context manager, or call close(), to
     free it at once; otherwise the garbage collector frees it."""
@@ -317,29 +327,39 @@ class Problem:
     def _prefix(p):
         return _r.text(p.path) + ": "
 
-    def _peaks_of(self, p, vehicle=None):
-        """peaks, peak1, peak2, envelope_max, scan, evaluations, warnings of a vehicle."""
+    def _peaks_of(self, p, vehicle=None, kind=None):
+        """(peaks, peak1, peak2, envelope_max, scan, evaluations, warnings of a vehicle; the
+        band-edge finding). kind: the objective the warnings are for (default the optimize
+        section's, else envelope_max, as the command's peaks)."""
+        if kind is None:
+            kind = lib.EQTUNE_OBJECTIVE_ENVELOPE_MAX
+            k = ffi.new("eqtune_objective_kind *")
+            if p.optimize.present and lib.eqtune_objective_kind_from_name(p.optimize.objective, k):
+                kind = k[0]
         err = ffi.new("eqtune_error *")
         r = ffi.new("eqtune_objective_result *")
         peaks = ffi.new("const eqtune_peak **")
+        an = ffi.addressof(p, "analysis")
         with _Owned() as own:
-            ws = self._ws(own, p, self._model(own, p, vehicle))
+            model = self._model(own, p, vehicle)
+            ws = self._ws(own, p, model)
             _check(lib.eqtune_objective_eval(ws, r, peaks, err), err, self._prefix(p))
+            edge = _r.band_edge_find(model, ws, an, r)
             out = {"peaks": [_r.peak(peaks[0][k]) for k in range(r.peak_count)]}
             out.update(_r.peak_pair(r))
             # the command writes envelope_max after the pair
             out["envelope_max"] = out.pop("envelope_max")
             out["scan"] = _r.text(lib.eqtune_scan_name(p.analysis.scan))
             out["evaluations"] = r.evaluations
-            out["warnings"] = _r.warnings(p.analysis, r[0], peaks[0])
-        return out
+            out["warnings"] = _r.warnings(an, r[0], peaks[0], edge, kind)
+        return out, edge
 
     # ---- the commands ---------------------------------------------------------------------------
 
     def peaks(self):
         """The envelope's peaks (`eqtune peaks`): {"peaks": [...], "peak1", "peak2",
         "envelope_max", "scan", "evaluations", "warnings"}."""
-        return self._peaks_of(self._p())
+        return self._peaks_of(self._p())[0]
 
     def envelope(self, freq_Hz=None):
         """The upper envelope over the body (`eqtune envelope [--freq ...]`): {"frequency_Hz",
@@ -476,6 +496,7 @@ class Problem:
                                                 ffi.addressof(lib, "eqtune_track_psd_cb"), track,
                                                 support, w, err), err, pre)
             ws = own.add(w[0], lib.eqtune_comfort_ws_destroy)
+            lib.eqtune_comfort_ws_set_strokes(ws, 1)  # the mounts' strokes, as the command
             _check(lib.eqtune_comfort_eval(ws, ffi.addressof(p, "vehicle"), res, err), err, pre)
             r = res[0]
             names = []
@@ -495,11 +516,25 @@ class Problem:
                                      "position_m": r.per_speed[s * ni + i].position_m}
                                 for i, nm in enumerate(names)}
                 results.append(row)
-            return {"spectrum": _r.text(lib.eqtune_spectrum_name(p.track.kind)),
-                    "points_m": _r.array(r.points_m, npt), "results": results,
-                    "worst": {nm: {"value": r.worst[i].value, "position_m": r.worst[i].position_m,
-                                   "speed_kmh": r.worst[i].speed_kmh}
-                              for i, nm in enumerate(names)}}
+            doc = {"spectrum": _r.text(lib.eqtune_spectrum_name(p.track.kind)),
+                   "points_m": _r.array(r.points_m, npt), "results": results,
+                   "worst": {nm: {"value": r.worst[i].value, "position_m": r.worst[i].position_m,
+                                  "speed_kmh": r.worst[i].speed_kmh}
+                             for i, nm in enumerate(names)}}
+            # each elastic unit's static deflection and 3-sigma mount stroke (mm) per speed
+            v = p.vehicle
+            mounts = []
+            for u in range(min(v.equipment_count, r.unit_count)):
+                e = v.equipment[u]
+                if e.mount != lib.EQTUNE_MOUNT_ELASTIC:
+                    continue
+                rms = _r.array(r.stroke_rms_m, r.speed_count * r.unit_count)
+                mounts.append({"name": _r.text(e.name), "frequency_Hz": e.frequency_Hz,
+                               "static_deflection_mm": lib.eqtune_static_deflection_mm(e.frequency_Hz),
+                               "stroke_mm": 3000.0 * rms[u::r.unit_count]})
+            if any(v.equipment[j].mount == lib.EQTUNE_MOUNT_ELASTIC for j in range(v.equipment_count)):
+                doc["mounts"] = mounts
+            return doc
 
     # ---- objectives -----------------------------------------------------------------------------
 
@@ -587,11 +622,12 @@ class Problem:
         s.threads = lib.eqtune_sweep_threads(int(threads)) if threads != 1 else 1
         return s
 
-    def _design_peaks(self, p, d, x):
+    def _design_peaks(self, p, d, x, kind):
+        """The peaks and warnings of design x (for objective kind) and its band-edge finding."""
         eq = ffi.new("eqtune_equipment[]", max(p.vehicle.equipment_count, 1))
         v = ffi.new("eqtune_vehicle *")
         lib.eqtune_design_apply(d, x, v, eq)
-        return self._peaks_of(p, v)
+        return self._peaks_of(p, v, kind)
 
     @staticmethod
     def _mounts(d, x):
@@ -601,6 +637,26 @@ class Problem:
         v = ffi.new("eqtune_vehicle *")
         lib.eqtune_design_apply(d, x, v, eq)
         return _r.mounts(base, v)
+
+    def _fixed_points(self, p, d, x):
+        """"fixed_point": the tuned-absorber estimate of each elastic unit of design x
+        (eqtune_fixed_point_estimate) beside its mount (src/cli/fixed_point.c)."""
+        base = lib.eqtune_design_base(d)
+        eq = ffi.new("eqtune_equipment[]", max(base.equipment_count, 1))
+        v = ffi.new("eqtune_vehicle *")
+        lib.eqtune_design_apply(d, x, v, eq)
+        est = ffi.new("eqtune_fixed_point *")
+        err = ffi.new("eqtune_error *")
+        out = {}
+        for j in range(base.equipment_count):
+            e = eq[j]
+            if e.mount != lib.EQTUNE_MOUNT_ELASTIC:
+                continue
+            name = _r.text(e.name)
+            _check(lib.eqtune_fixed_point_estimate(v, j, est, err), err,
+                   "%sthe fixed-point estimate of %s: " % (self._prefix(p), name))
+            out[name] = _r.fixed_point(est[0], e)
+        return out
 
     def _search(self, p, d, s, stop):
         """precheck, then the search (the command's opt_precheck_and_search)."""
@@ -647,66 +703,190 @@ class Problem:
             v = ffi.new("eqtune_vehicle *")
             lib.eqtune_design_apply(d, out.start.x, v, eq)
             lib.eqtune_constraints_eval(ffi.addressof(s, "constraints"), v, start_c)
-            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(s.objective.kind)), d, out,
-                                  feasible)
-            res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
-            res["mounts"] = self._mounts(d, out.best.x)
+            kind = s.objective.kind
+            design_peaks, edge = self._design_peaks(p, d, out.best.x, kind)
+            an = ffi.addressof(p, "analysis")
+            # an optimum set by the band edge is no recommendation (docs/model.md);
+            # alternatives all within 1 % of the best: the objective hardly depends on the
+            # variables there
+            by_edge = feasible and _r.band_edge_sets_objective(s.objective, an, out.best.result)
+            spread = 0.0
+            for a in range(out.alternative_count):
+                rel = (out.alternatives[a].value - out.best.value) / abs(out.best.value)
+                if rel > spread:
+                    spread = rel
+            flat = feasible and out.alternative_count > 0 and spread <= 0.01
+            varies_frequency = any(lib.eqtune_design_param(d, i) == lib.EQTUNE_PARAM_FREQUENCY
+                                   for i in range(lib.eqtune_design_dimension(d)))
+            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(kind)), d, out, feasible)
+            if varies_frequency:
+                res["fixed_point"] = self._fixed_points(p, d, out.best.x)
+            res.update(_r.search_tail(d, out, conflicts, design_peaks, self._mounts(d, out.best.x)))
             res["start_violated"] = _r.violated(nc, start_c)
             res["alternatives"] = [_r.point(d, out.alternatives[a]) for a in range(out.alternative_count)]
+            res["recommendation"] = feasible and not by_edge and not out.interrupted
+            res["band_edge"] = _r.band_edge_sentence(edge, an, kind) if by_edge else None
+            res["flat"] = flat
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
         return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
                             "the result is the best design so far")
 
-    def tune(self, threads=1):
-        """Recommended suspension frequencies with their 5 % ranges (`eqtune tune`): the
-        command's JSON document as a dict ("ranges": {TARGET: {"recommended", "low",
-        "high"}}). Raises Infeasible or Interrupted as optimize()."""
+    @staticmethod
+    def _tolerance(kind, tolerance_pct, best):
+        """How tune applies its tolerance (src/cli/tune_cmd.c, tolerance_of): on the objective,
+        or for Sperling's Wz (which goes as the acceleration to the power 0.3) on the weighted
+        acceleration; the comfort rms kinds are accelerations themselves. Returns (fraction,
+        exponent, on, threshold)."""
+        fraction, exponent, on = tolerance_pct / 100.0, 1.0, "objective"
+        if kind == lib.EQTUNE_OBJECTIVE_SPERLING_MAX:
+            exponent, on = 0.3, "acceleration"
+        elif kind in (lib.EQTUNE_OBJECTIVE_WB_RMS_MAX, lib.EQTUNE_OBJECTIVE_WK_RMS_MAX):
+            on = "acceleration"
+        return fraction, exponent, on, best * (1.0 + fraction) ** exponent
+
+    @staticmethod
+    def _service_limits(s, d):
+        """The service limits of the problem alone, prepared for tune's fixed layout: the range
+        stops where one stops holding (tune_cmd.c, service_limits_of)."""
+        c = s.constraints
+        only = ffi.new("eqtune_constraint_spec *", lib.eqtune_constraint_spec_default())
+        only.footprints_on_body = 0
+        only.max_static_deflection_mm = c.max_static_deflection_mm
+        only.max_mount_stroke_mm = c.max_mount_stroke_mm
+        only.min_bending_frequency_Hz = c.min_bending_frequency_Hz
+        only.stroke_settings = c.stroke_settings
+        lib.eqtune_constraints_prepare(only, d)
+        return only
+
+    @staticmethod
+    def _tune_notes(d, out, lo, hi, have_ranges, tol_text):
+        """The notes of a recommendation (tune_cmd.c, tune_notes): optima and range ends at a
+        bound, other local optima within 1 % of the best. Returns (notes, flat)."""
+        notes = []
+        note_max = 12
+        n = lib.eqtune_design_dimension(d)
+        for i in range(n if have_ranges else 0):
+            v = lib.eqtune_design_variable(d, i)
+            target = _r.text(v.target)
+            mn, mx = _r.format_real(v.min), _r.format_real(v.max)
+            xb = _at_bound(v, out.best.x[i])
+            if xb and len(notes) < note_max:
+                notes.append("%s: the optimum is at the %s bound %s Hz: widen the range "
+                             "(optimize.variables)" % (target, "lower" if xb == 1 else "upper",
+                                                       mn if xb == 1 else mx))
+            if lo[i] == v.min and hi[i] == v.max and not xb:
+                if len(notes) < note_max:
+                    notes.append("%s: the objective stays within %s %% over the whole range %s-%s "
+                                 "Hz: it hardly depends on this frequency" % (target, tol_text, mn, mx))
+                continue
+            if lo[i] == v.min and xb != 1 and len(notes) < note_max:
+                notes.append("%s: the range's low end is at the lower bound %s Hz: widen the range"
+                             % (target, mn))
+            if hi[i] == v.max and xb != 2 and len(notes) < note_max:
+                notes.append("%s: the range's high end is at the upper bound %s Hz: widen the range"
+                             % (target, mx))
+        others = close = 0
+        worst = 0.0
+        for a in range(1, out.local_optimum_count):
+            if not out.local_optima[a].feasible:
+                continue
+            others += 1
+            rel = (out.local_optima[a].value - out.best.value) / abs(out.best.value)
+            if rel <= 0.01:
+                close += 1
+            if rel > worst:
+                worst = rel
+        flat = others > 0 and close == others
+        if flat and len(notes) < note_max:
+            notes.append("the %d other local optim%s %s within %s %% of the best: the objective "
+                         "hardly depends on the frequencies there"
+                         % (others, "um" if others == 1 else "a", "is" if others == 1 else "are",
+                            _r._g(100.0 * worst, 2)))
+        return notes, flat
+
+    def tune(self, threads=1, tolerance_pct=5.0):
+        """Recommended suspension frequencies with their ranges (`eqtune tune [--tolerance
+        PCT]`): the command's JSON document as a dict ("ranges": {TARGET: {"recommended",
+        "low", "high", ...}}, the objective within tolerance_pct % of the optimum, for
+        Sperling's Wz in the weighted acceleration, and the service limits holding). Raises
+        Infeasible or Interrupted as optimize()."""
         p = self._p()
         pre = self._prefix(p)
+        if (isinstance(tolerance_pct, bool) or not isinstance(tolerance_pct, (int, float, np.integer, np.floating))
+                or not math.isfinite(tolerance_pct) or not 0 < tolerance_pct <= 100):
+            raise BadInput("tolerance_pct: found %r, expected a percentage of the objective, more "
+                           "than 0 and at most 100" % (tolerance_pct,), "einval")
+        tolerance_pct = float(tolerance_pct)
         with _Owned() as own:
             d = self._design(own, p, True)
             s = self._search_settings(p, threads)
             n = lib.eqtune_design_dimension(d)
+            kind = s.objective.kind
+            an = ffi.addressof(p, "analysis")
+            lo, hi = ffi.new("double[]", max(n, 1)), ffi.new("double[]", max(n, 1))
 
             def work(stop):
                 out, conflicts = self._search(p, d, s, stop)
                 feasible = bool(out.best.feasible) and conflicts is None
-                ranges = None
-                if feasible and not out.interrupted:
-                    ranges = {}
-                    threshold = 1.05 * out.best.value
-                    lo, hi = ffi.new("double *"), ffi.new("double *")
-                    err = ffi.new("eqtune_error *")
-                    for i in range(n):
-                        st = lib.eqtune_tune_range(d, ffi.addressof(p, "analysis"),
-                                                   ffi.addressof(s, "objective"), out.best.x, i,
-                                                   threshold, stop, lo, hi, err)
-                        if st == lib.EQTUNE_EINTERRUPTED:
-                            out.interrupted = 1
-                            ranges = None
-                            break
-                        _check(st, err, pre)
-                        ranges[_r.text(lib.eqtune_design_variable(d, i).target)] = {
-                            "recommended": out.best.x[i], "low": lo[0], "high": hi[0]}
-                return out, conflicts, feasible, ranges
+                # ranges only around a feasible optimum that the search reached
+                have_ranges = feasible and not out.interrupted
+                tol = self._tolerance(kind, tolerance_pct, out.best.value)
+                limits = self._service_limits(s, d)
+                err = ffi.new("eqtune_error *")
+                for i in range(n if have_ranges else 0):
+                    st = lib.eqtune_tune_range_limited(d, an, ffi.addressof(s, "objective"), limits,
+                                                       out.best.x, i, tol[3], stop, lo + i, hi + i,
+                                                       err)
+                    if st == lib.EQTUNE_EINTERRUPTED:
+                        out.interrupted = 1
+                        have_ranges = False
+                        break
+                    _check(st, err, pre)
+                return out, conflicts, feasible, have_ranges, tol
 
-            (out, conflicts, feasible, ranges), stopped = _interruptible(work)
-            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(s.objective.kind)), d, out,
-                                  feasible)
-            res["tolerance"] = 0.05
+            (out, conflicts, feasible, have_ranges, tol), stopped = _interruptible(work)
+            design_peaks, edge = self._design_peaks(p, d, out.best.x, kind)
+            fixed = self._fixed_points(p, d, out.best.x)
+            by_edge = feasible and _r.band_edge_sets_objective(s.objective, an, out.best.result)
+            notes, flat = self._tune_notes(d, out, lo, hi, have_ranges,
+                                           _r.format_real(tolerance_pct))
+            res = _r.outcome_head(_r.text(lib.eqtune_objective_kind_name(kind)), d, out, feasible)
+            res["fixed_point"] = fixed
+            res["tolerance"] = tol[0]
+            res["tolerance_on"] = tol[2]
+            res["threshold"] = _r.number(tol[3]) if have_ranges else None
+            ranges = None
+            if have_ranges:
+                ranges = {}
+                for i in range(n):
+                    v = lib.eqtune_design_variable(d, i)
+                    xb = _at_bound(v, out.best.x[i])
+                    ranges[_r.text(v.target)] = {
+                        "recommended": out.best.x[i], "low": lo[i], "high": hi[i],
+                        "recommended_at_bound": {1: "lower", 2: "upper"}.get(xb),
+                        "low_at_bound": lo[i] == v.min, "high_at_bound": hi[i] == v.max}
             res["ranges"] = ranges
-            res.update(_r.search_tail(d, out, conflicts, self._design_peaks(p, d, out.best.x)))
-            res["mounts"] = self._mounts(d, out.best.x)
+            res["recommendation"] = have_ranges and not by_edge
+            res["band_edge"] = _r.band_edge_sentence(edge, an, kind) if by_edge else None
+            res["flat"] = flat
+            res["notes"] = notes
+            res.update(_r.search_tail(d, out, conflicts, design_peaks, self._mounts(d, out.best.x)))
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
         return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
                             "no recommendation")
 
-    def pareto(self, threads=1):
+    def pareto(self, threads=1, design=None):
         """The front of optimize.pareto.objectives (default peak1, peak2) over the design
-        (`eqtune pareto`): {"front": [{"design", OBJ1, OBJ2}], "hypervolume",
-        "reference_point", "objectives", "feasible", ...}. Raises Infeasible / Interrupted."""
+        (`eqtune pareto [--design N]`): {"front": [{"design", OBJ1, OBJ2, "number", "shown",
+        "knee", "peak_jump"}], "hypervolume", "reference_point", "objectives", "feasible", ...,
+        "distinct", "knee", "chosen", "whatif"}; design: the number N of the front's design for
+        "chosen" and "whatif" instead of the knee. Raises Infeasible / Interrupted."""
         p = self._p()
         pre = self._prefix(p)
+        if design is not None and (isinstance(design, bool) or not isinstance(design, (int, np.integer))
+                                   or design < 1):
+            raise BadInput("design: found %r, expected a design of the front, an integer >= 1 "
+                           "(the # column)" % (design,), "einval")
         with _Owned() as own:
             d = self._design(own, p, False)
             s = self._search_settings(p, threads)
@@ -729,15 +909,34 @@ class Problem:
             interrupted = bool(front.interrupted) or stopped
             conflicts = _r.text(msg) if n_conflicts else None
             feasible = n_conflicts == 0 and front.count > 0
+            view = _r.front_view(front, d, ps.objectives, p.analysis, _PARETO_SHOWN)
+            nf = front.count
+            if design is not None and feasible and design > nf:
+                raise BadInput(pre + "design: found %d, expected a design of the front, 1 to %d "
+                               "(the # column)" % (design, nf), "einval")
+            knee = view["knee"]
+            chosen = design - 1 if design is not None and feasible else knee
+            shown = view["shown"]
+            if nf:
+                shown[chosen] = 1
+            jumps = view["jumps"]
             res = {"front": [{"design": _r.design(d, front.points[i].x),
-                              names[0]: front.points[i].f[0], names[1]: front.points[i].f[1]}
-                             for i in range(front.count)],
+                              names[0]: front.points[i].f[0], names[1]: front.points[i].f[1],
+                              "number": i + 1, "shown": bool(shown[i]), "knee": i == knee,
+                              "peak_jump": [nm for bit, nm in ((1, "peak1"), (2, "peak2"))
+                                            if jumps[i] & bit]}
+                             for i in range(nf)],
                    "hypervolume": front.hypervolume,
                    "reference_point": np.array([front.reference[0], front.reference[1]]),
                    "objectives": names, "feasible": feasible, "evaluations": front.evaluations,
                    "feasible_evaluations": front.feasible_evaluations, "interrupted": interrupted,
                    "conflicts": conflicts,
-                   "algorithm": "not run (conflicts)" if n_conflicts else _r.text(front.stages)}
+                   "algorithm": "not run (conflicts)" if n_conflicts else _r.text(front.stages),
+                   "distinct": view["distinct"],
+                   "knee": knee + 1 if feasible else None,
+                   "chosen": chosen + 1 if feasible else None,
+                   "whatif": (_r.whatif_command(_r.text(p.path), d, front.points[chosen].x)
+                              if feasible else None)}
         if interrupted:
             raise Interrupted(pre + "interrupted after %d evaluations: the front so far"
                               % front.evaluations, "einterrupted", res)

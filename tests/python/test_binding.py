@@ -88,6 +88,17 @@ def test_peaks_warnings_are_the_commands():
         assert p.peaks()["warnings"] == js["warnings"]
 
 
+@pytest.mark.parametrize("name,sets", [
+    ("emu-trailer-layout.cfg", ()),                  # the optimize section's objective: weighted
+    ("paper.cfg", ("analysis.band_Hz=[9,20]",)),     # at the lower edge, with a remedy band
+    ("paper.cfg", ("analysis.band_Hz=[3,7]",))])     # at the upper edge
+def test_peaks_band_edge_sentences(name, sets):
+    js, _ = cli("peaks", prob(name), sets=sets)
+    assert js["warnings"] and "band edge" in js["warnings"][0], "the case must be at a band edge"
+    with eqtune.load(prob(name), overrides_of(sets)) as p:
+        same(p.peaks(), js)
+
+
 @pytest.mark.parametrize("name,sets", CASES[:3])
 def test_envelope_band_grid(name, sets):
     js, _ = cli("envelope", prob(name), sets=sets)
@@ -146,7 +157,14 @@ def test_comfort(speeds):
     args = ("--speeds", ",".join(map(str, speeds))) if speeds else ()
     js, _ = cli("comfort", prob("paper-comfort.cfg"), *args)
     with eqtune.load(prob("paper-comfort.cfg")) as p:
-        same(p.comfort(speeds), js)
+        r = p.comfort(speeds)
+    same(r, js)
+    # the mounts: every unit of the file is elastic; its sag is g/(2 pi f)^2, one stroke a speed
+    assert [m["name"] for m in r["mounts"]] == ["eq1", "eq2", "eq3"]
+    for m in r["mounts"]:
+        sag_mm = 1000 * 9.80665 / (2 * math.pi * m["frequency_Hz"]) ** 2
+        assert m["static_deflection_mm"] == pytest.approx(sag_mm, rel=1e-12)
+        assert len(m["stroke_mm"]) == len(r["results"]) and (m["stroke_mm"] > 0).all()
 
 
 # ---- objectives -----------------------------------------------------------------------------
@@ -204,6 +222,24 @@ def test_optimize():
         same(p.optimize(), js)
 
 
+def test_optimize_set_by_the_band_edge_is_no_recommendation():
+    # envelope_max of emu-trailer-layout lies at its lower band edge: the optimum is the tail
+    # of the rigid-body modes; the document says so, with the tuned-absorber estimate of every
+    # unit (the search sets frequencies)
+    sets = ["optimize.algorithm.max_evaluations=60", "optimize.objective=envelope_max"]
+    js, _ = cli("optimize", prob("emu-trailer-layout.cfg"), sets=sets)
+    assert js["band_edge"] and js["fixed_point"], "the case must be set by the band edge"
+    with eqtune.load(prob("emu-trailer-layout.cfg"), overrides_of(sets)) as p:
+        r = p.optimize()
+    same(r, js)
+    assert r["recommendation"] is False
+    # Den Hartog's fixed points from the mass ratio (the estimate's own definition)
+    for f in r["fixed_point"].values():
+        mu = f["mass_ratio"]
+        assert f["frequency_Hz"] == pytest.approx(f["bending_Hz"] / (1 + mu), rel=1e-12)
+        assert f["damping_ratio"] == pytest.approx(math.sqrt(3 * mu / (8 * (1 + mu) ** 3)), rel=1e-12)
+
+
 def test_optimize_threads_give_the_same_result():
     sets = {"optimize.algorithm.max_evaluations": 300}
     with eqtune.load(prob("paper-layout.cfg"), sets) as p:
@@ -229,13 +265,17 @@ def test_tune(name):
         r = p.tune()
     same(r, js)
     # an independent look at the 5 % band: the vehicle re-read with the frequency at each
-    # edge evaluates within 1.05 times the optimum, and 1e-3 of the variable's range (the
-    # bisection's resolution) beyond an edge inside the bounds it does not
+    # edge evaluates within the threshold, and 1e-3 of the variable's range (the bisection's
+    # resolution) beyond an edge inside the bounds it does not. The threshold: 1.05 times the
+    # optimum, for Sperling's Wz (which goes as the weighted acceleration to the power 0.3)
+    # 5 % in the acceleration, i.e. 1.05^0.3 times the optimum (docs/comfort.md)
     (target, rg), = r["ranges"].items()
     assert target == "*.frequency_Hz" and rg["low"] < rg["recommended"] < rg["high"]
     lo_bound, hi_bound = 4.0, 14.0  # the variable's bounds in both files
     step = 1e-3 * (hi_bound - lo_bound)
-    threshold = 1.05 * r["value"]
+    threshold = r["value"] * 1.05 ** (0.3 if r["objective"] == "sperling_max" else 1.0)
+    assert r["tolerance"] == 0.05 and r["threshold"] == threshold
+    assert r["tolerance_on"] == ("acceleration" if r["objective"] == "sperling_max" else "objective")
     with eqtune.load(prob(name)) as p:
         def objective_at(f):
             for unit in ("eq1", "eq2", "eq3"):
@@ -248,6 +288,28 @@ def test_tune(name):
         assert rg["low"] == lo_bound or objective_at(rg["low"] - step) > threshold
         assert rg["high"] == hi_bound or objective_at(rg["high"] + step) > threshold
         assert lo_bound < rg["high"] < hi_bound  # both files: a band that ends inside
+
+
+@pytest.mark.parametrize("args,sets", [
+    (("--tolerance", "2"), ()),
+    ((), ('optimize.variables=({target="*.frequency_Hz"; min=5.4; max=5.45;})',))])
+def test_tune_tolerance_and_notes(args, sets):
+    js, _ = cli("tune", prob("paper-tune.cfg"), *args, sets=sets)
+    pct = float(args[1]) if args else 5.0
+    with eqtune.load(prob("paper-tune.cfg"), overrides_of(sets)) as p:
+        r = p.tune(tolerance_pct=pct)
+    same(r, js)
+    assert r["tolerance"] == pct / 100 and r["threshold"] == r["value"] * (1 + pct / 100)
+    if sets:  # the optimum at the lower bound, the range up to the upper one
+        rg = r["ranges"]["*.frequency_Hz"]
+        assert rg["recommended_at_bound"] == "lower" and rg["high_at_bound"] and len(r["notes"]) == 2
+
+
+def test_tune_bad_tolerance_is_bad_input():
+    with eqtune.load(prob("paper-tune.cfg")) as p:
+        for bad in (0, -1, 101, float("nan"), "5"):
+            with pytest.raises(eqtune.BadInput, match="tolerance_pct"):
+                p.tune(tolerance_pct=bad)
 
 
 def test_tune_infeasible():
@@ -268,6 +330,22 @@ def test_pareto():
     f = [(q["peak1"], q["peak2"]) for q in r["front"]]
     for a in f:
         assert not any(b[0] <= a[0] and b[1] <= a[1] and b != a for b in f)
+
+
+def test_pareto_chosen_design_and_its_whatif():
+    sets = ["optimize.algorithm.max_evaluations=150"]
+    js, _ = cli("pareto", prob("paper-pareto.cfg"), "--design", "2", sets=sets)
+    with eqtune.load(prob("paper-pareto.cfg"), overrides_of(sets)) as p:
+        r = p.pareto(design=2)
+        with pytest.raises(eqtune.BadInput, match="design"):
+            p.pareto(design=len(r["front"]) + 1)
+    same(r, js)
+    assert r["chosen"] == 2 and r["front"][1]["shown"] and r["front"][r["knee"] - 1]["knee"]
+    # the whatif command evaluates design 2 itself: its peaks are the front's values
+    argv = r["whatif"].split()[2:]
+    after, _ = cli("whatif", argv[0], *argv[1:])
+    assert after["after"]["peak1"]["value"] == r["front"][1]["peak1"]
+    assert after["after"]["peak2"]["value"] == r["front"][1]["peak2"]
 
 
 def test_robust_is_not_available_yet():
