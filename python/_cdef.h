@@ -132,6 +132,7 @@ typedef int... eqtune_objective_kind;
 #define EQTUNE_OBJECTIVE_WB_RMS_MAX ...
 #define EQTUNE_OBJECTIVE_WK_RMS_MAX ...
 #define EQTUNE_NEEDS_COMFORT ...
+#define EQTUNE_OBJECTIVE_COUNT ...
 typedef struct { eqtune_objective_kind kind; double weights[2]; const eqtune_track_spec *track;
                  const eqtune_comfort_spec *comfort; ...; } eqtune_objective_spec;
 typedef struct { eqtune_objective_kind kind; const char *name; const char *description;
@@ -240,14 +241,48 @@ int eqtune_sweep_threads(int threads);
 eqtune_status eqtune_sweep_eval(const eqtune_sweep *sweep, size_t i0, size_t i1, int threads,
                                 eqtune_sweep_row *rows, eqtune_sweep_at *at, eqtune_error *err);
 
+/* robust */
+typedef int... eqtune_vehicle_field;
+double *eqtune_vehicle_field_of(eqtune_vehicle *v, eqtune_equipment *equipment,
+                                eqtune_vehicle_field f, size_t unit);
+typedef struct { char key[...]; eqtune_vehicle_field field; size_t unit; size_t draw; ...; }
+    eqtune_scatter_param;
+typedef struct eqtune_scatter_draw eqtune_scatter_draw;
+typedef struct { size_t samples; size_t draw_count; size_t param_count;
+                 const eqtune_scatter_param *params; ...; } eqtune_scatter_spec;
+typedef struct { char name[...]; ...; } eqtune_statistic;
+double eqtune_sample_mean(const double *values, size_t n);
+double eqtune_sample_std(const double *values, size_t n, double *scratch);
+double eqtune_quantile_sorted(const double *sorted, size_t n, double q);
+double eqtune_spearman(const double *a, const double *b, size_t n, double *scratch, size_t *index);
+void eqtune_scatter_apply(const eqtune_scatter_spec *s, const double *factors, eqtune_vehicle *v,
+                          eqtune_equipment *equipment);
+typedef struct { char name[...]; double weight; eqtune_vehicle vehicle; ...; } eqtune_robust_case;
+typedef struct { size_t case_count; const eqtune_robust_case *cases; int cases_mean;
+                 const eqtune_scatter_spec *scatter; eqtune_statistic statistic;
+                 const eqtune_analysis *analysis; const eqtune_objective_spec *objective;
+                 long threads; ...; } eqtune_robust_spec;
+typedef struct { double nominal[...]; double robust[...]; double *values; ...; }
+    eqtune_robust_case_result;
+typedef struct { size_t case_count, samples, draw_count; int has_comfort; double *factors;
+                 eqtune_robust_case_result *cases; double value; ...; } eqtune_robust_result;
+typedef void (*eqtune_design_fn)(void *user, eqtune_vehicle *vehicle, eqtune_equipment *equipment);
+eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *spec, eqtune_design_fn design,
+                                     void *user, eqtune_robust_result **out, eqtune_error *err);
+void eqtune_robust_result_destroy(eqtune_robust_result *r);
+
 /* config */
 typedef struct { int present; char objective[...]; double weights[2]; size_t variable_count;
                  eqtune_variable_spec *variables; double min_gap_m; double balance_tolerance_m;
                  double total_mass_kg; size_t keep_out_count; double (*keep_out_m)[2];
                  char pareto_objectives[2][32]; ...; } eqtune_optimize_spec;
+typedef struct { size_t count; char (*entries)[192]; ...; } eqtune_case_sets;
 typedef struct eqtune_problem { char path[...]; eqtune_vehicle vehicle; eqtune_analysis analysis;
                  eqtune_optimize_spec optimize; int has_track; eqtune_track_spec track;
-                 int has_comfort; eqtune_comfort_spec comfort; ...; } eqtune_problem;
+                 int has_comfort; eqtune_comfort_spec comfort; size_t case_count;
+                 eqtune_robust_case *cases; eqtune_case_sets *case_sets; int cases_mean;
+                 int has_scatter; eqtune_scatter_spec scatter; eqtune_statistic statistic;
+                 ...; } eqtune_problem;
 eqtune_status eqtune_problem_load(const char *path, size_t override_count, const char *const *overrides,
                                   eqtune_problem **out, eqtune_error *err);
 void eqtune_problem_destroy(eqtune_problem *problem);

@@ -301,12 +301,6 @@ class Problem:
         if old is not None:
             ffi.release(old)
 
-    def robust(self):
-        """The robust design over operating cases and scatter (interface spec §5): not yet
-        available, the library has no robust search yet."""
-        raise NotImplementedError("eqtune: Problem.robust() is not available yet: the library "
-                                  "has no robust search (interface spec section 5)")
-
     # ---- building blocks ------------------------------------------------------------------------
 
     def _model(self, own, p, vehicle=None):
@@ -944,6 +938,105 @@ class Problem:
             raise Infeasible(pre + "no design satisfies the constraints" +
                              (": " + conflicts if conflicts else ""), "einfeasible", res)
         return res
+
+    # ---- operating cases and scatter ------------------------------------------------------------
+
+    def robust(self, threads=1):
+        """The design as it is under the problem's operating cases and scatter (`eqtune robust`,
+        interface spec §5): {"statistic", "samples", "objective", "cases_mode", "cases": [{"name",
+        "weight", "set", "nominal": {KIND: v}, "robust": {KIND: v}, "quantiles": {KIND: {"min",
+        "p05", "p50", "p95", "max", "mean", "std"}}, "sensitivity": [{"parameter", "spearman"}],
+        "samples": [{"factors": {KEY: f}, "values": {KEY: v}, KIND: v}]}], "value"}; KIND over
+        envelope_max, peak1, peak2, the optimised kind and, with a track and a speed, the
+        comfort kinds. threads: for the samples (0: every processor); the result is the same for
+        any count. One eqtune_robust_evaluate call; the summaries as src/cli/robust_cmd.c."""
+        p = self._p()
+        pre = self._prefix(p)
+        if not isinstance(threads, (int, np.integer)) or isinstance(threads, bool) or threads < 0:
+            raise BadInput("threads: found %r, expected an integer >= 0 (0: every processor)"
+                           % (threads,), "einval")
+        objective = ffi.new("eqtune_objective_spec *")
+        objective.kind = lib.EQTUNE_OBJECTIVE_ENVELOPE_MAX
+        objective.weights = [1.0, 1.0]
+        if p.optimize.present:
+            objective.kind = self._kind(_r.text(p.optimize.objective))
+            objective.weights = [p.optimize.weights[0], p.optimize.weights[1]]
+        # the comfort kinds too when the problem can compute them (a track and a speed)
+        if p.has_track and (p.comfort.speed_count > 0 or not p.vehicle.excitation.coherent):
+            objective.track = ffi.addressof(p, "track")
+            objective.comfort = ffi.addressof(p, "comfort")
+        sc = ffi.addressof(p, "scatter") if p.has_scatter else ffi.NULL
+        n = sc.samples if p.has_scatter else 0
+        np_ = sc.param_count if p.has_scatter else 0
+        spec = ffi.new("eqtune_robust_spec *")
+        spec.case_count = p.case_count
+        spec.cases = p.cases
+        spec.cases_mean = p.cases_mean
+        spec.scatter = sc
+        spec.statistic = p.statistic
+        spec.analysis = ffi.addressof(p, "analysis")
+        spec.objective = objective
+        spec.threads = lib.eqtune_sweep_threads(int(threads))
+        err = ffi.new("eqtune_error *")
+        out = ffi.new("eqtune_robust_result **")
+        _check(lib.eqtune_robust_evaluate(spec, ffi.NULL, ffi.NULL, out, err), err, pre)
+        r = ffi.gc(out[0], lib.eqtune_robust_result_destroy)
+        opt_kind = objective.kind
+        nk = lib.EQTUNE_OBJECTIVE_COUNT
+        kinds = [(k, _r.text(lib.eqtune_objective_kind_name(k))) for k in range(nk)
+                 if _r.robust_reported(k, opt_kind, r.has_comfort)]
+        dc = r.draw_count
+        factors = np.frombuffer(ffi.buffer(r.factors, n * dc * 8), dtype=np.float64).reshape(n, dc) \
+            if n else np.zeros((0, 0))
+        params = [sc.params[k] for k in range(np_)]
+        keys = [_r.text(q.key) for q in params]
+        draws = [q.draw for q in params]
+        ne = p.vehicle.equipment_count
+        scratch = ffi.new("double[]", 4 * n + 4)
+        index = ffi.new("size_t[]", n + 1)
+        cases = []
+        for c in range(r.case_count):
+            cr = r.cases[c]
+            cs = p.cases[c]
+            values = np.frombuffer(ffi.buffer(cr.values, n * nk * 8), dtype=np.float64).reshape(n, nk) \
+                if n else np.zeros((0, nk))
+            # the scattered values of each sample: exactly what the evaluation multiplied
+            vals = []
+            v = ffi.new("eqtune_vehicle *")
+            eq = ffi.new("eqtune_equipment[]", ne + 1)
+            for i in range(n):
+                v[0] = cs.vehicle
+                if ne:
+                    ffi.memmove(eq, cs.vehicle.equipment, ne * ffi.sizeof("eqtune_equipment"))
+                v.equipment = eq
+                lib.eqtune_scatter_apply(sc, r.factors + i * dc, v, eq)
+                vals.append([lib.eqtune_vehicle_field_of(v, eq, q.field, q.unit)[0] for q in params])
+            # sensitivity: each parameter's factor against the optimised kind (Spearman)
+            rank = []
+            for k in range(np_):
+                f = ffi.new("double[]", factors[:, draws[k]].tolist())
+                y = ffi.new("double[]", values[:, opt_kind].tolist())
+                rank.append((k, lib.eqtune_spearman(f, y, n, scratch, index)))
+            rank.sort(key=lambda t: (1.0 if math.isnan(t[1]) else -abs(t[1]), t[0]))
+            quantiles = {}
+            for k, name in kinds if n else ():
+                quantiles[name] = _r.robust_summary(values[:, k])
+            sets = p.case_sets[c]
+            cases.append({
+                "name": _r.text(cs.name), "weight": cs.weight,
+                "set": [_r.text(sets.entries[k]) for k in range(sets.count)],
+                "nominal": {name: _r.number(cr.nominal[k]) for k, name in kinds},
+                "robust": {name: _r.number(cr.robust[k]) for k, name in kinds},
+                "quantiles": quantiles,
+                "sensitivity": [{"parameter": keys[k], "spearman": _r.number(rho)} for k, rho in rank],
+                "samples": [dict([("factors", {keys[k]: float(factors[i, draws[k]]) for k in range(np_)}),
+                                  ("values", {keys[k]: vals[i][k] for k in range(np_)})] +
+                                 [(name, _r.number(float(values[i, k]))) for k, name in kinds])
+                            for i in range(n)]})
+        return {"statistic": _r.text(p.statistic.name), "samples": n,
+                "objective": _r.text(lib.eqtune_objective_kind_name(opt_kind)),
+                "cases_mode": "mean" if p.cases_mean else "max", "cases": cases,
+                "value": _r.number(r.value)}
 
     # ---- sweeps ---------------------------------------------------------------------------------
 

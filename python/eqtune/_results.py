@@ -390,3 +390,40 @@ def whatif_command(path, d, x):
         for u in range(count[0]):
             out += " --set equipment.%s.%s=%s" % (text(base.equipment[units[u]].name), param, num)
     return out
+
+
+def robust_reported(k, optimised, comfort):
+    """Whether `eqtune robust` reports objective kind k (robust_cmd.c): the envelope kinds, the
+    optimised one, the comfort ones when computed; "weighted" only when optimised."""
+    if k == optimised:
+        return True
+    if lib.eqtune_objective_kind_info_of(k).needs & lib.EQTUNE_NEEDS_COMFORT:
+        return bool(comfort)
+    return k != lib.EQTUNE_OBJECTIVE_WEIGHTED
+
+
+def robust_summary(column):
+    """min, p05, p50, p95, max, mean, std of one kind's samples, with the library's statistics
+    (NumPy's pairwise sums, linear quantiles), as `eqtune robust`'s quantiles."""
+    n = len(column)
+    col = ffi.new("double[]", [float(x) for x in column])
+    scratch = ffi.new("double[]", n)
+    mean = lib.eqtune_sample_mean(col, n)
+    std = lib.eqtune_sample_std(col, n, scratch)
+    sorted_ = [float(x) for x in column]
+    if any(math.isnan(x) for x in sorted_):
+        # the command's insertion sort, whose order NaN (a missing peak) decides
+        for i in range(1, n):
+            x = sorted_[i]
+            j = i
+            while j > 0 and sorted_[j - 1] > x:
+                sorted_[j] = sorted_[j - 1]
+                j -= 1
+            sorted_[j] = x
+    else:
+        sorted_.sort()  # stable, as the insertion sort: the same sequence
+    s = ffi.new("double[]", sorted_)
+    return {"min": number(s[0]), "p05": number(lib.eqtune_quantile_sorted(s, n, 0.05)),
+            "p50": number(lib.eqtune_quantile_sorted(s, n, 0.5)),
+            "p95": number(lib.eqtune_quantile_sorted(s, n, 0.95)), "max": number(s[n - 1]),
+            "mean": number(mean), "std": number(std)}

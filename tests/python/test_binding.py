@@ -348,10 +348,92 @@ def test_pareto_chosen_design_and_its_whatif():
     assert after["after"]["peak2"]["value"] == r["front"][1]["peak2"]
 
 
-def test_robust_is_not_available_yet():
-    with eqtune.load(prob("paper.cfg")) as p:
-        with pytest.raises(NotImplementedError, match="not available yet"):
-            p.robust()
+# ---- operating cases and scatter -----------------------------------------------------------
+
+ROBUST_COMFORT_SECTIONS = """
+cases = (
+  { name = "tare"; },
+  { name = "laden"; set = [ "body.mass_kg=36000" ]; weight = 2.0; }
+);
+scatter = {
+  samples = 8;
+  seed = 3;
+  statistic = "mean+2std";
+  parameters = (
+    { target = "*.frequency_Hz"; distribution = "normal"; relative = 0.08; },
+    { target = "body.mass_kg"; distribution = "uniform"; relative = 0.05; }
+  );
+};
+"""
+
+
+@pytest.fixture
+def robust_comfort(tmp_path):
+    """paper-comfort-tune.cfg (a track, three speeds, sperling_max optimised) with two cases
+    and a scatter of the mount frequencies and the body mass."""
+    path = tmp_path / "robust-comfort.cfg"
+    with open(prob("paper-comfort-tune.cfg")) as f:
+        path.write_text(f.read() + ROBUST_COMFORT_SECTIONS)
+    return str(path)
+
+
+def test_robust(robust_comfort):
+    for path in (prob("paper-robust.cfg"), robust_comfort):
+        js, _ = cli("robust", path)
+        with eqtune.load(path) as p:
+            r = p.robust()
+        same(r, js)
+        assert r["samples"] > 0 and len(r["cases"]) == 2
+    assert "sperling_max" in r["cases"][0]["nominal"] and r["objective"] == "sperling_max"
+
+
+def test_robust_samples_are_peaks_with_their_values():
+    """Each sample is the design with its case's set and its scattered values: peaks() of that
+    problem gives its numbers; the quantiles are NumPy's on the samples."""
+    with eqtune.load(prob("paper-robust.cfg")) as p:
+        r = p.robust()
+    for c in r["cases"]:
+        for i in (0, len(c["samples"]) - 1):
+            s = c["samples"][i]
+            sets = dict(overrides_of(c["set"]), **s["values"])
+            with eqtune.load(prob("paper-robust.cfg"), sets) as q:
+                pk = q.peaks()
+            assert s["envelope_max"] == pk["envelope_max"]
+            assert s["peak1"] == pk["peak1"]["value"] and s["peak2"] == pk["peak2"]["value"]
+        for kind, q in c["quantiles"].items():
+            x = np.array([s[kind] for s in c["samples"]])
+            assert q == {"min": np.min(x), "p05": np.quantile(x, 0.05), "p50": np.quantile(x, 0.5),
+                         "p95": np.quantile(x, 0.95), "max": np.max(x), "mean": np.mean(x),
+                         "std": np.std(x, ddof=1)}, kind
+
+
+def test_robust_threads_give_the_same_result():
+    with eqtune.load(prob("paper-robust.cfg")) as p:
+        one = p.robust()
+        same(p.robust(threads=2), json.loads(json.dumps(one)))
+        with pytest.raises(eqtune.BadInput, match="threads"):
+            p.robust(threads=-1)
+
+
+@pytest.mark.parametrize("name", ["paper.cfg", "paper-comfort-tune.cfg"])
+def test_robust_without_cases_or_scatter_is_the_nominal_design(name):
+    js, _ = cli("robust", prob(name))
+    with eqtune.load(prob(name)) as p:
+        r = p.robust()
+        pk = p.peaks()
+        same(r, js)
+        assert r["samples"] == 0 and len(r["cases"]) == 1
+        c = r["cases"][0]
+        assert c["name"] == "nominal" and c["set"] == [] and c["weight"] == 1.0
+        assert c["quantiles"] == {} and c["sensitivity"] == [] and c["samples"] == []
+        assert c["robust"] == c["nominal"]
+        assert c["nominal"]["envelope_max"] == pk["envelope_max"]
+        assert c["nominal"]["peak1"] == pk["peak1"]["value"]
+        assert c["nominal"]["peak2"] == pk["peak2"]["value"]
+        for kind, v in c["nominal"].items():
+            assert v == p.evaluate(kind), kind
+        assert r["value"] == p.evaluate(r["objective"])
+    assert ("sperling_max" in c["nominal"]) == (name == "paper-comfort-tune.cfg")
 
 
 # ---- sweeps ---------------------------------------------------------------------------------
@@ -435,6 +517,7 @@ def test_missing_file_is_bad_input():
     lambda p: p.sweep({"eq9.position_m": [1, 2]}),
     lambda p: p.optimize(),                   # paper.cfg has no optimize.variables
     lambda p: p.comfort(),                    # nor a track section
+    lambda p: p.robust(threads=1.5),
 ])
 def test_bad_arguments_are_bad_input(call):
     with eqtune.load(prob("paper.cfg")) as p:
