@@ -249,6 +249,9 @@ def main():
     # (E evaluations of ..."); a large budget must not inflate it, and the default limit takes it
     big = ["tune", ct, "--set", "optimize.algorithm.global=auto", "--set", "optimize.algorithm.max_evaluations=100000"]
     rc, out, err = run(*big, "--max-work", "0.001")
+    single = re.search(r"analysis.step_Hz, analysis.response_step_m: found work of about ([0-9.e+-]+) s", err)
+    if single:  # a slow build (the sanitizers): one evaluation alone is over 1 ms; just above it
+        rc, out, err = run(*big, "--max-work", repr(3.0 * float(single.group(1))))
     m = re.search(r"found work of about ([0-9.e+-]+) s on one core \(([0-9.e+]+) evaluations", err)
     check(rc == 2 and m is not None and float(m.group(2)) <= 250 and float(m.group(1)) < 1800,
           "a 1-D tune's estimate counts <= 250 evaluations, not the budget of 100000, and fits the default "

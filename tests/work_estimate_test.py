@@ -102,7 +102,12 @@ def main():
     layout = os.path.join(src, "problems", "emu-trailer-layout.cfg")
     million = ["optimize", layout, "--set", "optimize.algorithm.max_evaluations=1000000", "--threads", "1",
                "--format", "json"]
-    p = subprocess.Popen([exe, *million], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    # (a build several times slower, under the sanitizers, really needs more than the default
+    # limit: then the limit that the estimate fits is three times the estimate)
+    single, p = estimate(exe, ["peaks", layout], 1e-12)
+    first, p = estimate(exe, million, 10.0 * single if single else 1e-3)
+    limit = [] if first is not None and first < 1200 else ["--max-work", repr(3.0 * first if first else 1e6)]
+    p = subprocess.Popen([exe, *million, *limit], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         p.wait(timeout=5)
         started = False
@@ -111,13 +116,16 @@ def main():
         p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=120)
     m = re.search(r"about ([0-9.e+-]+) s of work on one core", err)
-    check(started and p.returncode == 1 and '"interrupted": true' in out and m is not None and float(m.group(1)) < 1800,
-          "1e6 evaluations of %s: accepted with the default limit, the estimate said once, stopped by "
-          "Ctrl-C with the best so far and exit 1 (%s, %s)" % (os.path.basename(layout), p.returncode, err.strip()[:300]))
+    check(started and p.returncode == 1 and '"interrupted": true' in out and m is not None
+          and float(m.group(1)) < (1800 if not limit else float(limit[1])),
+          "1e6 evaluations of %s: accepted with %s, the estimate said once, stopped by Ctrl-C with the "
+          "best so far and exit 1 (%s, %s)" % (os.path.basename(layout), "the default limit" if not limit else
+                                               "--max-work " + limit[1], p.returncode, err.strip()[:300]))
     # ... and refused, at once, with a limit it does not fit
-    est, p = estimate(exe, million, 60.0)
-    check(p.returncode == 2 and est is not None and est > 60.0 and "optimize.algorithm.max_evaluations" in p.stderr,
-          "1e6 evaluations refused with --max-work 60 (%s)" % p.stderr.strip()[:300])
+    cut = 60.0 if not limit else float(limit[1]) / 30.0
+    est, p = estimate(exe, million, cut)
+    check(p.returncode == 2 and est is not None and est > cut and "optimize.algorithm.max_evaluations" in p.stderr,
+          "1e6 evaluations refused with --max-work %g (%s)" % (cut, p.stderr.strip()[:300]))
     within2 = sum(1 for r in rows if 0.5 <= r[4] <= 2.0)
     print("%d of %d estimates within a factor 2 of the measured CPU time (worst ratio %.2f, best %.2f)"
           % (within2, len(rows), max(r[4] for r in rows) if rows else float("nan"),

@@ -169,7 +169,9 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
               "eqtune %s --help)", pb->path, os->set.local_algorithm, os->info.name);
     return EXIT_USAGE;
   }
-  if ((rc = check_work(&os->s, opt_comfort_spec(&os->set.objective), opt_expected_evaluations(os, &os->set),
+  eqtune_objective_spec work;
+  if ((rc = check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work),
+                       opt_expected_evaluations(os, &os->set),
                        "optimize.algorithm.max_evaluations")))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
@@ -180,6 +182,22 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
 const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(f->kind);
   return k && (k->needs & EQTUNE_NEEDS_COMFORT) && f->track ? f : NULL;
+}
+
+const eqtune_objective_spec *opt_work_spec(const eqtune_objective_spec *f, const eqtune_constraint_spec *cons,
+                                           eqtune_objective_spec *buf) {
+  const int stroke = cons && !isnan(cons->max_mount_stroke_mm) && cons->stroke_settings.track;
+  const eqtune_objective_spec *c = opt_comfort_spec(f);
+  if (c) {
+    *buf = *c;
+    buf->strokes |= stroke;
+    return buf;
+  }
+  if (stroke) {
+    *buf = cons->stroke_settings;
+    return buf;
+  }
+  return NULL;
 }
 
 void opt_end(opt_session *os) {

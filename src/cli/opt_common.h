@@ -37,6 +37,12 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
 /* `f` when its kind needs the comfort indices (and it has a track), else NULL: what check_work
  * evaluates. */
 const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f);
+/* What one evaluation of a search or sweep computes beyond the envelope, for check_work: the
+ * objective's comfort pass (opt_comfort_spec; with the strokes when `cons` has a
+ * max_mount_stroke_mm limit, one pass for both), else the stroke pass of that limit, else NULL.
+ * `buf` holds the spec returned. */
+const eqtune_objective_spec *opt_work_spec(const eqtune_objective_spec *f, const eqtune_constraint_spec *cons,
+                                           eqtune_objective_spec *buf);
 
 /* session_begin (the command's --help gets the shared help of opt_extra_help), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only

@@ -337,7 +337,8 @@ static int prepare(session *s, sweep_job *j) {
     return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
   }
   {
-    const int rc = check_work(s, j->has_objective ? opt_comfort_spec(&j->objective) : NULL,
+    eqtune_objective_spec work;
+    const int rc = check_work(s, j->has_objective ? opt_work_spec(&j->objective, spec.constraints, &work) : NULL,
                              (double)eqtune_sweep_row_count(j->sweep), "--vary (the grid's points)");
     if (rc) return rc;
   }

@@ -171,7 +171,8 @@ int cmd_whatif(int argc, char **argv) {
     if ((rc = opt_settings_from_problem(before, &before_set)) != 0) goto done;
     /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
     const double e = expected_evaluations(before, &before_set) + expected_evaluations(after, &os.set);
-    if ((rc = check_work(&os.s, opt_comfort_spec(&os.set.objective), e,
+    eqtune_objective_spec work;
+    if ((rc = check_work(&os.s, opt_work_spec(&os.set.objective, &os.set.constraints, &work), e,
                          "optimize.algorithm.max_evaluations (before and after)")))
       goto done;
   }
