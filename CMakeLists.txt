@@ -180,7 +180,8 @@ target_compile_definitions(eqtune PRIVATE EQTUNE_VERSION_STRING="${PROJECT_VERSI
 # recovery of complex multiply/divide is not needed there (all values are finite and, with
 # kappa*L <= 300, far from overflow/underflow) and costs a library call per operation.
 # GCC spells this -fcx-limited-range; clang 14 has no such option (newer clangs accept it), so
-# it is used only where the compiler takes it: without it the results are the same, only slower.
+# it is used only where the compiler takes it: without it the results agree to rounding (the
+# last bits may differ: CI compares bytes within one build only), only slower.
 include(CheckCCompilerFlag)
 check_c_compiler_flag(-fcx-limited-range EQTUNE_HAVE_CX_LIMITED_RANGE)
 if(EQTUNE_HAVE_CX_LIMITED_RANGE)

@@ -2,7 +2,8 @@
 """examples/ and docs/cli.md against the command as it is:
 
   - every examples/*.txt starts with "$ eqtune ARGS" and holds exactly what that command prints
-    today (stdout and stderr, as examples/run-examples.sh writes them);
+    today (stdout and stderr, as examples/run-examples.sh writes them), byte for byte: the bytes
+    of one build, gcc's (CI does not run this test on the clang build, whose last bits differ);
   - examples/run-examples.sh makes every one of them (no example nobody regenerates);
   - every option of every command's --help is in docs/cli.md, and every option of its table of
     common options is in every --help (the man page is checked against the help texts by
