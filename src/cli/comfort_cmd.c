@@ -292,9 +292,9 @@ static const char *verdict(eqtune_comfort_index i, double v) {
 /* The mounts for people: per speed each elastic unit's 3σ stroke, and its static sag. */
 static void write_table_mounts(output *o, const eqtune_comfort_result *r, const eqtune_vehicle *v) {
   static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"unit", NULL, 1, 12},
-                                       {"frequency_Hz", "%.4g", 0, 12},
-                                       {"stroke_3sigma_mm", "%.4g", 0, 16},
-                                       {"static_deflection_mm", "%.4g", 0, 20}};
+                                       {"frequency_Hz", "%.4f", 0, 12},
+                                       {"stroke_3sigma_mm", "%.6e", 0, 16},
+                                       {"static_deflection_mm", "%.6e", 0, 20}};
   fputs("# mounts: relative displacement unit - body (3 sigma) and static sag\n", o->mem);
   record_table t;
   record_begin(&t, o, FORMAT_TABLE, 5, cols, 0);
@@ -319,8 +319,8 @@ static void write_table(output *o, const char *spectrum, double length_m,
                         const eqtune_comfort_result *r, const double *centre,
                         const eqtune_vehicle *v) {
   static const record_column cols[] = {{"speed_kmh", "%.1f", 0, 9}, {"index", NULL, 1, 12},
-                                       {"worst", "%.5g", 0, 10},   {"at_m", "%.3f", 0, 8},
-                                       {"centre", "%.5g", 0, 10}, {"verdict (worst)", NULL, 1, 0}};
+                                       {"worst", "%.6e", 0, 12},  {"x_m", "%.3f", 0, 8},
+                                       {"centre", "%.6e", 0, 12}, {"verdict (worst)", NULL, 1, 0}};
   fprintf(o->mem, "# ride comfort, track spectrum %s; centre = x %.3f m\n", spectrum,
           0.5 * length_m);
   record_table t;
@@ -338,8 +338,8 @@ static void write_table(output *o, const char *spectrum, double length_m,
     }
   record_end(&t);
   fputs("# worst over speeds\n", o->mem);
-  static const record_column wcols[] = {{"index", NULL, 1, 12}, {"worst", "%.5g", 0, 10},
-                                        {"at_m", "%.3f", 0, 8}, {"speed_kmh", "%.1f", 0, 9},
+  static const record_column wcols[] = {{"index", NULL, 1, 12}, {"worst", "%.6e", 0, 12},
+                                        {"x_m", "%.3f", 0, 8}, {"speed_kmh", "%.1f", 0, 9},
                                         {"verdict", NULL, 1, 0}};
   record_begin(&t, o, FORMAT_TABLE, 5, wcols, 0);
   for (int i = 0; i < NI; i++) {

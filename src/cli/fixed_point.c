@@ -81,8 +81,8 @@ void table_fixed_points(output *o, const opt_fixed_points *fp) {
   if (!fp->computed) return;
   static const record_column cols[] = {
       {"tuned-absorber estimate", NULL, 1, 24}, {"mass ratio", "%.4g", 0, 10},
-      {"f_b [Hz]", "%.4g", 0, 9},               {"estimate [Hz]", "%.4g", 0, 13},
-      {"recommended [Hz]", "%.4g", 0, 16},      {"diff %", "%+.1f", 0, 7},
+      {"f_b [Hz]", "%.4f", 0, 9},               {"estimate [Hz]", "%.4f", 0, 13},
+      {"recommended [Hz]", "%.4f", 0, 16},      {"diff %", "%+.1f", 0, 7},
       {"zeta estimate", "%.4g", 0, 13},         {"zeta", "%.4g", 0, 7},
       {"diff %", "%+.1f", 0, 7}};
   record_table t;

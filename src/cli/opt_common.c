@@ -325,9 +325,9 @@ void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value
 
 void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r) {
   fprintf(m, "  %-8s envelope_max %.6e", label, r->envelope_max);
-  if (r->has_peak1) fprintf(m, "  peak1 %.6e @ %.3f Hz", r->peak1.value, r->peak1.frequency_Hz);
+  if (r->has_peak1) fprintf(m, "  peak1 %.6e @ %.4f Hz", r->peak1.value, r->peak1.frequency_Hz);
   else fputs("  peak1 null", m);
-  if (r->has_peak2) fprintf(m, "  peak2 %.6e @ %.3f Hz", r->peak2.value, r->peak2.frequency_Hz);
+  if (r->has_peak2) fprintf(m, "  peak2 %.6e @ %.4f Hz", r->peak2.value, r->peak2.frequency_Hz);
   else fputs("  peak2 null", m);
   fputc('\n', m);
 }
@@ -344,7 +344,16 @@ void table_constraints(output *o, size_t n, const eqtune_constraint_value *c) {
     /* a slack satisfied within the constraint's tolerance is 0 for a reader (-1.4e-11 m, the
      * rounding of a design on the boundary, is on it); JSON keeps the number */
     const int ok = eqtune_constraints_satisfied(1, &c[k]);
-    record_number(&t, ok && c[k].slack < 0 ? 0.0 : c[k].slack);
+    /* the slack in its quantity's style, as every other table prints the quantity: lengths in m
+     * with 3 decimals, frequencies in Hz with 4, mount strokes and sags in mm with 7 significant
+     * digits, masses as the design variables (6 significant digits) */
+    const double slack = ok && c[k].slack < 0 ? 0.0 : c[k].slack;
+    char cell[48];
+    if (strcmp(c[k].unit, "m") == 0) snprintf(cell, sizeof cell, "%.3f", slack);
+    else if (strcmp(c[k].unit, "Hz") == 0) snprintf(cell, sizeof cell, "%.4f", slack);
+    else if (strcmp(c[k].unit, "mm") == 0) snprintf(cell, sizeof cell, "%.6e", slack);
+    else snprintf(cell, sizeof cell, "%.6g", slack);
+    record_text(&t, cell);
     record_text(&t, c[k].unit);
     record_text(&t, ok ? "ok" : "VIOLATED");
     record_end_row(&t);

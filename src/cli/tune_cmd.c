@@ -251,9 +251,9 @@ int cmd_tune(int argc, char **argv) {
     char range_head[64];
     snprintf(range_head, sizeof range_head, "%s %% range low [Hz]", tol_text);
     const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
-                                  {"recommended [Hz]", "%.3f", 0, 12},
-                                  {range_head, "%.3f", 0, 0},
-                                  {"high [Hz]", "%.3f", 0, 0}};
+                                  {"recommended [Hz]", "%.4f", 0, 12},
+                                  {range_head, "%.4f", 0, 0},
+                                  {"high [Hz]", "%.4f", 0, 0}};
     record_table t;
     record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
     write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
