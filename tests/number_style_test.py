@@ -150,6 +150,13 @@ BLOCKS = {
     "index ": ([], [COLUMNS["index"], SCI, M, COLUMNS["speed_kmh"], "rest"]),
     "speed_kmh unit ": ([], [COLUMNS["speed_kmh"], TEXT, HZ, SCI, SCI]),
 }
+HEADINGS = {
+    "suspension frequency ": ["suspension frequency", "recommended [Hz]", "5 % range low [Hz]", "high [Hz]"],
+    "tuned-absorber estimate ": ["tuned-absorber estimate", "mass ratio", "f_b [Hz]", "estimate [Hz]",
+                                 "recommended [Hz]", "f diff %", "zeta estimate", "zeta", "zeta diff %"],
+    "peaks of the design ": ["peaks of the design", "frequency_Hz", "value", "position_m", "prominence"],
+    "constraints (slack >= 0 is satisfied) ": ["constraints (slack >= 0 is satisfied)", "slack", "unit", "status"],
+}
 SLACK = {"m": M, "Hz": HZ, "mm": SCI, "kg": DESIGN}  # a slack in the style of its quantity
 ENDS = ("(", "#", "range:", "note:", "envelope peaks:", "alternatives", "algorithm:", "value =", "NO ",
         "conflicts:", "feasible", "infeasible")
@@ -193,6 +200,11 @@ def check_blocks(label, out, expect):
             i += 1
             continue
         found.add(head)
+        if head in HEADINGS:  # phrases with blanks: the header is these, in order, once each
+            hs = HEADINGS[head]
+            check(len(set(hs)) == len(hs) and re.fullmatch(r"\s+".join(re.escape(h).replace(r"\ ", r"\s+") for h in hs),
+                                                           lines[i].strip()) is not None,
+                  "%s: the headings are %s, no name twice (%r)" % (label, hs, lines[i]))
         if head in ("speed_kmh index ", "index ", "speed_kmh unit "):  # headings that are column names
             for name in re.split(r"\s+(?!\()", lines[i].strip()):
                 check(style_of(name) is not None, "%s: column %r is in the list" % (label, name))
@@ -250,13 +262,13 @@ def main():
             check_command(exe, name + " pareto", ["pareto", p, "--set", "optimize.algorithm.max_evaluations=40",
                                                   "--set", "analysis.step_Hz=0.05"], pareto=True)
         budget = ["--set", "optimize.algorithm.max_evaluations=%d" % (40 if COMFORT.search(text) else 200)]
-        if re.search(r"^\s*optimize\s*[:{]", text, re.M):
+        if re.search(r"^\s*optimize\s*=", text, re.M):
             check_records(exe, name + " optimize", ["optimize", p, *budget],
                           ["variable ", "peaks of the design ", "mount (elastic units) ", "constraints (slack >= 0 is satisfied) "])
         check_records(exe, name + " tune", ["tune", p, *budget],
                       ["suspension frequency ", "tuned-absorber estimate ", "peaks of the design ", "mount (elastic units) "])
         check_command(exe, name + " robust", ["robust", p, *budget])
-        if re.search(r"^\s*comfort\s*[:{]", text, re.M):
+        if re.search(r"^\s*comfort\s*=", text, re.M):
             check_records(exe, name + " comfort", ["comfort", p], ["speed_kmh index ", "index ", "speed_kmh unit "])
     # whatif: the frequency rows in Hz with 4 decimals, the values with 7 significant digits
     rc, out, err = run(exe, "whatif", os.path.join(src, "problems", "paper.cfg"), "--set", "equipment.eq1.position_m=17")

@@ -82,9 +82,9 @@ void table_fixed_points(output *o, const opt_fixed_points *fp) {
   static const record_column cols[] = {
       {"tuned-absorber estimate", NULL, 1, 24}, {"mass ratio", "%.4g", 0, 10},
       {"f_b [Hz]", "%.4f", 0, 9},               {"estimate [Hz]", "%.4f", 0, 13},
-      {"recommended [Hz]", "%.4f", 0, 16},      {"diff %", "%+.1f", 0, 7},
+      {"recommended [Hz]", "%.4f", 0, 16},      {"f diff %", "%+.1f", 0, 8},
       {"zeta estimate", "%.4g", 0, 13},         {"zeta", "%.4g", 0, 7},
-      {"diff %", "%+.1f", 0, 7}};
+      {"zeta diff %", "%+.1f", 0, 11}};
   record_table t;
   record_begin(&t, o, FORMAT_TABLE, 9, cols, 0);
   for (size_t j = 0; j < fp->count; j++) {
