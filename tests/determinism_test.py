@@ -9,6 +9,7 @@ OpenBLAS as the system's BLAS too.
 
 usage: determinism_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N failed".
 """
+import json
 import os
 import subprocess
 import sys
@@ -37,6 +38,24 @@ def main():
         ("OPENBLAS_NUM_THREADS=1", {"OPENBLAS_NUM_THREADS": "1"}),
         ("OPENBLAS_CORETYPE=Sandybridge", {"OPENBLAS_CORETYPE": "Sandybridge"}),
     ]
+    # A build on the system's shared LAPACK (a shared libeqtune, OpenBLAS when that is the
+    # system's BLAS) computes the tuned-absorber estimate ("fixed_point": the first bending mode
+    # and its shape, by LAPACK) with OpenBLAS's kernel for the CPU, and OPENBLAS_CORETYPE moves its
+    # last bits; the search itself calls no BLAS. There the comparison leaves that entry out and
+    # says so; a default build (the reference LAPACK linked in) compares every byte.
+    ldd = subprocess.run(["ldd", exe], capture_output=True, text=True).stdout
+    shared_lapack = "liblapack.so" in ldd
+    if shared_lapack:
+        print("note: %s links the system's shared LAPACK: \"fixed_point\" (LAPACK's) is left out of "
+              "the comparison" % exe)
+
+    def comparable(out):
+        if not shared_lapack:
+            return out
+        doc = json.loads(out)
+        doc.pop("fixed_point", None)
+        return json.dumps(doc).encode()
+
     for threads in ("1", "2"):
         outputs = []
         for name, extra in environments:
@@ -45,7 +64,7 @@ def main():
                                capture_output=True, env=env, timeout=600)
             check(p.returncode == 0 and p.stdout.startswith(b"{"),
                   "--threads %s, %s: exit 0 with JSON (%d: %s)" % (threads, name, p.returncode, p.stderr[:200]))
-            outputs.append((name, p.stdout))
+            outputs.append((name, comparable(p.stdout) if p.returncode == 0 else p.stdout))
         for name, out in outputs[1:]:
             check(out == outputs[0][1], "--threads %s: %s prints the plain environment's bytes" % (threads, name))
     print("%d passed, %d failed" % (passed, failed))

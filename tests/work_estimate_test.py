@@ -40,12 +40,25 @@ def estimate(exe, args, max_work):
     return (float(m.group(1)) if m else None), p
 
 
-def cpu_of(exe, args):
-    """CPU seconds (user + system) of the command run to its end, and its exit status."""
+def raw_cpu(cmd):
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    p = subprocess.run([exe, *args, "--quiet"], capture_output=True, text=True, timeout=900)
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime), p
+
+
+START = None
+
+
+def cpu_of(exe, args):
+    """CPU seconds (user + system) of the command run to its end, less the process start (the
+    least of three `eqtune --version`: loading the libraries, and OpenBLAS's own start when a
+    shared build runs on it), which the estimate of the work leaves out; and its exit status."""
+    global START
+    if START is None:
+        START = min(raw_cpu([exe, "--version"])[0] for _ in range(3))
+    cpu, p = raw_cpu([exe, *args, "--quiet"])
+    return max(cpu - START, 1e-6), p
 
 
 def has(path, text):

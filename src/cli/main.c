@@ -2,6 +2,8 @@
  * The command-line entry point: dispatches to the commands of commands.c. Under mpirun (an
  * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid; any other command runs
  * on rank 0 only, and every rank exits with rank 0's status (mpi_support.h). */
+#define _GNU_SOURCE /* RTLD_DEFAULT */
+#include <dlfcn.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -50,7 +52,17 @@ static int dispatch(int argc, char **argv) {
   return EXIT_USAGE;
 }
 
+/* eqtune never needs BLAS threads: its matrices have at most (2 + n)^2 entries (docs/performance.md).
+ * When the LAPACK it runs on is OpenBLAS (a shared build on a machine whose BLAS alternative is
+ * OpenBLAS), its worker threads only spin: one thread, as OPENBLAS_NUM_THREADS=1 would set. The
+ * command owns its process, so it may; the library never touches another library's settings. */
+static void blas_single_threaded(void) {
+  void (*set_threads)(int) = (void (*)(int))dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+  if (set_threads) set_threads(1);
+}
+
 int main(int argc, char **argv) {
+  blas_single_threaded();
   cli_mpi_init(&argc, &argv);
   const int everywhere = argc >= 2 && strcmp(argv[1], "sweep") == 0;
   const int rc = everywhere || cli_mpi_rank() == 0 ? dispatch(argc, argv) : EXIT_OK;
