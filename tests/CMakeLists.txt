@@ -266,12 +266,15 @@ add_test(NAME robust_cli
 set_tests_properties(robust_cli PROPERTIES TIMEOUT 300)
 # ---- the Python binding (-DEQTUNE_PYTHON=ON; python/, docs/python.md): pytest against the
 # command's JSON, the error kinds, Ctrl-C, threads ----
+# (OPENBLAS_NUM_THREADS=1: the command runs OpenBLAS, when a shared build is on it, on one thread;
+# the binding leaves the Python process's BLAS as the process set it, and OpenBLAS's threaded
+# kernels round the LAPACK results (the modes) differently in the last bits)
 if(EQTUNE_PYTHON)
   add_test(NAME python
            COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
                    ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;EQTUNE_CLI=$<TARGET_FILE:eqtune_cli>;EQTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};EQTUNE_BUILD_DIR=${PROJECT_BINARY_DIR};EQTUNE_PYTHON_INSTALL_DIR=${EQTUNE_PYTHON_INSTALL_DIR};EQTUNE_INSTALL_PREFIX=${CMAKE_INSTALL_PREFIX}"
+    ENVIRONMENT "OPENBLAS_NUM_THREADS=1;PYTHONPATH=${PROJECT_BINARY_DIR}/python;EQTUNE_CLI=$<TARGET_FILE:eqtune_cli>;EQTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};EQTUNE_BUILD_DIR=${PROJECT_BINARY_DIR};EQTUNE_PYTHON_INSTALL_DIR=${EQTUNE_PYTHON_INSTALL_DIR};EQTUNE_INSTALL_PREFIX=${CMAKE_INSTALL_PREFIX}"
     TIMEOUT 600)
   if(EQTUNE_SANITIZE)
     # python3 is not built with the sanitizers: their runtimes must be loaded first, and
