@@ -1370,16 +1370,8 @@ done:
 
 /* ---- eqtune_optimize with global = "auto" -------------------------------------------------- */
 
-typedef struct {
-  es_main *m;
-  const eqtune_optimizer_settings *set;
-  const es_scalar *s;
-  size_t best;
-  es_merit best_m;
-} auto_ctx;
-
-static int auto_on_record(void *user, size_t index) {
-  auto_ctx *a = user;
+int es_best_on_record(void *user, size_t index) {
+  es_best_tracker *a = user;
   const es_merit mr = es_merit_of(a->m->pb, a->s, &a->m->arch.ev[index]);
   if (a->best == SIZE_MAX || es_better(&mr, &a->best_m)) {
     a->best = index;
@@ -1426,8 +1418,8 @@ eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysi
   s.f[0] = set->objective;
   s.bound.kind = EQTUNE_OBJECTIVE_PEAK2;
   s.bound_max = set->peak2_max;
-  auto_ctx ac = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
-  m.on_record = auto_on_record;
+  es_best_tracker ac = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
+  m.on_record = es_best_on_record;
   m.user = &ac;
   const size_t n = pb.n;
   size_t *optima = NULL;

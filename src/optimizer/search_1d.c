@@ -47,25 +47,6 @@ size_t eqtune_optimizer_expected_evaluations(const eqtune_design *d, const eqtun
   return es_clamp_budget(set->max_evaluations);
 }
 
-typedef struct {
-  es_main *m;
-  const eqtune_optimizer_settings *set;
-  const es_scalar *s;
-  size_t best;
-  es_merit best_m;
-} ctx_1d;
-
-static int on_record_1d(void *user, size_t index) {
-  ctx_1d *c = user;
-  const es_merit mr = es_merit_of(c->m->pb, c->s, &c->m->arch.ev[index]);
-  if (c->best == SIZE_MAX || es_better(&mr, &c->best_m)) {
-    c->best = index;
-    c->best_m = mr;
-  }
-  if (c->set->progress) return c->set->progress(c->set->progress_user, c->m->arch.count, c->best_m.value);
-  return 0;
-}
-
 /* Evaluate x (the cache first); the archive index, or SIZE_MAX when the budget, a stop or the
  * deadline refused it. */
 static eqtune_status eval_1d(es_main *m, const es_scalar *s, double x, size_t *index, eqtune_error *err) {
@@ -171,8 +152,8 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
   s.f[0] = set->objective;
   s.bound.kind = EQTUNE_OBJECTIVE_PEAK2;
   s.bound_max = set->peak2_max;
-  ctx_1d c = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
-  m.on_record = on_record_1d;
+  es_best_tracker c = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
+  m.on_record = es_best_on_record;
   m.user = &c;
   const double lo = pb.lb[0], hi = pb.ub[0], range = hi - lo;
   double *grid = NULL;

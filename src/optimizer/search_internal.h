@@ -269,6 +269,17 @@ static inline uint64_t es_rng_next(uint64_t *s) {
 
 static inline double es_rng_uniform(uint64_t *s) { return (double)(es_rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
 
+/* The best evaluation so far of a search and the caller's progress callback: es_best_on_record
+ * is the es_main's on_record (search.c) for the auto strategy and the one-variable search. */
+typedef struct {
+  es_main *m;
+  const eqtune_optimizer_settings *set;
+  const es_scalar *s;
+  size_t best;
+  es_merit best_m;
+} es_best_tracker;
+int es_best_on_record(void *user, size_t index);
+
 /* One auto search on the settings' budget (search.c). */
 eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysis *an,
                                     const eqtune_optimizer_settings *set,
