@@ -93,8 +93,20 @@ def main():
         check(rc == 0 and err.count("eqtune: warning: ") == 2 and "--set body.mass_kg=38: body.mass_kg" in err,
               "--set values warned, the override named (%s)" % err.strip())
 
-    # no shipped problem is implausible
-    for f in sorted(glob.glob(os.path.join(src, "problems", "*.cfg"))):
+    # a mount stated by its stiffness is judged by the frequency it gives, under its own key:
+    # robust-stiffness.cfg's eq2 (1.2e7 N/m on 5000 kg, 7.8 Hz) is plausible; 1.2e7 typed as
+    # 12 (MN/m as N/m) gives 0.0078 Hz and one warning naming stiffness_N_m
+    stiff = os.path.join(src, "tests", "data", "good", "robust-stiffness.cfg")
+    rc, out, err = run(exe, "modes", stiff, "--count", "1")
+    check(rc == 0 and "warning" not in err, "a plausible stiffness: no warning (%s)" % err.strip())
+    rc, out, err = run(exe, "modes", stiff, "--count", "1", "--set", "equipment.eq2.stiffness_N_m=12")
+    check(rc == 0 and err.count("eqtune: warning: ") == 1
+          and "equipment.eq2.stiffness_N_m: found 0.0077969" in err and "frequency_Hz" not in err,
+          "an implausible stiffness: one warning naming stiffness_N_m (%s)" % err.strip())
+
+    # no shipped problem, and no problem of the suite's good inputs, is implausible
+    for f in sorted(glob.glob(os.path.join(src, "problems", "*.cfg"))
+                    + glob.glob(os.path.join(src, "tests", "data", "good", "*.cfg"))):
         rc, out, err = run(exe, "modes", f, "--count", "1")
         check(rc == 0 and "warning" not in err, "%s: no plausibility warning (%s)" % (os.path.basename(f), err.strip()))
 

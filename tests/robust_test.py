@@ -207,16 +207,30 @@ def test_threads_and_errors(path, doc):
         r = run("robust", path, "--set", "scatter.samples=1", "--output", out)
         check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples" in r.stderr,
               "--set scatter.samples=1: exit 2 naming the key")
-        # at ten times the estimate of a single evaluation (which every command checks first)
+        # a limit between the estimate of a single evaluation (which every command checks first,
+        # counted from a timed solve) and that of the robust run (one evaluation timed, times the
+        # count): the two estimates come from different timings, so the limit steps down from ten
+        # times the single one until the run is refused, and the refusal must then count
+        # (samples + 1) x cases evaluations
         one = run("peaks", path, "--max-work", "1e-12")
         m = re.search(r"found work of about ([0-9.e+-]+) s", one.stderr)
-        limit = repr(10 * float(m.group(1))) if m else "0.001"
-        r = run("robust", path, "--max-work", limit, "--output", out)
-        check(r.returncode == 2 and not os.path.exists(out) and "scatter.samples and cases" in r.stderr
-              and f"{count} evaluations" in r.stderr,
+        check(m is not None, "peaks --max-work 1e-12 states the work of one evaluation")
+        refusal = None
+        for factor in (10.0, 5.0, 3.0, 2.0, 1.5, 1.2):
+            limit = repr(factor * float(m.group(1))) if m else "0.001"
+            r = run("robust", path, "--max-work", limit, "--output", out)
+            if r.returncode == 2 and "scatter.samples and cases" in r.stderr:
+                refusal = r
+                break
+            check((r.returncode == 0 and os.path.exists(out))
+                  or (r.returncode == 2 and "analysis.step_Hz" in r.stderr and not os.path.exists(out)),
+                  "--max-work %s: the run is made or refused as a single evaluation (%s)" % (limit, r.stderr.strip()))
+            if os.path.exists(out):
+                os.remove(out)
+        check(refusal is not None and not os.path.exists(out) and f"{count} evaluations" in refusal.stderr,
               f"the work limit counts (samples + 1) x cases = {count} evaluations")
-        if f"{count} evaluations" not in r.stderr:
-            print("  ", r.stderr.strip())
+        if refusal is None or f"{count} evaluations" not in refusal.stderr:
+            print("  ", refusal.stderr.strip() if refusal else "never refused")
     # the table
     r = run("robust", path)
     check(r.returncode == 0 and all(c["name"] in r.stdout for c in doc["cases"]) and "value = " in r.stdout,

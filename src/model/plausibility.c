@@ -93,6 +93,17 @@ size_t eqtune_vehicle_plausibility(const eqtune_vehicle *v, eqtune_issue *out, s
     const eqtune_equipment *e = &v->equipment[i];
     if (e->mount != EQTUNE_MOUNT_ELASTIC) continue;
     char key[128];
+    if (e->spring == EQTUNE_SPRING_BY_STIFFNESS) {
+      /* the stated number is the stiffness: the frequency it gives on the unit's mass is judged,
+       * under the key the user wrote (a unit slip in k moves f by its square root) */
+      snprintf(key, sizeof key, "equipment.%s.stiffness_N_m", e->name);
+      char extra[96], k[32];
+      eqtune_format_real(k, sizeof k, e->stiffness_N_m);
+      snprintf(extra, sizeof extra, " Hz (from stiffness_N_m = %s on mass_kg)", k);
+      n += (size_t)check_range(NEXT, key, eqtune_equipment_mount_values(e).frequency_Hz, extra, 1.0,
+                               40.0, "an under-floor unit's mount frequency (Hz)", NULL, 0);
+      continue;
+    }
     snprintf(key, sizeof key, "equipment.%s.frequency_Hz", e->name);
     n += (size_t)check_range(NEXT, key, e->frequency_Hz, NULL, 1.0, 40.0,
                              "an under-floor unit's mount frequency (Hz)", RAD_S, N_OF(RAD_S));
