@@ -144,6 +144,7 @@ add_library(eqtune
   src/envelope/peaks.c
   src/track/track.c
   src/comfort/comfort.c
+  src/comfort/quadrature.c
   src/objective/objective.c
   src/objective/robust.c
   src/optimizer/design.c

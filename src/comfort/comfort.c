@@ -3,9 +3,9 @@
  *
  * Cost model: for each speed, one model and one solver; one acceleration FRF per quadrature
  * node, reused for every point. Every integral has the form ∫ c_i(f) |H(x_k, f)|² df with
- * c_i = weighting² × S_t: the default rule (integrate_adaptive) places Gauss-Kronrod panels
- * between the breaks of the integrand (band edges, cut-offs, Sperling's range, the spectrum's
- * breaks) and halves them where the response needs it; the fixed rules (simpson, trapezoid)
+ * c_i = weighting² × S_t: the default rule (eqtune_comfort_integrate_adaptive, quadrature.c)
+ * places Gauss-Kronrod panels between the breaks of the integrand (band edges, cut-offs,
+ * Sperling's range, the spectrum's breaks) and halves them where the response needs it; the fixed rules (simpson, trapezoid)
  * fold spectrum, weightings and weights into one coefficient per index per grid node at
  * creation, and an evaluation is then sum_j c[i][j] |H_a(x_k, f_j)|².
  */
@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "util/format.h"
+#include "comfort/quadrature.h"
 
 #include "eqtune/envelope.h"
 #include "eqtune/solver.h"
@@ -277,24 +278,13 @@ typedef struct {
   double *coef;   /* [NI][count]: weight × weighting² × S_t (× 2·100² for Sperling) */
 } speed_grid;
 
-/* A panel of the adaptive rule: [a, b] and its Kronrod sums (nval values, in ws->kron). */
-typedef struct {
-  double a, b;
-  int state; /* PANEL_NEW, PANEL_DONE, PANEL_SPLIT */
-} panel;
-
 struct eqtune_comfort_ws {
   size_t point_count, speed_count;
   eqtune_comfort_quadrature rule;
   eqtune_spatial_psd_fn psd; /* adaptive: called by eqtune_comfort_eval */
   const void *psd_user;
   double support[2];
-  /* adaptive rule's work: panels, their Kronrod and Gauss sums [panel_cap][NI·np], the
-   * integrands at one node [NI·np] */
-  size_t panel_cap, panel_nval;
-  panel *panels;
-  double *kron, *gsum, *fval;
-  size_t frequency_count; /* adaptive: FRFs of the last evaluation */
+  comfort_quad quad; /* the adaptive rule's work (src/comfort/quadrature.c) */
   double *points_m;
   double *speeds_kmh;
   speed_grid *grids;
@@ -326,10 +316,7 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
   if (ws->grids)
     for (size_t s = 0; s < ws->speed_count; s++) grid_free(&ws->grids[s]);
   free(ws->grids);
-  free(ws->panels);
-  free(ws->kron);
-  free(ws->fval);
-  free(ws->gsum);
+  eqtune_comfort_quad_free(&ws->quad);
   free(ws->points_m);
   free(ws->speeds_kmh);
   free(ws->hbuf);
@@ -348,7 +335,7 @@ void eqtune_comfort_ws_set_strokes(eqtune_comfort_ws *ws, int on) {
 }
 
 size_t eqtune_comfort_ws_frequency_count(const eqtune_comfort_ws *ws) {
-  if (ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) return ws->frequency_count;
+  if (ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) return ws->quad.frequency_count;
   size_t n = 0;
   for (size_t s = 0; s < ws->speed_count; s++) n += ws->grids[s].count;
   return n;
@@ -597,9 +584,8 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
   ws->acc = malloc(NI * point_count * sizeof *ws->acc);
   ws->values = malloc(ns * NI * point_count * sizeof *ws->values);
   ws->per_speed = malloc(ns * NI * sizeof *ws->per_speed);
-  ws->fval = malloc(point_count * sizeof *ws->fval);
   if (!ws->points_m || !ws->speeds_kmh || !ws->grids || !ws->hbuf || !ws->acc || !ws->values ||
-      !ws->per_speed || !ws->fval) {
+      !ws->per_speed || eqtune_comfort_quad_reserve(&ws->quad, point_count, err) != EQTUNE_OK) {
     eqtune_comfort_ws_destroy(ws);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort workspace");
   }
@@ -639,11 +625,7 @@ static eqtune_status stroke_buffers(eqtune_comfort_ws *ws, size_t units, eqtune_
   if (units <= ws->unit_cap && ws->stroke_rms) return EQTUNE_OK;
   const size_t cap = units > 0 ? units : 1;
   /* the adaptive rule's node values: the points' or the units' responses, whichever more */
-  if (cap > ws->point_count) {
-    double *fv = realloc(ws->fval, cap * sizeof *fv);
-    if (!fv) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the mount strokes");
-    ws->fval = fv;
-  }
+  if (eqtune_comfort_quad_reserve(&ws->quad, cap, err) != EQTUNE_OK) return EQTUNE_ENOMEM;
   double *u = realloc(ws->unit_reim, 2 * cap * sizeof *u);
   if (u) ws->unit_reim = u;
   double *b = realloc(ws->body_reim, 2 * (BOGIES + cap) * sizeof *b);
@@ -655,157 +637,6 @@ static eqtune_status stroke_buffers(eqtune_comfort_ws *ws, size_t units, eqtune_
   if (!u || !b || !a || !r)
     return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the mount strokes");
   ws->unit_cap = cap;
-  return EQTUNE_OK;
-}
-
-/* Gauss-Kronrod 7-15 on [-1, 1] (the QUADPACK qk15 rule): the 15 Kronrod nodes ±x[i] with
- * weights wk[i] (x[7] = 0), and the 7-point Gauss rule on the odd ones x[1], x[3], x[5], x[7]
- * with weights wg[]. Kronrod integrates polynomials of degree 22 exactly, Gauss of degree 13. */
-static const double gk_x[8] = {0.991455371120812639206854697526329, 0.949107912342758524526189684047851,
-                               0.864864423359769072789712788640926, 0.741531185599394439863864773280788,
-                               0.586087235467691130294144845693013, 0.405845151377397166906606412076961,
-                               0.207784955007898467600689403773245, 0.0};
-static const double gk_wk[8] = {0.022935322010529224963732008058970, 0.063092092629978553290700663189204,
-                                0.104790010322250183839876322541518, 0.140653259715525918745189590510238,
-                                0.169004726639267902826583426598550, 0.190350578064785409913256402421014,
-                                0.204432940075298892414161999234649, 0.209482141084727828012999174891714};
-static const double gk_wg[4] = {0.129484966168869693270611432679082, 0.279705391489276667901467771423780,
-                                0.381830050505118944950369775488975, 0.417959183673469387755102040816327};
-#define GK_NODES 15
-
-/* The adaptive rule (docs/comfort.md, "Integration"): each piece between breaks starts as
- * panels of at most ADAPTIVE_PANEL_HZ; a panel is halved while its |Kronrod − Gauss| exceeds
- * its share (width / total width) of ADAPTIVE_TOL times the current total, for any of the
- * integrals; halving stops at ADAPTIVE_MIN_PANEL_HZ and at ADAPTIVE_MAX_PANELS panels. */
-#define ADAPTIVE_PANEL_HZ 2.0
-#define ADAPTIVE_TOL 3e-3
-#define ADAPTIVE_MIN_PANEL_HZ 1e-5
-#define ADAPTIVE_MAX_PANELS 16384
-
-/* An integrand family of the form c_i(f) · r_k(f): at frequency f the nc spectral
- * coefficients (e.g. weighting² × S_t) into coef[nc] and the np responses (e.g. |H_a(x_k, f)|²)
- * into resp[np]. Returns EQTUNE_OK or an error (err set). */
-typedef eqtune_status (*integrand_fn)(void *ctx, double f_Hz, double *coef, double *resp,
-                                      eqtune_error *err);
-
-/* Kronrod and Gauss sums of one panel [a, b] into kron[nc·np] and gauss[nc·np]. */
-static eqtune_status panel_sums(eqtune_comfort_ws *ws, size_t nc, size_t np, integrand_fn fn,
-                                void *ctx, double a, double b, double *kron, double *gauss,
-                                eqtune_error *err) {
-  const double mid = 0.5 * (a + b), half = 0.5 * (b - a);
-  const size_t nval = nc * np;
-  double coef[NI];
-  memset(kron, 0, nval * sizeof *kron);
-  memset(gauss, 0, nval * sizeof *gauss);
-  for (int q = 0; q < GK_NODES; q++) {
-    const int i = q < 8 ? q : GK_NODES - 1 - q; /* nodes 0..7: mid − x[i]·half; 8..14: mid + */
-    const double f = q < 8 ? mid - half * gk_x[i] : mid + half * gk_x[i];
-    double *r = ws->fval;
-    const eqtune_status st = fn(ctx, f, coef, r, err);
-    if (st != EQTUNE_OK) return st;
-    ws->frequency_count++;
-    for (size_t c = 0; c < nc; c++) {
-      const double wk = half * gk_wk[i] * coef[c];
-      double *kc = kron + c * np;
-      for (size_t k = 0; k < np; k++) kc[k] += wk * r[k];
-      if (i % 2) {
-        const double wg = half * gk_wg[i / 2] * coef[c];
-        double *gc = gauss + c * np;
-        for (size_t k = 0; k < np; k++) gc[k] += wg * r[k];
-      }
-    }
-  }
-  return EQTUNE_OK;
-}
-
-enum { PANEL_NEW = 0, PANEL_DONE = 1, PANEL_SPLIT = 2 };
-
-static eqtune_status grow_panels(eqtune_comfort_ws *ws, size_t need, size_t nval, eqtune_error *err) {
-  /* the strokes' integrals have their own count of values: the sums grow to the larger */
-  if (need <= ws->panel_cap && nval <= ws->panel_nval) return EQTUNE_OK;
-  size_t cap = ws->panel_cap ? ws->panel_cap : 64;
-  while (cap < need) cap *= 2;
-  if (nval < ws->panel_nval) nval = ws->panel_nval;
-  panel *p = realloc(ws->panels, cap * sizeof *p);
-  if (p) ws->panels = p;
-  double *k = p ? realloc(ws->kron, cap * nval * sizeof *k) : NULL;
-  if (k) ws->kron = k;
-  double *g = k ? realloc(ws->gsum, cap * nval * sizeof *g) : NULL;
-  if (g) ws->gsum = g;
-  if (!p || !k || !g) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort quadrature");
-  ws->panel_cap = cap;
-  ws->panel_nval = nval;
-  return EQTUNE_OK;
-}
-
-/* ∫ over the pieces between breaks[0..nbreak-1] of the nc × np integrands c_i(f) r_k(f) of fn,
- * into out[i·np + k]: the one quadrature of this module, for any response squared against the
- * spectrum (the comfort indices; another response, e.g. a relative displacement, reuses it
- * with its own fn). ws->fval must hold np values, nc <= NI.
- * Rounds: every new panel is evaluated (Kronrod and Gauss sums) and its Kronrod sums added to
- * the running totals; a new panel whose |Kronrod − Gauss| exceeds its share (width / total
- * width) of ADAPTIVE_TOL × |total| for any integrand is replaced by its halves (its sums taken
- * off the totals), new in the next round. The panels are visited in a fixed order and the
- * result is the sum over the final panels in that order: an evaluation is reproducible. */
-static eqtune_status integrate_adaptive(eqtune_comfort_ws *ws, const double *breaks, size_t nbreak,
-                                        size_t nc, size_t np, integrand_fn fn, void *ctx,
-                                        double *out, eqtune_error *err) {
-  const size_t nval = nc * np;
-  memset(out, 0, nval * sizeof *out);
-  if (nbreak < 2) return EQTUNE_OK;
-  const double width = breaks[nbreak - 1] - breaks[0];
-  size_t n = 0;
-  for (size_t b = 0; b + 1 < nbreak; b++) {
-    const double a = breaks[b], len = breaks[b + 1] - a;
-    const size_t m = (size_t)fmax(1.0, ceil(len / ADAPTIVE_PANEL_HZ - 1e-9));
-    const eqtune_status st = grow_panels(ws, n + m, nval, err);
-    if (st != EQTUNE_OK) return st;
-    for (size_t i = 0; i < m; i++) {
-      ws->panels[n].a = a + len * (double)i / (double)m;
-      ws->panels[n].b = i + 1 == m ? breaks[b + 1] : a + len * (double)(i + 1) / (double)m;
-      ws->panels[n].state = PANEL_NEW;
-      n++;
-    }
-  }
-  size_t first_new = 0;
-  while (first_new < n) {
-    for (size_t p = first_new; p < n; p++) {
-      double *k = ws->kron + p * nval;
-      const eqtune_status st = panel_sums(ws, nc, np, fn, ctx, ws->panels[p].a, ws->panels[p].b,
-                                          k, ws->gsum + p * nval, err);
-      if (st != EQTUNE_OK) return st;
-      for (size_t v = 0; v < nval; v++) out[v] += k[v];
-    }
-    const size_t n_round = n;
-    for (size_t p = first_new; p < n_round; p++) {
-      const double a = ws->panels[p].a, b = ws->panels[p].b;
-      const double limit = ADAPTIVE_TOL * (b - a) / width;
-      const double *k = ws->kron + p * nval, *g = ws->gsum + p * nval;
-      int fails = 0;
-      for (size_t v = 0; v < nval && !fails; v++) fails = fabs(k[v] - g[v]) > limit * fabs(out[v]);
-      if (!fails || b - a < 2.0 * ADAPTIVE_MIN_PANEL_HZ || n + 2 > ADAPTIVE_MAX_PANELS) {
-        ws->panels[p].state = PANEL_DONE;
-        continue;
-      }
-      const eqtune_status st = grow_panels(ws, n + 2, nval, err);
-      if (st != EQTUNE_OK) return st;
-      ws->panels[p].state = PANEL_SPLIT;
-      ws->panels[n] = (panel){a, 0.5 * (a + b), PANEL_NEW};
-      ws->panels[n + 1] = (panel){0.5 * (a + b), b, PANEL_NEW};
-      n += 2;
-      const double *kp = ws->kron + p * nval;
-      for (size_t v = 0; v < nval; v++) out[v] -= kp[v];
-    }
-    first_new = n_round;
-  }
-  /* the result: the final panels' sums in panel order (not the running totals, whose
-   * subtractions leave rounding behind) */
-  memset(out, 0, nval * sizeof *out);
-  for (size_t p = 0; p < n; p++)
-    if (ws->panels[p].state == PANEL_DONE) {
-      const double *k = ws->kron + p * nval;
-      for (size_t v = 0; v < nval; v++) out[v] += k[v];
-    }
   return EQTUNE_OK;
 }
 
@@ -883,14 +714,14 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     if (st == EQTUNE_OK) st = eqtune_solver_create(model, np, ws->points_m, &solver, err);
     if (st == EQTUNE_OK && ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) {
       comfort_ctx ctx = {ws, g, solver, nu};
-      st = integrate_adaptive(ws, g->breaks_Hz, g->break_count, NI, np, comfort_integrand, &ctx,
-                              ws->acc, err);
+      st = eqtune_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, NI, np,
+                                             comfort_integrand, &ctx, ws->acc, err);
       /* the strokes: the same rule over the same pieces, its own panels (their integrands are
        * not the comfort indices', and adapting the comfort panels to them would change the
        * indices) */
       if (st == EQTUNE_OK && nu > 0)
-        st = integrate_adaptive(ws, g->breaks_Hz, g->break_count, 1, nu, stroke_integrand, &ctx,
-                                ws->stroke_acc, err);
+        st = eqtune_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, 1, nu,
+                                               stroke_integrand, &ctx, ws->stroke_acc, err);
     }
     for (size_t j = 0; st == EQTUNE_OK && ws->rule != EQTUNE_COMFORT_QUADRATURE_ADAPTIVE &&
                        j < g->count; j++) {
@@ -943,7 +774,7 @@ eqtune_status eqtune_comfort_eval(eqtune_comfort_ws *ws, const eqtune_vehicle *v
   if (!ws || !vehicle || !result)
     return eqtune_error_set(err, EQTUNE_EINVAL, "eqtune_comfort_eval: NULL argument");
   const size_t np = ws->point_count;
-  ws->frequency_count = 0;
+  ws->quad.frequency_count = 0;
   if (ws->strokes) {
     const eqtune_status sb = stroke_buffers(ws, vehicle->equipment_count, err);
     if (sb != EQTUNE_OK) return sb;
