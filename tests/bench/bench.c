@@ -27,6 +27,8 @@ extern char **environ;
 /* Whole-process time of `exe envelope problem` (stdout to /dev/null), median of `repeats`. */
 static void process_time(const char *exe, const char *problem, int repeats, int argc, char **argv);
 
+#include "bench_timing.h"
+
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
@@ -35,36 +37,6 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
 #endif
 
 static int force_generic = 0;
-
-static double now_s(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-/* CPU time of this thread: on a shared machine less disturbed by the other processes than the
- * wall clock (not by their cache traffic) */
-static double cpu_s(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n) {
-  qsort(v, (size_t)n, sizeof *v, cmp);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-static double minimum(const double *v, int n) {
-  double m = v[0];
-  for (int i = 1; i < n; i++) m = v[i] < m ? v[i] : m;
-  return m;
-}
 
 /* The paper's vehicle with `units` elastic units spread over the body. */
 static eqtune_vehicle vehicle(eqtune_equipment *eq, int units) {
@@ -103,12 +75,12 @@ static void run(int units, double step_m, int repeats, int objective) {
   double *t = malloc((size_t)repeats * sizeof *t);
   eqtune_objective_result r;
   for (int i = 0; i < repeats; i++) {
-    const double t0 = now_s();
+    const double t0 = bench_wall_s();
     if (objective) eqtune_objective_eval(ws, &r, NULL, NULL);
     else eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, NULL);
-    t[i] = now_s() - t0;
+    t[i] = bench_wall_s() - t0;
   }
-  const double mn = minimum(t, repeats), med = median(t, repeats);
+  const double mn = bench_minimum(t, repeats), med = bench_median(t, repeats);
   if (objective)
     printf("objective  units=%2d points=%4zu freqs=%zu: %8.3f ms per evaluation (%.0f eval/s; min %.3f ms)\n",
            units, np, nf, 1e3 * med, 1.0 / med, 1e3 * mn);
@@ -151,16 +123,16 @@ static void scan_compare(const char *path, int repeats) {
   eqtune_objective_result r[2];
   for (int i = 0; i < repeats; i++)
     for (int k = 0; k < 2; k++) {
-      const double t0 = now_s(), c0 = cpu_s();
+      const double t0 = bench_wall_s(), c0 = bench_cpu_s();
       if (eqtune_objective_eval(ws[k], &r[k], NULL, &err) != EQTUNE_OK) {
         fprintf(stderr, "bench: %s: %s\n", path, err.msg);
         exit(1);
       }
-      c[k][i] = cpu_s() - c0;
-      t[k][i] = now_s() - t0;
+      c[k][i] = bench_cpu_s() - c0;
+      t[k][i] = bench_wall_s() - t0;
     }
-  const double med[2] = {median(t[0], repeats), median(t[1], repeats)};
-  const double cmed[2] = {median(c[0], repeats), median(c[1], repeats)};
+  const double med[2] = {bench_median(t[0], repeats), bench_median(t[1], repeats)};
+  const double cmed[2] = {bench_median(c[0], repeats), bench_median(c[1], repeats)};
   size_t np;
   eqtune_envelope_ws_points(ws[0], &np);
   printf("scan       %s (%zu units, %zu points, step %g Hz):\n", path, p->vehicle.equipment_count,
@@ -195,7 +167,7 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
     pid_t pid;
-    const double t0 = now_s();
+    const double t0 = bench_wall_s();
     if (posix_spawn(&pid, exe, &fa, NULL, args, environ) != 0) {
       fprintf(stderr, "bench: cannot run %s\n", exe);
       exit(1);
@@ -203,7 +175,7 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
     int status;
     struct rusage ru;
     wait4(pid, &status, 0, &ru);
-    t[i] = now_s() - t0;
+    t[i] = bench_wall_s() - t0;
     /* the child's own CPU time: less disturbed by other processes than the wall clock */
     cpu[i] = (double)ru.ru_utime.tv_sec + (double)ru.ru_stime.tv_sec +
              1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
@@ -212,7 +184,7 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
   printf("process    %s envelope %s", exe, problem);
   for (int i = 0; i < argc; i++) printf(" %s", argv[i]);
   printf(" (stdout to /dev/null): %.2f ms median of %d (min %.2f); CPU user+sys %.2f ms median\n",
-         1e3 * median(t, repeats), repeats, 1e3 * minimum(t, repeats), 1e3 * median(cpu, repeats));
+         1e3 * bench_median(t, repeats), repeats, 1e3 * bench_minimum(t, repeats), 1e3 * bench_median(cpu, repeats));
   free(cpu);
   free(args);
   free(t);

@@ -14,25 +14,11 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_timing.h"
+
 #include "eqtune/config.h"
 #include "eqtune/objective.h"
 #include "eqtune/optimizer.h"
-
-static double cpu_s(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n) {
-  qsort(v, (size_t)n, sizeof *v, cmp);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static int bench_problem(const char *path, int repeats, size_t nov, const char *const *ov) {
   eqtune_error err;
@@ -60,24 +46,20 @@ static int bench_problem(const char *path, int repeats, size_t nov, const char *
   double value = 0.0;
   eqtune_objective_evaluation ev;
   for (int r = 0; r < repeats; r++) {
-    const double a0 = cpu_s();
+    const double a0 = bench_cpu_s();
     if (eqtune_objective_evaluate(&p->vehicle, &p->analysis, &comfort, &value, NULL, &err) !=
         EQTUNE_OK) {
       fprintf(stderr, "%s: %s\n", path, err.msg);
       return 1;
     }
-    const double a1 = cpu_s();
+    const double a1 = bench_cpu_s();
     eqtune_objective_evaluate_all(&p->vehicle, &p->analysis, NULL, &ev, NULL, 0, NULL, &err);
-    const double a2 = cpu_s();
+    const double a2 = bench_cpu_s();
     t_all[r] = a1 - a0;
     t_env[r] = a2 - a1;
   }
-  double mins[2] = {1e300, 1e300};
-  for (int r = 0; r < repeats; r++) {
-    if (t_all[r] < mins[0]) mins[0] = t_all[r];
-    if (t_env[r] < mins[1]) mins[1] = t_env[r];
-  }
-  const double m_all = median(t_all, repeats), m_env = median(t_env, repeats);
+  const double mins[2] = {bench_minimum(t_all, repeats), bench_minimum(t_env, repeats)};
+  const double m_all = bench_median(t_all, repeats), m_env = bench_median(t_env, repeats);
   printf("%s (%s = %.9g): objective evaluation %.2f ms (min %.2f), of which envelope+peaks "
          "%.2f ms (min %.2f): comfort part %.2f ms (min %.2f); CPU time, %d runs\n",
          path, eqtune_objective_kind_name(comfort.kind), value, 1e3 * m_all, 1e3 * mins[0],

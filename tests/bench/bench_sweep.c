@@ -10,6 +10,8 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_timing.h"
+
 #include "eqtune/config.h"
 #include "eqtune/sweep.h"
 
@@ -17,21 +19,10 @@
 #define EQTUNE_SOURCE_DIR "."
 #endif
 
-static double now_s(void) {
-  struct timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b) {
-  const double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
 /* One pass over the grid in blocks of 64·threads rows; returns seconds. */
 static double pass(const eqtune_sweep *sw, int threads, eqtune_sweep_row *rows) {
   const size_t n = eqtune_sweep_row_count(sw), block = 64 * (size_t)threads;
-  const double t0 = now_s();
+  const double t0 = bench_wall_s();
   for (size_t i0 = 0; i0 < n; i0 += block) {
     const size_t i1 = n - i0 < block ? n : i0 + block;
     eqtune_error err;
@@ -40,7 +31,7 @@ static double pass(const eqtune_sweep *sw, int threads, eqtune_sweep_row *rows) 
       exit(1);
     }
   }
-  return now_s() - t0;
+  return bench_wall_s() - t0;
 }
 
 int main(int argc, char **argv) {
@@ -87,8 +78,7 @@ int main(int argc, char **argv) {
   for (int threads = 1; threads <= max_threads; threads++) {
     pass(sw, threads, rows); /* warm-up */
     for (int r = 0; r < repeats; r++) t[r] = pass(sw, threads, rows);
-    qsort(t, (size_t)repeats, sizeof *t, cmp);
-    const double med = t[repeats / 2];
+    const double med = bench_median(t, repeats);
     if (threads == 1) {
       t1 = med;
       memcpy(serial, rows, n * sizeof *rows);
