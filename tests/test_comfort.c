@@ -2,12 +2,15 @@
  *   - the weightings against the EN 12299 values quoted in §4 and an independent evaluation;
  *   - every case of tests/data/comfort (an independent implementation): each index at each
  *     point and speed within 2e-3 relative, the worst seat and speed exact;
- *   - the quadrature: a finer grid, and composite Simpson done here on the solver's FRF;
+ *   - the quadrature: a finer grid, and composite Simpson done here on the solver's FRF, for
+ *     the reference cases and every shipped problem with a track;
  *   - a rigid-body limit with a closed-form FRF;
  *   - the speed rules (coherent excitation without speeds) and the problem-file errors.
  */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime, for the cost figures */
+#define _DEFAULT_SOURCE /* strdup, dirent */
 #include <complex.h>
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -537,6 +540,46 @@ static void test_converged(const char *path, size_t nov, const char *const *ov) 
   setup_free(&s);
 }
 
+/* Every shipped problem with a track (the .cfg files of problems/: those whose comfort the
+ * commands compute), in name order, against the converged integrals; the known comfort
+ * problems must be among them, so that a renamed directory cannot make the loop pass on
+ * nothing. */
+static int cmp_name(const void *a, const void *b) {
+  return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+static void test_shipped_converged(void) {
+  char dir[1024], path[1400];
+  snprintf(dir, sizeof dir, "%s/../../problems", DATA);
+  DIR *d = opendir(dir);
+  TEST_COND("problems/ can be listed", d != NULL);
+  if (!d) return;
+  char *names[256];
+  size_t n = 0;
+  for (struct dirent *e; (e = readdir(d)) != NULL && n < 256;) {
+    const size_t len = strlen(e->d_name);
+    if (len > 4 && strcmp(e->d_name + len - 4, ".cfg") == 0) names[n++] = strdup(e->d_name);
+  }
+  closedir(d);
+  qsort(names, n, sizeof *names, cmp_name);
+  int tested = 0, comfort = 0, comfort_tune = 0;
+  for (size_t i = 0; i < n; i++) {
+    snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+    eqtune_problem *p = NULL;
+    const int with_track = eqtune_problem_load(path, 0, NULL, &p, NULL) == EQTUNE_OK && p->has_track;
+    eqtune_problem_destroy(p);
+    if (with_track) {
+      test_converged(path, 0, NULL);
+      tested++;
+      comfort += strcmp(names[i], "paper-comfort.cfg") == 0;
+      comfort_tune += strcmp(names[i], "paper-comfort-tune.cfg") == 0;
+    }
+    free(names[i]);
+  }
+  printf("converged: %d shipped problems with a track\n", tested);
+  TEST_COND("the shipped comfort problems are among those tested", comfort && comfort_tune);
+}
+
 /* ---- comfort at the seats ------------------------------------------------------------------------
  * comfort.points = "en12299" (problems/paper-comfort.cfg's; bogies at 21.5 and 3.5 m, body
  * 25 m): the points are the bogie centres and exactly L/2, computed here from the vehicle; the
@@ -883,11 +926,7 @@ int main(void) {
       snprintf(path, sizeof path, "%s/comfort/case%02d.cfg", DATA, c);
       test_converged(path, 0, NULL);
     }
-    static const char *const shipped[] = {"paper-comfort.cfg", "paper-comfort-tune.cfg"};
-    for (size_t i = 0; i < 2; i++) {
-      snprintf(path, sizeof path, "%s/../../problems/%s", DATA, shipped[i]);
-      test_converged(path, 0, NULL);
-    }
+    test_shipped_converged();
     test_seats();
     printf("converged: worst relative deviation of the library's integrals %.2e\n", worst_converged);
   }
