@@ -105,6 +105,11 @@ add_executable(eqtune_bench_comfort bench/bench_comfort.c)
 target_link_libraries(eqtune_bench_comfort PRIVATE ${EQTUNE_TEST_LIBRARY})
 set_target_properties(eqtune_bench_comfort PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
 
+# benchmark (not a test: run build/tests/bench/eqtune_bench_robust from the repository root)
+add_executable(eqtune_bench_robust bench/bench_robust.c)
+target_link_libraries(eqtune_bench_robust PRIVATE ${EQTUNE_TEST_LIBRARY})
+set_target_properties(eqtune_bench_robust PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/bench)
+
 # benchmark (not a test: run build/tests/bench/eqtune_bench_sweep)
 add_executable(eqtune_bench_sweep bench/bench_sweep.c)
 target_link_libraries(eqtune_bench_sweep PRIVATE ${EQTUNE_TEST_LIBRARY})
