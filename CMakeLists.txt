@@ -202,11 +202,22 @@ else()
 endif()
 
 # ---- the command -----------------------------------------------------------------------------
+# --report DIR (also compiled into tests/test_report)
+set(EQTUNE_REPORT_SOURCES
+  ${PROJECT_SOURCE_DIR}/src/cli/report.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_envelope.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_files.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_html.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_layout.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_pareto.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_result.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_svg.c
+)
 add_executable(eqtune_cli
   src/cli/main.c
   src/cli/output.c
   src/cli/record.c
-  src/cli/report.c
+  ${EQTUNE_REPORT_SOURCES}
   src/cli/session.c
   src/cli/band_edge.c
   src/cli/commands.c

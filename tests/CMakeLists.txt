@@ -90,7 +90,7 @@ eqtune_unit_test(test_optimizer)
 
 # report module (report.c and the number formatting it borrows from output.c are CLI sources,
 # not library ones, so they are compiled into the test)
-eqtune_unit_test(test_report ${PROJECT_SOURCE_DIR}/src/cli/report.c ${PROJECT_SOURCE_DIR}/src/cli/output.c)
+eqtune_unit_test(test_report ${EQTUNE_REPORT_SOURCES} ${PROJECT_SOURCE_DIR}/src/cli/output.c)
 
 # sweep
 eqtune_unit_test(test_sweep)

@@ -142,9 +142,12 @@ int main(void) {
   eqtune_constraint_spec cs = eqtune_constraint_spec_default();
   cs.keep_out_count = 1;
   cs.keep_out_m = keep_out;
-  const double p1[3] = {1.5, 1.2, 1.0}, p2[3] = {0.8, 1.1, 1.4}, ref[2] = {2.0, 2.0};
-  /* the front's three and one dominated design: the cloud */
-  const double cloud[8] = {1.5, 0.8, 1.2, 1.1, 1.0, 1.4, 1.6, 1.5};
+  /* a front of three designs, its reference point, and the cloud: the front's three and one
+   * dominated design */
+  eqtune_pareto_point points[3] = {{.f = {1.5, 0.8}}, {.f = {1.2, 1.1}}, {.f = {1.0, 1.4}}};
+  double cloud[8] = {1.5, 0.8, 1.2, 1.1, 1.0, 1.4, 1.6, 1.5};
+  const eqtune_pareto_front front = {.count = 3, .points = points, .reference = {2.0, 2.0},
+                                     .cloud_count = 4, .cloud_f = cloud};
   const char *json = "{\"command\": \"optimize\", \"best\": {\"eq1.position_m\": 17}}\n";
   report_input in = {
       .title = "eqtune optimize problems/paper.cfg",
@@ -152,12 +155,7 @@ int main(void) {
       .after = &after,
       .analysis = &an,
       .constraints = &cs,
-      .pareto_count = 3,
-      .pareto_peak1 = p1,
-      .pareto_peak2 = p2,
-      .reference_point = ref,
-      .cloud_count = 4,
-      .cloud_f = cloud,
+      .front = &front,
       .json = json,
   };
 
@@ -243,7 +241,7 @@ int main(void) {
   snprintf(eq_before[1].name, sizeof eq_before[1].name, "a<b&c\"d");
   snprintf(eq_after[1].name, sizeof eq_after[1].name, "a<b&c\"d");
   in.title = "R&D <draft>";
-  in.pareto_count = 0;
+  in.front = NULL;
   in.after = &before; /* nothing proposed */
   rc = report_write(dir, &in, msg, sizeof msg);
   TEST_COND("report_write succeeds into an existing directory", rc == 0);

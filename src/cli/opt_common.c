@@ -241,37 +241,21 @@ int opt_report_front(opt_session *os, const double *x_after, const char *json,
   if (!os->s.opt.report_dir) return 0;
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   eqtune_vehicle after = *base;
-  const size_t nf = front ? front->count : 0;
   eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
-  double *p1 = malloc((nf ? nf : 1) * sizeof *p1), *p2 = malloc((nf ? nf : 1) * sizeof *p2);
-  if (!eq || !p1 || !p2) {
-    free(eq);
-    free(p1);
-    free(p2);
-    return EXIT_FAILURE_OTHER;
-  }
-  for (size_t i = 0; i < nf; i++) {
-    p1[i] = front->points[i].f[0];
-    p2[i] = front->points[i].f[1];
-  }
+  if (!eq) return EXIT_FAILURE_OTHER;
   if (x_after) eqtune_design_apply(os->design, x_after, &after, eq);
   char title[1200];
   snprintf(title, sizeof title, "eqtune %s %s", os->s.opt.command, os->s.problem->path);
   report_input in = {.title = title, .before = base, .after = &after,
                      .analysis = &os->s.problem->analysis, .constraints = &os->set.constraints,
-                     .pareto_count = nf, .pareto_peak1 = p1, .pareto_peak2 = p2,
-                     .reference_point = front ? front->reference : NULL,
+                     .front = front,
                      .pareto_names = {names ? names[0] : NULL, names ? names[1] : NULL},
-                     .cloud_count = front ? front->cloud_count : 0,
-                     .cloud_f = front ? front->cloud_f : NULL, .json = json,
-                     .pareto_shown = shown,
+                     .json = json, .pareto_shown = shown,
                      .pareto_knee = front && front->count ? knee + 1 : 0,
                      .pareto_chosen = front && front->count ? chosen + 1 : 0};
   char msg[512];
   const int rc = report_write(os->s.opt.report_dir, &in, msg, sizeof msg);
   free(eq);
-  free(p1);
-  free(p2);
   if (rc != 0) {
     error_msg("%s", msg);
     return EXIT_FAILURE_OTHER;

@@ -10,7 +10,8 @@
  * every unit hanging under the body with its mass and suspension frequency), and pareto.svg
  * when a front is given (the points numbered in the order given, as the front table of
  * index.html). No plotting program is needed. The title is "eqtune COMMAND PROBLEM"; the plots
- * name the vehicle after PROBLEM. */
+ * name the vehicle after PROBLEM. The plots are one table, report_plots (report.c), that both
+ * the writer and index.html walk. */
 #ifndef EQTUNE_CLI_REPORT_H
 #define EQTUNE_CLI_REPORT_H
 
@@ -27,16 +28,14 @@ typedef struct {
   const eqtune_vehicle *after;           /* the proposed vehicle (may equal before) */
   const eqtune_analysis *analysis;       /* band, step, response points, quantity */
   const eqtune_constraint_spec *constraints; /* keep-out zones, for layout.svg; may be NULL */
-  size_t pareto_count;                   /* 0: no pareto.svg */
-  const double *pareto_peak1, *pareto_peak2; /* [pareto_count] */
-  const double *reference_point;         /* [2] for pareto.svg, may be NULL */
+  const eqtune_pareto_front *front;      /* the pareto run's front (its points, reference point
+                                            and dominated cloud); NULL or empty: no pareto.svg */
   const char *pareto_names[2];           /* the front's two objectives (NULL: peak1, peak2) */
-  size_t cloud_count;                    /* every feasible design evaluated, for pareto.svg: */
-  const double *cloud_f;                 /* [2 × cloud_count] both objectives (the dominated cloud) */
-  const char *json;                      /* the command's JSON document (NUL-terminated) */
-  const int *pareto_shown;               /* [pareto_count] 1: in the front table and labelled
+  const int *pareto_shown;               /* [front->count] 1: in the front table and labelled
                                             in pareto.svg; NULL: every point */
   size_t pareto_knee, pareto_chosen;     /* 1-based numbers of the knee and of "after"; 0: none */
+  const char *json;                      /* the command's JSON document (NUL-terminated):
+                                            result.json, and the result tables of index.html */
 } report_input;
 
 /* Returns 0, or -1 with a one-sentence message in msg. */
