@@ -88,9 +88,10 @@ eqtune_unit_test(test_constraints)
 # optimizer (the search against brute force)
 eqtune_unit_test(test_optimizer)
 
-# report module (report.c and the number formatting it borrows from output.c are CLI sources,
-# not library ones, so they are compiled into the test)
-eqtune_unit_test(test_report ${EQTUNE_REPORT_SOURCES} ${PROJECT_SOURCE_DIR}/src/cli/output.c)
+# report module (report*.c, the number formatting of output.c and the JSON writer of record.c
+# are CLI sources, not library ones, so they are compiled into the test)
+eqtune_unit_test(test_report ${EQTUNE_REPORT_SOURCES} ${PROJECT_SOURCE_DIR}/src/cli/output.c
+                 ${PROJECT_SOURCE_DIR}/src/cli/record.c)
 
 # sweep
 eqtune_unit_test(test_sweep)

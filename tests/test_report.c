@@ -11,6 +11,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "cli/record.h"
 #include "cli/report.h"
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
@@ -148,7 +149,34 @@ int main(void) {
   double cloud[8] = {1.5, 0.8, 1.2, 1.1, 1.0, 1.4, 1.6, 1.5};
   const eqtune_pareto_front front = {.count = 3, .points = points, .reference = {2.0, 2.0},
                                      .cloud_count = 4, .cloud_f = cloud};
-  const char *json = "{\"command\": \"optimize\", \"best\": {\"eq1.position_m\": 17}}\n";
+  /* the command's document, written as a command writes it: text and values at once */
+  output js = {0};
+  report_doc *doc = report_doc_create();
+  TEST_COND("a document and its memory stream open", doc && output_open(&js) == 0);
+  json_writer w;
+  json_init(&w, &js);
+  w.doc = doc;
+  json_begin_object(&w);
+  json_key_string(&w, "command", "optimize");
+  json_key(&w, "best");
+  json_begin_object(&w);
+  json_key_number(&w, "eq1.position_m", 17);
+  json_end_object(&w);
+  json_key(&w, "alternatives");
+  json_begin_array(&w);
+  for (int k = 0; k < 2; k++) {
+    json_begin_object(&w);
+    json_key_integer(&w, "rank", k + 2);
+    json_key_number(&w, "objective", k == 0 ? 0.1 + 0.2 : NAN);
+    json_key(&w, "x");
+    json_numbers(&w, 2, (const double[]){1.5, 2.5}, 1);
+    json_end_object(&w);
+  }
+  json_end_array(&w);
+  json_end_object(&w);
+  json_finish(&w);
+  fflush(js.mem);
+  const char *json = js.buf;
   report_input in = {
       .title = "eqtune optimize problems/paper.cfg",
       .before = &before,
@@ -157,6 +185,7 @@ int main(void) {
       .constraints = &cs,
       .front = &front,
       .json = json,
+      .result = doc,
   };
 
   /* ---- a full report into a directory that does not exist yet ---- */
@@ -233,6 +262,16 @@ int main(void) {
   TEST_COND("index.html tables the JSON document",
             text && strstr(text, "<th>command</th><td>optimize</td>") &&
                 strstr(text, "eq1.position_m: 17"));
+  /* result.json has 0.1 + 0.2 to the last digit, the table six significant digits; a NaN is
+   * null in both; an array of objects is a grid, its rows numbered */
+  TEST_COND("result.json has the shortest round-trip number and null",
+            json && strstr(json, "0.30000000000000004") && strstr(json, "\"objective\": null"));
+  TEST_COND("index.html grids the array of objects, numbers to six digits",
+            text && strstr(text, "<th>#</th><th>rank</th><th>objective</th><th>x</th>") &&
+                strstr(text, "<tr><th>1</th><td class=\"num\">2</td><td class=\"num\">0.3</td>"
+                             "<td>1.5, 2.5</td></tr>") &&
+                strstr(text, "<tr><th>2</th><td class=\"num\">3</td><td><span class=\"null\">"
+                             "null</span></td>"));
   TEST_COND("index.html compares before and after", text && strstr(text, "peak1 height (m/m)") &&
                                                        strstr(text, "<td class=\"num changed\">17</td>"));
   free(text);
@@ -295,6 +334,29 @@ int main(void) {
   in.json = json;
   TEST_COND("an empty DIR fails", report_write("", &in, msg, sizeof msg) == -1);
 
+  /* a document that is not one value (a second root) cannot be tabled: index.html fails, and
+   * nothing is written */
+  report_doc *two = report_doc_create();
+  report_doc_open(two, 1);
+  report_doc_close(two);
+  report_doc_null(two);
+  in.result = two;
+  snprintf(deep, sizeof deep, "%s/two-roots", base);
+  msg[0] = '\0';
+  rc = report_write(deep, &in, msg, sizeof msg);
+  TEST_COND("a document of two values fails at index.html",
+            rc == -1 && strstr(msg, "index.html") && !exists(base, "two-roots"));
+  report_doc_destroy(two);
+  /* no document as values: the result section is the JSON text, escaped */
+  in.result = NULL;
+  snprintf(deep, sizeof deep, "%s/text-only", base);
+  rc = report_write(deep, &in, msg, sizeof msg);
+  text = rc == 0 ? slurp(deep, "index.html") : NULL;
+  TEST_COND("without the document as values, index.html shows the JSON text",
+            text && strstr(text, "<pre>{&quot;command&quot;: &quot;optimize&quot;"));
+  free(text);
+  in.result = doc;
+
   /* a vehicle the model rejects: an error, and DIR is not created */
   eqtune_equipment eq_bad[3];
   eqtune_vehicle bad = paper(eq_bad);
@@ -319,6 +381,15 @@ int main(void) {
   rmdir(file);
   rmdir(blocker);
   rmdir(dir);
+  snprintf(file, sizeof file, "%s/text-only", base);
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    char path[600];
+    snprintf(path, sizeof path, "%s/%s", file, names[i]);
+    unlink(path);
+  }
+  rmdir(file);
+  report_doc_destroy(doc);
+  output_discard(&js);
   snprintf(file, sizeof file, "%s/plain", base);
   unlink(file);
   rmdir(base);

@@ -230,15 +230,19 @@ int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_
   return opt_run_search(os, &set, out);
 }
 
-int opt_report(opt_session *os, const double *x_after, const char *json,
+int opt_report(opt_session *os, const double *x_after, const char *json, const report_doc *doc,
                const eqtune_pareto_front *front, const char *const *names) {
-  return opt_report_front(os, x_after, json, front, names, NULL, 0, 0);
+  return opt_report_front(os, x_after, json, doc, front, names, NULL, 0, 0);
 }
 
 int opt_report_front(opt_session *os, const double *x_after, const char *json,
-                     const eqtune_pareto_front *front, const char *const *names,
-                     const int *shown, size_t knee, size_t chosen) {
+                     const report_doc *doc, const eqtune_pareto_front *front,
+                     const char *const *names, const int *shown, size_t knee, size_t chosen) {
   if (!os->s.opt.report_dir) return 0;
+  if (!doc) {
+    error_msg("%s: out of memory", os->s.opt.report_dir);
+    return EXIT_FAILURE_OTHER;
+  }
   const eqtune_vehicle *base = eqtune_design_base(os->design);
   eqtune_vehicle after = *base;
   eqtune_equipment *eq = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *eq);
@@ -250,7 +254,7 @@ int opt_report_front(opt_session *os, const double *x_after, const char *json,
                      .analysis = &os->s.problem->analysis, .constraints = &os->set.constraints,
                      .front = front,
                      .pareto_names = {names ? names[0] : NULL, names ? names[1] : NULL},
-                     .json = json, .pareto_shown = shown,
+                     .json = json, .result = doc, .pareto_shown = shown,
                      .pareto_knee = front && front->count ? knee + 1 : 0,
                      .pareto_chosen = front && front->count ? chosen + 1 : 0};
   char msg[512];

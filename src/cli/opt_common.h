@@ -6,6 +6,7 @@
 #define EQTUNE_CLI_OPT_COMMON_H
 
 #include "cli/record.h"
+#include "cli/report.h"
 #include "cli/session.h"
 #include "eqtune/modes.h"
 #include "eqtune/objective.h"
@@ -70,13 +71,14 @@ int opt_precheck_and_search(opt_session *os, char *conflicts, size_t size, size_
                             eqtune_optimizer_outcome *out);
 
 /* --report DIR for a before/after pair (x_after NULL: after = before), with pareto.svg when
- * `front` is given (its objectives named by names[2]); 0 or EXIT_FAILURE_OTHER. */
-int opt_report(opt_session *os, const double *x_after, const char *json,
+ * `front` is given (its objectives named by names[2]); json is the command's JSON document and
+ * doc the same as values (report.h); 0 or EXIT_FAILURE_OTHER. */
+int opt_report(opt_session *os, const double *x_after, const char *json, const report_doc *doc,
                const eqtune_pareto_front *front, const char *const *names);
 /* The same for pareto: shown[front->count] marks the designs of the front table (NULL: all),
  * knee and chosen are 0-based indices into the front (the report's "after" is `chosen`). */
 int opt_report_front(opt_session *os, const double *x_after, const char *json,
-                     const eqtune_pareto_front *front, const char *const *names,
+                     const report_doc *doc, const eqtune_pareto_front *front, const char *const *names,
                      const int *shown, size_t knee, size_t chosen);
 
 /* Every kept peak of design x (a new array, free it) and its warnings (envelope_warnings):

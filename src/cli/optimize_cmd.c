@@ -20,6 +20,7 @@ int cmd_optimize(int argc, char **argv) {
   eqtune_optimizer_outcome out;
   memset(&out, 0, sizeof out);
   output o = {0}, js = {0};
+  report_doc *doc = NULL; /* the JSON document as values, for --report */
   eqtune_constraint_value *start_c = NULL;
   opt_design_peaks bp = {0};
   opt_fixed_points fp = {0};
@@ -60,6 +61,7 @@ int cmd_optimize(int argc, char **argv) {
     /* the JSON document is always built: it is also the report's result.json */
     json_writer w;
     json_init(&w, &js);
+    if (os.s.opt.report_dir) w.doc = doc = report_doc_create();
     json_write_outcome_head(&w, objective, d, &out, feasible);
     if (fp.computed) json_write_fixed_points(&w, &fp);
     json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
@@ -148,7 +150,7 @@ int cmd_optimize(int argc, char **argv) {
     }
     fprintf(m, "algorithm: %s\n", n_conflicts ? "not run (the conflicts above)" : out.stages);
   }
-  if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;
+  if ((rc = opt_report(&os, out.best.x, js.buf, doc, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
   if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {
@@ -165,6 +167,7 @@ int cmd_optimize(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  report_doc_destroy(doc);
   opt_fixed_points_free(&fp);
   opt_design_peaks_free(&bp);
   free(start_c);

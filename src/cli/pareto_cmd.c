@@ -88,6 +88,7 @@ int cmd_pareto(int argc, char **argv) {
   eqtune_pareto_front front;
   memset(&front, 0, sizeof front);
   output o = {0}, js = {0};
+  report_doc *doc = NULL; /* the JSON document as values, for --report */
   int *distinct = NULL, *shown = NULL;
   unsigned *jumps = NULL;
   eqtune_pareto_settings ps = eqtune_pareto_settings_default();
@@ -191,6 +192,7 @@ int cmd_pareto(int argc, char **argv) {
   {
     json_writer w;
     json_init(&w, &js);
+    if (os.s.opt.report_dir) w.doc = doc = report_doc_create();
     json_begin_object(&w);
     json_key(&w, "front");
     json_begin_array(&w);
@@ -318,7 +320,7 @@ int cmd_pareto(int argc, char **argv) {
     }
   }
   if (feasible) {
-    rc = opt_report_front(&os, front.points[chosen].x, js.buf, &front, names, shown, knee, chosen);
+    rc = opt_report_front(&os, front.points[chosen].x, js.buf, doc, &front, names, shown, knee, chosen);
     if (rc != 0) goto done;
   }
   rc = finish(&os.s, &o);
@@ -338,6 +340,7 @@ int cmd_pareto(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  report_doc_destroy(doc);
   free(distinct);
   free(shown);
   free(jumps);

@@ -7,6 +7,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/report.h"
+
 /* ---- JSON ------------------------------------------------------------------------------- */
 
 void json_init(json_writer *w, output *o) {
@@ -46,11 +48,26 @@ static void json_close(json_writer *w, char c) {
   fputc(c, w->o->mem);
 }
 
-void json_begin_object(json_writer *w) { json_open(w, '{', 0); }
-void json_end_object(json_writer *w) { json_close(w, '}'); }
-void json_begin_array(json_writer *w) { json_open(w, '[', 0); }
-void json_begin_array_lines(json_writer *w) { json_open(w, '[', 1); }
-void json_end_array(json_writer *w) { json_close(w, ']'); }
+void json_begin_object(json_writer *w) {
+  json_open(w, '{', 0);
+  if (w->doc) report_doc_open(w->doc, 1);
+}
+void json_end_object(json_writer *w) {
+  json_close(w, '}');
+  if (w->doc) report_doc_close(w->doc);
+}
+void json_begin_array(json_writer *w) {
+  json_open(w, '[', 0);
+  if (w->doc) report_doc_open(w->doc, 0);
+}
+void json_begin_array_lines(json_writer *w) {
+  json_open(w, '[', 1);
+  if (w->doc) report_doc_open(w->doc, 0);
+}
+void json_end_array(json_writer *w) {
+  json_close(w, ']');
+  if (w->doc) report_doc_close(w->doc);
+}
 
 static void json_quoted(FILE *f, const char *s) {
   fputc('"', f);
@@ -67,6 +84,7 @@ void json_key(json_writer *w, const char *key) {
   json_quoted(w->o->mem, key);
   fputs(": ", w->o->mem);
   w->after_key = 1;
+  if (w->doc) report_doc_key(w->doc, key);
 }
 
 void json_number(json_writer *w, double x) {
@@ -74,26 +92,31 @@ void json_number(json_writer *w, double x) {
   json_separate(w);
   format_number(b, sizeof b, x); /* "null" when not finite */
   fputs(b, w->o->mem);
+  if (w->doc) report_doc_number(w->doc, x);
 }
 
 void json_integer(json_writer *w, long long x) {
   json_separate(w);
   fprintf(w->o->mem, "%lld", x);
+  if (w->doc) report_doc_integer(w->doc, x);
 }
 
 void json_string(json_writer *w, const char *s) {
   json_separate(w);
   json_quoted(w->o->mem, s);
+  if (w->doc) report_doc_string(w->doc, s);
 }
 
 void json_bool(json_writer *w, int b) {
   json_separate(w);
   fputs(b ? "true" : "false", w->o->mem);
+  if (w->doc) report_doc_bool(w->doc, b);
 }
 
 void json_null(json_writer *w) {
   json_separate(w);
   fputs("null", w->o->mem);
+  if (w->doc) report_doc_null(w->doc);
 }
 
 void json_numbers(json_writer *w, size_t n, const double *x, size_t stride) {

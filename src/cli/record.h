@@ -29,6 +29,7 @@ typedef struct {
   unsigned char has_items[JSON_MAX_DEPTH]; /* this level has an element already */
   unsigned char lines[JSON_MAX_DEPTH];     /* array whose elements start on new lines */
   int after_key;                           /* a key was written; its value comes next */
+  struct report_doc *doc; /* set after json_init: the document also built as values (report.h) */
 } json_writer;
 
 void json_init(json_writer *w, output *o);

@@ -22,6 +22,23 @@
 #include "eqtune/model.h"
 #include "eqtune/optimizer.h"
 
+/* The command's JSON document as a tree of the values it wrote, for the result tables of
+ * index.html: a json_writer whose `doc` is set (record.h) builds it while it writes the text, so
+ * the report reads the command's values rather than parsing its text. The events follow the
+ * writer's calls; a document that is not one well-formed value, or that ran out of memory, makes
+ * report_write fail. */
+typedef struct report_doc report_doc;
+report_doc *report_doc_create(void); /* NULL: out of memory */
+void report_doc_destroy(report_doc *d);
+void report_doc_open(report_doc *d, int object); /* an object (1) or an array (0) begins */
+void report_doc_close(report_doc *d);
+void report_doc_key(report_doc *d, const char *key);
+void report_doc_number(report_doc *d, double x); /* non-finite: null, as the JSON text has it */
+void report_doc_integer(report_doc *d, long long x);
+void report_doc_string(report_doc *d, const char *s);
+void report_doc_bool(report_doc *d, int b);
+void report_doc_null(report_doc *d);
+
 typedef struct {
   const char *title;                     /* e.g. "eqtune optimize problems/paper.cfg" */
   const eqtune_vehicle *before;          /* the vehicle as given */
@@ -35,7 +52,9 @@ typedef struct {
                                             in pareto.svg; NULL: every point */
   size_t pareto_knee, pareto_chosen;     /* 1-based numbers of the knee and of "after"; 0: none */
   const char *json;                      /* the command's JSON document (NUL-terminated):
-                                            result.json, and the result tables of index.html */
+                                            result.json */
+  const report_doc *result;              /* the same document as values: the result tables of
+                                            index.html (NULL: the JSON text shown as it is) */
 } report_input;
 
 /* Returns 0, or -1 with a one-sentence message in msg. */

@@ -1,6 +1,6 @@
-/* The "Result" section of index.html: the command's JSON document rendered as tables (a small
- * parser; a document it cannot parse is shown as text). An object's flat members go in a
- * two-column table, each deeper member in a subsection; an array of objects is a grid with a
+/* The "Result" section of index.html: the command's JSON document as tables, from the values the
+ * command wrote (report_doc, built by its json_writer: report.h), not from parsing its text.
+ * An object's flat members go in a two-column table, each deeper member in a subsection; an array of objects is a grid with a
  * column per key (a member that is a flat object in every row split into one column per
  * sub-key), its rows numbered. */
 #include "cli/report_internal.h"
@@ -9,7 +9,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* ---- the command's JSON document as tables (index.html) ------------------------------------ */
+#include "cli/output.h"
+
+/* ---- the document, built as the command writes it ---------------------------------------- */
 
 typedef enum { JN_NULL, JN_FALSE, JN_TRUE, JN_NUMBER, JN_STRING, JN_ARRAY, JN_OBJECT } jn_type;
 
@@ -33,184 +35,116 @@ static void jn_free(jn *n) {
   memset(n, 0, sizeof *n);
 }
 
-static void jp_space(const char **p) {
-  while (**p == ' ' || **p == '\t' || **p == '\n' || **p == '\r') (*p)++;
+enum { DOC_MAX_DEPTH = 64 };
+
+struct report_doc {
+  jn root;
+  jn *open[DOC_MAX_DEPTH]; /* the containers being written, outermost first */
+  int depth;
+  int started;             /* the root value has begun */
+  char *key;               /* the key of the next member */
+  int failed;              /* out of memory, or not one well-formed value */
+};
+
+report_doc *report_doc_create(void) { return calloc(1, sizeof(report_doc)); }
+
+void report_doc_destroy(report_doc *d) {
+  if (!d) return;
+  jn_free(&d->root);
+  free(d->key);
+  free(d);
 }
 
-static void utf8_put(char *out, size_t *len, unsigned long c) {
-  if (c < 0x80) {
-    out[(*len)++] = (char)c;
-  } else if (c < 0x800) {
-    out[(*len)++] = (char)(0xC0 | (c >> 6));
-    out[(*len)++] = (char)(0x80 | (c & 0x3F));
-  } else if (c < 0x10000) {
-    out[(*len)++] = (char)(0xE0 | (c >> 12));
-    out[(*len)++] = (char)(0x80 | ((c >> 6) & 0x3F));
-    out[(*len)++] = (char)(0x80 | (c & 0x3F));
-  } else {
-    out[(*len)++] = (char)(0xF0 | (c >> 18));
-    out[(*len)++] = (char)(0x80 | ((c >> 12) & 0x3F));
-    out[(*len)++] = (char)(0x80 | ((c >> 6) & 0x3F));
-    out[(*len)++] = (char)(0x80 | (c & 0x3F));
+static char *text_copy(const char *s) {
+  const size_t n = strlen(s) + 1;
+  char *p = malloc(n);
+  if (p) memcpy(p, s, n);
+  return p;
+}
+
+/* The node of the next value: the root, or a new element or member of the innermost open
+ * container; NULL (and the document failed) when there is no place for one. */
+static jn *next_node(report_doc *d) {
+  if (d->failed) return NULL;
+  if (d->depth == 0) {
+    if (d->started) goto bad;
+    d->started = 1;
+    return &d->root;
   }
-}
-
-static int hex4(const char *s, unsigned long *v) {
-  *v = 0;
-  for (int i = 0; i < 4; i++) {
-    const char c = s[i];
-    const int d = c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10
-                : c >= 'A' && c <= 'F' ? c - 'A' + 10 : -1;
-    if (d < 0) return -1;
-    *v = *v * 16 + (unsigned long)d;
-  }
-  return 0;
-}
-
-/* A JSON string at *p (at the opening quote), decoded; NULL on a syntax error. */
-static char *jp_string(const char **p) {
-  const char *s = *p + 1;
-  size_t cap = 16, len = 0;
-  for (const char *q = s; *q && *q != '"'; q++) cap++;
-  char *out = malloc(4 * cap);
-  if (!out) return NULL;
-  while (*s && *s != '"') {
-    if ((unsigned char)*s < 0x20) break;
-    if (*s != '\\') {
-      out[len++] = *s++;
-      continue;
-    }
-    s++;
-    unsigned long c;
-    switch (*s) {
-    case '"': case '\\': case '/': out[len++] = *s; s++; break;
-    case 'b': out[len++] = '\b'; s++; break;
-    case 'f': out[len++] = '\f'; s++; break;
-    case 'n': out[len++] = '\n'; s++; break;
-    case 'r': out[len++] = '\r'; s++; break;
-    case 't': out[len++] = '\t'; s++; break;
-    case 'u':
-      if (hex4(s + 1, &c)) goto bad;
-      s += 5;
-      if (c >= 0xD800 && c < 0xDC00 && s[0] == '\\' && s[1] == 'u') {
-        unsigned long lo;
-        if (hex4(s + 2, &lo) == 0 && lo >= 0xDC00 && lo < 0xE000) {
-          c = 0x10000 + ((c - 0xD800) << 10) + (lo - 0xDC00);
-          s += 6;
-        }
-      }
-      utf8_put(out, &len, c);
-      break;
-    default: goto bad;
+  jn *c = d->open[d->depth - 1];
+  const int object = c->type == JN_OBJECT;
+  if (object && !d->key) goto bad;
+  if ((c->count & (c->count - 1)) == 0) { /* 0, 1, 2, 4, ...: grow to the next power of two */
+    const size_t cap = c->count ? 2 * c->count : 1;
+    jn *items = realloc(c->items, cap * sizeof *items);
+    if (!items) goto bad;
+    c->items = items;
+    if (object) {
+      char **keys = realloc(c->keys, cap * sizeof *keys);
+      if (!keys) goto bad;
+      c->keys = keys;
     }
   }
-  if (*s != '"') goto bad;
-  out[len] = '\0';
-  *p = s + 1;
-  return out;
+  jn *n = &c->items[c->count];
+  memset(n, 0, sizeof *n);
+  if (object) c->keys[c->count] = d->key, d->key = NULL;
+  c->count++;
+  return n;
 bad:
-  free(out);
+  d->failed = 1;
   return NULL;
 }
 
-static int jp_value(const char **p, jn *out, int depth);
-
-/* Elements of an array or members of an object (at the opening bracket). */
-static int jp_container(const char **p, jn *out, int depth, int object) {
-  const char close = object ? '}' : ']';
-  out->type = object ? JN_OBJECT : JN_ARRAY;
-  (*p)++;
-  jp_space(p);
-  if (**p == close) {
-    (*p)++;
-    return 0;
+void report_doc_open(report_doc *d, int object) {
+  jn *n = next_node(d);
+  if (!n) return;
+  n->type = object ? JN_OBJECT : JN_ARRAY;
+  if (d->depth == DOC_MAX_DEPTH) {
+    d->failed = 1;
+    return;
   }
-  size_t cap = 0;
-  for (;;) {
-    if (out->count == cap) {
-      cap = cap ? 2 * cap : 8;
-      jn *items = realloc(out->items, cap * sizeof *items);
-      if (!items) return -1;
-      out->items = items;
-      if (object) {
-        char **keys = realloc(out->keys, cap * sizeof *keys);
-        if (!keys) return -1;
-        out->keys = keys;
-      }
-    }
-    jn *item = &out->items[out->count];
-    memset(item, 0, sizeof *item);
-    if (object) {
-      jp_space(p);
-      if (**p != '"') return -1;
-      char *key = jp_string(p);
-      if (!key) return -1;
-      out->keys[out->count] = key;
-      jp_space(p);
-      if (**p != ':') {
-        out->count++;
-        return -1;
-      }
-      (*p)++;
-    }
-    out->count++;
-    if (jp_value(p, item, depth + 1)) return -1;
-    jp_space(p);
-    if (**p == ',') {
-      (*p)++;
-      continue;
-    }
-    if (**p == close) {
-      (*p)++;
-      return 0;
-    }
-    return -1;
-  }
+  d->open[d->depth++] = n;
 }
 
-static int jp_value(const char **p, jn *out, int depth) {
-  if (depth > 64) return -1;
-  jp_space(p);
-  const char c = **p;
-  if (c == '{' || c == '[') return jp_container(p, out, depth, c == '{');
-  if (c == '"') {
-    out->type = JN_STRING;
-    return (out->text = jp_string(p)) ? 0 : -1;
-  }
-  static const struct {
-    const char *word;
-    jn_type type;
-  } words[3] = {{"null", JN_NULL}, {"true", JN_TRUE}, {"false", JN_FALSE}};
-  for (int i = 0; i < 3; i++)
-    if (strncmp(*p, words[i].word, strlen(words[i].word)) == 0) {
-      out->type = words[i].type;
-      *p += strlen(words[i].word);
-      return 0;
-    }
-  char *end;
-  const double v = strtod(*p, &end);
-  (void)v;
-  if (end == *p || (c != '-' && (c < '0' || c > '9'))) return -1;
-  out->type = JN_NUMBER;
-  out->text = malloc((size_t)(end - *p) + 1);
-  if (!out->text) return -1;
-  memcpy(out->text, *p, (size_t)(end - *p));
-  out->text[end - *p] = '\0';
-  *p = end;
-  return 0;
+void report_doc_close(report_doc *d) {
+  if (d->depth > 0) d->depth--;
+  else d->failed = 1;
 }
 
-/* The whole document; -1 (and nothing to free) unless it is one JSON value. */
-static int jn_parse(const char *text, jn *out) {
-  memset(out, 0, sizeof *out);
-  const char *p = text;
-  if (jp_value(&p, out, 0) == 0) {
-    jp_space(&p);
-    if (*p == '\0') return 0;
-  }
-  jn_free(out);
-  return -1;
+void report_doc_key(report_doc *d, const char *key) {
+  free(d->key);
+  if (!(d->key = text_copy(key))) d->failed = 1;
 }
+
+static void scalar(report_doc *d, jn_type type, const char *text) {
+  jn *n = next_node(d);
+  if (!n) return;
+  n->type = type;
+  if (text && !(n->text = text_copy(text))) d->failed = 1;
+}
+
+/* A number as result.json has it (shortest round trip; non-finite: null). */
+void report_doc_number(report_doc *d, double x) {
+  char b[40];
+  if (!isfinite(x)) {
+    scalar(d, JN_NULL, NULL);
+    return;
+  }
+  format_number(b, sizeof b, x);
+  scalar(d, JN_NUMBER, b);
+}
+
+void report_doc_integer(report_doc *d, long long x) {
+  char b[32];
+  snprintf(b, sizeof b, "%lld", x);
+  scalar(d, JN_NUMBER, b);
+}
+
+void report_doc_string(report_doc *d, const char *s) { scalar(d, JN_STRING, s); }
+void report_doc_bool(report_doc *d, int b) { scalar(d, b ? JN_TRUE : JN_FALSE, NULL); }
+void report_doc_null(report_doc *d) { scalar(d, JN_NULL, NULL); }
+
+/* ---- the document as tables ---------------------------------------------------------------- */
 
 static int jn_scalar(const jn *n) { return n->type != JN_ARRAY && n->type != JN_OBJECT; }
 
@@ -406,14 +340,13 @@ static int html_json_section(FILE *f, const char *key, const jn *n, int level) {
 }
 
 int report_result_html(FILE *f, const report_context *r) {
-  jn doc;
-  if (jn_parse(r->in->json, &doc) == 0) {
-    int bad = 0;
-    if (doc.type == JN_OBJECT) bad = html_object(f, &doc, 3);
-    else bad = html_json_section(f, "result", &doc, 3);
-    jn_free(&doc);
-    return bad;
+  const report_doc *d = r->in->result;
+  if (d) {
+    if (d->failed || !d->started || d->depth != 0) return -1;
+    if (d->root.type == JN_OBJECT) return html_object(f, &d->root, 3);
+    return html_json_section(f, "result", &d->root, 3);
   }
+  /* no document given: the JSON text as it is */
   fputs("<pre>", f);
   svg_escape(f, r->in->json);
   fputs("</pre>\n", f);

@@ -147,6 +147,7 @@ int cmd_tune(int argc, char **argv) {
   const size_t n = eqtune_design_dimension(d);
   double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
   output o = {0}, js = {0};
+  report_doc *doc = NULL; /* the JSON document as values, for --report */
   opt_design_peaks bp = {0};
   opt_fixed_points fp = {0};
   if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
@@ -190,6 +191,7 @@ int cmd_tune(int argc, char **argv) {
   {
     json_writer w;
     json_init(&w, &js);
+    if (os.s.opt.report_dir) w.doc = doc = report_doc_create();
     json_write_outcome_head(&w, objective, d, &out, feasible);
     json_write_fixed_points(&w, &fp);
     json_key_number(&w, "tolerance", tol.fraction);
@@ -274,7 +276,7 @@ int cmd_tune(int argc, char **argv) {
     if ((rc = table_mounts_at(&o, d, out.best.x, "tuned")) != 0) goto done;
     if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
   }
-  if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;
+  if ((rc = opt_report(&os, out.best.x, js.buf, doc, NULL, NULL)) != 0) goto done;
   rc = finish(&os.s, &o);
   if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
   if (rc == EXIT_OK && out.interrupted) {
@@ -290,6 +292,7 @@ int cmd_tune(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  report_doc_destroy(doc);
   opt_fixed_points_free(&fp);
   opt_design_peaks_free(&bp);
   output_discard(&js);

@@ -145,6 +145,7 @@ int cmd_whatif(int argc, char **argv) {
   eqtune_vehicle vb, va;
   eqtune_equipment *eqb = NULL, *eqa = NULL;
   output o = {0}, js = {0};
+  report_doc *doc = NULL; /* the JSON document as values, for --report */
   eqtune_error err;
   if (os.s.opt.set_count == 0) {
     error_msg("eqtune whatif: no --set given: a what-if needs at least one change, e.g. "
@@ -219,6 +220,7 @@ int cmd_whatif(int argc, char **argv) {
   {
     json_writer w;
     json_init(&w, &js);
+    if (os.s.opt.report_dir) w.doc = doc = report_doc_create();
     json_begin_object(&w);
     json_key_string(&w, "objective", objective);
     json_key(&w, "overrides");
@@ -333,9 +335,11 @@ int cmd_whatif(int argc, char **argv) {
     char title[1200];
     snprintf(title, sizeof title, "eqtune whatif %s", after->path);
     report_input in = {.title = title, .before = &before->vehicle, .after = &av,
-                       .analysis = &after->analysis, .constraints = &os.set.constraints, .json = js.buf};
+                       .analysis = &after->analysis, .constraints = &os.set.constraints, .json = js.buf,
+                       .result = doc};
     char msg[512];
-    if (report_write(os.s.opt.report_dir, &in, msg, sizeof msg) != 0) {
+    if (!doc) snprintf(msg, sizeof msg, "%s: out of memory", os.s.opt.report_dir);
+    if (!doc || report_write(os.s.opt.report_dir, &in, msg, sizeof msg) != 0) {
       error_msg("%s", msg);
       rc = EXIT_FAILURE_OTHER;
       goto done;
@@ -354,6 +358,7 @@ int cmd_whatif(int argc, char **argv) {
     rc = EXIT_INFEASIBLE;
   }
 done:
+  report_doc_destroy(doc);
   output_discard(&js);
   if (o.mem) output_discard(&o);
   free(wb.x);
