@@ -138,7 +138,9 @@ add_library(eqtune
   src/modes/modes.c
   src/modes/shapes.c
   src/modes/absorber.c
-  src/fe/fe.c
+  src/fe/fe_mesh.c
+  src/fe/fe_frf.c
+  src/fe/fe_modes.c
   src/envelope/analysis.c
   src/envelope/envelope.c
   src/envelope/peaks.c

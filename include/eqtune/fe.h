@@ -38,7 +38,7 @@
  * bending stiffness only ever acts on the flexible part. A plain nodal formulation recovers the
  * rigid-body motion on the soft suspension from a matrix with entries ~12EI/h³ and loses digits
  * to cancellation as h shrinks: measured FRF 3.0e-7, 7.5e-6, 1.2e-4, 2.2e-3 and modes 8.6e-7,
- * 5.3e-5, 1.0e-3, 3.5e-3 at 100, 200, 400, 800 elements (src/fe/fe.c explains why and how).
+ * 5.3e-5, 1.0e-3, 3.5e-3 at 100, 200, 400, 800 elements (src/fe/fe_mesh.h explains why and how).
  * For a cross-check at 1e-6, use 200 elements (or more): 100 meets 1e-6 relative to the
  * envelope but not pointwise near peaks. Cost: ~0.1 ms per frequency at 250 elements, 0.4 ms at
  * 750 (optimised build); modes 0.01 s at 100 elements, 0.4 s at 400, 2.5 s at 800.

@@ -9,14 +9,14 @@
 
 typedef struct {
   /* 1 (default): floating frame, the body's rigid-body motion carried by the two end
-   * displacements and never multiplied by the bending stiffness (see fe.c). 0: the plain nodal
+   * displacements and never multiplied by the bending stiffness (see fe_mesh.h). 0: the plain nodal
    * formulation, one banded solve (FRF) and dsygv(K, M) (modes), kept to show what goes wrong. */
   int floating_frame;
   /* 1 (default): rotations carried as s·θ with s the mean element length, so every entry of an
    * element matrix has the same scale. 0: θ in radians. */
   int scale_rotations;
   /* FRF: corrections after the first banded solve (floating frame only), >= 0. Default 20;
-   * convergence takes 2–3 at 100 elements, 5–6 at 800 (fe.c, fe_solve). */
+   * convergence takes 2–3 at 100 elements, 5–6 at 800 (fe_frf.c, fe_solve). */
   int max_refinements;
 } eqtune_fe_options;
 

@@ -12,7 +12,7 @@
  * e.g. a unit at a node of a body mode, marks a mode in which that part moves alone: a true
  * natural frequency too).
  *
- * Roots are bracketed with the finite-element eigenvalues (fe.c, an independent model accurate
+ * Roots are bracketed with the finite-element eigenvalues (src/fe/, an independent model accurate
  * to ~1e-8 at 100 elements): the k-th root lies between the midpoints to its neighbours, which
  * separates even the near-double bogie modes (7.003/7.006 Hz in Table 2). Each root is then
  * polished with Brent's zeroin to 1e-13 relative. On the high modes, where the FE values
