@@ -131,6 +131,7 @@ add_library(eqtune
   src/error/error.c
   src/util/format.c
   src/util/names.c
+  src/util/parallel.c
   src/model/model.c
   src/model/plausibility.c
   src/solver/green.c

@@ -23,6 +23,8 @@ eqtune_unit_test(test_solver_fast)
 target_link_libraries(test_solver_fast PRIVATE ${EQTUNE_LAPACK_LINK}) # its oracle calls zgesv
 # shortest round-trip numbers: the fast formatter against the snprintf/strtod reference
 eqtune_unit_test(test_format)
+# the one parallel loop: every job once, the lowest failing index reported on any thread count
+eqtune_unit_test(test_parallel)
 eqtune_unit_test(test_gf_fe)
 
 # ---- the command line against the shared reference cases (tests/data/reference) ----

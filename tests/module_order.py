@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The module order (docs/architecture.md), checked by includes and by calls.
 
-    error/util < model < solver, fe < modes < envelope < track, comfort < objective
+    error < util < model < solver, fe < modes < envelope < track, comfort < objective
       < optimizer, pareto < sweep < config < cli
 
 A module may use only modules of a LOWER rank: a peer of the same rank (solver and fe, track
@@ -24,7 +24,7 @@ import subprocess
 import sys
 import tempfile
 
-RANK = {"error": 0, "util": 0, "model": 1, "solver": 2, "fe": 2, "modes": 3, "envelope": 4,
+RANK = {"error": -1, "util": 0, "model": 1, "solver": 2, "fe": 2, "modes": 3, "envelope": 4,
         "track": 5, "comfort": 5, "objective": 6, "optimizer": 7, "pareto": 7, "sweep": 8,
         "config": 9, "cli": 10}
 HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective"}  # robust.h: src/objective/robust.c

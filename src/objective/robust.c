@@ -13,9 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#ifdef _OPENMP
-#include <omp.h>
-#endif
+#include "util/parallel.h"
 
 /* ---- vehicle fields ------------------------------------------------------------------------ */
 
@@ -338,6 +336,18 @@ static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqt
   return EQTUNE_OK;
 }
 
+/* The tasks as jobs of eqtune_parallel_for: thread t's units are eq_all + t·ne. */
+typedef struct {
+  const job *jb;
+  eqtune_equipment *eq_all;
+  size_t ne;
+} task_loop;
+
+static eqtune_status run_task_on(void *user, size_t t, size_t thread, eqtune_error *err) {
+  const task_loop *tl = user;
+  return run_task(tl->jb, t, tl->eq_all + thread * tl->ne, err);
+}
+
 eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design_fn design, void *user,
                                      eqtune_robust_result **out, eqtune_error *err) {
   if (!sp || !out || !sp->cases || sp->case_count == 0 || !sp->analysis || !sp->objective)
@@ -391,44 +401,11 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design
   }
   /* the lowest failing task reports: the message does not depend on the scheduling */
   size_t fail_task = SIZE_MAX;
-  eqtune_status fail_st = EQTUNE_OK;
   eqtune_error fail_err;
   eqtune_error_clear(&fail_err);
-#ifdef _OPENMP
-  if (nt > 1) {
-#pragma omp parallel num_threads((int)nt)
-    {
-      eqtune_equipment *eq = eq_all + (size_t)omp_get_thread_num() * (ne ? ne : 1);
-      eqtune_error e;
-#pragma omp for schedule(dynamic, 1)
-      for (size_t t = 0; t < tasks; t++) {
-        size_t first;
-#pragma omp atomic read
-        first = fail_task;
-        if (t > first) continue;
-        const eqtune_status s1 = run_task(&jb, t, eq, &e);
-        if (s1 != EQTUNE_OK) {
-#pragma omp critical(eqtune_robust_fail)
-          {
-            if (t < fail_task) {
-              fail_st = s1;
-              fail_err = e;
-#pragma omp atomic write
-              fail_task = t;
-            }
-          }
-        }
-      }
-    }
-  } else
-#endif
-  {
-    for (size_t t = 0; t < tasks; t++)
-      if ((fail_st = run_task(&jb, t, eq_all, &fail_err)) != EQTUNE_OK) {
-        fail_task = t;
-        break;
-      }
-  }
+  task_loop tl = {&jb, eq_all, ne ? ne : 1};
+  const eqtune_status fail_st =
+      eqtune_parallel_for(tasks, nt, run_task_on, &tl, &fail_task, &fail_err);
   free(eq_all);
   if (fail_task != SIZE_MAX) {
     eqtune_robust_result_destroy(r);

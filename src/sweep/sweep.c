@@ -20,6 +20,7 @@
 
 #include "eqtune/objective.h"
 #include "eqtune/solver.h"
+#include "util/parallel.h"
 
 /* The slack of the range rule, in steps: START + k·STEP <= STOP + RANGE_SLACK·STEP. */
 static const double RANGE_SLACK = 1e-9;
@@ -533,6 +534,27 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
   return EQTUNE_OK;
 }
 
+/* The rows [i0, i1) of one eqtune_sweep_eval call as jobs of eqtune_parallel_for: job j is row
+ * i0 + j, with thread t's slice of the scratch. */
+typedef struct {
+  const eqtune_sweep *sw;
+  size_t i0;
+  size_t ne, nc, na;                 /* scratch slice sizes (ne, nc at least 1), at_count */
+  eqtune_equipment *eq_all;
+  eqtune_constraint_value *c_all;
+  double *h_all;
+  eqtune_sweep_row *rows;
+  eqtune_sweep_at *at;
+} eval_job;
+
+static eqtune_status eval_job_run(void *user, size_t j, size_t t, eqtune_error *err) {
+  const eval_job *jb = user;
+  const scratch sc = {jb->eq_all + t * jb->ne, jb->c_all + t * jb->nc,
+                      jb->h_all + t * 2 * (jb->na ? jb->na : 1)};
+  return eval_row(jb->sw, jb->i0 + j, &jb->rows[j], jb->na ? &jb->at[j * jb->na] : NULL, &sc,
+                  err);
+}
+
 eqtune_status eqtune_sweep_eval(const eqtune_sweep *sw, size_t i0, size_t i1, int threads,
                                 eqtune_sweep_row *rows, eqtune_sweep_at *at, eqtune_error *err) {
   if (!sw) return eqtune_error_set(err, EQTUNE_EINVAL, "sweep: NULL argument");
@@ -559,62 +581,11 @@ eqtune_status eqtune_sweep_eval(const eqtune_sweep *sw, size_t i0, size_t i1, in
     return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
   }
 
-  /* The lowest failing row and its error: the report does not depend on the scheduling. */
-  size_t fail_row = SIZE_MAX;
-  eqtune_status fail_st = EQTUNE_OK;
-  eqtune_error fail_err;
-  eqtune_error_clear(&fail_err);
-
-#ifdef _OPENMP
-  if (nt > 1) {
-#pragma omp parallel num_threads((int)nt)
-    {
-      const size_t t = (size_t)omp_get_thread_num();
-      const scratch sc = {eq_all + t * (ne ? ne : 1), c_all + t * (nc ? nc : 1),
-                          h_all + t * 2 * (na ? na : 1)};
-      eqtune_error e;
-      /* rows cost milliseconds and vary: hand them out one at a time */
-#pragma omp for schedule(dynamic, 1)
-      for (size_t i = i0; i < i1; i++) {
-        size_t first_fail;
-#pragma omp atomic read
-        first_fail = fail_row;
-        if (i > first_fail) continue; /* a lower row failed already; this one cannot matter */
-        const eqtune_status st =
-            eval_row(sw, i, &rows[i - i0], na ? &at[(i - i0) * na] : NULL, &sc, &e);
-        if (st != EQTUNE_OK) {
-#pragma omp critical(eqtune_sweep_fail)
-          {
-            if (i < fail_row) {
-              fail_st = st;
-              fail_err = e;
-#pragma omp atomic write
-              fail_row = i;
-            }
-          }
-        }
-      }
-    }
-  } else
-#endif
-  {
-    const scratch sc = {eq_all, c_all, h_all};
-    for (size_t i = i0; i < i1; i++) {
-      const eqtune_status st =
-          eval_row(sw, i, &rows[i - i0], na ? &at[(i - i0) * na] : NULL, &sc, &fail_err);
-      if (st != EQTUNE_OK) {
-        fail_st = st;
-        fail_row = i;
-        break;
-      }
-    }
-  }
+  /* The lowest failing row reports: the message does not depend on the scheduling. */
+  eval_job jb = {sw, i0, ne ? ne : 1, nc ? nc : 1, na, eq_all, c_all, h_all, rows, at};
+  const eqtune_status st = eqtune_parallel_for(i1 - i0, nt, eval_job_run, &jb, NULL, err);
   free(eq_all);
   free(c_all);
   free(h_all);
-  if (fail_row != SIZE_MAX) {
-    if (err) *err = fail_err;
-    return fail_st;
-  }
-  return EQTUNE_OK;
+  return st;
 }
