@@ -246,8 +246,9 @@ static eqtune_status check_base(const eqtune_sweep_spec *spec, eqtune_error *err
   return st;
 }
 
-eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **out,
-                                  eqtune_error *err) {
+/* The spec's own shape: arguments, axis count, each axis's target and values. */
+static eqtune_status check_spec(const eqtune_sweep_spec *spec, eqtune_sweep **out,
+                                eqtune_error *err) {
   if (!spec || !out || !spec->vehicle || !spec->analysis || (spec->axis_count && !spec->axes) ||
       (spec->at_count && !spec->at_m))
     return eqtune_error_set(err, EQTUNE_EINVAL, "sweep: NULL argument");
@@ -263,36 +264,25 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
                               "target \"%s\": %zu values, expected 1 to %d", ax->target,
                               ax->count, EQTUNE_SWEEP_MAX_AXIS_VALUES);
   }
-  eqtune_status st = check_base(spec, err);
-  if (st != EQTUNE_OK) return st;
+  return EQTUNE_OK;
+}
 
-  eqtune_sweep *sw = calloc(1, sizeof *sw);
-  if (!sw) return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
-  const eqtune_vehicle *base = spec->vehicle;
-  const double L = base->body.length_m;
-  eqtune_equipment *scratch = NULL;
-  eqtune_variable_spec vars[EQTUNE_SWEEP_MAX_AXES];
-  sw->axis_count = spec->axis_count;
-  sw->analysis = *spec->analysis;
-
-  /* axes: copy, find their ranges (the design wants bounds; they are not used to clip) */
-  double lo[EQTUNE_SWEEP_MAX_AXES], hi[EQTUNE_SWEEP_MAX_AXES];
+/* Axes: copy, find their ranges lo[a], hi[a] and the design variable of each (the design wants
+ * bounds; they are not used to clip). */
+static eqtune_status copy_axes(eqtune_sweep *sw, const eqtune_sweep_spec *spec,
+                               eqtune_variable_spec *vars, double *lo, double *hi,
+                               eqtune_error *err) {
   for (size_t a = 0; a < sw->axis_count; a++) {
     const eqtune_sweep_axis *ax = &spec->axes[a];
     sw->axes[a] = *ax;
     sw->axes[a].values = malloc(ax->count * sizeof *ax->values);
-    if (!sw->axes[a].values) {
-      st = eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
-      goto fail;
-    }
+    if (!sw->axes[a].values) return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
     lo[a] = hi[a] = ax->values[0];
     for (size_t k = 0; k < ax->count; k++) {
       const double x = ax->values[k];
-      if (!isfinite(x)) {
-        st = eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": value %zu is not finite",
-                              ax->target, k + 1);
-        goto fail;
-      }
+      if (!isfinite(x))
+        return eqtune_error_set(err, EQTUNE_EINVAL, "target \"%s\": value %zu is not finite",
+                                ax->target, k + 1);
       sw->axes[a].values[k] = x;
       if (x < lo[a]) lo[a] = x;
       if (x > hi[a]) hi[a] = x;
@@ -306,7 +296,11 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
       else vars[a].max = nextafter(hi[a], INFINITY);
     }
   }
-  /* the grid: row-major, last axis fastest; refuse more than EQTUNE_SWEEP_MAX_ROWS points */
+  return EQTUNE_OK;
+}
+
+/* The grid: row-major, last axis fastest; refuse more than EQTUNE_SWEEP_MAX_ROWS points. */
+static eqtune_status size_grid(eqtune_sweep *sw, eqtune_error *err) {
   sw->rows = 1;
   for (size_t a = sw->axis_count; a-- > 0;) {
     sw->stride[a] = sw->rows;
@@ -319,19 +313,19 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
         if (w < 0) break;
         used += (size_t)w;
       }
-      st = eqtune_error_set(err, EQTUNE_EINVAL,
-                            "the grid has more than %d points (%s), expected at most %d",
-                            EQTUNE_SWEEP_MAX_ROWS, sizes, EQTUNE_SWEEP_MAX_ROWS);
-      goto fail;
+      return eqtune_error_set(err, EQTUNE_EINVAL,
+                              "the grid has more than %d points (%s), expected at most %d",
+                              EQTUNE_SWEEP_MAX_ROWS, sizes, EQTUNE_SWEEP_MAX_ROWS);
     }
     sw->rows *= sw->axes[a].count;
   }
+  return EQTUNE_OK;
+}
 
-  if ((st = eqtune_design_create(base, sw->axis_count, vars, &sw->design, err)) != EQTUNE_OK)
-    goto fail;
-
-  /* no two axes may set the same parameter of the same unit (frequency_Hz and stiffness_N_m
-   * are one spring): the later would silently win */
+/* No two axes may set the same parameter of the same unit (frequency_Hz and stiffness_N_m are
+ * one spring): the later would silently win. */
+static eqtune_status check_distinct_axes(const eqtune_sweep *sw, const eqtune_vehicle *base,
+                                         eqtune_error *err) {
   for (size_t a = 0; a < sw->axis_count; a++)
     for (size_t b = a + 1; b < sw->axis_count; b++) {
       if (!eqtune_param_same_property(eqtune_design_param(sw->design, a),
@@ -342,84 +336,105 @@ eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **
       const size_t *ub = eqtune_design_units(sw->design, b, &nb);
       for (size_t i = 0; i < na; i++)
         for (size_t j = 0; j < nb; j++)
-          if (ua[i] == ub[j]) {
-            st = eqtune_error_set(
+          if (ua[i] == ub[j])
+            return eqtune_error_set(
                 err, EQTUNE_EINVAL,
                 "targets \"%s\" and \"%s\" both set %s.%s, expected each parameter of a unit "
                 "varied by one target only",
                 sw->axes[a].target, sw->axes[b].target, base->equipment[ua[i]].name,
                 eqtune_param_name(eqtune_design_param(sw->design, a)));
-            goto fail;
-          }
     }
+  return EQTUNE_OK;
+}
 
-  /* every value must give a valid vehicle (see check_axis_value for why two per axis do) */
-  scratch = malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *scratch);
-  if (!scratch) {
-    st = eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
-    goto fail;
-  }
-  for (size_t a = 0; a < sw->axis_count; a++)
-    if ((st = check_axis_value(sw, a, lo[a], scratch, err)) != EQTUNE_OK ||
-        (st = check_axis_value(sw, a, hi[a], scratch, err)) != EQTUNE_OK)
-      goto fail;
+/* Every value must give a valid vehicle (see check_axis_value for why two per axis do). */
+static eqtune_status check_axis_ranges(const eqtune_sweep *sw, const eqtune_vehicle *base,
+                                       const double *lo, const double *hi, eqtune_error *err) {
+  eqtune_equipment *scratch =
+      malloc((base->equipment_count ? base->equipment_count : 1) * sizeof *scratch);
+  if (!scratch) return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
+  eqtune_status st = EQTUNE_OK;
+  for (size_t a = 0; a < sw->axis_count && st == EQTUNE_OK; a++)
+    if ((st = check_axis_value(sw, a, lo[a], scratch, err)) == EQTUNE_OK)
+      st = check_axis_value(sw, a, hi[a], scratch, err);
+  free(scratch);
+  return st;
+}
 
-  /* --at points */
+/* The --at points (on the body) and the band grid their maxima are taken over. */
+static eqtune_status copy_at_points(eqtune_sweep *sw, const eqtune_sweep_spec *spec, double L,
+                                    eqtune_error *err) {
   sw->at_count = spec->at_count;
-  if (sw->at_count) {
-    sw->at_m = malloc(sw->at_count * sizeof *sw->at_m);
-    sw->grid_count = eqtune_band_grid(sw->analysis.band_Hz, sw->analysis.step_Hz, NULL);
-    sw->grid_Hz = malloc(sw->grid_count * sizeof *sw->grid_Hz);
-    if (!sw->at_m || !sw->grid_Hz) {
-      st = eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
-      goto fail;
-    }
-    for (size_t k = 0; k < sw->at_count; k++) {
-      const double x = spec->at_m[k];
-      if (!(x >= 0.0 && x <= L)) {
-        st = eqtune_error_set(err, EQTUNE_EINVAL,
+  if (!sw->at_count) return EQTUNE_OK;
+  sw->at_m = malloc(sw->at_count * sizeof *sw->at_m);
+  sw->grid_count = eqtune_band_grid(sw->analysis.band_Hz, sw->analysis.step_Hz, NULL);
+  sw->grid_Hz = malloc(sw->grid_count * sizeof *sw->grid_Hz);
+  if (!sw->at_m || !sw->grid_Hz)
+    return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
+  for (size_t k = 0; k < sw->at_count; k++) {
+    const double x = spec->at_m[k];
+    if (!(x >= 0.0 && x <= L))
+      return eqtune_error_set(err, EQTUNE_EINVAL,
                               "response position %g m, expected a position on the body (0 to %g m)",
                               x, L);
-        goto fail;
-      }
-      sw->at_m[k] = x;
-    }
-    eqtune_band_grid(sw->analysis.band_Hz, sw->analysis.step_Hz, sw->grid_Hz);
+    sw->at_m[k] = x;
   }
+  eqtune_band_grid(sw->analysis.band_Hz, sw->analysis.step_Hz, sw->grid_Hz);
+  return EQTUNE_OK;
+}
 
+/* The objective, and the constraints as a deep copy (keep-out zones are borrowed by the spec
+ * type). */
+static eqtune_status copy_objective_constraints(eqtune_sweep *sw, const eqtune_sweep_spec *spec,
+                                                const eqtune_vehicle *base, eqtune_error *err) {
   if (spec->objective) {
-    if (!eqtune_objective_kind_info_of(spec->objective->kind)) {
-      st = eqtune_error_set(err, EQTUNE_EINVAL, "sweep: unknown objective kind %d", (int)spec->objective->kind);
-      goto fail;
-    }
+    if (!eqtune_objective_kind_info_of(spec->objective->kind))
+      return eqtune_error_set(err, EQTUNE_EINVAL, "sweep: unknown objective kind %d",
+                              (int)spec->objective->kind);
     sw->has_objective = 1;
     sw->objective = *spec->objective;
   }
-  /* constraints: a deep copy (keep-out zones are borrowed by the spec type) */
-  if (spec->constraints) {
-    sw->has_constraints = 1;
-    sw->constraints = *spec->constraints;
-    const size_t nz = spec->constraints->keep_out_m ? spec->constraints->keep_out_count : 0;
-    sw->constraints.keep_out_count = nz;
-    sw->constraints.keep_out_m = NULL;
-    if (nz) {
-      sw->keep_out = malloc(nz * sizeof *sw->keep_out);
-      if (!sw->keep_out) {
-        st = eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
-        goto fail;
-      }
-      memcpy(sw->keep_out, spec->constraints->keep_out_m, nz * sizeof *sw->keep_out);
-      sw->constraints.keep_out_m = (const double (*)[2])sw->keep_out;
-    }
-    sw->constraint_count = eqtune_constraint_count(&sw->constraints, base->equipment_count);
+  if (!spec->constraints) return EQTUNE_OK;
+  sw->has_constraints = 1;
+  sw->constraints = *spec->constraints;
+  const size_t nz = spec->constraints->keep_out_m ? spec->constraints->keep_out_count : 0;
+  sw->constraints.keep_out_count = nz;
+  sw->constraints.keep_out_m = NULL;
+  if (nz) {
+    sw->keep_out = malloc(nz * sizeof *sw->keep_out);
+    if (!sw->keep_out) return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
+    memcpy(sw->keep_out, spec->constraints->keep_out_m, nz * sizeof *sw->keep_out);
+    sw->constraints.keep_out_m = (const double (*)[2])sw->keep_out;
   }
-  free(scratch);
+  sw->constraint_count = eqtune_constraint_count(&sw->constraints, base->equipment_count);
+  return EQTUNE_OK;
+}
+
+eqtune_status eqtune_sweep_create(const eqtune_sweep_spec *spec, eqtune_sweep **out,
+                                  eqtune_error *err) {
+  eqtune_status st = check_spec(spec, out, err);
+  if (st == EQTUNE_OK) st = check_base(spec, err);
+  if (st != EQTUNE_OK) return st;
+
+  eqtune_sweep *sw = calloc(1, sizeof *sw);
+  if (!sw) return eqtune_error_set(err, EQTUNE_ENOMEM, "sweep: out of memory");
+  const eqtune_vehicle *base = spec->vehicle;
+  eqtune_variable_spec vars[EQTUNE_SWEEP_MAX_AXES];
+  double lo[EQTUNE_SWEEP_MAX_AXES], hi[EQTUNE_SWEEP_MAX_AXES];
+  sw->axis_count = spec->axis_count;
+  sw->analysis = *spec->analysis;
+  if ((st = copy_axes(sw, spec, vars, lo, hi, err)) != EQTUNE_OK ||
+      (st = size_grid(sw, err)) != EQTUNE_OK ||
+      (st = eqtune_design_create(base, sw->axis_count, vars, &sw->design, err)) != EQTUNE_OK ||
+      (st = check_distinct_axes(sw, base, err)) != EQTUNE_OK ||
+      (st = check_axis_ranges(sw, base, lo, hi, err)) != EQTUNE_OK ||
+      (st = copy_at_points(sw, spec, base->body.length_m, err)) != EQTUNE_OK ||
+      (st = copy_objective_constraints(sw, spec, base, err)) != EQTUNE_OK) {
+    eqtune_sweep_destroy(sw);
+    return st;
+  }
   *out = sw;
   return EQTUNE_OK;
-fail:
-  free(scratch);
-  eqtune_sweep_destroy(sw);
-  return st;
 }
 
 size_t eqtune_sweep_row_count(const eqtune_sweep *sw) { return sw->rows; }
