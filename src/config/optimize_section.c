@@ -56,6 +56,7 @@ static int check_bound(const eqtune_cfg_section *var, const char *which, const e
   return eqtune_cfg_sec_fail(var, which, found, "%s, as it sets %s", is.expected, is.key);
 }
 
+/* optimize.variables: each target resolved against the vehicle, its bounds checked by it */
 static int read_variables(const eqtune_cfg_section *opt, eqtune_problem *p) {
   static const char *const known[] = {"target", "min", "max", NULL};
   const eqtune_vehicle *v = &p->vehicle;
@@ -216,32 +217,16 @@ static int read_keep_out_bogies(const eqtune_cfg_section *con, const eqtune_prob
   return 1;
 }
 
-int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
-                             eqtune_problem *p) {
-  (void)rd;
-  static const char *const known[] = {"objective", "weights", "variables", "constraints",
-                                      "algorithm", "pareto",  "cases", NULL};
-  const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
-  static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
-                                                  "keep_out_around_bogies_m", "total_mass_kg",
-                                                  "max_static_deflection_mm", "max_mount_stroke_mm",
-                                                  "min_bending_frequency_Hz", NULL};
-  static const char *const algorithm_known[] = {"global",     "local", "max_evaluations",
-                                                "max_time_s", "seed",  NULL};
-  static const char *const pareto_known[] = {"points", "objectives", NULL};
+/* objective and weights */
+static int read_objective(const eqtune_cfg_section *sec, eqtune_problem *p) {
   eqtune_optimize_spec *o = &p->optimize;
-  eqtune_cfg_section sec, con, alg, par;
+  const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   int objective = 0;
-  long long evaluations = o->max_evaluations, seed = (long long)o->seed, points = o->pareto_points;
   char found[96];
-
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
     objectives[k] = eqtune_objective_kind_name((eqtune_objective_kind)k);
-  if (!eqtune_cfg_sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }")) return 0;
-  o->present = sec.group != NULL;
-  if (!o->present) return 1;
-  if (!eqtune_cfg_sec_known(&sec, known) || !eqtune_cfg_get_enum(&sec, "objective", 0, objectives, EQTUNE_OBJECTIVE_COUNT, NULL, &objective) ||
-      !eqtune_cfg_get_pair(&sec, "weights", 0, "an array of exactly 2 numbers [w1, w2]", o->weights))
+  if (!eqtune_cfg_get_enum(sec, "objective", 0, objectives, EQTUNE_OBJECTIVE_COUNT, NULL, &objective) ||
+      !eqtune_cfg_get_pair(sec, "weights", 0, "an array of exactly 2 numbers [w1, w2]", o->weights))
     return 0;
   snprintf(o->objective, sizeof o->objective, "%s", objectives[objective]);
   if (!(o->weights[0] >= 0.0 && o->weights[1] >= 0.0 && o->weights[0] + o->weights[1] > 0.0)) {
@@ -249,12 +234,21 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
     eqtune_format_real(a, sizeof a, o->weights[0]);
     eqtune_format_real(b, sizeof b, o->weights[1]);
     snprintf(found, sizeof found, "[%s, %s]", a, b);
-    return eqtune_cfg_sec_fail(&sec, "weights", found, "two numbers >= 0, not both 0");
+    return eqtune_cfg_sec_fail(sec, "weights", found, "two numbers >= 0, not both 0");
   }
-  if (!read_variables(&sec, p)) return 0;
+  return 1;
+}
 
-  if (!eqtune_cfg_sec_open(&con, &sec, "constraints", 0, "a group constraints = { min_gap_m = ...; ... }") ||
-      !eqtune_cfg_sec_known(&con, constraints_known) ||
+/* optimize.constraints: the layout constraints and the service limits (docs/constraints.md) */
+static int read_constraints(const eqtune_cfg_section *sec, eqtune_problem *p) {
+  static const char *const known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
+                                      "keep_out_around_bogies_m", "total_mass_kg",
+                                      "max_static_deflection_mm", "max_mount_stroke_mm",
+                                      "min_bending_frequency_Hz", NULL};
+  eqtune_optimize_spec *o = &p->optimize;
+  eqtune_cfg_section con;
+  if (!eqtune_cfg_sec_open(&con, sec, "constraints", 0, "a group constraints = { min_gap_m = ...; ... }") ||
+      !eqtune_cfg_sec_known(&con, known) ||
       !eqtune_cfg_get_real(&con, "min_gap_m", 0, " (m)", &o->min_gap_m) ||
       !eqtune_cfg_get_real(&con, "balance_tolerance_m", 0, " (m)", &o->balance_tolerance_m) ||
       !eqtune_cfg_get_real(&con, "total_mass_kg", 0, " (kg)", &o->total_mass_kg) || !read_keep_out(&con, o) ||
@@ -280,22 +274,29 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
     return eqtune_cfg_sec_fail_real(&con, "min_bending_frequency_Hz", o->min_bending_frequency_Hz,
                                     "a number > 0 (Hz)");
   /* a deflection or stroke limit on a problem without an elastic unit would hold silently */
-  {
-    int elastic = 0;
-    for (size_t j = 0; j < p->vehicle.equipment_count; j++)
-      elastic = elastic || p->vehicle.equipment[j].mount == EQTUNE_MOUNT_ELASTIC;
-    const char *limits[2] = {"max_static_deflection_mm", "max_mount_stroke_mm"};
-    const double values[2] = {o->max_static_deflection_mm, o->max_mount_stroke_mm};
-    for (int k = 0; k < 2 && !elastic; k++)
-      if (!isnan(values[k]))
-        return eqtune_cfg_sec_fail_real(&con, limits[k], values[k],
-                                        "an elastic unit to limit (every unit of the problem is "
-                                        "rigid), or no such limit");
-  }
+  int elastic = 0;
+  for (size_t j = 0; j < p->vehicle.equipment_count; j++)
+    elastic = elastic || p->vehicle.equipment[j].mount == EQTUNE_MOUNT_ELASTIC;
+  const char *limits[2] = {"max_static_deflection_mm", "max_mount_stroke_mm"};
+  const double values[2] = {o->max_static_deflection_mm, o->max_mount_stroke_mm};
+  for (int k = 0; k < 2 && !elastic; k++)
+    if (!isnan(values[k]))
+      return eqtune_cfg_sec_fail_real(&con, limits[k], values[k],
+                                      "an elastic unit to limit (every unit of the problem is "
+                                      "rigid), or no such limit");
+  return 1;
+}
 
-  /* Algorithm names are checked by the optimizer module, which knows NLopt's list. */
-  if (!eqtune_cfg_sec_open(&alg, &sec, "algorithm", 0, "a group algorithm = { global = \"auto\"; ... }") ||
-      !eqtune_cfg_sec_known(&alg, algorithm_known) ||
+/* optimize.algorithm. Algorithm names are checked by the optimizer module, which knows NLopt's
+ * list. */
+static int read_algorithm(const eqtune_cfg_section *sec, eqtune_problem *p) {
+  static const char *const known[] = {"global",     "local", "max_evaluations",
+                                      "max_time_s", "seed",  NULL};
+  eqtune_optimize_spec *o = &p->optimize;
+  eqtune_cfg_section alg;
+  long long evaluations = o->max_evaluations, seed = (long long)o->seed;
+  if (!eqtune_cfg_sec_open(&alg, sec, "algorithm", 0, "a group algorithm = { global = \"auto\"; ... }") ||
+      !eqtune_cfg_sec_known(&alg, known) ||
       !eqtune_cfg_get_string_buf(&alg, "global", "an NLopt algorithm name such as \"GN_ISRES\", or \"\"",
                       o->global_algorithm, sizeof o->global_algorithm) ||
       !eqtune_cfg_get_string_buf(&alg, "local", "an NLopt algorithm name such as \"LN_COBYLA\", or \"\"",
@@ -323,37 +324,77 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
     return eqtune_cfg_sec_fail_real(&alg, "max_time_s", o->max_time_s, "a number >= 0 (s), 0 = no limit");
   o->max_evaluations = (long)evaluations;
   o->seed = (unsigned long)seed;
+  return 1;
+}
 
-  if (!eqtune_cfg_sec_open(&par, &sec, "pareto", 0, "a group pareto = { points = 15; }") ||
-      !eqtune_cfg_sec_known(&par, pareto_known) ||
+/* optimize.pareto: points, and objectives (two different names of the objective table) */
+static int read_pareto(const eqtune_cfg_section *sec, eqtune_problem *p) {
+  static const char *const known[] = {"points", "objectives", NULL};
+  eqtune_optimize_spec *o = &p->optimize;
+  eqtune_cfg_section par;
+  long long points = o->pareto_points;
+  char found[96];
+  if (!eqtune_cfg_sec_open(&par, sec, "pareto", 0, "a group pareto = { points = 15; }") ||
+      !eqtune_cfg_sec_known(&par, known) ||
       !eqtune_cfg_get_integer(&par, "points", 2, INT_MAX, "an integer >= 2", &points))
     return 0;
   o->pareto_points = (int)points;
-  /* pareto.objectives: two different names of the objective table */
   const config_setting_t *po = eqtune_cfg_member(&par, "objectives");
-  if (po) {
-    char list[300] = "";
-    size_t used = 0;
-    for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
-      used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "",
-                               eqtune_objective_kind_name((eqtune_objective_kind)k));
-    if (!(config_setting_is_array(po) || config_setting_is_list(po)) || config_setting_length(po) != 2) {
-      eqtune_cfg_describe(po, found, sizeof found);
-      return eqtune_cfg_sec_fail(&par, "objectives", found, "two objective names, e.g. [\"peak1\", \"peak2\"] (%s)", list);
-    }
-    for (unsigned k = 0; k < 2; k++) {
-      const config_setting_t *e = config_setting_get_elem(po, k);
-      eqtune_objective_kind kind;
-      const char *name = config_setting_type(e) == CONFIG_TYPE_STRING ? config_setting_get_string(e) : NULL;
-      if (!name || !eqtune_objective_kind_from_name(name, &kind)) {
-        eqtune_cfg_describe(e, found, sizeof found);
-        return eqtune_cfg_sec_fail(&par, "objectives", found, "names of the objective table (%s)", list);
-      }
-      snprintf(o->pareto_objectives[k], sizeof o->pareto_objectives[k], "%s", name);
-    }
-    if (strcmp(o->pareto_objectives[0], o->pareto_objectives[1]) == 0)
-      return eqtune_cfg_sec_fail(&par, "objectives", "the same objective twice", "two different objectives");
+  if (!po) return 1;
+  char list[300] = "";
+  size_t used = 0;
+  for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
+    used += (size_t)snprintf(list + used, sizeof list - used, "%s%s", k ? ", " : "",
+                             eqtune_objective_kind_name((eqtune_objective_kind)k));
+  if (!(config_setting_is_array(po) || config_setting_is_list(po)) || config_setting_length(po) != 2) {
+    eqtune_cfg_describe(po, found, sizeof found);
+    return eqtune_cfg_sec_fail(&par, "objectives", found, "two objective names, e.g. [\"peak1\", \"peak2\"] (%s)", list);
   }
+  for (unsigned k = 0; k < 2; k++) {
+    const config_setting_t *e = config_setting_get_elem(po, k);
+    eqtune_objective_kind kind;
+    const char *name = config_setting_type(e) == CONFIG_TYPE_STRING ? config_setting_get_string(e) : NULL;
+    if (!name || !eqtune_objective_kind_from_name(name, &kind)) {
+      eqtune_cfg_describe(e, found, sizeof found);
+      return eqtune_cfg_sec_fail(&par, "objectives", found, "names of the objective table (%s)", list);
+    }
+    snprintf(o->pareto_objectives[k], sizeof o->pareto_objectives[k], "%s", name);
+  }
+  if (strcmp(o->pareto_objectives[0], o->pareto_objectives[1]) == 0)
+    return eqtune_cfg_sec_fail(&par, "objectives", "the same objective twice", "two different objectives");
+  return 1;
+}
+
+/* The keys of the optimize section, each with its reader, read in this order after the check
+ * that no other key is there (NULL: read with the key before it, or by another section's
+ * reader). A new key is one line here. */
+static const struct {
+  const char *key;
+  int (*read)(const eqtune_cfg_section *sec, eqtune_problem *p);
+} OPTIMIZE_KEYS[] = {
+    {"objective", read_objective},
+    {"weights", NULL}, /* read_objective */
+    {"variables", read_variables},
+    {"constraints", read_constraints},
+    {"algorithm", read_algorithm},
+    {"pareto", read_pareto},
+    {"cases", NULL}, /* eqtune_cfg_read_robust */
+};
+enum { OPTIMIZE_KEY_COUNT = sizeof OPTIMIZE_KEYS / sizeof OPTIMIZE_KEYS[0] };
+
+int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                             eqtune_problem *p) {
+  (void)rd;
+  const char *known[OPTIMIZE_KEY_COUNT + 1];
+  for (size_t k = 0; k < OPTIMIZE_KEY_COUNT; k++) known[k] = OPTIMIZE_KEYS[k].key;
+  known[OPTIMIZE_KEY_COUNT] = NULL;
+  eqtune_cfg_section sec;
+  if (!eqtune_cfg_sec_open(&sec, top, "optimize", 0, "a group optimize = { objective = ...; ... }")) return 0;
+  p->optimize.present = sec.group != NULL;
+  if (!p->optimize.present) return 1;
+  if (!eqtune_cfg_sec_known(&sec, known)) return 0;
+  for (size_t k = 0; k < OPTIMIZE_KEY_COUNT; k++)
+    if (OPTIMIZE_KEYS[k].read && !OPTIMIZE_KEYS[k].read(&sec, p)) return 0;
   return 1;
 }
 
