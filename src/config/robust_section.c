@@ -390,13 +390,96 @@ static int add_draw(const eqtune_cfg_reader *rd, eqtune_problem *p, eqtune_scatt
   return 1;
 }
 
-static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top, eqtune_problem *p) {
-  static const char *const known[] = {"samples", "seed", "statistic", "parameters", NULL};
+/* The vehicle field a unit parameter's factor multiplies. */
+static eqtune_vehicle_field unit_field(eqtune_param param) {
+  switch (param) {
+  case EQTUNE_PARAM_POSITION: return EQTUNE_FIELD_UNIT_POSITION;
+  case EQTUNE_PARAM_MASS: return EQTUNE_FIELD_UNIT_MASS;
+  case EQTUNE_PARAM_FREQUENCY: return EQTUNE_FIELD_UNIT_FREQUENCY;
+  case EQTUNE_PARAM_STIFFNESS: return EQTUNE_FIELD_UNIT_STIFFNESS;
+  default: return EQTUNE_FIELD_UNIT_DAMPING;
+  }
+}
+
+/* A parameter's target resolved into its keys: a body key (one draw), or the units it names
+ * (one draw per unit, or one shared draw). units: scratch of equipment_count + 1. */
+static int add_target(const eqtune_cfg_reader *rd, eqtune_problem *p, const eqtune_cfg_section *ps,
+                      const char *target, eqtune_scatter_draw d, int shared, size_t *units,
+                      eqtune_scatter_param **params, eqtune_scatter_draw **draws) {
+  size_t draw = 0;
+  for (int b = 0; b < 3; b++)
+    if (strcmp(target, BODY_TARGETS[b]) == 0)
+      return add_draw(rd, p, d, draws, &draw) &&
+             add_param(rd, p, ps, target, (eqtune_vehicle_field)b, 0, draw, params);
+  const char *t = strncmp(target, "equipment.", 10) == 0 ? target + 10 : target;
+  eqtune_param param;
+  size_t n = 0;
+  eqtune_issue is;
+  if (!eqtune_target_resolve(&p->vehicle, t, &param, units, &n, &is))
+    return eqtune_cfg_sec_fail(ps, "target", is.found, "%s; or body.mass_kg, body.bending_stiffness_Nm2, "
+                               "body.damping.value", is.expected);
+  const eqtune_vehicle_field field = unit_field(param);
+  for (size_t k = 0; k < n; k++) {
+    char key[128];
+    eqtune_equipment *u = (eqtune_equipment *)(uintptr_t)&p->vehicle.equipment[units[k]];
+    if (!unit_key_field(u, eqtune_param_name(param))) {
+      /* a factor on the unstated number of a mount would change the stated one by another
+       * law (k = m (2 pi f)^2); scatter the number the unit states */
+      char found[160];
+      snprintf(found, sizeof found, "\"%s\" (%s states its mount's %s by %s)", target, u->name,
+               param == EQTUNE_PARAM_DAMPING ? "damper" : "spring",
+               param == EQTUNE_PARAM_DAMPING ? "damping_Ns_m"
+               : u->spring == EQTUNE_SPRING_BY_STIFFNESS ? "stiffness_N_m" : "frequency_Hz");
+      return eqtune_cfg_sec_fail(ps, "target", found, "a target on the number each unit states (frequency_Hz or "
+                                 "stiffness_N_m, damping_ratio)");
+    }
+    snprintf(key, sizeof key, "equipment.%s.%s", p->vehicle.equipment[units[k]].name, eqtune_param_name(param));
+    if ((k == 0 || !shared) && !add_draw(rd, p, d, draws, &draw)) return 0;
+    if (!add_param(rd, p, ps, key, field, units[k], draw, params)) return 0;
+  }
+  return 1;
+}
+
+/* scatter.parameters.[i]: target, distribution, relative, shared. */
+static int read_scatter_param(const eqtune_cfg_reader *rd, eqtune_problem *p, int i,
+                              const config_setting_t *s, size_t *units,
+                              eqtune_scatter_param **params, eqtune_scatter_draw **draws) {
   static const char *const pknown[] = {"target", "distribution", "relative", "shared", NULL};
   static const char *const dists[] = {"normal", "uniform"};
+  eqtune_cfg_section ps;
+  const char *target = NULL;
+  int dist = 0, shared = 0, has_shared = 0;
+  double relative = NAN;
+  char found[96], prefix[64];
+  snprintf(prefix, sizeof prefix, "scatter.parameters.[%d]", i);
+  if (!config_setting_is_group(s)) {
+    eqtune_cfg_describe(s, found, sizeof found);
+    return eqtune_cfg_fail_at(rd, s, prefix, found, "a group { target = \"*.frequency_Hz\"; distribution = \"normal\"; "
+                              "relative = 0.08; }");
+  }
+  eqtune_cfg_sec_init(&ps, rd, s, prefix);
+  if (!eqtune_cfg_sec_known(&ps, pknown) ||
+      !eqtune_cfg_get_string(&ps, "target", 1, "a target such as \"*.frequency_Hz\" or \"body.mass_kg\"", &target) ||
+      !eqtune_cfg_get_enum(&ps, "distribution", 1, dists, 2, NULL, &dist) ||
+      !eqtune_cfg_get_real(&ps, "relative", 1, " (the relative standard deviation or half-width)", &relative) ||
+      !eqtune_cfg_get_bool(&ps, "shared", &has_shared, &shared))
+    return 0;
+  /* a factor must stay > 0: uniform 1 − relative > 0; normal 1 − 3·relative > 0 (±3σ) */
+  if (!(relative >= 0.0) || (dist == EQTUNE_SCATTER_UNIFORM && relative >= 1.0) ||
+      (dist == EQTUNE_SCATTER_NORMAL && relative >= 1.0 / 3.0))
+    return eqtune_cfg_sec_fail_real(&ps, "relative", relative,
+                                    dist == EQTUNE_SCATTER_UNIFORM
+                                        ? "a number >= 0 and < 1 for a uniform distribution (factors in [1 - relative, 1 + relative] stay > 0)"
+                                        : "a number >= 0 and < 1/3 for a normal distribution (factors within ±3 sigma stay > 0)");
+  const eqtune_scatter_draw d = {(eqtune_scatter_distribution)dist, relative};
+  return add_target(rd, p, &ps, target, d, shared, units, params, draws);
+}
+
+static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top, eqtune_problem *p) {
+  static const char *const known[] = {"samples", "seed", "statistic", "parameters", NULL};
   eqtune_cfg_section sec;
   long long samples = 64, seed = 1;
-  char found[96], prefix[64];
+  char found[96];
   const char *stat = NULL;
   eqtune_statistic_parse("p95", &p->statistic);
   if (!eqtune_cfg_sec_open(&sec, top, "scatter", 0, "a group scatter = { samples = 64; parameters = ( ... ); }"))
@@ -427,89 +510,12 @@ static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   }
   eqtune_scatter_param *params = NULL;
   eqtune_scatter_draw *draws = NULL;
-  const size_t ne = p->vehicle.equipment_count;
-  size_t *units = malloc((ne + 1) * sizeof *units);
+  size_t *units = malloc((p->vehicle.equipment_count + 1) * sizeof *units);
   if (!units) return oom(rd);
-  int ok = 0;
-  for (int i = 0; i < config_setting_length(list); i++) {
-    const config_setting_t *s = config_setting_get_elem(list, (unsigned)i);
-    eqtune_cfg_section ps;
-    const char *target = NULL;
-    int dist = 0, shared = 0, has_shared = 0;
-    double relative = NAN;
-    snprintf(prefix, sizeof prefix, "scatter.parameters.[%d]", i);
-    if (!config_setting_is_group(s)) {
-      eqtune_cfg_describe(s, found, sizeof found);
-      eqtune_cfg_fail_at(rd, s, prefix, found, "a group { target = \"*.frequency_Hz\"; distribution = \"normal\"; "
-                         "relative = 0.08; }");
-      goto done;
-    }
-    eqtune_cfg_sec_init(&ps, rd, s, prefix);
-    if (!eqtune_cfg_sec_known(&ps, pknown) ||
-        !eqtune_cfg_get_string(&ps, "target", 1, "a target such as \"*.frequency_Hz\" or \"body.mass_kg\"", &target) ||
-        !eqtune_cfg_get_enum(&ps, "distribution", 1, dists, 2, NULL, &dist) ||
-        !eqtune_cfg_get_real(&ps, "relative", 1, " (the relative standard deviation or half-width)", &relative) ||
-        !eqtune_cfg_get_bool(&ps, "shared", &has_shared, &shared))
-      goto done;
-    /* a factor must stay > 0: uniform 1 − relative > 0; normal 1 − 3·relative > 0 (±3σ) */
-    if (!(relative >= 0.0) || (dist == EQTUNE_SCATTER_UNIFORM && relative >= 1.0) ||
-        (dist == EQTUNE_SCATTER_NORMAL && relative >= 1.0 / 3.0)) {
-      eqtune_cfg_sec_fail_real(&ps, "relative", relative,
-                               dist == EQTUNE_SCATTER_UNIFORM
-                                   ? "a number >= 0 and < 1 for a uniform distribution (factors in [1 - relative, 1 + relative] stay > 0)"
-                                   : "a number >= 0 and < 1/3 for a normal distribution (factors within ±3 sigma stay > 0)");
-      goto done;
-    }
-    const eqtune_scatter_draw d = {(eqtune_scatter_distribution)dist, relative};
-    size_t draw = 0;
-    int body = -1;
-    for (int b = 0; b < 3; b++)
-      if (strcmp(target, BODY_TARGETS[b]) == 0) body = b;
-    if (body >= 0) {
-      if (!add_draw(rd, p, d, &draws, &draw) ||
-          !add_param(rd, p, &ps, target, (eqtune_vehicle_field)body, 0, draw, &params))
-        goto done;
-      continue;
-    }
-    const char *t = strncmp(target, "equipment.", 10) == 0 ? target + 10 : target;
-    eqtune_param param;
-    size_t n = 0;
-    eqtune_issue is;
-    if (!eqtune_target_resolve(&p->vehicle, t, &param, units, &n, &is)) {
-      eqtune_cfg_sec_fail(&ps, "target", is.found, "%s; or body.mass_kg, body.bending_stiffness_Nm2, "
-                          "body.damping.value", is.expected);
-      goto done;
-    }
-    eqtune_vehicle_field field;
-    switch (param) {
-    case EQTUNE_PARAM_POSITION: field = EQTUNE_FIELD_UNIT_POSITION; break;
-    case EQTUNE_PARAM_MASS: field = EQTUNE_FIELD_UNIT_MASS; break;
-    case EQTUNE_PARAM_FREQUENCY: field = EQTUNE_FIELD_UNIT_FREQUENCY; break;
-    case EQTUNE_PARAM_STIFFNESS: field = EQTUNE_FIELD_UNIT_STIFFNESS; break;
-    default: field = EQTUNE_FIELD_UNIT_DAMPING; break;
-    }
-    for (size_t k = 0; k < n; k++) {
-      char key[128];
-      eqtune_equipment *u = (eqtune_equipment *)(uintptr_t)&p->vehicle.equipment[units[k]];
-      if (!unit_key_field(u, eqtune_param_name(param))) {
-        /* a factor on the unstated number of a mount would change the stated one by another
-         * law (k = m (2 pi f)^2); scatter the number the unit states */
-        char found[160];
-        snprintf(found, sizeof found, "\"%s\" (%s states its mount's %s by %s)", target, u->name,
-                 param == EQTUNE_PARAM_DAMPING ? "damper" : "spring",
-                 param == EQTUNE_PARAM_DAMPING ? "damping_Ns_m"
-                 : u->spring == EQTUNE_SPRING_BY_STIFFNESS ? "stiffness_N_m" : "frequency_Hz");
-        eqtune_cfg_sec_fail(&ps, "target", found, "a target on the number each unit states (frequency_Hz or "
-                            "stiffness_N_m, damping_ratio)");
-        goto done;
-      }
-      snprintf(key, sizeof key, "equipment.%s.%s", p->vehicle.equipment[units[k]].name, eqtune_param_name(param));
-      if ((k == 0 || !shared) && !add_draw(rd, p, d, &draws, &draw)) goto done;
-      if (!add_param(rd, p, &ps, key, field, units[k], draw, &params)) goto done;
-    }
-  }
-  ok = 1;
-done:
+  int ok = 1;
+  for (int i = 0; ok && i < config_setting_length(list); i++)
+    ok = read_scatter_param(rd, p, i, config_setting_get_elem(list, (unsigned)i), units, &params,
+                            &draws);
   free(units);
   return ok;
 }
