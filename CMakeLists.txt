@@ -132,6 +132,7 @@ add_library(eqtune
   src/util/format.c
   src/util/names.c
   src/util/parallel.c
+  src/util/sort.c
   src/model/model.c
   src/model/plausibility.c
   src/solver/green.c

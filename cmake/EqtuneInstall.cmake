@@ -38,12 +38,13 @@ if(_eqtune_type STREQUAL "SHARED_LIBRARY")
   set_property(TARGET eqtune APPEND PROPERTY LINK_DEPENDS ${EQTUNE_VERSION_SCRIPT})
 
   # The command and the tests use a few internal helpers that the shared library does not
-  # export: the command compiles the number formatting (src/util/format.c) and the nearest
-  # names (src/util/names.c) itself; the unit
+  # export: the command compiles the number formatting (src/util/format.c), the nearest
+  # names (src/util/names.c) and the sort (src/util/sort.c) itself; the unit
   # tests, which test internals, link a static copy of the library (eqtune_internal, built
   # only for them).
   target_sources(eqtune_cli PRIVATE ${PROJECT_SOURCE_DIR}/src/util/format.c
-                                    ${PROJECT_SOURCE_DIR}/src/util/names.c)
+                                    ${PROJECT_SOURCE_DIR}/src/util/names.c
+                                    ${PROJECT_SOURCE_DIR}/src/util/sort.c)
   # the installed command finds the installed library wherever the prefix is
   set_target_properties(eqtune_cli PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
   get_target_property(_eqtune_sources eqtune SOURCES)

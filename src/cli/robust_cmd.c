@@ -11,6 +11,7 @@
 #include "cli/session.h"
 #include "eqtune/robust.h"
 #include "eqtune/sweep.h"
+#include "util/sort.h"
 
 static const command_info ROBUST_INFO = {
     "robust", "[--threads N] [options]",
@@ -44,16 +45,7 @@ static summary summarise(const double *values, size_t n, size_t stride, double *
   s.mean = eqtune_sample_mean(col, n);
   s.std = eqtune_sample_std(col, n, scratch);
   memcpy(scratch, col, n * sizeof *col);
-  /* sorted copy for the quantiles */
-  for (size_t i = 1; i < n; i++) {
-    const double x = scratch[i];
-    size_t j = i;
-    while (j > 0 && scratch[j - 1] > x) {
-      scratch[j] = scratch[j - 1];
-      j--;
-    }
-    scratch[j] = x;
-  }
+  eqtune_sort_ascending(scratch, n); /* sorted copy for the quantiles */
   s.min = scratch[0];
   s.max = scratch[n - 1];
   s.p05 = eqtune_quantile_sorted(scratch, n, 0.05);

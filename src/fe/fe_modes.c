@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "fe/fe_mesh.h"
+#include "util/sort.h"
 
 static const double TWO_PI = 6.283185307179586476925286766559;
 static const size_t MAX_MODE_ELEMENTS = 2000;
@@ -209,15 +210,7 @@ static eqtune_status mesh_modes(const fe_mesh *m, int floating, double sigma, si
     frequencies_Hz[k] = sqrt(omega2 > 0.0 ? omega2 : 0.0) / TWO_PI;
   }
   /* The quotients keep the order unless two modes agree to round-off; sort to be sure. */
-  for (size_t i = 1; i < k_out; i++) {
-    const double v = frequencies_Hz[i];
-    size_t j = i;
-    while (j > 0 && frequencies_Hz[j - 1] > v) {
-      frequencies_Hz[j] = frequencies_Hz[j - 1];
-      j--;
-    }
-    frequencies_Hz[j] = v;
-  }
+  eqtune_sort_ascending(frequencies_Hz, k_out);
   *found = k_out;
 done:
   free(K);
