@@ -379,6 +379,12 @@ static const bad_case BAD[] = {
      "the number each unit states", NULL},
     {"case-unstated-key.cfg", EQTUNE_EINVAL, 51, "cases.[1].set.[0]", "a key that eq1 has", NULL},
     {"case-unknown-mode.cfg", EQTUNE_EINVAL, 35, "optimize.cases", "\"max\", \"mean\"", NULL},
+    {"scatter-parameter-not-a-group.cfg", EQTUNE_EINVAL, 51, "scatter.parameters.[0]",
+     "a group { target", NULL},
+    {"scatter-empty-parameters.cfg", EQTUNE_EINVAL, 51, "scatter.parameters", "a non-empty list",
+     NULL},
+    {"pareto-same-objective.cfg", EQTUNE_EINVAL, 47, "optimize.pareto.objectives",
+     "two different objectives", NULL},
 };
 #define BAD_COUNT (sizeof BAD / sizeof BAD[0])
 
