@@ -21,6 +21,7 @@ typedef struct {
 static void spin(long iterations) {
   volatile long sink = 0;
   for (long k = 0; k < iterations; k++) sink += k;
+  (void)sink;
 }
 
 static eqtune_status job(void *user, size_t i, size_t thread, eqtune_error *err) {
