@@ -131,6 +131,8 @@ add_library(eqtune
   src/error/error.c
   src/util/format.c
   src/util/names.c
+  src/util/parallel.c
+  src/util/sort.c
   src/model/model.c
   src/model/plausibility.c
   src/solver/green.c
@@ -138,7 +140,9 @@ add_library(eqtune
   src/modes/modes.c
   src/modes/shapes.c
   src/modes/absorber.c
-  src/fe/fe.c
+  src/fe/fe_mesh.c
+  src/fe/fe_frf.c
+  src/fe/fe_modes.c
   src/envelope/analysis.c
   src/envelope/envelope.c
   src/envelope/peaks.c
