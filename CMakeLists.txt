@@ -208,6 +208,7 @@ add_executable(eqtune_cli
   src/cli/record.c
   src/cli/report.c
   src/cli/session.c
+  src/cli/options.c
   src/cli/band_edge.c
   src/cli/commands.c
   src/cli/frf_cmd.c

@@ -8,6 +8,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -20,7 +21,38 @@
 
 #define NI EQTUNE_COMFORT_INDEX_COUNT
 
-static const command_info COMFORT_INFO = {
+/* --speeds V,...: the same as --set comfort.speeds_kmh=[V,...], applied after every --set so
+ * that it wins over an earlier one */
+static int option_speeds(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  double *v = NULL;
+  size_t count = 0;
+  const int rc = parse_list(command, "--speeds", value, 1e-3, 1e4, "speeds in km/h", &v, &count);
+  free(v);
+  if (rc != 0) return rc;
+  const size_t len = strlen(value) + 32;
+  char *set = malloc(len);
+  if (!set) {
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  snprintf(set, len, "comfort.speeds_kmh=[%s]", value);
+  free(*(char **)(void *)((char *)o + opt->field));
+  *(char **)(void *)((char *)o + opt->field) = set;
+  return 0;
+}
+
+static const cli_option SPEEDS = {
+    "speeds", 1, option_speeds, offsetof(cli_options, implied_set), 0, 0, NULL,
+    "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
+    "                         excitation.speed_kmh)\n"};
+
+static const cli_option REPORT = {
+    "report", 1, option_path, offsetof(cli_options, report_dir), 0, 0, "directory name",
+    "  --report DIR           also write comfort.json, comfort.csv, an SVG of each index along\n"
+    "                         the body at every speed and the track spectrum (spectrum.svg)\n"};
+
+static const cli_option *const OPTIONS[] = {&SPEEDS, &REPORT, NULL};
+const command_info comfort_info = {
     "comfort", "[--speeds V,...] [options]",
     "Ride comfort under the track irregularity of the `track` section: at every comfort\n"
     "point and running speed the body's acceleration rms, the EN 12299 W_b and ISO 2631-1\n"
@@ -31,11 +63,7 @@ static const command_info COMFORT_INFO = {
     "the analysis' response points (default; within comfort.passenger_area_m = [a, b] if\n"
     "given). Each elastic unit's mount stroke (3 sigma, mm) per speed and its static\n"
     "deflection. Formulas: docs/comfort.md, docs/constraints.md.",
-    "  --speeds V,...         running speeds in km/h (default comfort.speeds_kmh, else\n"
-    "                         excitation.speed_kmh)\n"
-    "  --report DIR           also write comfort.json, comfort.csv, an SVG of each index along\n"
-    "                         the body at every speed and the track spectrum (spectrum.svg)\n",
-    0, 0, 0, 0, 1, 0};
+    OPTIONS, ""};
 
 static void write_json(output *o, const char *spectrum, const eqtune_comfort_result *r,
                        const eqtune_vehicle *v);
@@ -118,60 +146,6 @@ done:
 
 /* argv without --speeds, plus "--set comfort.speeds_kmh=[...]" when it was given. Returns -1
  * to go on, else the exit status. */
-static int take_speeds(int argc, char **argv, char ***out_argv, int *out_argc, char **set_text) {
-  char **av = calloc((size_t)argc + 3, sizeof *av);
-  const char *text = NULL;
-  int n = 0;
-  if (!av) {
-    error_msg("out of memory");
-    return EXIT_FAILURE_OTHER;
-  }
-  for (int i = 0; i < argc; i++) {
-    if (strcmp(argv[i], "--") == 0) { /* the rest is operands */
-      while (i < argc) av[n++] = argv[i++];
-      break;
-    }
-    if (strcmp(argv[i], "--speeds") == 0) {
-      if (i + 1 >= argc) {
-        error_msg("eqtune comfort: --speeds: found nothing, expected a comma-separated list of "
-                  "speeds in km/h");
-        free(av);
-        return EXIT_USAGE;
-      }
-      text = argv[++i];
-    } else if (strncmp(argv[i], "--speeds=", 9) == 0) {
-      text = argv[i] + 9;
-    } else {
-      av[n++] = argv[i];
-    }
-  }
-  *set_text = NULL;
-  if (text) {
-    double *v = NULL;
-    size_t count = 0;
-    const int rc = parse_list("comfort", "--speeds", text, 1e-3, 1e4, "speeds in km/h", &v, &count);
-    free(v);
-    if (rc != 0) {
-      free(av);
-      return rc;
-    }
-    const size_t len = strlen(text) + 32;
-    if (!(*set_text = malloc(len))) {
-      free(av);
-      error_msg("out of memory");
-      return EXIT_FAILURE_OTHER;
-    }
-    snprintf(*set_text, len, "comfort.speeds_kmh=[%s]", text);
-    static char set_option[] = "--set";
-    av[n++] = set_option;
-    av[n++] = *set_text;
-  }
-  av[n] = NULL;
-  *out_argv = av;
-  *out_argc = n;
-  return -1;
-}
-
 /* 1 if the vehicle has an elastic unit: then the outputs list the mounts (spec §5). */
 static int has_mounts(const eqtune_vehicle *v) {
   for (size_t j = 0; j < v->equipment_count; j++)
@@ -355,16 +329,10 @@ static void write_table(output *o, const char *spectrum, double length_m,
 }
 
 int cmd_comfort(int argc, char **argv) {
-  char **av = NULL, *set_text = NULL;
-  int ac = 0;
-  int rc = take_speeds(argc, argv, &av, &ac, &set_text);
-  if (rc >= 0) return rc;
   session s;
-  rc = session_begin(&s, ac, av, &COMFORT_INFO);
+  int rc = session_begin(&s, argc, argv, &comfort_info);
   if (rc >= 0) {
     session_end(&s);
-    free(av);
-    free(set_text);
     return rc;
   }
   output o = {0};
@@ -476,7 +444,5 @@ done:
   free(centre);
   free(x);
   session_end(&s);
-  free(av);
-  free(set_text);
   return rc;
 }

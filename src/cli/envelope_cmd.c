@@ -1,21 +1,26 @@
 /* eqtune envelope (interface spec §3): the upper envelope of the response over the body on the
  * band grid (or --freq), with the position of each maximum. */
 #define _POSIX_C_SOURCE 200809L
+#include <stddef.h>
 #include <stdlib.h>
 
 #include "cli/record.h"
 #include "cli/session.h"
 
-static const command_info ENVELOPE_INFO = {
+static const cli_option FREQ = {
+    "freq", 1, option_text, offsetof(cli_options, freq), 0, 0, NULL,
+    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n"};
+
+static const cli_option *const OPTIONS[] = {&FREQ, NULL};
+const command_info envelope_info = {
     "envelope", "[--freq F,...] [options]",
     "Upper envelope E(f) = max over the response points of |H(x_k, f)|, with the position of\n"
     "the maximum; response points every analysis.response_step_m, both ends included.",
-    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n", 0, 1,
-    0, 0, 0, 0};
+    OPTIONS, ""};
 
 int cmd_envelope(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &ENVELOPE_INFO);
+  int rc = session_begin(&s, argc, argv, &envelope_info);
   if (rc >= 0) {
     session_end(&s);
     return rc;

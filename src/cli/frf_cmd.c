@@ -2,6 +2,7 @@
  * --components that of the bogie frames and equipment units. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -9,15 +10,25 @@
 #include "cli/session.h"
 #include "eqtune/solver.h"
 
-static const command_info FRF_INFO = {
+static const cli_option AT = {
+    "at", 1, option_text, offsetof(cli_options, at), 0, 0, NULL,
+    "  --at X,...             response positions in m (default: the body centre)\n"};
+
+static const cli_option FREQ = {
+    "freq", 1, option_text, offsetof(cli_options, freq), 0, 0, NULL,
+    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n"};
+
+static const cli_option COMPONENTS = {
+    "components", 0, option_flag, offsetof(cli_options, components), 0, 0, NULL,
+    "  --components           also the bogie frames and equipment units, and their motion\n"
+    "                         relative to the body where they are attached\n"};
+
+static const cli_option *const OPTIONS[] = {&AT, &FREQ, &COMPONENTS, NULL};
+const command_info frf_info = {
     "frf", "[--at X,...] [--freq F,...] [--components] [options]",
     "Complex frequency response H(x, f) of the body per unit track amplitude, for the problem's\n"
     "quantity (displacement, velocity = i*omega*H, acceleration = -omega^2*H).",
-    "  --at X,...             response positions in m (default: the body centre)\n"
-    "  --freq F,...           frequencies in Hz (default: the band grid of the problem)\n"
-    "  --components           also the bogie frames and equipment units, and their motion\n"
-    "                         relative to the body where they are attached\n",
-    1, 1, 0, 1, 0, 0};
+    OPTIONS, ""};
 
 typedef struct {
   char name[EQTUNE_NAME_SIZE];
@@ -44,7 +55,7 @@ static void json_series(json_writer *w, size_t nf, const double *reim, size_t st
 
 int cmd_frf(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &FRF_INFO);
+  int rc = session_begin(&s, argc, argv, &frf_info);
   if (rc >= 0) {
     session_end(&s);
     return rc;

@@ -1,5 +1,7 @@
 /* eqtune modes (interface spec §3): the undamped natural frequencies of the whole system. */
 #define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -7,18 +9,25 @@
 #include "cli/session.h"
 #include "eqtune/modes.h"
 
-static const command_info MODES_INFO = {
+static const cli_option COUNT = {
+    "count", 1, option_integer, offsetof(cli_options, count), 1, 1000, "an integer from 1 to 1000",
+    "  --count N              how many (default 10, at most 1000)\n"};
+
+static const cli_option MAX_HZ = {
+    "max-Hz", 1, option_real, offsetof(cli_options, max_Hz), 0, INFINITY, "a frequency > 0",
+    "  --max-Hz F             only frequencies up to F Hz\n"};
+
+static const cli_option *const OPTIONS[] = {&COUNT, &MAX_HZ, NULL};
+const command_info modes_info = {
     "modes", "[--count N] [--max-Hz F] [options]",
     "Undamped natural frequencies of the whole system (body, bogies, elastic equipment;\n"
     "wheelsets fixed), ascending: exact roots of the Green's-function characteristic\n"
     "determinant, bracketed by an independent finite-element model.",
-    "  --count N              how many (default 10, at most 1000)\n"
-    "  --max-Hz F             only frequencies up to F Hz\n",
-    0, 0, 1, 0, 0, 0};
+    OPTIONS, ""};
 
 int cmd_modes(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &MODES_INFO);
+  int rc = session_begin(&s, argc, argv, &modes_info);
   if (rc >= 0) {
     session_end(&s);
     return rc;

@@ -3,6 +3,7 @@
 #include "cli/opt_common.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,11 +12,17 @@
 #include "cli/report.h"
 #include "eqtune/sweep.h"
 
-static const char *const OPT_ALGORITHM_HELP =
+const cli_option opt_report_option = {
+    "report", 1, option_path, offsetof(cli_options, report_dir), 0, 0, "directory name",
     "  --report DIR           also write a report: index.html with the result, JSON, CSV of the\n"
-    "                         envelopes before and after, SVG plots of the envelopes and layout\n"
+    "                         envelopes before and after, SVG plots of the envelopes and layout\n"};
+const cli_option opt_threads_option = {
+    "threads", 1, option_threads, offsetof(cli_options, threads), 0, 1024,
+    "an integer from 0 (every processor) to 1024",
     "  --threads N            threads for the independent searches (default every processor;\n"
-    "                         the result is the same for any N)\n"
+    "                         the result is the same for any N)\n"};
+
+static const char *const OPT_ALGORITHM_HELP =
     "\nAlgorithms (optimize.algorithm.global / .local): any NLopt derivative-free algorithm by\n"
     "name, e.g. GN_ISRES, GN_DIRECT_L, GN_CRS2_LM, GN_MLSL_LDS, GN_ESCH, LN_COBYLA, LN_BOBYQA,\n"
     "LN_SBPLX, LN_NELDERMEAD, AUGLAG. ISRES and COBYLA take the constraints directly; every\n"
@@ -32,9 +39,8 @@ static const char *const OPT_ALGORITHM_HELP =
     "the best design so far, marked interrupted (exit status 1).\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
 
-const char *opt_extra_help(char *buf, size_t size, const char *own) {
-  size_t used = (size_t)snprintf(buf, size, "%s%s\nObjectives (optimize.objective):\n", own ? own : "",
-                                 OPT_ALGORITHM_HELP);
+const char *opt_notes(char *buf, size_t size) {
+  size_t used = (size_t)snprintf(buf, size, "%s\nObjectives (optimize.objective):\n", OPT_ALGORITHM_HELP);
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT && used < size; k++) {
     const eqtune_objective_kind_info *info = eqtune_objective_kind_info_of((eqtune_objective_kind)k);
     used += (size_t)snprintf(buf + used, size - used, "  %-14s %s\n", info->name, info->description);
@@ -87,29 +93,19 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   return 0;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
-                             unsigned extra);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only);
 
-int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci,
-              int frequencies_only) {
-  return opt_begin_ext(os, argc, argv, ci, frequencies_only, 0);
-}
-
-int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
-                  int frequencies_only, unsigned extra) {
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
-  os->info.extra_help = opt_extra_help(os->help, sizeof os->help, ci->extra_help);
-  const int rc = opt_begin_session(os, argc, argv, frequencies_only, extra);
+  os->info.notes = opt_notes(os->help, sizeof os->help);
+  const int rc = opt_begin_session(os, argc, argv, frequencies_only);
   if (rc >= 0) opt_end(os);
   return rc;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only,
-                             unsigned extra) {
-  /* --tolerance: tune's range (tune is the command that optimises the frequencies only) */
-  int rc = session_begin_ext(&os->s, argc, argv, &os->info,
-                             ALLOW_THREADS | extra | (frequencies_only ? ALLOW_TOLERANCE : 0u));
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
+  int rc = session_begin(&os->s, argc, argv, &os->info);
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;

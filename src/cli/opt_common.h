@@ -22,14 +22,15 @@ typedef struct {
   eqtune_design *design;
   eqtune_optimizer_settings set;
   opt_progress progress;
-  command_info info;  /* the command's, with the shared help (opt_extra_help) added */
+  command_info info;  /* the command's, with the shared notes (opt_notes) */
   char help[4096];
 } opt_session;
 
-/* The help shared by optimize, tune, pareto (their --help): the command's own option lines
- * (`own`, may be NULL), the --report option, the algorithms, and the objectives listed from the
- * objective table. Writes into buf. */
-const char *opt_extra_help(char *buf, size_t size, const char *own);
+/* The options optimize, tune and pareto share (after their own in their tables). */
+extern const cli_option opt_report_option, opt_threads_option;
+/* The notes of their --help: the algorithms, and the objectives listed from the objective
+ * table. Writes into buf. */
+const char *opt_notes(char *buf, size_t size);
 
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
@@ -44,15 +45,11 @@ const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f);
 const eqtune_objective_spec *opt_work_spec(const eqtune_objective_spec *f, const eqtune_constraint_spec *cons,
                                            eqtune_objective_spec *buf);
 
-/* session_begin (the command's --help gets the shared help of opt_extra_help), then the
+/* session_begin (the command's --help gets the shared notes of opt_notes), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only
  * the frequency_Hz ones (tune; none given: one shared frequency of every elastic unit,
  * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
-/* The same, also accepting the options of `extra` (session.h: ALLOW_FRONT); ci->extra_help,
- * when given, holds the command's own option lines, put before the shared help. */
-int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
-                  int frequencies_only, unsigned extra);
 void opt_end(opt_session *os);
 /* Progress for the search on a terminal (unless --quiet). */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
@@ -110,7 +107,7 @@ int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks
 /* JSON pieces. */
 /* The interface spec's keys of an optimisation result, in its order: "objective", "value",
  * "design", "envelope_max", "peak1", "peak2", "feasible", "evaluations", then "interrupted";
- * the caller adds its own keys and closes the object. */
+ * the caller adds its own keys. */
 void json_write_outcome_head(json_writer *w, const char *objective, const eqtune_design *d,
                              const eqtune_optimizer_outcome *out, int feasible);
 void json_write_design(json_writer *w, const eqtune_design *d, const double *x);

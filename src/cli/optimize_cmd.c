@@ -1,21 +1,23 @@
 /* eqtune optimize (interface spec §3): the best design of the problem's optimize section. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/opt_common.h"
 
-static const command_info OPTIMIZE_INFO = {
+static const cli_option *const OPTIONS[] = {&opt_report_option, &opt_threads_option, NULL};
+const command_info optimize_info = {
     "optimize", "[--report DIR] [options]",
     "The best design of the problem's optimize section (variables, constraints, objective),\n"
     "with the envelope peaks before and after, every constraint's slack, and a few distinct\n"
     "alternative designs.",
-    NULL, 0, 0, 0, 0, 1, 0};
+    OPTIONS, NULL};
 
 int cmd_optimize(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &OPTIMIZE_INFO, 0);
+  int rc = opt_begin(&os, argc, argv, &optimize_info, 0);
   if (rc >= 0) return rc;
   eqtune_optimizer_outcome out;
   memset(&out, 0, sizeof out);

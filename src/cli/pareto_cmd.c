@@ -7,6 +7,7 @@
  * (eqtune_pareto_peak_jumps); JSON and CSV keep every point, marked. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -14,7 +15,17 @@
 
 enum { FRONT_SHOWN = 20 };
 
-static const command_info PARETO_INFO = {
+static const cli_option ALL = {
+    "all", 0, option_flag, offsetof(cli_options, all), 0, 0, NULL,
+    "  --all                  print every design of the front in the table\n"};
+
+static const cli_option DESIGN = {
+    "design", 1, option_integer, offsetof(cli_options, design), 1, INFINITY, "a design number of the front (1, 2, ...: the # column)",
+    "  --design N             design N of the front (the # column) instead of the knee, for\n"
+    "                         the report's \"after\" and the whatif command\n"};
+
+static const cli_option *const OPTIONS[] = {&ALL, &DESIGN, &opt_report_option, &opt_threads_option, NULL};
+const command_info pareto_info = {
     "pareto", "[--threads N] [--all] [--design N] [--report DIR] [options]",
     "The non-dominated trade-off between two objectives (optimize.pareto.objectives, default\n"
     "peak1 and peak2) over the problem's design variables, searched under one budget\n"
@@ -25,10 +36,7 @@ static const command_info PARETO_INFO = {
     "knee (the design nearest the ideal point in objectives normalised by the front's range),\n"
     "numbered as in the whole front; then the hypervolume and a whatif command for the knee\n"
     "(or the --design). JSON and CSV have every design, marked shown and knee.",
-    "  --all                  print every design of the front in the table\n"
-    "  --design N             design N of the front (the # column) instead of the knee, for\n"
-    "                         the report's \"after\" and the whatif command\n",
-    0, 0, 0, 0, 1, 0};
+    OPTIONS, NULL};
 
 /* The design variables of point x as the table prints them ("%.6g"), one string: designs
  * with the same text are the same design for a reader. */
@@ -80,7 +88,7 @@ static const char *jump_text(unsigned j) {
 
 int cmd_pareto(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin_ext(&os, argc, argv, &PARETO_INFO, 0, ALLOW_FRONT);
+  int rc = opt_begin(&os, argc, argv, &pareto_info, 0);
   if (rc >= 0) return rc;
   const eqtune_design *d = os.design;
   const size_t n = eqtune_design_dimension(d);

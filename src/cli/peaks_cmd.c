@@ -1,23 +1,28 @@
 /* eqtune peaks (interface spec §3): the envelope's peaks, peak1/peak2 and envelope_max. */
 #define _POSIX_C_SOURCE 200809L
+#include <stddef.h>
 #include <stdlib.h>
 
 #include "cli/record.h"
 #include "cli/session.h"
 
-static const command_info PEAKS_INFO = {
+static const cli_option AT = {
+    "at", 1, option_text, offsetof(cli_options, at), 0, 0, NULL,
+    "  --at X,...             the envelope over these positions (m) only, instead of every\n"
+    "                         analysis.response_step_m; one position gives the peaks of that\n"
+    "                         point's own response curve\n"};
+
+static const cli_option *const OPTIONS[] = {&AT, NULL};
+const command_info peaks_info = {
     "peaks", "[--at X,...] [options]",
     "Peaks of the envelope inside the band, each refined to 1e-4 Hz or better, with its\n"
     "topographic prominence; peak1 and peak2 (the two most prominent, by frequency) and\n"
     "envelope_max (the maximum over the closed band).",
-    "  --at X,...             the envelope over these positions (m) only, instead of every\n"
-    "                         analysis.response_step_m; one position gives the peaks of that\n"
-    "                         point's own response curve\n",
-    1, 0, 0, 0, 0, 0};
+    OPTIONS, ""};
 
 int cmd_peaks(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &PEAKS_INFO);
+  int rc = session_begin(&s, argc, argv, &peaks_info);
   if (rc >= 0) {
     session_end(&s);
     return rc;

@@ -4,6 +4,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdint.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -12,7 +13,13 @@
 #include "eqtune/robust.h"
 #include "eqtune/sweep.h"
 
-static const command_info ROBUST_INFO = {
+static const cli_option THREADS = {
+    "threads", 1, option_threads, offsetof(cli_options, threads), 0, 1024, "an integer from 0 (every processor) to 1024",
+    "  --threads N            evaluate the samples on N threads (default 1; 0 = every\n"
+    "                         processor); the output is the same for any N\n"};
+
+static const cli_option *const OPTIONS[] = {&THREADS, NULL};
+const command_info robust_info = {
     "robust", "[--threads N] [options]",
     "The design as given (after --set) under the problem's operating cases (cases) and\n"
     "production scatter (scatter): per case every objective kind's nominal value and its\n"
@@ -22,9 +29,7 @@ static const command_info ROBUST_INFO = {
     "(optimize.cases = \"max\") or weighted mean (\"mean\"). Each sample is reproducible:\n"
     "eqtune peaks PROBLEM.cfg --set with its case's \"set\" and its \"values\" gives its\n"
     "envelope_max, peak1 and peak2.",
-    "  --threads N            evaluate the samples on N threads (default 1; 0 = every\n"
-    "                         processor); the output is the same for any N\n",
-    0, 0, 0, 0, 0, 0};
+    OPTIONS, ""};
 
 /* The kinds reported: the envelope kinds, the optimised one, the comfort ones when computed. */
 static int reported(eqtune_objective_kind k, eqtune_objective_kind optimised, int comfort) {
@@ -76,7 +81,7 @@ static int cmp_ranked(const void *a, const void *b) {
 
 int cmd_robust(int argc, char **argv) {
   session s;
-  int rc = session_begin_ext(&s, argc, argv, &ROBUST_INFO, ALLOW_THREADS);
+  int rc = session_begin(&s, argc, argv, &robust_info);
   if (rc >= 0) {
     session_end(&s);
     return rc;

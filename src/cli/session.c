@@ -4,7 +4,6 @@
 #include "cli/session.h"
 
 #include <errno.h>
-#include <getopt.h>
 #include <math.h>
 #include <signal.h>
 #include <stdarg.h>
@@ -71,261 +70,10 @@ void cli_install_stop_handlers(void) {
   }
 }
 
-void print_help(FILE *f, const command_info *ci) {
-  /* extra_help: the command's own option lines, then (after a blank line) notes */
-  const char *extra = ci->extra_help ? ci->extra_help : "";
-  const char *notes = strstr(extra, "\n\n");
-  const int option_len = notes ? (int)(notes - extra + 1) : (int)strlen(extra);
-  fprintf(f,
-          "usage: eqtune %s PROBLEM.cfg %s\n\n%s\n\n"
-          "options:\n"
-          "  --set KEY=VALUE        override a problem-file value before validation (repeatable);\n"
-          "                         KEY is a dotted path, equipment by name:\n"
-          "                         equipment.eq1.position_m=17, excitation.speed_kmh=250\n"
-          "  --format table|csv|json  output format (default table, for people)\n"
-          "  --output FILE          write to FILE (whole or not at all) instead of stdout\n"
-          "  --quiet                no progress on stderr\n"
-          "  --max-work SECONDS     refuse work estimated beyond this on one core (default 1800)\n"
-          "%.*s"
-          "  --help                 this help\n%s\n"
-          "PROBLEM.cfg is a libconfig problem file (docs/problem-format.md); '-' reads stdin.\n"
-          "Exit status: 0 success, 2 bad command line or problem file, 1 other failure.\n",
-          ci->name, ci->usage, ci->description, option_len, extra, notes ? notes + 1 : "");
-}
-
-/* 0 on success, EXIT_USAGE after printing a message; 1 with *done set for --help. */
-int parse_options(int argc, char **argv, const command_info *ci, cli_options *o,
-                         int *done) {
-  return parse_options_ext(argc, argv, ci, 0, o, done);
-}
-
-int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned extra,
-                      cli_options *o, int *done) {
-  static const struct option longopts[] = {
-      {"set", required_argument, NULL, 's'},     {"format", required_argument, NULL, 'f'},
-      {"output", required_argument, NULL, 'o'},  {"help", no_argument, NULL, 'h'},
-      {"at", required_argument, NULL, OPT_AT},   {"freq", required_argument, NULL, OPT_FREQ},
-      {"count", required_argument, NULL, OPT_COUNT},
-      {"max-Hz", required_argument, NULL, OPT_MAX_HZ},
-      {"components", no_argument, NULL, OPT_COMPONENTS},
-      {"quiet", no_argument, NULL, OPT_QUIET},
-      {"report", required_argument, NULL, OPT_REPORT},
-      {"optimize", no_argument, NULL, OPT_OPTIMIZE},
-      {"vary", required_argument, NULL, OPT_VARY},
-      {"threads", required_argument, NULL, OPT_THREADS},
-      {"max-work", required_argument, NULL, OPT_MAX_WORK},
-      {"tolerance", required_argument, NULL, OPT_TOLERANCE},
-      {"all", no_argument, NULL, OPT_ALL},
-      {"design", required_argument, NULL, OPT_DESIGN},       {NULL, 0, NULL, 0}};
-  memset(o, 0, sizeof *o);
-  o->command = ci->name;
-  o->count = 10;
-  *done = 0;
-  o->threads = 1;
-  o->max_work_s = 1800.0;
-  o->tolerance_pct = 5.0;
-  o->sets = calloc((size_t)argc + 1, sizeof *o->sets);
-  o->varies = calloc((size_t)argc + 1, sizeof *o->varies);
-  if (!o->sets || !o->varies) {
-    error_msg("out of memory");
-    return EXIT_FAILURE_OTHER;
-  }
-  opterr = 0;
-  optind = 1;
-  int c, index = -1;
-  /* The option as the user wrote it, for messages: argv[optind - 1] is the option's value
-   * when the value was given as the next argument ("--report out"). */
-  char shown[64];
-#define OPTION_NAME()                                                                         \
-  (index >= 0 ? (snprintf(shown, sizeof shown, "--%s", longopts[index].name), shown)          \
-              : argv[optind - 1])
-  while ((index = -1, c = getopt_long(argc, argv, ":s:f:o:h", longopts, &index)) != -1) {
-    switch (c) {
-    case 's': o->sets[o->set_count++] = optarg; break;
-    case 'f':
-      if (strcmp(optarg, "table") == 0) o->format = FORMAT_TABLE;
-      else if (strcmp(optarg, "csv") == 0) o->format = FORMAT_CSV;
-      else if (strcmp(optarg, "json") == 0) o->format = FORMAT_JSON;
-      else {
-        error_msg("eqtune %s: --format: found '%s', expected table, csv or json", ci->name, optarg);
-        return EXIT_USAGE;
-      }
-      break;
-    case 'o':
-      if (!optarg[0]) {
-        error_msg("eqtune %s: --output: found an empty file name, expected a path", ci->name);
-        return EXIT_USAGE;
-      }
-      o->output_path = optarg;
-      break;
-    case 'h':
-      print_help(stdout, ci);
-      *done = 1;
-      return 0;
-    case OPT_AT:
-    case OPT_FREQ:
-    case OPT_COUNT:
-    case OPT_MAX_HZ:
-    case OPT_COMPONENTS: {
-      const int allowed = (c == OPT_AT && ci->allow_at) || (c == OPT_FREQ && ci->allow_freq) ||
-                          ((c == OPT_COUNT || c == OPT_MAX_HZ) && ci->allow_count) ||
-                          (c == OPT_COMPONENTS && ci->allow_components);
-      if (!allowed) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, OPTION_NAME(), ci->name);
-        return EXIT_USAGE;
-      }
-      if (c == OPT_AT) o->at = optarg;
-      if (c == OPT_FREQ) o->freq = optarg;
-      if (c == OPT_COMPONENTS) o->components = 1;
-      if (c == OPT_COUNT) {
-        char *end;
-        errno = 0;
-        const long v = strtol(optarg, &end, 10);
-        if (errno || end == optarg || *end || v < 1 || v > 1000) {
-          error_msg("eqtune %s: --count: found '%s', expected an integer from 1 to 1000", ci->name,
-                    optarg);
-          return EXIT_USAGE;
-        }
-        o->count = v;
-      }
-      if (c == OPT_MAX_HZ) {
-        char *end;
-        const double v = strtod(optarg, &end);
-        if (end == optarg || *end || !isfinite(v) || v <= 0) {
-          error_msg("eqtune %s: --max-Hz: found '%s', expected a frequency > 0", ci->name, optarg);
-          return EXIT_USAGE;
-        }
-        o->max_Hz = v;
-      }
-      break;
-    }
-    case OPT_QUIET: o->quiet = 1; break;
-    case OPT_MAX_WORK: {
-      char *end;
-      errno = 0;
-      const double v = strtod(optarg, &end);
-      if (end == optarg || *end || errno || !isfinite(v) || v <= 0) {
-        error_msg("eqtune %s: --max-work: found '%s', expected a number of seconds > 0", ci->name,
-                  optarg);
-        return EXIT_USAGE;
-      }
-      o->max_work_s = v;
-      break;
-    }
-    case OPT_TOLERANCE: {
-      if (!(extra & ALLOW_TOLERANCE)) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, OPTION_NAME(), ci->name);
-        return EXIT_USAGE;
-      }
-      char *end;
-      errno = 0;
-      const double v = strtod(optarg, &end);
-      if (end == optarg || *end || errno || !isfinite(v) || v <= 0 || v > 100) {
-        error_msg("eqtune %s: --tolerance: found '%s', expected a percentage of the objective, "
-                  "more than 0 and at most 100", ci->name, optarg);
-        return EXIT_USAGE;
-      }
-      o->tolerance_pct = v;
-      break;
-    }
-    case OPT_REPORT:
-    case OPT_OPTIMIZE:
-      if ((c == OPT_REPORT && !ci->allow_report) || (c == OPT_OPTIMIZE && !ci->allow_optimize)) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, OPTION_NAME(), ci->name);
-        return EXIT_USAGE;
-      }
-      if (c == OPT_REPORT) {
-        if (!optarg[0]) {
-          error_msg("eqtune %s: --report: found an empty directory name, expected a path", ci->name);
-          return EXIT_USAGE;
-        }
-        o->report_dir = optarg;
-      } else {
-        o->optimize = 1;
-      }
-      break;
-    case OPT_VARY:
-    case OPT_THREADS:
-      if ((c == OPT_VARY && !(extra & ALLOW_VARY)) || (c == OPT_THREADS && !(extra & ALLOW_THREADS))) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, OPTION_NAME(), ci->name);
-        return EXIT_USAGE;
-      }
-      if (c == OPT_VARY) {
-        o->varies[o->vary_count++] = optarg;
-      } else {
-        char *end;
-        errno = 0;
-        const long v = strtol(optarg, &end, 10);
-        if (errno || end == optarg || *end || v < 0 || v > 1024) {
-          error_msg("eqtune %s: --threads: found '%s', expected an integer from 0 (every "
-                    "processor) to 1024", ci->name, optarg);
-          return EXIT_USAGE;
-        }
-        o->threads = v;
-        o->threads_given = 1;
-      }
-      break;
-    case OPT_ALL:
-    case OPT_DESIGN:
-      if (!(extra & ALLOW_FRONT)) {
-        error_msg("eqtune %s: option '%s' does not apply to this command (see eqtune %s --help)",
-                  ci->name, OPTION_NAME(), ci->name);
-        return EXIT_USAGE;
-      }
-      if (c == OPT_ALL) {
-        o->all = 1;
-      } else {
-        char *end;
-        errno = 0;
-        const long v = strtol(optarg, &end, 10);
-        if (errno || end == optarg || *end || v < 1) {
-          error_msg("eqtune %s: --design: found '%s', expected a design number of the front "
-                    "(1, 2, ...: the # column)", ci->name, optarg);
-          return EXIT_USAGE;
-        }
-        o->design = v;
-      }
-      break;
-    case ':':
-      error_msg("eqtune %s: option '%s' needs a value (see eqtune %s --help)", ci->name,
-                argv[optind - 1], ci->name);
-      return EXIT_USAGE;
-    default: {
-      /* did you mean: the nearest long option (of every command: a wrong one is named then) */
-      const char *opt = argv[optind - 1];
-      const char *names[sizeof longopts / sizeof longopts[0]];
-      size_t n = 0;
-      for (size_t k = 0; longopts[k].name; k++) names[n++] = longopts[k].name;
-      char typed[64];
-      snprintf(typed, sizeof typed, "%s", opt + strspn(opt, "-"));
-      typed[strcspn(typed, "=")] = '\0';
-      const char *near = eqtune_suggest_name(typed, names, n);
-      if (near)
-        error_msg("eqtune %s: unknown option '%s' (did you mean --%s? see eqtune %s --help)",
-                  ci->name, opt, near, ci->name);
-      else
-        error_msg("eqtune %s: unknown option '%s' (see eqtune %s --help)", ci->name, opt, ci->name);
-      return EXIT_USAGE;
-    }
-    }
-  }
-  if (optind >= argc) {
-    error_msg("eqtune %s: no problem file given (usage: eqtune %s PROBLEM.cfg %s)", ci->name,
-              ci->name, ci->usage);
-    return EXIT_USAGE;
-  }
-  if (optind + 1 < argc) {
-    error_msg("eqtune %s: unexpected argument '%s' after the problem file", ci->name,
-              argv[optind + 1]);
-    return EXIT_USAGE;
-  }
-  o->problem = argv[optind];
-  return 0;
-#undef OPTION_NAME
+int option_threads(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  const int rc = option_integer(opt, command, value, o);
+  if (rc == 0) o->threads_given = 1;
+  return rc;
 }
 
 /* Parse "a,b,c" into a new array; EXIT_USAGE with a message on failure. */
@@ -445,20 +193,15 @@ void session_end(session *s) {
   eqtune_envelope_ws_destroy(s->ws);
   eqtune_model_destroy(s->model);
   eqtune_problem_destroy(s->problem);
-  free(s->opt.sets);
-  free(s->opt.varies);
+  cli_options_free(&s->opt);
 }
 
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
 int session_begin(session *s, int argc, char **argv, const command_info *ci) {
-  return session_begin_ext(s, argc, argv, ci, 0);
-}
-
-int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra) {
   memset(s, 0, sizeof *s);
   int done;
-  int rc = parse_options_ext(argc, argv, ci, extra, &s->opt, &done);
+  int rc = cli_parse(argc, argv, ci, &s->opt, &done);
   if (rc != 0) return rc;
   if (done) return EXIT_OK;
   if (s->opt.output_path && (rc = check_destination(ci->name, "--output", s->opt.output_path, 0)))

@@ -8,58 +8,12 @@
 
 #include "cli/band_edge.h"
 #include "cli/commands.h"
+#include "cli/options.h"
 #include "cli/output.h"
 #include "cli/record.h"
 #include "eqtune/config.h"
 #include "eqtune/envelope.h"
 #include "eqtune/objective.h"
-
-enum { OPT_AT = 1000, OPT_FREQ, OPT_COUNT, OPT_COMPONENTS, OPT_QUIET, OPT_MAX_HZ, OPT_REPORT, OPT_OPTIMIZE,
-       OPT_VARY, OPT_THREADS, OPT_MAX_WORK,
-       OPT_TOLERANCE, OPT_ALL, OPT_DESIGN };
-
-/* Options beyond command_info's allow_* flags, passed to parse_options_ext/session_begin_ext as
- * a bit set (a new command_info field would leave every existing positional initializer one
- * short: -Wmissing-field-initializers). */
-enum {
-  ALLOW_VARY = 1u << 0,
-  ALLOW_THREADS = 1u << 1,
-  ALLOW_TOLERANCE = 1u << 2, /* --tolerance */
-  ALLOW_FRONT = 1u << 3      /* --all, --design */
-};
-
-typedef struct {
-  const char *command;
-  const char *problem;
-  const char **sets;
-  size_t set_count;
-  output_format format;
-  const char *output_path;
-  const char *at;
-  const char *freq;
-  long count;
-  double max_Hz;
-  int components;
-  int quiet;
-  const char *report_dir; /* --report DIR */
-  int optimize;           /* whatif --optimize */
-  const char **varies;    /* --vary TARGET=VALUES as given, in order (sweep) */
-  size_t vary_count;
-  long threads;           /* --threads N (sweep): default 1; 0 = every processor */
-  int threads_given;      /* --threads was on the command line */
-  double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
-  double tolerance_pct;   /* --tolerance PCT (tune): the recommended range, % (default 5) */
-  int all;                /* pareto --all: every point of the front in the table */
-  long design;            /* pareto --design N: design N of the front (1-based); 0 = the knee */
-} cli_options;
-
-typedef struct {
-  const char *name;
-  const char *usage; /* after "eqtune NAME PROBLEM.cfg" */
-  const char *description;
-  const char *extra_help;
-  int allow_at, allow_freq, allow_count, allow_components, allow_report, allow_optimize;
-} command_info;
 
 typedef struct {
   const char *what;
@@ -87,12 +41,8 @@ void error_msg(const char *fmt, ...);
  * can reach nothing else. */
 extern volatile sig_atomic_t cli_stop_requested;
 void cli_install_stop_handlers(void);
-void print_help(FILE *f, const command_info *ci);
-/* 0 on success, EXIT_USAGE after printing a message; *done set after --help. */
-int parse_options(int argc, char **argv, const command_info *ci, cli_options *o, int *done);
-/* The same, also accepting the options of `extra` (ALLOW_VARY, ALLOW_THREADS). */
-int parse_options_ext(int argc, char **argv, const command_info *ci, unsigned extra,
-                      cli_options *o, int *done);
+/* --threads N: an integer in [min, max], and threads_given set. */
+int option_threads(const cli_option *opt, const char *command, const char *value, cli_options *o);
 /* Parse "a,b,c" into a new array within [lo, hi]; EXIT_USAGE with a message on failure. */
 int parse_list(const char *command, const char *option, const char *text, double lo, double hi,
                const char *what, double **out, size_t *n_out);
@@ -103,8 +53,6 @@ void session_end(session *s);
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
 int session_begin(session *s, int argc, char **argv, const command_info *ci);
-/* The same, with parse_options_ext's `extra` options. */
-int session_begin_ext(session *s, int argc, char **argv, const command_info *ci, unsigned extra);
 /* Refuse, before computing, work estimated beyond --max-work (default half an hour on one
  * core): `evaluations` evaluations of the problem's design (with the comfort indices when
  * `comfort`, a spec with track and comfort settings, is given). More than one: one evaluation is

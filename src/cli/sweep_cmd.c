@@ -18,6 +18,7 @@
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -33,27 +34,46 @@
  * for Ctrl-C and progress, long enough that the threads rarely wait for each other. */
 enum { ROWS_PER_THREAD = 64 };
 
-static const command_info SWEEP_INFO = {
-    "sweep", "--vary TARGET=START:STOP:STEP [--vary ...] [--at X,...] [--threads N] [options]",
-    "The envelope peaks on every point of a grid of designs: envelope_max, peak1 and peak2\n"
-    "(frequency, value, position, prominence) and whether the point satisfies the problem's\n"
-    "layout constraints, one row per grid point, in grid order (the last --vary fastest).",
+/* --vary TARGET=VALUES, repeatable: kept as given, in order (the list has room for every
+ * argument); read_axes parses them */
+static int option_vary(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  (void)opt;
+  (void)command;
+  o->varies[o->vary_count++] = value;
+  return 0;
+}
+
+static const cli_option VARY = {
+    "vary", 1, option_vary, offsetof(cli_options, varies), 0, 0, NULL,
     "  --vary TARGET=START:STOP:STEP  vary TARGET over START, START+STEP, ... up to STOP\n"
     "                         (within 1e-9 STEP; repeatable, at most 5; TARGET as in the\n"
     "                         optimize section: eq1.position_m, *.frequency_Hz,\n"
     "                         eq2.stiffness_N_m, eq1,eq3.mass_kg)\n"
-    "  --vary TARGET=v1,v2,...  vary TARGET over the values listed\n"
+    "  --vary TARGET=v1,v2,...  vary TARGET over the values listed\n"};
+
+static const cli_option AT = {
+    "at", 1, option_text, offsetof(cli_options, at), 0, 0, NULL,
     "  --at X,...             also the largest response at these body positions (m) over the\n"
-    "                         band grid, and its frequency\n"
+    "                         band grid, and its frequency\n"};
+
+static const cli_option THREADS = {
+    "threads", 1, option_threads, offsetof(cli_options, threads), 0, 1024, "an integer from 0 (every processor) to 1024",
     "  --threads N            compute on N threads (default 1; 0 = every processor); the\n"
-    "                         output is the same for any N\n"
+    "                         output is the same for any N\n"};
+
+static const cli_option *const OPTIONS[] = {&VARY, &AT, &THREADS, NULL};
+const command_info sweep_info = {
+    "sweep", "--vary TARGET=START:STOP:STEP [--vary ...] [--at X,...] [--threads N] [options]",
+    "The envelope peaks on every point of a grid of designs: envelope_max, peak1 and peak2\n"
+    "(frequency, value, position, prominence) and whether the point satisfies the problem's\n"
+    "layout constraints, one row per grid point, in grid order (the last --vary fastest).",
+    OPTIONS,
     "\nThe grid has at most 1e9 points (1e7 values per axis). Rows are streamed: memory stays\n"
     "bounded for any grid, --output FILE is still written whole or not at all. feasible is\n"
     "true when the problem has no optimize section. Ctrl-C stops after the current block of\n"
     "rows (exit 1; the output is then incomplete, and --output leaves no file).\n"
     "Example: eqtune sweep problems/paper.cfg --vary eq1.position_m=13.5:20.5:0.5 \\\n"
-    "           --vary '*.frequency_Hz=6,8,10' --format csv --threads 0\n",
-    1, 0, 0, 0, 0, 0};
+    "           --vary '*.frequency_Hz=6,8,10' --format csv --threads 0\n"};
 
 
 /* ---- the streamed document ----------------------------------------------------------------- */
@@ -636,7 +656,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
 int cmd_sweep(int argc, char **argv) {
   session s;
   const int distributed = cli_mpi_size() > 1;
-  int rc = session_begin_ext(&s, argc, argv, &SWEEP_INFO, ALLOW_VARY | ALLOW_THREADS);
+  int rc = session_begin(&s, argc, argv, &sweep_info);
   sweep_job j;
   memset(&j, 0, sizeof j);
   if (rc < 0) {

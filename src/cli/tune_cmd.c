@@ -5,13 +5,20 @@
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/opt_common.h"
 #include "util/format.h"
 
-static const command_info TUNE_INFO = {
+static const cli_option TOLERANCE = {
+    "tolerance", 1, option_real, offsetof(cli_options, tolerance_pct), 0, 100, "a percentage of the objective, more than 0 and at most 100",
+    "  --tolerance PCT        the recommended range: the objective within PCT % of the optimum\n"
+    "                         (default 5; comfort indices: PCT % in the underlying acceleration)\n"};
+
+static const cli_option *const OPTIONS[] = {&TOLERANCE, &opt_report_option, &opt_threads_option, NULL};
+const command_info tune_info = {
     "tune", "[--tolerance PCT] [--report DIR] [options]",
     "Recommended suspension frequencies for the layout as given: optimises only the\n"
     "frequency_Hz variables of the optimize section (or, if there are none, one frequency\n"
@@ -25,9 +32,7 @@ static const command_info TUNE_INFO = {
     "band edge (envelope_max of a resonance outside the band) is no recommendation. The layout\n"
     "constraints are those of the layout as given: if it violates one, no frequency helps\n"
     "(exit status 3, the constraint named).",
-    "  --tolerance PCT        the recommended range: the objective within PCT % of the optimum\n"
-    "                         (default 5; comfort indices: PCT % in the underlying acceleration)\n",
-    0, 0, 0, 0, 1, 0};
+    OPTIONS, NULL};
 
 /* How the tolerance is applied: on the objective, or for Sperling's Wz (mean square to the power
  * 0.15: Wz goes as the acceleration to the power 0.3, docs/comfort.md) on the weighted
@@ -139,7 +144,7 @@ static void write_ranges(record_table *t, const eqtune_design *d, const double *
 
 int cmd_tune(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &TUNE_INFO, 1);
+  int rc = opt_begin(&os, argc, argv, &tune_info, 1);
   if (rc >= 0) return rc;
   eqtune_optimizer_outcome out;
   memset(&out, 0, sizeof out);

@@ -1,22 +1,30 @@
 /* eqtune whatif: the same evaluation (or optimisation) before and after --set changes. */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
+#include <stddef.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli/opt_common.h"
 #include "cli/report.h"
 
-static const command_info WHATIF_INFO = {
+static const cli_option OPTIMIZE = {
+    "optimize", 0, option_flag, offsetof(cli_options, optimize), 0, 0, NULL,
+    "  --optimize             optimise before and after instead of evaluating as given\n"};
+
+static const cli_option REPORT = {
+    "report", 1, option_path, offsetof(cli_options, report_dir), 0, 0, "directory name",
+    "  --report DIR           also write a report of the two vehicles (JSON, CSV, SVG plots)\n"};
+
+static const cli_option *const OPTIONS[] = {&OPTIMIZE, &REPORT, NULL};
+const command_info whatif_info = {
     "whatif", "--set KEY=VALUE [--set ...] [--optimize] [--report DIR] [options]",
     "The same evaluation before and after the --set changes, side by side, with the\n"
     "differences: the envelope peaks and the objective of the optimize section (default\n"
     "envelope_max); with --optimize, the optimisation of the optimize section before and after\n"
     "(e.g. \"if the converter must move 1.5 m toward bogie 2, what do we lose\").",
-    "  --optimize             optimise before and after instead of evaluating as given\n"
-    "  --report DIR           also write a report of the two vehicles (JSON, CSV, SVG plots)\n"
-    "\nExit status 3: with --optimize, no design satisfies the constraints before or after.\n",
-    0, 0, 0, 0, 1, 1};
+    OPTIONS,
+    "\nExit status 3: with --optimize, no design satisfies the constraints before or after.\n"};
 
 typedef struct {
   double value;
@@ -135,7 +143,7 @@ static double expected_evaluations(const eqtune_problem *pb, const eqtune_optimi
 int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
-  int rc = session_begin(&os.s, argc, argv, &WHATIF_INFO);
+  int rc = session_begin(&os.s, argc, argv, &whatif_info);
   if (rc >= 0) {
     session_end(&os.s);
     return rc;
