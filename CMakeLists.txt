@@ -216,6 +216,7 @@ add_executable(eqtune_cli
   src/cli/peaks_cmd.c
   src/cli/modes_cmd.c
   src/cli/opt_common.c
+  src/cli/opt_emit.c
   src/cli/fixed_point.c
   src/cli/optimize_cmd.c
   src/cli/tune_cmd.c

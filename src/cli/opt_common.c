@@ -573,7 +573,6 @@ int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks
 
 void json_write_outcome_head(json_writer *w, const char *objective, const eqtune_design *d,
                              const eqtune_optimizer_outcome *out, int feasible) {
-  json_begin_object(w);
   json_key_string(w, "objective", objective);
   json_key_number(w, "value", out->best.value);
   json_key(w, "design");

@@ -167,4 +167,58 @@ void table_fixed_points(output *o, const opt_fixed_points *fp);
 /* One line on stderr naming the violated constraints of `c` ("" when none). */
 void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c);
 
+/* The search of optimize and tune and what both report of it. */
+typedef struct {
+  const char *path;           /* the problem's */
+  eqtune_optimizer_outcome out;
+  char conflicts[2048];       /* the layout conflicts no design can resolve ("" when none) */
+  size_t n_conflicts;
+  int feasible;               /* the best design satisfies the constraints, and no conflict */
+  const char *objective;      /* the objective's name */
+  opt_design_peaks peaks;     /* every kept peak of the best design, and its warnings */
+  opt_fixed_points fixed_points;
+  int by_edge;                /* the optimum is set by the band edge: no recommendation */
+  char edge_note[WARNING_SIZE];
+} opt_searched;
+/* opt_precheck_and_search, then the best design's peaks and the band-edge rule
+ * (docs/model.md). 0 or the exit status. */
+int opt_search_and_judge(opt_session *os, opt_searched *r);
+void opt_searched_free(opt_searched *r);
+/* "band_edge": the note or null; "algorithm": the stages, or "not run (conflicts)" */
+void json_write_band_edge(json_writer *w, const opt_searched *r);
+void json_write_algorithm(json_writer *w, const opt_searched *r);
+/* The exit tail's message when no design is feasible: the conflicts, or the violated
+ * constraints of the best design (`what` names it). */
+void opt_say_infeasible(const char *path, const opt_searched *r, const char *what);
+/* --report DIR of the best design (opt_emit's report). */
+int opt_report_best(opt_session *os, const char *json, const void *searched);
+
+/* What an optimisation command (optimize, tune, pareto, whatif) reports, described once: its
+ * result, how its JSON object's keys and its CSV or table are written from it, its report, and
+ * what its exit status depends on. opt_emit_result renders it. */
+typedef struct {
+  const void *result; /* the command's own result, passed to every function below */
+  /* the keys of the JSON document's one object (opened and closed by opt_emit_result) */
+  void (*json_keys)(json_writer *w, const void *result);
+  /* the CSV (format FORMAT_CSV) or the table for people; 0 or an exit status */
+  int (*records)(output *o, output_format format, const void *result);
+  /* --report DIR from the JSON written (NULL: no report); 0 or an exit status */
+  int (*report)(opt_session *os, const char *json, const void *result);
+  /* warnings on stderr once the output is written (print_warnings) */
+  size_t warning_count;
+  char (*warnings)[WARNING_SIZE];
+  /* the exit tail: interrupted -> "PATH: interrupted[ after N evaluations]: NOTE", status 1;
+   * else infeasible -> say_infeasible's message, status 3 */
+  int interrupted;
+  int count_evaluations; /* say " after N evaluations" */
+  size_t evaluations;
+  const char *interrupted_note;
+  int infeasible;
+  void (*say_infeasible)(const char *path, const void *result);
+} opt_emit;
+/* The JSON document (always built: it is also the report's result.json); stdout or --output
+ * gets it, or the CSV or table; then the report, the warnings and the exit tail. Returns the
+ * exit status. */
+int opt_emit_result(opt_session *os, const opt_emit *e);
+
 #endif

@@ -142,166 +142,176 @@ static void write_ranges(record_table *t, const eqtune_design *d, const double *
   }
 }
 
+/* What tune reports beyond the search (opt_searched first: opt_report_best takes it). */
+typedef struct {
+  opt_searched r;
+  const eqtune_design *d;
+  double *lo, *hi;   /* each variable's recommended range */
+  int have_ranges;   /* only around a feasible optimum that the search reached */
+  tune_tolerance tol;
+  char tol_text[40];
+  char notes[NOTE_MAX][NOTE_SIZE];
+  size_t n_notes;
+  int flat;
+} tune_result;
+
+/* The range of every variable around the optimum, then the notes. 0 or the exit status. */
+static int tune_ranges(opt_session *os, tune_result *z) {
+  const size_t n = eqtune_design_dimension(z->d);
+  eqtune_optimizer_outcome *out = &z->r.out;
+  z->lo = calloc(n ? n : 1, sizeof *z->lo);
+  z->hi = calloc(n ? n : 1, sizeof *z->hi);
+  if (!z->lo || !z->hi) return EXIT_FAILURE_OTHER;
+  z->have_ranges = z->r.feasible && !out->interrupted;
+  z->tol = tolerance_of(os, out->best.value);
+  const eqtune_constraint_spec limits = service_limits_of(os);
+  for (size_t i = 0; i < n && z->have_ranges; i++) {
+    eqtune_error err;
+    const eqtune_status st =
+        eqtune_tune_range_limited(z->d, &os->s.problem->analysis, &os->set.objective, &limits, out->best.x, i,
+                                  z->tol.threshold, &cli_stop_requested, &z->lo[i], &z->hi[i], &err);
+    if (st == EQTUNE_EINTERRUPTED) {
+      out->interrupted = 1;
+      z->have_ranges = 0;
+    } else if (st != EQTUNE_OK) {
+      error_msg("%s: %s", os->s.problem->path, err.msg);
+      return EXIT_FAILURE_OTHER;
+    }
+  }
+  eqtune_format_real(z->tol_text, sizeof z->tol_text, os->s.opt.tolerance_pct);
+  z->n_notes = tune_notes(z->d, out, z->lo, z->hi, z->have_ranges, z->tol_text, z->notes, &z->flat);
+  return opt_fixed_points_at(os, out->best.x, &z->r.fixed_points);
+}
+
+/* "ranges": {TARGET: {"recommended", "low", "high", "recommended_at_bound", "low_at_bound",
+ * "high_at_bound"}, ...}, or null without a recommendation (infeasible or interrupted) */
+static void json_write_ranges(json_writer *w, const tune_result *z) {
+  json_key(w, "ranges");
+  if (!z->have_ranges) {
+    json_null(w);
+    return;
+  }
+  json_begin_object(w);
+  for (size_t i = 0; i < eqtune_design_dimension(z->d); i++) {
+    const eqtune_variable_spec *v = eqtune_design_variable(z->d, i);
+    json_key(w, v->target);
+    json_begin_object(w);
+    json_key_number(w, "recommended", z->r.out.best.x[i]);
+    json_key_number(w, "low", z->lo[i]);
+    json_key_number(w, "high", z->hi[i]);
+    const int xb = at_bound(v, z->r.out.best.x[i]);
+    json_key(w, "recommended_at_bound");
+    if (xb) json_string(w, xb == AT_LOWER ? "lower" : "upper");
+    else json_null(w);
+    json_key_bool(w, "low_at_bound", z->lo[i] == v->min);
+    json_key_bool(w, "high_at_bound", z->hi[i] == v->max);
+    json_end_object(w);
+  }
+  json_end_object(w);
+}
+
+static void tune_json(json_writer *w, const void *result) {
+  const tune_result *z = result;
+  json_write_outcome_head(w, z->r.objective, z->d, &z->r.out, z->r.feasible);
+  json_write_fixed_points(w, &z->r.fixed_points);
+  json_key_number(w, "tolerance", z->tol.fraction);
+  json_key_string(w, "tolerance_on", z->tol.on);
+  json_key_number(w, "threshold", z->have_ranges ? z->tol.threshold : NAN);
+  json_write_ranges(w, z);
+  json_key_bool(w, "recommendation", z->have_ranges && !z->r.by_edge);
+  json_write_band_edge(w, &z->r);
+  json_key_bool(w, "flat", z->flat);
+  json_key(w, "notes");
+  json_begin_array(w);
+  for (size_t k = 0; k < z->n_notes; k++) json_string(w, z->notes[k]);
+  json_end_array(w);
+  json_write_search_tail(w, z->d, &z->r.out, z->r.n_conflicts ? z->r.conflicts : NULL, &z->r.peaks);
+  json_write_algorithm(w, &z->r);
+}
+
+/* The ranges as a table for people, what the range is in, and the notes. */
+static void tune_table_ranges(output *o, const tune_result *z) {
+  FILE *m = o->mem;
+  char range_head[64];
+  snprintf(range_head, sizeof range_head, "%s %% range low [Hz]", z->tol_text);
+  const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
+                                {"recommended [Hz]", "%.4f", 0, 12},
+                                {range_head, "%.4f", 0, 0},
+                                {"high [Hz]", "%.4f", 0, 0}};
+  record_table t;
+  record_begin(&t, o, FORMAT_TABLE, 4, cols, 0);
+  write_ranges(&t, z->d, z->have_ranges ? z->r.out.best.x : NULL, z->lo, z->hi);
+  record_end(&t);
+  if (z->have_ranges && z->tol.exponent != 1.0)
+    fprintf(m, "range: within %s %% in the weighted acceleration, i.e. %s <= %.6g (Sperling's Wz goes as "
+               "acceleration^0.3: %.3g %% in Wz)\n",
+            z->tol_text, z->r.objective, z->tol.threshold, 100.0 * (z->tol.threshold / z->r.out.best.value - 1.0));
+  else if (z->have_ranges && strcmp(z->tol.on, "acceleration") == 0)
+    fprintf(m, "range: within %s %% in the weighted acceleration %s (<= %.6g m/s^2)\n", z->tol_text,
+            z->r.objective, z->tol.threshold);
+  for (size_t k = 0; k < z->n_notes; k++) fprintf(m, "note: %s\n", z->notes[k]);
+}
+
+static int tune_records(output *o, output_format format, const void *result) {
+  const tune_result *z = result;
+  const eqtune_optimizer_outcome *out = &z->r.out;
+  if (format == FORMAT_CSV) {
+    static const record_column cols[] = {{"target", NULL, 1, 0}, {"recommended", NULL, 0, 0},
+                                         {"low", NULL, 0, 0}, {"high", NULL, 0, 0}};
+    record_table t;
+    record_begin(&t, o, FORMAT_CSV, 4, cols, 1);
+    write_ranges(&t, z->d, z->have_ranges ? out->best.x : NULL, z->lo, z->hi);
+    record_end(&t);
+    return 0;
+  }
+  FILE *m = o->mem;
+  fprintf(m, "# eqtune tune %s: objective %s, %zu evaluations%s\n", z->r.path, z->r.objective, out->evaluations,
+          out->interrupted ? " (INTERRUPTED: no recommendation)" : "");
+  if (!z->r.feasible) {
+    fputs("NO RECOMMENDATION: the layout as given violates its constraints\n", m);
+    if (z->r.n_conflicts) fprintf(m, "conflicts: %s\n", z->r.conflicts);
+  }
+  if (z->r.by_edge) fprintf(m, "NOT A RECOMMENDATION: the optimum is set by the band edge: %s\n", z->r.edge_note);
+  tune_table_ranges(o, z);
+  table_fixed_points(o, &z->r.fixed_points);
+  fprintf(m, "%s: %.6e (as given: %.6e)\n", z->r.objective, out->best.value, out->start.value);
+  table_peak_line(m, "as given", &out->start.result);
+  table_peak_line(m, "tuned", &out->best.result);
+  table_design_peaks(o, &z->r.peaks, &out->best.result);
+  const int rc = table_mounts_at(o, z->d, out->best.x, "tuned");
+  if (rc != 0) return rc;
+  if (!z->r.feasible) table_constraints(o, out->constraint_count, out->constraints);
+  return 0;
+}
+
+static void tune_infeasible(const char *path, const void *result) {
+  opt_say_infeasible(path, result, "no design satisfies the constraints; the layout as given");
+}
+
 int cmd_tune(int argc, char **argv) {
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &tune_info, 1);
   if (rc >= 0) return rc;
-  eqtune_optimizer_outcome out;
-  memset(&out, 0, sizeof out);
-  const eqtune_design *d = os.design;
-  const size_t n = eqtune_design_dimension(d);
-  double *lo = calloc(n, sizeof *lo), *hi = calloc(n, sizeof *hi);
-  output o = {0}, js = {0};
-  opt_design_peaks bp = {0};
-  opt_fixed_points fp = {0};
-  if (!lo || !hi) { rc = EXIT_FAILURE_OTHER; goto done; }
-  /* The layout is fixed in tune: a conflict of the layout as given is found before searching */
-  char conflicts[2048] = "";
-  size_t n_conflicts = 0;
-  if ((rc = opt_precheck_and_search(&os, conflicts, sizeof conflicts, &n_conflicts, &out)) != 0) goto done;
-  const int feasible = out.best.feasible && n_conflicts == 0;
-  /* ranges only around a feasible optimum that the search reached */
-  int have_ranges = feasible && !out.interrupted;
-  const tune_tolerance tol = tolerance_of(&os, out.best.value);
-  const eqtune_constraint_spec limits = service_limits_of(&os);
-  for (size_t i = 0; i < n && have_ranges; i++) {
-    eqtune_error err;
-    const eqtune_status st = eqtune_tune_range_limited(d, &os.s.problem->analysis, &os.set.objective, &limits,
-                                                       out.best.x, i, tol.threshold, &cli_stop_requested,
-                                                       &lo[i], &hi[i], &err);
-    if (st == EQTUNE_EINTERRUPTED) {
-      out.interrupted = 1;
-      have_ranges = 0;
-    } else if (st != EQTUNE_OK) {
-      error_msg("%s: %s", os.s.problem->path, err.msg);
-      rc = EXIT_FAILURE_OTHER;
-      goto done;
-    }
+  /* the layout is fixed in tune: a conflict of the layout as given is found before searching */
+  tune_result z = {.d = os.design};
+  if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = tune_ranges(&os, &z)) == 0) {
+    const opt_emit e = {.result = &z,
+                        .json_keys = tune_json,
+                        .records = tune_records,
+                        .report = opt_report_best,
+                        .warning_count = z.r.peaks.warning_count,
+                        .warnings = z.r.peaks.warnings,
+                        .interrupted = z.r.out.interrupted,
+                        .count_evaluations = 1,
+                        .evaluations = z.r.out.evaluations,
+                        .interrupted_note = "no recommendation (the output shows the best design so far)",
+                        .infeasible = !z.r.feasible,
+                        .say_infeasible = tune_infeasible};
+    rc = opt_emit_result(&os, &e);
   }
-  const char *objective = eqtune_objective_kind_name(os.set.objective.kind);
-  if ((rc = opt_design_peaks_at(&os, out.best.x, &bp)) != 0) goto done;
-  if ((rc = opt_fixed_points_at(&os, out.best.x, &fp)) != 0) goto done;
-  /* an optimum set by the band edge is no recommendation (docs/model.md) */
-  const int by_edge = feasible && band_edge_sets_objective(&os.set.objective, &os.s.problem->analysis, &out.best.result);
-  char edge_note[WARNING_SIZE] = "";
-  if (by_edge) band_edge_sentence(&bp.edge, &os.s.problem->analysis, &os.set.objective, edge_note, sizeof edge_note);
-  char notes[NOTE_MAX][NOTE_SIZE];
-  int flat = 0;
-  char tol_text[40];
-  eqtune_format_real(tol_text, sizeof tol_text, os.s.opt.tolerance_pct);
-  const size_t n_notes = tune_notes(d, &out, lo, hi, have_ranges, tol_text, notes, &flat);
-  const int recommendation = have_ranges && !by_edge;
-  if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
-  {
-    json_writer w;
-    json_init(&w, &js);
-    json_write_outcome_head(&w, objective, d, &out, feasible);
-    json_write_fixed_points(&w, &fp);
-    json_key_number(&w, "tolerance", tol.fraction);
-    json_key_string(&w, "tolerance_on", tol.on);
-    json_key_number(&w, "threshold", have_ranges ? tol.threshold : NAN);
-    json_key(&w, "ranges");
-    if (have_ranges) {
-      json_begin_object(&w);
-      for (size_t i = 0; i < n; i++) {
-        const eqtune_variable_spec *v = eqtune_design_variable(d, i);
-        json_key(&w, v->target);
-        json_begin_object(&w);
-        json_key_number(&w, "recommended", out.best.x[i]);
-        json_key_number(&w, "low", lo[i]);
-        json_key_number(&w, "high", hi[i]);
-        const int xb = at_bound(v, out.best.x[i]);
-        json_key(&w, "recommended_at_bound");
-        if (xb) json_string(&w, xb == AT_LOWER ? "lower" : "upper"); else json_null(&w);
-        json_key_bool(&w, "low_at_bound", lo[i] == v->min);
-        json_key_bool(&w, "high_at_bound", hi[i] == v->max);
-        json_end_object(&w);
-      }
-      json_end_object(&w);
-    } else {
-      json_null(&w); /* no recommendation: infeasible or interrupted */
-    }
-    json_key_bool(&w, "recommendation", recommendation);
-    json_key(&w, "band_edge");
-    if (by_edge) json_string(&w, edge_note); else json_null(&w);
-    json_key_bool(&w, "flat", flat);
-    json_key(&w, "notes");
-    json_begin_array(&w);
-    for (size_t k = 0; k < n_notes; k++) json_string(&w, notes[k]);
-    json_end_array(&w);
-    json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
-    json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
-    json_end_object(&w);
-    json_finish(&w);
-    fflush(js.mem);
-  }
-  FILE *m = o.mem;
-  if (os.s.opt.format == FORMAT_JSON) {
-    fwrite(js.buf, 1, js.len, m);
-  } else if (os.s.opt.format == FORMAT_CSV) {
-    static const record_column cols[] = {{"target", NULL, 1, 0}, {"recommended", NULL, 0, 0},
-                                         {"low", NULL, 0, 0}, {"high", NULL, 0, 0}};
-    record_table t;
-    record_begin(&t, &o, FORMAT_CSV, 4, cols, 1);
-    write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
-    record_end(&t);
-  } else {
-    fprintf(m, "# eqtune tune %s: objective %s, %zu evaluations%s\n", os.s.problem->path, objective,
-            out.evaluations, out.interrupted ? " (INTERRUPTED: no recommendation)" : "");
-    if (!feasible) {
-      fputs("NO RECOMMENDATION: the layout as given violates its constraints\n", m);
-      if (n_conflicts) fprintf(m, "conflicts: %s\n", conflicts);
-    }
-    if (by_edge) fprintf(m, "NOT A RECOMMENDATION: the optimum is set by the band edge: %s\n", edge_note);
-    char range_head[64];
-    snprintf(range_head, sizeof range_head, "%s %% range low [Hz]", tol_text);
-    const record_column cols[] = {{"suspension frequency", NULL, 1, 32},
-                                  {"recommended [Hz]", "%.4f", 0, 12},
-                                  {range_head, "%.4f", 0, 0},
-                                  {"high [Hz]", "%.4f", 0, 0}};
-    record_table t;
-    record_begin(&t, &o, FORMAT_TABLE, 4, cols, 0);
-    write_ranges(&t, d, have_ranges ? out.best.x : NULL, lo, hi);
-    record_end(&t);
-    if (have_ranges && tol.exponent != 1.0)
-      fprintf(m, "range: within %s %% in the weighted acceleration, i.e. %s <= %.6g (Sperling's Wz goes as "
-                 "acceleration^0.3: %.3g %% in Wz)\n",
-              tol_text, objective, tol.threshold, 100.0 * (tol.threshold / out.best.value - 1.0));
-    else if (have_ranges && strcmp(tol.on, "acceleration") == 0)
-      fprintf(m, "range: within %s %% in the weighted acceleration %s (<= %.6g m/s^2)\n", tol_text, objective,
-              tol.threshold);
-    for (size_t k = 0; k < n_notes; k++) fprintf(m, "note: %s\n", notes[k]);
-    table_fixed_points(&o, &fp);
-    fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
-    table_peak_line(m, "as given", &out.start.result);
-    table_peak_line(m, "tuned", &out.best.result);
-    table_design_peaks(&o, &bp, &out.best.result);
-    if ((rc = table_mounts_at(&o, d, out.best.x, "tuned")) != 0) goto done;
-    if (!feasible) table_constraints(&o, out.constraint_count, out.constraints);
-  }
-  if ((rc = opt_report(&os, out.best.x, js.buf, NULL, NULL)) != 0) goto done;
-  rc = finish(&os.s, &o);
-  if (rc == EXIT_OK) print_warnings(os.s.problem->path, bp.warning_count, bp.warnings);
-  if (rc == EXIT_OK && out.interrupted) {
-    error_msg("%s: interrupted after %zu evaluations: no recommendation (the output shows the best "
-              "design so far)", os.s.problem->path, out.evaluations);
-    rc = EXIT_FAILURE_OTHER;
-  } else if (rc == EXIT_OK && !feasible) {
-    if (n_conflicts)
-      error_msg("%s: no design satisfies the constraints: %s", os.s.problem->path, conflicts);
-    else
-      opt_say_violated(os.s.problem->path, "no design satisfies the constraints; the layout as given",
-                       out.constraint_count, out.constraints);
-    rc = EXIT_INFEASIBLE;
-  }
-done:
-  opt_fixed_points_free(&fp);
-  opt_design_peaks_free(&bp);
-  output_discard(&js);
-  if (o.mem) output_discard(&o);
-  free(lo);
-  free(hi);
-  eqtune_optimizer_outcome_free(&out);
+  free(z.lo);
+  free(z.hi);
+  opt_searched_free(&z.r);
   opt_end(&os);
   return rc;
 }
