@@ -86,272 +86,311 @@ static const char *jump_text(unsigned j) {
   return t[j & 3u];
 }
 
+/* The front and how pareto shows it. */
+typedef struct {
+  const eqtune_design *d;
+  const char *path;
+  const char *names[2];       /* the two objectives */
+  eqtune_pareto_settings ps;
+  eqtune_pareto_front front;
+  char conflicts[2048];
+  size_t n_conflicts;
+  int feasible, interrupted, all;
+  int *distinct, *shown;      /* [front.count]: differs at the printed precision; in the table */
+  unsigned *jumps;            /* [front.count]: the peaks whose labelling jumps (1 peak1, 2 peak2) */
+  size_t n_distinct, n_shown, n_jumps, knee, chosen;
+  char whatif[4096];          /* the whatif command of the chosen design */
+} pareto_result;
+
+/* The two objectives by name, and the work the budget means (an evaluation computes comfort when
+ * either objective needs it). 0 or the exit status. */
+static int pareto_settings(opt_session *os, pareto_result *z) {
+  const eqtune_optimize_spec *spec = &os->s.problem->optimize;
+  z->ps = eqtune_pareto_settings_default();
+  z->ps.search = os->set;
+  for (int k = 0; k < 2; k++) {
+    z->names[k] = spec->pareto_objectives[k];
+    if (!eqtune_objective_kind_from_name(z->names[k], &z->ps.objectives[k])) {
+      error_msg("%s: optimize.pareto.objectives: found \"%s\", expected a name of the objective table", z->path,
+                z->names[k]);
+      return EXIT_USAGE;
+    }
+  }
+  eqtune_objective_spec w[2] = {os->set.objective, os->set.objective};
+  const eqtune_objective_spec *comfort = NULL;
+  for (int k = 0; k < 2 && !comfort; k++) {
+    w[k].kind = z->ps.objectives[k];
+    comfort = opt_comfort_spec(&w[k]);
+  }
+  return check_work(&os->s, comfort, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations");
+}
+
+/* The front search, unless the layout constraints conflict. 0 or the exit status. */
+static int pareto_run(opt_session *os, pareto_result *z) {
+  z->n_conflicts = eqtune_constraints_precheck(&os->set.constraints, z->d, z->conflicts, sizeof z->conflicts);
+  if (z->n_conflicts == 0) {
+    eqtune_error err;
+    opt_progress_install(os, &z->ps.search, "pareto");
+    const eqtune_status st = eqtune_pareto_search(z->d, &os->s.problem->analysis, &z->ps, &z->front, &err);
+    progress_end(&os->s.progress);
+    if (st != EQTUNE_OK) {
+      error_msg("%s: %s", z->path, err.msg);
+      return st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+    }
+    z->interrupted = z->front.interrupted;
+  }
+  z->feasible = z->n_conflicts == 0 && z->front.count > 0;
+  return 0;
+}
+
+/* The distinct designs (those that print the same as the previous distinct one are that design
+ * for a reader), the knee, the designs shown, and the chosen one (--design or the knee). */
+static int pareto_mark(const opt_session *os, pareto_result *z) {
+  const size_t nf = z->front.count;
+  z->distinct = calloc(nf ? nf : 1, sizeof *z->distinct);
+  z->shown = calloc(nf ? nf : 1, sizeof *z->shown);
+  z->jumps = calloc(nf ? nf : 1, sizeof *z->jumps);
+  double *fv = malloc((nf ? 2 * nf : 1) * sizeof *fv);
+  if (!z->distinct || !z->shown || !z->jumps || !fv) {
+    free(fv);
+    error_msg("out of memory");
+    return EXIT_FAILURE_OTHER;
+  }
+  char prev[1024] = "", cur[1024];
+  for (size_t i = 0; i < nf; i++) {
+    fv[2 * i] = z->front.points[i].f[0];
+    fv[2 * i + 1] = z->front.points[i].f[1];
+    design_text(cur, sizeof cur, z->d, z->front.points[i].x);
+    z->distinct[i] = i == 0 || strcmp(cur, prev) != 0;
+    if (z->distinct[i]) {
+      z->n_distinct++;
+      memcpy(prev, cur, sizeof prev);
+    }
+  }
+  z->knee = nf ? eqtune_pareto_knee(nf, fv, z->distinct) : 0;
+  eqtune_pareto_spread(nf, fv, z->distinct, FRONT_SHOWN, z->shown);
+  free(fv);
+  if (nf) z->shown[z->knee] = 1;
+  const long design = os->s.opt.design;
+  if (design > 0 && z->feasible && (size_t)design > nf) {
+    error_msg("%s: --design: found %ld, expected a design of the front, 1 to %zu (the # column)", z->path, design,
+              nf);
+    return EXIT_USAGE;
+  }
+  z->chosen = design > 0 && z->feasible ? (size_t)design - 1 : z->knee;
+  if (nf) z->shown[z->chosen] = 1;
+  for (size_t i = 0; i < nf; i++) z->n_shown += (size_t)z->shown[i];
+  return 0;
+}
+
+/* The peaks an objective is made of: their labelling can jump along the front. */
+static void pareto_jumps(const opt_session *os, pareto_result *z) {
+  unsigned mask = 0;
+  for (int k = 0; k < 2; k++) {
+    if (z->ps.objectives[k] == EQTUNE_OBJECTIVE_PEAK1) mask |= 1u;
+    if (z->ps.objectives[k] == EQTUNE_OBJECTIVE_PEAK2) mask |= 2u;
+    if (z->ps.objectives[k] == EQTUNE_OBJECTIVE_WEIGHTED) mask |= 3u;
+  }
+  const eqtune_analysis *an = &os->s.problem->analysis;
+  if (z->front.count) eqtune_pareto_peak_jumps(&z->front, z->d, an->band_Hz[1] - an->band_Hz[0], mask, z->jumps);
+  for (size_t i = 0; i < z->front.count; i++) z->n_jumps += z->jumps[i] != 0;
+  if (z->feasible) whatif_command(z->whatif, sizeof z->whatif, z->path, z->d, z->front.points[z->chosen].x);
+}
+
+static void json_write_front(json_writer *w, const pareto_result *z) {
+  json_key(w, "front");
+  json_begin_array(w);
+  for (size_t i = 0; i < z->front.count; i++) {
+    json_begin_object(w);
+    json_key(w, "design");
+    json_write_design(w, z->d, z->front.points[i].x);
+    json_key_number(w, z->names[0], z->front.points[i].f[0]);
+    json_key_number(w, z->names[1], z->front.points[i].f[1]);
+    json_key_integer(w, "number", (long long)(i + 1));
+    json_key_bool(w, "shown", z->shown[i]);
+    json_key_bool(w, "knee", i == z->knee);
+    json_key(w, "peak_jump");
+    json_begin_array(w);
+    if (z->jumps[i] & 1u) json_string(w, "peak1");
+    if (z->jumps[i] & 2u) json_string(w, "peak2");
+    json_end_array(w);
+    json_end_object(w);
+  }
+  json_end_array(w);
+}
+
+static void pareto_json(json_writer *w, const void *result) {
+  const pareto_result *z = result;
+  json_write_front(w, z);
+  json_key_number(w, "hypervolume", z->front.hypervolume);
+  json_key(w, "reference_point");
+  json_numbers(w, 2, z->front.reference, 1);
+  json_key(w, "objectives");
+  json_begin_array(w);
+  json_string(w, z->names[0]);
+  json_string(w, z->names[1]);
+  json_end_array(w);
+  json_key_bool(w, "feasible", z->feasible);
+  json_key_integer(w, "evaluations", (long long)z->front.evaluations);
+  json_key_integer(w, "feasible_evaluations", (long long)z->front.feasible_evaluations);
+  json_key_bool(w, "interrupted", z->interrupted);
+  json_key(w, "conflicts");
+  if (z->n_conflicts) json_string(w, z->conflicts);
+  else json_null(w);
+  json_key_string(w, "algorithm", z->n_conflicts ? "not run (conflicts)" : z->front.stages);
+  json_key_integer(w, "distinct", (long long)z->n_distinct);
+  json_key(w, "knee");
+  if (z->feasible) json_integer(w, (long long)(z->knee + 1));
+  else json_null(w);
+  json_key(w, "chosen");
+  if (z->feasible) json_integer(w, (long long)(z->chosen + 1));
+  else json_null(w);
+  json_key(w, "whatif");
+  if (z->feasible) json_string(w, z->whatif);
+  else json_null(w);
+}
+
+/* The table's note of design i: knee, chosen, the peaks that jump. */
+static void front_note(const pareto_result *z, size_t i, char *note, size_t size) {
+  note[0] = '\0';
+  if (i == z->knee) append(note, size, "knee");
+  if (i == z->chosen && z->chosen != z->knee) append(note, size, "chosen");
+  if (z->jumps[i]) {
+    append(note, size, note[0] ? ", " : "");
+    append(note, size, jump_text(z->jumps[i]));
+    append(note, size, " jump");
+  }
+}
+
+/* The front's rows: every design in CSV (marked shown and knee), the shown ones in the table
+ * (every one with --all). */
+static int front_rows(output *o, output_format format, const pareto_result *z) {
+  const int csv = format == FORMAT_CSV;
+  const size_t n = eqtune_design_dimension(z->d);
+  const size_t ncol = csv ? 6 + n : 4 + n;
+  record_column *cols = calloc(ncol, sizeof *cols);
+  if (!cols) return EXIT_FAILURE_OTHER;
+  cols[0] = (record_column){csv ? "point" : "#", NULL, 0, 4};
+  cols[1] = (record_column){z->names[0], "%.6e", 0, 14};
+  cols[2] = (record_column){z->names[1], "%.6e", 0, 14};
+  for (size_t i = 0; i < n; i++) cols[3 + i] = (record_column){eqtune_design_variable(z->d, i)->target, "%.6g", 0, 16};
+  if (csv) {
+    cols[3 + n] = (record_column){"shown", NULL, 0, 0};
+    cols[4 + n] = (record_column){"knee", NULL, 0, 0};
+    cols[5 + n] = (record_column){"peak_jump", NULL, 1, 0};
+  } else {
+    cols[3 + n] = (record_column){"note", NULL, 1, 0};
+  }
+  record_table t;
+  record_begin(&t, o, format, ncol, cols, 0);
+  for (size_t i = 0; i < z->front.count; i++) {
+    if (!csv && !z->all && !z->shown[i]) continue;
+    record_integer(&t, (long long)(i + 1));
+    record_number(&t, z->front.points[i].f[0]);
+    record_number(&t, z->front.points[i].f[1]);
+    for (size_t v = 0; v < n; v++) record_number(&t, z->front.points[i].x[v]);
+    if (csv) {
+      record_integer(&t, z->shown[i]);
+      record_integer(&t, i == z->knee);
+      record_text(&t, jump_text(z->jumps[i]));
+    } else {
+      char note[96];
+      front_note(z, i, note, sizeof note);
+      record_text(&t, note);
+    }
+    record_end_row(&t);
+  }
+  record_end(&t);
+  free(cols);
+  return 0;
+}
+
+/* What the table shows, the knee, the jumps, the hypervolume and the whatif command. */
+static void front_footer(FILE *m, const pareto_result *z) {
+  if (z->all)
+    fprintf(m, "shown: every design of the front\n");
+  else
+    fprintf(m, "shown: %zu of the %zu distinct designs, at most %d evenly along the front and "
+               "the knee (--all prints all %zu)\n", z->n_shown, z->n_distinct, FRONT_SHOWN, z->front.count);
+  fprintf(m, "knee: design %zu, the one nearest the ideal point (the best %s and the best %s) "
+             "in objectives normalised by their range on the front\n",
+          z->knee + 1, z->names[0], z->names[1]);
+  if (z->n_jumps)
+    fprintf(m, "peak jump: %zu designs whose peak1 or peak2 is not the same peak as at the "
+               "neighbouring design (the two most prominent peaks changed): between them the "
+               "objectives jump, not trade off\n", z->n_jumps);
+  fprintf(m, "hypervolume %.6e against the reference point (%.6e, %.6e)\n", z->front.hypervolume,
+          z->front.reference[0], z->front.reference[1]);
+  fprintf(m, "algorithm: %s\n", z->front.stages);
+  fprintf(m, "design %zu (%s) in detail: %s\n", z->chosen + 1, z->chosen == z->knee ? "the knee" : "--design",
+          z->whatif);
+}
+
+static int pareto_records(output *o, output_format format, const void *result) {
+  const pareto_result *z = result;
+  FILE *m = o->mem;
+  if (format == FORMAT_CSV) return front_rows(o, format, z);
+  if (!z->feasible) {
+    /* no front: say why, and no table of nothing */
+    fprintf(m, "# eqtune pareto %s: %s vs %s, %zu evaluations%s\n", z->path, z->names[0], z->names[1],
+            z->front.evaluations, z->interrupted ? " (INTERRUPTED)" : "");
+    if (z->n_conflicts)
+      fprintf(m, "no design satisfies the constraints: %s\n", z->conflicts);
+    else
+      fprintf(m, "no design satisfies the constraints: none of the %zu evaluations was feasible\n",
+              z->front.evaluations);
+    return 0;
+  }
+  fprintf(m, "# eqtune pareto %s: %s vs %s, %zu non-dominated designs (%zu distinct at the "
+             "printed precision), %zu evaluations%s\n",
+          z->path, z->names[0], z->names[1], z->front.count, z->n_distinct, z->front.evaluations,
+          z->interrupted ? " (INTERRUPTED)" : "");
+  const int rc = front_rows(o, format, z);
+  if (rc == 0) front_footer(m, z);
+  return rc;
+}
+
+static int pareto_report(opt_session *os, const char *json, const void *result) {
+  const pareto_result *z = result;
+  if (!z->feasible) return 0;
+  return opt_report_front(os, z->front.points[z->chosen].x, json, &z->front, z->names, z->shown, z->knee,
+                          z->chosen);
+}
+
+static void pareto_infeasible(const char *path, const void *result) {
+  const pareto_result *z = result;
+  if (z->n_conflicts)
+    error_msg("%s: no design satisfies the constraints: %s", path, z->conflicts);
+  else
+    error_msg("%s: no design satisfies the constraints: none of the %zu evaluations was feasible", path,
+              z->front.evaluations);
+}
+
 int cmd_pareto(int argc, char **argv) {
   opt_session os;
   int rc = opt_begin(&os, argc, argv, &pareto_info, 0);
   if (rc >= 0) return rc;
-  const eqtune_design *d = os.design;
-  const size_t n = eqtune_design_dimension(d);
-  const eqtune_optimize_spec *spec = &os.s.problem->optimize;
-  eqtune_pareto_front front;
-  memset(&front, 0, sizeof front);
-  output o = {0}, js = {0};
-  int *distinct = NULL, *shown = NULL;
-  unsigned *jumps = NULL;
-  eqtune_pareto_settings ps = eqtune_pareto_settings_default();
-  ps.search = os.set;
-  const char *names[2];
-  for (int k = 0; k < 2; k++) {
-    names[k] = spec->pareto_objectives[k];
-    if (!eqtune_objective_kind_from_name(names[k], &ps.objectives[k])) {
-      error_msg("%s: optimize.pareto.objectives: found \"%s\", expected a name of the objective table",
-                os.s.problem->path, names[k]);
-      rc = EXIT_USAGE;
-      goto done;
-    }
+  pareto_result z = {.d = os.design, .path = os.s.problem->path, .all = os.s.opt.all};
+  if ((rc = pareto_settings(&os, &z)) == 0 && (rc = pareto_run(&os, &z)) == 0 && (rc = pareto_mark(&os, &z)) == 0) {
+    pareto_jumps(&os, &z);
+    const opt_emit e = {.result = &z,
+                        .json_keys = pareto_json,
+                        .records = pareto_records,
+                        .report = pareto_report,
+                        .interrupted = z.interrupted,
+                        .count_evaluations = 1,
+                        .evaluations = z.front.evaluations,
+                        .interrupted_note = "the front is what was found so far",
+                        .infeasible = !z.feasible,
+                        .say_infeasible = pareto_infeasible};
+    rc = opt_emit_result(&os, &e);
+    if (rc == EXIT_INFEASIBLE && os.s.opt.report_dir)
+      error_msg("%s: no report written to %s: there is no design to report", z.path, os.s.opt.report_dir);
   }
-  {
-    /* the work: an evaluation computes comfort when either objective needs it */
-    eqtune_objective_spec w[2] = {os.set.objective, os.set.objective};
-    const eqtune_objective_spec *comfort = NULL;
-    for (int k = 0; k < 2 && !comfort; k++) {
-      w[k].kind = ps.objectives[k];
-      comfort = opt_comfort_spec(&w[k]);
-    }
-    if ((rc = check_work(&os.s, comfort, (double)os.set.max_evaluations,
-                         "optimize.algorithm.max_evaluations")) != 0)
-      goto done;
-  }
-  char conflicts[2048] = "";
-  const size_t n_conflicts =
-      eqtune_constraints_precheck(&os.set.constraints, d, conflicts, sizeof conflicts);
-  int interrupted = 0;
-  if (n_conflicts == 0) {
-    eqtune_error err;
-    opt_progress_install(&os, &ps.search, "pareto");
-    const eqtune_status st = eqtune_pareto_search(d, &os.s.problem->analysis, &ps, &front, &err);
-    progress_end(&os.s.progress);
-    if (st != EQTUNE_OK) {
-      error_msg("%s: %s", os.s.problem->path, err.msg);
-      rc = st == EQTUNE_EINVAL ? EXIT_USAGE : EXIT_FAILURE_OTHER;
-      goto done;
-    }
-    interrupted = front.interrupted;
-  }
-  const int feasible = n_conflicts == 0 && front.count > 0;
-  const size_t nf = front.count;
-  distinct = calloc(nf ? nf : 1, sizeof *distinct);
-  shown = calloc(nf ? nf : 1, sizeof *shown);
-  jumps = calloc(nf ? nf : 1, sizeof *jumps);
-  double *fv = malloc((nf ? 2 * nf : 1) * sizeof *fv);
-  if (!distinct || !shown || !jumps || !fv) {
-    free(fv);
-    error_msg("out of memory");
-    rc = EXIT_FAILURE_OTHER;
-    goto done;
-  }
-  /* designs that print the same as the previous distinct one are that design for a reader */
-  size_t n_distinct = 0;
-  {
-    char prev[1024] = "", cur[1024];
-    for (size_t i = 0; i < nf; i++) {
-      fv[2 * i] = front.points[i].f[0];
-      fv[2 * i + 1] = front.points[i].f[1];
-      design_text(cur, sizeof cur, d, front.points[i].x);
-      distinct[i] = i == 0 || strcmp(cur, prev) != 0;
-      if (distinct[i]) {
-        n_distinct++;
-        memcpy(prev, cur, sizeof prev);
-      }
-    }
-  }
-  const size_t knee = nf ? eqtune_pareto_knee(nf, fv, distinct) : 0;
-  eqtune_pareto_spread(nf, fv, distinct, FRONT_SHOWN, shown);
-  free(fv);
-  if (nf) shown[knee] = 1;
-  if (os.s.opt.design > 0 && feasible && (size_t)os.s.opt.design > nf) {
-    error_msg("%s: --design: found %ld, expected a design of the front, 1 to %zu (the # column)",
-              os.s.problem->path, os.s.opt.design, nf);
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  const size_t chosen = os.s.opt.design > 0 && feasible ? (size_t)os.s.opt.design - 1 : knee;
-  if (nf) shown[chosen] = 1;
-  size_t n_shown = 0;
-  for (size_t i = 0; i < nf; i++) n_shown += (size_t)shown[i];
-  {
-    /* the peaks an objective is made of: their labelling can jump along the front */
-    unsigned mask = 0;
-    for (int k = 0; k < 2; k++) {
-      if (ps.objectives[k] == EQTUNE_OBJECTIVE_PEAK1) mask |= 1u;
-      if (ps.objectives[k] == EQTUNE_OBJECTIVE_PEAK2) mask |= 2u;
-      if (ps.objectives[k] == EQTUNE_OBJECTIVE_WEIGHTED) mask |= 3u;
-    }
-    const eqtune_analysis *an = &os.s.problem->analysis;
-    if (nf) eqtune_pareto_peak_jumps(&front, d, an->band_Hz[1] - an->band_Hz[0], mask, jumps);
-  }
-  size_t n_jumps = 0;
-  for (size_t i = 0; i < nf; i++) n_jumps += jumps[i] != 0;
-  char whatif[4096] = "";
-  if (feasible) whatif_command(whatif, sizeof whatif, os.s.problem->path, d, front.points[chosen].x);
-
-  if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
-  {
-    json_writer w;
-    json_init(&w, &js);
-    json_begin_object(&w);
-    json_key(&w, "front");
-    json_begin_array(&w);
-    for (size_t i = 0; i < nf; i++) {
-      json_begin_object(&w);
-      json_key(&w, "design");
-      json_write_design(&w, d, front.points[i].x);
-      json_key_number(&w, names[0], front.points[i].f[0]);
-      json_key_number(&w, names[1], front.points[i].f[1]);
-      json_key_integer(&w, "number", (long long)(i + 1));
-      json_key_bool(&w, "shown", shown[i]);
-      json_key_bool(&w, "knee", i == knee);
-      json_key(&w, "peak_jump");
-      json_begin_array(&w);
-      if (jumps[i] & 1u) json_string(&w, "peak1");
-      if (jumps[i] & 2u) json_string(&w, "peak2");
-      json_end_array(&w);
-      json_end_object(&w);
-    }
-    json_end_array(&w);
-    json_key_number(&w, "hypervolume", front.hypervolume);
-    json_key(&w, "reference_point");
-    json_numbers(&w, 2, front.reference, 1);
-    json_key(&w, "objectives");
-    json_begin_array(&w);
-    json_string(&w, names[0]);
-    json_string(&w, names[1]);
-    json_end_array(&w);
-    json_key_bool(&w, "feasible", feasible);
-    json_key_integer(&w, "evaluations", (long long)front.evaluations);
-    json_key_integer(&w, "feasible_evaluations", (long long)front.feasible_evaluations);
-    json_key_bool(&w, "interrupted", interrupted);
-    json_key(&w, "conflicts");
-    if (n_conflicts) json_string(&w, conflicts); else json_null(&w);
-    json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : front.stages);
-    json_key_integer(&w, "distinct", (long long)n_distinct);
-    json_key(&w, "knee");
-    if (feasible) json_integer(&w, (long long)(knee + 1)); else json_null(&w);
-    json_key(&w, "chosen");
-    if (feasible) json_integer(&w, (long long)(chosen + 1)); else json_null(&w);
-    json_key(&w, "whatif");
-    if (feasible) json_string(&w, whatif); else json_null(&w);
-    json_end_object(&w);
-    json_finish(&w);
-    fflush(js.mem);
-  }
-  FILE *m = o.mem;
-  const int csv = os.s.opt.format == FORMAT_CSV;
-  if (os.s.opt.format == FORMAT_JSON) {
-    fwrite(js.buf, 1, js.len, m);
-  } else if (!csv && !feasible) {
-    /* no front: say why, and no table of nothing */
-    fprintf(m, "# eqtune pareto %s: %s vs %s, %zu evaluations%s\n", os.s.problem->path, names[0],
-            names[1], front.evaluations, interrupted ? " (INTERRUPTED)" : "");
-    if (n_conflicts)
-      fprintf(m, "no design satisfies the constraints: %s\n", conflicts);
-    else
-      fprintf(m, "no design satisfies the constraints: none of the %zu evaluations was feasible\n",
-              front.evaluations);
-  } else {
-    const size_t ncol = csv ? 6 + n : 4 + n;
-    record_column *cols = calloc(ncol, sizeof *cols);
-    if (!cols) { rc = EXIT_FAILURE_OTHER; goto done; }
-    cols[0] = (record_column){csv ? "point" : "#", NULL, 0, 4};
-    cols[1] = (record_column){names[0], "%.6e", 0, 14};
-    cols[2] = (record_column){names[1], "%.6e", 0, 14};
-    for (size_t i = 0; i < n; i++)
-      cols[3 + i] = (record_column){eqtune_design_variable(d, i)->target, "%.6g", 0, 16};
-    if (csv) {
-      cols[3 + n] = (record_column){"shown", NULL, 0, 0};
-      cols[4 + n] = (record_column){"knee", NULL, 0, 0};
-      cols[5 + n] = (record_column){"peak_jump", NULL, 1, 0};
-    } else {
-      cols[3 + n] = (record_column){"note", NULL, 1, 0};
-      fprintf(m, "# eqtune pareto %s: %s vs %s, %zu non-dominated designs (%zu distinct at the "
-                 "printed precision), %zu evaluations%s\n",
-              os.s.problem->path, names[0], names[1], nf, n_distinct, front.evaluations,
-              interrupted ? " (INTERRUPTED)" : "");
-    }
-    record_table t;
-    record_begin(&t, &o, os.s.opt.format, ncol, cols, 0);
-    for (size_t i = 0; i < nf; i++) {
-      if (!csv && !os.s.opt.all && !shown[i]) continue;
-      record_integer(&t, (long long)(i + 1));
-      record_number(&t, front.points[i].f[0]);
-      record_number(&t, front.points[i].f[1]);
-      for (size_t v = 0; v < n; v++) record_number(&t, front.points[i].x[v]);
-      if (csv) {
-        record_integer(&t, shown[i]);
-        record_integer(&t, i == knee);
-        record_text(&t, jump_text(jumps[i]));
-      } else {
-        char note[96] = "";
-        if (i == knee) append(note, sizeof note, "knee");
-        if (i == chosen && chosen != knee) append(note, sizeof note, "chosen");
-        if (jumps[i]) {
-          append(note, sizeof note, note[0] ? ", " : "");
-          append(note, sizeof note, jump_text(jumps[i]));
-          append(note, sizeof note, " jump");
-        }
-        record_text(&t, note);
-      }
-      record_end_row(&t);
-    }
-    record_end(&t);
-    free(cols);
-    if (!csv) {
-      if (os.s.opt.all)
-        fprintf(m, "shown: every design of the front\n");
-      else
-        fprintf(m, "shown: %zu of the %zu distinct designs, at most %d evenly along the front and "
-                   "the knee (--all prints all %zu)\n", n_shown, n_distinct, FRONT_SHOWN, nf);
-      fprintf(m, "knee: design %zu, the one nearest the ideal point (the best %s and the best %s) "
-                 "in objectives normalised by their range on the front\n",
-              knee + 1, names[0], names[1]);
-      if (n_jumps)
-        fprintf(m, "peak jump: %zu designs whose peak1 or peak2 is not the same peak as at the "
-                   "neighbouring design (the two most prominent peaks changed): between them the "
-                   "objectives jump, not trade off\n", n_jumps);
-      fprintf(m, "hypervolume %.6e against the reference point (%.6e, %.6e)\n", front.hypervolume,
-              front.reference[0], front.reference[1]);
-      fprintf(m, "algorithm: %s\n", front.stages);
-      fprintf(m, "design %zu (%s) in detail: %s\n", chosen + 1, chosen == knee ? "the knee" : "--design",
-              whatif);
-    }
-  }
-  if (feasible) {
-    rc = opt_report_front(&os, front.points[chosen].x, js.buf, &front, names, shown, knee, chosen);
-    if (rc != 0) goto done;
-  }
-  rc = finish(&os.s, &o);
-  if (rc == EXIT_OK && interrupted) {
-    error_msg("%s: interrupted after %zu evaluations: the front is what was found so far",
-              os.s.problem->path, front.evaluations);
-    rc = EXIT_FAILURE_OTHER;
-  } else if (rc == EXIT_OK && !feasible) {
-    if (n_conflicts)
-      error_msg("%s: no design satisfies the constraints: %s", os.s.problem->path, conflicts);
-    else
-      error_msg("%s: no design satisfies the constraints: none of the %zu evaluations was feasible",
-                os.s.problem->path, front.evaluations);
-    if (os.s.opt.report_dir)
-      error_msg("%s: no report written to %s: there is no design to report", os.s.problem->path,
-                os.s.opt.report_dir);
-    rc = EXIT_INFEASIBLE;
-  }
-done:
-  free(distinct);
-  free(shown);
-  free(jumps);
-  eqtune_pareto_front_free(&front);
-  output_discard(&js);
-  if (o.mem) output_discard(&o);
+  free(z.distinct);
+  free(z.shown);
+  free(z.jumps);
+  eqtune_pareto_front_free(&z.front);
   opt_end(&os);
   return rc;
 }
