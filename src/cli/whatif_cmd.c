@@ -140,6 +140,239 @@ static double expected_evaluations(const eqtune_problem *pb, const eqtune_optimi
   return e;
 }
 
+/* Both sides of the what-if and what is reported of them. */
+typedef struct {
+  const cli_options *opt;
+  const eqtune_problem *before_problem, *after_problem;
+  const eqtune_objective_spec *objective_spec;
+  const eqtune_constraint_spec *constraints;
+  whatif_side before, after;
+  eqtune_vehicle vb, va;        /* the mounts of both sides, as evaluated */
+  const char *objective;        /* its name */
+  int interrupted;
+  char warnings[1][WARNING_SIZE];
+  size_t n_warnings;
+} whatif_result;
+
+/* The problem before the change, and the work of two searches (with --optimize). 0 or the exit
+ * status. */
+static int whatif_prepare(opt_session *os, eqtune_problem **before) {
+  eqtune_error err;
+  if (os->s.opt.set_count == 0) {
+    error_msg("eqtune whatif: no --set given: a what-if needs at least one change, e.g. "
+              "--set equipment.eq1.position_m=17");
+    return EXIT_USAGE;
+  }
+  if (eqtune_problem_load(os->s.opt.problem, 0, NULL, before, &err) != EQTUNE_OK) {
+    error_msg("%s", err.msg);
+    return EXIT_USAGE;
+  }
+  const eqtune_problem *after = os->s.problem;
+  if (os->s.opt.optimize && ((*before)->optimize.variable_count == 0 || after->optimize.variable_count == 0)) {
+    error_msg("%s: whatif --optimize: optimize.variables: found none, expected the design variables to optimise",
+              after->path);
+    return EXIT_USAGE;
+  }
+  int rc = opt_settings_from_problem(after, &os->set);
+  if (rc != 0 || !os->s.opt.optimize) return rc;
+  /* two searches: the file's budget before the change, the changed one's after it */
+  eqtune_optimizer_settings before_set;
+  if ((rc = opt_settings_from_problem(*before, &before_set)) != 0) return rc;
+  /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
+  const double e = expected_evaluations(*before, &before_set) + expected_evaluations(after, &os->set);
+  eqtune_objective_spec work;
+  return check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work), e,
+                    "optimize.algorithm.max_evaluations (before and after)");
+}
+
+/* The band-edge rule (docs/model.md), once: the vehicle after the change, else before it. */
+static void whatif_band_edge(whatif_result *z) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(z->objective_spec->kind);
+  const int comfort = k && (k->needs & EQTUNE_NEEDS_COMFORT);
+  band_edge_finding edge;
+  int side = 0; /* 1 after, 2 before */
+  if (!comfort && !z->after.interrupted) {
+    band_edge_find_vehicle(&z->after_problem->vehicle, &z->after_problem->analysis, &z->after.result, &edge);
+    if (edge.at_edge) side = 1;
+  }
+  if (!comfort && !side && !z->before.interrupted) {
+    band_edge_find_vehicle(&z->before_problem->vehicle, &z->before_problem->analysis, &z->before.result, &edge);
+    if (edge.at_edge) side = 2;
+  }
+  if (side) {
+    char sentence[WARNING_SIZE - 24];
+    band_edge_sentence(&edge, side == 1 ? &z->after_problem->analysis : &z->before_problem->analysis,
+                       z->objective_spec, sentence, sizeof sentence);
+    snprintf(z->warnings[0], WARNING_SIZE, "%s%s", side == 2 ? "before the change: " : "", sentence);
+    z->n_warnings = 1;
+  }
+}
+
+static void whatif_json(json_writer *w, const void *result) {
+  const whatif_result *z = result;
+  const whatif_side *wb = &z->before, *wa = &z->after;
+  json_key_string(w, "objective", z->objective);
+  json_key(w, "overrides");
+  json_begin_array(w);
+  for (size_t i = 0; i < z->opt->set_count; i++) json_string(w, z->opt->sets[i]);
+  json_end_array(w);
+  json_key_bool(w, "optimized", z->opt->optimize);
+  json_key_bool(w, "interrupted", z->interrupted);
+  json_key(w, "before");
+  json_whatif_side(w, z->before_problem, wb);
+  json_key(w, "after");
+  json_whatif_side(w, z->after_problem, wa);
+  json_key(w, "difference");
+  json_begin_object(w);
+  json_key_number(w, "value", wa->value - wb->value);
+  json_key_number(w, "envelope_max", wa->result.envelope_max - wb->result.envelope_max);
+  for (int p = 1; p <= 2; p++) {
+    json_key(w, p == 1 ? "peak1" : "peak2");
+    const double vb = peak_field(&wb->result, p, 0), va = peak_field(&wa->result, p, 0);
+    if (isfinite(vb) && isfinite(va)) {
+      json_begin_object(w);
+      json_key_number(w, "value", va - vb);
+      json_key_number(w, "frequency_Hz", peak_field(&wa->result, p, 1) - peak_field(&wb->result, p, 1));
+      json_end_object(w);
+    } else {
+      json_null(w);
+    }
+  }
+  json_end_object(w);
+  json_write_mounts(w, &z->vb, &z->va);
+  json_write_warnings(w, z->n_warnings, (char (*)[WARNING_SIZE])z->warnings);
+}
+
+/* The quantities before and after, with the difference (and, for people, the change in %). */
+static void whatif_quantities(output *o, output_format format, const whatif_result *z) {
+  const int csv = format == FORMAT_CSV;
+  const eqtune_objective_result *rb = &z->before.result, *ra = &z->after.result;
+  const double rows[][2] = {{z->before.value, z->after.value},
+                            {rb->envelope_max, ra->envelope_max},
+                            {peak_field(rb, 1, 0), peak_field(ra, 1, 0)},
+                            {peak_field(rb, 1, 1), peak_field(ra, 1, 1)},
+                            {peak_field(rb, 2, 0), peak_field(ra, 2, 0)},
+                            {peak_field(rb, 2, 1), peak_field(ra, 2, 1)}};
+  const char *names[] = {z->objective, "envelope_max", "peak1", "peak1_frequency_Hz", "peak2", "peak2_frequency_Hz"};
+  static const record_column cols[] = {{"quantity", NULL, 1, 22}, {"before", "%.6e", 0, 14},
+                                       {"after", "%.6e", 0, 14},  {"difference", "%+.6e", 0, 14},
+                                       {"change", "%+.1f%%", 0, 8}};
+  record_table t;
+  record_begin(&t, o, format, csv ? 4 : 5, cols, 0);
+  /* the objective row only when it is not envelope_max itself */
+  for (int r = strcmp(z->objective, "envelope_max") == 0 ? 1 : 0; r < 6; r++) {
+    record_text(&t, names[r]);
+    if (!csv && (r == 3 || r == 5)) {
+      /* frequencies as in every table: Hz with 4 decimals */
+      char cell[3][40];
+      snprintf(cell[0], sizeof cell[0], "%.4f", rows[r][0]);
+      snprintf(cell[1], sizeof cell[1], "%.4f", rows[r][1]);
+      snprintf(cell[2], sizeof cell[2], "%+.4f", rows[r][1] - rows[r][0]);
+      const int have[3] = {isfinite(rows[r][0]), isfinite(rows[r][1]), isfinite(rows[r][0]) && isfinite(rows[r][1])};
+      for (int k = 0; k < 3; k++) {
+        if (have[k]) record_text(&t, cell[k]);
+        else record_empty(&t);
+      }
+    } else {
+      record_number(&t, rows[r][0]);
+      record_number(&t, rows[r][1]);
+      record_number(&t, rows[r][1] - rows[r][0]);
+    }
+    if (!csv) {
+      const int relative = r != 3 && r != 5 && rows[r][0] != 0.0;
+      if (relative) record_number(&t, 100.0 * (rows[r][1] - rows[r][0]) / rows[r][0]);
+      else record_empty(&t);
+    }
+    record_end_row(&t);
+  }
+  record_end(&t);
+}
+
+/* Both optimised designs, side by side. */
+static void whatif_designs(output *o, const whatif_result *z) {
+  static const record_column dcols[] = {{"optimised design", NULL, 1, 22}, {"before", "%.6g", 0, 14},
+                                        {"after", "%.6g", 0, 14}};
+  const eqtune_optimize_spec *b = &z->before_problem->optimize, *a = &z->after_problem->optimize;
+  record_table dt;
+  record_begin(&dt, o, FORMAT_TABLE, 3, dcols, 0);
+  const size_t nb = b->variable_count, na = a->variable_count;
+  for (size_t i = 0; i < (nb > na ? nb : na); i++) {
+    record_text(&dt, i < na ? a->variables[i].target : b->variables[i].target);
+    if (i < nb && z->before.x) record_number(&dt, z->before.x[i]);
+    else record_empty(&dt);
+    if (i < na && z->after.x) record_number(&dt, z->after.x[i]);
+    else record_empty(&dt);
+    record_end_row(&dt);
+  }
+  record_text(&dt, "feasible");
+  record_text(&dt, z->before.feasible ? "yes" : "NO");
+  record_text(&dt, z->after.feasible ? "yes" : "NO");
+  record_end_row(&dt);
+  record_end(&dt);
+}
+
+static int whatif_records(output *o, output_format format, const void *result) {
+  const whatif_result *z = result;
+  const int optimized = z->opt->optimize;
+  if (format == FORMAT_CSV) {
+    whatif_quantities(o, format, z);
+    return 0;
+  }
+  fprintf(o->mem, "# eqtune whatif %s%s:", z->after_problem->path, optimized ? " (optimised before and after)" : "");
+  for (size_t i = 0; i < z->opt->set_count; i++) fprintf(o->mem, " %s", z->opt->sets[i]);
+  fputc('\n', o->mem);
+  whatif_quantities(o, format, z);
+  table_mounts(o, &z->vb, &z->va, optimized ? "before, optimised" : "before", optimized ? "after, optimised" : "after");
+  if (optimized) whatif_designs(o, z);
+  return 0;
+}
+
+/* The report: before and after vehicles as evaluated. */
+static int whatif_report(opt_session *os, const char *json, const void *result) {
+  const whatif_result *z = result;
+  if (!os->s.opt.report_dir) return 0;
+  eqtune_vehicle av = z->after_problem->vehicle;
+  char title[1200];
+  snprintf(title, sizeof title, "eqtune whatif %s", z->after_problem->path);
+  report_input in = {.title = title, .before = &z->before_problem->vehicle, .after = &av,
+                     .analysis = &z->after_problem->analysis, .constraints = z->constraints, .json = json};
+  char msg[512];
+  if (report_write(os->s.opt.report_dir, &in, msg, sizeof msg) != 0) {
+    error_msg("%s", msg);
+    return EXIT_FAILURE_OTHER;
+  }
+  return 0;
+}
+
+static void whatif_infeasible(const char *path, const void *result) {
+  const whatif_result *z = result;
+  const int b = !z->before.feasible, a = !z->after.feasible;
+  error_msg("%s: no design satisfies the constraints %s", path,
+            b && a ? "before or after the change" : b ? "before the change" : "after the change");
+}
+
+/* Both sides evaluated or optimised, their band-edge warning and their mounts. 0 or the exit
+ * status. */
+static int whatif_run(opt_session *os, whatif_result *z, eqtune_equipment **eqb, eqtune_equipment **eqa) {
+  int rc;
+  opt_progress_install(os, &os->set, "whatif");
+  cli_install_stop_handlers();
+  if ((rc = whatif_side_run(os, z->before_problem, os->s.opt.optimize, &z->before)) != 0) return rc;
+  if (z->before.interrupted) {
+    z->after.interrupted = 1; /* Ctrl-C during the first search: the second is not run */
+    z->after.value = NAN;
+    z->after.result.envelope_max = NAN;
+  } else if ((rc = whatif_side_run(os, z->after_problem, os->s.opt.optimize, &z->after)) != 0) {
+    return rc;
+  }
+  z->interrupted = z->before.interrupted || z->after.interrupted;
+  whatif_band_edge(z);
+  z->objective = z->after_problem->optimize.present ? z->after_problem->optimize.objective : "envelope_max";
+  /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
+  if ((rc = side_vehicle(z->before_problem, z->before.x, &z->vb, eqb)) != 0) return rc;
+  return side_vehicle(z->after_problem, z->after.x, &z->va, eqa);
+}
+
 int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
@@ -149,223 +382,27 @@ int cmd_whatif(int argc, char **argv) {
     return rc;
   }
   eqtune_problem *before = NULL;
-  whatif_side wb = {0}, wa = {0};
-  eqtune_vehicle vb, va;
   eqtune_equipment *eqb = NULL, *eqa = NULL;
-  output o = {0}, js = {0};
-  eqtune_error err;
-  if (os.s.opt.set_count == 0) {
-    error_msg("eqtune whatif: no --set given: a what-if needs at least one change, e.g. "
-              "--set equipment.eq1.position_m=17");
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  if (eqtune_problem_load(os.s.opt.problem, 0, NULL, &before, &err) != EQTUNE_OK) {
-    error_msg("%s", err.msg);
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  const eqtune_problem *after = os.s.problem;
-  if (os.s.opt.optimize && (before->optimize.variable_count == 0 || after->optimize.variable_count == 0)) {
-    error_msg("%s: whatif --optimize: optimize.variables: found none, expected the design variables to optimise",
-              after->path);
-    rc = EXIT_USAGE;
-    goto done;
-  }
-  if ((rc = opt_settings_from_problem(after, &os.set)) != 0) goto done;
-  if (os.s.opt.optimize) {
-    /* two searches: the file's budget before the change, the changed one's after it */
-    eqtune_optimizer_settings before_set;
-    if ((rc = opt_settings_from_problem(before, &before_set)) != 0) goto done;
-    /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
-    const double e = expected_evaluations(before, &before_set) + expected_evaluations(after, &os.set);
-    eqtune_objective_spec work;
-    if ((rc = check_work(&os.s, opt_work_spec(&os.set.objective, &os.set.constraints, &work), e,
-                         "optimize.algorithm.max_evaluations (before and after)")))
-      goto done;
-  }
-  opt_progress_install(&os, &os.set, "whatif");
-  cli_install_stop_handlers();
-  if ((rc = whatif_side_run(&os, before, os.s.opt.optimize, &wb)) != 0) goto done;
-  if (wb.interrupted) {
-    wa.interrupted = 1; /* Ctrl-C during the first search: the second is not run */
-    wa.value = NAN;
-    wa.result.envelope_max = NAN;
-  } else if ((rc = whatif_side_run(&os, after, os.s.opt.optimize, &wa)) != 0) {
-    goto done;
-  }
-  const int interrupted = wb.interrupted || wa.interrupted;
-  /* the band-edge rule (docs/model.md), once: the vehicle after the change, else before it */
-  char warnings[1][WARNING_SIZE];
-  size_t n_warnings = 0;
-  {
-    const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(os.set.objective.kind);
-    const int comfort = k && (k->needs & EQTUNE_NEEDS_COMFORT);
-    band_edge_finding edge;
-    int side = 0; /* 1 after, 2 before */
-    if (!comfort && !wa.interrupted) {
-      band_edge_find_vehicle(&after->vehicle, &after->analysis, &wa.result, &edge);
-      if (edge.at_edge) side = 1;
-    }
-    if (!comfort && !side && !wb.interrupted) {
-      band_edge_find_vehicle(&before->vehicle, &before->analysis, &wb.result, &edge);
-      if (edge.at_edge) side = 2;
-    }
-    if (side) {
-      char sentence[WARNING_SIZE - 24];
-      band_edge_sentence(&edge, side == 1 ? &after->analysis : &before->analysis, &os.set.objective, sentence,
-                         sizeof sentence);
-      snprintf(warnings[0], WARNING_SIZE, "%s%s", side == 2 ? "before the change: " : "", sentence);
-      n_warnings = 1;
+  whatif_result z = {.opt = &os.s.opt, .after_problem = os.s.problem, .objective_spec = &os.set.objective,
+                     .constraints = &os.set.constraints};
+  if ((rc = whatif_prepare(&os, &before)) == 0) {
+    z.before_problem = before;
+    if ((rc = whatif_run(&os, &z, &eqb, &eqa)) == 0) {
+      const opt_emit e = {.result = &z,
+                          .json_keys = whatif_json,
+                          .records = whatif_records,
+                          .report = whatif_report,
+                          .warning_count = z.n_warnings,
+                          .warnings = z.warnings,
+                          .interrupted = z.interrupted,
+                          .interrupted_note = "the output shows the best designs found so far",
+                          .infeasible = os.s.opt.optimize && (!z.before.feasible || !z.after.feasible),
+                          .say_infeasible = whatif_infeasible};
+      rc = opt_emit_result(&os, &e);
     }
   }
-  const char *objective = after->optimize.present ? after->optimize.objective : "envelope_max";
-  /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
-  if ((rc = side_vehicle(before, wb.x, &vb, &eqb)) != 0 || (rc = side_vehicle(after, wa.x, &va, &eqa)) != 0)
-    goto done;
-  if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
-  {
-    json_writer w;
-    json_init(&w, &js);
-    json_begin_object(&w);
-    json_key_string(&w, "objective", objective);
-    json_key(&w, "overrides");
-    json_begin_array(&w);
-    for (size_t i = 0; i < os.s.opt.set_count; i++) json_string(&w, os.s.opt.sets[i]);
-    json_end_array(&w);
-    json_key_bool(&w, "optimized", os.s.opt.optimize);
-    json_key_bool(&w, "interrupted", interrupted);
-    json_key(&w, "before");
-    json_whatif_side(&w, before, &wb);
-    json_key(&w, "after");
-    json_whatif_side(&w, after, &wa);
-    json_key(&w, "difference");
-    json_begin_object(&w);
-    json_key_number(&w, "value", wa.value - wb.value);
-    json_key_number(&w, "envelope_max", wa.result.envelope_max - wb.result.envelope_max);
-    for (int p = 1; p <= 2; p++) {
-      json_key(&w, p == 1 ? "peak1" : "peak2");
-      const double vb = peak_field(&wb.result, p, 0), va = peak_field(&wa.result, p, 0);
-      if (isfinite(vb) && isfinite(va)) {
-        json_begin_object(&w);
-        json_key_number(&w, "value", va - vb);
-        json_key_number(&w, "frequency_Hz", peak_field(&wa.result, p, 1) - peak_field(&wb.result, p, 1));
-        json_end_object(&w);
-      } else {
-        json_null(&w);
-      }
-    }
-    json_end_object(&w);
-    json_write_mounts(&w, &vb, &va);
-    json_write_warnings(&w, n_warnings, warnings);
-    json_end_object(&w);
-    json_finish(&w);
-    fflush(js.mem);
-  }
-  FILE *m = o.mem;
-  if (os.s.opt.format == FORMAT_JSON) {
-    fwrite(js.buf, 1, js.len, m);
-  } else {
-    const int csv = os.s.opt.format == FORMAT_CSV;
-    const double rows[][2] = {{wb.value, wa.value},
-                              {wb.result.envelope_max, wa.result.envelope_max},
-                              {peak_field(&wb.result, 1, 0), peak_field(&wa.result, 1, 0)},
-                              {peak_field(&wb.result, 1, 1), peak_field(&wa.result, 1, 1)},
-                              {peak_field(&wb.result, 2, 0), peak_field(&wa.result, 2, 0)},
-                              {peak_field(&wb.result, 2, 1), peak_field(&wa.result, 2, 1)}};
-    const char *names[] = {objective, "envelope_max", "peak1", "peak1_frequency_Hz", "peak2", "peak2_frequency_Hz"};
-    static const record_column cols[] = {{"quantity", NULL, 1, 22}, {"before", "%.6e", 0, 14},
-                                         {"after", "%.6e", 0, 14},  {"difference", "%+.6e", 0, 14},
-                                         {"change", "%+.1f%%", 0, 8}};
-    if (!csv) {
-      fprintf(m, "# eqtune whatif %s%s:", after->path, os.s.opt.optimize ? " (optimised before and after)" : "");
-      for (size_t i = 0; i < os.s.opt.set_count; i++) fprintf(m, " %s", os.s.opt.sets[i]);
-      fputc('\n', m);
-    }
-    record_table t;
-    record_begin(&t, &o, os.s.opt.format, csv ? 4 : 5, cols, 0);
-    /* the objective row only when it is not envelope_max itself */
-    for (int r = strcmp(objective, "envelope_max") == 0 ? 1 : 0; r < 6; r++) {
-      record_text(&t, names[r]);
-      if (!csv && (r == 3 || r == 5)) {
-        /* frequencies as in every table: Hz with 4 decimals */
-        char cell[3][40];
-        snprintf(cell[0], sizeof cell[0], "%.4f", rows[r][0]);
-        snprintf(cell[1], sizeof cell[1], "%.4f", rows[r][1]);
-        snprintf(cell[2], sizeof cell[2], "%+.4f", rows[r][1] - rows[r][0]);
-        const int have[3] = {isfinite(rows[r][0]), isfinite(rows[r][1]),
-                             isfinite(rows[r][0]) && isfinite(rows[r][1])};
-        for (int k = 0; k < 3; k++) {
-          if (have[k]) record_text(&t, cell[k]);
-          else record_empty(&t);
-        }
-      } else {
-        record_number(&t, rows[r][0]);
-        record_number(&t, rows[r][1]);
-        record_number(&t, rows[r][1] - rows[r][0]);
-      }
-      if (!csv) {
-        const int relative = r != 3 && r != 5 && rows[r][0] != 0.0;
-        if (relative) record_number(&t, 100.0 * (rows[r][1] - rows[r][0]) / rows[r][0]);
-        else record_empty(&t);
-      }
-      record_end_row(&t);
-    }
-    record_end(&t);
-    if (!csv) table_mounts(&o, &vb, &va, os.s.opt.optimize ? "before, optimised" : "before",
-                           os.s.opt.optimize ? "after, optimised" : "after");
-    if (!csv && os.s.opt.optimize) {
-      /* both optimised designs, side by side */
-      static const record_column dcols[] = {{"optimised design", NULL, 1, 22},
-                                            {"before", "%.6g", 0, 14},
-                                            {"after", "%.6g", 0, 14}};
-      record_table dt;
-      record_begin(&dt, &o, FORMAT_TABLE, 3, dcols, 0);
-      const size_t nb = before->optimize.variable_count, na = after->optimize.variable_count;
-      for (size_t i = 0; i < (nb > na ? nb : na); i++) {
-        record_text(&dt, i < na ? after->optimize.variables[i].target : before->optimize.variables[i].target);
-        if (i < nb && wb.x) record_number(&dt, wb.x[i]); else record_empty(&dt);
-        if (i < na && wa.x) record_number(&dt, wa.x[i]); else record_empty(&dt);
-        record_end_row(&dt);
-      }
-      record_text(&dt, "feasible");
-      record_text(&dt, wb.feasible ? "yes" : "NO");
-      record_text(&dt, wa.feasible ? "yes" : "NO");
-      record_end_row(&dt);
-      record_end(&dt);
-    }
-  }
-  if (os.s.opt.report_dir) {
-    /* report: before and after vehicles as evaluated */
-    eqtune_vehicle av = after->vehicle;
-    char title[1200];
-    snprintf(title, sizeof title, "eqtune whatif %s", after->path);
-    report_input in = {.title = title, .before = &before->vehicle, .after = &av,
-                       .analysis = &after->analysis, .constraints = &os.set.constraints, .json = js.buf};
-    char msg[512];
-    if (report_write(os.s.opt.report_dir, &in, msg, sizeof msg) != 0) {
-      error_msg("%s", msg);
-      rc = EXIT_FAILURE_OTHER;
-      goto done;
-    }
-  }
-  rc = finish(&os.s, &o);
-  if (rc == EXIT_OK) print_warnings(after->path, n_warnings, warnings);
-  if (rc == EXIT_OK && interrupted) {
-    error_msg("%s: interrupted: the output shows the best designs found so far", after->path);
-    rc = EXIT_FAILURE_OTHER;
-  } else if (rc == EXIT_OK && os.s.opt.optimize && (!wb.feasible || !wa.feasible)) {
-    error_msg("%s: no design satisfies the constraints %s", after->path,
-              !wb.feasible && !wa.feasible ? "before or after the change"
-              : !wb.feasible               ? "before the change"
-                                           : "after the change");
-    rc = EXIT_INFEASIBLE;
-  }
-done:
-  output_discard(&js);
-  if (o.mem) output_discard(&o);
-  free(wb.x);
-  free(wa.x);
+  free(z.before.x);
+  free(z.after.x);
   free(eqb);
   free(eqa);
   eqtune_problem_destroy(before);
