@@ -79,6 +79,224 @@ static int cmp_ranked(const void *a, const void *b) {
   return (x->param > y->param) - (x->param < y->param); /* ties: the file's order */
 }
 
+/* The robust evaluation and the scratch its rendering uses. */
+typedef struct {
+  const eqtune_problem *p;
+  const eqtune_robust_result *r;
+  const eqtune_scatter_spec *scatter; /* NULL: no scatter (nominal values only) */
+  size_t n, np;                       /* samples, scattered parameters */
+  eqtune_objective_kind opt_kind;
+  const char *opt_name;
+  double *buf;  /* [4n + 4]: the quantiles' and the rank correlation's scratch */
+  double *vals; /* [n np]: the scattered values of each sample */
+  size_t *index;
+  ranked *rank; /* [np] */
+  eqtune_equipment *eq;
+} robust_view;
+
+static int is_reported(const robust_view *v, int k) {
+  return reported((eqtune_objective_kind)k, v->opt_kind, v->r->has_comfort);
+}
+
+/* Sensitivity of case c: each parameter's factor against the optimised kind, ranked by
+ * |Spearman| into v->rank. */
+static void rank_case(robust_view *v, size_t c) {
+  const eqtune_robust_case_result *cr = &v->r->cases[c];
+  for (size_t k = 0; k < v->np; k++) {
+    double *f = v->buf + 2 * v->n + 2, *y = f + v->n;
+    for (size_t i = 0; i < v->n; i++) {
+      f[i] = v->r->factors[i * v->r->draw_count + v->scatter->params[k].draw];
+      y[i] = cr->values[i * EQTUNE_OBJECTIVE_COUNT + v->opt_kind];
+    }
+    /* eqtune_spearman uses 2n of scratch (the ranks); f and y lie beyond it */
+    v->rank[k].param = k;
+    v->rank[k].r = eqtune_spearman(f, y, v->n, v->buf, v->index);
+  }
+  qsort(v->rank, v->np, sizeof *v->rank, cmp_ranked);
+}
+
+/* The scattered values of each sample of case c: exactly what the evaluation multiplied. */
+static void sample_values(robust_view *v, size_t c) {
+  const eqtune_robust_case *cs = &v->p->cases[c];
+  const size_t ne = v->p->vehicle.equipment_count;
+  for (size_t i = 0; i < v->n; i++) {
+    eqtune_vehicle veh = cs->vehicle;
+    if (ne) memcpy(v->eq, cs->vehicle.equipment, ne * sizeof *v->eq);
+    veh.equipment = v->eq;
+    eqtune_scatter_apply(v->scatter, &v->r->factors[i * v->r->draw_count], &veh, v->eq);
+    for (size_t k = 0; k < v->np; k++)
+      v->vals[i * v->np + k] =
+          *eqtune_vehicle_field_of(&veh, v->eq, v->scatter->params[k].field, v->scatter->params[k].unit);
+  }
+}
+
+/* {KIND: value, ...} of the reported kinds, values[k] */
+static void json_kinds(json_writer *w, const robust_view *v, const double *values, size_t stride) {
+  for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
+    if (is_reported(v, k)) json_key_number(w, eqtune_objective_kind_name((eqtune_objective_kind)k), values[(size_t)k * stride]);
+}
+
+static void json_quantiles(json_writer *w, const robust_view *v, const eqtune_robust_case_result *cr) {
+  json_key(w, "quantiles");
+  json_begin_object(w);
+  for (int k = 0; v->n && k < EQTUNE_OBJECTIVE_COUNT; k++) {
+    if (!is_reported(v, k)) continue;
+    const summary q = summarise(cr->values + k, v->n, EQTUNE_OBJECTIVE_COUNT, v->buf, v->buf + v->n);
+    json_key(w, eqtune_objective_kind_name((eqtune_objective_kind)k));
+    json_begin_object(w);
+    json_key_number(w, "min", q.min);
+    json_key_number(w, "p05", q.p05);
+    json_key_number(w, "p50", q.p50);
+    json_key_number(w, "p95", q.p95);
+    json_key_number(w, "max", q.max);
+    json_key_number(w, "mean", q.mean);
+    json_key_number(w, "std", q.std);
+    json_end_object(w);
+  }
+  json_end_object(w);
+}
+
+static void json_samples(json_writer *w, const robust_view *v, const eqtune_robust_case_result *cr) {
+  const eqtune_scatter_spec *sc = v->scatter;
+  json_key(w, "samples");
+  json_begin_array_lines(w);
+  for (size_t i = 0; i < v->n; i++) {
+    json_begin_object(w);
+    json_key(w, "factors");
+    json_begin_object(w);
+    for (size_t k = 0; k < v->np; k++)
+      json_key_number(w, sc->params[k].key, v->r->factors[i * v->r->draw_count + sc->params[k].draw]);
+    json_end_object(w);
+    json_key(w, "values");
+    json_begin_object(w);
+    for (size_t k = 0; k < v->np; k++) json_key_number(w, sc->params[k].key, v->vals[i * v->np + k]);
+    json_end_object(w);
+    json_kinds(w, v, cr->values + i * EQTUNE_OBJECTIVE_COUNT, 1);
+    json_end_object(w);
+  }
+  json_end_array(w);
+}
+
+static void json_case(json_writer *w, robust_view *v, size_t c) {
+  const eqtune_robust_case_result *cr = &v->r->cases[c];
+  const eqtune_robust_case *cs = &v->p->cases[c];
+  sample_values(v, c);
+  rank_case(v, c);
+  json_begin_object(w);
+  json_key_string(w, "name", cs->name);
+  json_key_number(w, "weight", cs->weight);
+  json_key(w, "set");
+  json_begin_array(w);
+  for (size_t k = 0; k < v->p->case_sets[c].count; k++) json_string(w, v->p->case_sets[c].entries[k]);
+  json_end_array(w);
+  json_key(w, "nominal");
+  json_begin_object(w);
+  json_kinds(w, v, cr->nominal, 1);
+  json_end_object(w);
+  json_key(w, "robust");
+  json_begin_object(w);
+  json_kinds(w, v, cr->robust, 1);
+  json_end_object(w);
+  json_quantiles(w, v, cr);
+  json_key(w, "sensitivity");
+  json_begin_array(w);
+  for (size_t k = 0; k < v->np; k++) {
+    json_begin_object(w);
+    json_key_string(w, "parameter", v->scatter->params[v->rank[k].param].key);
+    json_key_number(w, "spearman", v->rank[k].r); /* null when the kind does not vary */
+    json_end_object(w);
+  }
+  json_end_array(w);
+  json_samples(w, v, cr);
+  json_end_object(w);
+}
+
+static void robust_json(output *o, robust_view *v) {
+  const eqtune_problem *p = v->p;
+  json_writer w;
+  json_init(&w, o);
+  json_begin_object(&w);
+  json_key_string(&w, "statistic", p->statistic.name);
+  json_key_integer(&w, "samples", (long long)v->n);
+  json_key_string(&w, "objective", v->opt_name);
+  json_key_string(&w, "cases_mode", p->cases_mean ? "mean" : "max");
+  json_key(&w, "cases");
+  json_begin_array(&w);
+  for (size_t c = 0; c < v->r->case_count; c++) json_case(&w, v, c);
+  json_end_array(&w);
+  json_key_number(&w, "value", v->r->value);
+  json_end_object(&w);
+  json_finish(&w);
+}
+
+/* One row per case and reported kind: nominal, robust and the sample summary. */
+static void robust_rows(output *o, output_format format, robust_view *v) {
+  static const record_column cols[] = {
+      {"case", NULL, 1, 8},       {"kind", NULL, 1, 12},     {"nominal", "%.6e", 0, 13},
+      {"robust", "%.6e", 0, 13},  {"min", "%.6e", 0, 13},    {"p05", "%.6e", 0, 13},
+      {"p50", "%.6e", 0, 13},     {"p95", "%.6e", 0, 13},    {"max", "%.6e", 0, 13},
+      {"mean", "%.6e", 0, 13},    {"std", "%.6e", 0, 13}};
+  record_table t;
+  record_begin(&t, o, format, 11, cols, 0);
+  for (size_t c = 0; c < v->r->case_count; c++) {
+    const eqtune_robust_case_result *cr = &v->r->cases[c];
+    for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++) {
+      if (!is_reported(v, k)) continue;
+      record_text(&t, v->p->cases[c].name);
+      record_text(&t, eqtune_objective_kind_name((eqtune_objective_kind)k));
+      record_number(&t, cr->nominal[k]);
+      record_number(&t, cr->robust[k]);
+      if (v->n) {
+        const summary q = summarise(cr->values + k, v->n, EQTUNE_OBJECTIVE_COUNT, v->buf, v->buf + v->n);
+        const double cells[] = {q.min, q.p05, q.p50, q.p95, q.max, q.mean, q.std};
+        for (size_t j = 0; j < 7; j++) record_number(&t, cells[j]);
+      } else {
+        for (size_t j = 0; j < 7; j++) record_empty(&t);
+      }
+      record_end_row(&t);
+    }
+  }
+  record_end(&t);
+}
+
+/* The table for people: the rows, the three parameters that drive the optimised kind most per
+ * case, and the value. */
+static void robust_table(output *o, robust_view *v) {
+  const eqtune_problem *p = v->p;
+  fprintf(o->mem, "# %s: %zu case%s (%s), %s over %zu sample%s; optimised kind %s\n", p->path, p->case_count,
+          p->case_count == 1 ? "" : "s", p->cases_mean ? "weighted mean" : "worst case",
+          v->scatter ? p->statistic.name : "nominal values", v->n, v->n == 1 ? "" : "s", v->opt_name);
+  robust_rows(o, FORMAT_TABLE, v);
+  for (size_t c = 0; v->np && c < v->r->case_count; c++) {
+    rank_case(v, c);
+    fprintf(o->mem, "%s: %s driven by", p->cases[c].name, v->opt_name);
+    for (size_t k = 0; k < v->np && k < 3; k++) {
+      const char *key = v->scatter->params[v->rank[k].param].key;
+      if (isnan(v->rank[k].r)) fprintf(o->mem, "%s %s (constant)", k ? "," : "", key);
+      else fprintf(o->mem, "%s %s (Spearman %+.3f)", k ? "," : "", key, v->rank[k].r);
+    }
+    fputc('\n', o->mem);
+  }
+  fprintf(o->mem, "value = %.6e (%s %s, %s over the cases)\n", v->r->value, v->scatter ? p->statistic.name : "nominal",
+          v->opt_name, p->case_count == 1 ? "one case" : p->cases_mean ? "weighted mean" : "worst");
+}
+
+/* The objective of the optimize section (default envelope_max), with the comfort kinds when the
+ * problem can compute them (a track and a speed). */
+static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
+  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
+  if (p->optimize.present) {
+    eqtune_objective_kind_from_name(p->optimize.objective, &objective.kind);
+    objective.weights[0] = p->optimize.weights[0];
+    objective.weights[1] = p->optimize.weights[1];
+  }
+  if (p->has_track && (p->comfort.speed_count > 0 || !p->vehicle.excitation.coherent)) {
+    objective.track = &p->track;
+    objective.comfort = &p->comfort;
+  }
+  return objective;
+}
+
 int cmd_robust(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &robust_info);
@@ -90,26 +308,13 @@ int cmd_robust(int argc, char **argv) {
   output o = {0};
   eqtune_error err;
   eqtune_robust_result *r = NULL;
-  ranked *rank = NULL;
-  double *buf = NULL, *vals = NULL;
-  size_t *index = NULL;
-  eqtune_equipment *eq = NULL;
-
-  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
-  if (p->optimize.present) {
-    eqtune_objective_kind_from_name(p->optimize.objective, &objective.kind);
-    objective.weights[0] = p->optimize.weights[0];
-    objective.weights[1] = p->optimize.weights[1];
-  }
-  /* the comfort kinds too when the problem can compute them (a track and a speed) */
-  if (p->has_track && (p->comfort.speed_count > 0 || !p->vehicle.excitation.coherent)) {
-    objective.track = &p->track;
-    objective.comfort = &p->comfort;
-  }
+  const eqtune_objective_spec objective = robust_objective(p);
   const eqtune_scatter_spec *scatter = p->has_scatter ? &p->scatter : NULL;
-  const size_t n = scatter ? scatter->samples : 0, np = scatter ? scatter->param_count : 0;
+  robust_view v = {.p = p, .scatter = scatter, .n = scatter ? scatter->samples : 0,
+                   .np = scatter ? scatter->param_count : 0, .opt_kind = objective.kind,
+                   .opt_name = eqtune_objective_kind_name(objective.kind)};
   const char *keys = "scatter.samples and cases (each sample and the nominal, once per case)";
-  if ((rc = check_work(&s, objective.track ? &objective : NULL, (double)((n + 1) * p->case_count), keys)) != 0)
+  if ((rc = check_work(&s, objective.track ? &objective : NULL, (double)((v.n + 1) * p->case_count), keys)) != 0)
     goto done;
   const eqtune_robust_spec spec = {p->case_count, p->cases, p->cases_mean, scatter, p->statistic,
                                    &p->analysis, &objective, eqtune_sweep_threads((int)s.opt.threads)};
@@ -122,193 +327,29 @@ int cmd_robust(int argc, char **argv) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }
-  const size_t ne = p->vehicle.equipment_count;
-  buf = malloc((4 * n + 4) * sizeof *buf);
-  vals = malloc((n * np + 1) * sizeof *vals);
-  index = malloc((n + 1) * sizeof *index);
-  rank = malloc((np + 1) * sizeof *rank);
-  eq = malloc((ne + 1) * sizeof *eq);
-  if (!buf || !vals || !index || !rank || !eq) {
+  v.r = r;
+  v.buf = malloc((4 * v.n + 4) * sizeof *v.buf);
+  v.vals = malloc((v.n * v.np + 1) * sizeof *v.vals);
+  v.index = malloc((v.n + 1) * sizeof *v.index);
+  v.rank = malloc((v.np + 1) * sizeof *v.rank);
+  v.eq = malloc((p->vehicle.equipment_count + 1) * sizeof *v.eq);
+  if (!v.buf || !v.vals || !v.index || !v.rank || !v.eq) {
     output_discard(&o);
     error_msg("%s: out of memory", s.opt.problem);
     rc = EXIT_FAILURE_OTHER;
     goto done;
   }
-  const eqtune_objective_kind opt_kind = objective.kind;
-  const char *opt_name = eqtune_objective_kind_name(opt_kind);
-  const int json = s.opt.format == FORMAT_JSON;
-  json_writer w;
-  record_table t;
-  static const record_column cols[] = {
-      {"case", NULL, 1, 8},       {"kind", NULL, 1, 12},     {"nominal", "%.6e", 0, 13},
-      {"robust", "%.6e", 0, 13},  {"min", "%.6e", 0, 13},    {"p05", "%.6e", 0, 13},
-      {"p50", "%.6e", 0, 13},     {"p95", "%.6e", 0, 13},    {"max", "%.6e", 0, 13},
-      {"mean", "%.6e", 0, 13},    {"std", "%.6e", 0, 13}};
-  if (json) {
-    json_init(&w, &o);
-    json_begin_object(&w);
-    json_key_string(&w, "statistic", p->statistic.name);
-    json_key_integer(&w, "samples", (long long)n);
-    json_key_string(&w, "objective", opt_name);
-    json_key_string(&w, "cases_mode", p->cases_mean ? "mean" : "max");
-    json_key(&w, "cases");
-    json_begin_array(&w);
-  } else {
-    if (s.opt.format == FORMAT_TABLE)
-      fprintf(o.mem, "# %s: %zu case%s (%s), %s over %zu sample%s; optimised kind %s\n", p->path,
-              p->case_count, p->case_count == 1 ? "" : "s", p->cases_mean ? "weighted mean" : "worst case",
-              scatter ? p->statistic.name : "nominal values", n, n == 1 ? "" : "s", opt_name);
-    record_begin(&t, &o, s.opt.format, 11, cols, 0);
-  }
-  for (size_t c = 0; c < r->case_count; c++) {
-    const eqtune_robust_case_result *cr = &r->cases[c];
-    const eqtune_robust_case *cs = &p->cases[c];
-    /* the scattered values of each sample: exactly what the evaluation multiplied */
-    for (size_t i = 0; i < n; i++) {
-      eqtune_vehicle v = cs->vehicle;
-      if (ne) memcpy(eq, cs->vehicle.equipment, ne * sizeof *eq);
-      v.equipment = eq;
-      eqtune_scatter_apply(scatter, &r->factors[i * r->draw_count], &v, eq);
-      for (size_t k = 0; k < np; k++)
-        vals[i * np + k] = *eqtune_vehicle_field_of(&v, eq, scatter->params[k].field, scatter->params[k].unit);
-    }
-    /* sensitivity: each parameter's factor against the optimised kind */
-    for (size_t k = 0; k < np; k++) {
-      double *f = buf + 2 * n + 2, *y = f + n;
-      for (size_t i = 0; i < n; i++) {
-        f[i] = r->factors[i * r->draw_count + scatter->params[k].draw];
-        y[i] = cr->values[i * EQTUNE_OBJECTIVE_COUNT + opt_kind];
-      }
-      /* eqtune_spearman uses 2n of scratch (the ranks); f and y lie beyond it */
-      rank[k].param = k;
-      rank[k].r = eqtune_spearman(f, y, n, buf, index);
-    }
-    qsort(rank, np, sizeof *rank, cmp_ranked);
-    if (json) {
-      json_begin_object(&w);
-      json_key_string(&w, "name", cs->name);
-      json_key_number(&w, "weight", cs->weight);
-      json_key(&w, "set");
-      json_begin_array(&w);
-      for (size_t k = 0; k < p->case_sets[c].count; k++) json_string(&w, p->case_sets[c].entries[k]);
-      json_end_array(&w);
-      json_key(&w, "nominal");
-      json_begin_object(&w);
-      for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
-        if (reported((eqtune_objective_kind)k, opt_kind, r->has_comfort))
-          json_key_number(&w, eqtune_objective_kind_name((eqtune_objective_kind)k), cr->nominal[k]);
-      json_end_object(&w);
-      json_key(&w, "robust");
-      json_begin_object(&w);
-      for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
-        if (reported((eqtune_objective_kind)k, opt_kind, r->has_comfort))
-          json_key_number(&w, eqtune_objective_kind_name((eqtune_objective_kind)k), cr->robust[k]);
-      json_end_object(&w);
-      json_key(&w, "quantiles");
-      json_begin_object(&w);
-      for (int k = 0; n && k < EQTUNE_OBJECTIVE_COUNT; k++) {
-        if (!reported((eqtune_objective_kind)k, opt_kind, r->has_comfort)) continue;
-        const summary q = summarise(cr->values + k, n, EQTUNE_OBJECTIVE_COUNT, buf, buf + n);
-        json_key(&w, eqtune_objective_kind_name((eqtune_objective_kind)k));
-        json_begin_object(&w);
-        json_key_number(&w, "min", q.min);
-        json_key_number(&w, "p05", q.p05);
-        json_key_number(&w, "p50", q.p50);
-        json_key_number(&w, "p95", q.p95);
-        json_key_number(&w, "max", q.max);
-        json_key_number(&w, "mean", q.mean);
-        json_key_number(&w, "std", q.std);
-        json_end_object(&w);
-      }
-      json_end_object(&w);
-      json_key(&w, "sensitivity");
-      json_begin_array(&w);
-      for (size_t k = 0; k < np; k++) {
-        json_begin_object(&w);
-        json_key_string(&w, "parameter", scatter->params[rank[k].param].key);
-        json_key_number(&w, "spearman", rank[k].r); /* null when the kind does not vary */
-        json_end_object(&w);
-      }
-      json_end_array(&w);
-      json_key(&w, "samples");
-      json_begin_array_lines(&w);
-      for (size_t i = 0; i < n; i++) {
-        json_begin_object(&w);
-        json_key(&w, "factors");
-        json_begin_object(&w);
-        for (size_t k = 0; k < np; k++)
-          json_key_number(&w, scatter->params[k].key, r->factors[i * r->draw_count + scatter->params[k].draw]);
-        json_end_object(&w);
-        json_key(&w, "values");
-        json_begin_object(&w);
-        for (size_t k = 0; k < np; k++) json_key_number(&w, scatter->params[k].key, vals[i * np + k]);
-        json_end_object(&w);
-        for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
-          if (reported((eqtune_objective_kind)k, opt_kind, r->has_comfort))
-            json_key_number(&w, eqtune_objective_kind_name((eqtune_objective_kind)k),
-                            cr->values[i * EQTUNE_OBJECTIVE_COUNT + (size_t)k]);
-        json_end_object(&w);
-      }
-      json_end_array(&w);
-      json_end_object(&w);
-    } else {
-      for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++) {
-        if (!reported((eqtune_objective_kind)k, opt_kind, r->has_comfort)) continue;
-        record_text(&t, cs->name);
-        record_text(&t, eqtune_objective_kind_name((eqtune_objective_kind)k));
-        record_number(&t, cr->nominal[k]);
-        record_number(&t, cr->robust[k]);
-        if (n) {
-          const summary q = summarise(cr->values + k, n, EQTUNE_OBJECTIVE_COUNT, buf, buf + n);
-          const double cells[] = {q.min, q.p05, q.p50, q.p95, q.max, q.mean, q.std};
-          for (size_t j = 0; j < 7; j++) record_number(&t, cells[j]);
-        } else {
-          for (size_t j = 0; j < 7; j++) record_empty(&t);
-        }
-        record_end_row(&t);
-      }
-    }
-  }
-  if (json) {
-    json_end_array(&w);
-    json_key_number(&w, "value", r->value);
-    json_end_object(&w);
-    json_finish(&w);
-  } else {
-    record_end(&t);
-    if (s.opt.format == FORMAT_TABLE) {
-      /* the three parameters that drive the optimised kind most, per case */
-      for (size_t c = 0; np && c < r->case_count; c++) {
-        const eqtune_robust_case_result *cr = &r->cases[c];
-        for (size_t k = 0; k < np; k++) {
-          double *f = buf + 2 * n + 2, *y = f + n;
-          for (size_t i = 0; i < n; i++) {
-            f[i] = r->factors[i * r->draw_count + scatter->params[k].draw];
-            y[i] = cr->values[i * EQTUNE_OBJECTIVE_COUNT + opt_kind];
-          }
-          rank[k].param = k;
-          rank[k].r = eqtune_spearman(f, y, n, buf, index);
-        }
-        qsort(rank, np, sizeof *rank, cmp_ranked);
-        fprintf(o.mem, "%s: %s driven by", p->cases[c].name, opt_name);
-        for (size_t k = 0; k < np && k < 3; k++) {
-          if (isnan(rank[k].r)) fprintf(o.mem, "%s %s (constant)", k ? "," : "", scatter->params[rank[k].param].key);
-          else fprintf(o.mem, "%s %s (Spearman %+.3f)", k ? "," : "", scatter->params[rank[k].param].key, rank[k].r);
-        }
-        fputc('\n', o.mem);
-      }
-      fprintf(o.mem, "value = %.6e (%s %s, %s over the cases)\n", r->value, scatter ? p->statistic.name : "nominal",
-              opt_name, p->case_count == 1 ? "one case" : p->cases_mean ? "weighted mean" : "worst");
-    }
-  }
+  if (s.opt.format == FORMAT_JSON) robust_json(&o, &v);
+  else if (s.opt.format == FORMAT_CSV) robust_rows(&o, FORMAT_CSV, &v);
+  else robust_table(&o, &v);
   rc = finish(&s, &o);
 done:
   eqtune_robust_result_destroy(r);
-  free(buf);
-  free(vals);
-  free(index);
-  free(rank);
-  free(eq);
+  free(v.buf);
+  free(v.vals);
+  free(v.index);
+  free(v.rank);
+  free(v.eq);
   session_end(&s);
   return rc;
 }
