@@ -21,10 +21,7 @@ const command_info envelope_info = {
 int cmd_envelope(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &envelope_info);
-  if (rc >= 0) {
-    session_end(&s);
-    return rc;
-  }
+  if (rc >= 0) return rc;
   double *f = NULL, *val = NULL, *pos = NULL;
   size_t nf = 0;
   output o = {0};

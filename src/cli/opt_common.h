@@ -216,6 +216,12 @@ typedef struct {
   int infeasible;
   void (*say_infeasible)(const char *path, const void *result);
 } opt_emit;
+/* The description of optimize's and tune's result: `result` begins with the opt_searched r,
+ * reported with its best design's report, peak warnings, interruption and feasibility. */
+opt_emit opt_emit_of_search(const opt_searched *r, const void *result,
+                            void (*json_keys)(json_writer *, const void *),
+                            int (*records)(output *, output_format, const void *), const char *interrupted_note,
+                            void (*say_infeasible)(const char *, const void *));
 /* The JSON document (always built: it is also the report's result.json); stdout or --output
  * gets it, or the CSV or table; then the report, the warnings and the exit tail. Returns the
  * exit status. */

@@ -94,3 +94,22 @@ int opt_report_best(opt_session *os, const char *json, const void *searched) {
   /* searched: an opt_searched, or a command's result that begins with one */
   return opt_report(os, ((const opt_searched *)searched)->out.best.x, json, NULL, NULL);
 }
+
+opt_emit opt_emit_of_search(const opt_searched *r, const void *result,
+                            void (*json_keys)(json_writer *, const void *),
+                            int (*records)(output *, output_format, const void *), const char *interrupted_note,
+                            void (*say_infeasible)(const char *, const void *)) {
+  const opt_emit e = {.result = result,
+                      .json_keys = json_keys,
+                      .records = records,
+                      .report = opt_report_best,
+                      .warning_count = r->peaks.warning_count,
+                      .warnings = (char (*)[WARNING_SIZE])r->peaks.warnings,
+                      .interrupted = r->out.interrupted,
+                      .count_evaluations = 1,
+                      .evaluations = r->out.evaluations,
+                      .interrupted_note = interrupted_note,
+                      .infeasible = !r->feasible,
+                      .say_infeasible = say_infeasible};
+  return e;
+}

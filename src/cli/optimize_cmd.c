@@ -169,18 +169,8 @@ int cmd_optimize(int argc, char **argv) {
   if (rc >= 0) return rc;
   optimize_result z = {.d = os.design};
   if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = optimize_judge(&os, &z)) == 0) {
-    const opt_emit e = {.result = &z,
-                        .json_keys = optimize_json,
-                        .records = optimize_records,
-                        .report = opt_report_best,
-                        .warning_count = z.r.peaks.warning_count,
-                        .warnings = z.r.peaks.warnings,
-                        .interrupted = z.r.out.interrupted,
-                        .count_evaluations = 1,
-                        .evaluations = z.r.out.evaluations,
-                        .interrupted_note = "the output is the best design so far",
-                        .infeasible = !z.r.feasible,
-                        .say_infeasible = optimize_infeasible};
+    const opt_emit e = opt_emit_of_search(&z.r, &z, optimize_json, optimize_records,
+                                          "the output is the best design so far", optimize_infeasible);
     rc = opt_emit_result(&os, &e);
   }
   free(z.start_c);

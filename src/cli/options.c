@@ -247,4 +247,6 @@ void cli_options_free(cli_options *o) {
   free(o->sets);
   free(o->varies);
   free(o->implied_set);
+  o->sets = o->varies = NULL;
+  o->implied_set = NULL;
 }

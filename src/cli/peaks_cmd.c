@@ -23,10 +23,7 @@ const command_info peaks_info = {
 int cmd_peaks(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &peaks_info);
-  if (rc >= 0) {
-    session_end(&s);
-    return rc;
-  }
+  if (rc >= 0) return rc;
   output o = {0};
   eqtune_error err;
   eqtune_objective_result r;

@@ -300,10 +300,7 @@ static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
 int cmd_robust(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &robust_info);
-  if (rc >= 0) {
-    session_end(&s);
-    return rc;
-  }
+  if (rc >= 0) return rc;
   const eqtune_problem *p = s.problem;
   output o = {0};
   eqtune_error err;

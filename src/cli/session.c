@@ -194,12 +194,23 @@ void session_end(session *s) {
   eqtune_model_destroy(s->model);
   eqtune_problem_destroy(s->problem);
   cli_options_free(&s->opt);
+  s->ws = NULL;
+  s->model = NULL;
+  s->problem = NULL;
 }
 
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
+static int session_open(session *s, int argc, char **argv, const command_info *ci);
+
 int session_begin(session *s, int argc, char **argv, const command_info *ci) {
   memset(s, 0, sizeof *s);
+  const int rc = session_open(s, argc, argv, ci);
+  if (rc >= 0) session_end(s);
+  return rc;
+}
+
+static int session_open(session *s, int argc, char **argv, const command_info *ci) {
   int done;
   int rc = cli_parse(argc, argv, ci, &s->opt, &done);
   if (rc != 0) return rc;

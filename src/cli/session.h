@@ -49,9 +49,11 @@ int parse_list(const char *command, const char *option, const char *text, double
 double elapsed_s(const struct timespec *t0);
 int progress_cb(void *user, size_t done, size_t total);
 void progress_end(progress_state *p);
+/* Frees what the session holds; a second call does nothing. */
 void session_end(session *s);
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
- * Returns -1 to go on, else the exit status (after --help or an error). */
+ * Returns -1 to go on, else the exit status (after --help or an error; the session is then
+ * ended already: session_end may still be called). */
 int session_begin(session *s, int argc, char **argv, const command_info *ci);
 /* Refuse, before computing, work estimated beyond --max-work (default half an hour on one
  * core): `evaluations` evaluations of the problem's design (with the comfort indices when

@@ -295,18 +295,9 @@ int cmd_tune(int argc, char **argv) {
   /* the layout is fixed in tune: a conflict of the layout as given is found before searching */
   tune_result z = {.d = os.design};
   if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = tune_ranges(&os, &z)) == 0) {
-    const opt_emit e = {.result = &z,
-                        .json_keys = tune_json,
-                        .records = tune_records,
-                        .report = opt_report_best,
-                        .warning_count = z.r.peaks.warning_count,
-                        .warnings = z.r.peaks.warnings,
-                        .interrupted = z.r.out.interrupted,
-                        .count_evaluations = 1,
-                        .evaluations = z.r.out.evaluations,
-                        .interrupted_note = "no recommendation (the output shows the best design so far)",
-                        .infeasible = !z.r.feasible,
-                        .say_infeasible = tune_infeasible};
+    const opt_emit e = opt_emit_of_search(&z.r, &z, tune_json, tune_records,
+                                          "no recommendation (the output shows the best design so far)",
+                                          tune_infeasible);
     rc = opt_emit_result(&os, &e);
   }
   free(z.lo);

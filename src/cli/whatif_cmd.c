@@ -377,10 +377,7 @@ int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
   int rc = session_begin(&os.s, argc, argv, &whatif_info);
-  if (rc >= 0) {
-    session_end(&os.s);
-    return rc;
-  }
+  if (rc >= 0) return rc;
   eqtune_problem *before = NULL;
   eqtune_equipment *eqb = NULL, *eqa = NULL;
   whatif_result z = {.opt = &os.s.opt, .after_problem = os.s.problem, .objective_spec = &os.set.objective,
