@@ -330,7 +330,7 @@ static void write_table(output *o, const char *spectrum, double length_m,
 
 int cmd_comfort(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &comfort_info);
+  int rc = session_begin(&s, argc, argv, &comfort_info, NULL);
   if (rc >= 0) return rc;
   output o = {0};
   eqtune_error err;

@@ -20,7 +20,7 @@ const command_info envelope_info = {
 
 int cmd_envelope(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &envelope_info);
+  int rc = session_begin(&s, argc, argv, &envelope_info, NULL);
   if (rc >= 0) return rc;
   double *f = NULL, *val = NULL, *pos = NULL;
   size_t nf = 0;

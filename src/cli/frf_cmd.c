@@ -213,7 +213,7 @@ static void frf_records(output *o, output_format format, const frf_result *z) {
 
 int cmd_frf(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &frf_info);
+  int rc = session_begin(&s, argc, argv, &frf_info, NULL);
   if (rc >= 0) return rc;
   frf_result z = {.v = &s.problem->vehicle, .q = s.problem->analysis.quantity};
   eqtune_solver *solver = NULL;

@@ -131,7 +131,7 @@ static int modes_alloc(modes_result *z) {
 
 int cmd_modes(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &modes_info);
+  int rc = session_begin(&s, argc, argv, &modes_info, NULL);
   if (rc >= 0) return rc;
   output o = {0};
   eqtune_error err;

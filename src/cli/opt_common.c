@@ -93,19 +93,19 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
   return 0;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only, void *own);
 
-int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only) {
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only, void *own) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
   os->info.notes = opt_notes(os->help, sizeof os->help);
-  const int rc = opt_begin_session(os, argc, argv, frequencies_only);
+  const int rc = opt_begin_session(os, argc, argv, frequencies_only, own);
   if (rc >= 0) opt_end(os);
   return rc;
 }
 
-static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only) {
-  int rc = session_begin(&os->s, argc, argv, &os->info);
+static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only, void *own) {
+  int rc = session_begin(&os->s, argc, argv, &os->info, own);
   if (rc >= 0) return rc;
   const eqtune_problem *pb = os->s.problem;
   if ((rc = opt_settings_from_problem(pb, &os->set)) != 0) return rc;

@@ -48,8 +48,9 @@ const eqtune_objective_spec *opt_work_spec(const eqtune_objective_spec *f, const
 /* session_begin (the command's --help gets the shared notes of opt_notes), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only
  * the frequency_Hz ones (tune; none given: one shared frequency of every elastic unit,
- * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
-int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
+ * 2-20 Hz). `own`: the command's own options (session_begin). Installs the stop handlers.
+ * Returns -1 to go on; else the status, after opt_end. */
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only, void *own);
 void opt_end(opt_session *os);
 /* Progress for the search on a terminal (unless --quiet). */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);

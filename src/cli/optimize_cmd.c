@@ -165,7 +165,7 @@ static void optimize_infeasible(const char *path, const void *result) {
 
 int cmd_optimize(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &optimize_info, 0);
+  int rc = opt_begin(&os, argc, argv, &optimize_info, 0, NULL);
   if (rc >= 0) return rc;
   optimize_result z = {.d = os.design};
   if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = optimize_judge(&os, &z)) == 0) {

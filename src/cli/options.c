@@ -12,31 +12,30 @@
 #include "cli/session.h"
 #include "util/names.h"
 
-#define FIELD(o, opt, type) ((type *)(void *)((char *)(o) + (opt)->field))
+/* The typed parsers store into the field at opt->field of a base: the common options (cli_options)
+ * or the command's own (cli_options.own). */
+#define FIELD(base, opt, type) ((type *)(void *)((char *)(base) + (opt)->field))
 
-int option_flag(const cli_option *opt, const char *command, const char *value, cli_options *o) {
-  (void)command;
-  (void)value;
-  *FIELD(o, opt, int) = 1;
+static int store_flag(const cli_option *opt, void *base) {
+  *FIELD(base, opt, int) = 1;
   return 0;
 }
 
-int option_text(const cli_option *opt, const char *command, const char *value, cli_options *o) {
-  (void)command;
-  *FIELD(o, opt, const char *) = value;
+static int store_text(const cli_option *opt, const char *value, void *base) {
+  *FIELD(base, opt, const char *) = value;
   return 0;
 }
 
-int option_path(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+static int store_path(const cli_option *opt, const char *command, const char *value, void *base) {
   if (!value[0]) {
     error_msg("eqtune %s: --%s: found an empty %s, expected a path", command, opt->name, opt->expected);
     return EXIT_USAGE;
   }
-  *FIELD(o, opt, const char *) = value;
+  *FIELD(base, opt, const char *) = value;
   return 0;
 }
 
-int option_integer(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+static int store_integer(const cli_option *opt, const char *command, const char *value, void *base) {
   char *end;
   errno = 0;
   const long v = strtol(value, &end, 10);
@@ -44,11 +43,11 @@ int option_integer(const cli_option *opt, const char *command, const char *value
     error_msg("eqtune %s: --%s: found '%s', expected %s", command, opt->name, value, opt->expected);
     return EXIT_USAGE;
   }
-  *FIELD(o, opt, long) = v;
+  *FIELD(base, opt, long) = v;
   return 0;
 }
 
-int option_real(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+static int store_real(const cli_option *opt, const char *command, const char *value, void *base) {
   char *end;
   errno = 0;
   const double v = strtod(value, &end);
@@ -56,8 +55,43 @@ int option_real(const cli_option *opt, const char *command, const char *value, c
     error_msg("eqtune %s: --%s: found '%s', expected %s", command, opt->name, value, opt->expected);
     return EXIT_USAGE;
   }
-  *FIELD(o, opt, double) = v;
+  *FIELD(base, opt, double) = v;
   return 0;
+}
+
+int option_flag(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  (void)command, (void)value;
+  return store_flag(opt, o);
+}
+int option_text(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  (void)command;
+  return store_text(opt, value, o);
+}
+int option_path(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_path(opt, command, value, o);
+}
+int option_integer(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_integer(opt, command, value, o);
+}
+int option_real(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_real(opt, command, value, o);
+}
+int own_flag(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  (void)command, (void)value;
+  return store_flag(opt, o->own);
+}
+int own_text(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  (void)command;
+  return store_text(opt, value, o->own);
+}
+int own_path(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_path(opt, command, value, o->own);
+}
+int own_integer(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_integer(opt, command, value, o->own);
+}
+int own_real(const cli_option *opt, const char *command, const char *value, cli_options *o) {
+  return store_real(opt, command, value, o->own);
 }
 
 /* --set KEY=VALUE, repeatable: the list has room for every argument (cli_parse) */
@@ -220,13 +254,13 @@ static int parse_with(const option_set_table *t, int argc, char **argv, const co
   return 0;
 }
 
-int cli_parse(int argc, char **argv, const command_info *ci, cli_options *o, int *done) {
+int cli_parse(int argc, char **argv, const command_info *ci, void *own, cli_options *o, int *done) {
   memset(o, 0, sizeof *o);
+  o->own = own;
   o->command = ci->name;
   o->count = 10;
   o->threads = 1;
   o->max_work_s = 1800.0;
-  o->tolerance_pct = 5.0;
   o->argc = argc;
   *done = 0;
   /* every argument could be a --set, a --vary, and one more --set an option implies */

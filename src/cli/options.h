@@ -33,17 +33,17 @@ typedef struct cli_options {
   long threads;           /* --threads N (sweep): default 1; 0 = every processor */
   int threads_given;      /* --threads was on the command line */
   double max_work_s;      /* --max-work SECONDS: refuse estimated work beyond this (default 1800) */
-  double tolerance_pct;   /* --tolerance PCT (tune): the recommended range, % (default 5) */
-  int all;                /* pareto --all: every point of the front in the table */
-  long design;            /* pareto --design N: design N of the front (1-based); 0 = the knee */
   char *implied_set;      /* a --set that an option stands for (comfort --speeds), applied after
                            * every --set so that it wins; owned */
   int argc;               /* the capacity of the lists: every argument could be one */
+  void *own;              /* the command's own options (its own struct, defaults set), or NULL */
 } cli_options;
 
 /* One option of a command. parse stores `value` (NULL for an option without one) into the
- * field at offset `field` of the options; 0, or EXIT_USAGE after a message naming the option,
- * what was found and what is expected. */
+ * field at offset `field` of cli_options (option_*: options several commands share) or of the
+ * command's own options struct (own_*: an option of one command, the struct passed to
+ * session_begin); 0, or EXIT_USAGE after a message naming the option, what was found and what
+ * is expected. */
 typedef struct cli_option {
   const char *name; /* without "--" */
   int takes_value;
@@ -54,12 +54,19 @@ typedef struct cli_option {
   const char *help;     /* its lines in --help, each "  --NAME ...\n" */
 } cli_option;
 
-/* The typed parsers. */
-int option_flag(const cli_option *opt, const char *command, const char *value, cli_options *o);   /* int = 1 */
-int option_text(const cli_option *opt, const char *command, const char *value, cli_options *o);   /* const char * */
-int option_path(const cli_option *opt, const char *command, const char *value, cli_options *o);   /* non-empty */
-int option_integer(const cli_option *opt, const char *command, const char *value, cli_options *o);/* long in [min, max] */
-int option_real(const cli_option *opt, const char *command, const char *value, cli_options *o);   /* double in (min, max] */
+/* The typed parsers: into cli_options (option_*) or the command's own struct (own_*). flag: an
+ * int set to 1; text: a const char *; path: a non-empty const char *; integer: a long in
+ * [min, max]; real: a double in (min, max]. */
+int option_flag(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int option_text(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int option_path(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int option_integer(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int option_real(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int own_flag(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int own_text(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int own_path(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int own_integer(const cli_option *opt, const char *command, const char *value, cli_options *o);
+int own_real(const cli_option *opt, const char *command, const char *value, cli_options *o);
 
 typedef struct {
   const char *name;
@@ -71,9 +78,10 @@ typedef struct {
 
 void print_help(FILE *f, const command_info *ci);
 /* 0 on success, EXIT_USAGE after printing a message (EXIT_FAILURE_OTHER out of memory); *done
- * set after --help. The options of the other commands (commands.h) are known for "does not
- * apply to this command" and the nearest name. */
-int cli_parse(int argc, char **argv, const command_info *ci, cli_options *o, int *done);
+ * set after --help. `own`: the command's own options (own_* parsers), NULL when it has none.
+ * The options of the other commands (commands.h) are known for "does not apply to this
+ * command" and the nearest name. */
+int cli_parse(int argc, char **argv, const command_info *ci, void *own, cli_options *o, int *done);
 void cli_options_free(cli_options *o);
 
 #endif

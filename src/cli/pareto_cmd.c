@@ -15,12 +15,19 @@
 
 enum { FRONT_SHOWN = 20 };
 
+/* pareto's own options */
+typedef struct {
+  int all;     /* --all: every point of the front in the table */
+  long design; /* --design N: design N of the front (1-based); 0 = the knee */
+} pareto_options;
+
 static const cli_option ALL = {
-    "all", 0, option_flag, offsetof(cli_options, all), 0, 0, NULL,
+    "all", 0, own_flag, offsetof(pareto_options, all), 0, 0, NULL,
     "  --all                  print every design of the front in the table\n"};
 
 static const cli_option DESIGN = {
-    "design", 1, option_integer, offsetof(cli_options, design), 1, INFINITY, "a design number of the front (1, 2, ...: the # column)",
+    "design", 1, own_integer, offsetof(pareto_options, design), 1, INFINITY,
+    "a design number of the front (1, 2, ...: the # column)",
     "  --design N             design N of the front (the # column) instead of the knee, for\n"
     "                         the report's \"after\" and the whatif command\n"};
 
@@ -145,7 +152,7 @@ static int pareto_run(opt_session *os, pareto_result *z) {
 
 /* The distinct designs (those that print the same as the previous distinct one are that design
  * for a reader), the knee, the designs shown, and the chosen one (--design or the knee). */
-static int pareto_mark(const opt_session *os, pareto_result *z) {
+static int pareto_mark(long design, pareto_result *z) {
   const size_t nf = z->front.count;
   z->distinct = calloc(nf ? nf : 1, sizeof *z->distinct);
   z->shown = calloc(nf ? nf : 1, sizeof *z->shown);
@@ -171,7 +178,6 @@ static int pareto_mark(const opt_session *os, pareto_result *z) {
   eqtune_pareto_spread(nf, fv, z->distinct, FRONT_SHOWN, z->shown);
   free(fv);
   if (nf) z->shown[z->knee] = 1;
-  const long design = os->s.opt.design;
   if (design > 0 && z->feasible && (size_t)design > nf) {
     error_msg("%s: --design: found %ld, expected a design of the front, 1 to %zu (the # column)", z->path, design,
               nf);
@@ -368,10 +374,11 @@ static void pareto_infeasible(const char *path, const void *result) {
 
 int cmd_pareto(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &pareto_info, 0);
+  pareto_options own = {0, 0};
+  int rc = opt_begin(&os, argc, argv, &pareto_info, 0, &own);
   if (rc >= 0) return rc;
-  pareto_result z = {.d = os.design, .path = os.s.problem->path, .all = os.s.opt.all};
-  if ((rc = pareto_settings(&os, &z)) == 0 && (rc = pareto_run(&os, &z)) == 0 && (rc = pareto_mark(&os, &z)) == 0) {
+  pareto_result z = {.d = os.design, .path = os.s.problem->path, .all = own.all};
+  if ((rc = pareto_settings(&os, &z)) == 0 && (rc = pareto_run(&os, &z)) == 0 && (rc = pareto_mark(own.design, &z)) == 0) {
     pareto_jumps(&os, &z);
     const opt_emit e = {.result = &z,
                         .json_keys = pareto_json,

@@ -22,7 +22,7 @@ const command_info peaks_info = {
 
 int cmd_peaks(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &peaks_info);
+  int rc = session_begin(&s, argc, argv, &peaks_info, NULL);
   if (rc >= 0) return rc;
   output o = {0};
   eqtune_error err;

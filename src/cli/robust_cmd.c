@@ -299,7 +299,7 @@ static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
 
 int cmd_robust(int argc, char **argv) {
   session s;
-  int rc = session_begin(&s, argc, argv, &robust_info);
+  int rc = session_begin(&s, argc, argv, &robust_info, NULL);
   if (rc >= 0) return rc;
   const eqtune_problem *p = s.problem;
   output o = {0};

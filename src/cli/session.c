@@ -201,18 +201,18 @@ void session_end(session *s) {
 
 /* Parse options, load and validate the problem, build the model and the envelope workspace.
  * Returns -1 to go on, else the exit status (after --help or an error). */
-static int session_open(session *s, int argc, char **argv, const command_info *ci);
+static int session_open(session *s, int argc, char **argv, const command_info *ci, void *own);
 
-int session_begin(session *s, int argc, char **argv, const command_info *ci) {
+int session_begin(session *s, int argc, char **argv, const command_info *ci, void *own) {
   memset(s, 0, sizeof *s);
-  const int rc = session_open(s, argc, argv, ci);
+  const int rc = session_open(s, argc, argv, ci, own);
   if (rc >= 0) session_end(s);
   return rc;
 }
 
-static int session_open(session *s, int argc, char **argv, const command_info *ci) {
+static int session_open(session *s, int argc, char **argv, const command_info *ci, void *own) {
   int done;
-  int rc = cli_parse(argc, argv, ci, &s->opt, &done);
+  int rc = cli_parse(argc, argv, ci, own, &s->opt, &done);
   if (rc != 0) return rc;
   if (done) return EXIT_OK;
   if (s->opt.output_path && (rc = check_destination(ci->name, "--output", s->opt.output_path, 0)))

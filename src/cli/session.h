@@ -51,10 +51,11 @@ int progress_cb(void *user, size_t done, size_t total);
 void progress_end(progress_state *p);
 /* Frees what the session holds; a second call does nothing. */
 void session_end(session *s);
-/* Parse options, load and validate the problem, build the model and the envelope workspace.
- * Returns -1 to go on, else the exit status (after --help or an error; the session is then
- * ended already: session_end may still be called). */
-int session_begin(session *s, int argc, char **argv, const command_info *ci);
+/* Parse options (`own`: the command's own options struct, its defaults set, or NULL), load and
+ * validate the problem, build the model and the envelope workspace. Returns -1 to go on, else
+ * the exit status (after --help or an error; the session is then ended already: session_end may
+ * still be called). */
+int session_begin(session *s, int argc, char **argv, const command_info *ci, void *own);
 /* Refuse, before computing, work estimated beyond --max-work (default half an hour on one
  * core): `evaluations` evaluations of the problem's design (with the comfort indices when
  * `comfort`, a spec with track and comfort settings, is given). More than one: one evaluation is

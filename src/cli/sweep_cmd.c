@@ -656,7 +656,7 @@ static int run(session *s, const sweep_job *j, run_state *r) {
 int cmd_sweep(int argc, char **argv) {
   session s;
   const int distributed = cli_mpi_size() > 1;
-  int rc = session_begin(&s, argc, argv, &sweep_info);
+  int rc = session_begin(&s, argc, argv, &sweep_info, NULL);
   sweep_job j;
   memset(&j, 0, sizeof j);
   if (rc < 0) {

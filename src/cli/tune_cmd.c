@@ -12,8 +12,14 @@
 #include "cli/opt_common.h"
 #include "util/format.h"
 
+/* tune's own options */
+typedef struct {
+  double tolerance_pct; /* --tolerance PCT: the recommended range, % (default 5) */
+} tune_options;
+
 static const cli_option TOLERANCE = {
-    "tolerance", 1, option_real, offsetof(cli_options, tolerance_pct), 0, 100, "a percentage of the objective, more than 0 and at most 100",
+    "tolerance", 1, own_real, offsetof(tune_options, tolerance_pct), 0, 100,
+    "a percentage of the objective, more than 0 and at most 100",
     "  --tolerance PCT        the recommended range: the objective within PCT % of the optimum\n"
     "                         (default 5; comfort indices: PCT % in the underlying acceleration)\n"};
 
@@ -44,8 +50,8 @@ typedef struct {
   double threshold;  /* the objective's largest value inside the range */
 } tune_tolerance;
 
-static tune_tolerance tolerance_of(const opt_session *os, double best) {
-  tune_tolerance t = {os->s.opt.tolerance_pct / 100.0, 1.0, "objective", NAN};
+static tune_tolerance tolerance_of(const opt_session *os, double tolerance_pct, double best) {
+  tune_tolerance t = {tolerance_pct / 100.0, 1.0, "objective", NAN};
   if (os->set.objective.kind == EQTUNE_OBJECTIVE_SPERLING_MAX) {
     t.exponent = 0.3;
     t.on = "acceleration";
@@ -156,14 +162,14 @@ typedef struct {
 } tune_result;
 
 /* The range of every variable around the optimum, then the notes. 0 or the exit status. */
-static int tune_ranges(opt_session *os, tune_result *z) {
+static int tune_ranges(opt_session *os, const tune_options *own, tune_result *z) {
   const size_t n = eqtune_design_dimension(z->d);
   eqtune_optimizer_outcome *out = &z->r.out;
   z->lo = calloc(n ? n : 1, sizeof *z->lo);
   z->hi = calloc(n ? n : 1, sizeof *z->hi);
   if (!z->lo || !z->hi) return EXIT_FAILURE_OTHER;
   z->have_ranges = z->r.feasible && !out->interrupted;
-  z->tol = tolerance_of(os, out->best.value);
+  z->tol = tolerance_of(os, own->tolerance_pct, out->best.value);
   const eqtune_constraint_spec limits = service_limits_of(os);
   for (size_t i = 0; i < n && z->have_ranges; i++) {
     eqtune_error err;
@@ -178,7 +184,7 @@ static int tune_ranges(opt_session *os, tune_result *z) {
       return EXIT_FAILURE_OTHER;
     }
   }
-  eqtune_format_real(z->tol_text, sizeof z->tol_text, os->s.opt.tolerance_pct);
+  eqtune_format_real(z->tol_text, sizeof z->tol_text, own->tolerance_pct);
   z->n_notes = tune_notes(z->d, out, z->lo, z->hi, z->have_ranges, z->tol_text, z->notes, &z->flat);
   return opt_fixed_points_at(os, out->best.x, &z->r.fixed_points);
 }
@@ -290,11 +296,12 @@ static void tune_infeasible(const char *path, const void *result) {
 
 int cmd_tune(int argc, char **argv) {
   opt_session os;
-  int rc = opt_begin(&os, argc, argv, &tune_info, 1);
+  tune_options own = {.tolerance_pct = 5.0};
+  int rc = opt_begin(&os, argc, argv, &tune_info, 1, &own);
   if (rc >= 0) return rc;
   /* the layout is fixed in tune: a conflict of the layout as given is found before searching */
   tune_result z = {.d = os.design};
-  if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = tune_ranges(&os, &z)) == 0) {
+  if ((rc = opt_search_and_judge(&os, &z.r)) == 0 && (rc = tune_ranges(&os, &own, &z)) == 0) {
     const opt_emit e = opt_emit_of_search(&z.r, &z, tune_json, tune_records,
                                           "no recommendation (the output shows the best design so far)",
                                           tune_infeasible);

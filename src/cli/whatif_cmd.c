@@ -376,7 +376,7 @@ static int whatif_run(opt_session *os, whatif_result *z, eqtune_equipment **eqb,
 int cmd_whatif(int argc, char **argv) {
   opt_session os;
   memset(&os, 0, sizeof os);
-  int rc = session_begin(&os.s, argc, argv, &whatif_info);
+  int rc = session_begin(&os.s, argc, argv, &whatif_info, NULL);
   if (rc >= 0) return rc;
   eqtune_problem *before = NULL;
   eqtune_equipment *eqb = NULL, *eqa = NULL;
