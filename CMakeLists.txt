@@ -224,6 +224,7 @@ add_executable(eqtune_cli
   src/cli/record.c
   ${EQTUNE_REPORT_SOURCES}
   src/cli/session.c
+  src/cli/options.c
   src/cli/band_edge.c
   src/cli/commands.c
   src/cli/frf_cmd.c
@@ -231,6 +232,7 @@ add_executable(eqtune_cli
   src/cli/peaks_cmd.c
   src/cli/modes_cmd.c
   src/cli/opt_common.c
+  src/cli/opt_emit.c
   src/cli/fixed_point.c
   src/cli/optimize_cmd.c
   src/cli/tune_cmd.c

@@ -23,14 +23,15 @@ typedef struct {
   eqtune_design *design;
   eqtune_optimizer_settings set;
   opt_progress progress;
-  command_info info;  /* the command's, with the shared help (opt_extra_help) added */
+  command_info info;  /* the command's, with the shared notes (opt_notes) */
   char help[4096];
 } opt_session;
 
-/* The help shared by optimize, tune, pareto (their --help): the command's own option lines
- * (`own`, may be NULL), the --report option, the algorithms, and the objectives listed from the
- * objective table. Writes into buf. */
-const char *opt_extra_help(char *buf, size_t size, const char *own);
+/* The options optimize, tune and pareto share (after their own in their tables). */
+extern const cli_option opt_report_option, opt_threads_option;
+/* The notes of their --help: the algorithms, and the objectives listed from the objective
+ * table. Writes into buf. */
+const char *opt_notes(char *buf, size_t size);
 
 /* Settings from the problem's optimize section (objective from the objective table). Returns 0
  * or EXIT_USAGE after a message. */
@@ -45,15 +46,12 @@ const eqtune_objective_spec *opt_comfort_spec(const eqtune_objective_spec *f);
 const eqtune_objective_spec *opt_work_spec(const eqtune_objective_spec *f, const eqtune_constraint_spec *cons,
                                            eqtune_objective_spec *buf);
 
-/* session_begin (the command's --help gets the shared help of opt_extra_help), then the
+/* session_begin (the command's --help gets the shared notes of opt_notes), then the
  * settings and the design of the optimize section: every variable, or with frequencies_only
  * the frequency_Hz ones (tune; none given: one shared frequency of every elastic unit,
- * 2-20 Hz). Installs the stop handlers. Returns -1 to go on; else the status, after opt_end. */
-int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only);
-/* The same, also accepting the options of `extra` (session.h: ALLOW_FRONT); ci->extra_help,
- * when given, holds the command's own option lines, put before the shared help. */
-int opt_begin_ext(opt_session *os, int argc, char **argv, const command_info *ci,
-                  int frequencies_only, unsigned extra);
+ * 2-20 Hz). `own`: the command's own options (session_begin). Installs the stop handlers.
+ * Returns -1 to go on; else the status, after opt_end. */
+int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only, void *own);
 void opt_end(opt_session *os);
 /* Progress for the search on a terminal (unless --quiet). */
 void opt_progress_install(opt_session *os, eqtune_optimizer_settings *set, const char *what);
@@ -112,7 +110,7 @@ int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks
 /* JSON pieces. */
 /* The interface spec's keys of an optimisation result, in its order: "objective", "value",
  * "design", "envelope_max", "peak1", "peak2", "feasible", "evaluations", then "interrupted";
- * the caller adds its own keys and closes the object. */
+ * the caller adds its own keys. */
 void json_write_outcome_head(json_writer *w, const char *objective, const eqtune_design *d,
                              const eqtune_optimizer_outcome *out, int feasible);
 void json_write_design(json_writer *w, const eqtune_design *d, const double *x);
@@ -171,5 +169,66 @@ void table_fixed_points(output *o, const opt_fixed_points *fp);
 
 /* One line on stderr naming the violated constraints of `c` ("" when none). */
 void opt_say_violated(const char *path, const char *what, size_t n, const eqtune_constraint_value *c);
+
+/* The search of optimize and tune and what both report of it. */
+typedef struct {
+  const char *path;           /* the problem's */
+  eqtune_optimizer_outcome out;
+  char conflicts[2048];       /* the layout conflicts no design can resolve ("" when none) */
+  size_t n_conflicts;
+  int feasible;               /* the best design satisfies the constraints, and no conflict */
+  const char *objective;      /* the objective's name */
+  opt_design_peaks peaks;     /* every kept peak of the best design, and its warnings */
+  opt_fixed_points fixed_points;
+  int by_edge;                /* the optimum is set by the band edge: no recommendation */
+  char edge_note[WARNING_SIZE];
+} opt_searched;
+/* opt_precheck_and_search, then the best design's peaks and the band-edge rule
+ * (docs/model.md). 0 or the exit status. */
+int opt_search_and_judge(opt_session *os, opt_searched *r);
+void opt_searched_free(opt_searched *r);
+/* "band_edge": the note or null; "algorithm": the stages, or "not run (conflicts)" */
+void json_write_band_edge(json_writer *w, const opt_searched *r);
+void json_write_algorithm(json_writer *w, const opt_searched *r);
+/* The exit tail's message when no design is feasible: the conflicts, or the violated
+ * constraints of the best design (`what` names it). */
+void opt_say_infeasible(const char *path, const opt_searched *r, const char *what);
+/* --report DIR of the best design (opt_emit's report). */
+int opt_report_best(opt_session *os, const char *json, const report_doc *doc, const void *searched);
+
+/* What an optimisation command (optimize, tune, pareto, whatif) reports, described once: its
+ * result, how its JSON object's keys and its CSV or table are written from it, its report, and
+ * what its exit status depends on. opt_emit_result renders it. */
+typedef struct {
+  const void *result; /* the command's own result, passed to every function below */
+  /* the keys of the JSON document's one object (opened and closed by opt_emit_result) */
+  void (*json_keys)(json_writer *w, const void *result);
+  /* the CSV (format FORMAT_CSV) or the table for people; 0 or an exit status */
+  int (*records)(output *o, output_format format, const void *result);
+  /* --report DIR from the JSON written, and the same document as values (NULL without
+   * --report); NULL: no report; 0 or an exit status */
+  int (*report)(opt_session *os, const char *json, const report_doc *doc, const void *result);
+  /* warnings on stderr once the output is written (print_warnings) */
+  size_t warning_count;
+  char (*warnings)[WARNING_SIZE];
+  /* the exit tail: interrupted -> "PATH: interrupted[ after N evaluations]: NOTE", status 1;
+   * else infeasible -> say_infeasible's message, status 3 */
+  int interrupted;
+  int count_evaluations; /* say " after N evaluations" */
+  size_t evaluations;
+  const char *interrupted_note;
+  int infeasible;
+  void (*say_infeasible)(const char *path, const void *result);
+} opt_emit;
+/* The description of optimize's and tune's result: `result` begins with the opt_searched r,
+ * reported with its best design's report, peak warnings, interruption and feasibility. */
+opt_emit opt_emit_of_search(const opt_searched *r, const void *result,
+                            void (*json_keys)(json_writer *, const void *),
+                            int (*records)(output *, output_format, const void *), const char *interrupted_note,
+                            void (*say_infeasible)(const char *, const void *));
+/* The JSON document (always built: it is also the report's result.json); stdout or --output
+ * gets it, or the CSV or table; then the report, the warnings and the exit tail. Returns the
+ * exit status. */
+int opt_emit_result(opt_session *os, const opt_emit *e);
 
 #endif
