@@ -9,25 +9,16 @@ Prints "N passed, N failed"; exit status 1 on any failure.
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def run(*args, stdin=None):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=60, input=stdin)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(EXE, *args, stdin=stdin, timeout=60)
 
 
 def main():
@@ -312,8 +303,7 @@ def main():
             rc, out, err = run("peaks", os.path.join(lt, name))
             check(rc == 2 and out == "" and name in err and err.count("\n") == 1,
                   "libconfig test input %s refused cleanly (%d: %r)" % (name, rc, err))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -9,26 +9,18 @@ import csv
 import io
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
-passed = failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 INDICES = ("a_rms_m_s2", "wb_rms_m_s2", "wk_rms_m_s2", "sperling_wz")
 
 
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-
-
 def run(*args):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=120)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(EXE, *args, timeout=120)
 
 
 def close(a, b, rtol):
@@ -132,8 +124,7 @@ def main():
         check("nan" not in text.lower() and "sperling_max" in text, "pareto: finite values, sperling_max named")
     rc, out, err = run("comfort", "--help")
     check(rc == 0 and "--speeds" in out, "--help")
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

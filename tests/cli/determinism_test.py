@@ -14,17 +14,9 @@ import os
 import subprocess
 import sys
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def main():
@@ -67,8 +59,7 @@ def main():
             outputs.append((name, comparable(p.stdout) if p.returncode == 0 else p.stdout))
         for name, out in outputs[1:]:
             check(out == outputs[0][1], "--threads %s: %s prints the plain environment's bytes" % (threads, name))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -19,17 +19,9 @@ import shlex
 import subprocess
 import sys
 
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-    return cond
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def main():
@@ -73,8 +65,7 @@ def main():
         h = subprocess.run([exe, c, "--help"], stdout=subprocess.PIPE, text=True).stdout
         for opt in common:
             check(re.search(r"^  " + re.escape(opt) + r"\b", h, re.M), "docs/cli.md's %s: in eqtune %s --help" % (opt, c))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -9,21 +9,12 @@ import csv
 import io
 import json
 import os
-import subprocess
 import sys
 import tempfile
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 TARGET = "eq1, eq3.mass_kg"     # a comma list with a blank after the comma
@@ -45,8 +36,7 @@ optimize = {
 
 
 def run(exe, *args):
-    p = subprocess.run([exe, *args, "--quiet"], capture_output=True, text=True, timeout=300)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(exe, *args, "--quiet", timeout=300)
 
 
 def check_csv(name, text, want_header=None):
@@ -155,8 +145,7 @@ def main():
                 doc = check_json("sweep", out)
                 check(doc is not None and doc["variables"] == [TARGET, TARGET2] and len(doc["rows"]) == 4,
                       "sweep json: variables as written, 4 rows")
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -17,26 +17,16 @@ import glob
 import json
 import os
 import re
-import subprocess
 import sys
 import tempfile
+import functools
 
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-    return cond
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
-def run(exe, *args):
-    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=600)
-    return p.returncode, p.stdout, p.stderr
+run = functools.partial(eqtest.run, timeout=600)
 
 
 def main():
@@ -151,8 +141,7 @@ def main():
         rc, out, err = run(exe, "pareto", rel)
         check(rc == 2 and re.search(r"around\.cfg:\d+: optimize\.constraints\.keep_out_around_bogies_m: found 0", err),
               "keep_out_around_bogies_m = 0 refused at its line (%s)" % err.strip())
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -12,17 +12,9 @@ import sys
 import tempfile
 import time
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def run(exe, *args):
@@ -91,8 +83,7 @@ def main():
         open(units, "w").write(body + "equipment = (\n" + eq + "\n);\n" + rest)
         rc, out, err, dt = run(exe, "peaks", units)
         check(rc == 2 and "at most 1000 units" in err, "1001 units refused with the bound named (%s)" % err.strip()[:200])
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

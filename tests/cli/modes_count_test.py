@@ -11,20 +11,15 @@ the bare free-free beam's; the FE values do not (their spacing is ~3 % too wide)
 usage: modes_count_test.py EQTUNE SOURCE_DIR
 """
 import json
+import os
 import subprocess
 import sys
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 eqtune, src = sys.argv[1], sys.argv[2]
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL:", what)
 
 
 def modes(count, problem="problems/paper.cfg"):
@@ -73,5 +68,4 @@ rc = subprocess.run([eqtune, "modes", f"{src}/problems/paper.cfg", "--count", "5
 check(rc.returncode == 0 and "fewer than the 50 asked for" in rc.stderr,
       f"--max-Hz 100 --count 50: exit {rc.returncode}, {rc.stderr.strip()!r}")
 
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+sys.exit(finish())

@@ -16,14 +16,17 @@ the unit texts of the quantities.
 usage: number_style_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N failed".
 """
 import csv
+import functools
 import glob
 import io
 import os
 import re
-import subprocess
 import sys
 
-passed = failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 
 HZ, M, SCI = r"-?\d+\.\d{4}", r"-?\d+\.\d{3}", r"-?\d\.\d{6}e[-+]\d{2}"
 DESIGN = r"-?\d+(\.\d+)?(e[-+]\d+)?"  # a design variable: %.6g of its target's unit
@@ -62,16 +65,6 @@ COMFORT = re.compile(r'(objective|kind)\s*=\s*"(sperling|wb_rms|wk_rms|a_rms|str
 FOOTERS = ("envelope_max =", "value =", "shown:", "knee:", "hypervolume", "algorithm:", "design ", "peak jump:")
 
 
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-    return cond
-
-
 def style_of(name):
     if name in COLUMNS:
         return COLUMNS[name]
@@ -86,9 +79,7 @@ def style_of(name):
     return None
 
 
-def run(exe, *args):
-    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=600)
-    return p.returncode, p.stdout, p.stderr
+run = functools.partial(eqtest.run, timeout=600)
 
 
 def parse_table(text):
@@ -281,8 +272,7 @@ def main():
     check(rc == 0 and rows and all(re.fullmatch(HZ, r[1]) and re.fullmatch(HZ, r[2]) for r in rows if r[0].endswith("_frequency_Hz"))
           and all(re.fullmatch(SCI, r[1]) for r in rows if not r[0].endswith("_frequency_Hz")),
           "whatif: frequencies %s, values %s (%s)" % (HZ, SCI, out))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

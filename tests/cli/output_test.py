@@ -5,7 +5,8 @@
     no temporary file left in either directory;
   - an existing 0600 file stays 0600 (and, run as root, a file of another user keeps its owner);
   - a private character device node like /dev/full (mknod DIR/full c 1 7): "No space left on
-    device", exit 1, and the node is still a device (skipped if mknod is not permitted);
+    device", exit 1, and the node is still a device (reported as skipped, exit 77, where mknod
+    is not permitted);
   - a FIFO with a reader: the reader gets the document, the FIFO stays a FIFO;
   - a link into /proc (DIR/out -> /proc/self/fd/1, where /dev/stdout leads): written in place,
     the output arrives on stdout;
@@ -30,25 +31,18 @@ import sys
 import tempfile
 import time
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish, skip  # noqa: E402
+
 EXE, SRC = sys.argv[1], sys.argv[2]
 PAPER = os.path.join(SRC, "problems", "paper.cfg")
 SMALL = ["--set", "analysis.step_Hz=0.5", "--set", "analysis.response_step_m=1"]
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
 
 
 def run(*args, **kw):
     kw.setdefault("timeout", 120)
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, **kw)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(EXE, *args, **kw)
 
 
 def peaks(output, **kw):
@@ -119,7 +113,7 @@ def main():
     try:
         os.mknod(full, 0o666 | stat.S_IFCHR, os.makedev(1, 7))
     except (PermissionError, OSError) as e:
-        print("skipped: the device test (mknod %s c 1 7 not permitted: %s)" % (full, e))
+        skip("the device test (mknod %s c 1 7 not permitted: %s)" % (full, e))
     else:
         rc, out, err = peaks(full)
         check(rc == 1, "device: exit %d, expected 1" % rc)
@@ -227,7 +221,7 @@ def main():
     except (PermissionError, OSError) as e:
         rc, out, err = None, "", str(e)
     if rc is None:
-        print("skipped: the unwritable-directory test (cannot run unprivileged: %s)" % err)
+        skip("the unwritable-directory test (cannot run unprivileged: %s)" % err)
     else:
         check(rc in (1, 2), "unwritable directory: exit %d %s" % (rc, err))
         check(dest in err and "ermission denied" in err,
@@ -236,8 +230,7 @@ def main():
     os.chmod(d, 0o755)
 
     shutil.rmtree(base)
-    print("%d passed, %d failed" % (passed, failed))
-    sys.exit(1 if failed else 0)
+    sys.exit(finish())
 
 
 main()

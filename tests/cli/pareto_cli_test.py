@@ -21,26 +21,16 @@ import math
 import os
 import re
 import shlex
-import subprocess
 import sys
 import tempfile
+import functools
 
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-    return cond
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
-def run(exe, *args):
-    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=600)
-    return p.returncode, p.stdout, p.stderr
+run = functools.partial(eqtest.run, timeout=600)
 
 
 def table_rows(out):
@@ -219,8 +209,7 @@ def main():
         check(not any(re.match(r"^\s+#\s", l) for l in out.splitlines()) and "hypervolume" not in out,
               "pareto impossible: no front table, no hypervolume of nothing")
         check(not os.path.exists(rep) and "no report" in err, "pareto impossible: no report written (%s)" % err.strip())
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

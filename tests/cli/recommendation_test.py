@@ -27,22 +27,17 @@ import sys
 import tempfile
 import time
 
-passed = failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import finish  # noqa: E402
 
 
 def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok", what)
-    else:
-        failed += 1
-        print("FAIL", what)
+    return eqtest.check(cond, what, verbose=True)
 
 
 def run(*args, timeout=300):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(EXE, *args, timeout=timeout)
 
 
 def tune(problem, *sets, extra=()):
@@ -261,8 +256,7 @@ def main():
     check(rc == 0 and json.loads(out)["evaluations"] <= 200, "... and the search stops at its tolerance "
           "whatever the budget (%s evaluations)" % (json.loads(out)["evaluations"] if rc == 0 else rc))
 
-    print("%d passed, %d failed" % (passed, failed))
-    sys.exit(1 if failed else 0)
+    sys.exit(finish())
 
 
 if __name__ == "__main__":

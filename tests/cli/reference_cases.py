@@ -25,17 +25,9 @@ import os
 import subprocess
 import sys
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def run(exe, *args):
@@ -108,8 +100,7 @@ def main():
         check(len(got) == len(want), "%s: %d modes below 100 Hz, reference %d" % (name, len(got), len(want)))
         for f, g in zip(want, got):
             check(abs(g - f) <= 1e-5 * f, "%s: mode %.8f Hz matched by %.8f" % (name, f, g))
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

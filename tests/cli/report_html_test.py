@@ -31,18 +31,13 @@ import sys
 import tempfile
 import zlib
 
-passed = failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import finish  # noqa: E402
 
 
 def check(name, cond, detail=""):
-    global passed, failed
-    if cond:
-        passed += 1
-        print("ok: " + name)
-    else:
-        failed += 1
-        print("FAIL: " + name + (": " + detail if detail else ""))
-    return cond
+    return eqtest.check(cond, name + (": " + detail if detail else ""), verbose=True)
 
 
 def find_chromium():
@@ -328,8 +323,7 @@ def main():
                     check_pareto(browser, tmp, outdir)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

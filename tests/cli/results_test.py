@@ -19,22 +19,13 @@ import sys
 import tempfile
 import time
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def run(exe, *args, timeout=600):
-    p = subprocess.run([exe, *args], capture_output=True, text=True, timeout=timeout)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(exe, *args, timeout=timeout)
 
 
 def parse(text):
@@ -153,8 +144,7 @@ def main():
     eqm = [m for m in doc["modes"] if m["kind"] == "equipment"] if doc else []
     check(len(eqm) == 3 and all(7.4 < m["frequency_Hz"] < 8.1 and m["unit"] for m in eqm),
           "modes (elastic at 8 Hz): three equipment modes near 8 Hz, each with its unit (%s)" % eqm)
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -22,20 +22,14 @@ import tempfile
 
 import numpy as np
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 EQTUNE, SRC = sys.argv[1], sys.argv[2]
 PROBLEMS = [os.path.join(SRC, "problems", "paper-robust.cfg"),
             # mounts stated by frequency and by stiffness, a rigid unit, a shared case factor
             os.path.join(SRC, "tests", "data", "good", "robust-stiffness.cfg")]
-passed = failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
 
 
 def run(*args):
@@ -242,5 +236,4 @@ for path in PROBLEMS:
     test_statistics(path, doc)
     test_threads_and_errors(path, doc)
 test_zero_scatter()
-print(f"{passed} passed, {failed} failed")
-sys.exit(1 if failed else 0)
+sys.exit(finish())

@@ -15,26 +15,16 @@ usage: service_limits_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N 
 import json
 import math
 import os
-import subprocess
 import sys
 import tempfile
 
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
 
 
 def run(exe, *args):
-    p = subprocess.run([exe, *args, "--quiet"], capture_output=True, text=True, timeout=300)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(exe, *args, "--quiet", timeout=300)
 
 
 SINGLE = """
@@ -170,8 +160,7 @@ def main():
         check(abs(stroke - p["stroke_max_mm"]) <= 1e-12 * stroke,
               f"front point at {f} Hz: stroke_max_mm {p['stroke_max_mm']} is the design's own {stroke}")
 
-    print(f"{passed} passed, {failed} failed")
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

@@ -16,24 +16,17 @@ import sys
 import tempfile
 import time
 
-passed = failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 
 # A small analysis keeps every run fast (a row is about a millisecond).
 SMALL = ["--set", "analysis.step_Hz=0.05", "--set", "analysis.response_step_m=0.5"]
 
 
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
-
-
 def run(*args):
-    p = subprocess.run([EXE, *args], capture_output=True, text=True, timeout=120)
-    return p.returncode, p.stdout, p.stderr
+    return eqtest.run(EXE, *args, timeout=120)
 
 
 def peaks_at(problem, sets):
@@ -229,8 +222,7 @@ def main():
                   "Ctrl-C on stdout: whole blocks written, said to be incomplete (%d lines)" % n)
 
     shutil.rmtree(tmp, ignore_errors=True)
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

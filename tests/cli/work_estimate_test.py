@@ -18,18 +18,11 @@ import signal
 import subprocess
 import sys
 
-passed = 0
-failed = 0
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 TOLERANCE = 4.0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
 
 
 def estimate(exe, args, max_work):
@@ -148,8 +141,7 @@ def main():
         print("|---|---|---|---|---|")
         for r in rows:
             print("| %s | %s | %.3g | %.3g | %.2f |" % r)
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":

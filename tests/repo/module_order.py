@@ -24,22 +24,14 @@ import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "common"))
+import eqtest  # noqa: E402 (tests/common/eqtest.py: check, run, the tally)
+from eqtest import check, finish  # noqa: E402
+
 RANK = {"error": 0, "util": 0, "model": 1, "solver": 2, "fe": 2, "modes": 3, "envelope": 4,
         "track": 5, "comfort": 5, "objective": 6, "optimizer": 7, "pareto": 7, "sweep": 8,
         "config": 9, "cli": 10}
 HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective"}  # robust.h: src/objective/robust.c
-
-passed = 0
-failed = 0
-
-
-def check(cond, what):
-    global passed, failed
-    if cond:
-        passed += 1
-    else:
-        failed += 1
-        print("FAIL", what)
 
 
 def header_module(inc):
@@ -170,8 +162,7 @@ def main():
     else:
         print(__doc__)
         return 2
-    print("%d passed, %d failed" % (passed, failed))
-    return 1 if failed else 0
+    return finish()
 
 
 if __name__ == "__main__":
