@@ -130,7 +130,7 @@ eqtune_c_test(objective test_robust DEFINES SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # ---- optimizer ----
 # the design targets' grammar (optimize.variables, the scatter targets): every form, every refusal
-#eqtune_c_test(optimizer test_targets)
+eqtune_c_test(optimizer test_targets)
 eqtune_c_test(optimizer test_constraints)
 # service limits (interface spec §5): deflection, stroke, bending, prechecks, fixed points
 eqtune_c_test(optimizer test_service_limits)
