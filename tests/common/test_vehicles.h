@@ -37,6 +37,42 @@ static inline double test_uniform(uint64_t *state, double lo, double hi) {
   return lo + (hi - lo) * u;
 }
 
+/* A draw from [lo, hi): test_uniform, or a test's own distribution. */
+typedef double (*test_draw)(uint64_t *state, double lo, double hi);
+
+/* Random bogies under a body of length L (in this order of draws): centres 60-75 % of L apart,
+ * symmetric; 2-3.2 t; wheelsets 1.1-1.35 m from the centre; the primary spring 1.1-2.5 MN/m and
+ * its damper drawn by `damper` from [primary_damper_min, 36 kN s/m); the secondary spring
+ * 0.2-0.4 MN/m and its damper from [secondary_damper_min, 40 kN s/m). */
+static inline void random_bogies(uint64_t *rng, double L, eqtune_bogies *b, test_draw damper,
+                                 double primary_damper_min, double secondary_damper_min) {
+  const double spacing = test_uniform(rng, 0.6, 0.75) * L;
+  b->positions_m[0] = 0.5 * (L + spacing);
+  b->positions_m[1] = 0.5 * (L - spacing);
+  b->mass_kg = test_uniform(rng, 2000.0, 3200.0);
+  b->wheelset_half_spacing_m = test_uniform(rng, 1.1, 1.35);
+  b->primary.stiffness_N_m = test_uniform(rng, 1.1e6, 2.5e6);
+  b->primary.damping_Ns_m = damper(rng, primary_damper_min, 3.6e4);
+  b->secondary.stiffness_N_m = test_uniform(rng, 2e5, 4e5);
+  b->secondary.damping_Ns_m = damper(rng, secondary_damper_min, 4e4);
+}
+
+/* n random units unit1..unitN on a body of length L (in this order of draws, per unit): mass
+ * 300 kg to mass_max_kg, anywhere on the body, rigid when (index + j) % 3 == 0 else elastic at
+ * 4-15 Hz with a damping ratio drawn by `damping` from [damping_min, 0.15). */
+static inline void random_units(uint64_t *rng, double L, int index, int n, eqtune_equipment *eq,
+                                double mass_max_kg, test_draw damping, double damping_min) {
+  for (int j = 0; j < n; j++) {
+    eq[j] = eqtune_equipment_default();
+    snprintf(eq[j].name, sizeof eq[j].name, "unit%d", j + 1);
+    eq[j].mass_kg = test_uniform(rng, 300.0, mass_max_kg);
+    eq[j].position_m = test_uniform(rng, 0.0, L);
+    eq[j].mount = (index + j) % 3 == 0 ? EQTUNE_MOUNT_RIGID : EQTUNE_MOUNT_ELASTIC;
+    eq[j].frequency_Hz = test_uniform(rng, 4.0, 15.0);
+    eq[j].damping_ratio = damping(rng, damping_min, 0.15);
+  }
+}
+
 /* A random but realistic vehicle: 18-27 m body, 0..max_units units (rigid or elastic),
  * damping model and excitation cycling with `index` so that every combination occurs. */
 static inline eqtune_vehicle random_vehicle(uint64_t *rng, int index, eqtune_equipment *eq,
@@ -52,25 +88,9 @@ static inline eqtune_vehicle random_vehicle(uint64_t *rng, int index, eqtune_equ
   else
     v.body.damping_value = test_uniform(rng, 0.01, 0.025);
   v.body.damping_reference_Hz = test_uniform(rng, 8.0, 11.0);
-  const double spacing = test_uniform(rng, 0.6, 0.75) * L;
-  v.bogies.positions_m[0] = 0.5 * (L + spacing);
-  v.bogies.positions_m[1] = 0.5 * (L - spacing);
-  v.bogies.mass_kg = test_uniform(rng, 2000.0, 3200.0);
-  v.bogies.wheelset_half_spacing_m = test_uniform(rng, 1.1, 1.35);
-  v.bogies.primary.stiffness_N_m = test_uniform(rng, 1.1e6, 2.5e6);
-  v.bogies.primary.damping_Ns_m = test_uniform(rng, 1e4, 3.6e4);
-  v.bogies.secondary.stiffness_N_m = test_uniform(rng, 2e5, 4e5);
-  v.bogies.secondary.damping_Ns_m = test_uniform(rng, 1.3e4, 4e4);
+  random_bogies(rng, L, &v.bogies, test_uniform, 1e4, 1.3e4);
   const int n = index % (max_units + 1);
-  for (int j = 0; j < n; j++) {
-    eq[j] = eqtune_equipment_default();
-    snprintf(eq[j].name, sizeof eq[j].name, "unit%d", j + 1);
-    eq[j].mass_kg = test_uniform(rng, 300.0, 6000.0);
-    eq[j].position_m = test_uniform(rng, 0.0, L);
-    eq[j].mount = (index + j) % 3 == 0 ? EQTUNE_MOUNT_RIGID : EQTUNE_MOUNT_ELASTIC;
-    eq[j].frequency_Hz = test_uniform(rng, 4.0, 15.0);
-    eq[j].damping_ratio = test_uniform(rng, 0.02, 0.15);
-  }
+  random_units(rng, L, index, n, eq, 6000.0, test_uniform, 0.02);
   v.equipment = eq;
   v.equipment_count = (size_t)n;
   v.excitation.coherent = index % 2 == 0;

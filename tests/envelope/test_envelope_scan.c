@@ -218,25 +218,9 @@ static eqtune_vehicle generated(uint64_t *rng, int index, eqtune_equipment *eq,
   case EQTUNE_DAMPING_MODAL_RATIO: v.body.damping_value = 0.5 * eta; break;
   default: v.body.damping_value = eta; break;
   }
-  const double spacing = test_uniform(rng, 0.6, 0.75) * L;
-  v.bogies.positions_m[0] = 0.5 * (L + spacing);
-  v.bogies.positions_m[1] = 0.5 * (L - spacing);
-  v.bogies.mass_kg = test_uniform(rng, 2000.0, 3200.0);
-  v.bogies.wheelset_half_spacing_m = test_uniform(rng, 1.1, 1.35);
-  v.bogies.primary.stiffness_N_m = test_uniform(rng, 1.1e6, 2.5e6);
-  v.bogies.primary.damping_Ns_m = log_uniform(rng, 3e3, 3.6e4);
-  v.bogies.secondary.stiffness_N_m = test_uniform(rng, 2e5, 4e5);
-  v.bogies.secondary.damping_Ns_m = log_uniform(rng, 5e3, 4e4);
+  random_bogies(rng, L, &v.bogies, log_uniform, 3e3, 5e3); /* lighter dampers than usual */
   const int n = (index * 7 + index / 11) % 11;
-  for (int j = 0; j < n; j++) {
-    eq[j] = eqtune_equipment_default();
-    snprintf(eq[j].name, sizeof eq[j].name, "unit%d", j + 1);
-    eq[j].mass_kg = test_uniform(rng, 300.0, n > 5 ? 2500.0 : 6000.0);
-    eq[j].position_m = test_uniform(rng, 0.0, L);
-    eq[j].mount = (index + j) % 3 == 0 ? EQTUNE_MOUNT_RIGID : EQTUNE_MOUNT_ELASTIC;
-    eq[j].frequency_Hz = test_uniform(rng, 4.0, 15.0);
-    eq[j].damping_ratio = log_uniform(rng, 0.005, 0.15);
-  }
+  random_units(rng, L, index, n, eq, n > 5 ? 2500.0 : 6000.0, log_uniform, 0.005);
   v.equipment = eq;
   v.equipment_count = (size_t)n;
   v.excitation.coherent = index % 4 == 0;

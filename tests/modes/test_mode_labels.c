@@ -74,16 +74,27 @@ static size_t describe(const eqtune_model *m, size_t count, double *f, eqtune_mo
   return st == EQTUNE_OK ? found : 0;
 }
 
+/* The model of `v` (a check named `what` that it builds), its `count` lowest modes described
+ * (*n of them) and printed under `title` with `units` unit columns. The caller destroys it. */
+static eqtune_model *modes_of(const eqtune_vehicle *v, const char *what, const char *title,
+                              size_t count, size_t units, double *f, eqtune_mode_info *mi,
+                              double *shares, size_t *n) {
+  eqtune_model *m = NULL;
+  eqtune_error err = {0};
+  TEST_COND(what, eqtune_model_create(v, &m, &err) == EQTUNE_OK);
+  *n = describe(m, count, f, mi, shares);
+  print_modes(title, *n, mi, units);
+  return m;
+}
+
 static void test_table2_rigid(void) {
   eqtune_equipment eq[3];
   eqtune_vehicle v = paper_vehicle(eq, 0);
-  eqtune_model *m = NULL;
-  eqtune_error err = {0};
-  TEST_COND("Table 2 rigid model", eqtune_model_create(&v, &m, &err) == EQTUNE_OK);
   double f[MAXM], shares[MAXM * MAXU];
   eqtune_mode_info mi[MAXM];
-  const size_t n = describe(m, 7, f, mi, shares);
-  print_modes("Table 2, rigid units", n, mi, 3);
+  size_t n = 0;
+  eqtune_model *m = modes_of(&v, "Table 2 rigid model", "Table 2, rigid units", 7, 3, f, mi,
+                             shares, &n);
   static const double want_f[7] = {0.577, 0.797, 7.003, 7.006, 9.235, 27.68, 49.97};
   /* to the printed digits; 27.68 (and 28.61 below) are 27.67497 (28.60493) rounded twice
    * (tests/test_fe.c, tests/test_gf_fe.c), hence 1e-2 there */
@@ -110,6 +121,7 @@ static void test_table2_rigid(void) {
   TEST_COND("bounce, pitch: rigid share > 0.99", n >= 2 && mi[0].body_rigid_share > 0.99 &&
                                                      mi[1].body_rigid_share > 0.99);
   double fb = 0.0;
+  eqtune_error err = {0};
   eqtune_status st = eqtune_first_bending_Hz(m, &fb, &err);
   TEST_COND("first bending found", st == EQTUNE_OK);
   CHECK_CLOSE(fb, 9.235, 0.0, 1e-3, "first bending, Table 2 rigid (ERRATA 9.235 Hz)");
@@ -260,13 +272,11 @@ static void test_table2_elastic(void) {
   eqtune_vehicle v = paper_vehicle(eq, 1);
   for (int j = 0; j < 3; j++) eq[j].damping_ratio = 0.0;
   v = undamped(v);
-  eqtune_model *m = NULL;
-  eqtune_error err = {0};
-  TEST_COND("Table 2 elastic model", eqtune_model_create(&v, &m, &err) == EQTUNE_OK);
   double f[MAXM], shares[MAXM * MAXU];
   eqtune_mode_info mi[MAXM];
-  const size_t n = describe(m, 10, f, mi, shares);
-  print_modes("Table 2, units elastic at 8 Hz", n, mi, 3);
+  size_t n = 0;
+  eqtune_model *m = modes_of(&v, "Table 2 elastic model", "Table 2, units elastic at 8 Hz", 10, 3, f, mi,
+                             shares, &n);
   static const double want_f[10] = {0.577, 0.797, 6.998, 7.006, 7.502,
                                     8.005, 8.006, 12.230, 28.61, 56.15};
   for (size_t k = 0; k < n && k < 10; k++) {
@@ -302,6 +312,7 @@ static void test_table2_elastic(void) {
 
   /* the mass-normalised shape: Σ m z² + ∫ρZ² = 1, and the bogie frames as K_s Z(l_b) */
   double xb[2] = {v.bogies.positions_m[0], v.bogies.positions_m[1]}, zbody[2], zb[2], zu[3];
+  eqtune_error err = {0};
   eqtune_status st = eqtune_mode_shape(m, f[7], 2, xb, zbody, zb, zu, &err);
   TEST_COND("mode shape", st == EQTUNE_OK);
   if (st == EQTUNE_OK) {
@@ -335,13 +346,11 @@ static void test_asymmetric(void) {
   }
   v.equipment = eq;
   v.equipment_count = 3;
-  eqtune_model *m = NULL;
-  eqtune_error err = {0};
-  TEST_COND("asymmetric model", eqtune_model_create(&v, &m, &err) == EQTUNE_OK);
   double f[MAXM], shares[MAXM * MAXU];
   eqtune_mode_info mi[MAXM];
-  const size_t n = describe(m, 10, f, mi, shares);
-  print_modes("asymmetric vehicle (u0 elastic 6 Hz, u1 elastic 9.5 Hz, u2 rigid)", n, mi, 3);
+  size_t n = 0;
+  eqtune_model *m = modes_of(&v, "asymmetric model", "asymmetric vehicle (u0 elastic 6 Hz, u1 elastic 9.5 Hz, u2 rigid)", 10, 3, f, mi,
+                             shares, &n);
   for (size_t k = 0; k < n; k++)
     CHECK_CLOSE(share_sum(&mi[k], 3), 1.0, 0.0, 1e-9, "asymmetric mode %zu shares sum", k);
   check_against_fe(&v, n, f, mi);

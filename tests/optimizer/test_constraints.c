@@ -426,6 +426,23 @@ static void test_satisfied(void) {
 
 /* ---- precheck -------------------------------------------------------------------------- */
 
+/* Two 4.9 m units a (at 2.45 m) and b (at 7.55 m) either side of the keep-out zone [4.9, 5.1]
+ * of a 10 m body, with the minimum gap min_gap_m: where a gap spans a zone. */
+static eqtune_constraint_spec units_either_side_of_zone(fixture *t, double min_gap_m) {
+  static const double mid_zone[1][2] = {{4.9, 5.1}};
+  empty_vehicle(t);
+  t->v.body.length_m = 10.0;
+  t->v.bogies.positions_m[0] = 8.0;
+  t->v.bogies.positions_m[1] = 2.0;
+  add_unit(t, "a", 1000.0, 2.45, 4.9);
+  add_unit(t, "b", 1000.0, 7.55, 4.9);
+  eqtune_constraint_spec z = eqtune_constraint_spec_default();
+  z.min_gap_m = min_gap_m;
+  z.keep_out_count = 1;
+  z.keep_out_m = mid_zone;
+  return z;
+}
+
 static void test_precheck_feasible(void) {
   char msg[1024];
   fixture f;
@@ -447,17 +464,7 @@ static void test_precheck_feasible(void) {
    * body with min gap 0.2 fit exactly (footprints [0, 4.9] and [5.1, 10]); counting the gap in
    * the free length as well would call this infeasible. */
   fixture t;
-  empty_vehicle(&t);
-  t.v.body.length_m = 10.0;
-  t.v.bogies.positions_m[0] = 8.0;
-  t.v.bogies.positions_m[1] = 2.0;
-  add_unit(&t, "a", 1000.0, 2.45, 4.9);
-  add_unit(&t, "b", 1000.0, 7.55, 4.9);
-  static const double mid_zone[1][2] = {{4.9, 5.1}};
-  eqtune_constraint_spec z = eqtune_constraint_spec_default();
-  z.min_gap_m = 0.2;
-  z.keep_out_count = 1;
-  z.keep_out_m = mid_zone;
+  eqtune_constraint_spec z = units_either_side_of_zone(&t, 0.2);
   const eqtune_variable_spec tv[] = {var("a.position_m", 0.0, 10.0), var("b.position_m", 0.0, 10.0)};
   n = precheck(&z, &t, 2, tv, msg, sizeof msg);
   EXPECT_CONFLICTS("two 4.9 m units either side of a 0.2 m zone, gap 0.2 m: no conflict", n, 0, msg);
@@ -528,17 +535,7 @@ static void test_precheck_lengths(void) {
 
   /* A gap that spans a zone saves only what the zone covers: 4.9 + 4.9 + 0.5 − 0.2 > 9.8. */
   fixture t;
-  empty_vehicle(&t);
-  t.v.body.length_m = 10.0;
-  t.v.bogies.positions_m[0] = 8.0;
-  t.v.bogies.positions_m[1] = 2.0;
-  add_unit(&t, "a", 1000.0, 2.45, 4.9);
-  add_unit(&t, "b", 1000.0, 7.55, 4.9);
-  static const double mid_zone[1][2] = {{4.9, 5.1}};
-  eqtune_constraint_spec z = eqtune_constraint_spec_default();
-  z.min_gap_m = 0.5;
-  z.keep_out_count = 1;
-  z.keep_out_m = mid_zone;
+  eqtune_constraint_spec z = units_either_side_of_zone(&t, 0.5);
   const eqtune_variable_spec tv[] = {var("a.position_m", 0.0, 10.0), var("b.position_m", 0.0, 10.0)};
   n = precheck(&z, &t, 2, tv, msg, sizeof msg);
   EXPECT_CONFLICTS("gap 0.5 m across a 0.2 m zone between two 4.9 m units on 10 m: 1 conflict", n,

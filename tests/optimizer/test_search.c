@@ -80,20 +80,34 @@ static void test_1d(void) {
   eqtune_design_destroy(d);
 }
 
-/* a layout problem on the paper vehicle: budget strictness and thread independence */
-static void test_budget_threads(void) {
+/* The layout problem of the budget tests: the paper vehicle (eq1 and eq3 2 m long), eq1 and eq3
+ * placed and every mount tuned, on the coarse band at 0.1 Hz, units at least 0.5 m apart. */
+static eqtune_design *paper_layout(eqtune_analysis *an, eqtune_optimizer_settings *s) {
   eqtune_equipment eq[3];
   eqtune_vehicle v = paper_vehicle(eq, 1);
   eq[0].length_m = eq[2].length_m = 2.0;
   eqtune_variable_spec vars[3] = {{"eq1.position_m", 13.5, 20.5}, {"eq3.position_m", 4.5, 11.5},
                                   {"*.frequency_Hz", 6.0, 12.0}};
-  eqtune_design *d;
-  eqtune_design_create(&v, 3, vars, &d, NULL);
-  eqtune_analysis an = coarse();
-  an.step_Hz = 0.1;
+  eqtune_design *d = NULL;
+  TEST_COND("the layout design", eqtune_design_create(&v, 3, vars, &d, NULL) == EQTUNE_OK);
+  *an = coarse();
+  an->step_Hz = 0.1;
+  *s = eqtune_optimizer_settings_default();
+  s->constraints.min_gap_m = 0.5;
+  return d;
+}
+
+/* The width of variable i's range. */
+static double span(const eqtune_design *d, size_t i) {
+  return eqtune_design_variable(d, i)->max - eqtune_design_variable(d, i)->min;
+}
+
+/* a layout problem on the paper vehicle: budget strictness and thread independence */
+static void test_budget_threads(void) {
+  eqtune_analysis an;
+  eqtune_optimizer_settings s;
+  eqtune_design *d = paper_layout(&an, &s);
   const double keep[2][2] = {{1.9, 5.1}, {19.9, 23.1}};
-  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
-  s.constraints.min_gap_m = 0.5;
   s.constraints.keep_out_count = 2;
   s.constraints.keep_out_m = keep;
   s.objective.kind = EQTUNE_OBJECTIVE_PEAK1;
@@ -125,17 +139,9 @@ static void test_budget_threads(void) {
  * below it (6000 vs 3000, 7500 vs 6000), the cap holds, the alternatives stay away from the best
  * and no better than it, and 1 and 2 threads give the same design bit for bit. */
 static void test_budget_more(void) {
-  eqtune_equipment eq[3];
-  eqtune_vehicle v = paper_vehicle(eq, 1);
-  eq[0].length_m = eq[2].length_m = 2.0;
-  eqtune_variable_spec vars[3] = {{"eq1.position_m", 13.5, 20.5}, {"eq3.position_m", 4.5, 11.5},
-                                  {"*.frequency_Hz", 6.0, 12.0}};
-  eqtune_design *d;
-  eqtune_design_create(&v, 3, vars, &d, NULL);
-  eqtune_analysis an = coarse();
-  an.step_Hz = 0.1;
-  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
-  s.constraints.min_gap_m = 0.5;
+  eqtune_analysis an;
+  eqtune_optimizer_settings s;
+  eqtune_design *d = paper_layout(&an, &s);
   s.objective.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX;
   s.alternatives = 3;
   const long budgets[] = {3000, 6000, 7500};
@@ -156,7 +162,7 @@ static void test_budget_more(void) {
       for (size_t a = 0; a < out.alternative_count; a++) {
         double far = 0.0;
         for (size_t i = 0; i < 3; i++)
-          far = fmax(far, fabs(out.alternatives[a].x[i] - out.best.x[i]) / (vars[i].max - vars[i].min));
+          far = fmax(far, fabs(out.alternatives[a].x[i] - out.best.x[i]) / span(d, i));
         distinct &= far > 0.05 && out.alternatives[a].value >= out.best.value;
       }
       TEST_COND("budget: alternatives away from the best and not better", distinct);
