@@ -2,7 +2,8 @@
  *
  *   TEST_COND("sentence", expr)             one named check
  *   CHECK_CLOSE(got, want, rtol, atol, fmt, ...)  |got-want| <= atol + rtol*|want|, NaN fails
- *   return test_report();                   prints "N passed, N failed", exit status 1 on failure
+ *   return test_report();                   prints "N passed, N failed", exit status 1 on a
+ *                                           failure or when no check ran at all
  */
 #ifndef EQTUNE_TEST_UTIL_H
 #define EQTUNE_TEST_UTIL_H
@@ -46,6 +47,10 @@ static inline int test_close_impl_tol(const char *file, int line, double got, do
 
 static inline int test_report(void) {
   printf("%d passed, %d failed\n", test_passed_count, test_failed_count);
+  if (test_passed_count + test_failed_count == 0) {
+    printf("FAIL no check ran\n"); /* a test that asserts nothing must not pass */
+    return 1;
+  }
   return test_failed_count == 0 ? 0 : 1;
 }
 
