@@ -20,7 +20,7 @@
  * position closer than g to another node gets no node of its own (eqtune_fe_frf interpolates
  * there, 1e-4 of the way into an element or less, which is as accurate as the node).
  *
- * Accuracy. Measured against an exact dynamic-stiffness solution (tests/test_fe.c --measure):
+ * Accuracy. Measured against an exact dynamic-stiffness solution (tests/fe/test_fe.c --measure):
  * the paper's Table 2 vehicle with the three units elastic at 8 Hz (rigid: in parentheses),
  * coherent excitation, 591 frequencies 0.5–30 Hz, at the body ends, bogies, equipment and
  * centre. "envelope" = max over points of |H_fe − H| / max over points of |H|, worst frequency;

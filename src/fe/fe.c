@@ -64,7 +64,7 @@
  * is exact in the rigid-body directions because K contributes nothing there. Dense, because
  * M' has the two dense rigid-body rows; 100–400 elements take 0.01–0.4 s.
  *
- * Measured accuracy (exact dynamic-stiffness reference, tests/test_fe.c --measure): fe.h.
+ * Measured accuracy (exact dynamic-stiffness reference, tests/fe/test_fe.c --measure): fe.h.
  */
 #include "fe/fe_internal.h"
 

@@ -7,7 +7,7 @@
   - examples/run-examples.sh makes every one of them (no example nobody regenerates);
   - every option of every command's --help is in docs/cli.md, and every option of its table of
     common options is in every --help (the man page is checked against the help texts by
-    tests/man_test.sh).
+    tests/cli/man_test.sh).
 To update the examples after an output changed on purpose: examples/run-examples.sh build/eqtune
 
 usage: examples_test.py EQTUNE_BINARY SOURCE_DIR      Prints "N passed, N failed".

@@ -4,7 +4,7 @@
 # checked-in page (the .TH date line aside), it must render with `man -l` without warnings, and
 # the rendered page must describe every command that `eqtune --help` lists and every option of
 # each command's --help. Skipped (exit 77) when help2man or man is not installed.
-# Usage: tests/man_test.sh EQTUNE SOURCE_DIR
+# Usage: tests/cli/man_test.sh EQTUNE SOURCE_DIR
 # To update the page after a help text changed: cmake --build build --target eqtune-man
 set -uo pipefail
 eqtune=$1 src=$2

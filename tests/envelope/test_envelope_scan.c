@@ -365,7 +365,7 @@ static void print_tally(const char *what, const tally *t) {
 }
 
 int main(int argc, char **argv) {
-  /* test_scan [COUNT [SEED]]: more or other generated vehicles (ctest runs the default) */
+  /* test_envelope_scan [COUNT [SEED]]: more or other generated vehicles (ctest runs the default) */
 #ifdef __SANITIZE_ADDRESS__
   /* an AddressSanitizer build (EQTUNE_SANITIZE, unoptimised) runs ~10x slower: a quarter of
    * the vehicles keeps it inside the ctest timeout; the Release build runs them all */

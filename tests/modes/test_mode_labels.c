@@ -97,7 +97,7 @@ static void test_table2_rigid(void) {
                              shares, &n);
   static const double want_f[7] = {0.577, 0.797, 7.003, 7.006, 9.235, 27.68, 49.97};
   /* to the printed digits; 27.68 (and 28.61 below) are 27.67497 (28.60493) rounded twice
-   * (tests/test_fe.c, tests/test_gf_fe.c), hence 1e-2 there */
+   * (tests/fe/test_fe.c, tests/solver/test_solver_vs_fe.c), hence 1e-2 there */
   static const double want_tol[7] = {5e-4, 5e-4, 5e-4, 5e-4, 5e-4, 1e-2, 5e-3};
   static const eqtune_mode_kind want_kind[7] = {
       EQTUNE_MODE_BODY_BOUNCE, EQTUNE_MODE_BODY_PITCH,   EQTUNE_MODE_BOGIE,       EQTUNE_MODE_BOGIE,

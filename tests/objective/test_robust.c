@@ -3,7 +3,7 @@
  * the factors written out here, the Latin hypercube against its definition (one sample per
  * stratum, recovered through the normal CDF by erfc), the statistics against closed forms, the
  * robust evaluation against eqtune_objective_evaluate of the same vehicles, threads against
- * the serial run. NumPy's statistics on the same samples: tests/robust_test.py. */
+ * the serial run. NumPy's statistics on the same samples: tests/cli/robust_test.py. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -617,7 +617,7 @@ static void comfort_case(const char *file, double grid_step) {
 }
 
 static void test_comfort(void) {
-  /* 1 variable: tests/test_objective.c (auto and the file's algorithms against a 0.05 Hz scan) */
+  /* 1 variable: tests/objective/test_objective.c (auto and the file's algorithms against a 0.05 Hz scan) */
   comfort_case("tests/data/search/comfort-2var.cfg", 0.5); /* 2 variables, 200 evaluations */
 }
 

@@ -5,7 +5,7 @@
 # build (-DBUILD_SHARED_LIBS=ON) also: the SONAME, and `nm -D --defined-only` exports exactly
 # the functions declared in the installed public headers (the list taken from the compiler,
 # gcc -aux-info, not from the version script's own parsing).
-# Usage: tests/install_test.sh SOURCE_DIR BUILD_DIR
+# Usage: tests/repo/install_test.sh SOURCE_DIR BUILD_DIR
 set -uo pipefail
 # the compiler of the build under test (ctest sets CC), for every program built here
 CC=${CC:-cc}
