@@ -43,7 +43,7 @@
  *    beam, first mode: 4e-9 at 200 elements, 1e-7 at 400, 4e-6 at 800). The quotient is
  *    stationary, so the eigenvector's error enters squared, and the floor disappears.
  *
- * Measured accuracy (exact dynamic-stiffness reference, tests/test_fe.c --measure): fe.h.
+ * Measured accuracy (exact dynamic-stiffness reference, tests/fe/test_fe.c --measure): fe.h.
  */
 #ifndef EQTUNE_FE_MESH_H
 #define EQTUNE_FE_MESH_H
