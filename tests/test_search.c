@@ -252,7 +252,6 @@ static void engine_problem(const loaded_problem *lp, size_t threads, es_problem 
   memset(sc, 0, sizeof *sc);
   sc->kind = ES_SCALAR_OBJECTIVE;
   sc->f[0] = lp->set.objective;
-  sc->bound_max = NAN;
 }
 
 /* engine_problem, an es_main of `budget` evaluations, and the `count` designs x (row by row)

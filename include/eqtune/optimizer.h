@@ -188,7 +188,6 @@ size_t eqtune_constraints_precheck(const eqtune_constraint_spec *spec, const eqt
 typedef struct {
   eqtune_objective_spec objective;
   eqtune_constraint_spec constraints;
-  double peak2_max;            /* extra constraint peak2 <= this (Pareto ε-constraint); NAN = none */
   /* "auto" (the default): eqtune's own strategy (docs/search.md): Latin-hypercube samples and
    * MLSL-clustered local searches (a uniform grid and local polish in 1-D), then a polish; the
    * local method is LN_COBYLA when there are constraints, else LN_BOBYQA, or local_algorithm if
@@ -337,8 +336,8 @@ size_t eqtune_pareto_archive_tag(const eqtune_pareto_archive *a, size_t i);
 typedef struct {
   /* constraints, max_evaluations (the whole front, all stages together, strict), max_time_s,
    * seed, threads, stop, progress (evaluations, number of front points as a double) and
-   * objective.weights (for a weighted objective) are used; objective.kind, the algorithm names,
-   * peak2_max and alternatives are ignored. */
+   * objective.weights (for a weighted objective) are used; objective.kind, the algorithm names
+   * and alternatives are ignored. */
   eqtune_optimizer_settings search;
   eqtune_objective_kind objectives[2]; /* default peak1, peak2; must differ */
   /* hypervolume reference point; NAN (default) = per objective, the worst value on the front

@@ -36,7 +36,6 @@ eqtune_optimizer_settings eqtune_optimizer_settings_default(void) {
   s.objective.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX;
   s.objective.weights[0] = s.objective.weights[1] = 1.0;
   s.constraints = eqtune_constraint_spec_default();
-  s.peak2_max = NAN;
   snprintf(s.global_algorithm, sizeof s.global_algorithm, "auto");
   snprintf(s.local_algorithm, sizeof s.local_algorithm, "auto");
   s.max_evaluations = 3000;
@@ -144,12 +143,6 @@ typedef struct {
   nlopt_opt running;
 } run_ctx;
 
-/* peak2 as the objectives count it (a missing peak2 is envelope_max) */
-static double peak2_of(const eqtune_objective_result *r) {
-  const eqtune_objective_spec peak2 = {.kind = EQTUNE_OBJECTIVE_PEAK2};
-  return eqtune_objective_value(&peak2, r);
-}
-
 static int better(const record *a, const record *b) {
   if (a->feasible != b->feasible) return a->feasible;
   if (!a->feasible) return a->violation < b->violation;
@@ -200,14 +193,6 @@ static int evaluate(run_ctx *c, const double *x) {
     else r.violation += fmax(0.0, -v->slack);
   }
   r.feasible = eqtune_constraints_satisfied(c->n_cons, c->cvals);
-  if (!isnan(c->set->peak2_max)) {
-    const double over = peak2_of(&r.result) - c->set->peak2_max;
-    if (over > 0) {
-      r.feasible = 0;
-      /* in the unit of the response, scaled to be comparable with metres */
-      r.violation += over / fmax(c->set->peak2_max, 1e-300);
-    }
-  }
   /* archive */
   if (c->archive_count == c->archive_cap) {
     const size_t cap = c->archive_cap ? 2 * c->archive_cap : 256;
@@ -262,10 +247,6 @@ static void inequality_cb(unsigned m, double *result, unsigned n, const double *
   unsigned k = 0;
   for (size_t i = 0; i < c->n_cons && c->layout_varies; i++)
     if (!c->cvals[i].equality) result[k++] = -c->cvals[i].slack;
-  if (!isnan(c->set->peak2_max)) {
-    result[k++] = (peak2_of(&c->archive[c->last].result) - c->set->peak2_max) /
-                  fmax(c->set->peak2_max, 1e-300);
-  }
 }
 
 static void equality_cb(unsigned m, double *result, unsigned n, const double *x, double *grad,
@@ -477,7 +458,6 @@ eqtune_status eqtune_optimize(const eqtune_design *d, const eqtune_analysis *an,
     if (c.cvals[k].equality) c.n_eq++;
     else c.n_ineq++;
   }
-  if (!isnan(set->peak2_max)) c.n_ineq++;
 
   /* the start design, evaluated: the "before" of every report */
   c.budget = 1;

@@ -339,7 +339,6 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     memset(&s[k], 0, sizeof s[k]);
     s[k].kind = ES_SCALAR_OBJECTIVE;
     s[k].f[0] = fc.spec[k];
-    s[k].bound_max = NAN;
   }
   /* the start design */
   eqtune_design_start(d, x);
@@ -447,7 +446,6 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
       j->scal.w[0] = 1.0 / (B[0] - A[0]);
       j->scal.w[1] = 1.0 / (A[1] - B[1]);
       j->scal.rho = 0.01;
-      j->scal.bound_max = NAN;
       /* first the midpoint of the two ends' designs, then each end in turn */
       double *x0 = x0s + k * n, *st0 = steps + k * n;
       for (size_t i = 0; i < n; i++) {
@@ -489,7 +487,6 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
       jk.scal.w[0] = 1.0 / R0;
       jk.scal.w[1] = 1.0 / R1;
       jk.scal.rho = 0.01;
-      jk.scal.bound_max = NAN;
       jk.x0 = x;
       jk.step_frac = 0.02;
       jk.budget = LEFT;

@@ -59,18 +59,12 @@ double es_scalar_value(const es_scalar *s, const eqtune_objective_evaluation *o)
   return fmax(a, b) + s->rho * (a + b);
 }
 
-static double bound_excess(const es_scalar *s, const eqtune_objective_evaluation *o) {
-  if (isnan(s->bound_max)) return 0.0;
-  return (eqtune_objective_value_of(&s->bound, o) - s->bound_max) / fmax(fabs(s->bound_max), 1e-300);
-}
-
 es_merit es_merit_of(const es_problem *pb, const es_scalar *s, const es_eval *ev) {
   (void)pb;
   es_merit m;
   m.value = es_scalar_value(s, &ev->o);
-  const double over = bound_excess(s, &ev->o);
-  m.feasible = ev->layout_ok && !(over > 0);
-  m.violation = ev->violation + (over > 0 ? over : 0.0);
+  m.feasible = ev->layout_ok;
+  m.violation = ev->violation;
   return m;
 }
 
@@ -387,7 +381,6 @@ static void w_inequalities(unsigned m, double *result, unsigned n, const double 
     for (size_t i = 0; i < pb->n_cons; i++)
       if (!w->cvals[i].equality) result[k++] = -w->cvals[i].slack;
   }
-  if (!isnan(w->scal.bound_max)) result[k++] = bound_excess(&w->scal, &w->cur.o);
 }
 
 static void w_equalities(unsigned m, double *result, unsigned n, const double *x, double *grad,
@@ -623,7 +616,7 @@ static int track_run(worker *w, double *x, const double *step, double xtol_rel) 
   double tol[ES_TRACK_MAX_CONS];
   for (size_t i = 0; i < n; i++) lb[i] = pb->lb[i], ub[i] = pb->ub[i], xs[i] = x[i], st[i] = step[i];
   if (t->minimax) lb[n] = 0.0, ub[n] = 4.0 * t->scale, xs[n] = t->scale, st[n] = 0.05 * t->scale;
-  const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + (isnan(w->scal.bound_max) ? 0 : 1) + t->nc;
+  const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + t->nc;
   t->m = (unsigned)n_ineq;
   /* equality layout constraints (total mass) are not tracked: es_optimize_auto does not run it */
   nlopt_opt opt = n_ineq <= ES_TRACK_MAX_CONS && !(pb->layout_varies && pb->n_eq) ? nlopt_create(NLOPT_LD_SLSQP, (unsigned)nn) : NULL;
@@ -692,7 +685,7 @@ static void run_job(worker *w, es_job *j) {
     free(step);
     return;
   }
-  const size_t n_ineq = (pb->layout_varies ? pb->n_ineq : 0) + (isnan(j->scal.bound_max) ? 0 : 1);
+  const size_t n_ineq = pb->layout_varies ? pb->n_ineq : 0;
   const size_t n_eq = pb->layout_varies ? pb->n_eq : 0;
   nlopt_algorithm alg = j->kind == ES_JOB_BOBYQA ? NLOPT_LN_BOBYQA : NLOPT_LN_COBYLA;
   if (n_ineq || n_eq || n < 2) alg = NLOPT_LN_COBYLA; /* BOBYQA: bounds only, n >= 2 */
@@ -1416,8 +1409,6 @@ eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysi
   memset(&s, 0, sizeof s);
   s.kind = ES_SCALAR_OBJECTIVE;
   s.f[0] = set->objective;
-  s.bound.kind = EQTUNE_OBJECTIVE_PEAK2;
-  s.bound_max = set->peak2_max;
   es_best_tracker ac = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
   m.on_record = es_best_on_record;
   m.user = &ac;
@@ -1427,7 +1418,7 @@ eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysi
   es_multistart_report rep = {0};
   size_t track_used = 0, cma11_used = 0, race_used = 0, race_runs = 0, n_opt = 0, polish_used = 0, gens = 0, de_used = 0, scan_used = 0, compass_used = 0, hop_rounds = 0, hop_used = 0, late_used = 0,
          mount_used = 0;
-  es_job_kind local = (pb.n_ineq || pb.n_eq || !isnan(set->peak2_max) || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
+  es_job_kind local = (pb.n_ineq || pb.n_eq || n < 2) ? ES_JOB_COBYLA : ES_JOB_BOBYQA;
   if (strcmp(set->local_algorithm, "LN_COBYLA") == 0) local = ES_JOB_COBYLA;
   else if (strcmp(set->local_algorithm, "LN_BOBYQA") == 0) local = ES_JOB_BOBYQA;
   if (!x) goto oom;

@@ -150,8 +150,6 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
   memset(&s, 0, sizeof s);
   s.kind = ES_SCALAR_OBJECTIVE;
   s.f[0] = set->objective;
-  s.bound.kind = EQTUNE_OBJECTIVE_PEAK2;
-  s.bound_max = set->peak2_max;
   es_best_tracker c = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
   m.on_record = es_best_on_record;
   m.user = &c;

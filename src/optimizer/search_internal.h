@@ -43,16 +43,13 @@ typedef struct {
 
 static inline const double *es_x(const es_archive *a, size_t i) { return a->x + i * a->n; }
 
-/* What is minimised. OBJECTIVE: f[0]. CHEBYSHEV: max_k w_k (f_k − z_k) + rho Σ_k w_k (f_k − z_k).
- * Either under an optional ε-constraint bound(result) <= bound_max (NAN = none). */
+/* What is minimised. OBJECTIVE: f[0]. CHEBYSHEV: max_k w_k (f_k − z_k) + rho Σ_k w_k (f_k − z_k). */
 typedef enum { ES_SCALAR_OBJECTIVE = 0, ES_SCALAR_CHEBYSHEV = 1 } es_scalar_kind;
 
 typedef struct {
   es_scalar_kind kind;
   eqtune_objective_spec f[2];
   double z[2], w[2], rho;
-  eqtune_objective_spec bound;
-  double bound_max;
 } es_scalar;
 
 double es_scalar_value(const es_scalar *s, const eqtune_objective_evaluation *o);
