@@ -150,9 +150,14 @@ add_library(eqtune
   src/optimizer/constraints.c
   src/optimizer/optimizer.c
   src/optimizer/search.c
+  src/optimizer/search_auto.c
+  src/optimizer/search_de.c
+  src/optimizer/search_local.c
+  src/optimizer/search_multistart.c
   src/optimizer/search_1d.c
   src/optimizer/search_cma.c
   src/optimizer/search_hop.c
+  src/optimizer/outcome.c
   src/optimizer/search_restarts.c
   src/optimizer/pareto.c
   src/optimizer/tune.c

@@ -62,6 +62,54 @@ static void test_tune_1d(void) {
   eqtune_design_destroy(d);
 }
 
+/* What a named algorithm's progress callback saw: one call per evaluation, in order. */
+typedef struct {
+  size_t calls, out_of_order;
+  double last_best, worst_rise;
+} progress_log;
+
+static int log_progress(void *user, size_t evaluations, double best) {
+  progress_log *p = user;
+  p->calls++;
+  if (evaluations != p->calls) p->out_of_order++;
+  if (p->calls > 1 && best - p->last_best > p->worst_rise) p->worst_rise = best - p->last_best;
+  p->last_best = best;
+  return 0;
+}
+
+/* A named global + local algorithm runs as jobs of the search engine: the progress is reported
+ * after every evaluation (1, 2, ..., the outcome's count), the best value never rises (no
+ * constraints: every design is feasible) and ends at the outcome's best, which the objective
+ * evaluated afresh at the reported design reproduces. */
+static void test_named_progress(void) {
+  eqtune_equipment eq[3];
+  eqtune_vehicle v = paper_vehicle(eq, 1);
+  eqtune_variable_spec var = {"*.frequency_Hz", 4.0, 14.0};
+  eqtune_design *d;
+  eqtune_error err;
+  TEST_COND("design", eqtune_design_create(&v, 1, &var, &d, &err) == EQTUNE_OK);
+  eqtune_analysis an = coarse();
+  eqtune_optimizer_settings s = eqtune_optimizer_settings_default();
+  snprintf(s.global_algorithm, sizeof s.global_algorithm, "GN_DIRECT_L");
+  snprintf(s.local_algorithm, sizeof s.local_algorithm, "LN_COBYLA");
+  s.max_evaluations = 80;
+  progress_log log = {0, 0, 0.0, 0.0};
+  s.progress = log_progress;
+  s.progress_user = &log;
+  eqtune_optimizer_outcome out;
+  TEST_COND("optimize", eqtune_optimize(d, &an, &s, &out, &err) == EQTUNE_OK);
+  printf("  named: %zu evaluations, %zu progress calls, best %.9g\n", out.evaluations, log.calls, out.best.value);
+  TEST_COND("one progress call per evaluation", log.calls == out.evaluations && log.out_of_order == 0);
+  TEST_COND("both stages ran within the budget", out.evaluations > 1 && out.evaluations <= 80 &&
+                                                     strstr(out.stages, "; ") != NULL);
+  TEST_COND("the best value never rises", log.worst_rise <= 0.0);
+  CHECK_CLOSE(log.last_best, out.best.value, 0.0, 0.0, "the last progress is the outcome's best");
+  CHECK_CLOSE(objective_at(d, &an, out.best.x, &s.objective), out.best.value, 1e-12, 0.0,
+              "the best value is the objective at the best design");
+  eqtune_optimizer_outcome_free(&out);
+  eqtune_design_destroy(d);
+}
+
 static void test_layout_2d(void) {
   eqtune_equipment eq[3];
   eqtune_vehicle v = paper_vehicle(eq, 1);
@@ -206,6 +254,7 @@ static void test_design(void) {
 int main(void) {
   test_design();
   test_tune_1d();
+  test_named_progress();
   test_layout_2d();
   test_algorithms();
   return test_report();

@@ -285,9 +285,268 @@ void eqtune_pareto_front_free(eqtune_pareto_front *f) {
   memset(f, 0, sizeof *f);
 }
 
-eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis *an,
-                                   const eqtune_pareto_settings *set, eqtune_pareto_front *out,
+/* ---- the front search, in stages ------------------------------------------------------------ */
+
+/* What the stages of the front search share. */
+typedef struct {
+  es_main *m;
+  const es_problem *pb;
+  front_ctx *fc;
+  es_scalar s[2];  /* each objective alone (the extremes) */
+  size_t n, total; /* variables; the whole budget */
+  double *x;       /* [n] */
+  double *x0s, *steps; /* [ES_BATCH * n]: the gap searches' starts and steps */
+  size_t *optima;      /* [ES_PARETO_OPTIMA] */
+  gap_try *tries;      /* the gaps tried, by the tags of their two ends */
+  size_t n_tries, cap_tries;
+  size_t ext_used[2], gap_jobs, gap_used, knee_used;
+} pareto_ctx;
+
+#define ES_PARETO_OPTIMA 256
+
+static size_t p_left(const pareto_ctx *c) { return c->m->budget > c->m->evaluations ? c->m->budget - c->m->evaluations : 0; }
+static int p_stopped(const pareto_ctx *c) { return c->m->stopped || c->m->interrupted || c->fc->status != EQTUNE_OK; }
+
+/* 1. The extremes: each objective alone, the multistart, then coordinate scans from its best
+ * when the share is more than twice their cost: an extreme often lies on a bound or in another
+ * basin of one variable, which Latin-hypercube starts reach late (measured, docs/search.md: the
+ * 2-variable comfort front at 1000 evaluations 0.945 -> 1.009 of a 1681-point grid's
+ * hypervolume, paper-pareto-4var seeds 1-4 at 3000 on average 1.113 -> 1.172 of a 24 336-point
+ * grid's), then a COBYLA polish. */
+static eqtune_status pareto_extreme(pareto_ctx *c, int k, eqtune_error *err) {
+  es_main *m = c->m;
+  const size_t n = c->n, before = m->evaluations;
+  size_t n_opt = 0;
+  es_multistart_report rep;
+  const size_t scan_cost = n > 1 ? ES_EXTREME_SCAN_LEVELS * n + ES_BATCH * ES_EXTREME_SCAN_LOCAL : 0;
+  const size_t share = c->total / 5;
+  const int with_scan = scan_cost > 0 && share > 2 * scan_cost;
+  const size_t ms_budget = with_scan ? share - scan_cost : share;
+  eqtune_status st = es_multistart(m, &c->s[k], ms_budget, ES_JOB_COBYLA, c->optima, ES_PARETO_OPTIMA, &n_opt, &rep, err);
+  if (st != EQTUNE_OK || c->fc->status != EQTUNE_OK) return st;
+  size_t b = n_opt > 0 ? c->optima[0] : SIZE_MAX;
+  if (with_scan && b != SIZE_MAX && !p_stopped(c)) {
+    size_t used = 0;
+    st = es_scan(m, &c->s[k], &b, ES_EXTREME_SCAN_LEVELS, ES_EXTREME_SCAN_LOCAL, ES_JOB_COBYLA, &used, err);
+    if (st != EQTUNE_OK || c->fc->status != EQTUNE_OK) return st;
+  }
+  if (b != SIZE_MAX && !p_stopped(c)) {
+    memcpy(c->x, es_x(&m->arch, b), n * sizeof *c->x);
+    es_job jp = {.kind = ES_JOB_COBYLA, .scal = c->s[k], .x0 = c->x, .step_frac = 0.01, .budget = 10 * n + 10,
+                 .xtol_rel = 1e-8};
+    if ((st = es_run_jobs(m, &jp, 1, err)) != EQTUNE_OK) return st;
+  }
+  c->ext_used[k] = m->evaluations - before;
+  return EQTUNE_OK;
+}
+
+/* The Chebyshev scalarisation from the ideal point (z0, z1) with weights (w0, w1). */
+static es_scalar chebyshev(const front_ctx *fc, double z0, double z1, double w0, double w1) {
+  es_scalar s;
+  memset(&s, 0, sizeof s);
+  s.kind = ES_SCALAR_CHEBYSHEV;
+  s.f[0] = fc->spec[0];
+  s.f[1] = fc->spec[1];
+  s.z[0] = z0;
+  s.z[1] = z1;
+  s.w[0] = w0;
+  s.w[1] = w1;
+  s.rho = 0.01;
+  return s;
+}
+
+/* How often the gap between the front members tagged ta and tb was tried. */
+static unsigned gap_attempts(const pareto_ctx *c, size_t ta, size_t tb) {
+  unsigned att = 0;
+  for (size_t t = 0; t < c->n_tries; t++)
+    if (c->tries[t].a == ta && c->tries[t].b == tb) att = c->tries[t].attempts;
+  return att;
+}
+
+/* The (up to ES_BATCH) largest normalised gaps of the front (R0, R1 its extent), the less tried
+ * first: their lower members' indices into pick, best first; returns how many. */
+static size_t pick_gaps(const pareto_ctx *c, double R0, double R1, size_t *pick) {
+  const eqtune_pareto_archive *arch = c->fc->arch;
+  const size_t F = eqtune_pareto_archive_count(arch);
+  size_t take = 0;
+  double score[ES_BATCH];
+  for (size_t g = 0; g + 1 < F; g++) {
+    const double *A = eqtune_pareto_archive_f(arch, g), *B = eqtune_pareto_archive_f(arch, g + 1);
+    const unsigned att = gap_attempts(c, eqtune_pareto_archive_tag(arch, g), eqtune_pareto_archive_tag(arch, g + 1));
+    const double sc = (B[0] - A[0]) / R0 * ((A[1] - B[1]) / R1) / (1.0 + (double)att * att);
+    if (!(sc > 1e-12)) continue;
+    /* insert into the top ES_BATCH (ties: the lower gap first) */
+    size_t p = take < ES_BATCH ? take++ : ES_BATCH;
+    if (p == ES_BATCH) {
+      if (!(sc > score[ES_BATCH - 1])) continue;
+      p = ES_BATCH - 1;
+    }
+    while (p > 0 && sc > score[p - 1]) {
+      score[p] = score[p - 1];
+      pick[p] = pick[p - 1];
+      p--;
+    }
+    score[p] = sc;
+    pick[p] = g;
+  }
+  return take;
+}
+
+/* The job aimed at the gap above front member g, its k-th in the batch: first from the midpoint
+ * of the two ends' designs, then from each end in turn. 0 when out of memory. */
+static int gap_job(pareto_ctx *c, size_t g, size_t k, size_t share, es_job *j) {
+  const eqtune_pareto_archive *arch = c->fc->arch;
+  const size_t n = c->n;
+  const double *A = eqtune_pareto_archive_f(arch, g), *B = eqtune_pareto_archive_f(arch, g + 1);
+  const double *xa = eqtune_pareto_archive_x(arch, g), *xb = eqtune_pareto_archive_x(arch, g + 1);
+  const size_t ta = eqtune_pareto_archive_tag(arch, g), tb = eqtune_pareto_archive_tag(arch, g + 1);
+  size_t t = 0;
+  while (t < c->n_tries && !(c->tries[t].a == ta && c->tries[t].b == tb)) t++;
+  if (t == c->n_tries) {
+    if (c->n_tries == c->cap_tries) {
+      const size_t c2 = c->cap_tries ? 2 * c->cap_tries : 64;
+      gap_try *nt = realloc(c->tries, c2 * sizeof *nt);
+      if (!nt) return 0;
+      c->tries = nt;
+      c->cap_tries = c2;
+    }
+    c->tries[c->n_tries++] = (gap_try){ta, tb, 0};
+  }
+  const unsigned att = c->tries[t].attempts++;
+  memset(j, 0, sizeof *j);
+  j->kind = ES_JOB_COBYLA;
+  j->scal = chebyshev(c->fc, A[0], B[1], 1.0 / (B[0] - A[0]), 1.0 / (A[1] - B[1]));
+  double *x0 = c->x0s + k * n, *st0 = c->steps + k * n;
+  for (size_t i = 0; i < n; i++) {
+    const double r = c->pb->ub[i] - c->pb->lb[i];
+    x0[i] = att == 0 ? 0.5 * (xa[i] + xb[i]) : (att % 2 ? xa[i] : xb[i]);
+    st0[i] = fmax(0.5 * fabs(xa[i] - xb[i]), 0.01 * r);
+    if (att > 0) st0[i] = fmax(st0[i], 0.05 * r);
+  }
+  j->x0 = x0;
+  j->step = st0;
+  j->budget = share;
+  j->xtol_rel = 1e-6;
+  return 1;
+}
+
+/* 2. Gap filling: batches of Chebyshev sub-searches aimed at the largest normalised gaps, while
+ * more than the knee's reserve is left. */
+static eqtune_status pareto_gaps(pareto_ctx *c, eqtune_error *err) {
+  es_main *m = c->m;
+  const size_t n = c->n;
+  const size_t knee_reserve = c->total / 20 < 20 * n ? c->total / 20 : 20 * n;
+  const size_t job_budget = 15 * n + 10;
+  while (!p_stopped(c) && p_left(c) > knee_reserve + n + 2) {
+    const eqtune_pareto_archive *arch = c->fc->arch;
+    const size_t F = eqtune_pareto_archive_count(arch);
+    if (F < 2) break;
+    const double *fa = eqtune_pareto_archive_f(arch, 0), *fz = eqtune_pareto_archive_f(arch, F - 1);
+    const double R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
+    if (!(R0 > 0) || !(R1 > 0)) break;
+    size_t pick[ES_BATCH];
+    const size_t take = pick_gaps(c, R0, R1, pick);
+    if (take == 0) break;
+    size_t share = (p_left(c) - knee_reserve) / take;
+    if (share > job_budget) share = job_budget;
+    if (share < n + 2) break;
+    es_job jobs[ES_BATCH];
+    for (size_t k = 0; k < take; k++)
+      if (!gap_job(c, pick[k], k, share, &jobs[k])) return eqtune_error_set(err, EQTUNE_ENOMEM, "pareto: out of memory");
+    const size_t before = m->evaluations;
+    eqtune_status st = es_run_jobs(m, jobs, take, err);
+    if (st != EQTUNE_OK || c->fc->status != EQTUNE_OK) return st;
+    c->gap_used += m->evaluations - before;
+    c->gap_jobs += take;
+    if (m->evaluations == before) break; /* everything came from the cache: nothing more to learn */
+  }
+  return EQTUNE_OK;
+}
+
+/* 3. The knee: the member nearest the ideal point (normalised), polished with what is left. */
+static eqtune_status pareto_knee(pareto_ctx *c, eqtune_error *err) {
+  const eqtune_pareto_archive *arch = c->fc->arch;
+  if (p_stopped(c) || p_left(c) == 0 || eqtune_pareto_archive_count(arch) < 2) return EQTUNE_OK;
+  const size_t F = eqtune_pareto_archive_count(arch);
+  const double *fa = eqtune_pareto_archive_f(arch, 0), *fz = eqtune_pareto_archive_f(arch, F - 1);
+  const double R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
+  if (!(R0 > 0 && R1 > 0)) return EQTUNE_OK;
+  /* the members are stored one after the other: the archive's f is the front's f[F][2] */
+  const size_t knee = eqtune_pareto_knee(F, fa, NULL);
+  memcpy(c->x, eqtune_pareto_archive_x(arch, knee), c->n * sizeof *c->x);
+  es_job jk;
+  memset(&jk, 0, sizeof jk);
+  jk.kind = ES_JOB_COBYLA;
+  jk.scal = chebyshev(c->fc, fa[0], fz[1], 1.0 / R0, 1.0 / R1);
+  jk.x0 = c->x;
+  jk.step_frac = 0.02;
+  jk.budget = p_left(c);
+  jk.xtol_rel = 1e-8;
+  const size_t before = c->m->evaluations;
+  eqtune_status st = es_run_jobs(c->m, &jk, 1, err);
+  c->knee_used = c->m->evaluations - before;
+  return st;
+}
+
+/* The front from the archive: its members, the cloud of every feasible evaluation of the main
+ * archive (workers' evaluations are merged into it in job order, so it is the same for any thread
+ * count), the reference point and the hypervolume. */
+static eqtune_status pareto_result(const pareto_ctx *c, const eqtune_pareto_settings *set, eqtune_pareto_front *out,
                                    eqtune_error *err) {
+  const es_main *m = c->m;
+  const front_ctx *fc = c->fc;
+  const size_t n = c->n, F = eqtune_pareto_archive_count(fc->arch);
+  out->dimension = n;
+  out->evaluations = m->evaluations;
+  out->feasible_evaluations = fc->feasible;
+  out->interrupted = m->interrupted;
+  out->points = calloc(F ? F : 1, sizeof *out->points);
+  double *fs = malloc((F ? F : 1) * 2 * sizeof *fs);
+  out->cloud_f = malloc((m->arch.count ? m->arch.count : 1) * 2 * sizeof *out->cloud_f);
+  if (!out->points || !fs || !out->cloud_f) goto oom;
+  double worst[2] = {-INFINITY, -INFINITY};
+  for (size_t i = 0; i < F; i++) {
+    eqtune_pareto_point *p = &out->points[i];
+    p->x = malloc((n ? n : 1) * sizeof *p->x);
+    if (!p->x) goto oom;
+    out->count++;
+    if (n) memcpy(p->x, eqtune_pareto_archive_x(fc->arch, i), n * sizeof *p->x);
+    memcpy(p->f, eqtune_pareto_archive_f(fc->arch, i), sizeof p->f);
+    p->result = m->arch.ev[eqtune_pareto_archive_tag(fc->arch, i)].o.envelope;
+    fs[2 * i] = p->f[0];
+    fs[2 * i + 1] = p->f[1];
+    worst[0] = fmax(worst[0], p->f[0]);
+    worst[1] = fmax(worst[1], p->f[1]);
+  }
+  for (size_t i = 0; i < m->arch.count; i++) {
+    const es_eval *ev = &m->arch.ev[i];
+    if (!ev->layout_ok) continue;
+    const double f0 = eqtune_objective_value_of(&fc->spec[0], &ev->o), f1 = eqtune_objective_value_of(&fc->spec[1], &ev->o);
+    if (!isfinite(f0) || !isfinite(f1)) continue;
+    out->cloud_f[2 * out->cloud_count] = f0;
+    out->cloud_f[2 * out->cloud_count + 1] = f1;
+    out->cloud_count++;
+  }
+  for (int k = 0; k < 2; k++)
+    out->reference[k] = isnan(set->reference[k]) ? (F ? worst[k] + 0.05 * fabs(worst[k]) : NAN) : set->reference[k];
+  out->hypervolume = 0.0;
+  eqtune_status st = F > 0 ? eqtune_hypervolume(F, 2, fs, out->reference, &out->hypervolume, err) : EQTUNE_OK;
+  free(fs);
+  if (st != EQTUNE_OK) return st;
+  snprintf(out->stages, sizeof out->stages,
+           "extremes %s %zu + %s %zu evaluations (multistart, coordinate scans); %zu Chebyshev gap searches, "
+           "%zu evaluations; knee polish %zu evaluations",
+           eqtune_objective_kind_name(set->objectives[0]), c->ext_used[0],
+           eqtune_objective_kind_name(set->objectives[1]), c->ext_used[1], c->gap_jobs, c->gap_used, c->knee_used);
+  return EQTUNE_OK;
+oom:
+  free(fs);
+  return eqtune_error_set(err, EQTUNE_ENOMEM, "pareto: out of memory");
+}
+
+/* The settings checked before anything is allocated. */
+static eqtune_status pareto_check(const eqtune_design *d, const eqtune_analysis *an,
+                                  const eqtune_pareto_settings *set, eqtune_pareto_front *out, eqtune_error *err) {
   if (!out) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
   memset(out, 0, sizeof *out);
   if (!set) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
@@ -301,10 +560,37 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
     return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: both objectives are %s; expected two different kinds",
                             eqtune_objective_kind_name(set->objectives[0]));
   if (!d || !an) return eqtune_error_set(err, EQTUNE_EINVAL, "pareto: NULL argument");
+  return EQTUNE_OK;
+}
+
+/* The start design, then the stages: the extremes, the gaps, the knee; then the front. */
+static eqtune_status pareto_stages(pareto_ctx *c, const eqtune_design *d, const eqtune_pareto_settings *set,
+                                   eqtune_pareto_front *out, eqtune_error *err) {
+  eqtune_design_start(d, c->x);
+  es_job j0 = {.kind = ES_JOB_EVAL, .scal = c->s[0], .x0 = c->x, .budget = 1};
+  eqtune_status st = es_run_jobs(c->m, &j0, 1, err);
+  if (st != EQTUNE_OK || c->fc->status != EQTUNE_OK) return st != EQTUNE_OK ? st : c->fc->status;
+  c->total = c->m->budget;
+  if (c->n > 0) {
+    for (int k = 0; k < 2 && !p_stopped(c); k++)
+      if ((st = pareto_extreme(c, k, err)) != EQTUNE_OK || c->fc->status != EQTUNE_OK) goto end;
+    if ((st = pareto_gaps(c, err)) != EQTUNE_OK || c->fc->status != EQTUNE_OK) goto end;
+    if ((st = pareto_knee(c, err)) != EQTUNE_OK) goto end;
+  }
+end:
+  if (st != EQTUNE_OK) return st;
+  if (c->fc->status != EQTUNE_OK) return c->fc->status;
+  return pareto_result(c, set, out, err);
+}
+
+eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis *an,
+                                   const eqtune_pareto_settings *set, eqtune_pareto_front *out,
+                                   eqtune_error *err) {
+  eqtune_status st = pareto_check(d, an, set, out, err);
+  if (st != EQTUNE_OK) return st;
   es_problem pb;
   es_main m;
-  eqtune_status st = es_problem_init(&pb, d, an, &set->search.constraints, err);
-  if (st != EQTUNE_OK) return st;
+  if ((st = es_problem_init(&pb, d, an, &set->search.constraints, err)) != EQTUNE_OK) return st;
   pb.seed = set->search.seed;
   pb.threads = set->search.threads > 0 ? set->search.threads : 1;
   pb.stop_flag = set->search.stop;
@@ -323,257 +609,29 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
   }
   if (!pb.comfort && !isnan(set->search.constraints.max_mount_stroke_mm))
     pb.comfort = &set->search.constraints.stroke_settings;
-  double *x = malloc((n ? n : 1) * sizeof *x), *step = malloc((n ? n : 1) * sizeof *step);
-  double *x0s = malloc(ES_BATCH * (n ? n : 1) * sizeof *x0s);
-  double *steps = malloc(ES_BATCH * (n ? n : 1) * sizeof *steps);
-  size_t *optima = malloc(256 * sizeof *optima);
-  gap_try *tries = NULL;
-  size_t n_tries = 0, cap_tries = 0;
-  size_t ext_used[2] = {0, 0}, gap_jobs = 0, gap_used = 0, knee_used = 0;
-  if (!x || !step || !x0s || !steps || !optima) goto oom;
-  if ((st = eqtune_pareto_archive_create(n, 2, &fc.arch, err)) != EQTUNE_OK) goto done;
-  m.on_record = front_on_record;
-  m.user = &fc;
-  es_scalar s[2];
+  pareto_ctx c = {.m = &m, .pb = &pb, .fc = &fc, .n = n};
   for (int k = 0; k < 2; k++) {
-    memset(&s[k], 0, sizeof s[k]);
-    s[k].kind = ES_SCALAR_OBJECTIVE;
-    s[k].f[0] = fc.spec[k];
+    c.s[k].kind = ES_SCALAR_OBJECTIVE;
+    c.s[k].f[0] = fc.spec[k];
   }
-  /* the start design */
-  eqtune_design_start(d, x);
-  es_job j0 = {.kind = ES_JOB_EVAL, .scal = s[0], .x0 = x, .budget = 1};
-  if ((st = es_run_jobs(&m, &j0, 1, err)) != EQTUNE_OK || fc.status != EQTUNE_OK) goto done;
-  const size_t total = m.budget;
-#define LEFT (m.budget > m.evaluations ? m.budget - m.evaluations : 0)
-#define STOPPED (m.stopped || m.interrupted || fc.status != EQTUNE_OK)
-  if (n == 0) goto finish;
-  /* 1. the extremes */
-  for (int k = 0; k < 2 && !STOPPED; k++) {
-    size_t n_opt = 0;
-    const size_t before = m.evaluations;
-    es_multistart_report rep;
-    /* the multistart, then coordinate scans from its best when the share is more than twice
-     * their cost: an extreme often lies on a bound or in another basin of one variable, which
-     * Latin-hypercube starts reach late (measured, docs/search.md: the 2-variable comfort front at
-     * 1000 evaluations 0.945 -> 1.009 of a 1681-point grid's hypervolume, paper-pareto-4var seeds
-     * 1-4 at 3000 on average 1.113 -> 1.172 of a 24 336-point grid's) */
-    const size_t scan_cost = n > 1 ? ES_EXTREME_SCAN_LEVELS * n + ES_BATCH * ES_EXTREME_SCAN_LOCAL : 0;
-    const size_t share = total / 5;
-    const int with_scan = scan_cost > 0 && share > 2 * scan_cost;
-    const size_t ms_budget = with_scan ? share - scan_cost : share;
-    if ((st = es_multistart(&m, &s[k], ms_budget, ES_JOB_COBYLA, optima, 256, &n_opt, &rep, err)) != EQTUNE_OK) goto done;
-    if (fc.status != EQTUNE_OK) goto done;
-    size_t b = n_opt > 0 ? optima[0] : SIZE_MAX;
-    if (with_scan && b != SIZE_MAX && !STOPPED) {
-      size_t used = 0;
-      if ((st = es_scan(&m, &s[k], &b, ES_EXTREME_SCAN_LEVELS, ES_EXTREME_SCAN_LOCAL, ES_JOB_COBYLA, &used, err)) != EQTUNE_OK)
-        goto done;
-      if (fc.status != EQTUNE_OK) goto done;
-    }
-    if (b != SIZE_MAX && !STOPPED) {
-      memcpy(x, es_x(&m.arch, b), n * sizeof *x);
-      es_job jp = {.kind = ES_JOB_COBYLA, .scal = s[k], .x0 = x, .step_frac = 0.01,
-                   .budget = 10 * n + 10, .xtol_rel = 1e-8};
-      if ((st = es_run_jobs(&m, &jp, 1, err)) != EQTUNE_OK) goto done;
-    }
-    ext_used[k] = m.evaluations - before;
+  c.x = malloc((n ? n : 1) * sizeof *c.x);
+  c.x0s = malloc(ES_BATCH * (n ? n : 1) * sizeof *c.x0s);
+  c.steps = malloc(ES_BATCH * (n ? n : 1) * sizeof *c.steps);
+  c.optima = malloc(ES_PARETO_OPTIMA * sizeof *c.optima);
+  if (!c.x || !c.x0s || !c.steps || !c.optima) {
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "pareto: out of memory");
+  } else if ((st = eqtune_pareto_archive_create(n, 2, &fc.arch, err)) == EQTUNE_OK) {
+    m.on_record = front_on_record;
+    m.user = &fc;
+    st = pareto_stages(&c, d, set, out, err);
   }
-  /* 2. gap filling: Chebyshev sub-searches aimed at the largest normalised gaps */
-  const size_t knee_reserve = total / 20 < 20 * n ? total / 20 : 20 * n;
-  const size_t job_budget = 15 * n + 10;
-  while (!STOPPED && LEFT > knee_reserve + n + 2) {
-    const size_t F = eqtune_pareto_archive_count(fc.arch);
-    if (F < 2) break;
-    const double *fa = eqtune_pareto_archive_f(fc.arch, 0), *fz = eqtune_pareto_archive_f(fc.arch, F - 1);
-    const double R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
-    if (!(R0 > 0) || !(R1 > 0)) break;
-    size_t pick[ES_BATCH], take = 0;
-    double score[ES_BATCH];
-    for (size_t g = 0; g + 1 < F; g++) {
-      const double *A = eqtune_pareto_archive_f(fc.arch, g), *B = eqtune_pareto_archive_f(fc.arch, g + 1);
-      const size_t ta = eqtune_pareto_archive_tag(fc.arch, g), tb = eqtune_pareto_archive_tag(fc.arch, g + 1);
-      unsigned att = 0;
-      for (size_t t = 0; t < n_tries; t++)
-        if (tries[t].a == ta && tries[t].b == tb) att = tries[t].attempts;
-      const double sc = (B[0] - A[0]) / R0 * ((A[1] - B[1]) / R1) / (1.0 + (double)att * att);
-      if (!(sc > 1e-12)) continue;
-      /* insert into the top ES_BATCH (ties: the lower gap first) */
-      size_t p = take < ES_BATCH ? take++ : ES_BATCH;
-      if (p == ES_BATCH) {
-        if (!(sc > score[ES_BATCH - 1])) continue;
-        p = ES_BATCH - 1;
-      }
-      while (p > 0 && sc > score[p - 1]) {
-        score[p] = score[p - 1];
-        pick[p] = pick[p - 1];
-        p--;
-      }
-      score[p] = sc;
-      pick[p] = g;
-    }
-    if (take == 0) break;
-    size_t share = (LEFT - knee_reserve) / take;
-    if (share > job_budget) share = job_budget;
-    if (share < n + 2) break;
-    es_job jobs[ES_BATCH];
-    for (size_t k = 0; k < take; k++) {
-      const size_t g = pick[k];
-      const double *A = eqtune_pareto_archive_f(fc.arch, g), *B = eqtune_pareto_archive_f(fc.arch, g + 1);
-      const double *xa = eqtune_pareto_archive_x(fc.arch, g), *xb = eqtune_pareto_archive_x(fc.arch, g + 1);
-      const size_t ta = eqtune_pareto_archive_tag(fc.arch, g), tb = eqtune_pareto_archive_tag(fc.arch, g + 1);
-      size_t t = 0;
-      while (t < n_tries && !(tries[t].a == ta && tries[t].b == tb)) t++;
-      if (t == n_tries) {
-        if (n_tries == cap_tries) {
-          const size_t c2 = cap_tries ? 2 * cap_tries : 64;
-          gap_try *nt = realloc(tries, c2 * sizeof *nt);
-          if (!nt) goto oom;
-          tries = nt;
-          cap_tries = c2;
-        }
-        tries[n_tries++] = (gap_try){ta, tb, 0};
-      }
-      const unsigned att = tries[t].attempts++;
-      es_job *j = &jobs[k];
-      memset(j, 0, sizeof *j);
-      j->kind = ES_JOB_COBYLA;
-      j->scal.kind = ES_SCALAR_CHEBYSHEV;
-      j->scal.f[0] = fc.spec[0];
-      j->scal.f[1] = fc.spec[1];
-      j->scal.z[0] = A[0];
-      j->scal.z[1] = B[1];
-      j->scal.w[0] = 1.0 / (B[0] - A[0]);
-      j->scal.w[1] = 1.0 / (A[1] - B[1]);
-      j->scal.rho = 0.01;
-      /* first the midpoint of the two ends' designs, then each end in turn */
-      double *x0 = x0s + k * n, *st0 = steps + k * n;
-      for (size_t i = 0; i < n; i++) {
-        const double r = pb.ub[i] - pb.lb[i];
-        const double mid = 0.5 * (xa[i] + xb[i]);
-        x0[i] = att == 0 ? mid : (att % 2 ? xa[i] : xb[i]);
-        st0[i] = fmax(0.5 * fabs(xa[i] - xb[i]), 0.01 * r);
-        if (att > 0) st0[i] = fmax(st0[i], 0.05 * r);
-      }
-      j->x0 = x0;
-      j->step = st0;
-      j->budget = share;
-      j->xtol_rel = 1e-6;
-    }
-    const size_t before = m.evaluations;
-    if ((st = es_run_jobs(&m, jobs, take, err)) != EQTUNE_OK) goto done;
-    if (fc.status != EQTUNE_OK) goto done;
-    gap_used += m.evaluations - before;
-    gap_jobs += take;
-    if (m.evaluations == before) break; /* everything came from the cache: nothing more to learn */
-  }
-  /* 3. the knee: nearest the ideal point (normalised), polished with what is left */
-  if (!STOPPED && LEFT > 0 && eqtune_pareto_archive_count(fc.arch) >= 2) {
-    const size_t F = eqtune_pareto_archive_count(fc.arch);
-    const double *fa = eqtune_pareto_archive_f(fc.arch, 0), *fz = eqtune_pareto_archive_f(fc.arch, F - 1);
-    const double z0 = fa[0], z1 = fz[1], R0 = fz[0] - fa[0], R1 = fa[1] - fz[1];
-    if (R0 > 0 && R1 > 0) {
-      /* the members are stored one after the other: the archive's f is the front's f[F][2] */
-      const size_t knee = eqtune_pareto_knee(F, fa, NULL);
-      memcpy(x, eqtune_pareto_archive_x(fc.arch, knee), n * sizeof *x);
-      es_job jk;
-      memset(&jk, 0, sizeof jk);
-      jk.kind = ES_JOB_COBYLA;
-      jk.scal.kind = ES_SCALAR_CHEBYSHEV;
-      jk.scal.f[0] = fc.spec[0];
-      jk.scal.f[1] = fc.spec[1];
-      jk.scal.z[0] = z0;
-      jk.scal.z[1] = z1;
-      jk.scal.w[0] = 1.0 / R0;
-      jk.scal.w[1] = 1.0 / R1;
-      jk.scal.rho = 0.01;
-      jk.x0 = x;
-      jk.step_frac = 0.02;
-      jk.budget = LEFT;
-      jk.xtol_rel = 1e-8;
-      const size_t before = m.evaluations;
-      if ((st = es_run_jobs(&m, &jk, 1, err)) != EQTUNE_OK) goto done;
-      knee_used = m.evaluations - before;
-    }
-  }
-#undef LEFT
-#undef STOPPED
-finish:
-  if (fc.status != EQTUNE_OK) {
-    st = fc.status;
-    goto done;
-  }
-  {
-    const size_t F = eqtune_pareto_archive_count(fc.arch);
-    out->dimension = n;
-    out->evaluations = m.evaluations;
-    out->feasible_evaluations = fc.feasible;
-    out->interrupted = m.interrupted;
-    out->points = calloc(F ? F : 1, sizeof *out->points);
-    if (!out->points) goto oom;
-    double *fs = malloc((F ? F : 1) * 2 * sizeof *fs);
-    if (!fs) goto oom;
-    double worst[2] = {-INFINITY, -INFINITY};
-    for (size_t i = 0; i < F; i++) {
-      eqtune_pareto_point *p = &out->points[i];
-      p->x = malloc((n ? n : 1) * sizeof *p->x);
-      if (!p->x) {
-        free(fs);
-        goto oom;
-      }
-      out->count++;
-      if (n) memcpy(p->x, eqtune_pareto_archive_x(fc.arch, i), n * sizeof *p->x);
-      memcpy(p->f, eqtune_pareto_archive_f(fc.arch, i), sizeof p->f);
-      p->result = m.arch.ev[eqtune_pareto_archive_tag(fc.arch, i)].o.envelope;
-      fs[2 * i] = p->f[0];
-      fs[2 * i + 1] = p->f[1];
-      worst[0] = fmax(worst[0], p->f[0]);
-      worst[1] = fmax(worst[1], p->f[1]);
-    }
-    /* the cloud: every feasible evaluation of the main archive (workers' evaluations are
-     * merged into it in job order, so it is the same for any thread count) */
-    out->cloud_f = malloc((m.arch.count ? m.arch.count : 1) * 2 * sizeof *out->cloud_f);
-    if (!out->cloud_f) {
-      free(fs);
-      goto oom;
-    }
-    for (size_t i = 0; i < m.arch.count; i++) {
-      const es_eval *ev = &m.arch.ev[i];
-      if (!ev->layout_ok) continue;
-      const double f0 = eqtune_objective_value_of(&fc.spec[0], &ev->o),
-                   f1 = eqtune_objective_value_of(&fc.spec[1], &ev->o);
-      if (!isfinite(f0) || !isfinite(f1)) continue;
-      out->cloud_f[2 * out->cloud_count] = f0;
-      out->cloud_f[2 * out->cloud_count + 1] = f1;
-      out->cloud_count++;
-    }
-    for (int k = 0; k < 2; k++)
-      out->reference[k] = isnan(set->reference[k]) ? (F ? worst[k] + 0.05 * fabs(worst[k]) : NAN) : set->reference[k];
-    out->hypervolume = 0.0;
-    if (F > 0 && (st = eqtune_hypervolume(F, 2, fs, out->reference, &out->hypervolume, err)) != EQTUNE_OK) {
-      free(fs);
-      goto done;
-    }
-    free(fs);
-    snprintf(out->stages, sizeof out->stages,
-             "extremes %s %zu + %s %zu evaluations (multistart, coordinate scans); %zu Chebyshev gap searches, "
-             "%zu evaluations; knee polish %zu evaluations",
-             eqtune_objective_kind_name(set->objectives[0]), ext_used[0],
-             eqtune_objective_kind_name(set->objectives[1]), ext_used[1], gap_jobs, gap_used, knee_used);
-  }
-  st = EQTUNE_OK;
-  goto done;
-oom:
-  st = eqtune_error_set(err, EQTUNE_ENOMEM, "pareto: out of memory");
-done:
   if (st != EQTUNE_OK) eqtune_pareto_front_free(out);
   eqtune_pareto_archive_destroy(fc.arch);
-  free(tries);
-  free(x);
-  free(step);
-  free(x0s);
-  free(steps);
-  free(optima);
+  free(c.tries);
+  free(c.x);
+  free(c.x0s);
+  free(c.steps);
+  free(c.optima);
   es_main_free(&m);
   es_problem_free(&pb);
   return st;

@@ -123,15 +123,113 @@ static eqtune_status brent(es_main *m, const es_scalar *s, double a, double b, d
   return st;
 }
 
-static eqtune_status point_1d(const es_main *m, const es_scalar *s, size_t i, eqtune_design_point *p) {
-  p->x = malloc(sizeof *p->x);
-  if (!p->x) return EQTUNE_ENOMEM;
-  p->x[0] = es_x(&m->arch, i)[0];
-  const es_merit me = es_merit_of(m->pb, s, &m->arch.ev[i]);
-  p->value = me.value;
-  p->result = m->arch.ev[i].o.envelope;
-  p->feasible = me.feasible;
+/* The grid's local minima (ends included; of a plateau its first point), the ES_1D_MINIMA best by
+ * merit into minima (grid indices), best first; returns how many. gi: the grid points' archive
+ * indices (SIZE_MAX: not evaluated). */
+static size_t grid_minima(const es_main *m, const es_scalar *s, const size_t *gi, size_t g, size_t *minima) {
+  size_t n_min = 0;
+  for (size_t k = 0; k < g && !m->interrupted; k++) {
+    if (gi[k] == SIZE_MAX) continue;
+    const es_merit mk = es_merit_of(m->pb, s, &m->arch.ev[gi[k]]);
+    int minimum = 1;
+    for (int side = -1; side <= 1 && minimum; side += 2) {
+      const size_t nb = k + (size_t)side; /* wraps past 0 to SIZE_MAX: out of range */
+      if (nb >= g || gi[nb] == SIZE_MAX) continue;
+      const es_merit mn = es_merit_of(m->pb, s, &m->arch.ev[gi[nb]]);
+      if (es_better(&mn, &mk)) minimum = 0;
+    }
+    /* a plateau: its first point only */
+    if (minimum && k > 0 && gi[k - 1] != SIZE_MAX) {
+      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[gi[k - 1]]);
+      if (!es_better(&mk, &mp)) minimum = 0;
+    }
+    if (!minimum) continue;
+    /* insert by merit; keep the ES_1D_MINIMA best */
+    size_t pos = n_min;
+    while (pos > 0) {
+      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[gi[minima[pos - 1]]]);
+      if (!es_better(&mk, &mp)) break;
+      pos--;
+    }
+    if (pos >= ES_1D_MINIMA) continue;
+    const size_t last = n_min < ES_1D_MINIMA ? n_min : ES_1D_MINIMA - 1;
+    memmove(minima + pos + 1, minima + pos, (last - pos) * sizeof *minima);
+    minima[pos] = k;
+    if (n_min < ES_1D_MINIMA) n_min++;
+  }
+  return n_min;
+}
+
+/* Brent's method in the bracket of two grid spacings around the grid's minimum k (gi, g as for
+ * grid_minima); *best_out the best design it reaches, *refined 0 when the minimum is infeasible
+ * (nothing to refine). */
+static eqtune_status refine_minimum(es_main *m, const es_scalar *s, const double *grid, const size_t *gi, size_t g,
+                                    size_t k, double tol, size_t *best_out, int *refined, size_t *run_evals,
+                                    eqtune_error *err) {
+  eqtune_status st = EQTUNE_OK;
+  *refined = 0;
+  const es_merit mk = es_merit_of(m->pb, s, &m->arch.ev[gi[k]]);
+  if (!mk.feasible) return EQTUNE_OK;
+  const double a = k > 0 ? grid[k - 1] : grid[k], b = k + 1 < g ? grid[k + 1] : grid[k];
+  double worst = mk.value;
+  for (size_t nb = k > 0 ? k - 1 : k; nb <= k + 1 && nb < g; nb++) {
+    const es_merit mn = es_merit_of(m->pb, s, &m->arch.ev[gi[nb]]);
+    if (mn.feasible && mn.value > worst) worst = mn.value;
+  }
+  size_t best_i = gi[k];
+  double x = grid[k], fx = mk.value, lo_b = a, hi_b = b;
+  /* a minimum at a range end may be the end itself (it stays a candidate through the
+   * archive): golden-section steps from the end until a point inside beats it, which gives
+   * Brent's method its interior start, or the bracket is within the tolerance of the end */
+  while ((x <= lo_b || x >= hi_b) && hi_b - lo_b > 2.0 * tol) {
+    const double golden = 0.3819660112501051;
+    const double u = k == 0 ? lo_b + golden * (hi_b - lo_b) : hi_b - golden * (hi_b - lo_b);
+    size_t iu;
+    if ((st = eval_1d(m, s, u, &iu, err)) != EQTUNE_OK) return st;
+    if (iu == SIZE_MAX) break;
+    const double fu = brent_value(m, s, iu, worst);
+    if (fu <= fx) {
+      x = u;
+      fx = fu;
+      best_i = iu;
+    } else if (k == 0) {
+      hi_b = u;
+    } else {
+      lo_b = u;
+    }
+  }
+  if (x > lo_b && x < hi_b &&
+      (st = brent(m, s, lo_b, hi_b, x, fx, worst, tol, &best_i, run_evals, err)) != EQTUNE_OK)
+    return st;
+  *best_out = best_i;
+  *refined = 1;
   return EQTUNE_OK;
+}
+
+/* The overall best (a grid end, the start design) heads the optima, the others by merit. */
+static void order_optima(const es_main *m, const es_scalar *s, size_t best, size_t *optima, size_t *n_opt_io) {
+  size_t n_opt = *n_opt_io;
+  if (best != SIZE_MAX) {
+    size_t k = 0;
+    while (k < n_opt && es_distinct(m->pb, es_x(&m->arch, best), es_x(&m->arch, optima[k]))) k++;
+    if (k == n_opt && n_opt < ES_1D_MINIMA) n_opt++;
+    if (k == n_opt) k = n_opt - 1; /* full: the last gives way */
+    memmove(optima + 1, optima, k * sizeof *optima);
+    optima[0] = best;
+  }
+  for (size_t i = 1; i < n_opt; i++) { /* the others by merit */
+    const size_t t = optima[i];
+    const es_merit mt = es_merit_of(m->pb, s, &m->arch.ev[t]);
+    size_t j = i;
+    while (j > 1) {
+      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[optima[j - 1]]);
+      if (!es_better(&mt, &mp)) break;
+      optima[j] = optima[j - 1];
+      j--;
+    }
+    optima[j] = t;
+  }
+  *n_opt_io = n_opt;
 }
 
 eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, const eqtune_optimizer_settings *set,
@@ -150,7 +248,7 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
   memset(&s, 0, sizeof s);
   s.kind = ES_SCALAR_OBJECTIVE;
   s.f[0] = set->objective;
-  es_best_tracker c = {&m, set, &s, SIZE_MAX, {0, 0, 0}};
+  es_best_tracker c = {&m, set, &s, SIZE_MAX, {0, 0, 0}, 0};
   m.on_record = es_best_on_record;
   m.user = &c;
   const double lo = pb.lb[0], hi = pb.ub[0], range = hi - lo;
@@ -186,72 +284,15 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
   for (size_t k = 0; k < g; k++) gi[k] = es_find(&m.arch, &grid[k]);
   const size_t after_grid = m.evaluations;
   /* ---- the grid's local minima (ends included), best first */
-  for (size_t k = 0; k < g && !m.interrupted; k++) {
-    if (gi[k] == SIZE_MAX) continue;
-    const es_merit mk = es_merit_of(&pb, &s, &m.arch.ev[gi[k]]);
-    int minimum = 1;
-    for (int side = -1; side <= 1 && minimum; side += 2) {
-      const size_t nb = k + (size_t)side; /* wraps past 0 to SIZE_MAX: out of range */
-      if (nb >= g || gi[nb] == SIZE_MAX) continue;
-      const es_merit mn = es_merit_of(&pb, &s, &m.arch.ev[gi[nb]]);
-      if (es_better(&mn, &mk)) minimum = 0;
-    }
-    /* a plateau: its first point only */
-    if (minimum && k > 0 && gi[k - 1] != SIZE_MAX) {
-      const es_merit mp = es_merit_of(&pb, &s, &m.arch.ev[gi[k - 1]]);
-      if (!es_better(&mk, &mp)) minimum = 0;
-    }
-    if (!minimum) continue;
-    /* insert by merit; keep the ES_1D_MINIMA best */
-    size_t pos = n_min;
-    while (pos > 0) {
-      const es_merit mp = es_merit_of(&pb, &s, &m.arch.ev[gi[minima[pos - 1]]]);
-      if (!es_better(&mk, &mp)) break;
-      pos--;
-    }
-    if (pos >= ES_1D_MINIMA) continue;
-    const size_t last = n_min < ES_1D_MINIMA ? n_min : ES_1D_MINIMA - 1;
-    memmove(minima + pos + 1, minima + pos, (last - pos) * sizeof *minima);
-    minima[pos] = k;
-    if (n_min < ES_1D_MINIMA) n_min++;
-  }
+  n_min = m.interrupted ? 0 : grid_minima(&m, &s, gi, g, minima);
   /* ---- Brent's method in the bracket of two grid spacings around each minimum */
   const double tol = ES_1D_XTOL * range;
   for (size_t q = 0; q < n_min && !m.interrupted && !m.stopped; q++) {
     const size_t k = minima[q];
-    const es_merit mk = es_merit_of(&pb, &s, &m.arch.ev[gi[k]]);
-    if (!mk.feasible) continue; /* nothing feasible here to refine */
-    const double a = k > 0 ? grid[k - 1] : grid[k], b = k + 1 < g ? grid[k + 1] : grid[k];
-    double worst = mk.value;
-    for (size_t nb = k > 0 ? k - 1 : k; nb <= k + 1 && nb < g; nb++) {
-      const es_merit mn = es_merit_of(&pb, &s, &m.arch.ev[gi[nb]]);
-      if (mn.feasible && mn.value > worst) worst = mn.value;
-    }
-    size_t best_i = gi[k];
-    double x = grid[k], fx = mk.value, lo_b = a, hi_b = b;
-    /* a minimum at a range end may be the end itself (it stays a candidate through the
-     * archive): golden-section steps from the end until a point inside beats it, which gives
-     * Brent's method its interior start, or the bracket is within the tolerance of the end */
-    while ((x <= lo_b || x >= hi_b) && hi_b - lo_b > 2.0 * tol) {
-      const double golden = 0.3819660112501051;
-      const double u = k == 0 ? lo_b + golden * (hi_b - lo_b) : hi_b - golden * (hi_b - lo_b);
-      size_t iu;
-      if ((st = eval_1d(&m, &s, u, &iu, err)) != EQTUNE_OK) goto done;
-      if (iu == SIZE_MAX) break;
-      const double fu = brent_value(&m, &s, iu, worst);
-      if (fu <= fx) {
-        x = u;
-        fx = fu;
-        best_i = iu;
-      } else if (k == 0) {
-        hi_b = u;
-      } else {
-        lo_b = u;
-      }
-    }
-    if (x > lo_b && x < hi_b &&
-        (st = brent(&m, &s, lo_b, hi_b, x, fx, worst, tol, &best_i, &run_evals, err)) != EQTUNE_OK)
-      goto done;
+    size_t best_i;
+    int refined;
+    if ((st = refine_minimum(&m, &s, grid, gi, g, k, tol, &best_i, &refined, &run_evals, err)) != EQTUNE_OK) goto done;
+    if (!refined) continue; /* nothing feasible here to refine */
     runs++;
     /* distinct optima (5 % of the range apart), best first */
     int same = 0;
@@ -264,87 +305,11 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
     if (!same && n_opt < ES_1D_MINIMA) optima[n_opt++] = best_i;
   }
   run_evals = m.evaluations - after_grid;
-  /* the overall best (a grid end, the start design) heads the optima */
-  if (c.best != SIZE_MAX) {
-    size_t k = 0;
-    while (k < n_opt && es_distinct(&pb, es_x(&m.arch, c.best), es_x(&m.arch, optima[k]))) k++;
-    if (k == n_opt && n_opt < ES_1D_MINIMA) n_opt++;
-    if (k == n_opt) k = n_opt - 1; /* full: the last gives way */
-    memmove(optima + 1, optima, k * sizeof *optima);
-    optima[0] = c.best;
-  }
-  for (size_t i = 1; i < n_opt; i++) { /* the others by merit */
-    const size_t t = optima[i];
-    const es_merit mt = es_merit_of(&pb, &s, &m.arch.ev[t]);
-    size_t j = i;
-    while (j > 1) {
-      const es_merit mp = es_merit_of(&pb, &s, &m.arch.ev[optima[j - 1]]);
-      if (!es_better(&mt, &mp)) break;
-      optima[j] = optima[j - 1];
-      j--;
-    }
-    optima[j] = t;
-  }
-  /* ---- the outcome */
-  out->dimension = 1;
-  out->evaluations = m.evaluations;
-  out->interrupted = m.interrupted;
-  if (point_1d(&m, &s, start, &out->start) != EQTUNE_OK) goto oom;
-  if (point_1d(&m, &s, c.best, &out->best) != EQTUNE_OK) goto oom;
-  out->constraint_count = pb.n_cons;
-  out->constraints = malloc((pb.n_cons ? pb.n_cons : 1) * sizeof *out->constraints);
-  eqtune_equipment *eq = malloc((pb.units ? pb.units : 1) * sizeof *eq);
-  if (!out->constraints || !eq) {
-    free(eq);
-    goto oom;
-  }
-  eqtune_vehicle v;
-  eqtune_design_apply(d, out->best.x, &v, eq);
-  eqtune_constraints_eval(&set->constraints, &v, out->constraints);
-  free(eq);
-  out->best.feasible = out->best.feasible && eqtune_constraints_satisfied(pb.n_cons, out->constraints);
-  /* alternatives: the other optima, then the best other evaluations, pairwise distinct */
-  if (set->alternatives > 0) {
-    out->alternatives = calloc(set->alternatives, sizeof *out->alternatives);
-    size_t *idx = malloc((m.arch.count ? m.arch.count : 1) * sizeof *idx);
-    if (!out->alternatives || !idx) {
-      free(idx);
-      goto oom;
-    }
-    size_t cnt = 0;
-    for (size_t i = 0; i < m.arch.count; i++) {
-      const es_merit mi = es_merit_of(&pb, &s, &m.arch.ev[i]);
-      if (!mi.feasible || i == c.best) continue;
-      size_t j = cnt++;
-      while (j > 0 && es_merit_of(&pb, &s, &m.arch.ev[idx[j - 1]]).value > mi.value) {
-        idx[j] = idx[j - 1];
-        j--;
-      }
-      idx[j] = i;
-    }
-    for (size_t i = 0; i < cnt && out->alternative_count < set->alternatives; i++) {
-      const double *xr = es_x(&m.arch, idx[i]);
-      int ok = es_distinct(&pb, xr, out->best.x);
-      for (size_t a = 0; ok && a < out->alternative_count; a++) ok = es_distinct(&pb, xr, out->alternatives[a].x);
-      if (ok) {
-        if (point_1d(&m, &s, idx[i], &out->alternatives[out->alternative_count]) != EQTUNE_OK) {
-          free(idx);
-          goto oom;
-        }
-        out->alternative_count++;
-      }
-    }
-    free(idx);
-  }
-  if (n_opt > 0) {
-    out->local_optima = calloc(n_opt, sizeof *out->local_optima);
-    out->local_optimum_distance = calloc(n_opt, sizeof *out->local_optimum_distance);
-    if (!out->local_optima || !out->local_optimum_distance) goto oom;
-    for (size_t k = 0; k < n_opt; k++) {
-      if (point_1d(&m, &s, optima[k], &out->local_optima[k]) != EQTUNE_OK) goto oom;
-      out->local_optimum_count++;
-      out->local_optimum_distance[k] = es_distance(&pb, out->local_optima[k].x, out->best.x);
-    }
+  order_optima(&m, &s, c.best, optima, &n_opt);
+  {
+    const es_outcome_spec spec = {.start = start, .best = c.best, .recheck = &set->constraints,
+                                  .alternatives = set->alternatives, .optima = optima, .optimum_count = n_opt};
+    if ((st = es_outcome_fill(&m, &s, &spec, out, err)) != EQTUNE_OK) goto done;
   }
   snprintf(out->stages, sizeof out->stages,
            "auto (1-D): grid %zu points; Brent's method from %zu of its local minima (%zu evaluations, "

@@ -14,6 +14,7 @@
 #ifndef EQTUNE_SEARCH_INTERNAL_H
 #define EQTUNE_SEARCH_INTERNAL_H
 
+#include <nlopt.h>
 #include <signal.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -96,6 +97,7 @@ typedef struct {
   int (*on_record)(void *user, size_t index);
   void *user;
   int stopped;
+  size_t last; /* archive index of the point the last job evaluated last (ES_JOB_NLOPT); SIZE_MAX */
 } es_main;
 
 eqtune_status es_main_init(es_main *m, const es_problem *pb, size_t budget, eqtune_error *err);
@@ -114,8 +116,17 @@ int es_better(const es_merit *a, const es_merit *b);
 /* One job: evaluate x0 only (algorithm 0), or run a local search from x0: COBYLA or BOBYQA on
  * the objective, or TRACK, the peak-tracked search (SLSQP on the smooth problem the objective is
  * near x0, search.c; peak1/peak2/weighted/envelope_max only, inequality layout constraints only:
- * it returns at once otherwise). */
-typedef enum { ES_JOB_EVAL = 0, ES_JOB_COBYLA = 1, ES_JOB_BOBYQA = 2, ES_JOB_TRACK = 3 } es_job_kind;
+ * it returns at once otherwise), or NLOPT, a named NLopt algorithm (optimizer.c) built by the
+ * job's `make` hook.
+ *
+ * The cache: every job takes a design already in the archive (its own or the main one) without
+ * paying for it, except NLOPT: a named algorithm is charged for every point it asks for but a
+ * repeat of the last one (the point the engine evaluated last, also across jobs), the count
+ * NLopt's own maxeval and a user's reading of "max_evaluations" of a named algorithm assume.
+ * Its repeats are evaluated again (the same bits) and merged once. */
+typedef enum { ES_JOB_EVAL = 0, ES_JOB_COBYLA = 1, ES_JOB_BOBYQA = 2, ES_JOB_TRACK = 3, ES_JOB_NLOPT = 4 } es_job_kind;
+
+struct es_best_tracker;
 
 typedef struct {
   es_job_kind kind;
@@ -125,9 +136,16 @@ typedef struct {
   const double *step; /* [n] absolute initial steps, overrides step_frac when non-NULL */
   size_t budget;      /* evaluations, >= 1 */
   double xtol_rel;
+  /* ES_JOB_NLOPT: the optimiser without bounds, objective and constraints (the engine adds them),
+   * or NULL with err set; user its data. live: the progress after every evaluation (the
+   * tracker's settings' callback; the tracker's on_record then reports none), or NULL. */
+  nlopt_opt (*make)(void *user, eqtune_error *err);
+  void *user;
+  const struct es_best_tracker *live;
   /* out */
   size_t best;        /* index into the main archive of the best point the job saw; SIZE_MAX */
   size_t used;        /* evaluations spent */
+  int nlopt_result;   /* ES_JOB_NLOPT: what nlopt_optimize returned */
 } es_job;
 
 /* Run the jobs (their budgets must sum to at most what the main budget has left), merge their
@@ -163,6 +181,15 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
  * of their results when it is better (*improved says whether). */
 eqtune_status es_local_from(es_main *m, const es_scalar *s, const size_t *starts, size_t count, es_job_kind kind,
                             size_t budget, size_t *best_io, int *improved, eqtune_error *err);
+
+/* Compass search (search_local.c, Kolda, Lewis & Torczon 2003) from *best_io with initial step
+ * h0 (fraction of the ranges) on `budget` evaluations; *used the evaluations spent. */
+eqtune_status es_compass(es_main *m, const es_scalar *s, size_t budget, double h0, size_t *best_io, size_t *used,
+                         eqtune_error *err);
+/* Differential evolution seeded by the archive (search_de.c) on `budget` evaluations; *best_io the
+ * best population member, *gens_out the generations. */
+eqtune_status es_de(es_main *m, const es_scalar *s, size_t budget, size_t *best_io, size_t *gens_out,
+                    eqtune_error *err);
 
 /* The k best archive designs (by merit) that are pairwise more than min_dist apart (es_distance),
  * best first, into out; returns how many. */
@@ -268,14 +295,31 @@ static inline double es_rng_uniform(uint64_t *s) { return (double)(es_rng_next(s
 
 /* The best evaluation so far of a search and the caller's progress callback: es_best_on_record
  * is the es_main's on_record (search.c) for the auto strategy and the one-variable search. */
-typedef struct {
+typedef struct es_best_tracker {
   es_main *m;
   const eqtune_optimizer_settings *set;
   const es_scalar *s;
   size_t best;
   es_merit best_m;
+  int live; /* the progress is reported by the running ES_JOB_NLOPT job (es_job.live) */
 } es_best_tracker;
 int es_best_on_record(void *user, size_t index);
+
+/* The outcome of a search from the archive (outcome.c): the start and best designs (archive
+ * indices), the constraints evaluated again at the best (recheck: the spec the caller's
+ * constraints are checked under), up to `alternatives` alternatives (the best feasible
+ * evaluations by value, pairwise distinct and distinct from the best) and the local optima
+ * (archive indices, best first). On failure the outcome is freed and err set. */
+typedef struct {
+  size_t start, best;
+  const eqtune_constraint_spec *recheck;
+  size_t alternatives;
+  const size_t *optima;
+  size_t optimum_count;
+} es_outcome_spec;
+eqtune_status es_point_of(const es_main *m, const es_scalar *s, size_t i, eqtune_design_point *p);
+eqtune_status es_outcome_fill(const es_main *m, const es_scalar *s, const es_outcome_spec *spec,
+                              eqtune_optimizer_outcome *out, eqtune_error *err);
 
 /* One auto search on the settings' budget (search.c). */
 eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysis *an,
