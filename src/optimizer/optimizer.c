@@ -224,23 +224,12 @@ static eqtune_status optimize_named(const eqtune_design *d, const eqtune_analysi
                                     eqtune_error *err) {
   es_problem pb;
   es_main m;
-  eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);
-  if (st != EQTUNE_OK) return st;
-  pb.seed = set->seed;
-  pb.stop_flag = set->stop;
-  /* one evaluation for the objective and the constraints: a comfort kind's pass, or a stroke
-   * limit's, gives the stroke to both */
-  pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective
-               : !isnan(set->constraints.max_mount_stroke_mm) ? &set->constraints.stroke_settings
-                                                              : NULL;
-  es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);
   es_scalar s;
-  memset(&s, 0, sizeof s);
-  s.kind = ES_SCALAR_OBJECTIVE;
-  s.f[0] = set->objective;
-  es_best_tracker t = {&m, set, &s, SIZE_MAX, {0, 0, 0}, 1};
-  m.on_record = es_best_on_record;
-  m.user = &t;
+  es_best_tracker t;
+  /* one evaluation for the objective and the constraints: a comfort kind's pass, or a stroke
+   * limit's, gives the stroke to both; the time limit is NLopt's, per stage */
+  eqtune_status st = es_single_init(&pb, &m, &s, &t, d, an, set, ES_SINGLE_STROKE_PASS | ES_SINGLE_LIVE, err);
+  if (st != EQTUNE_OK) return st;
   double *x = malloc((pb.n ? pb.n : 1) * sizeof *x);
   if (!x) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");

@@ -125,6 +125,44 @@ void es_problem_free(es_problem *p) {
   p->lb = p->ub = NULL;
 }
 
+eqtune_status es_single_init(es_problem *pb, es_main *m, es_scalar *s, es_best_tracker *t, const eqtune_design *d,
+                             const eqtune_analysis *an, const eqtune_optimizer_settings *set, unsigned flags,
+                             eqtune_error *err) {
+  eqtune_status st = es_problem_init(pb, d, an, &set->constraints, err);
+  if (st != EQTUNE_OK) return st;
+  pb->seed = set->seed;
+  if (flags & ES_SINGLE_THREADS) pb->threads = set->threads > 0 ? set->threads : 1;
+  pb->stop_flag = set->stop;
+  pb->comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
+  /* a stroke limit: the stroke comes from the same comfort pass as the objective's */
+  if ((flags & ES_SINGLE_STROKE_PASS) && !pb->comfort && !isnan(set->constraints.max_mount_stroke_mm))
+    pb->comfort = &set->constraints.stroke_settings;
+  if ((flags & ES_SINGLE_DEADLINE) && set->max_time_s > 0) pb->deadline = es_now() + set->max_time_s;
+  es_main_init(m, pb, es_clamp_budget(set->max_evaluations), err);
+  memset(s, 0, sizeof *s);
+  s->kind = ES_SCALAR_OBJECTIVE;
+  s->f[0] = set->objective;
+  *t = (es_best_tracker){m, set, s, SIZE_MAX, {0, 0, 0}, (flags & ES_SINGLE_LIVE) != 0};
+  m->on_record = es_best_on_record;
+  m->user = t;
+  return EQTUNE_OK;
+}
+
+void es_sort_by_merit(const es_main *m, const es_scalar *s, size_t *idx, size_t count) {
+  for (size_t i = 1; i < count; i++) {
+    const size_t t = idx[i];
+    const es_merit mt = es_merit_of(m->pb, s, &m->arch.ev[t]);
+    size_t j = i;
+    while (j > 0) {
+      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[idx[j - 1]]);
+      if (!es_better(&mt, &mp)) break;
+      idx[j] = idx[j - 1];
+      j--;
+    }
+    idx[j] = t;
+  }
+}
+
 /* ---- the archive ------------------------------------------------------------------------------ */
 
 static uint64_t hash_x(const double *x, size_t n) {
@@ -809,5 +847,17 @@ eqtune_status es_run_jobs(es_main *m, es_job *jobs, size_t count, eqtune_error *
   }
   for (size_t i = 0; i < count; i++) worker_free(&ws[i]);
   free(ws);
+  return st;
+}
+
+eqtune_status es_eval_batch(es_main *m, const es_scalar *s, const double *pts, size_t count, size_t *idx,
+                            eqtune_error *err) {
+  const size_t n = m->pb->n;
+  es_job *jobs = calloc(count ? count : 1, sizeof *jobs);
+  if (!jobs) return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
+  for (size_t k = 0; k < count; k++) jobs[k] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = pts + k * n, .budget = 1};
+  const eqtune_status st = es_run_jobs(m, jobs, count, err);
+  for (size_t k = 0; idx && k < count; k++) idx[k] = jobs[k].best;
+  free(jobs);
   return st;
 }

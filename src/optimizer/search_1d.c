@@ -217,18 +217,7 @@ static void order_optima(const es_main *m, const es_scalar *s, size_t best, size
     memmove(optima + 1, optima, k * sizeof *optima);
     optima[0] = best;
   }
-  for (size_t i = 1; i < n_opt; i++) { /* the others by merit */
-    const size_t t = optima[i];
-    const es_merit mt = es_merit_of(m->pb, s, &m->arch.ev[t]);
-    size_t j = i;
-    while (j > 1) {
-      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[optima[j - 1]]);
-      if (!es_better(&mt, &mp)) break;
-      optima[j] = optima[j - 1];
-      j--;
-    }
-    optima[j] = t;
-  }
+  if (n_opt > 1) es_sort_by_merit(m, s, optima + 1, n_opt - 1); /* the others by merit */
   *n_opt_io = n_opt;
 }
 
@@ -236,21 +225,10 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
                            eqtune_optimizer_outcome *out, eqtune_error *err) {
   es_problem pb;
   es_main m;
-  eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);
-  if (st != EQTUNE_OK) return st;
-  pb.seed = set->seed;
-  pb.threads = set->threads > 0 ? set->threads : 1;
-  pb.stop_flag = set->stop;
-  pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
-  if (set->max_time_s > 0) pb.deadline = es_now() + set->max_time_s;
-  es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);
   es_scalar s;
-  memset(&s, 0, sizeof s);
-  s.kind = ES_SCALAR_OBJECTIVE;
-  s.f[0] = set->objective;
-  es_best_tracker c = {&m, set, &s, SIZE_MAX, {0, 0, 0}, 0};
-  m.on_record = es_best_on_record;
-  m.user = &c;
+  es_best_tracker c;
+  eqtune_status st = es_single_init(&pb, &m, &s, &c, d, an, set, ES_SINGLE_THREADS | ES_SINGLE_DEADLINE, err);
+  if (st != EQTUNE_OK) return st;
   const double lo = pb.lb[0], hi = pb.ub[0], range = hi - lo;
   double *grid = NULL;
   size_t *gi = NULL, minima[ES_1D_MINIMA], n_min = 0, runs = 0, run_evals = 0, optima[ES_1D_MINIMA], n_opt = 0;

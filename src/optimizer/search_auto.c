@@ -215,36 +215,12 @@ static void tx_multistart(const auto_ctx *c, size_t used, char *b, size_t size) 
   snprintf(b, size, "LHS %zu; MLSL %zu %s searches (%zu evaluations, %zu optima)", c->rep.samples,
            c->rep.local_searches, local_name(c), c->rep.local_evaluations, c->n_opt);
 }
-static void tx_scan(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "coordinate scans %zu", used);
-}
 static void tx_race(const auto_ctx *c, size_t used, char *b, size_t size) {
   if (c->race_runs) snprintf(b, size, "CMA-ES race of %zu runs, %zu generations (%zu)", c->race_runs, c->gens, used);
   else snprintf(b, size, "DE %zu generations (%zu)", c->gens, used);
 }
-static void tx_cma11(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "(1+1)-CMA-ES %zu", used);
-}
 static void tx_hops(const auto_ctx *c, size_t used, char *b, size_t size) {
   snprintf(b, size, "basin hops %zu rounds (%zu)", c->hop_rounds, used);
-}
-static void tx_mounts(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "mounts permuted %zu", used);
-}
-static void tx_late(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "other basins refined %zu", used);
-}
-static void tx_track(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "peak-tracked SLSQP %zu", used);
-}
-static void tx_compass(const auto_ctx *c, size_t used, char *b, size_t size) {
-  (void)c;
-  snprintf(b, size, "compass %zu", used);
 }
 static void tx_polish(const auto_ctx *c, size_t used, char *b, size_t size) {
   snprintf(b, size, "%s polish %zu", local_name(c), used);
@@ -252,26 +228,28 @@ static void tx_polish(const auto_ctx *c, size_t used, char *b, size_t size) {
 
 /* The auto strategy for n >= 2, in the order the stages run. A stage decides from the context
  * whether it runs and on what share of the budget (the shares depend on what the earlier stages
- * left: the reserve, the cost of a hop round). `report`: its part of outcome.stages, given the
- * evaluations of every row of the same name (a row without one adds to the named row before it). */
+ * left: the reserve, the cost of a hop round). Its part of outcome.stages, given the evaluations
+ * of every row of the same name: `report`'s text, or "label N"; a row with neither adds its
+ * evaluations to the reported row of its name. */
 typedef struct {
   const char *name;
   eqtune_status (*run)(auto_ctx *c, eqtune_error *err);
   void (*report)(const auto_ctx *c, size_t used, char *buf, size_t size);
+  const char *label;
 } auto_stage;
 
 static const auto_stage AUTO_STAGES[] = {
-    {"multistart", st_multistart, tx_multistart},
-    {"scan", st_scan, tx_scan},
-    {"race", st_race, tx_race},
-    {"cma11", st_cma11, tx_cma11},
-    {"hops", st_hops, tx_hops},
-    {"mounts", st_mounts, tx_mounts},
-    {"late", st_late, tx_late},
-    {"scan", st_scan2, NULL},
-    {"track", st_track, tx_track},
-    {"compass", st_compass, tx_compass},
-    {"polish", st_polish, tx_polish},
+    {"multistart", st_multistart, tx_multistart, NULL},
+    {"scan", st_scan, NULL, "coordinate scans"},
+    {"race", st_race, tx_race, NULL},
+    {"cma11", st_cma11, NULL, "(1+1)-CMA-ES"},
+    {"hops", st_hops, tx_hops, NULL},
+    {"mounts", st_mounts, NULL, "mounts permuted"},
+    {"late", st_late, NULL, "other basins refined"},
+    {"scan", st_scan2, NULL, NULL},
+    {"track", st_track, NULL, "peak-tracked SLSQP"},
+    {"compass", st_compass, NULL, "compass"},
+    {"polish", st_polish, tx_polish, NULL},
 };
 #define AUTO_STAGE_COUNT (sizeof AUTO_STAGES / sizeof *AUTO_STAGES)
 
@@ -280,11 +258,13 @@ static void write_stages(const auto_ctx *c, const size_t *used, char *out, size_
   char part[160];
   size_t len = (size_t)snprintf(out, size, "auto: ");
   for (size_t k = 0; k < AUTO_STAGE_COUNT; k++) {
-    if (!AUTO_STAGES[k].report) continue;
+    const auto_stage *row = &AUTO_STAGES[k];
+    if (!row->report && !row->label) continue;
     size_t total = 0;
     for (size_t j = 0; j < AUTO_STAGE_COUNT; j++)
-      if (strcmp(AUTO_STAGES[j].name, AUTO_STAGES[k].name) == 0) total += used[j];
-    AUTO_STAGES[k].report(c, total, part, sizeof part);
+      if (strcmp(AUTO_STAGES[j].name, row->name) == 0) total += used[j];
+    if (row->report) row->report(c, total, part, sizeof part);
+    else snprintf(part, sizeof part, "%s %zu", row->label, total);
     if (len < size) len += (size_t)snprintf(out + len, size - len, "%s%s", len > 6 ? "; " : "", part);
   }
 }
@@ -321,23 +301,11 @@ eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysi
   if (eqtune_design_dimension(d) == 1) return es_search_1d(d, an, set, out, err); /* search_1d.c */
   es_problem pb;
   es_main m;
-  eqtune_status st = es_problem_init(&pb, d, an, &set->constraints, err);
-  if (st != EQTUNE_OK) return st;
-  pb.seed = set->seed;
-  pb.threads = set->threads > 0 ? set->threads : 1;
-  pb.stop_flag = set->stop;
-  pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
-  /* a stroke limit: the stroke comes from the same comfort pass */
-  if (!pb.comfort && !isnan(set->constraints.max_mount_stroke_mm)) pb.comfort = &set->constraints.stroke_settings;
-  if (set->max_time_s > 0) pb.deadline = es_now() + set->max_time_s;
-  es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);
   es_scalar s;
-  memset(&s, 0, sizeof s);
-  s.kind = ES_SCALAR_OBJECTIVE;
-  s.f[0] = set->objective;
-  es_best_tracker ac = {&m, set, &s, SIZE_MAX, {0, 0, 0}, 0};
-  m.on_record = es_best_on_record;
-  m.user = &ac;
+  es_best_tracker ac;
+  eqtune_status st = es_single_init(&pb, &m, &s, &ac, d, an, set,
+                                    ES_SINGLE_THREADS | ES_SINGLE_STROKE_PASS | ES_SINGLE_DEADLINE, err);
+  if (st != EQTUNE_OK) return st;
   auto_ctx *c = calloc(1, sizeof *c);
   if (!c) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");

@@ -108,13 +108,13 @@ size_t es_hop_round_cost(const es_problem *pb, int trackable) {
 
 /* the best evaluated hop point distinct from the best design and from the starts taken; by merit
  * (pairs) or by objective value alone (permutations) */
-static size_t pick(const es_main *m, const es_scalar *s, const es_job *jobs, size_t from, size_t to,
+static size_t pick(const es_main *m, const es_scalar *s, const size_t *idx, size_t from, size_t to,
                    size_t best, const size_t *taken, size_t ntaken, int by_value) {
   const es_problem *pb = m->pb;
   size_t bi = SIZE_MAX;
   es_merit bm = {0};
   for (size_t k = from; k < to; k++) {
-    const size_t e = jobs[k].best;
+    const size_t e = idx[k];
     if (e == SIZE_MAX || !es_distinct(pb, es_x(&m->arch, e), es_x(&m->arch, best))) continue;
     int dup = 0;
     for (size_t t = 0; t < ntaken && !dup; t++)
@@ -150,10 +150,10 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
   const size_t ngrid = grid_points(n), cnt = ngrid + nperm;
   const size_t nstarts = ES_HOP_STARTS + (nperm > 0);
   double *pts = malloc((cnt ? cnt : 1) * n * sizeof *pts);
-  es_job *jobs = calloc(cnt, sizeof *jobs);
+  size_t *idx = malloc((cnt ? cnt : 1) * sizeof *idx);
   eqtune_status st = EQTUNE_OK;
   *improved = 0;
-  if (!pts || !jobs) {
+  if (!pts || !idx) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
@@ -173,20 +173,16 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
           memcpy(p, xb, n * sizeof *p);
           p[i] = pb->lb[i] + (pb->ub[i] - pb->lb[i]) * ((double)a + 0.5) / ES_HOP_LEVELS;
           p[j] = pb->lb[j] + (pb->ub[j] - pb->lb[j]) * ((double)b + 0.5) / ES_HOP_LEVELS;
-          jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
         }
-  for (size_t k = 0; k < nperm; k++, c++) {
-    permuted(pb, xb, pos, np, k, pts + c * n);
-    jobs[c] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = pts + c * n, .budget = 1};
-  }
-  if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+  for (size_t k = 0; k < nperm; k++, c++) permuted(pb, xb, pos, np, k, pts + c * n);
+  if ((st = es_eval_batch(m, s, pts, cnt, idx, err)) != EQTUNE_OK) goto done;
   size_t starts[ES_HOP_STARTS + 1] = {0}, take = 0;
   if (nperm > 0) {
-    const size_t e = pick(m, s, jobs, ngrid, cnt, *best_io, starts, take, 1);
+    const size_t e = pick(m, s, idx, ngrid, cnt, *best_io, starts, take, 1);
     if (e != SIZE_MAX) starts[take++] = e;
   }
   while (take < nstarts) {
-    const size_t e = pick(m, s, jobs, 0, ngrid, *best_io, starts, take, 0);
+    const size_t e = pick(m, s, idx, 0, ngrid, *best_io, starts, take, 0);
     if (e == SIZE_MAX) break;
     starts[take++] = e;
   }
@@ -197,7 +193,7 @@ static eqtune_status hop_round(es_main *m, const es_scalar *s, size_t *best_io, 
   if (found) *improved = 1;
 done:
   free(pts);
-  free(jobs);
+  free(idx);
   return st;
 }
 
@@ -240,29 +236,26 @@ eqtune_status es_permute_mounts(es_main *m, const es_scalar *s, size_t *best_io,
   *improved = 0;
   if (nperm == 0) return EQTUNE_OK;
   double *pts = malloc(nperm * n * sizeof *pts);
-  es_job *jobs = calloc(nperm, sizeof *jobs);
+  size_t *idx = malloc(nperm * sizeof *idx);
   eqtune_status st = EQTUNE_OK;
-  if (!pts || !jobs) {
+  if (!pts || !idx) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
   const double *xb = es_x(&m->arch, *best_io);
-  for (size_t k = 0; k < nperm; k++) {
-    permuted(pb, xb, fq, nf, k, pts + k * n);
-    jobs[k] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = pts + k * n, .budget = 1};
-  }
-  if ((st = es_run_jobs(m, jobs, nperm, err)) != EQTUNE_OK) goto done;
+  for (size_t k = 0; k < nperm; k++) permuted(pb, xb, fq, nf, k, pts + k * n);
+  if ((st = es_eval_batch(m, s, pts, nperm, idx, err)) != EQTUNE_OK) goto done;
   /* by value, as the units' orders: the permuted design is far from its own optimum, and the
    * ranking only needs to keep the right assignment among the first ES_MOUNT_STARTS */
   size_t starts[ES_MOUNT_STARTS], take = 0;
   while (take < ES_MOUNT_STARTS) {
-    const size_t e = pick(m, s, jobs, 0, nperm, *best_io, starts, take, 1);
+    const size_t e = pick(m, s, idx, 0, nperm, *best_io, starts, take, 1);
     if (e == SIZE_MAX) break;
     starts[take++] = e;
   }
   st = es_local_from(m, s, starts, take, kind, ES_MOUNT_LOCAL, best_io, improved, err);
 done:
   free(pts);
-  free(jobs);
+  free(idx);
   return st;
 }

@@ -152,6 +152,11 @@ typedef struct {
  * evaluations into the main archive in job order. Returns the first error in job order. */
 eqtune_status es_run_jobs(es_main *m, es_job *jobs, size_t count, eqtune_error *err);
 
+/* The designs pts[0..count) (rows of n) evaluated as one batch of ES_JOB_EVAL jobs; idx[k] (when
+ * idx is not NULL) the archive index of design k, SIZE_MAX when it was not evaluated (stopped). */
+eqtune_status es_eval_batch(es_main *m, const es_scalar *s, const double *pts, size_t count, size_t *idx,
+                            eqtune_error *err);
+
 /* Multistart: space-filling samples (LHS; a uniform grid in 1-D), local searches from the best
  * samples that have no better sample and no found optimum within the MLSL critical distance,
  * batches of ES_BATCH starts, until `budget` (of the main's remaining) is spent or nothing is
@@ -304,6 +309,21 @@ typedef struct es_best_tracker {
   int live; /* the progress is reported by the running ES_JOB_NLOPT job (es_job.live) */
 } es_best_tracker;
 int es_best_on_record(void *user, size_t index);
+
+/* A single-objective search of the settings on the engine (search.c): the problem (seed, stop
+ * flag, and as `flags` say the threads, the comfort pass of a stroke limit beside the one a
+ * comfort objective needs, the settings' deadline), the main of the settings' budget, the
+ * scalarisation (the objective alone) and the tracker of the best as the main's on_record (live:
+ * the progress reported by ES_JOB_NLOPT jobs). After success, es_main_free(m), es_problem_free(pb). */
+#define ES_SINGLE_THREADS 1u
+#define ES_SINGLE_STROKE_PASS 2u
+#define ES_SINGLE_DEADLINE 4u
+#define ES_SINGLE_LIVE 8u
+eqtune_status es_single_init(es_problem *pb, es_main *m, es_scalar *s, es_best_tracker *t, const eqtune_design *d,
+                             const eqtune_analysis *an, const eqtune_optimizer_settings *set, unsigned flags,
+                             eqtune_error *err);
+/* Sort archive indices best first by merit (insertion sort: stable, the lists are short). */
+void es_sort_by_merit(const es_main *m, const es_scalar *s, size_t *idx, size_t count);
 
 /* The outcome of a search from the archive (outcome.c): the start and best designs (archive
  * indices), the constraints evaluated again at the best (recheck: the spec the caller's

@@ -42,9 +42,9 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
   const size_t n = pb->n, cnt = n * levels;
   const size_t before = m->evaluations;
   double *pts = malloc(cnt * n * sizeof *pts);
-  es_job *jobs = calloc(cnt, sizeof *jobs);
+  size_t *idx = malloc((cnt ? cnt : 1) * sizeof *idx);
   eqtune_status st = EQTUNE_OK;
-  if (!pts || !jobs) {
+  if (!pts || !idx) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
@@ -54,9 +54,8 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
       double *p = pts + (i * levels + k) * n;
       memcpy(p, xb, n * sizeof *p);
       p[i] = pb->lb[i] + (pb->ub[i] - pb->lb[i]) * ((double)k + 0.5) / (double)levels;
-      jobs[i * levels + k] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
     }
-  if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+  if ((st = es_eval_batch(m, s, pts, cnt, idx, err)) != EQTUNE_OK) goto done;
   /* the best scan points distinct from the best design and from each other */
   size_t pick[ES_BATCH], pick_var[ES_BATCH], take = 0;
   es_merit pm[ES_BATCH];
@@ -64,8 +63,8 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
   /* candidates: scan points that moved their variable by more than a quarter of its range (a
    * jump to another basin, not a step a local search would make), at most one per variable */
   for (size_t c = 0; c < cnt; c++) {
-    if (jobs[c].best == SIZE_MAX) continue;
-    const size_t k = jobs[c].best, var = c / levels;
+    if (idx[c] == SIZE_MAX) continue;
+    const size_t k = idx[c], var = c / levels;
     if (fabs(es_x(&m->arch, k)[var] - xbest[var]) <= 0.25 * (pb->ub[var] - pb->lb[var])) continue;
     const es_merit mk = es_merit_of(pb, s, &m->arch.ev[k]);
     int dup = 0; /* a better candidate of the same variable already picked */
@@ -104,7 +103,7 @@ eqtune_status es_scan(es_main *m, const es_scalar *s, size_t *best_io, size_t le
 done:
   *used = m->evaluations - before;
   free(pts);
-  free(jobs);
+  free(idx);
   return st;
 }
 
@@ -154,9 +153,9 @@ eqtune_status es_compass(es_main *m, const es_scalar *s, size_t budget, double h
   const size_t n = pb->n, before = m->evaluations;
   const size_t limit = m->evaluations + (budget < m->budget - m->evaluations ? budget : m->budget - m->evaluations);
   double *pts = malloc(2 * n * n * sizeof *pts);
-  es_job *jobs = calloc(2 * n, sizeof *jobs);
+  size_t *idx = malloc((n ? 2 * n : 1) * sizeof *idx);
   eqtune_status st = EQTUNE_OK;
-  if (!pts || !jobs) {
+  if (!pts || !idx) {
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
     goto done;
   }
@@ -172,19 +171,18 @@ eqtune_status es_compass(es_main *m, const es_scalar *s, size_t budget, double h
         memcpy(p, xb, n * sizeof *p);
         p[i] = fmin(pb->ub[i], fmax(pb->lb[i], xb[i] + sg * h * (pb->ub[i] - pb->lb[i])));
         if (p[i] == xb[i]) continue;
-        jobs[cnt] = (es_job){.kind = ES_JOB_EVAL, .scal = *s, .x0 = p, .budget = 1};
         cnt++;
       }
     if (cnt > left) cnt = left;
-    if ((st = es_run_jobs(m, jobs, cnt, err)) != EQTUNE_OK) goto done;
+    if ((st = es_eval_batch(m, s, pts, cnt, idx, err)) != EQTUNE_OK) goto done;
     es_merit mb = es_merit_of(pb, s, &m->arch.ev[*best_io]);
     size_t nb = SIZE_MAX;
     for (size_t k = 0; k < cnt; k++) {
-      if (jobs[k].best == SIZE_MAX) continue;
-      const es_merit mk = es_merit_of(pb, s, &m->arch.ev[jobs[k].best]);
+      if (idx[k] == SIZE_MAX) continue;
+      const es_merit mk = es_merit_of(pb, s, &m->arch.ev[idx[k]]);
       if (es_better(&mk, &mb)) {
         mb = mk;
-        nb = jobs[k].best;
+        nb = idx[k];
       }
     }
     if (nb != SIZE_MAX) *best_io = nb;
@@ -193,6 +191,6 @@ eqtune_status es_compass(es_main *m, const es_scalar *s, size_t budget, double h
 done:
   *used = m->evaluations - before;
   free(pts);
-  free(jobs);
+  free(idx);
   return st;
 }

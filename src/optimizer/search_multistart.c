@@ -63,21 +63,12 @@ static int sample_add(sample_set *s, size_t index) {
 static eqtune_status eval_points(es_main *m, const es_scalar *s, const double *pts, size_t count,
                                  sample_set *ss, eqtune_error *err) {
   const size_t n = m->pb->n;
-  es_job *jobs = calloc(count ? count : 1, sizeof *jobs);
-  if (!jobs) return eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
-  for (size_t k = 0; k < count; k++) {
-    jobs[k].kind = ES_JOB_EVAL;
-    jobs[k].scal = *s;
-    jobs[k].x0 = pts + k * n;
-    jobs[k].budget = 1;
-  }
-  eqtune_status st = es_run_jobs(m, jobs, count, err);
+  eqtune_status st = es_eval_batch(m, s, pts, count, NULL, err);
   for (size_t k = 0; k < count && st == EQTUNE_OK; k++) {
     const size_t i = es_find(&m->arch, pts + k * n);
     if (i != SIZE_MAX && !sample_add(ss, i))
       st = eqtune_error_set(err, EQTUNE_ENOMEM, "optimizer: out of memory");
   }
-  free(jobs);
   return st;
 }
 
@@ -151,22 +142,6 @@ static void add_optimum(const es_main *m, const es_scalar *s, size_t bi, size_t 
     if (es_better(&mb, &mo)) optima[o] = bi;
   }
   if (!same && *count < cap) optima[(*count)++] = bi;
-}
-
-/* The optima best first (insertion sort by merit, stable). */
-static void sort_optima(const es_main *m, const es_scalar *s, size_t *optima, size_t count) {
-  for (size_t i = 1; i < count; i++) {
-    const size_t t = optima[i];
-    const es_merit mt = es_merit_of(m->pb, s, &m->arch.ev[t]);
-    size_t j = i;
-    while (j > 0) {
-      const es_merit mp = es_merit_of(m->pb, s, &m->arch.ev[optima[j - 1]]);
-      if (!es_better(&mt, &mp)) break;
-      optima[j] = optima[j - 1];
-      j--;
-    }
-    optima[j] = t;
-  }
 }
 
 eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_job_kind local,
@@ -272,7 +247,7 @@ eqtune_status es_multistart(es_main *m, const es_scalar *s, size_t budget, es_jo
   }
 done:
 #undef LEFT
-  sort_optima(m, s, optima, *optima_count);
+  es_sort_by_merit(m, s, optima, *optima_count); /* best first */
   r0.samples = ss.count;
   if (rep) *rep = r0;
   free(ss.idx);
