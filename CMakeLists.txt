@@ -162,6 +162,7 @@ add_library(eqtune
   src/config/vehicle.c
   src/config/optimize_section.c
   src/config/robust_section.c
+  src/config/robust_objective.c
   src/config/comfort_section.c
   src/config/problem.c
   src/config/overrides.c
@@ -223,6 +224,7 @@ add_executable(eqtune_cli
   src/cli/sweep_cmd.c
   src/cli/comfort_cmd.c
   src/cli/robust_cmd.c
+  src/cli/robust_block.c
   src/cli/mpi_support.c
 )
 set_target_properties(eqtune_cli PROPERTIES OUTPUT_NAME eqtune)

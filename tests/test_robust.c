@@ -219,7 +219,7 @@ static void test_zero_scatter(const char *path, int comfort) {
   snprintf(d, sizeof d, "%s loads", path);
   TEST_COND(d, p != NULL);
   if (!p) return;
-  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_WEIGHTED, {0.7, 1.3}, NULL, NULL, 0};
+  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_WEIGHTED, {0.7, 1.3}, NULL, NULL, 0, NULL};
   if (comfort) {
     obj.track = &p->track;
     obj.comfort = &p->comfort;
@@ -263,7 +263,7 @@ static void test_zero_scatter(const char *path, int comfort) {
 static void test_scattered(void) {
   eqtune_problem *p = load(DATA "/good/robust-cases.cfg", 0, NULL);
   if (!p) return;
-  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_PEAK1, {1.0, 1.0}, NULL, NULL, 0};
+  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_PEAK1, {1.0, 1.0}, NULL, NULL, 0, NULL};
   eqtune_robust_spec rs = {p->case_count, p->cases, p->cases_mean, &p->scatter, p->statistic, &p->analysis, &obj, 1};
   eqtune_robust_result *r = NULL, *r3 = NULL;
   eqtune_error err;
@@ -352,7 +352,7 @@ static void test_stated_forms(void) {
   TEST_COND("scatter: eq2.stiffness_N_m multiplies the stiffness field",
             p->scatter.param_count == 5 && strcmp(p->scatter.params[0].key, "equipment.eq2.stiffness_N_m") == 0 &&
                 p->scatter.params[0].field == EQTUNE_FIELD_UNIT_STIFFNESS);
-  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
+  eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0, NULL};
   eqtune_robust_spec rs = {p->case_count, p->cases, 0, &p->scatter, p->statistic, &p->analysis, &obj, 2};
   eqtune_robust_result *r = NULL;
   eqtune_error err;

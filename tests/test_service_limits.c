@@ -227,7 +227,7 @@ static void test_stroke_fe(void) {
   cs.speed_count = 1;
   cs.speeds_kmh = &sp;
   eqtune_track_spec ts = eqtune_track_spec_default();
-  eqtune_objective_spec os = {EQTUNE_OBJECTIVE_STROKE_MAX_MM, {1, 1}, &ts, &cs, 0};
+  eqtune_objective_spec os = {EQTUNE_OBJECTIVE_STROKE_MAX_MM, {1, 1}, &ts, &cs, 0, NULL};
   eqtune_stroke_worst w;
   double per[3];
   size_t ns = 0;

@@ -86,6 +86,12 @@ typedef struct eqtune_problem {
   int has_scatter;              /* 1 if the file has a `scatter` section */
   eqtune_scatter_spec scatter;  /* draws and params owned by the problem */
   eqtune_statistic statistic;   /* scatter.statistic; default p95 */
+  /* optimize.robust = true: the searches, sweeps and what-ifs take robust values; the
+   * objective of eqtune_problem_optimizer_settings then points at robust_objective (its
+   * pointers into this problem; robust_kinds is its spec.objective). */
+  int robust;
+  eqtune_robust_objective robust_objective;
+  eqtune_objective_spec robust_kinds;
 } eqtune_problem;
 
 /* Load and validate `path` ("-" reads standard input), after applying `override_count`

@@ -34,6 +34,8 @@ typedef enum {
   EQTUNE_OBJECTIVE_COUNT
 } eqtune_objective_kind;
 
+struct eqtune_robust_objective; /* robust.h */
+
 typedef struct {
   eqtune_objective_kind kind;
   double weights[2]; /* WEIGHTED only, >= 0 */
@@ -44,6 +46,10 @@ typedef struct {
   /* With the comfort pass, also compute the mount strokes (the stroke_max_mm kind always
    * does): set when a stroke limit is searched with a comfort objective, one pass for both. */
   int strokes;
+  /* optimize.robust (interface spec §5): NULL for the nominal value. Else
+   * eqtune_objective_evaluate gives the robust value, and a search's evaluations get it
+   * through eqtune_objective_robust (robust.h); borrowed. */
+  const struct eqtune_robust_objective *robust;
 } eqtune_objective_spec;
 
 /* What an objective needs computed for a vehicle (bit set). */
@@ -110,6 +116,10 @@ typedef struct {
   eqtune_comfort_worst comfort_worst[EQTUNE_COMFORT_INDEX_COUNT];
   int has_stroke;                   /* stroke computed (a stroke_max_mm kind or spec.strokes) */
   eqtune_stroke_worst stroke;       /* the largest mount stroke (same pass as the comfort) */
+  /* eqtune_objective_robust: each kind's robust value over the cases and samples (spec §5);
+   * eqtune_objective_value_of then gives these instead of the nominal ones */
+  int has_robust;
+  double robust[EQTUNE_OBJECTIVE_COUNT];
 } eqtune_objective_evaluation;
 
 /* Evaluate a vehicle once for every objective kind: its model, the envelope over the analysis
@@ -141,7 +151,8 @@ eqtune_stroke_worst eqtune_objective_stroke_of(const eqtune_comfort_result *r,
                                                const eqtune_vehicle *vehicle);
 
 /* The value of `spec` for an evaluation; a comfort kind of an evaluation without comfort is
- * NAN. Equals eqtune_objective_evaluate's value for the same vehicle, bit for bit. */
+ * NAN. Equals eqtune_objective_evaluate's value for the same vehicle, bit for bit. With the
+ * robust values (has_robust), the kind's robust value. */
 double eqtune_objective_value_of(const eqtune_objective_spec *spec,
                                  const eqtune_objective_evaluation *evaluation);
 

@@ -165,6 +165,34 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *spec, eqtune_desi
                                      void *user, eqtune_robust_result **out, eqtune_error *err);
 void eqtune_robust_result_destroy(eqtune_robust_result *r); /* NULL does nothing */
 
+/* The robust objective of a search (optimize.robust = true): the cases and scatter, and the
+ * vehicle the cases were made from. A design reaches the cases as the fields in which its
+ * vehicle differs from `base` (a case may not change a design variable's target, so these are
+ * the design's own values; every other field is the case's). spec.objective gives the
+ * weights of "weighted" and, with track and comfort set, the comfort kinds. */
+typedef struct eqtune_robust_objective {
+  eqtune_robust_spec spec;
+  const eqtune_vehicle *base;
+} eqtune_robust_objective;
+
+/* Evaluate `design` (a vehicle made from ro->base by a design's variables) under the cases and
+ * the scatter. Free with eqtune_robust_result_destroy. Thread-safe. */
+eqtune_status eqtune_robust_evaluate_design(const eqtune_robust_objective *ro,
+                                            const eqtune_vehicle *design,
+                                            eqtune_robust_result **out, eqtune_error *err);
+
+/* The robust value of every kind over the cases of `r`: the worst case, or with cases_mean
+ * the weighted mean (one case: its own value); NAN for a kind not computed. */
+double eqtune_robust_over_cases(const eqtune_robust_spec *spec, const eqtune_robust_result *r,
+                                eqtune_objective_kind kind);
+
+/* For an evaluation `ev` of `design` (eqtune_objective_evaluate_all): fill ev->robust with
+ * every kind's robust value over the cases and set ev->has_robust, so that
+ * eqtune_objective_value_of gives robust values. `ro` NULL does nothing (the nominal values
+ * stay): the one call a search makes after each evaluation. Thread-safe. */
+eqtune_status eqtune_objective_robust(const eqtune_robust_objective *ro, const eqtune_vehicle *design,
+                                      eqtune_objective_evaluation *ev, eqtune_error *err);
+
 #ifdef __cplusplus
 }
 #endif

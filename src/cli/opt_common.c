@@ -1,5 +1,6 @@
 /* The shared set-up of the optimisation commands (opt_common.h). */
 #define _POSIX_C_SOURCE 200809L
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 
 #include <math.h>
@@ -171,8 +172,8 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
   }
   eqtune_objective_spec work;
   if ((rc = check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work),
-                       opt_expected_evaluations(os, &os->set),
-                       "optimize.algorithm.max_evaluations")))
+                       robust_block_work(os->s.problem, opt_expected_evaluations(os, &os->set)),
+                       robust_block_work_keys(os->s.problem, "optimize.algorithm.max_evaluations"))))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();

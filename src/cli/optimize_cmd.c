@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 
 static const command_info OPTIMIZE_INFO = {
@@ -73,6 +74,7 @@ int cmd_optimize(int argc, char **argv) {
     json_key(&w, "band_edge");
     if (by_edge) json_string(&w, edge_note); else json_null(&w);
     json_key_bool(&w, "flat", flat);
+    if ((rc = robust_block_json(&w, os.s.problem, d, out.best.x, &os.set.objective)) != 0) goto done; /* robust */
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
     json_end_object(&w);
     json_finish(&w);
@@ -127,6 +129,7 @@ int cmd_optimize(int argc, char **argv) {
     }
     record_end_row(&t);
     record_end(&t);
+    if ((rc = robust_block_table(m, os.s.problem, d, out.best.x, &os.set.objective)) != 0) goto done; /* robust */
     table_fixed_points(&o, &fp);
     fputs("envelope peaks:\n", m);
     table_peak_line(m, "before", &out.start.result);

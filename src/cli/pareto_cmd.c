@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 
 enum { FRONT_SHOWN = 20 };
@@ -110,8 +111,8 @@ int cmd_pareto(int argc, char **argv) {
       w[k].kind = ps.objectives[k];
       comfort = opt_comfort_spec(&w[k]);
     }
-    if ((rc = check_work(&os.s, comfort, (double)os.set.max_evaluations,
-                         "optimize.algorithm.max_evaluations")) != 0)
+    if ((rc = check_work(&os.s, comfort, robust_block_work(os.s.problem, (double)os.set.max_evaluations),
+                         robust_block_work_keys(os.s.problem, "optimize.algorithm.max_evaluations"))) != 0)
       goto done;
   }
   char conflicts[2048] = "";
@@ -187,6 +188,9 @@ int cmd_pareto(int argc, char **argv) {
   char whatif[4096] = "";
   if (feasible) whatif_command(whatif, sizeof whatif, os.s.problem->path, d, front.points[chosen].x);
 
+  eqtune_objective_spec robust_kinds[2] = {os.set.objective, os.set.objective}; /* robust */
+  robust_kinds[0].kind = ps.objectives[0];
+  robust_kinds[1].kind = ps.objectives[1];
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
@@ -208,6 +212,9 @@ int cmd_pareto(int argc, char **argv) {
       if (jumps[i] & 1u) json_string(&w, "peak1");
       if (jumps[i] & 2u) json_string(&w, "peak2");
       json_end_array(&w);
+      if ((rc = robust_block_json_pair(&w, os.s.problem, d, front.points[i].x, &robust_kinds[0],
+                                       &robust_kinds[1])) != 0) /* robust */
+        goto done;
       json_end_object(&w);
     }
     json_end_array(&w);
@@ -297,6 +304,13 @@ int cmd_pareto(int argc, char **argv) {
     }
     record_end(&t);
     free(cols);
+    if (!csv && feasible) { /* robust: the chosen design's nominal and robust values */
+      char label[40];
+      snprintf(label, sizeof label, "design %zu", chosen + 1);
+      if ((rc = robust_block_table_pair(m, os.s.problem, d, front.points[chosen].x, &robust_kinds[0],
+                                        &robust_kinds[1], label)) != 0)
+        goto done;
+    }
     if (!csv) {
       if (os.s.opt.all)
         fprintf(m, "shown: every design of the front\n");

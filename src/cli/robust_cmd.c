@@ -90,7 +90,7 @@ int cmd_robust(int argc, char **argv) {
   size_t *index = NULL;
   eqtune_equipment *eq = NULL;
 
-  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
+  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0, NULL};
   if (p->optimize.present) {
     eqtune_objective_kind_from_name(p->optimize.objective, &objective.kind);
     objective.weights[0] = p->optimize.weights[0];

@@ -23,6 +23,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "cli/robust_block.h"
 #include "cli/mpi_support.h"
 #include "cli/opt_common.h"
 #include "cli/record.h"
@@ -339,7 +340,8 @@ static int prepare(session *s, sweep_job *j) {
   {
     eqtune_objective_spec work;
     const int rc = check_work(s, j->has_objective ? opt_work_spec(&j->objective, spec.constraints, &work) : NULL,
-                             (double)eqtune_sweep_row_count(j->sweep), "--vary (the grid's points)");
+                             robust_block_work(j->has_objective ? pb : NULL, (double)eqtune_sweep_row_count(j->sweep)),
+                             robust_block_work_keys(j->has_objective ? pb : NULL, "--vary (the grid's points)"));
     if (rc) return rc;
   }
   j->threads = eqtune_sweep_threads((int)opt->threads);

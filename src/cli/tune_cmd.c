@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 #include "util/format.h"
 
@@ -225,6 +226,7 @@ int cmd_tune(int argc, char **argv) {
     for (size_t k = 0; k < n_notes; k++) json_string(&w, notes[k]);
     json_end_array(&w);
     json_write_search_tail(&w, d, &out, n_conflicts ? conflicts : NULL, &bp);
+    if ((rc = robust_block_json(&w, os.s.problem, d, out.best.x, &os.set.objective)) != 0) goto done; /* robust */
     json_key_string(&w, "algorithm", n_conflicts ? "not run (conflicts)" : out.stages);
     json_end_object(&w);
     json_finish(&w);
@@ -268,6 +270,7 @@ int cmd_tune(int argc, char **argv) {
     for (size_t k = 0; k < n_notes; k++) fprintf(m, "note: %s\n", notes[k]);
     table_fixed_points(&o, &fp);
     fprintf(m, "%s: %.6e (as given: %.6e)\n", objective, out.best.value, out.start.value);
+    if ((rc = robust_block_table(m, os.s.problem, d, out.best.x, &os.set.objective)) != 0) goto done; /* robust */
     table_peak_line(m, "as given", &out.start.result);
     table_peak_line(m, "tuned", &out.best.result);
     table_design_peaks(&o, &bp, &out.best.result);

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 #include "cli/report.h"
 
@@ -96,7 +97,8 @@ static int side_vehicle(const eqtune_problem *pb, const double *x, eqtune_vehicl
   return rc;
 }
 
-static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const whatif_side *s) {
+static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const whatif_side *s,
+                             const robust_block *rb) {
   json_begin_object(w);
   json_key_number(w, "value", s->value);
   json_write_peaks_of(w, &s->result);
@@ -110,6 +112,7 @@ static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const wha
     json_key_integer(w, "evaluations", (long long)s->evaluations);
     json_key_bool(w, "interrupted", s->interrupted);
   }
+  robust_block_write_json(w, rb); /* robust */
   json_end_object(w);
 }
 
@@ -144,6 +147,7 @@ int cmd_whatif(int argc, char **argv) {
   whatif_side wb = {0}, wa = {0};
   eqtune_vehicle vb, va;
   eqtune_equipment *eqb = NULL, *eqa = NULL;
+  robust_block rbb = {0}, rba = {0}; /* robust */
   output o = {0}, js = {0};
   eqtune_error err;
   if (os.s.opt.set_count == 0) {
@@ -172,8 +176,8 @@ int cmd_whatif(int argc, char **argv) {
     /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
     const double e = expected_evaluations(before, &before_set) + expected_evaluations(after, &os.set);
     eqtune_objective_spec work;
-    if ((rc = check_work(&os.s, opt_work_spec(&os.set.objective, &os.set.constraints, &work), e,
-                         "optimize.algorithm.max_evaluations (before and after)")))
+    if ((rc = check_work(&os.s, opt_work_spec(&os.set.objective, &os.set.constraints, &work), robust_block_work(after, e),
+                         robust_block_work_keys(after, "optimize.algorithm.max_evaluations (before and after)"))))
       goto done;
   }
   opt_progress_install(&os, &os.set, "whatif");
@@ -215,6 +219,9 @@ int cmd_whatif(int argc, char **argv) {
   /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
   if ((rc = side_vehicle(before, wb.x, &vb, &eqb)) != 0 || (rc = side_vehicle(after, wa.x, &va, &eqa)) != 0)
     goto done;
+  if ((rc = robust_block_of(before, &vb, &os.set.objective, NULL, &rbb)) != 0 ||
+      (rc = robust_block_of(after, &va, &os.set.objective, NULL, &rba)) != 0) /* robust */
+    goto done;
   if (output_open(&o) != 0 || output_open(&js) != 0) { rc = EXIT_FAILURE_OTHER; goto done; }
   {
     json_writer w;
@@ -228,9 +235,9 @@ int cmd_whatif(int argc, char **argv) {
     json_key_bool(&w, "optimized", os.s.opt.optimize);
     json_key_bool(&w, "interrupted", interrupted);
     json_key(&w, "before");
-    json_whatif_side(&w, before, &wb);
+    json_whatif_side(&w, before, &wb, &rbb);
     json_key(&w, "after");
-    json_whatif_side(&w, after, &wa);
+    json_whatif_side(&w, after, &wa, &rba);
     json_key(&w, "difference");
     json_begin_object(&w);
     json_key_number(&w, "value", wa.value - wb.value);
@@ -304,6 +311,7 @@ int cmd_whatif(int argc, char **argv) {
       record_end_row(&t);
     }
     record_end(&t);
+    if (!csv) robust_block_write_line(m, &rbb, "before"), robust_block_write_line(m, &rba, "after"); /* robust */
     if (!csv) table_mounts(&o, &vb, &va, os.s.opt.optimize ? "before, optimised" : "before",
                            os.s.opt.optimize ? "after, optimised" : "after");
     if (!csv && os.s.opt.optimize) {
@@ -360,6 +368,8 @@ done:
   free(wa.x);
   free(eqb);
   free(eqa);
+  robust_block_free(&rbb); /* robust */
+  robust_block_free(&rba);
   eqtune_problem_destroy(before);
   session_end(&os.s);
   return rc;

@@ -172,6 +172,9 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
 int eqtune_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                            eqtune_problem *p);
 void eqtune_cfg_robust_free(eqtune_problem *p);
+/* optimize.robust (robust_objective.c), after every other section: the robust objective. */
+int eqtune_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+                                     eqtune_problem *p);
 /* After every section: an objective's needs (a comfort objective: the track and a speed). */
 int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p);

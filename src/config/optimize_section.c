@@ -220,7 +220,7 @@ int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_secti
                              eqtune_problem *p) {
   (void)rd;
   static const char *const known[] = {"objective", "weights", "variables", "constraints",
-                                      "algorithm", "pareto",  "cases", NULL};
+                                      "algorithm", "pareto",  "cases", "robust", NULL};
   const char *objectives[EQTUNE_OBJECTIVE_COUNT]; /* the names of the objective table */
   static const char *const constraints_known[] = {"min_gap_m", "balance_tolerance_m", "keep_out_m",
                                                   "keep_out_around_bogies_m", "total_mass_kg",
@@ -467,6 +467,7 @@ eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune
   s->constraints.stroke_settings.strokes = 1;
   /* a comfort objective's pass gives the stroke limit its strokes too */
   s->objective.strokes = !isnan(o->max_mount_stroke_mm);
+  s->objective.robust = pb->robust ? &pb->robust_objective : NULL; /* optimize.robust */
   snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
   snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
   s->max_evaluations = o->max_evaluations;

@@ -33,7 +33,8 @@ typedef int (*section_reader)(const eqtune_cfg_reader *rd, const eqtune_cfg_sect
 static const section_reader READERS[] = {eqtune_cfg_read_vehicle, eqtune_cfg_read_analysis,
                                          eqtune_cfg_read_optimize, eqtune_cfg_read_robust,
                                          eqtune_cfg_read_comfort,
-                                         eqtune_cfg_check_objective_needs};
+                                         eqtune_cfg_check_objective_needs,
+                                         eqtune_cfg_read_robust_objective};
 
 static int read_problem(const eqtune_cfg_reader *rd, eqtune_problem *p) {
   eqtune_cfg_section top;

@@ -1,6 +1,7 @@
 /* Objectives over the envelope evaluation (include/eqtune/objective.h): the table of kinds and
  * the one evaluation entry point. */
 #include "eqtune/objective.h"
+#include "eqtune/robust.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -259,6 +260,7 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
 double eqtune_objective_value_of(const eqtune_objective_spec *spec,
                                  const eqtune_objective_evaluation *ev) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
+  if (ev->has_robust && k) return ev->robust[spec->kind];
   const eqtune_objective_inputs in = {&ev->envelope, ev->has_comfort ? ev->comfort_worst : NULL,
                                       ev->has_stroke ? &ev->stroke : NULL};
   return k ? k->value(spec, &in) : ev->envelope.envelope_max;
@@ -271,9 +273,11 @@ eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqt
   if (!k) return eqtune_error_set(err, EQTUNE_EINVAL, "objective: unknown kind %d", (int)spec->kind);
   /* every kind needs the envelope (the comfort kinds keep the design's peaks for reports) */
   eqtune_objective_evaluation ev;
-  const eqtune_status st = eqtune_objective_evaluate_all(
+  eqtune_status st = eqtune_objective_evaluate_all(
       vehicle, an, (k->needs & EQTUNE_NEEDS_COMFORT) ? spec : NULL, &ev, NULL, 0, NULL, err);
   if (st != EQTUNE_OK) return st;
+  /* optimize.robust: the robust value (the reported envelope stays the nominal one) */
+  if (spec->robust && (st = eqtune_objective_robust(spec->robust, vehicle, &ev, err)) != EQTUNE_OK) return st;
   if (value) *value = eqtune_objective_value_of(spec, &ev);
   if (result) *result = ev.envelope;
   return EQTUNE_OK;

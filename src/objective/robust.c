@@ -467,3 +467,76 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design
   *out = r;
   return EQTUNE_OK;
 }
+
+/* ---- the robust objective of a search ------------------------------------------------------- */
+
+/* The design's values into a case: each field in which the design's vehicle differs from the
+ * base (compared bit for bit) is a design variable's; the others keep the case's value. */
+typedef struct {
+  const eqtune_vehicle *base, *design;
+} design_diff;
+
+static void take_if_changed(void *to, const void *base, const void *design, size_t size) {
+  if (memcmp(base, design, size) != 0) memcpy(to, design, size);
+}
+
+#define TAKE(to, b, d, field) take_if_changed(&(to)->field, &(b)->field, &(d)->field, sizeof (to)->field)
+
+static void apply_design_diff(void *user, eqtune_vehicle *v, eqtune_equipment *eq) {
+  const design_diff *dd = user;
+  const eqtune_vehicle *b = dd->base, *d = dd->design;
+  TAKE(v, b, d, body.length_m);
+  TAKE(v, b, d, body.mass_kg);
+  TAKE(v, b, d, body.bending_stiffness_Nm2);
+  TAKE(v, b, d, body.damping_value);
+  TAKE(v, b, d, bogies.positions_m);
+  for (size_t u = 0; u < v->equipment_count; u++) {
+    const eqtune_equipment *bu = &b->equipment[u], *du = &d->equipment[u];
+    eqtune_equipment *to = &eq[u];
+    TAKE(to, bu, du, mass_kg);
+    TAKE(to, bu, du, position_m);
+    TAKE(to, bu, du, mount);
+    TAKE(to, bu, du, spring);
+    TAKE(to, bu, du, frequency_Hz);
+    TAKE(to, bu, du, stiffness_N_m);
+    TAKE(to, bu, du, damper);
+    TAKE(to, bu, du, damping_ratio);
+    TAKE(to, bu, du, damping_Ns_m);
+  }
+}
+
+eqtune_status eqtune_robust_evaluate_design(const eqtune_robust_objective *ro, const eqtune_vehicle *design,
+                                            eqtune_robust_result **out, eqtune_error *err) {
+  if (!ro || !ro->base || !design || design->equipment_count != ro->base->equipment_count)
+    return eqtune_error_set(err, EQTUNE_EINVAL, "robust: the design's vehicle does not match the problem's");
+  design_diff dd = {ro->base, design};
+  return eqtune_robust_evaluate(&ro->spec, apply_design_diff, &dd, out, err);
+}
+
+double eqtune_robust_over_cases(const eqtune_robust_spec *sp, const eqtune_robust_result *r,
+                                eqtune_objective_kind kind) {
+  /* one case: its value itself (a weighted mean of one would round w·v / w) */
+  if (r->case_count == 1) return r->cases[0].robust[kind];
+  double worst = -INFINITY, wsum = 0.0, wtotal = 0.0;
+  for (size_t c = 0; c < r->case_count; c++) {
+    const double v = r->cases[c].robust[kind];
+    if (isnan(v)) return NAN;
+    if (v > worst) worst = v;
+    wsum += sp->cases[c].weight * v;
+    wtotal += sp->cases[c].weight;
+  }
+  return sp->cases_mean ? wsum / wtotal : worst;
+}
+
+eqtune_status eqtune_objective_robust(const eqtune_robust_objective *ro, const eqtune_vehicle *design,
+                                      eqtune_objective_evaluation *ev, eqtune_error *err) {
+  if (!ro) return EQTUNE_OK;
+  eqtune_robust_result *r = NULL;
+  const eqtune_status st = eqtune_robust_evaluate_design(ro, design, &r, err);
+  if (st != EQTUNE_OK) return st;
+  for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++)
+    ev->robust[k] = eqtune_robust_over_cases(&ro->spec, r, (eqtune_objective_kind)k);
+  ev->has_robust = 1;
+  eqtune_robust_result_destroy(r);
+  return EQTUNE_OK;
+}

@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "eqtune/robust.h"
 #include "optimizer/search_internal.h"
 
 /* NLopt counts evaluations in an int; our budgets are long. Our own count is the strict cap, so
@@ -184,6 +185,7 @@ static int evaluate(run_ctx *c, const double *x) {
                                                           0, NULL, c->err)
                           : eqtune_error_set(c->err, EQTUNE_EINVAL, "objective: unknown kind %d",
                                              (int)c->set->objective.kind);
+  if (st == EQTUNE_OK) st = eqtune_objective_robust(c->set->objective.robust, &c->vehicle, &ev, c->err); /* robust */
   if (st != EQTUNE_OK) {
     c->status = st;
     request_stop(c);
@@ -201,7 +203,7 @@ static int evaluate(run_ctx *c, const double *x) {
   }
   r.feasible = eqtune_constraints_satisfied(c->n_cons, c->cvals);
   if (!isnan(c->set->peak2_max)) {
-    const double over = peak2_of(&r.result) - c->set->peak2_max;
+    const double over = (ev.has_robust ? ev.robust[EQTUNE_OBJECTIVE_PEAK2] : peak2_of(&r.result)) - c->set->peak2_max;
     if (over > 0) {
       r.feasible = 0;
       /* in the unit of the response, scaled to be comparable with metres */

@@ -308,6 +308,7 @@ eqtune_status eqtune_pareto_search(const eqtune_design *d, const eqtune_analysis
   pb.seed = set->search.seed;
   pb.threads = set->search.threads > 0 ? set->search.threads : 1;
   pb.stop_flag = set->search.stop;
+  pb.robust = set->search.objective.robust; /* robust */
   if (set->search.max_time_s > 0) pb.deadline = es_now() + set->search.max_time_s;
   es_main_init(&m, &pb, es_clamp_budget(set->search.max_evaluations), err);
   const size_t n = pb.n;

@@ -299,8 +299,9 @@ static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
   eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
   memset(ev, 0, sizeof *ev);
   size_t kept = 0;
-  const eqtune_status st = eqtune_objective_evaluate_all(&w->vehicle, pb->analysis, pb->comfort, &ev->o, ev->peaks,
-                                                         ES_PEAKS_KEPT, &kept, &w->err);
+  eqtune_status st = eqtune_objective_evaluate_all(&w->vehicle, pb->analysis, pb->comfort, &ev->o, ev->peaks,
+                                                   ES_PEAKS_KEPT, &kept, &w->err);
+  if (st == EQTUNE_OK) st = eqtune_objective_robust(pb->robust, &w->vehicle, &ev->o, &w->err); /* robust */
   if (st != EQTUNE_OK) return st;
   ev->peak_kept = (unsigned)kept;
   eqtune_constraints_eval_with(pb->constraints, &w->vehicle, &ev->o, w->cvals);
@@ -1406,6 +1407,7 @@ eqtune_status es_optimize_auto_once(const eqtune_design *d, const eqtune_analysi
   pb.threads = set->threads > 0 ? set->threads : 1;
   pb.stop_flag = set->stop;
   pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
+  pb.robust = set->objective.robust; /* robust */
   /* a stroke limit: the stroke comes from the same comfort pass */
   if (!pb.comfort && !isnan(set->constraints.max_mount_stroke_mm))
     pb.comfort = &set->constraints.stroke_settings;

@@ -144,6 +144,7 @@ eqtune_status es_search_1d(const eqtune_design *d, const eqtune_analysis *an, co
   pb.threads = set->threads > 0 ? set->threads : 1;
   pb.stop_flag = set->stop;
   pb.comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
+  pb.robust = set->objective.robust; /* robust */
   if (set->max_time_s > 0) pb.deadline = es_now() + set->max_time_s;
   es_main_init(&m, &pb, es_clamp_budget(set->max_evaluations), err);
   es_scalar s;

@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "eqtune/optimizer.h"
+#include "eqtune/robust.h"
 
 /* The peaks an evaluation keeps for the peak-tracked local search (ES_JOB_TRACK): the most
  * prominent ones, in ascending frequency. */
@@ -78,6 +79,7 @@ typedef struct {
    * evaluation then computes the comfort indices too, eqtune_objective_evaluate_all); NULL:
    * the envelope only. Set by the caller after es_problem_init; borrowed. */
   const eqtune_objective_spec *comfort;
+  const eqtune_robust_objective *robust; /* optimize.robust: the objective's; NULL = nominal */
   unsigned long seed;
   size_t threads;  /* >= 1 */
   double deadline; /* monotonic seconds, 0 = none */

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "eqtune/robust.h"
 
 /* Objective with variable i set to v, the others at x (y, eq: caller's scratch); +inf where a
  * service limit of `limits` (NULL: none) fails, the stroke from the objective's own comfort pass
@@ -27,7 +28,8 @@ static eqtune_status eval_at(const eqtune_design *d, const eqtune_analysis *an,
                                       : !isnan(limits->max_mount_stroke_mm) ? &limits->stroke_settings
                                                                             : NULL;
   eqtune_objective_evaluation ev;
-  const eqtune_status st = eqtune_objective_evaluate_all(&veh, an, pass, &ev, NULL, 0, NULL, err);
+  eqtune_status st = eqtune_objective_evaluate_all(&veh, an, pass, &ev, NULL, 0, NULL, err);
+  if (st == EQTUNE_OK) st = eqtune_objective_robust(obj->robust, &veh, &ev, err); /* robust */
   if (st != EQTUNE_OK) return st;
   /* equal to eqtune_objective_evaluate's value bit for bit (objective.h) */
   *value = eqtune_objective_value_of(obj, &ev);
