@@ -264,6 +264,12 @@ add_test(NAME robust_cli
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robust_test.py
                  $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR})
 set_tests_properties(robust_cli PROPERTIES TIMEOUT 300)
+# optimize.robust in optimize, tune, pareto, whatif, sweep: zero scatter and one case give the
+# nominal documents bit for bit, a robust tune against a brute-force scan, threads, bad input
+add_test(NAME robust_opt_cli
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/robust_opt_test.py
+                 $<TARGET_FILE:eqtune_cli>)
+set_tests_properties(robust_opt_cli PROPERTIES TIMEOUT 600)
 # ---- the Python binding (-DEQTUNE_PYTHON=ON; python/, docs/python.md): pytest against the
 # command's JSON, the error kinds, Ctrl-C, threads ----
 # (OPENBLAS_NUM_THREADS=1: the command runs OpenBLAS, when a shared build is on it, on one thread;

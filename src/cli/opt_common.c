@@ -31,6 +31,9 @@ static const char *const OPT_ALGORITHM_HELP =
     "under one strict budget (optimize.algorithm.max_evaluations). Runs are seeded\n"
     "(optimize.algorithm.seed): the same file gives the same output. Ctrl-C stops and reports\n"
     "the best design so far, marked interrupted (exit status 1).\n"
+    "With optimize.robust = true the value searched is the robust one: per operating case\n"
+    "(cases) the statistic over the scatter samples, then the worst case or the weighted mean\n"
+    "(optimize.cases); the JSON adds a \"robust\" block, the tables a robust line.\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
 
 const char *opt_extra_help(char *buf, size_t size, const char *own) {
