@@ -384,6 +384,66 @@ static void test_stated_forms(void) {
   eqtune_problem_destroy(p);
 }
 
+/* optimize.robust: a design reaches the cases through eqtune_objective_robust (the fields its
+ * vehicle changes), against the same problem loaded with the design's values as --set (its
+ * cases then made by the reader, evaluated as given); and eqtune_objective_evaluate and
+ * eqtune_objective_value_of give the robust values. */
+static void test_robust_objective(void) {
+  static const char *const base_sets[] = {"optimize.robust=true", "scatter.samples=4", "analysis.step_Hz=0.05",
+                                          "analysis.response_step_m=0.5"};
+  static const char *const design_sets[] = {"optimize.robust=true", "scatter.samples=4", "analysis.step_Hz=0.05",
+                                            "analysis.response_step_m=0.5", "equipment.eq1.frequency_Hz=6.1",
+                                            "equipment.eq2.frequency_Hz=6.1", "equipment.eq3.frequency_Hz=6.1"};
+  eqtune_problem *p = load(PROBLEMS "/paper-robust.cfg", 4, base_sets);
+  eqtune_problem *q = load(PROBLEMS "/paper-robust.cfg", 7, design_sets);
+  TEST_COND("paper-robust.cfg with optimize.robust loads", p && q && p->robust && q->robust);
+  if (!p || !q) {
+    eqtune_problem_destroy(p);
+    eqtune_problem_destroy(q);
+    return;
+  }
+  /* the design: the problem's vehicle with every frequency at 6.1 Hz, as *.frequency_Hz sets it */
+  eqtune_equipment eq[3];
+  memcpy(eq, p->vehicle.equipment, sizeof eq);
+  for (int u = 0; u < 3; u++) eq[u].frequency_Hz = 6.1;
+  eqtune_vehicle design = p->vehicle;
+  design.equipment = eq;
+  eqtune_objective_evaluation ev;
+  eqtune_error err;
+  int ok = eqtune_objective_evaluate_all(&design, &p->analysis, NULL, &ev, NULL, 0, NULL, &err) == EQTUNE_OK &&
+           eqtune_objective_robust(&p->robust_objective, &design, &ev, &err) == EQTUNE_OK;
+  TEST_COND("eqtune_objective_robust evaluates", ok && ev.has_robust);
+  eqtune_robust_result *r = NULL;
+  ok = ok && eqtune_robust_evaluate(&q->robust_objective.spec, NULL, NULL, &r, &err) == EQTUNE_OK;
+  TEST_COND("the --set problem's cases evaluate", ok && r && r->case_count == 2);
+  if (ok && r) {
+    int same = 1;
+    for (int k = 0; k <= EQTUNE_OBJECTIVE_PEAK_MAX; k++) {
+      if (k >= EQTUNE_OBJECTIVE_SPERLING_MAX && k <= EQTUNE_OBJECTIVE_WK_RMS_MAX) continue; /* no track */
+      /* the worst case, by hand */
+      const double a = r->cases[0].robust[k], b = r->cases[1].robust[k];
+      const double want = a > b ? a : b;
+      if (ev.robust[k] != want) {
+        printf("  kind %d: %.17g, expected %.17g\n", k, ev.robust[k], want);
+        same = 0;
+      }
+    }
+    TEST_COND("the design's robust values = the --set problem's, worst case by hand, bit for bit", same);
+    TEST_COND("the laden case keeps its body mass under the design", q->cases[1].vehicle.body.mass_kg == 36000.0);
+    eqtune_objective_spec spec = {EQTUNE_OBJECTIVE_PEAK2, {1.0, 1.0}, NULL, NULL, 0, &p->robust_objective};
+    double value = 0.0;
+    ok = eqtune_objective_evaluate(&design, &p->analysis, &spec, &value, NULL, &err) == EQTUNE_OK;
+    TEST_COND("eqtune_objective_evaluate with .robust: the robust peak2", ok && value == ev.robust[EQTUNE_OBJECTIVE_PEAK2]);
+    TEST_COND("eqtune_objective_value_of: the robust value", eqtune_objective_value_of(&spec, &ev) == ev.robust[EQTUNE_OBJECTIVE_PEAK2]);
+    spec.robust = NULL;
+    ok = eqtune_objective_evaluate(&design, &p->analysis, &spec, &value, NULL, &err) == EQTUNE_OK;
+    TEST_COND("without .robust: the nominal peak2, below the robust one", ok && value < ev.robust[EQTUNE_OBJECTIVE_PEAK2]);
+  }
+  eqtune_robust_result_destroy(r);
+  eqtune_problem_destroy(p);
+  eqtune_problem_destroy(q);
+}
+
 int main(void) {
   test_cases_read();
   test_latin_hypercube();
@@ -392,5 +452,6 @@ int main(void) {
   test_zero_scatter(PROBLEMS "/paper-comfort.cfg", 1);
   test_scattered();
   test_stated_forms();
+  test_robust_objective();
   return test_report();
 }
