@@ -210,6 +210,9 @@ eqtune_python_test(cli recommendation recommendation_test.py TIMEOUT 600)
 # eqtune robust: every sample reproduced by eqtune peaks --set, the statistics against NumPy
 # (/usr/bin/python3 with Debian's python3-numpy, scripts/setup; a missing NumPy fails the test)
 eqtune_python_test(cli robust_cli robust_test.py INTERPRETER /usr/bin/python3)
+# optimize.robust in optimize, tune, pareto, whatif, sweep: zero scatter and one case give the
+# nominal documents bit for bit, a robust tune against a brute-force scan, threads, bad input
+eqtune_python_test(cli robust_opt_cli robust_opt_test.py INTERPRETER /usr/bin/python3 TIMEOUT 600)
 # --report DIR's index.html opened in headless Chromium (chromium: scripts/setup)
 eqtune_python_test(cli report_html report_html_test.py TIMEOUT 900)
 # the man page against the help texts (help2man, man-db: scripts/setup)

@@ -1,5 +1,6 @@
 /* The shared set-up of the optimisation commands (opt_common.h). */
 #define _POSIX_C_SOURCE 200809L
+#include "cli/robust_block.h"
 #include "cli/opt_common.h"
 
 #include <math.h>
@@ -37,6 +38,9 @@ static const char *const OPT_ALGORITHM_HELP =
     "under one strict budget (optimize.algorithm.max_evaluations). Runs are seeded\n"
     "(optimize.algorithm.seed): the same file gives the same output. Ctrl-C stops and reports\n"
     "the best design so far, marked interrupted (exit status 1).\n"
+    "With optimize.robust = true the value searched is the robust one: per operating case\n"
+    "(cases) the statistic over the scatter samples, then the worst case or the weighted mean\n"
+    "(optimize.cases); the JSON adds a \"robust\" block, the tables a robust line.\n"
     "Exit status 3: no design satisfies the constraints (the output still says why).\n";
 
 const char *opt_notes(char *buf, size_t size) {
@@ -167,8 +171,8 @@ static int opt_begin_session(opt_session *os, int argc, char **argv, int frequen
   }
   eqtune_objective_spec work;
   if ((rc = check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work),
-                       opt_expected_evaluations(os, &os->set),
-                       "optimize.algorithm.max_evaluations")))
+                       robust_block_work(os->s.problem, opt_expected_evaluations(os, &os->set)),
+                       robust_block_work_keys(os->s.problem, "optimize.algorithm.max_evaluations"))))
     return rc;
   opt_progress_install(os, &os->set, os->info.name);
   cli_install_stop_handlers();

@@ -7,6 +7,7 @@
 
 #include "cli/record.h"
 #include "cli/report.h"
+#include "cli/robust_block.h"
 #include "cli/session.h"
 #include "eqtune/modes.h"
 #include "eqtune/objective.h"
@@ -182,6 +183,7 @@ typedef struct {
   opt_fixed_points fixed_points;
   int by_edge;                /* the optimum is set by the band edge: no recommendation */
   char edge_note[WARNING_SIZE];
+  robust_block robust;        /* optimize.robust: the best design's robust values */
 } opt_searched;
 /* opt_precheck_and_search, then the best design's peaks and the band-edge rule
  * (docs/model.md). 0 or the exit status. */
@@ -219,6 +221,9 @@ typedef struct {
   const char *interrupted_note;
   int infeasible;
   void (*say_infeasible)(const char *path, const void *result);
+  /* optimize.robust (NULL, or not present: nothing): the reported design's "robust" member,
+   * after the command's keys, and its line at the end of the table */
+  const robust_block *robust;
 } opt_emit;
 /* The description of optimize's and tune's result: `result` begins with the opt_searched r,
  * reported with its best design's report, peak warnings, interruption and feasibility. */

@@ -14,6 +14,7 @@ static void emit_json(output *js, report_doc *doc, const opt_emit *e) {
   json_begin_object(&w);
   e->json_keys(&w, e->result);
   /* keys every optimisation command reports go here, once */
+  if (e->robust) robust_block_write_json(&w, e->robust);
   json_end_object(&w);
   json_finish(&w);
   fflush(js->mem);
@@ -48,6 +49,7 @@ int opt_emit_result(opt_session *os, const opt_emit *e) {
   emit_json(&js, doc, e);
   if (os->s.opt.format == FORMAT_JSON) fwrite(js.buf, 1, js.len, o.mem);
   else if ((rc = e->records(&o, os->s.opt.format, e->result)) != 0) goto done;
+  else if (os->s.opt.format == FORMAT_TABLE && e->robust) robust_block_write_line(o.mem, e->robust, NULL);
   if (e->report && (rc = e->report(os, js.buf, doc, e->result)) != 0) goto done;
   rc = finish(&os->s, &o);
   if (rc != EXIT_OK) goto done;
@@ -74,10 +76,11 @@ int opt_search_and_judge(opt_session *os, opt_searched *r) {
   const eqtune_analysis *an = &os->s.problem->analysis;
   r->by_edge = r->feasible && band_edge_sets_objective(&os->set.objective, an, &r->out.best.result);
   if (r->by_edge) band_edge_sentence(&r->peaks.edge, an, &os->set.objective, r->edge_note, sizeof r->edge_note);
-  return 0;
+  return robust_block_at(os->s.problem, os->design, r->out.best.x, &os->set.objective, NULL, &r->robust);
 }
 
 void opt_searched_free(opt_searched *r) {
+  robust_block_free(&r->robust);
   opt_fixed_points_free(&r->fixed_points);
   opt_design_peaks_free(&r->peaks);
   eqtune_optimizer_outcome_free(&r->out);
@@ -118,6 +121,7 @@ opt_emit opt_emit_of_search(const opt_searched *r, const void *result,
                       .evaluations = r->out.evaluations,
                       .interrupted_note = interrupted_note,
                       .infeasible = !r->feasible,
-                      .say_infeasible = say_infeasible};
+                      .say_infeasible = say_infeasible,
+                      .robust = &r->robust};
   return e;
 }

@@ -107,6 +107,7 @@ typedef struct {
   unsigned *jumps;            /* [front.count]: the peaks whose labelling jumps (1 peak1, 2 peak2) */
   size_t n_distinct, n_shown, n_jumps, knee, chosen;
   char whatif[4096];          /* the whatif command of the chosen design */
+  robust_block *robust;       /* optimize.robust: [front.count], both objectives' robust values */
 } pareto_result;
 
 /* The two objectives by name, and the work the budget means (an evaluation computes comfort when
@@ -129,7 +130,9 @@ static int pareto_settings(opt_session *os, pareto_result *z) {
     w[k].kind = z->ps.objectives[k];
     comfort = opt_comfort_spec(&w[k]);
   }
-  return check_work(&os->s, comfort, (double)os->set.max_evaluations, "optimize.algorithm.max_evaluations");
+  const eqtune_problem *p = os->s.problem;
+  return check_work(&os->s, comfort, robust_block_work(p, (double)os->set.max_evaluations),
+                    robust_block_work_keys(p, "optimize.algorithm.max_evaluations"));
 }
 
 /* The front search, unless the layout constraints conflict. 0 or the exit status. */
@@ -203,6 +206,24 @@ static void pareto_jumps(const opt_session *os, pareto_result *z) {
   if (z->feasible) whatif_command(z->whatif, sizeof z->whatif, z->path, z->d, z->front.points[z->chosen].x);
 }
 
+/* optimize.robust: every front design's robust values of both objectives. 0 or the exit status. */
+static int pareto_robust(const opt_session *os, pareto_result *z) {
+  const eqtune_problem *p = os->s.problem;
+  if (!p->robust || !z->feasible) return 0;
+  if (!(z->robust = calloc(z->front.count, sizeof *z->robust))) {
+    error_msg("%s: out of memory", z->path);
+    return EXIT_FAILURE_OTHER;
+  }
+  eqtune_objective_spec k[2] = {os->set.objective, os->set.objective};
+  k[0].kind = z->ps.objectives[0];
+  k[1].kind = z->ps.objectives[1];
+  for (size_t i = 0; i < z->front.count; i++) {
+    const int rc = robust_block_at(p, z->d, z->front.points[i].x, &k[0], &k[1], &z->robust[i]);
+    if (rc != 0) return rc;
+  }
+  return 0;
+}
+
 static void json_write_front(json_writer *w, const pareto_result *z) {
   json_key(w, "front");
   json_begin_array(w);
@@ -220,6 +241,7 @@ static void json_write_front(json_writer *w, const pareto_result *z) {
     if (z->jumps[i] & 1u) json_string(w, "peak1");
     if (z->jumps[i] & 2u) json_string(w, "peak2");
     json_end_array(w);
+    if (z->robust) robust_block_write_json(w, &z->robust[i]);
     json_end_object(w);
   }
   json_end_array(w);
@@ -352,8 +374,14 @@ static int pareto_records(output *o, output_format format, const void *result) {
           z->path, z->names[0], z->names[1], z->front.count, z->n_distinct, z->front.evaluations,
           z->interrupted ? " (INTERRUPTED)" : "");
   const int rc = front_rows(o, format, z);
-  if (rc == 0) front_footer(m, z);
-  return rc;
+  if (rc != 0) return rc;
+  if (z->robust) {
+    char label[40];
+    snprintf(label, sizeof label, "design %zu", z->chosen + 1);
+    robust_block_write_line(m, &z->robust[z->chosen], label);
+  }
+  front_footer(m, z);
+  return 0;
 }
 
 static int pareto_report(opt_session *os, const char *json, const report_doc *doc, const void *result) {
@@ -378,7 +406,8 @@ int cmd_pareto(int argc, char **argv) {
   int rc = opt_begin(&os, argc, argv, &pareto_info, 0, &own);
   if (rc >= 0) return rc;
   pareto_result z = {.d = os.design, .path = os.s.problem->path, .all = own.all};
-  if ((rc = pareto_settings(&os, &z)) == 0 && (rc = pareto_run(&os, &z)) == 0 && (rc = pareto_mark(own.design, &z)) == 0) {
+  if ((rc = pareto_settings(&os, &z)) == 0 && (rc = pareto_run(&os, &z)) == 0 && (rc = pareto_mark(own.design, &z)) == 0 &&
+      (rc = pareto_robust(&os, &z)) == 0) {
     pareto_jumps(&os, &z);
     const opt_emit e = {.result = &z,
                         .json_keys = pareto_json,
@@ -394,6 +423,8 @@ int cmd_pareto(int argc, char **argv) {
     if (rc == EXIT_INFEASIBLE && os.s.opt.report_dir)
       error_msg("%s: no report written to %s: there is no design to report", z.path, os.s.opt.report_dir);
   }
+  for (size_t i = 0; z.robust && i < z.front.count; i++) robust_block_free(&z.robust[i]);
+  free(z.robust);
   free(z.distinct);
   free(z.shown);
   free(z.jumps);

@@ -276,7 +276,7 @@ static void robust_table(output *o, robust_view *v) {
 /* The objective of the optimize section (default envelope_max), with the comfort kinds when the
  * problem can compute them (a track and a speed). */
 static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
-  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
+  eqtune_objective_spec objective = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0, NULL};
   if (p->optimize.present) {
     eqtune_objective_kind_from_name(p->optimize.objective, &objective.kind);
     objective.weights[0] = p->optimize.weights[0];

@@ -104,7 +104,8 @@ static int side_vehicle(const eqtune_problem *pb, const double *x, eqtune_vehicl
   return rc;
 }
 
-static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const whatif_side *s) {
+static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const whatif_side *s,
+                             const robust_block *rb) {
   json_begin_object(w);
   json_key_number(w, "value", s->value);
   json_write_peaks_of(w, &s->result);
@@ -118,6 +119,7 @@ static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const wha
     json_key_integer(w, "evaluations", (long long)s->evaluations);
     json_key_bool(w, "interrupted", s->interrupted);
   }
+  robust_block_write_json(w, rb); /* optimize.robust */
   json_end_object(w);
 }
 
@@ -148,6 +150,7 @@ typedef struct {
   const eqtune_constraint_spec *constraints;
   whatif_side before, after;
   eqtune_vehicle vb, va;        /* the mounts of both sides, as evaluated */
+  robust_block rb, ra;          /* optimize.robust: both sides' robust values */
   const char *objective;        /* its name */
   int interrupted;
   char warnings[1][WARNING_SIZE];
@@ -181,8 +184,9 @@ static int whatif_prepare(opt_session *os, eqtune_problem **before) {
   /* each as the search expects to spend it (one variable under "auto" stops at its tolerance) */
   const double e = expected_evaluations(*before, &before_set) + expected_evaluations(after, &os->set);
   eqtune_objective_spec work;
-  return check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work), e,
-                    "optimize.algorithm.max_evaluations (before and after)");
+  return check_work(&os->s, opt_work_spec(&os->set.objective, &os->set.constraints, &work),
+                    robust_block_work(after, e),
+                    robust_block_work_keys(after, "optimize.algorithm.max_evaluations (before and after)"));
 }
 
 /* The band-edge rule (docs/model.md), once: the vehicle after the change, else before it. */
@@ -219,9 +223,9 @@ static void whatif_json(json_writer *w, const void *result) {
   json_key_bool(w, "optimized", z->opt->optimize);
   json_key_bool(w, "interrupted", z->interrupted);
   json_key(w, "before");
-  json_whatif_side(w, z->before_problem, wb);
+  json_whatif_side(w, z->before_problem, wb, &z->rb);
   json_key(w, "after");
-  json_whatif_side(w, z->after_problem, wa);
+  json_whatif_side(w, z->after_problem, wa, &z->ra);
   json_key(w, "difference");
   json_begin_object(w);
   json_key_number(w, "value", wa->value - wb->value);
@@ -322,6 +326,8 @@ static int whatif_records(output *o, output_format format, const void *result) {
   for (size_t i = 0; i < z->opt->set_count; i++) fprintf(o->mem, " %s", z->opt->sets[i]);
   fputc('\n', o->mem);
   whatif_quantities(o, format, z);
+  robust_block_write_line(o->mem, &z->rb, "before");
+  robust_block_write_line(o->mem, &z->ra, "after");
   table_mounts(o, &z->vb, &z->va, optimized ? "before, optimised" : "before", optimized ? "after, optimised" : "after");
   if (optimized) whatif_designs(o, z);
   return 0;
@@ -370,8 +376,11 @@ static int whatif_run(opt_session *os, whatif_result *z, eqtune_equipment **eqb,
   whatif_band_edge(z);
   z->objective = z->after_problem->optimize.present ? z->after_problem->optimize.objective : "envelope_max";
   /* the mounts of both sides, as evaluated: a mass change keeps the stated f or k */
-  if ((rc = side_vehicle(z->before_problem, z->before.x, &z->vb, eqb)) != 0) return rc;
-  return side_vehicle(z->after_problem, z->after.x, &z->va, eqa);
+  if ((rc = side_vehicle(z->before_problem, z->before.x, &z->vb, eqb)) != 0 ||
+      (rc = side_vehicle(z->after_problem, z->after.x, &z->va, eqa)) != 0)
+    return rc;
+  if ((rc = robust_block_of(z->before_problem, &z->vb, &os->set.objective, NULL, &z->rb)) != 0) return rc;
+  return robust_block_of(z->after_problem, &z->va, &os->set.objective, NULL, &z->ra);
 }
 
 int cmd_whatif(int argc, char **argv) {
@@ -399,6 +408,8 @@ int cmd_whatif(int argc, char **argv) {
       rc = opt_emit_result(&os, &e);
     }
   }
+  robust_block_free(&z.rb);
+  robust_block_free(&z.ra);
   free(z.before.x);
   free(z.after.x);
   free(eqb);

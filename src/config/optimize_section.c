@@ -378,7 +378,8 @@ static const struct {
     {"constraints", read_constraints},
     {"algorithm", read_algorithm},
     {"pareto", read_pareto},
-    {"cases", NULL}, /* eqtune_cfg_read_robust */
+    {"cases", NULL},  /* eqtune_cfg_read_robust */
+    {"robust", NULL}, /* eqtune_cfg_read_robust_objective */
 };
 enum { OPTIMIZE_KEY_COUNT = sizeof OPTIMIZE_KEYS / sizeof OPTIMIZE_KEYS[0] };
 
@@ -508,6 +509,7 @@ eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune
   s->constraints.stroke_settings.strokes = 1;
   /* a comfort objective's pass gives the stroke limit its strokes too */
   s->objective.strokes = !isnan(o->max_mount_stroke_mm);
+  s->objective.robust = pb->robust ? &pb->robust_objective : NULL; /* optimize.robust */
   snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
   snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
   s->max_evaluations = o->max_evaluations;

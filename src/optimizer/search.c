@@ -134,6 +134,7 @@ eqtune_status es_single_init(es_problem *pb, es_main *m, es_scalar *s, es_best_t
   if (flags & ES_SINGLE_THREADS) pb->threads = set->threads > 0 ? set->threads : 1;
   pb->stop_flag = set->stop;
   pb->comfort = es_needs_comfort(set->objective.kind) ? &set->objective : NULL;
+  pb->robust = set->objective.robust; /* optimize.robust: the value over cases and scatter */
   /* a stroke limit: the stroke comes from the same comfort pass as the objective's */
   if ((flags & ES_SINGLE_STROKE_PASS) && !pb->comfort && !isnan(set->constraints.max_mount_stroke_mm))
     pb->comfort = &set->constraints.stroke_settings;
@@ -310,8 +311,10 @@ static eqtune_status compute_eval(worker *w, const double *x, es_eval *ev) {
   eqtune_design_apply(pb->design, x, &w->vehicle, w->equipment);
   memset(ev, 0, sizeof *ev);
   size_t kept = 0;
-  const eqtune_status st = eqtune_objective_evaluate_all(&w->vehicle, pb->analysis, pb->comfort, &ev->o, ev->peaks,
-                                                         ES_PEAKS_KEPT, &kept, &w->err);
+  eqtune_status st = eqtune_objective_evaluate_all(&w->vehicle, pb->analysis, pb->comfort, &ev->o, ev->peaks,
+                                                   ES_PEAKS_KEPT, &kept, &w->err);
+  /* optimize.robust: the kinds' robust values beside the nominal ones (objective.h) */
+  if (st == EQTUNE_OK) st = eqtune_objective_robust(pb->robust, &w->vehicle, &ev->o, &w->err);
   if (st != EQTUNE_OK) return st;
   ev->peak_kept = (unsigned)kept;
   eqtune_constraints_eval_with(pb->constraints, &w->vehicle, &ev->o, w->cvals);

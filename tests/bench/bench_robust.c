@@ -28,7 +28,7 @@ typedef struct {
 /* The robust spec of the problem as `eqtune robust` builds it (src/cli/robust_cmd.c). */
 static eqtune_robust_spec robust_spec(const eqtune_problem *p, eqtune_objective_spec *objective,
                                       long threads) {
-  *objective = (eqtune_objective_spec){EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0};
+  *objective = (eqtune_objective_spec){EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0, NULL};
   if (p->optimize.present) {
     eqtune_objective_kind_from_name(p->optimize.objective, &objective->kind);
     objective->weights[0] = p->optimize.weights[0];
