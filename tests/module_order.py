@@ -27,7 +27,8 @@ import tempfile
 RANK = {"error": 0, "util": 0, "model": 1, "solver": 2, "fe": 2, "modes": 3, "envelope": 4,
         "track": 5, "comfort": 5, "objective": 6, "optimizer": 7, "pareto": 7, "sweep": 8,
         "config": 9, "cli": 10}
-HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective"}  # robust.h: src/objective/robust.c
+HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective",  # robust.h: src/objective/robust.c
+                 "design": "optimizer", "constraints": "optimizer", "pareto": "optimizer"}  # the optimiser's headers
 
 passed = 0
 failed = 0

@@ -15,7 +15,10 @@
 #include "eqtune/comfort.h"
 #include "eqtune/objective.h"
 #include "eqtune/robust.h"
+#include "eqtune/design.h"
+#include "eqtune/constraints.h"
 #include "eqtune/optimizer.h"
+#include "eqtune/pareto.h"
 #include "eqtune/sweep.h"
 #include "eqtune/config.h"
 

@@ -16,7 +16,7 @@
 #include <string.h>
 
 #include "eqtune/modes.h"
-#include "eqtune/optimizer.h"
+#include "eqtune/constraints.h"
 #include "util/format.h"
 
 /* Standard gravity (interface spec §5: static deflection 1000 g/(2π f)² mm). */

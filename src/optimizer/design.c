@@ -5,7 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "eqtune/optimizer.h"
+#include "eqtune/design.h"
 
 static const char *const PARAM_NAMES[EQTUNE_PARAM_COUNT] = {
     "position_m", "mass_kg", "frequency_Hz", "damping_ratio", "stiffness_N_m"};
