@@ -148,6 +148,7 @@ add_library(eqtune
   src/objective/robust.c
   src/optimizer/design.c
   src/optimizer/constraints.c
+  src/optimizer/constraints_precheck.c
   src/optimizer/optimizer.c
   src/optimizer/search.c
   src/optimizer/search_1d.c
