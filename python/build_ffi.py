@@ -1,19 +1,26 @@
 """Writes the C source of eqtune._eqtune_ffi (cffi, API mode) for CMake to compile.
 
-    python3 build_ffi.py OUTPUT.c
+    python3 build_ffi.py CDEF.h OUTPUT.c
 
-The declarations are in _cdef.h (the part of include/eqtune/*.h the binding calls); the
-generated source includes the real headers, so the compiler checks every declaration and
-lays out every struct (the `...` in _cdef.h)."""
-import os
+CDEF.h is the public API as gen_cdef.py writes it from include/eqtune/*.h at build time; the
+binding's own helper (eqtune_py_frf, below) and free() are declared here. The generated source
+includes the real headers, so the compiler checks every declaration and struct layout."""
 import sys
 
 import cffi
 
-here = os.path.dirname(os.path.abspath(__file__))
+# The binding's own part: free() for the arrays the library returns, and the helper below (the
+# complex response at point_count points for each of nf frequencies, point k of frequency i at
+# h[2 (k nf + i)]: the layout of a NumPy complex array of shape (points, frequencies); one C
+# loop, the GIL released once).
+BINDING_CDEF = """
+void free(void *);
+eqtune_status eqtune_py_frf(eqtune_solver *solver, size_t nf, const double *frequency_Hz,
+                            eqtune_quantity quantity, size_t point_count, double *h, eqtune_error *err);
+"""
 ffi = cffi.FFI()
-with open(os.path.join(here, "_cdef.h")) as f:
-    ffi.cdef(f.read())
+with open(sys.argv[1]) as f:
+    ffi.cdef(f.read() + BINDING_CDEF)
 SOURCE = r"""
 #include <signal.h>
 #include <stdlib.h>
@@ -37,4 +44,4 @@ static eqtune_status eqtune_py_frf(eqtune_solver *solver, size_t nf, const doubl
 }
 """
 ffi.set_source("eqtune._eqtune_ffi", SOURCE)
-ffi.emit_c_code(sys.argv[1])
+ffi.emit_c_code(sys.argv[2])

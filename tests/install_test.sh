@@ -40,7 +40,7 @@ done
 shared=0
 if ls "$libdir"/libeqtune.so* >/dev/null 2>&1; then shared=1; fi
 if [ $shared = 1 ]; then
-  [ -e "$libdir/libeqtune.so.0" ] && ok "libeqtune.so.0 installed" || fail "no libeqtune.so.0"
+  [ -e "$libdir/libeqtune.so.1" ] && ok "libeqtune.so.1 installed" || fail "no libeqtune.so.1"
 else
   [ -e "$libdir/libeqtune.a" ] && ok "libeqtune.a installed" || fail "no libeqtune.a"
 fi
@@ -105,21 +105,25 @@ if [ $shared = 1 ]; then
   # the whole output first: with pipefail, `ldd | grep -q` fails when grep exits at its match
   # before ldd has written the rest (SIGPIPE), as it once did in CI
   deps=$(ldd "$tmp/embed-cmake/embed")
-  grep -q "libeqtune.so.0 => $libdir" <<<"$deps" \
-    && ok "the CMake build runs on the installed libeqtune.so.0" || fail "embed does not use $libdir/libeqtune.so.0: $deps"
+  grep -q "libeqtune.so.1 => $libdir" <<<"$deps" \
+    && ok "the CMake build runs on the installed libeqtune.so.1" || fail "embed does not use $libdir/libeqtune.so.1: $deps"
 fi
 
 # ---- shared: SONAME and the exported symbols -----------------------------------------------
 if [ $shared = 1 ]; then
   so=$(readlink -f "$libdir/libeqtune.so")
   soname=$(readelf -d "$so" | sed -n 's/.*Library soname: \[\(.*\)\]/\1/p')
-  [ "$soname" = libeqtune.so.0 ] && ok "SONAME $soname ($(basename "$so"))" || fail "SONAME '$soname'"
+  [ "$soname" = libeqtune.so.1 ] && ok "SONAME $soname ($(basename "$so"))" || fail "SONAME '$soname'"
   printf '#include <eqtune/eqtune.h>\n' >"$tmp/all.c"
   cc -std=c11 -I"$inc" -aux-info "$tmp/aux.txt" -c "$tmp/all.c" -o "$tmp/all.o"
   # the function name is the identifier right before the parameter list
   # (static inline helpers of the headers, e.g. eqtune_comfort_value, are not library symbols)
   grep -F "$inc/eqtune/" "$tmp/aux.txt" | grep -v ' static ' | sed 's|^/\*[^*]*\*/ *||' \
-    | sed -E 's/^[^(]*[^A-Za-z0-9_]([A-Za-z_][A-Za-z0-9_]*) \(.*/\1/' | sort -u >"$tmp/declared"
+    | sed -E 's/^[^(]*[^A-Za-z0-9_]([A-Za-z_][A-Za-z0-9_]*) \(.*/\1/' >"$tmp/declared.f"
+  # and the data they declare extern (e.g. eqtune_statistic_names[])
+  cc -std=c11 -I"$inc" -E -P "$tmp/all.c" | grep -E '^extern [^(]*[^A-Za-z0-9_]eqtune_[A-Za-z0-9_]+ *(\[[^]]*\])? *;' \
+    | sed -E 's/.*[^A-Za-z0-9_](eqtune_[A-Za-z0-9_]+) *(\[[^]]*\])? *;.*/\1/' >>"$tmp/declared.f"
+  sort -u "$tmp/declared.f" >"$tmp/declared"
   # functions and data the library defines (T, D, B, R...); the version node (A) is no symbol
   nm -D --defined-only "$so" | awk '$2 != "A" {print $3}' | sed 's/@.*//' | sort -u >"$tmp/exported"
   extra=$(comm -13 "$tmp/declared" "$tmp/exported")
@@ -127,7 +131,7 @@ if [ $shared = 1 ]; then
   n=$(wc -l <"$tmp/exported")
   [ -z "$extra" ] && ok "nm -D: all $n exported symbols are declared in include/eqtune/*.h" \
     || fail "exported but not in the public headers: $(echo $extra)"
-  [ -z "$missing" ] && ok "every function of the public headers is exported" \
+  [ -z "$missing" ] && ok "every function and extern datum of the public headers is exported" \
     || fail "declared in the public headers but not exported: $(echo $missing)"
 fi
 finish
