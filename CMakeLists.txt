@@ -1,8 +1,12 @@
 cmake_minimum_required(VERSION 3.25)
 project(eqtune VERSION 0.1.0 LANGUAGES C)
 include(GNUInstallDirs)
-# Static by default; -DBUILD_SHARED_LIBS=ON builds libeqtune.so.0 (public API only exported).
+# Static by default; -DBUILD_SHARED_LIBS=ON builds libeqtune.so.1 (public API only exported).
 option(BUILD_SHARED_LIBS "Build libeqtune as a shared library" OFF)
+# The shared library's ABI version, its SONAME libeqtune.so.N: raised whenever the layout of a
+# public struct or the signature of a public function changes, apart from the project version
+# (0.x, whose major number cannot say so).
+set(EQTUNE_SOVERSION 1)
 # The Python binding (python/, docs/python.md) loads libeqtune.so: it implies the shared library.
 option(EQTUNE_PYTHON "Build the Python package eqtune (needs python3-cffi, python3-numpy, python3-dev)" OFF)
 if(EQTUNE_PYTHON)

@@ -1,7 +1,7 @@
 # eqtune: version header, shared-library exports, and installation (issue 12).
 #   cmake --install build --prefix PREFIX
 # installs include/eqtune/*.h (with the generated version.h and the umbrella eqtune.h),
-# libeqtune (.a, or libeqtune.so.0 with -DBUILD_SHARED_LIBS=ON), bin/eqtune, the man page,
+# libeqtune (.a, or libeqtune.so.1 with -DBUILD_SHARED_LIBS=ON), bin/eqtune, the man page,
 # lib/pkgconfig/eqtune.pc and lib/cmake/eqtune/eqtuneConfig.cmake (target eqtune::eqtune).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -17,7 +17,7 @@ configure_file(${PROJECT_SOURCE_DIR}/include/eqtune/version.h.in
 # functions (also named eqtune_*) stay local.
 set_target_properties(eqtune PROPERTIES
   VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}
+  SOVERSION ${EQTUNE_SOVERSION}
   EXPORT_NAME eqtune)
 file(GLOB EQTUNE_PUBLIC_HEADERS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/include/eqtune/*.h)
 list(APPEND EQTUNE_PUBLIC_HEADERS ${PROJECT_BINARY_DIR}/include/eqtune/version.h)

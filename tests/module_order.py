@@ -9,7 +9,7 @@ and comfort, optimizer and pareto) is as forbidden as a module above.
 
   includes  every #include "..." of src/MODULE/*.[ch]: "eqtune/NAME.h" belongs to module NAME
             (eqtune.h, the umbrella header, to cli; version.h to error), "DIR/file.h" to DIR;
-  calls     every undefined eqtune_* symbol of an object file of the library or the command
+  calls     every undefined eqtune_*/eqt_* symbol of an object file of the library or the command
             (nm on CMakeFiles/<target>.dir/src/MODULE/*.o) must be defined by an object of a
             lower module (or of the same module).
 
@@ -103,7 +103,7 @@ def call_violations(objects):
     found = []
     for module, path, undefined in uses:
         for sym in sorted(undefined):
-            if not sym.startswith("eqtune_") or sym not in owner:
+            if not sym.startswith(("eqtune_", "eqt_")) or sym not in owner:
                 continue
             if not allowed(module, owner[sym]):
                 found.append((path, sym, module, owner[sym]))

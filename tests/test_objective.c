@@ -9,6 +9,7 @@
 #include "eqtune/optimizer.h"
 #include "test_util.h"
 #include "test_vehicles.h"
+#include "objective/objective_internal.h"
 
 static void test_table(void) {
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++) {

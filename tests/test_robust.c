@@ -13,6 +13,7 @@
 #include "eqtune/objective.h"
 #include "eqtune/robust.h"
 #include "test_util.h"
+#include "objective/objective_internal.h"
 
 #define DATA EQTUNE_TEST_DATA_DIR
 #define PROBLEMS SOURCE_DIR "/problems"

@@ -61,7 +61,7 @@ typedef struct {
 } eqtune_case_sets;
 
 typedef struct eqtune_problem {
-  char path[1024];              /* the file as given */
+  const char *path;             /* the file as given, whole (owned by the problem) */
   eqtune_vehicle vehicle;       /* vehicle.equipment points into the problem (owned) */
   eqtune_analysis analysis;
   eqtune_optimize_spec optimize;

@@ -58,28 +58,18 @@ typedef struct {
   double speed_kmh;
 } eqtune_stroke_worst;
 
-/* What one evaluation computed: the envelope and its peaks, and with a comfort kind the worst
- * value of each comfort index over the response points and speeds and the largest stroke. */
-typedef struct {
-  const eqtune_objective_result *envelope;
-  const eqtune_comfort_worst *comfort_worst; /* [EQTUNE_COMFORT_INDEX_COUNT] or NULL */
-  const eqtune_stroke_worst *stroke;          /* NULL without the comfort evaluation */
-} eqtune_objective_inputs;
-
 /* The objective kinds, in one table: the problem-file reader, the optimiser, sweeps, reports
  * and the help texts all take their names and values from here (docs/architecture.md: a new
- * kind is one entry of this table plus its evaluation). */
-typedef struct {
-  eqtune_objective_kind kind;
-  const char *name;        /* the problem-file spelling, e.g. "peak1" */
-  const char *description; /* one line for help texts */
-  unsigned needs;          /* EQTUNE_NEEDS_* */
-  /* The value for an evaluated vehicle (spec: weights of WEIGHTED). */
-  double (*value)(const eqtune_objective_spec *spec, const eqtune_objective_inputs *in);
-} eqtune_objective_kind_info;
+ * kind is one entry of this table plus its evaluation). The entry is opaque: ask it with the
+ * functions below, by kind. */
+typedef struct eqtune_objective_kind_info eqtune_objective_kind_info;
 
-/* The table entry of `kind`; NULL when out of range. Entries are indexed by kind. */
+/* The table entry of `kind`; NULL when out of range (a check that a kind is known). */
 const eqtune_objective_kind_info *eqtune_objective_kind_info_of(eqtune_objective_kind kind);
+/* One line for help texts, e.g. "the height of peak1 (...)"; NULL when out of range. */
+const char *eqtune_objective_kind_description(eqtune_objective_kind kind);
+/* What the kind needs computed (EQTUNE_NEEDS_*); 0 when out of range. */
+unsigned eqtune_objective_kind_needs(eqtune_objective_kind kind);
 
 /* Problem-file spelling <-> kind; returns 0 / NULL when unknown. */
 int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kind);

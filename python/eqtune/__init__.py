@@ -91,10 +91,10 @@ def objective_kinds():
     kinds = {}
     k = 0
     while True:
-        info = lib.eqtune_objective_kind_info_of(k)
-        if info == ffi.NULL:
+        if lib.eqtune_objective_kind_info_of(k) == ffi.NULL:
             return kinds
-        kinds[_r.text(info.name)] = _r.text(info.description)
+        kinds[_r.text(lib.eqtune_objective_kind_name(k))] = _r.text(
+            lib.eqtune_objective_kind_description(k))
         k += 1
 
 

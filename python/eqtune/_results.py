@@ -159,8 +159,7 @@ def band_edge_find(model, ws, an, r):
 
 
 def _needs_comfort(kind):
-    info = lib.eqtune_objective_kind_info_of(kind)
-    return info != ffi.NULL and bool(info.needs & lib.EQTUNE_NEEDS_COMFORT)
+    return bool(lib.eqtune_objective_kind_needs(kind) & lib.EQTUNE_NEEDS_COMFORT)
 
 
 def band_edge_sets_objective(spec, an, r):
@@ -397,7 +396,7 @@ def robust_reported(k, optimised, comfort):
     optimised one, the comfort ones when computed; "weighted" only when optimised."""
     if k == optimised:
         return True
-    if lib.eqtune_objective_kind_info_of(k).needs & lib.EQTUNE_NEEDS_COMFORT:
+    if lib.eqtune_objective_kind_needs(k) & lib.EQTUNE_NEEDS_COMFORT:
         return bool(comfort)
     return k != lib.EQTUNE_OBJECTIVE_WEIGHTED
 

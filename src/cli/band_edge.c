@@ -8,6 +8,7 @@
 
 #include "eqtune/modes.h"
 #include "util/format.h"
+#include "objective/objective_internal.h"
 
 /* The body's rigid-body modes (bounce, pitch) below f_Hz: the first modes of the system. */
 static size_t rigid_modes_below(const eqtune_model *model, double f_Hz, double out[2]) {

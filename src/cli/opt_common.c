@@ -10,6 +10,7 @@
 
 #include "cli/report.h"
 #include "eqtune/sweep.h"
+#include "objective/objective_internal.h"
 
 static const char *const OPT_ALGORITHM_HELP =
     "  --report DIR           also write a report: index.html with the result, JSON, CSV of the\n"

@@ -11,6 +11,7 @@
 #include "cli/session.h"
 #include "eqtune/robust.h"
 #include "eqtune/sweep.h"
+#include "objective/objective_internal.h"
 
 static const command_info ROBUST_INFO = {
     "robust", "[--threads N] [options]",

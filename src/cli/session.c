@@ -22,6 +22,7 @@
 #include "eqtune/solver.h"
 #include "util/format.h"
 #include "util/names.h"
+#include "objective/objective_internal.h"
 
 #if defined(__GNUC__)
 __attribute__((format(printf, 1, 2)))

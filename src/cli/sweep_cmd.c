@@ -28,6 +28,7 @@
 #include "cli/record.h"
 #include "cli/session.h"
 #include "eqtune/sweep.h"
+#include "objective/objective_internal.h"
 
 /* Rows per block and thread: a block of the paper's vehicle takes about 0.4 s, short enough
  * for Ctrl-C and progress, long enough that the threads rarely wait for each other. */

@@ -6,6 +6,7 @@
 
 #include "cli/opt_common.h"
 #include "cli/report.h"
+#include "objective/objective_internal.h"
 
 static const command_info WHATIF_INFO = {
     "whatif", "--set KEY=VALUE [--set ...] [--optimize] [--report DIR] [options]",

@@ -9,6 +9,7 @@
 
 #include "config/config_internal.h"
 #include "eqtune/objective.h"
+#include "objective/objective_internal.h"
 
 /* ---- optimize ------------------------------------------------------------------------------ */
 

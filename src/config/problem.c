@@ -54,6 +54,7 @@ void eqtune_problem_destroy(eqtune_problem *p) {
   free(p->optimize.keep_out_m);
   eqtune_cfg_comfort_free(p);
   eqtune_cfg_robust_free(p);
+  free((void *)(uintptr_t)p->path);
   free(p);
 }
 
@@ -104,7 +105,15 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
     st = eqtune_error_set(err, EQTUNE_ENOMEM, "%s: out of memory", display);
     goto done;
   }
-  snprintf(p->path, sizeof p->path, "%s", path);
+  char *path_copy = malloc(strlen(path) + 1);
+  if (!path_copy) {
+    free(p);
+    p = NULL;
+    st = eqtune_error_set(err, EQTUNE_ENOMEM, "%s: out of memory", display);
+    goto done;
+  }
+  memcpy(path_copy, path, strlen(path) + 1);
+  p->path = path_copy;
   p->vehicle = eqtune_vehicle_default();
   p->analysis = eqtune_analysis_default();
   eqtune_cfg_optimize_default(&p->optimize);

@@ -1,6 +1,7 @@
 /* Objectives over the envelope evaluation (include/eqtune/objective.h): the table of kinds and
  * the one evaluation entry point. */
 #include "eqtune/objective.h"
+#include "objective/objective_internal.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -99,6 +100,16 @@ int eqtune_objective_kind_from_name(const char *name, eqtune_objective_kind *kin
 const char *eqtune_objective_kind_name(eqtune_objective_kind kind) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
   return k ? k->name : NULL;
+}
+
+const char *eqtune_objective_kind_description(eqtune_objective_kind kind) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
+  return k ? k->description : NULL;
+}
+
+unsigned eqtune_objective_kind_needs(eqtune_objective_kind kind) {
+  const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(kind);
+  return k ? k->needs : 0u;
 }
 
 double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_objective_result *r) {

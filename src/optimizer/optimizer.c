@@ -25,6 +25,7 @@
 
 #include "eqtune/optimizer.h"
 #include "optimizer/search_internal.h"
+#include "objective/objective_internal.h"
 
 /* NLopt counts evaluations in an int; our budgets are long. Our own count is the strict cap, so
  * NLopt's only needs to be at least as large (clamped, never wrapped). */

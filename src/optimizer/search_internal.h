@@ -19,6 +19,7 @@
 #include <stdint.h>
 
 #include "eqtune/optimizer.h"
+#include "objective/objective_internal.h"
 
 /* The peaks an evaluation keeps for the peak-tracked local search (ES_JOB_TRACK): the most
  * prominent ones, in ascending frequency. */

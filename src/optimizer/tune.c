@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "eqtune/optimizer.h"
+#include "objective/objective_internal.h"
 
 /* Objective with variable i set to v, the others at x (y, eq: caller's scratch); +inf where a
  * service limit of `limits` (NULL: none) fails, the stroke from the objective's own comfort pass

@@ -48,8 +48,7 @@ static int bench_problem(const char *path, int repeats, size_t nov, const char *
     return 1;
   }
   eqtune_objective_spec comfort = set.objective;
-  const eqtune_objective_kind_info *info = eqtune_objective_kind_info_of(comfort.kind);
-  if (!info || !(info->needs & EQTUNE_NEEDS_COMFORT)) {
+  if (!(eqtune_objective_kind_needs(comfort.kind) & EQTUNE_NEEDS_COMFORT)) {
     /* an envelope objective in the file: evaluate the comfort kinds with its sections */
     comfort.kind = EQTUNE_OBJECTIVE_SPERLING_MAX;
     comfort.track = &p->track;

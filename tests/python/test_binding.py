@@ -673,7 +673,7 @@ def test_objects_are_freed_by_close_and_by_the_collector():
 
 def test_cmake_install_puts_it_where_python3_finds_it(tmp_path):
     # installed under a temporary prefix, the package imports from there (no build tree on
-    # the path; the extension finds libeqtune.so.0 through its RUNPATH) and computes the same
+    # the path; the extension finds libeqtune.so.1 through its RUNPATH) and computes the same
     build = os.environ["EQTUNE_BUILD_DIR"]
     subprocess.run(["cmake", "--install", build, "--prefix", str(tmp_path)], check=True,
                    capture_output=True)
