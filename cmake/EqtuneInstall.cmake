@@ -14,7 +14,7 @@ configure_file(${PROJECT_SOURCE_DIR}/include/eqtune/version.h.in
 # The linker version script lists every function declared in include/eqtune/*.h; it is
 # regenerated at build time whenever a public header changes (cmake/eqtune_version_script.cmake),
 # so a function added to a public header is exported with no other change, and internal
-# functions (also named eqtune_*) stay local.
+# functions (named eqt_*) stay local.
 set_target_properties(eqtune PROPERTIES
   VERSION ${PROJECT_VERSION}
   SOVERSION ${EQTUNE_SOVERSION}
