@@ -12,6 +12,7 @@
 
 #include "cli/report.h"
 #include "eqtune/sweep.h"
+#include "objective/objective_internal.h"
 
 const cli_option opt_report_option = {
     "report", 1, option_path, offsetof(cli_options, report_dir), 0, 0, "directory name",

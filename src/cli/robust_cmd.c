@@ -13,6 +13,7 @@
 #include "eqtune/robust.h"
 #include "eqtune/sweep.h"
 #include "util/sort.h"
+#include "objective/objective_internal.h"
 
 static const cli_option THREADS = {
     "threads", 1, option_threads, offsetof(cli_options, threads), 0, 1024, "an integer from 0 (every processor) to 1024",

@@ -7,6 +7,7 @@
 
 #include "cli/opt_common.h"
 #include "cli/report.h"
+#include "objective/objective_internal.h"
 
 static const cli_option OPTIMIZE = {
     "optimize", 0, option_flag, offsetof(cli_options, optimize), 0, 0, NULL,

@@ -10,7 +10,7 @@
 static int needs_comfort(const char *name) {
   eqtune_objective_kind kind;
   if (!eqtune_objective_kind_from_name(name, &kind)) return 0;
-  return (eqtune_objective_kind_info_of(kind)->needs & EQTUNE_NEEDS_COMFORT) != 0;
+  return (eqtune_objective_kind_needs(kind) & EQTUNE_NEEDS_COMFORT) != 0;
 }
 
 int eqtune_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,

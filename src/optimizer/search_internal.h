@@ -21,6 +21,7 @@
 
 #include "eqtune/optimizer.h"
 #include "eqtune/robust.h"
+#include "objective/objective_internal.h"
 
 /* The peaks an evaluation keeps for the peak-tracked local search (ES_JOB_TRACK): the most
  * prominent ones, in ascending frequency. */

@@ -9,7 +9,7 @@ and comfort, optimizer and pareto) is as forbidden as a module above.
 
   includes  every #include "..." of src/MODULE/*.[ch]: "eqtune/NAME.h" belongs to module NAME
             (eqtune.h, the umbrella header, to cli; version.h to error), "DIR/file.h" to DIR;
-  calls     every undefined eqtune_* symbol of an object file of the library or the command
+  calls     every undefined eqtune_*/eqt_* symbol of an object file of the library or the command
             (nm on CMakeFiles/<target>.dir/src/MODULE/*.o) must be defined by an object of a
             lower module (or of the same module).
 
@@ -31,7 +31,8 @@ from eqtest import check, finish  # noqa: E402
 RANK = {"error": -1, "util": 0, "model": 1, "solver": 2, "fe": 2, "modes": 3, "envelope": 4,
         "track": 5, "comfort": 5, "objective": 6, "optimizer": 7, "pareto": 7, "sweep": 8,
         "config": 9, "cli": 10}
-HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective"}  # robust.h: src/objective/robust.c
+HEADER_MODULE = {"eqtune": "cli", "version": "error", "robust": "objective",  # robust.h: src/objective/robust.c
+                 "design": "optimizer", "constraints": "optimizer", "pareto": "optimizer"}  # the optimiser's headers
 
 
 def header_module(inc):
@@ -94,7 +95,7 @@ def call_violations(objects):
     found = []
     for module, path, undefined in uses:
         for sym in sorted(undefined):
-            if not sym.startswith("eqtune_") or sym not in owner:
+            if not sym.startswith(("eqtune_", "eqt_")) or sym not in owner:
                 continue
             if not allowed(module, owner[sym]):
                 found.append((path, sym, module, owner[sym]))
