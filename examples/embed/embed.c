@@ -32,7 +32,7 @@ int main(int argc, char **argv) {
   }
   const eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX, .weights = {1, 1}};
   double value;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   if (eqtune_objective_evaluate(&problem->vehicle, &problem->analysis, &spec, &value, &r, &err) !=
       EQTUNE_OK) {
     fprintf(stderr, "embed: %s\n", err.msg);

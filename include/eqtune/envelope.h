@@ -14,7 +14,7 @@
 extern "C" {
 #endif
 
-/* How eqtune_objective_eval finds the envelope's peaks (docs/model.md §3.1). */
+/* How eqtune_envelope_summarize finds the envelope's peaks (docs/model.md §3.1). */
 typedef enum {
   /* Samples spaced by the narrowest possible resonance (a fraction of f·η_min(f), the modal
    * strain-energy bound on the half-power width, capped by the running-speed delays), bisected
@@ -55,7 +55,7 @@ typedef struct {
   double response_step_m; /* > 0, at most the body length */
   eqtune_quantity quantity;
   double min_prominence;  /* >= 0, fraction of envelope_max */
-  eqtune_scan scan;       /* how eqtune_objective_eval samples the band (envelope and frf
+  eqtune_scan scan;       /* how eqtune_envelope_summarize samples the band (envelope and frf
                            * output, eqtune_envelope_compute, always use the step_Hz grid) */
   eqtune_peak_pair peak_pair; /* which two peaks are peak1 and peak2 (default PROMINENCE) */
 } eqtune_analysis;
@@ -99,7 +99,7 @@ typedef struct {
                                 * valley refinement): the cost measure of the scan */
   int has_peak_max;            /* 0 when no peak is kept (then peak_max is not set) */
   eqtune_peak peak_max;        /* the highest kept peak, strictly inside the band */
-} eqtune_objective_result;
+} eqtune_envelope_summary;
 
 typedef struct eqtune_envelope_ws eqtune_envelope_ws;
 
@@ -142,20 +142,20 @@ eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double 
  * prominences, peak1/peak2 and envelope_max. `peaks` (borrowed, valid until the next call on
  * ws) lists every kept peak in ascending frequency; either pointer may be NULL. After an
  * adaptive scan the envelope arrays of eqtune_envelope_compute are not touched. */
-eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *result,
+eqtune_status eqtune_envelope_summarize(eqtune_envelope_ws *ws, eqtune_envelope_summary *result,
                                     const eqtune_peak **peaks, eqtune_error *err);
 
 /* The adaptive scan refuses (EINVAL) to start with more initial samples than this. */
 #define EQTUNE_SCAN_MAX_SAMPLES 4000000
 
-/* An estimate of the envelope evaluations E(f) one eqtune_objective_eval makes on ws, for work
+/* An estimate of the envelope evaluations E(f) one eqtune_envelope_summarize makes on ws, for work
  * limits before a run: the grid's frequencies and a tenth more for the refinement (scan =
  * grid), or 3.5 times the adaptive scan's initial samples (their spacing follows the damping
  * and the wheelbase filter's period, so a slow train with a long wheelbase needs far more than
  * the grid; the bisection and the refinement of the peaks make the whole 1.5 to 5.2 times the
  * initial samples on the shipped problems, more where the peaks are dense); INFINITY when the
  * adaptive scan would refuse (more than EQTUNE_SCAN_MAX_SAMPLES). */
-double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws);
+double eqtune_envelope_summarize_cost(const eqtune_envelope_ws *ws);
 
 #ifdef __cplusplus
 }

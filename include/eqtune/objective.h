@@ -86,7 +86,7 @@ const char *eqtune_objective_kind_name(eqtune_objective_kind kind);
  * a shoulder of the other one. A comfort kind needs the comfort evaluation: NAN here (use
  * eqtune_objective_evaluate). */
 double eqtune_objective_value(const eqtune_objective_spec *spec,
-                              const eqtune_objective_result *result);
+                              const eqtune_envelope_summary *result);
 
 /* Evaluate a vehicle: build its model, compute the envelope over the analysis band, its peaks,
  * (comfort kinds: the comfort indices at the analysis' response points, under spec->track at
@@ -96,12 +96,12 @@ double eqtune_objective_value(const eqtune_objective_spec *spec,
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle,
                                         const eqtune_analysis *analysis,
                                         const eqtune_objective_spec *spec, double *value,
-                                        eqtune_objective_result *result, eqtune_error *err);
+                                        eqtune_envelope_summary *result, eqtune_error *err);
 
 /* What one evaluation computed, for callers that apply several objective kinds to it afterwards
  * (the optimiser's archive of evaluations, a Pareto front of two kinds). */
 typedef struct {
-  eqtune_objective_result envelope; /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
+  eqtune_envelope_summary envelope; /* envelope_max, peak1, peak2 (eqtune_envelope_summarize) */
   int has_comfort;                  /* comfort_worst computed */
   eqtune_comfort_worst comfort_worst[EQTUNE_COMFORT_INDEX_COUNT];
   int has_stroke;                   /* stroke computed (a stroke_max_mm kind or spec.strokes) */

@@ -58,7 +58,7 @@ int eqtune_algorithm_known(const char *name);
 typedef struct {
   double *x;                   /* [dimension] */
   double value;                /* objective */
-  eqtune_objective_result result;
+  eqtune_envelope_summary result;
   int feasible;
 } eqtune_design_point;
 

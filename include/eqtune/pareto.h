@@ -83,7 +83,7 @@ eqtune_pareto_settings eqtune_pareto_settings_default(void);
 typedef struct {
   double *x;                      /* [dimension] */
   double f[2];                    /* the two objectives */
-  eqtune_objective_result result; /* the whole evaluation */
+  eqtune_envelope_summary result; /* the whole evaluation */
 } eqtune_pareto_point;
 
 typedef struct {

@@ -135,7 +135,7 @@ void eqtune_sweep_row_decode(const eqtune_sweep *sweep, size_t row, size_t *idx,
 typedef struct {
   size_t index;                          /* the row number in grid order */
   double values[EQTUNE_SWEEP_MAX_AXES];  /* [axis_count] used, the rest 0 */
-  eqtune_objective_result result;        /* envelope_max, peak1, peak2 (eqtune_objective_eval) */
+  eqtune_envelope_summary result;        /* envelope_max, peak1, peak2 (eqtune_envelope_summarize) */
   int feasible;                          /* 1 if the row's vehicle satisfies the constraints
                                           * (always 1 without constraints), else 0 */
   double objective;                      /* the spec's objective (eqtune_objective_evaluate),

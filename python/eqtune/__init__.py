@@ -331,13 +331,13 @@ class Problem:
             if p.optimize.present and lib.eqtune_objective_kind_from_name(p.optimize.objective, k):
                 kind = k[0]
         err = ffi.new("eqtune_error *")
-        r = ffi.new("eqtune_objective_result *")
+        r = ffi.new("eqtune_envelope_summary *")
         peaks = ffi.new("const eqtune_peak **")
         an = ffi.addressof(p, "analysis")
         with _Owned() as own:
             model = self._model(own, p, vehicle)
             ws = self._ws(own, p, model)
-            _check(lib.eqtune_objective_eval(ws, r, peaks, err), err, self._prefix(p))
+            _check(lib.eqtune_envelope_summarize(ws, r, peaks, err), err, self._prefix(p))
             edge = _r.band_edge_find(model, ws, an, r)
             out = {"peaks": [_r.peak(peaks[0][k]) for k in range(r.peak_count)]}
             out.update(_r.peak_pair(r))

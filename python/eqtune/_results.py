@@ -25,7 +25,7 @@ def peak(p):
 
 
 def peak_pair(r):
-    """envelope_max, peak1, peak2 of an eqtune_objective_result (null peaks are None)."""
+    """envelope_max, peak1, peak2 of an eqtune_envelope_summary (null peaks are None)."""
     return {"envelope_max": r.envelope_max,
             "peak1": peak(r.peak1) if r.has_peak1 else None,
             "peak2": peak(r.peak2) if r.has_peak2 else None}
@@ -40,7 +40,7 @@ def _g(v, digits):
 
 
 def format_real(x):
-    """A number for a message as the library writes it (eqtune_format_real, util/format.c):
+    """A number for a message as the library writes it (eqt_format_real, util/format.c):
     the shortest %g that reads back as x, every integer digit of moderate numbers kept."""
     digits = 1
     while digits < 17:
@@ -59,7 +59,7 @@ def format_real(x):
 
 
 def format_number(x):
-    """A number as the command's data output writes it (eqtune_format_number): %.15g, %.16g
+    """A number as the command's data output writes it (eqt_format_number): %.15g, %.16g
     or %.17g, the first that reads back as x; "0" for zero."""
     if x == 0.0:
         return "0"
@@ -149,9 +149,9 @@ def band_edge_find(model, ws, an, r):
     if a2.step_Hz > a2.band_Hz[1] - a2.band_Hz[0]:
         return f
     w2 = ffi.new("eqtune_envelope_ws **")
-    r2 = ffi.new("eqtune_objective_result *")
+    r2 = ffi.new("eqtune_envelope_summary *")
     if lib.eqtune_envelope_ws_create_at(model, a2, npts[0], points, w2, ffi.NULL) == lib.EQTUNE_OK:
-        if (lib.eqtune_objective_eval(w2[0], r2, ffi.NULL, ffi.NULL) == lib.EQTUNE_OK
+        if (lib.eqtune_envelope_summarize(w2[0], r2, ffi.NULL, ffi.NULL) == lib.EQTUNE_OK
                 and r2.envelope_max_frequency_Hz != F):
             f["remedy_low_Hz"] = F
     lib.eqtune_envelope_ws_destroy(w2[0])
@@ -163,7 +163,7 @@ def _needs_comfort(kind):
 
 
 def band_edge_sets_objective(spec, an, r):
-    # spec, r: the structs (eqtune_objective_spec, eqtune_objective_result) themselves
+    # spec, r: the structs (eqtune_objective_spec, eqtune_envelope_summary) themselves
     """Whether the objective's value is envelope_max at a band edge (band_edge_sets_objective)."""
     fm = r.envelope_max_frequency_Hz
     if fm != an.band_Hz[0] and fm != an.band_Hz[1]:

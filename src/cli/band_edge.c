@@ -51,7 +51,7 @@ static double first_valley(eqtune_envelope_ws *ws, double f0, double f1, double 
 }
 
 void band_edge_find(const eqtune_model *model, const eqtune_envelope_ws *ws, const eqtune_analysis *an,
-                    const eqtune_objective_result *r, band_edge_finding *f) {
+                    const eqtune_envelope_summary *r, band_edge_finding *f) {
   memset(f, 0, sizeof *f);
   f->remedy_low_Hz = NAN;
   const double fm = r->envelope_max_frequency_Hz;
@@ -80,15 +80,15 @@ void band_edge_find(const eqtune_model *model, const eqtune_envelope_ws *ws, con
   a2.band_Hz[0] = F;
   if (a2.step_Hz > a2.band_Hz[1] - a2.band_Hz[0]) return;
   eqtune_envelope_ws *w2 = NULL;
-  eqtune_objective_result r2;
+  eqtune_envelope_summary r2;
   if (eqtune_envelope_ws_create_at(model, &a2, np, points, &w2, NULL) == EQTUNE_OK &&
-      eqtune_objective_eval(w2, &r2, NULL, NULL) == EQTUNE_OK && r2.envelope_max_frequency_Hz != F)
+      eqtune_envelope_summarize(w2, &r2, NULL, NULL) == EQTUNE_OK && r2.envelope_max_frequency_Hz != F)
     f->remedy_low_Hz = F;
   eqtune_envelope_ws_destroy(w2);
 }
 
 void band_edge_find_vehicle(const eqtune_vehicle *v, const eqtune_analysis *an,
-                            const eqtune_objective_result *r, band_edge_finding *f) {
+                            const eqtune_envelope_summary *r, band_edge_finding *f) {
   memset(f, 0, sizeof *f);
   f->remedy_low_Hz = NAN;
   const double fm = r->envelope_max_frequency_Hz;
@@ -108,7 +108,7 @@ void band_edge_find_vehicle(const eqtune_vehicle *v, const eqtune_analysis *an,
 }
 
 int band_edge_sets_objective(const eqtune_objective_spec *spec, const eqtune_analysis *an,
-                             const eqtune_objective_result *r) {
+                             const eqtune_envelope_summary *r) {
   if (!spec || !r) return 0;
   const double fm = r->envelope_max_frequency_Hz;
   if (fm != an->band_Hz[0] && fm != an->band_Hz[1]) return 0;
@@ -123,8 +123,8 @@ void band_edge_sentence(const band_edge_finding *f, const eqtune_analysis *an,
   char v[40], e[40], hi[40], cause[160] = "", remedy[200] = "";
   if (isnan(f->value)) v[0] = '\0';
   else snprintf(v, sizeof v, "%.6g ", f->value);
-  eqtune_format_real(e, sizeof e, f->edge_Hz);
-  eqtune_format_real(hi, sizeof hi, an->band_Hz[1]);
+  eqt_format_real(e, sizeof e, f->edge_Hz);
+  eqt_format_real(hi, sizeof hi, an->band_Hz[1]);
   if (f->lower && f->rigid_count == 2)
     snprintf(cause, sizeof cause, "the tail of the body's rigid-body bounce and pitch (%.3g and %.3g Hz) below the band",
              f->rigid_Hz[0], f->rigid_Hz[1]);
@@ -136,7 +136,7 @@ void band_edge_sentence(const band_edge_finding *f, const eqtune_analysis *an,
   const int uses = kind == EQTUNE_OBJECTIVE_ENVELOPE_MAX;
   if (!isnan(f->remedy_low_Hz)) {
     char F[40];
-    eqtune_format_real(F, sizeof F, f->remedy_low_Hz);
+    eqt_format_real(F, sizeof F, f->remedy_low_Hz);
     snprintf(remedy, sizeof remedy,
              ", or --set analysis.band_Hz=[%s,%s] (the band from the envelope's first minimum above them)", F, hi);
   }

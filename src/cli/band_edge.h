@@ -28,15 +28,15 @@ typedef struct {
 /* Whether r (the envelope of `model` over `an`) has envelope_max at a band edge, and the remedy.
  * `ws`: the workspace of r, whose response points are used (it is not changed). */
 void band_edge_find(const eqtune_model *model, const eqtune_envelope_ws *ws, const eqtune_analysis *an,
-                    const eqtune_objective_result *r, band_edge_finding *f);
+                    const eqtune_envelope_summary *r, band_edge_finding *f);
 /* The same for a vehicle (a model and workspace built and freed here). */
 void band_edge_find_vehicle(const eqtune_vehicle *v, const eqtune_analysis *an,
-                            const eqtune_objective_result *r, band_edge_finding *f);
+                            const eqtune_envelope_summary *r, band_edge_finding *f);
 
 /* 1 when an objective of this kind is set by envelope_max at a band edge: envelope_max itself,
  * or a peak kind whose peaks are missing (they count as envelope_max). Never a comfort kind. */
 int band_edge_sets_objective(const eqtune_objective_spec *spec, const eqtune_analysis *an,
-                             const eqtune_objective_result *r);
+                             const eqtune_envelope_summary *r);
 
 /* The warning sentence for a finding with at_edge (`objective`: the kind in use; NULL for a
  * command without one, which is read as envelope_max). Writes at most size bytes. */

@@ -39,7 +39,7 @@ static int dispatch(int argc, char **argv) {
   const char *names[64] = {0};
   int n = 0;
   for (int i = 0; i < eqtune_command_count && n < 64; i++) names[n++] = eqtune_commands[i].name;
-  const char *near = eqtune_suggest_name(argv[1], names, (size_t)n);
+  const char *near = eqt_suggest_name(argv[1], names, (size_t)n);
   if (near) {
     fprintf(stderr, "eqtune: error: unknown command '%s' (did you mean %s? see eqtune --help)\n",
             argv[1], near);

@@ -277,7 +277,7 @@ void json_write_design(json_writer *w, const eqtune_design *d, const double *x) 
   json_end_object(w);
 }
 
-void json_write_peaks_of(json_writer *w, const eqtune_objective_result *r) {
+void json_write_peaks_of(json_writer *w, const eqtune_envelope_summary *r) {
   json_key_number(w, "envelope_max", r->envelope_max);
   json_write_peak_pair(w, r);
 }
@@ -312,7 +312,7 @@ void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value
   json_end_array(w);
 }
 
-void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r) {
+void table_peak_line(FILE *m, const char *label, const eqtune_envelope_summary *r) {
   fprintf(m, "  %-8s envelope_max %.6e", label, r->envelope_max);
   if (r->has_peak1) fprintf(m, "  peak1 %.6e @ %.4f Hz", r->peak1.value, r->peak1.frequency_Hz);
   else fputs("  peak1 null", m);
@@ -373,12 +373,12 @@ int opt_design_peaks_of(const eqtune_vehicle *vehicle, const eqtune_analysis *an
   memset(out, 0, sizeof *out);
   eqtune_model *m = NULL;
   eqtune_envelope_ws *ws = NULL;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   const eqtune_peak *peaks = NULL;
   eqtune_error err;
   eqtune_status st = eqtune_model_create(vehicle, &m, &err);
   if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(m, an, &ws, &err);
-  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, &peaks, &err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_summarize(ws, &r, &peaks, &err);
   if (st == EQTUNE_OK) {
     out->peaks = malloc((r.peak_count ? r.peak_count : 1) * sizeof *out->peaks);
     if (!out->peaks) st = eqtune_error_set(&err, EQTUNE_ENOMEM, "out of memory");
@@ -532,7 +532,7 @@ int table_mounts_at(output *o, const eqtune_design *d, const double *x, const ch
   return 0;
 }
 
-void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r) {
+void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_envelope_summary *r) {
   static const record_column cols[] = {{"peaks of the design", NULL, 1, 20}, {"frequency_Hz", "%.4f", 0, 12},
                                        {"value", "%.6e", 0, 14}, {"position_m", "%.3f", 0, 10},
                                        {"prominence", "%.6e", 0, 14}};

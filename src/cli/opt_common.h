@@ -103,7 +103,7 @@ void json_write_search_tail(json_writer *w, const eqtune_design *d, const eqtune
                             const char *conflicts, const opt_design_peaks *peaks);
 /* The peaks as a table for people (peak1/peak2 labelled); the warnings are the caller's to
  * print on stderr (print_warnings), once. */
-void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_objective_result *r);
+void table_design_peaks(output *o, const opt_design_peaks *p, const eqtune_envelope_summary *r);
 
 /* The same for design x of os->design (the vehicle it produces). */
 int opt_design_peaks_at(const opt_session *os, const double *x, opt_design_peaks *out);
@@ -116,7 +116,7 @@ void json_write_outcome_head(json_writer *w, const char *objective, const eqtune
                              const eqtune_optimizer_outcome *out, int feasible);
 void json_write_design(json_writer *w, const eqtune_design *d, const double *x);
 /* "envelope_max", "peak1", "peak2" of an evaluation (keys and values). */
-void json_write_peaks_of(json_writer *w, const eqtune_objective_result *r);
+void json_write_peaks_of(json_writer *w, const eqtune_envelope_summary *r);
 /* {"value", "design", envelope_max/peak1/peak2, "feasible"} */
 void json_write_point(json_writer *w, const eqtune_design *d, const eqtune_design_point *p);
 /* [{"name", "slack", "unit", "satisfied"}, ...] */
@@ -125,7 +125,7 @@ void json_write_constraints(json_writer *w, size_t n, const eqtune_constraint_va
 void json_write_violated(json_writer *w, size_t n, const eqtune_constraint_value *c);
 
 /* Table lines for people. */
-void table_peak_line(FILE *m, const char *label, const eqtune_objective_result *r);
+void table_peak_line(FILE *m, const char *label, const eqtune_envelope_summary *r);
 /* The constraint slacks as an aligned table (record writer). */
 void table_constraints(output *o, size_t n, const eqtune_constraint_value *c);
 

@@ -198,7 +198,7 @@ static void say_unknown(const option_set_table *t, const char *command, const ch
   snprintf(typed, sizeof typed, "%s", opt + strspn(opt, "-"));
   typed[strcspn(typed, "=")] = '\0';
   for (size_t k = 0; names && k < t->count; k++) names[k] = t->longopts[k].name;
-  const char *near = names ? eqtune_suggest_name(typed, names, t->count) : NULL;
+  const char *near = names ? eqt_suggest_name(typed, names, t->count) : NULL;
   free(names);
   if (near)
     error_msg("eqtune %s: unknown option '%s' (did you mean --%s? see eqtune %s --help)", command, opt, near,

@@ -411,7 +411,7 @@ void format_number(char *buf, size_t size, double x) {
     snprintf(buf, size, "null");
     return;
   }
-  eqtune_format_number(buf, size, x);
+  eqt_format_number(buf, size, x);
 }
 
 void out_num(output *o, double x) {

@@ -26,7 +26,7 @@ int cmd_peaks(int argc, char **argv) {
   if (rc >= 0) return rc;
   output o = {0};
   eqtune_error err;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   const eqtune_peak *peaks;
   eqtune_envelope_ws *ws = s.ws;
   double *at = NULL;
@@ -50,7 +50,7 @@ int cmd_peaks(int argc, char **argv) {
     rc = EXIT_FAILURE_OTHER;
     goto done;
   }
-  if (eqtune_objective_eval(ws, &r, &peaks, &err) != EQTUNE_OK) {
+  if (eqtune_envelope_summarize(ws, &r, &peaks, &err) != EQTUNE_OK) {
     rc = compute_failed(&s, &o, &err);
     goto done;
   }

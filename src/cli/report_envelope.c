@@ -47,7 +47,7 @@ static eqtune_status envelope_of(const eqtune_vehicle *v, const eqtune_analysis 
       memcpy(out->position_m, position, n * sizeof *position);
     }
   }
-  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &out->result, NULL, err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_summarize(ws, &out->result, NULL, err);
   eqtune_envelope_ws_destroy(ws);
   eqtune_model_destroy(m);
   return st;
@@ -125,7 +125,7 @@ int report_envelope_svg(FILE *f, const report_context *r) {
   for (int k = 0; k < 2; k++) {
     for (size_t i = 0; i < c->count; i++)
       if (isfinite(both[k]->value[i]) && both[k]->value[i] > top) top = both[k]->value[i];
-    const eqtune_objective_result *r = &both[k]->result;
+    const eqtune_envelope_summary *r = &both[k]->result;
     if (r->has_peak1 && isfinite(r->peak1.value) && r->peak1.value > top) top = r->peak1.value;
     if (r->has_peak2 && isfinite(r->peak2.value) && r->peak2.value > top) top = r->peak2.value;
   }
@@ -162,7 +162,7 @@ int report_envelope_svg(FILE *f, const report_context *r) {
   peak_mark marks[4];
   int nmark = 0;
   for (int k = 0; k < 2; k++) {
-    const eqtune_objective_result *r = &both[k]->result;
+    const eqtune_envelope_summary *r = &both[k]->result;
     const char *name = k == 0 ? "before" : "after";
     const char *colour = k == 0 ? COLOUR_BEFORE : COLOUR_AFTER;
     if (r->has_peak1 && isfinite(r->peak1.frequency_Hz) && isfinite(r->peak1.value))

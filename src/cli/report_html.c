@@ -175,7 +175,7 @@ static void compare_row(FILE *f, const char *label, int has_b, double b, int has
 
 static void html_comparison(FILE *f, const report_context *r) {
   const curves *c = r->c;
-  const eqtune_objective_result *b = &c->before.result, *a = &c->after.result;
+  const eqtune_envelope_summary *b = &c->before.result, *a = &c->after.result;
   const char *u = r->quantity_unit;
   char l[96];
   fputs("<table class=\"grid\">\n<thead><tr><th></th><th class=\"before\">before</th>"

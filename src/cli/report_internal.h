@@ -112,7 +112,7 @@ typedef struct {
 /* The envelope curve and peaks of one vehicle over the band grid. */
 typedef struct {
   double *value, *position_m; /* [count] */
-  eqtune_objective_result result;
+  eqtune_envelope_summary result;
 } curve;
 
 typedef struct {

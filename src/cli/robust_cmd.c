@@ -51,7 +51,7 @@ static summary summarise(const double *values, size_t n, size_t stride, double *
   s.mean = eqtune_sample_mean(col, n);
   s.std = eqtune_sample_std(col, n, scratch);
   memcpy(scratch, col, n * sizeof *col);
-  eqtune_sort_ascending(scratch, n); /* sorted copy for the quantiles */
+  eqt_sort_ascending(scratch, n); /* sorted copy for the quantiles */
   s.min = scratch[0];
   s.max = scratch[n - 1];
   s.p05 = eqtune_quantile_sorted(scratch, n, 0.05);

@@ -258,7 +258,7 @@ static double cpu_now_s(void) {
 }
 
 /* Seconds of one envelope evaluation, for the guard before a single evaluation (which cannot be
- * timed without doing it): the frequencies the scan will solve at (eqtune_objective_eval_cost:
+ * timed without doing it): the frequencies the scan will solve at (eqtune_envelope_summarize_cost:
  * the grid, or the adaptive scan's estimate) times the cost of one solve, timed at 16
  * frequencies across the band (the fastest of two passes). Without a workspace, or when the
  * timing fails, the cost of a solve is counted instead: ~1 us per frequency, 25 ns per response
@@ -266,7 +266,7 @@ static double cpu_now_s(void) {
 static double counted_evaluation_seconds(const session *s) {
   const eqtune_problem *p = s->problem;
   const double *band = p->analysis.band_Hz;
-  const double freqs = s->ws ? eqtune_objective_eval_cost(s->ws) : (band[1] - band[0]) / p->analysis.step_Hz + 2.0;
+  const double freqs = s->ws ? eqtune_envelope_summarize_cost(s->ws) : (band[1] - band[0]) / p->analysis.step_Hz + 2.0;
   if (!isfinite(freqs)) return freqs;
   enum { PROBES = 16 };
   double f[PROBES], value[PROBES], position[PROBES], per_solve = INFINITY;
@@ -323,7 +323,7 @@ int check_work(const session *s, const eqtune_objective_spec *comfort, double ev
   const double total = per * evaluations;
   char est[40], lim[40], one[40];
   snprintf(est, sizeof est, "%.3g", total);
-  eqtune_format_real(lim, sizeof lim, s->opt.max_work_s);
+  eqt_format_real(lim, sizeof lim, s->opt.max_work_s);
   if (per < 1.0) snprintf(one, sizeof one, "%.3g ms", 1e3 * per);
   else snprintf(one, sizeof one, "%.3g s", per);
   if (total <= s->opt.max_work_s) {
@@ -399,7 +399,7 @@ void json_write_peak(json_writer *w, const eqtune_peak *p) {
   json_end_object(w);
 }
 
-void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r) {
+void json_write_peak_pair(json_writer *w, const eqtune_envelope_summary *r) {
   json_key(w, "peak1");
   if (r->has_peak1) json_write_peak(w, &r->peak1);
   else json_null(w);
@@ -412,13 +412,13 @@ static int same_peak(const eqtune_peak *a, const eqtune_peak *b) {
   return a->frequency_Hz == b->frequency_Hz && a->value == b->value;
 }
 
-const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p) {
+const char *peak_label(const eqtune_envelope_summary *r, const eqtune_peak *p) {
   if (r->has_peak1 && same_peak(p, &r->peak1)) return "peak1";
   if (r->has_peak2 && same_peak(p, &r->peak2)) return "peak2";
   return "";
 }
 
-size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
+size_t envelope_warnings(const eqtune_analysis *an, const eqtune_envelope_summary *r,
                          const eqtune_peak *peaks, const band_edge_finding *edge,
                          const eqtune_objective_spec *objective, char (*warnings)[WARNING_SIZE],
                          size_t max) {

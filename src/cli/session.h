@@ -73,14 +73,14 @@ double phase_deg(double re, double im);
 /* A peak as {"frequency_Hz", "value", "position_m", "prominence"}. */
 void json_write_peak(json_writer *w, const eqtune_peak *p);
 /* "peak1": {...}|null, "peak2": {...}|null of an evaluation. */
-void json_write_peak_pair(json_writer *w, const eqtune_objective_result *r);
+void json_write_peak_pair(json_writer *w, const eqtune_envelope_summary *r);
 /* Warnings about an evaluation that an engineer must see (interface spec §1): envelope_max at a
  * band edge (`edge`, band_edge.h: set by a resonance outside the band; with its remedy; not for a
  * comfort `objective`; objective NULL: none in use), and a kept peak that is not peak1/peak2 but
  * higher than one of them (the prominence ranking passed it over). Writes up to `max` sentences
  * into warnings[i] and returns how many. */
 enum { WARNING_SIZE = 480 };
-size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_result *r,
+size_t envelope_warnings(const eqtune_analysis *an, const eqtune_envelope_summary *r,
                          const eqtune_peak *peaks, const band_edge_finding *edge,
                          const eqtune_objective_spec *objective, char (*warnings)[WARNING_SIZE],
                          size_t max);
@@ -88,6 +88,6 @@ size_t envelope_warnings(const eqtune_analysis *an, const eqtune_objective_resul
 void print_warnings(const char *path, size_t n, char (*warnings)[WARNING_SIZE]);
 void json_write_warnings(json_writer *w, size_t n, char (*warnings)[WARNING_SIZE]);
 /* "peak1", "peak2" or "" for one of the listed peaks of r. */
-const char *peak_label(const eqtune_objective_result *r, const eqtune_peak *p);
+const char *peak_label(const eqtune_envelope_summary *r, const eqtune_peak *p);
 
 #endif

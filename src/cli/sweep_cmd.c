@@ -163,7 +163,7 @@ static void write_rows(writer *w, size_t n, const eqtune_sweep_row *rows,
   const double *xs = eqtune_sweep_at_points(sw);
   for (size_t i = 0; i < n; i++) {
     const eqtune_sweep_row *r = &rows[i];
-    const eqtune_objective_result *res = &r->result;
+    const eqtune_envelope_summary *res = &r->result;
     const eqtune_sweep_at *ra = nat ? &at[i * nat] : NULL;
     if (res->envelope_max_frequency_Hz == w->analysis->band_Hz[0] ||
         res->envelope_max_frequency_Hz == w->analysis->band_Hz[1]) {
@@ -533,7 +533,7 @@ static void run_abandon(run_state *r) {
 static void edge_warning(const session *s, const sweep_job *j, const writer *w, size_t total) {
   const eqtune_objective_kind_info *k = j->has_objective ? eqtune_objective_kind_info_of(j->objective.kind) : NULL;
   if (k && (k->needs & EQTUNE_NEEDS_COMFORT)) return;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   memset(&r, 0, sizeof r);
   r.envelope_max_frequency_Hz = w->edge_Hz;
   band_edge_finding edge;

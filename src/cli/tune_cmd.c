@@ -97,8 +97,8 @@ static size_t tune_notes(const eqtune_design *d, const eqtune_optimizer_outcome 
   for (size_t i = 0; i < n && have_ranges; i++) {
     const eqtune_variable_spec *v = eqtune_design_variable(d, i);
     char mn[40], mx[40];
-    eqtune_format_real(mn, sizeof mn, v->min);
-    eqtune_format_real(mx, sizeof mx, v->max);
+    eqt_format_real(mn, sizeof mn, v->min);
+    eqt_format_real(mx, sizeof mx, v->max);
     const int xb = at_bound(v, out->best.x[i]);
     if (xb && k < NOTE_MAX)
       snprintf(notes[k++], NOTE_SIZE, "%s: the optimum is at the %s bound %s Hz: widen the range (optimize.variables)",
@@ -184,7 +184,7 @@ static int tune_ranges(opt_session *os, const tune_options *own, tune_result *z)
       return EXIT_FAILURE_OTHER;
     }
   }
-  eqtune_format_real(z->tol_text, sizeof z->tol_text, own->tolerance_pct);
+  eqt_format_real(z->tol_text, sizeof z->tol_text, own->tolerance_pct);
   z->n_notes = tune_notes(z->d, out, z->lo, z->hi, z->have_ranges, z->tol_text, z->notes, &z->flat);
   return opt_fixed_points_at(os, out->best.x, &z->r.fixed_points);
 }

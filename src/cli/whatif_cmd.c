@@ -29,7 +29,7 @@ const command_info whatif_info = {
 
 typedef struct {
   double value;
-  eqtune_objective_result result;
+  eqtune_envelope_summary result;
   double *x;   /* optimised design, or NULL */
   int feasible;
   int interrupted;
@@ -125,7 +125,7 @@ static void json_whatif_side(json_writer *w, const eqtune_problem *pb, const wha
 }
 
 /* A peak's value or frequency, NAN when missing (an empty cell). */
-static double peak_field(const eqtune_objective_result *r, int which, int frequency) {
+static double peak_field(const eqtune_envelope_summary *r, int which, int frequency) {
   const int has = which == 1 ? r->has_peak1 : r->has_peak2;
   const eqtune_peak *p = which == 1 ? &r->peak1 : &r->peak2;
   return has ? (frequency ? p->frequency_Hz : p->value) : NAN;
@@ -251,7 +251,7 @@ static void whatif_json(json_writer *w, const void *result) {
 /* The quantities before and after, with the difference (and, for people, the change in %). */
 static void whatif_quantities(output *o, output_format format, const whatif_result *z) {
   const int csv = format == FORMAT_CSV;
-  const eqtune_objective_result *rb = &z->before.result, *ra = &z->after.result;
+  const eqtune_envelope_summary *rb = &z->before.result, *ra = &z->after.result;
   const double rows[][2] = {{z->before.value, z->after.value},
                             {rb->envelope_max, ra->envelope_max},
                             {peak_field(rb, 1, 0), peak_field(ra, 1, 0)},

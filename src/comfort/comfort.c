@@ -3,7 +3,7 @@
  *
  * Cost model: for each speed, one model and one solver; one acceleration FRF per quadrature
  * node, reused for every point. Every integral has the form ∫ c_i(f) |H(x_k, f)|² df with
- * c_i = weighting² × S_t: the default rule (eqtune_comfort_integrate_adaptive, quadrature.c)
+ * c_i = weighting² × S_t: the default rule (eqt_comfort_integrate_adaptive, quadrature.c)
  * places Gauss-Kronrod panels between the breaks of the integrand (band edges, cut-offs,
  * Sperling's range, the spectrum's breaks) and halves them where the response needs it; the fixed rules (simpson, trapezoid)
  * fold spectrum, weightings and weights into one coefficient per index per grid node at
@@ -122,7 +122,7 @@ eqtune_comfort_spec eqtune_comfort_spec_default(void) {
 
 /* Shortest text of x for "found ..." (util/format.h). */
 static const char *num(char *buf, size_t size, double x) {
-  eqtune_format_real(buf, size, x);
+  eqt_format_real(buf, size, x);
   return buf;
 }
 
@@ -316,7 +316,7 @@ void eqtune_comfort_ws_destroy(eqtune_comfort_ws *ws) {
   if (ws->grids)
     for (size_t s = 0; s < ws->speed_count; s++) grid_free(&ws->grids[s]);
   free(ws->grids);
-  eqtune_comfort_quad_free(&ws->quad);
+  eqt_comfort_quad_free(&ws->quad);
   free(ws->points_m);
   free(ws->speeds_kmh);
   free(ws->hbuf);
@@ -585,7 +585,7 @@ eqtune_status eqtune_comfort_ws_create(const eqtune_comfort_spec *spec,
   ws->values = malloc(ns * NI * point_count * sizeof *ws->values);
   ws->per_speed = malloc(ns * NI * sizeof *ws->per_speed);
   if (!ws->points_m || !ws->speeds_kmh || !ws->grids || !ws->hbuf || !ws->acc || !ws->values ||
-      !ws->per_speed || eqtune_comfort_quad_reserve(&ws->quad, point_count, err) != EQTUNE_OK) {
+      !ws->per_speed || eqt_comfort_quad_reserve(&ws->quad, point_count, err) != EQTUNE_OK) {
     eqtune_comfort_ws_destroy(ws);
     return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort workspace");
   }
@@ -625,7 +625,7 @@ static eqtune_status stroke_buffers(eqtune_comfort_ws *ws, size_t units, eqtune_
   if (units <= ws->unit_cap && ws->stroke_rms) return EQTUNE_OK;
   const size_t cap = units > 0 ? units : 1;
   /* the adaptive rule's node values: the points' or the units' responses, whichever more */
-  if (eqtune_comfort_quad_reserve(&ws->quad, cap, err) != EQTUNE_OK) return EQTUNE_ENOMEM;
+  if (eqt_comfort_quad_reserve(&ws->quad, cap, err) != EQTUNE_OK) return EQTUNE_ENOMEM;
   double *u = realloc(ws->unit_reim, 2 * cap * sizeof *u);
   if (u) ws->unit_reim = u;
   double *b = realloc(ws->body_reim, 2 * (BOGIES + cap) * sizeof *b);
@@ -714,13 +714,13 @@ static eqtune_status eval_speed(eqtune_comfort_ws *ws, size_t s, const eqtune_ve
     if (st == EQTUNE_OK) st = eqtune_solver_create(model, np, ws->points_m, &solver, err);
     if (st == EQTUNE_OK && ws->rule == EQTUNE_COMFORT_QUADRATURE_ADAPTIVE) {
       comfort_ctx ctx = {ws, g, solver, nu};
-      st = eqtune_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, NI, np,
+      st = eqt_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, NI, np,
                                              comfort_integrand, &ctx, ws->acc, err);
       /* the strokes: the same rule over the same pieces, its own panels (their integrands are
        * not the comfort indices', and adapting the comfort panels to them would change the
        * indices) */
       if (st == EQTUNE_OK && nu > 0)
-        st = eqtune_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, 1, nu,
+        st = eqt_comfort_integrate_adaptive(&ws->quad, g->breaks_Hz, g->break_count, 1, nu,
                                                stroke_integrand, &ctx, ws->stroke_acc, err);
     }
     for (size_t j = 0; st == EQTUNE_OK && ws->rule != EQTUNE_COMFORT_QUADRATURE_ADAPTIVE &&

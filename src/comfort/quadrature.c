@@ -87,13 +87,13 @@ static eqtune_status grow_panels(comfort_quad *q, size_t need, size_t nval, eqtu
 /* ∫ over the pieces between breaks[0..nbreak-1] of the nc × np integrands c_i(f) r_k(f) of fn,
  * into out[i·np + k]: the one quadrature of this module, for any response squared against the
  * spectrum (the comfort indices; another response, e.g. a relative displacement, reuses it
- * with its own fn). The reserved responses (eqtune_comfort_quad_reserve) must hold np values.
+ * with its own fn). The reserved responses (eqt_comfort_quad_reserve) must hold np values.
  * Rounds: every new panel is evaluated (Kronrod and Gauss sums) and its Kronrod sums added to
  * the running totals; a new panel whose |Kronrod − Gauss| exceeds its share (width / total
  * width) of ADAPTIVE_TOL × |total| for any integrand is replaced by its halves (its sums taken
  * off the totals), new in the next round. The panels are visited in a fixed order and the
  * result is the sum over the final panels in that order: an evaluation is reproducible. */
-eqtune_status eqtune_comfort_integrate_adaptive(comfort_quad *q, const double *breaks,
+eqtune_status eqt_comfort_integrate_adaptive(comfort_quad *q, const double *breaks,
                                                size_t nbreak, size_t nc, size_t np,
                                                comfort_integrand_fn fn, void *ctx, double *out,
                                                eqtune_error *err) {
@@ -156,7 +156,7 @@ eqtune_status eqtune_comfort_integrate_adaptive(comfort_quad *q, const double *b
   return EQTUNE_OK;
 }
 
-eqtune_status eqtune_comfort_quad_reserve(comfort_quad *q, size_t np, eqtune_error *err) {
+eqtune_status eqt_comfort_quad_reserve(comfort_quad *q, size_t np, eqtune_error *err) {
   if (np <= q->fval_cap) return EQTUNE_OK;
   double *fv = realloc(q->fval, np * sizeof *fv);
   if (!fv) return eqtune_error_set(err, EQTUNE_ENOMEM, "out of memory for the comfort quadrature");
@@ -165,7 +165,7 @@ eqtune_status eqtune_comfort_quad_reserve(comfort_quad *q, size_t np, eqtune_err
   return EQTUNE_OK;
 }
 
-void eqtune_comfort_quad_free(comfort_quad *q) {
+void eqt_comfort_quad_free(comfort_quad *q) {
   free(q->panels);
   free(q->kron);
   free(q->gsum);

@@ -34,12 +34,12 @@ typedef struct {
 } comfort_quad;
 
 /* Room for np responses per node (the integrand's resp). */
-eqtune_status eqtune_comfort_quad_reserve(comfort_quad *q, size_t np, eqtune_error *err);
-void eqtune_comfort_quad_free(comfort_quad *q);
+eqtune_status eqt_comfort_quad_reserve(comfort_quad *q, size_t np, eqtune_error *err);
+void eqt_comfort_quad_free(comfort_quad *q);
 
 /* ∫ over the pieces between breaks[0..nbreak-1] of the nc × np integrands c_i(f) r_k(f) of fn,
  * into out[i·np + k]; nc <= EQTUNE_COMFORT_INDEX_COUNT, np <= the reserved count. */
-eqtune_status eqtune_comfort_integrate_adaptive(comfort_quad *q, const double *breaks,
+eqtune_status eqt_comfort_integrate_adaptive(comfort_quad *q, const double *breaks,
                                                size_t nbreak, size_t nc, size_t np,
                                                comfort_integrand_fn fn, void *ctx, double *out,
                                                eqtune_error *err);

@@ -20,12 +20,12 @@
 static int get_real_array(const eqtune_cfg_section *sec, const char *name, const char *unit,
                           double **out, size_t *count) {
   char key[256], elem_key[280], found[96];
-  const config_setting_t *s = eqtune_cfg_member(sec, name);
+  const config_setting_t *s = eqt_cfg_member(sec, name);
   if (!s) return 1;
-  eqtune_cfg_join_key(key, sizeof key, sec->prefix, name);
+  eqt_cfg_join_key(key, sizeof key, sec->prefix, name);
   if (!(config_setting_is_array(s) || config_setting_is_list(s)) || config_setting_length(s) < 1) {
-    eqtune_cfg_describe(s, found, sizeof found);
-    return eqtune_cfg_fail_at(sec->rd, s, key, found, "an array of numbers%s, e.g. [1.0, 2.0]",
+    eqt_cfg_describe(s, found, sizeof found);
+    return eqt_cfg_fail_at(sec->rd, s, key, found, "an array of numbers%s, e.g. [1.0, 2.0]",
                               unit);
   }
   const size_t n = (size_t)config_setting_length(s);
@@ -36,7 +36,7 @@ static int get_real_array(const eqtune_cfg_section *sec, const char *name, const
   }
   for (size_t i = 0; i < n; i++) {
     snprintf(elem_key, sizeof elem_key, "%s.[%zu]", key, i);
-    if (!eqtune_cfg_read_number_at(sec->rd, config_setting_get_elem(s, (unsigned)i), elem_key,
+    if (!eqt_cfg_read_number_at(sec->rd, config_setting_get_elem(s, (unsigned)i), elem_key,
                                    unit, &v[i])) {
       free(v);
       return 0;
@@ -58,16 +58,16 @@ static int read_track(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
   int kind = (int)p->track.kind;
   for (int i = 0; i < EQTUNE_SPECTRUM_COUNT; i++)
     names[i] = eqtune_spectrum_name((eqtune_spectrum_kind)i);
-  if (!eqtune_cfg_sec_open(&sec, top, "track", 0,
+  if (!eqt_cfg_sec_open(&sec, top, "track", 0,
                            "a group track = { spectrum = \"german_low\"; }"))
     return 0;
   if (!sec.group) return 1;
   p->has_track = 1;
   double *tn = NULL, *ts = NULL;
   size_t cn = 0, cs = 0;
-  if (!eqtune_cfg_sec_known(&sec, known) ||
-      !eqtune_cfg_get_enum(&sec, "spectrum", 1, names, EQTUNE_SPECTRUM_COUNT, NULL, &kind) ||
-      !eqtune_cfg_get_pair(&sec, "wavelength_m", 0,
+  if (!eqt_cfg_sec_known(&sec, known) ||
+      !eqt_cfg_get_enum(&sec, "spectrum", 1, names, EQTUNE_SPECTRUM_COUNT, NULL, &kind) ||
+      !eqt_cfg_get_pair(&sec, "wavelength_m", 0,
                            "an array [min, max] of 2 numbers (m), e.g. [3.0, 150.0]",
                            p->track.wavelength_m))
     return 0;
@@ -81,24 +81,24 @@ static int read_track(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
   if (p->track.kind != EQTUNE_SPECTRUM_TABLE && (tn || ts)) {
     const char *k = tn ? "table_n_per_m" : "table_psd_m2_per_cycle_m";
     snprintf(found, sizeof found, "a table with spectrum = \"%s\"", names[kind]);
-    return eqtune_cfg_sec_fail(&sec, k, found, "a table only with spectrum = \"table\"");
+    return eqt_cfg_sec_fail(&sec, k, found, "a table only with spectrum = \"table\"");
   }
   if (p->track.kind == EQTUNE_SPECTRUM_TABLE) {
     if (!tn)
-      return eqtune_cfg_sec_fail_missing(&sec, "table_n_per_m", "spectrum",
+      return eqt_cfg_sec_fail_missing(&sec, "table_n_per_m", "spectrum",
                                          "an array of spatial frequencies (cycles/m) with "
                                          "spectrum = \"table\"");
     if (!ts)
-      return eqtune_cfg_sec_fail_missing(&sec, "table_psd_m2_per_cycle_m", "spectrum",
+      return eqt_cfg_sec_fail_missing(&sec, "table_psd_m2_per_cycle_m", "spectrum",
                                          "an array of PSD values (m^2/(cycle/m)) with "
                                          "spectrum = \"table\"");
     if (cs != cn) {
       snprintf(found, sizeof found, "%zu values", cs);
-      return eqtune_cfg_sec_fail(&sec, "table_psd_m2_per_cycle_m", found,
+      return eqt_cfg_sec_fail(&sec, "table_psd_m2_per_cycle_m", found,
                                  "%zu values, one per entry of table_n_per_m", cn);
     }
   }
-  if (!eqtune_track_check(&p->track, &is)) return eqtune_cfg_fail_issue(rd, &is);
+  if (!eqtune_track_check(&p->track, &is)) return eqt_cfg_fail_issue(rd, &is);
   return 1;
 }
 
@@ -118,19 +118,19 @@ static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   int rule = (int)p->comfort.quadrature;
   for (int i = 0; i < EQTUNE_COMFORT_QUADRATURE_COUNT; i++)
     rules[i] = eqtune_comfort_quadrature_name((eqtune_comfort_quadrature)i);
-  if (!eqtune_cfg_sec_open(&sec, top, "comfort", 0,
+  if (!eqt_cfg_sec_open(&sec, top, "comfort", 0,
                            "a group comfort = { band_Hz = [0.5, 40.0]; speeds_kmh = [...]; }"))
     return 0;
   if (!sec.group) return 1;
   p->has_comfort = 1;
   double *v = NULL;
   size_t n = 0;
-  if (!eqtune_cfg_sec_known(&sec, known) ||
-      !eqtune_cfg_get_pair(&sec, "band_Hz", 0,
+  if (!eqt_cfg_sec_known(&sec, known) ||
+      !eqt_cfg_get_pair(&sec, "band_Hz", 0,
                            "an array [lo, hi] of 2 numbers (Hz), e.g. [0.5, 40.0]",
                            p->comfort.band_Hz) ||
-      !eqtune_cfg_get_real(&sec, "step_Hz", 0, " (Hz)", &p->comfort.step_Hz) ||
-      !eqtune_cfg_get_enum(&sec, "quadrature", 0, rules, EQTUNE_COMFORT_QUADRATURE_COUNT, NULL,
+      !eqt_cfg_get_real(&sec, "step_Hz", 0, " (Hz)", &p->comfort.step_Hz) ||
+      !eqt_cfg_get_enum(&sec, "quadrature", 0, rules, EQTUNE_COMFORT_QUADRATURE_COUNT, NULL,
                            &rule) ||
       !get_real_array(&sec, "speeds_kmh", " (km/h)", &v, &n))
     return 0;
@@ -139,7 +139,7 @@ static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   p->comfort.speed_count = n;
   double *pts = NULL;
   size_t npts = 0;
-  if (!eqtune_cfg_get_enum(&sec, "points", 0, point_names, EQTUNE_COMFORT_POINTS_COUNT,
+  if (!eqt_cfg_get_enum(&sec, "points", 0, point_names, EQTUNE_COMFORT_POINTS_COUNT,
                            &has_points, &points) ||
       !get_real_array(&sec, "points_m", " (m)", &pts, &npts))
     return 0;
@@ -148,40 +148,40 @@ static int read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   if (pts && has_points && points != EQTUNE_COMFORT_POINTS_LIST) {
     char found[96];
     snprintf(found, sizeof found, "a list with points = \"%s\"", point_names[points]);
-    return eqtune_cfg_sec_fail(&sec, "points_m", found,
+    return eqt_cfg_sec_fail(&sec, "points_m", found,
                                "a list only without points or with points = \"list\"");
   }
   if (!pts && has_points && points == EQTUNE_COMFORT_POINTS_LIST)
-    return eqtune_cfg_sec_fail_missing(&sec, "points_m", "points",
+    return eqt_cfg_sec_fail_missing(&sec, "points_m", "points",
                                        "a list of positions (m) with points = \"list\"");
   p->comfort.points_kind = pts ? EQTUNE_COMFORT_POINTS_LIST : (eqtune_comfort_points_kind)points;
-  if (!eqtune_cfg_get_pair(&sec, "passenger_area_m", 0,
+  if (!eqt_cfg_get_pair(&sec, "passenger_area_m", 0,
                            "an array [a, b] of 2 numbers (m), e.g. [2.0, 23.0]",
                            p->comfort.passenger_area_m))
     return 0;
-  if (!eqtune_comfort_check_points(&p->comfort, &p->vehicle, &is)) return eqtune_cfg_fail_issue(rd, &is);
+  if (!eqtune_comfort_check_points(&p->comfort, &p->vehicle, &is)) return eqt_cfg_fail_issue(rd, &is);
   /* §4: without speeds_kmh the excitation's speed is used; a coherent one has none (exit 2
    * naming comfort.speeds_kmh). */
   if (!eqtune_comfort_check(&p->comfort, &p->vehicle.excitation, &is))
-    return eqtune_cfg_fail_issue(rd, &is);
+    return eqt_cfg_fail_issue(rd, &is);
   return 1;
 }
 
-void eqtune_cfg_comfort_default(eqtune_problem *p) {
+void eqt_cfg_comfort_default(eqtune_problem *p) {
   p->has_track = 0;
   p->track = eqtune_track_spec_default();
   p->has_comfort = 0;
   p->comfort = eqtune_comfort_spec_default();
 }
 
-void eqtune_cfg_comfort_free(eqtune_problem *p) {
+void eqt_cfg_comfort_free(eqtune_problem *p) {
   free((void *)p->track.table_n_per_m);
   free((void *)p->track.table_psd_m2_per_cycle_m);
   free((void *)p->comfort.speeds_kmh);
   free((void *)p->comfort.points_m);
 }
 
-int eqtune_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                             eqtune_problem *p) {
   return read_track(rd, top, p) && read_comfort(rd, top, p);
 }

@@ -42,36 +42,36 @@ typedef struct {
 /* Build `src` from the problem file `path` ("-" = standard input), expanding @include.
  * Errors: EQTUNE_EIO (the top file cannot be read), EQTUNE_EPARSE (NUL byte, bad or missing
  * include, integer out of range), EQTUNE_ENOMEM. `src` must be freed in every case. */
-eqtune_status eqtune_cfg_source_load(eqtune_cfg_source *src, const char *path, const char *display,
+eqtune_status eqt_cfg_source_load(eqtune_cfg_source *src, const char *path, const char *display,
                                      eqtune_error *err);
 /* Build `src` from a string (no @include), e.g. an override value. */
-eqtune_status eqtune_cfg_source_text(eqtune_cfg_source *src, const char *text, const char *display,
+eqtune_status eqt_cfg_source_text(eqtune_cfg_source *src, const char *text, const char *display,
                                      eqtune_error *err);
-void eqtune_cfg_source_free(eqtune_cfg_source *src);
+void eqt_cfg_source_free(eqtune_cfg_source *src);
 
 /* ---- overrides (overrides.c) ------------------------------------------------------------ */
 
 /* Apply "KEY=VALUE" to the tree of `cfg`, before validation. Settings it creates are marked
  * (their hook points at `text`, which must outlive `cfg`). Errors: EQTUNE_EINVAL with one
  * message starting "--set KEY=VALUE: ", EQTUNE_ENOMEM. */
-eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_error *err);
+eqtune_status eqt_cfg_apply_override(config_t *cfg, const char *text, eqtune_error *err);
 
 /* The override text that created `s`, or NULL if it comes from the file. */
-const char *eqtune_cfg_override_origin(const config_setting_t *s);
+const char *eqt_cfg_override_origin(const config_setting_t *s);
 
 /* The equipment unit of the list `equipment` that `component` names: a unit name or "[N]"
  * (0-based index). With several units of that name, `occurrence` picks which (0 = first).
  * NULL if there is none. */
-config_setting_t *eqtune_cfg_find_unit(const config_setting_t *equipment, const char *component,
+config_setting_t *eqt_cfg_find_unit(const config_setting_t *equipment, const char *component,
                                        int occurrence);
 
 /* The deepest setting that exists along a dotted problem-file key ("equipment.eq2.mass_kg",
  * "optimize.variables.[0].min"); `root` when not even the first component exists. */
-const config_setting_t *eqtune_cfg_resolve_key(const config_setting_t *root, const char *key);
+const config_setting_t *eqt_cfg_resolve_key(const config_setting_t *root, const char *key);
 
 /* Equipment names: 1 to EQTUNE_NAME_SIZE-1 letters, digits, '_' or '-', so that every unit
  * can be addressed in targets ("eq1,eq3.mass_kg") and --set keys ("equipment.eq1.mass_kg"). */
-int eqtune_cfg_valid_unit_name(const char *name);
+int eqt_cfg_valid_unit_name(const char *name);
 
 
 /* ---- the typed reader (reader.c), shared by the section readers ------------------------------
@@ -103,87 +103,87 @@ typedef struct {
 
 /* "FILE:LINE" of line `line` of the combined text, and the " (in a file included from ...)"
  * suffix (source.c). */
-eqtune_cfg_origin eqtune_cfg_source_origin(const eqtune_cfg_source *s, unsigned line);
-void eqtune_cfg_origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc,
+eqtune_cfg_origin eqt_cfg_source_origin(const eqtune_cfg_source *s, unsigned line);
+void eqt_cfg_origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc,
                             size_t loc_size, char *suffix, size_t suffix_size);
 
 /* Where setting `at` comes from ("FILE:LINE", "FILE: --set K=V", or its nearest ancestor). */
-void eqtune_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, char *loc,
+void eqt_cfg_locate(const eqtune_cfg_reader *rd, const config_setting_t *at, char *loc,
                        size_t loc_size, char *suffix, size_t suffix_size);
-int eqtune_cfg_vfail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
+int eqt_cfg_vfail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
                         const char *found, const char *fmt, va_list ap);
 /* A plausibility finding as a warning "FILE:LINE: KEY: found X, expected Y" into buf. */
-void eqtune_cfg_warn_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is, char *buf, size_t size);
+void eqt_cfg_warn_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is, char *buf, size_t size);
 /* Report at setting `at`; returns 0. */
-int eqtune_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
+int eqt_cfg_fail_at(const eqtune_cfg_reader *rd, const config_setting_t *at, const char *key,
                        const char *found, const char *fmt, ...) EQTUNE_PRINTF(5, 6);
 /* What a setting is, for "found ...": the number, "true", "\"text\"" (control characters
  * escaped), "a group", "an array of 3 elements". */
-void eqtune_cfg_describe(const config_setting_t *s, char *buf, size_t size);
+void eqt_cfg_describe(const config_setting_t *s, char *buf, size_t size);
 /* prefix.name into buf, cut at `size`. */
-void eqtune_cfg_join_key(char *buf, size_t size, const char *prefix, const char *name);
-const config_setting_t *eqtune_cfg_member(const eqtune_cfg_section *sec, const char *name);
-int eqtune_cfg_sec_fail(const eqtune_cfg_section *sec, const char *name, const char *found,
+void eqt_cfg_join_key(char *buf, size_t size, const char *prefix, const char *name);
+const config_setting_t *eqt_cfg_member(const eqtune_cfg_section *sec, const char *name);
+int eqt_cfg_sec_fail(const eqtune_cfg_section *sec, const char *name, const char *found,
                         const char *fmt, ...) EQTUNE_PRINTF(4, 5);
 /* A key missing because of member `cause` (mount = "elastic" needs frequency_Hz). */
-int eqtune_cfg_sec_fail_missing(const eqtune_cfg_section *sec, const char *name,
+int eqt_cfg_sec_fail_missing(const eqtune_cfg_section *sec, const char *name,
                                 const char *cause, const char *fmt, ...) EQTUNE_PRINTF(4, 5);
-int eqtune_cfg_sec_fail_real(const eqtune_cfg_section *sec, const char *name, double v,
+int eqt_cfg_sec_fail_real(const eqtune_cfg_section *sec, const char *name, double v,
                              const char *expected);
-void eqtune_cfg_sec_init(eqtune_cfg_section *sec, const eqtune_cfg_reader *rd,
+void eqt_cfg_sec_init(eqtune_cfg_section *sec, const eqtune_cfg_reader *rd,
                          const config_setting_t *group, const char *prefix);
 /* Child section `name` of `parent` (must be a group when present). */
-int eqtune_cfg_sec_open(eqtune_cfg_section *child, const eqtune_cfg_section *parent,
+int eqt_cfg_sec_open(eqtune_cfg_section *child, const eqtune_cfg_section *parent,
                         const char *name, int required, const char *expected);
 /* Every member must be one of `known` (NULL-terminated); else name the nearest. */
-int eqtune_cfg_sec_known(const eqtune_cfg_section *sec, const char *const *known);
-int eqtune_cfg_read_number_at(const eqtune_cfg_reader *rd, const config_setting_t *s,
+int eqt_cfg_sec_known(const eqtune_cfg_section *sec, const char *const *known);
+int eqt_cfg_read_number_at(const eqtune_cfg_reader *rd, const config_setting_t *s,
                               const char *key, const char *unit, double *out);
-int eqtune_cfg_get_real(const eqtune_cfg_section *sec, const char *name, int required,
+int eqt_cfg_get_real(const eqtune_cfg_section *sec, const char *name, int required,
                         const char *unit, double *out);
-int eqtune_cfg_get_pair(const eqtune_cfg_section *sec, const char *name, int required,
+int eqt_cfg_get_pair(const eqtune_cfg_section *sec, const char *name, int required,
                         const char *what, double out[2]);
-int eqtune_cfg_get_bool(const eqtune_cfg_section *sec, const char *name, int *present, int *out);
-int eqtune_cfg_get_string(const eqtune_cfg_section *sec, const char *name, int required,
+int eqt_cfg_get_bool(const eqtune_cfg_section *sec, const char *name, int *present, int *out);
+int eqt_cfg_get_string(const eqtune_cfg_section *sec, const char *name, int required,
                           const char *what, const char **out);
-int eqtune_cfg_get_string_buf(const eqtune_cfg_section *sec, const char *name, const char *what,
+int eqt_cfg_get_string_buf(const eqtune_cfg_section *sec, const char *name, const char *what,
                               char *buf, size_t size);
-int eqtune_cfg_get_enum(const eqtune_cfg_section *sec, const char *name, int required,
+int eqt_cfg_get_enum(const eqtune_cfg_section *sec, const char *name, int required,
                         const char *const *names, int count, int *present, int *out);
-int eqtune_cfg_get_integer(const eqtune_cfg_section *sec, const char *name, long long lo,
+int eqt_cfg_get_integer(const eqtune_cfg_section *sec, const char *name, long long lo,
                            long long hi, const char *what, long long *out);
 /* Point a finding of a module's own check (eqtune_vehicle_check, eqtune_analysis_check, ...)
  * at its line. */
-int eqtune_cfg_fail_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is);
+int eqt_cfg_fail_issue(const eqtune_cfg_reader *rd, const eqtune_issue *is);
 
 /* ---- the sections (vehicle.c, optimize_section.c) ------------------------------------------ */
 
 /* body, bogies, equipment, excitation into p->vehicle; analysis into p->analysis. */
-int eqtune_cfg_read_vehicle(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_vehicle(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                             eqtune_problem *p);
-int eqtune_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_analysis(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p);
 /* The optimize section, after the vehicle (targets are resolved against it). */
-void eqtune_cfg_optimize_default(eqtune_optimize_spec *o);
-int eqtune_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+void eqt_cfg_optimize_default(eqtune_optimize_spec *o);
+int eqt_cfg_read_optimize(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                              eqtune_problem *p);
 /* cases, scatter and optimize.cases (robust_section.c), after the optimize section (a case may
  * not set a design variable's target). */
-int eqtune_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                            eqtune_problem *p);
-void eqtune_cfg_robust_free(eqtune_problem *p);
+void eqt_cfg_robust_free(eqtune_problem *p);
 /* optimize.robust (robust_objective.c), after every other section: the robust objective. */
-int eqtune_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p);
 /* After every section: an objective's needs (a comfort objective: the track and a speed). */
-int eqtune_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_check_objective_needs(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p);
 
 /* The track and comfort sections (comfort_section.c), after the vehicle (the comfort speeds
  * fall back on its excitation). _default before reading; _free from eqtune_problem_destroy. */
-void eqtune_cfg_comfort_default(eqtune_problem *p);
-int eqtune_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+void eqt_cfg_comfort_default(eqtune_problem *p);
+int eqt_cfg_read_comfort(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                             eqtune_problem *p);
-void eqtune_cfg_comfort_free(eqtune_problem *p);
+void eqt_cfg_comfort_free(eqtune_problem *p);
 
 #endif /* EQTUNE_CONFIG_INTERNAL_H */

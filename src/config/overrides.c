@@ -32,11 +32,11 @@
 
 enum { MAX_KEY_SIZE = 256, MAX_COMPONENTS = 32 };
 
-const char *eqtune_cfg_override_origin(const config_setting_t *s) {
+const char *eqt_cfg_override_origin(const config_setting_t *s) {
   return (const char *)config_setting_get_hook(s);
 }
 
-int eqtune_cfg_valid_unit_name(const char *name) {
+int eqt_cfg_valid_unit_name(const char *name) {
   size_t n = 0;
   for (const char *c = name; *c; c++, n++) {
     const int ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
@@ -72,7 +72,7 @@ static int valid_setting_name(const char *name) {
   return 1;
 }
 
-config_setting_t *eqtune_cfg_find_unit(const config_setting_t *equipment, const char *component,
+config_setting_t *eqt_cfg_find_unit(const config_setting_t *equipment, const char *component,
                                        int occurrence) {
   unsigned index;
   if (!equipment || !config_setting_is_aggregate(equipment)) return NULL;
@@ -112,7 +112,7 @@ static int split_key(char *key, char **comp) {
   return n;
 }
 
-const config_setting_t *eqtune_cfg_resolve_key(const config_setting_t *root, const char *key) {
+const config_setting_t *eqt_cfg_resolve_key(const config_setting_t *root, const char *key) {
   char buf[MAX_KEY_SIZE];
   char *comp[MAX_COMPONENTS];
   unsigned index;
@@ -125,8 +125,8 @@ const config_setting_t *eqtune_cfg_resolve_key(const config_setting_t *root, con
       /* eqtune_vehicle_check reports a repeated name at the second unit that bears it
        * ("equipment.eq1.name"), so point there rather than at the first. */
       const int name_leaf = i + 2 == n && strcmp(comp[i + 1], "name") == 0;
-      next = name_leaf ? eqtune_cfg_find_unit(cur, comp[i], 1) : NULL;
-      if (!next) next = eqtune_cfg_find_unit(cur, comp[i], 0);
+      next = name_leaf ? eqt_cfg_find_unit(cur, comp[i], 1) : NULL;
+      if (!next) next = eqt_cfg_find_unit(cur, comp[i], 0);
     } else if (config_setting_is_group(cur)) {
       next = config_setting_get_member(cur, comp[i]);
     } else if (config_setting_is_aggregate(cur) && parse_index(comp[i], &index)) {
@@ -232,7 +232,7 @@ static const config_setting_t *parse_value(const char *value, config_t *tmp, cha
   eqtune_cfg_source src;
   eqtune_error local;
   int parsed = 0;
-  if (eqtune_cfg_source_text(&src, text, "--set", &local) == EQTUNE_OK) {
+  if (eqt_cfg_source_text(&src, text, "--set", &local) == EQTUNE_OK) {
     parsed = config_read_string(tmp, src.text) == CONFIG_TRUE;
     if (!parsed && config_error_text(tmp))
       snprintf(why, why_size,
@@ -243,7 +243,7 @@ static const config_setting_t *parse_value(const char *value, config_t *tmp, cha
     const char *tail = strstr(local.msg, "syntax error: ");
     snprintf(why, why_size, "cannot parse the value: %.200s", tail ? tail + 14 : local.msg);
   }
-  eqtune_cfg_source_free(&src);
+  eqt_cfg_source_free(&src);
 
   const config_setting_t *result = NULL;
   config_setting_t *root = config_root_setting(tmp);
@@ -278,7 +278,7 @@ static eqtune_status fail(eqtune_error *err, const char *text, const char *fmt, 
   va_start(ap, fmt);
   vsnprintf(why, sizeof why, fmt, ap);
   va_end(ap);
-  eqtune_escape_text(shown, sizeof shown, text);
+  eqt_escape_text(shown, sizeof shown, text);
   return eqtune_error_set(err, EQTUNE_EINVAL, "--set %s: %s", shown, why);
 }
 
@@ -310,7 +310,7 @@ static void path_of(char *const *comp, int count, char *buf, size_t size) {
   }
 }
 
-eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_error *err) {
+eqtune_status eqt_cfg_apply_override(config_t *cfg, const char *text, eqtune_error *err) {
   char key[MAX_KEY_SIZE], where[MAX_KEY_SIZE], why[300];
   char *comp[MAX_COMPONENTS];
   unsigned index;
@@ -340,7 +340,7 @@ eqtune_status eqtune_cfg_apply_override(config_t *cfg, const char *text, eqtune_
     config_setting_t *next;
     path_of(comp, i, where, sizeof where); /* the path of cur */
     if (is_equipment_list(cur)) {
-      next = eqtune_cfg_find_unit(cur, comp[i], 0);
+      next = eqt_cfg_find_unit(cur, comp[i], 0);
       if (!next) {
         char names[200];
         unit_names(cur, names, sizeof names);

@@ -30,16 +30,16 @@ static const char *const TOP_KEYS[] = {"body",     "bogies",   "equipment", "exc
 
 typedef int (*section_reader)(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                               eqtune_problem *p);
-static const section_reader READERS[] = {eqtune_cfg_read_vehicle, eqtune_cfg_read_analysis,
-                                         eqtune_cfg_read_optimize, eqtune_cfg_read_robust,
-                                         eqtune_cfg_read_comfort,
-                                         eqtune_cfg_check_objective_needs,
-                                         eqtune_cfg_read_robust_objective};
+static const section_reader READERS[] = {eqt_cfg_read_vehicle, eqt_cfg_read_analysis,
+                                         eqt_cfg_read_optimize, eqt_cfg_read_robust,
+                                         eqt_cfg_read_comfort,
+                                         eqt_cfg_check_objective_needs,
+                                         eqt_cfg_read_robust_objective};
 
 static int read_problem(const eqtune_cfg_reader *rd, eqtune_problem *p) {
   eqtune_cfg_section top;
-  eqtune_cfg_sec_init(&top, rd, rd->root, "");
-  if (!eqtune_cfg_sec_known(&top, TOP_KEYS)) return 0;
+  eqt_cfg_sec_init(&top, rd, rd->root, "");
+  if (!eqt_cfg_sec_known(&top, TOP_KEYS)) return 0;
   for (size_t i = 0; i < sizeof READERS / sizeof READERS[0]; i++)
     if (!READERS[i](rd, &top, p)) return 0;
   return 1;
@@ -53,8 +53,8 @@ void eqtune_problem_destroy(eqtune_problem *p) {
   free((void *)(uintptr_t)p->vehicle.equipment);
   free(p->optimize.variables);
   free(p->optimize.keep_out_m);
-  eqtune_cfg_comfort_free(p);
-  eqtune_cfg_robust_free(p);
+  eqt_cfg_comfort_free(p);
+  eqt_cfg_robust_free(p);
   free((void *)(uintptr_t)p->path);
   free(p);
 }
@@ -75,20 +75,20 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
   const char *display = strcmp(path, "-") == 0 ? "<stdin>" : path;
 
   config_init(&cfg);
-  st = eqtune_cfg_source_load(&src, path, display, err);
+  st = eqt_cfg_source_load(&src, path, display, err);
   if (st != EQTUNE_OK) goto done;
   /* Includes were expanded above, so libconfig sees none; should it ever find one we missed,
    * it resolves it where we would. */
   if (src.include_dir) config_set_include_dir(&cfg, src.include_dir);
   if (!config_read_string(&cfg, src.text)) {
     char loc[320], suffix[320];
-    eqtune_cfg_origin o = eqtune_cfg_source_origin(&src, (unsigned)config_error_line(&cfg));
+    eqtune_cfg_origin o = eqt_cfg_source_origin(&src, (unsigned)config_error_line(&cfg));
     const char *text = config_error_text(&cfg) ? config_error_text(&cfg) : "unknown error";
     if (config_error_file(&cfg)) {
       snprintf(loc, sizeof loc, "%s:%d", config_error_file(&cfg), config_error_line(&cfg));
       suffix[0] = '\0';
     } else {
-      eqtune_cfg_origin_text(&src, o, loc, sizeof loc, suffix, sizeof suffix);
+      eqt_cfg_origin_text(&src, o, loc, sizeof loc, suffix, sizeof suffix);
     }
     /* libconfig's text is often just "syntax error": do not say it twice. */
     if (strcmp(text, "syntax error") == 0)
@@ -98,7 +98,7 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
     goto done;
   }
   for (size_t i = 0; i < override_count; i++) {
-    st = eqtune_cfg_apply_override(&cfg, overrides[i], err);
+    st = eqt_cfg_apply_override(&cfg, overrides[i], err);
     if (st != EQTUNE_OK) goto done;
   }
 
@@ -117,8 +117,8 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
   p->path = path_copy;
   p->vehicle = eqtune_vehicle_default();
   p->analysis = eqtune_analysis_default();
-  eqtune_cfg_optimize_default(&p->optimize);
-  eqtune_cfg_comfort_default(p);
+  eqt_cfg_optimize_default(&p->optimize);
+  eqt_cfg_comfort_default(p);
   eqtune_cfg_reader rd = {&src, config_root_setting(&cfg), err};
   if (!read_problem(&rd, p)) {
     st = err->code;
@@ -130,7 +130,7 @@ eqtune_status eqtune_problem_load(const char *path, size_t override_count,
 done:
   eqtune_problem_destroy(p);
   config_destroy(&cfg);
-  eqtune_cfg_source_free(&src);
+  eqt_cfg_source_free(&src);
   return st;
 }
 

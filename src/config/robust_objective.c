@@ -13,16 +13,16 @@ static int needs_comfort(const char *name) {
   return (eqtune_objective_kind_needs(kind) & EQTUNE_NEEDS_COMFORT) != 0;
 }
 
-int eqtune_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
+int eqt_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top,
                                      eqtune_problem *p) {
   (void)rd;
   eqtune_cfg_section opt;
   int present = 0, robust = 0;
-  if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
-  if (!opt.group || !eqtune_cfg_get_bool(&opt, "robust", &present, &robust)) return opt.group == NULL;
+  if (!eqt_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
+  if (!opt.group || !eqt_cfg_get_bool(&opt, "robust", &present, &robust)) return opt.group == NULL;
   if (!present || !robust) return 1;
   if (!p->has_cases && !p->has_scatter)
-    return eqtune_cfg_sec_fail(&opt, "robust", "true", "false, or a problem with operating cases "
+    return eqt_cfg_sec_fail(&opt, "robust", "true", "false, or a problem with operating cases "
                                "(cases = ( { name = \"tare\"; }, ... );) or a scatter section: the "
                                "robust value is over them");
   /* a service limit must hold in every case (spec §5); the searches check it on the design's
@@ -36,7 +36,7 @@ int eqtune_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_c
   if (limit && p->case_count > 1) {
     char found[160];
     snprintf(found, sizeof found, "true with %zu cases and optimize.constraints.%s", p->case_count, limit);
-    return eqtune_cfg_sec_fail(&opt, "robust", found, "one case with a service limit, or no service "
+    return eqt_cfg_sec_fail(&opt, "robust", found, "one case with a service limit, or no service "
                                "limit: a limit in every case is not checked by the searches");
   }
   eqtune_objective_spec *k = &p->robust_kinds;

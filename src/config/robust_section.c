@@ -58,7 +58,7 @@ static double *vehicle_key_field(eqtune_vehicle *v, vehicle_key k) {
 static int record_set(eqtune_case_sets *cs, const char *key, double value, eqtune_error *err,
                       const char *file) {
   char num[40], line[192];
-  eqtune_format_real(num, sizeof num, value);
+  eqt_format_real(num, sizeof num, value);
   snprintf(line, sizeof line, "%s=%s", key, num);
   const size_t klen = strlen(key);
   for (size_t i = 0; i < cs->count; i++)
@@ -139,11 +139,11 @@ typedef struct {
 static int entry_fail(const entry_ctx *e, const char *fmt, ...) EQTUNE_PRINTF(2, 3);
 static int entry_fail(const entry_ctx *e, const char *fmt, ...) {
   char found[240], shown[200];
-  eqtune_escape_text(shown, sizeof shown, e->text);
+  eqt_escape_text(shown, sizeof shown, e->text);
   snprintf(found, sizeof found, "\"%s\"", shown);
   va_list ap;
   va_start(ap, fmt);
-  eqtune_cfg_vfail_at(e->rd, e->at, e->key, found, fmt, ap);
+  eqt_cfg_vfail_at(e->rd, e->at, e->key, found, fmt, ap);
   va_end(ap);
   return 0;
 }
@@ -259,13 +259,13 @@ static int new_case(const eqtune_cfg_reader *rd, eqtune_problem *p, const char *
 
 static int read_cases(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top, eqtune_problem *p) {
   static const char *const known[] = {"name", "set", "weight", NULL};
-  const config_setting_t *list = eqtune_cfg_member(top, "cases");
+  const config_setting_t *list = eqt_cfg_member(top, "cases");
   char found[96], prefix[64], key[96];
   size_t n = 1;
   if (list) {
     if (!config_setting_is_list(list) || config_setting_length(list) == 0) {
-      eqtune_cfg_describe(list, found, sizeof found);
-      return eqtune_cfg_sec_fail(top, "cases", found,
+      eqt_cfg_describe(list, found, sizeof found);
+      return eqt_cfg_sec_fail(top, "cases", found,
                                  "a non-empty list ( { name = \"tare\"; }, { name = \"laden\"; set = "
                                  "[\"body.mass_kg*=1.2\"]; weight = 1.0; }, ... )");
     }
@@ -292,39 +292,39 @@ static int read_cases(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
     double weight = 1.0;
     snprintf(prefix, sizeof prefix, "cases.[%zu]", i);
     if (!config_setting_is_group(s)) {
-      eqtune_cfg_describe(s, found, sizeof found);
-      eqtune_cfg_fail_at(rd, s, prefix, found, "a group { name = \"laden\"; set = [ ... ]; weight = 1.0; }");
+      eqt_cfg_describe(s, found, sizeof found);
+      eqt_cfg_fail_at(rd, s, prefix, found, "a group { name = \"laden\"; set = [ ... ]; weight = 1.0; }");
       goto done;
     }
-    eqtune_cfg_sec_init(&cs, rd, s, prefix);
-    if (!eqtune_cfg_sec_known(&cs, known) ||
-        !eqtune_cfg_get_string(&cs, "name", 1, "a case name such as \"laden\" (letters, digits, '_', '-')", &name) ||
-        !eqtune_cfg_get_real(&cs, "weight", 0, " (the case's weight for optimize.cases = \"mean\")", &weight))
+    eqt_cfg_sec_init(&cs, rd, s, prefix);
+    if (!eqt_cfg_sec_known(&cs, known) ||
+        !eqt_cfg_get_string(&cs, "name", 1, "a case name such as \"laden\" (letters, digits, '_', '-')", &name) ||
+        !eqt_cfg_get_real(&cs, "weight", 0, " (the case's weight for optimize.cases = \"mean\")", &weight))
       goto done;
-    if (!eqtune_cfg_valid_unit_name(name) || strlen(name) >= sizeof p->cases[0].name) {
-      eqtune_cfg_describe(eqtune_cfg_member(&cs, "name"), found, sizeof found);
-      eqtune_cfg_sec_fail(&cs, "name", found, "a case name of 1 to %zu letters, digits, '_' or '-'",
+    if (!eqt_cfg_valid_unit_name(name) || strlen(name) >= sizeof p->cases[0].name) {
+      eqt_cfg_describe(eqt_cfg_member(&cs, "name"), found, sizeof found);
+      eqt_cfg_sec_fail(&cs, "name", found, "a case name of 1 to %zu letters, digits, '_' or '-'",
                           sizeof p->cases[0].name - 1);
       goto done;
     }
     for (size_t k = 0; k < p->case_count; k++)
       if (strcmp(p->cases[k].name, name) == 0) {
-        eqtune_cfg_describe(eqtune_cfg_member(&cs, "name"), found, sizeof found);
-        eqtune_cfg_sec_fail(&cs, "name", found, "a name no other case has (cases.[%zu] is \"%s\" too)", k, name);
+        eqt_cfg_describe(eqt_cfg_member(&cs, "name"), found, sizeof found);
+        eqt_cfg_sec_fail(&cs, "name", found, "a name no other case has (cases.[%zu] is \"%s\" too)", k, name);
         goto done;
       }
     if (!(weight > 0.0)) {
-      eqtune_cfg_sec_fail_real(&cs, "weight", weight, "a number > 0");
+      eqt_cfg_sec_fail_real(&cs, "weight", weight, "a number > 0");
       goto done;
     }
     if (!new_case(rd, p, name, weight)) goto done;
     eqtune_robust_case *c = &p->cases[p->case_count - 1];
     eqtune_equipment *eq = (eqtune_equipment *)(uintptr_t)c->vehicle.equipment;
-    const config_setting_t *set = eqtune_cfg_member(&cs, "set");
+    const config_setting_t *set = eqt_cfg_member(&cs, "set");
     if (set) {
       if (!(config_setting_is_array(set) || config_setting_is_list(set))) {
-        eqtune_cfg_describe(set, found, sizeof found);
-        eqtune_cfg_sec_fail(&cs, "set", found, "an array of strings [\"KEY=VALUE\", \"KEY*=FACTOR\", ...]");
+        eqt_cfg_describe(set, found, sizeof found);
+        eqt_cfg_sec_fail(&cs, "set", found, "an array of strings [\"KEY=VALUE\", \"KEY*=FACTOR\", ...]");
         goto done;
       }
       const int ns = config_setting_length(set);
@@ -332,8 +332,8 @@ static int read_cases(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
         const config_setting_t *el = config_setting_get_elem(set, (unsigned)j);
         snprintf(key, sizeof key, "%s.set.[%d]", prefix, j);
         if (config_setting_type(el) != CONFIG_TYPE_STRING) {
-          eqtune_cfg_describe(el, found, sizeof found);
-          eqtune_cfg_fail_at(rd, el, key, found, "a string \"KEY=VALUE\" or \"KEY*=FACTOR\"");
+          eqt_cfg_describe(el, found, sizeof found);
+          eqt_cfg_fail_at(rd, el, key, found, "a string \"KEY=VALUE\" or \"KEY*=FACTOR\"");
           goto done;
         }
         const entry_ctx e = {rd, el, key, config_setting_get_string(el), p};
@@ -343,7 +343,7 @@ static int read_cases(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top
     eqtune_issue is;
     if (!eqtune_vehicle_check(&c->vehicle, &is)) {
       snprintf(key, sizeof key, "%s.set", prefix);
-      eqtune_cfg_fail_at(rd, set ? set : s, key, is.found, "%s for %s in case \"%s\"", is.expected, is.key, name);
+      eqt_cfg_fail_at(rd, set ? set : s, key, is.found, "%s for %s in case \"%s\"", is.expected, is.key, name);
       goto done;
     }
   }
@@ -364,7 +364,7 @@ static int add_param(const eqtune_cfg_reader *rd, eqtune_problem *p, const eqtun
     if (strcmp((*params)[k].key, key) == 0) {
       char found[160];
       snprintf(found, sizeof found, "%s a second time", key);
-      return eqtune_cfg_sec_fail(ps, "target", found, "each value scattered by one parameter only");
+      return eqt_cfg_sec_fail(ps, "target", found, "each value scattered by one parameter only");
     }
   void *grown = realloc(*params, (p->scatter.param_count + 1) * sizeof **params);
   if (!grown) return oom(rd);
@@ -416,7 +416,7 @@ static int add_target(const eqtune_cfg_reader *rd, eqtune_problem *p, const eqtu
   size_t n = 0;
   eqtune_issue is;
   if (!eqtune_target_resolve(&p->vehicle, t, &param, units, &n, &is))
-    return eqtune_cfg_sec_fail(ps, "target", is.found, "%s; or body.mass_kg, body.bending_stiffness_Nm2, "
+    return eqt_cfg_sec_fail(ps, "target", is.found, "%s; or body.mass_kg, body.bending_stiffness_Nm2, "
                                "body.damping.value", is.expected);
   const eqtune_vehicle_field field = unit_field(param);
   for (size_t k = 0; k < n; k++) {
@@ -430,7 +430,7 @@ static int add_target(const eqtune_cfg_reader *rd, eqtune_problem *p, const eqtu
                param == EQTUNE_PARAM_DAMPING ? "damper" : "spring",
                param == EQTUNE_PARAM_DAMPING ? "damping_Ns_m"
                : u->spring == EQTUNE_SPRING_BY_STIFFNESS ? "stiffness_N_m" : "frequency_Hz");
-      return eqtune_cfg_sec_fail(ps, "target", found, "a target on the number each unit states (frequency_Hz or "
+      return eqt_cfg_sec_fail(ps, "target", found, "a target on the number each unit states (frequency_Hz or "
                                  "stiffness_N_m, damping_ratio)");
     }
     snprintf(key, sizeof key, "equipment.%s.%s", p->vehicle.equipment[units[k]].name, eqtune_param_name(param));
@@ -453,21 +453,21 @@ static int read_scatter_param(const eqtune_cfg_reader *rd, eqtune_problem *p, in
   char found[96], prefix[64];
   snprintf(prefix, sizeof prefix, "scatter.parameters.[%d]", i);
   if (!config_setting_is_group(s)) {
-    eqtune_cfg_describe(s, found, sizeof found);
-    return eqtune_cfg_fail_at(rd, s, prefix, found, "a group { target = \"*.frequency_Hz\"; distribution = \"normal\"; "
+    eqt_cfg_describe(s, found, sizeof found);
+    return eqt_cfg_fail_at(rd, s, prefix, found, "a group { target = \"*.frequency_Hz\"; distribution = \"normal\"; "
                               "relative = 0.08; }");
   }
-  eqtune_cfg_sec_init(&ps, rd, s, prefix);
-  if (!eqtune_cfg_sec_known(&ps, pknown) ||
-      !eqtune_cfg_get_string(&ps, "target", 1, "a target such as \"*.frequency_Hz\" or \"body.mass_kg\"", &target) ||
-      !eqtune_cfg_get_enum(&ps, "distribution", 1, dists, 2, NULL, &dist) ||
-      !eqtune_cfg_get_real(&ps, "relative", 1, " (the relative standard deviation or half-width)", &relative) ||
-      !eqtune_cfg_get_bool(&ps, "shared", &has_shared, &shared))
+  eqt_cfg_sec_init(&ps, rd, s, prefix);
+  if (!eqt_cfg_sec_known(&ps, pknown) ||
+      !eqt_cfg_get_string(&ps, "target", 1, "a target such as \"*.frequency_Hz\" or \"body.mass_kg\"", &target) ||
+      !eqt_cfg_get_enum(&ps, "distribution", 1, dists, 2, NULL, &dist) ||
+      !eqt_cfg_get_real(&ps, "relative", 1, " (the relative standard deviation or half-width)", &relative) ||
+      !eqt_cfg_get_bool(&ps, "shared", &has_shared, &shared))
     return 0;
   /* a factor must stay > 0: uniform 1 − relative > 0; normal 1 − 3·relative > 0 (±3σ) */
   if (!(relative >= 0.0) || (dist == EQTUNE_SCATTER_UNIFORM && relative >= 1.0) ||
       (dist == EQTUNE_SCATTER_NORMAL && relative >= 1.0 / 3.0))
-    return eqtune_cfg_sec_fail_real(&ps, "relative", relative,
+    return eqt_cfg_sec_fail_real(&ps, "relative", relative,
                                     dist == EQTUNE_SCATTER_UNIFORM
                                         ? "a number >= 0 and < 1 for a uniform distribution (factors in [1 - relative, 1 + relative] stay > 0)"
                                         : "a number >= 0 and < 1/3 for a normal distribution (factors within ±3 sigma stay > 0)");
@@ -482,29 +482,29 @@ static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
   char found[96];
   const char *stat = NULL;
   eqtune_statistic_parse("p95", &p->statistic);
-  if (!eqtune_cfg_sec_open(&sec, top, "scatter", 0, "a group scatter = { samples = 64; parameters = ( ... ); }"))
+  if (!eqt_cfg_sec_open(&sec, top, "scatter", 0, "a group scatter = { samples = 64; parameters = ( ... ); }"))
     return 0;
   p->has_scatter = sec.group != NULL;
   if (!sec.group) return 1;
   char limit[96];
   snprintf(limit, sizeof limit, "an integer from 2 to %d", EQTUNE_SCATTER_MAX_SAMPLES);
-  if (!eqtune_cfg_sec_known(&sec, known) ||
-      !eqtune_cfg_get_integer(&sec, "samples", 2, EQTUNE_SCATTER_MAX_SAMPLES, limit, &samples) ||
-      !eqtune_cfg_get_integer(&sec, "seed", 0, 0xFFFFFFFFll, "an integer from 0 to 4294967295", &seed) ||
-      !eqtune_cfg_get_string(&sec, "statistic", 0, "one of mean, max, p50, p90, p95, p99, mean+1std, "
+  if (!eqt_cfg_sec_known(&sec, known) ||
+      !eqt_cfg_get_integer(&sec, "samples", 2, EQTUNE_SCATTER_MAX_SAMPLES, limit, &samples) ||
+      !eqt_cfg_get_integer(&sec, "seed", 0, 0xFFFFFFFFll, "an integer from 0 to 4294967295", &seed) ||
+      !eqt_cfg_get_string(&sec, "statistic", 0, "one of mean, max, p50, p90, p95, p99, mean+1std, "
                              "mean+2std, mean+3std", &stat))
     return 0;
   if (stat && !eqtune_statistic_parse(stat, &p->statistic)) {
-    eqtune_cfg_describe(eqtune_cfg_member(&sec, "statistic"), found, sizeof found);
-    return eqtune_cfg_sec_fail(&sec, "statistic", found, "one of \"mean\", \"max\", \"p50\", \"p90\", \"p95\", "
+    eqt_cfg_describe(eqt_cfg_member(&sec, "statistic"), found, sizeof found);
+    return eqt_cfg_sec_fail(&sec, "statistic", found, "one of \"mean\", \"max\", \"p50\", \"p90\", \"p95\", "
                                "\"p99\", \"mean+1std\", \"mean+2std\", \"mean+3std\"");
   }
   p->scatter.samples = (size_t)samples;
   p->scatter.seed = (unsigned long)seed;
-  const config_setting_t *list = eqtune_cfg_member(&sec, "parameters");
+  const config_setting_t *list = eqt_cfg_member(&sec, "parameters");
   if (!list || !config_setting_is_list(list) || config_setting_length(list) == 0) {
-    if (list) eqtune_cfg_describe(list, found, sizeof found);
-    return eqtune_cfg_sec_fail(&sec, "parameters", list ? found : "nothing",
+    if (list) eqt_cfg_describe(list, found, sizeof found);
+    return eqt_cfg_sec_fail(&sec, "parameters", list ? found : "nothing",
                                "a non-empty list ( { target = \"*.frequency_Hz\"; distribution = \"normal\"; "
                                "relative = 0.08; }, ... )");
   }
@@ -522,15 +522,15 @@ static int read_scatter(const eqtune_cfg_reader *rd, const eqtune_cfg_section *t
 
 /* ---- the section ---------------------------------------------------------------------------- */
 
-int eqtune_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top, eqtune_problem *p) {
+int eqt_cfg_read_robust(const eqtune_cfg_reader *rd, const eqtune_cfg_section *top, eqtune_problem *p) {
   static const char *const modes[] = {"max", "mean"};
   eqtune_cfg_section opt;
-  if (!eqtune_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
-  if (opt.group && !eqtune_cfg_get_enum(&opt, "cases", 0, modes, 2, NULL, &p->cases_mean)) return 0;
+  if (!eqt_cfg_sec_open(&opt, top, "optimize", 0, "a group")) return 0;
+  if (opt.group && !eqt_cfg_get_enum(&opt, "cases", 0, modes, 2, NULL, &p->cases_mean)) return 0;
   return read_cases(rd, top, p) && read_scatter(rd, top, p);
 }
 
-void eqtune_cfg_robust_free(eqtune_problem *p) {
+void eqt_cfg_robust_free(eqtune_problem *p) {
   for (size_t i = 0; p->cases && i < p->case_count; i++)
     free((void *)(uintptr_t)p->cases[i].vehicle.equipment);
   if (p->case_sets)

@@ -31,7 +31,7 @@ static int is_xdigit(int c) {
 
 /* ---- source text: reading, @include expansion, integer rewrite ----------------------------- */
 
-void eqtune_cfg_source_free(eqtune_cfg_source *s) {
+void eqt_cfg_source_free(eqtune_cfg_source *s) {
   free(s->text);
   free(s->lines);
   for (size_t i = 0; i < s->file_count; i++) free(s->files[i]);
@@ -55,7 +55,7 @@ static int source_add_file(eqtune_cfg_source *s, const char *name) {
 
 /* The origin of line `line` (1-based) of the combined text. libconfig may report the line
  * after the last one (an error at the end of the text). */
-eqtune_cfg_origin eqtune_cfg_source_origin(const eqtune_cfg_source *s, unsigned line) {
+eqtune_cfg_origin eqt_cfg_source_origin(const eqtune_cfg_source *s, unsigned line) {
   eqtune_cfg_origin o = {0, line, 0};
   if (line == 0 || s->line_count == 0) return o;
   if (line <= s->line_count) return s->lines[line - 1];
@@ -65,7 +65,7 @@ eqtune_cfg_origin eqtune_cfg_source_origin(const eqtune_cfg_source *s, unsigned 
 }
 
 /* "FILE:LINE" and, for included files, " (in a file included from TOP:LINE)". */
-void eqtune_cfg_origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc, size_t loc_size,
+void eqt_cfg_origin_text(const eqtune_cfg_source *s, eqtune_cfg_origin o, char *loc, size_t loc_size,
                         char *suffix, size_t suffix_size) {
   const char *file = o.file < s->file_count ? s->files[o.file] : "?";
   if (o.line)
@@ -92,7 +92,7 @@ static eqtune_status source_error(const eqtune_cfg_source *s, eqtune_cfg_origin 
   va_start(ap, fmt);
   vsnprintf(what, sizeof what, fmt, ap);
   va_end(ap);
-  eqtune_cfg_origin_text(s, o, loc, sizeof loc, suffix, sizeof suffix);
+  eqt_cfg_origin_text(s, o, loc, sizeof loc, suffix, sizeof suffix);
   return eqtune_error_set(err, EQTUNE_EPARSE, "%s: syntax error: %s%s", loc, what, suffix);
 }
 
@@ -471,7 +471,7 @@ static eqtune_status source_finish(eqtune_cfg_source *s, eqtune_error *err) {
   return EQTUNE_OK;
 }
 
-eqtune_status eqtune_cfg_source_text(eqtune_cfg_source *s, const char *text, const char *display,
+eqtune_status eqt_cfg_source_text(eqtune_cfg_source *s, const char *text, const char *display,
                                      eqtune_error *err) {
   source_init(s, 0);
   if (!source_add_file(s, display))
@@ -480,7 +480,7 @@ eqtune_status eqtune_cfg_source_text(eqtune_cfg_source *s, const char *text, con
   return st != EQTUNE_OK ? st : source_finish(s, err);
 }
 
-eqtune_status eqtune_cfg_source_load(eqtune_cfg_source *s, const char *path, const char *display,
+eqtune_status eqt_cfg_source_load(eqtune_cfg_source *s, const char *path, const char *display,
                                      eqtune_error *err) {
   char *data = NULL;
   size_t len = 0;

@@ -69,7 +69,7 @@ static int issue(eqtune_issue *out, const char *key, const char *found, const ch
 
 static int issue_real(eqtune_issue *out, const char *key, double found, const char *expected) {
   char text[64];
-  eqtune_format_real(text, sizeof text, found);
+  eqt_format_real(text, sizeof text, found);
   return issue(out, key, text, expected);
 }
 
@@ -80,20 +80,20 @@ int eqtune_analysis_check(const eqtune_analysis *a, double body_length_m, eqtune
 
   const double f_lo = a->band_Hz[0], f_hi = a->band_Hz[1];
   if (!(isfinite(f_lo) && isfinite(f_hi) && f_lo > 0.0 && f_lo < f_hi)) {
-    eqtune_format_real(lo, sizeof lo, f_lo);
-    eqtune_format_real(hi, sizeof hi, f_hi);
+    eqt_format_real(lo, sizeof lo, f_lo);
+    eqt_format_real(hi, sizeof hi, f_hi);
     snprintf(found, sizeof found, "[%s, %s]", lo, hi);
     return issue(out, "analysis.band_Hz", found,
                  "an increasing pair [lo, hi] with 0 < lo < hi (Hz)");
   }
   const double width = f_hi - f_lo;
   if (!(isfinite(a->step_Hz) && a->step_Hz > 0.0 && a->step_Hz <= width)) {
-    eqtune_format_real(hi, sizeof hi, width);
+    eqt_format_real(hi, sizeof hi, width);
     snprintf(expected, sizeof expected, "a number > 0 and at most the band width %s (Hz)", hi);
     return issue_real(out, "analysis.step_Hz", a->step_Hz, expected);
   }
   if (width / a->step_Hz > MAX_BAND_FREQUENCIES) {
-    eqtune_format_real(lo, sizeof lo, width / MAX_BAND_FREQUENCIES);
+    eqt_format_real(lo, sizeof lo, width / MAX_BAND_FREQUENCIES);
     snprintf(expected, sizeof expected,
              "a step of at least %s Hz (at most %d frequencies in the band)", lo,
              MAX_BAND_FREQUENCIES);
@@ -102,12 +102,12 @@ int eqtune_analysis_check(const eqtune_analysis *a, double body_length_m, eqtune
 
   if (!(isfinite(a->response_step_m) && a->response_step_m > 0.0 &&
         a->response_step_m <= body_length_m)) {
-    eqtune_format_real(hi, sizeof hi, body_length_m);
+    eqt_format_real(hi, sizeof hi, body_length_m);
     snprintf(expected, sizeof expected, "a number > 0 and at most the body length %s (m)", hi);
     return issue_real(out, "analysis.response_step_m", a->response_step_m, expected);
   }
   if (body_length_m / a->response_step_m > MAX_RESPONSE_POINTS) {
-    eqtune_format_real(lo, sizeof lo, body_length_m / MAX_RESPONSE_POINTS);
+    eqt_format_real(lo, sizeof lo, body_length_m / MAX_RESPONSE_POINTS);
     snprintf(expected, sizeof expected, "a step of at least %s m (at most %d response points)", lo,
              MAX_RESPONSE_POINTS);
     return issue_real(out, "analysis.response_step_m", a->response_step_m, expected);

@@ -129,7 +129,7 @@ const double *eqtune_envelope_ws_grid(const eqtune_envelope_ws *ws, size_t *coun
 
 eqtune_solver *eqtune_envelope_ws_solver(eqtune_envelope_ws *ws) { return ws->solver; }
 
-eqtune_status eqtune_envelope_point(eqtune_envelope_ws *ws, double f, double *value,
+eqtune_status eqt_envelope_point(eqtune_envelope_ws *ws, double f, double *value,
                                     double *position_m, eqtune_error *err) {
   return eqtune_solver_envelope(ws->solver, f, ws->analysis.quantity, value, position_m, err);
 }
@@ -137,7 +137,7 @@ eqtune_status eqtune_envelope_point(eqtune_envelope_ws *ws, double f, double *va
 eqtune_status eqtune_envelope_at(eqtune_envelope_ws *ws, size_t n, const double *f,
                                  double *value, double *position_m, eqtune_error *err) {
   for (size_t i = 0; i < n; i++) {
-    eqtune_status st = eqtune_envelope_point(ws, f[i], &value[i], &position_m[i], err);
+    eqtune_status st = eqt_envelope_point(ws, f[i], &value[i], &position_m[i], err);
     if (st != EQTUNE_OK) return st;
     if (ws->progress && (i + 1) % 256 == 0 && ws->progress(ws->progress_user, i + 1, n))
       return eqtune_error_set(err, EQTUNE_EINTERRUPTED, "interrupted");

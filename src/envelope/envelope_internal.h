@@ -43,7 +43,7 @@ struct eqtune_scan_sample {
 };
 
 /* E(f) and its position at one frequency. */
-eqtune_status eqtune_envelope_point(eqtune_envelope_ws *ws, double f_Hz, double *value,
+eqtune_status eqt_envelope_point(eqtune_envelope_ws *ws, double f_Hz, double *value,
                                     double *position_m, eqtune_error *err);
 
 #endif

@@ -54,7 +54,7 @@ typedef struct {
 static eqtune_status eval(eqtune_envelope_ws *ws, double f, sample *s, eqtune_error *err) {
   s->f = f;
   ws->evaluations++;
-  return eqtune_envelope_point(ws, f, &s->value, &s->position, err);
+  return eqt_envelope_point(ws, f, &s->value, &s->position, err);
 }
 
 /* Maximise (sign = +1) or minimise (sign = −1) E on [a, b] around the sampled extremum `best`
@@ -490,7 +490,7 @@ static double initial_sample_count(const scan_rule *rule, double f_lo, double f_
   return n;
 }
 
-double eqtune_objective_eval_cost(const eqtune_envelope_ws *ws) {
+double eqtune_envelope_summarize_cost(const eqtune_envelope_ws *ws) {
   if (ws->analysis.scan == EQTUNE_SCAN_GRID) return 1.1 * (double)ws->grid_count;
   const scan_rule rule = make_rule(ws);
   /* Refinement: about 30 evaluations per peak and valley (Brent to 1e-4 Hz), and where the
@@ -611,7 +611,7 @@ static eqtune_status adaptive_samples(eqtune_envelope_ws *ws, size_t *count, eqt
 
 /* ---- the objective evaluation ---------------------------------------------------------------- */
 
-eqtune_status eqtune_objective_eval(eqtune_envelope_ws *ws, eqtune_objective_result *res,
+eqtune_status eqtune_envelope_summarize(eqtune_envelope_ws *ws, eqtune_envelope_summary *res,
                                     const eqtune_peak **peaks_out, eqtune_error *err) {
   eqtune_status st;
   samples S;

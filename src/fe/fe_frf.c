@@ -163,7 +163,7 @@ static void fe_load(const eqtune_model *model, const fe_mesh *m, double omega,
   memset(F, 0, m->n * sizeof *F);
   const double complex zp = CMPLX(b->primary.stiffness_N_m, omega * b->primary.damping_Ns_m);
   for (int i = 0; i < EQTUNE_BOGIE_COUNT; i++)
-    F[m->att[i].dof] = zp * eqtune_model_bogie_input(model, i, omega);
+    F[m->att[i].dof] = zp * eqt_model_bogie_input(model, i, omega);
 }
 
 /* ---- floating frame ----------------------------------------------------------------------- */
@@ -216,7 +216,7 @@ static eqtune_status fe_solve(eqtune_fe *fe, double omega, eqtune_error *err) {
   const fe_mesh *m = &fe->mesh;
   const size_t n = m->n, kl = m->kl;
   const double complex d_ratio =
-      eqtune_model_bending_stiffness(fe->model, omega) / m->EI; /* K(ω) = (D/EI) K_EI */
+      eqt_model_bending_stiffness(fe->model, omega) / m->EI; /* K(ω) = (D/EI) K_EI */
   assemble_band(m, omega, d_ratio, fe->ab, fe->ldab);
   lapack_int info = LAPACKE_zgbtrf_work(LAPACK_COL_MAJOR, (lapack_int)n, (lapack_int)n,
                                         (lapack_int)kl, (lapack_int)kl, fe->ab,
@@ -297,7 +297,7 @@ static eqtune_status fe_solve(eqtune_fe *fe, double omega, eqtune_error *err) {
 
 /* ---- public API ------------------------------------------------------------------------- */
 
-eqtune_fe_options eqtune_fe_options_default(void) {
+eqtune_fe_options eqt_fe_options_default(void) {
   eqtune_fe_options o;
   o.floating_frame = 1;
   o.scale_rotations = 1;
@@ -317,7 +317,7 @@ void eqtune_fe_destroy(eqtune_fe *fe) {
   free(fe);
 }
 
-eqtune_status eqtune_fe_create_with(const eqtune_model *model, size_t target, size_t E,
+eqtune_status eqt_fe_create_with(const eqtune_model *model, size_t target, size_t E,
                                     const double *extra, const eqtune_fe_options *options,
                                     eqtune_fe **out, eqtune_error *err) {
   if (!model || !out || (E && !extra))
@@ -335,7 +335,7 @@ eqtune_status eqtune_fe_create_with(const eqtune_model *model, size_t target, si
       return eqtune_error_set(err, EQTUNE_EINVAL,
                               "fe: extra node %.17g m is off the body (expected 0 <= x <= %.17g m)",
                               extra[e], L);
-  const eqtune_fe_options opt = options ? *options : eqtune_fe_options_default();
+  const eqtune_fe_options opt = options ? *options : eqt_fe_options_default();
   if (opt.max_refinements < 0)
     return eqtune_error_set(err, EQTUNE_EINVAL, "fe: max_refinements %d < 0",
                             opt.max_refinements);
@@ -372,13 +372,13 @@ eqtune_status eqtune_fe_create_with(const eqtune_model *model, size_t target, si
 
 eqtune_status eqtune_fe_create(const eqtune_model *model, size_t target, size_t E,
                                const double *extra, eqtune_fe **out, eqtune_error *err) {
-  return eqtune_fe_create_with(model, target, E, extra, NULL, out, err);
+  return eqt_fe_create_with(model, target, E, extra, NULL, out, err);
 }
 
 size_t eqtune_fe_node_count(const eqtune_fe *fe) { return fe->mesh.nodes; }
 const double *eqtune_fe_nodes(const eqtune_fe *fe) { return fe->mesh.x; }
 size_t eqtune_fe_element_count(const eqtune_fe *fe) { return fe->mesh.nodes - 1; }
-int eqtune_fe_last_refinements(const eqtune_fe *fe) { return fe->last_refinements; }
+int eqt_fe_last_refinements(const eqtune_fe *fe) { return fe->last_refinements; }
 
 static eqtune_status check_frequency(double f, eqtune_error *err) {
   if (!(isfinite(f) && f >= 0.0))

@@ -20,25 +20,25 @@ typedef struct {
   int max_refinements;
 } eqtune_fe_options;
 
-eqtune_fe_options eqtune_fe_options_default(void);
+eqtune_fe_options eqt_fe_options_default(void);
 
 /* eqtune_fe_create / eqtune_fe_modes with explicit options (NULL: defaults). */
-eqtune_status eqtune_fe_create_with(const eqtune_model *model, size_t element_count_target,
+eqtune_status eqt_fe_create_with(const eqtune_model *model, size_t element_count_target,
                                     size_t extra_node_count, const double *extra_nodes_x_m,
                                     const eqtune_fe_options *options, eqtune_fe **out,
                                     eqtune_error *err);
-eqtune_status eqtune_fe_modes_with(const eqtune_model *model, size_t element_count,
+eqtune_status eqt_fe_modes_with(const eqtune_model *model, size_t element_count,
                                    size_t count, const eqtune_fe_options *options,
                                    double *frequencies_Hz, size_t *found, eqtune_error *err);
 
 /* Corrections the last FRF solve used (0: the first solve was kept), or -1 before any solve. */
-int eqtune_fe_last_refinements(const eqtune_fe *fe);
+int eqt_fe_last_refinements(const eqtune_fe *fe);
 
 /* Natural frequencies (Hz, ascending) of a bare uniform free–free beam (no suspension) with
  * `element_count` equal elements: the two rigid-body modes first (≈ 0: below 1e-13 Hz
  * measured), then the flexible ones. Floating frame with a spectral shift σ = ω₁² (the
  * free–free stiffness is singular) and Rayleigh quotients, as eqtune_fe_modes. */
-eqtune_status eqtune_fe_beam_modes(double length_m, double mass_kg, double bending_stiffness_Nm2,
+eqtune_status eqt_fe_beam_modes(double length_m, double mass_kg, double bending_stiffness_Nm2,
                                    size_t element_count, size_t count, double *frequencies_Hz,
                                    size_t *found, eqtune_error *err);
 

@@ -250,7 +250,7 @@ eqtune_status fe_mesh_build_vehicle(const eqtune_model *model, size_t target, si
       t->m_kg = e->mass_kg;
       if (e->mount == EQTUNE_MOUNT_ELASTIC) {
         t->kind = FE_ELASTIC; /* paper eqs. (3), (5), (33), (34) */
-        eqtune_equipment_spring(e, &t->k, &t->c);
+        eqt_equipment_spring(e, &t->k, &t->c);
       } else {
         t->kind = FE_RIGID; /* the mass moves with the body node */
       }

@@ -210,7 +210,7 @@ static eqtune_status mesh_modes(const fe_mesh *m, int floating, double sigma, si
     frequencies_Hz[k] = sqrt(omega2 > 0.0 ? omega2 : 0.0) / TWO_PI;
   }
   /* The quotients keep the order unless two modes agree to round-off; sort to be sure. */
-  eqtune_sort_ascending(frequencies_Hz, k_out);
+  eqt_sort_ascending(frequencies_Hz, k_out);
   *found = k_out;
 done:
   free(K);
@@ -222,7 +222,7 @@ done:
   return st;
 }
 
-eqtune_status eqtune_fe_modes_with(const eqtune_model *model, size_t element_count, size_t count,
+eqtune_status eqt_fe_modes_with(const eqtune_model *model, size_t element_count, size_t count,
                                    const eqtune_fe_options *options, double *frequencies_Hz,
                                    size_t *found, eqtune_error *err) {
   if (!model || !found || (count && !frequencies_Hz))
@@ -231,7 +231,7 @@ eqtune_status eqtune_fe_modes_with(const eqtune_model *model, size_t element_cou
     return eqtune_error_set(err, EQTUNE_EINVAL,
                             "fe: element count %zu out of range for modes (expected 1..%zu)",
                             element_count, MAX_MODE_ELEMENTS);
-  const eqtune_fe_options opt = options ? *options : eqtune_fe_options_default();
+  const eqtune_fe_options opt = options ? *options : eqt_fe_options_default();
   fe_mesh m;
   eqtune_status st =
       fe_mesh_build_vehicle(model, element_count, 0, NULL, opt.scale_rotations, &m, err);
@@ -244,10 +244,10 @@ eqtune_status eqtune_fe_modes_with(const eqtune_model *model, size_t element_cou
 
 eqtune_status eqtune_fe_modes(const eqtune_model *model, size_t element_count, size_t count,
                               double *frequencies_Hz, size_t *found, eqtune_error *err) {
-  return eqtune_fe_modes_with(model, element_count, count, NULL, frequencies_Hz, found, err);
+  return eqt_fe_modes_with(model, element_count, count, NULL, frequencies_Hz, found, err);
 }
 
-eqtune_status eqtune_fe_beam_modes(double L, double mass_kg, double EI, size_t element_count,
+eqtune_status eqt_fe_beam_modes(double L, double mass_kg, double EI, size_t element_count,
                                    size_t count, double *frequencies_Hz, size_t *found,
                                    eqtune_error *err) {
   if (!found || (count && !frequencies_Hz))

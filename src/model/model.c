@@ -149,7 +149,7 @@ int eqtune_vehicle_check(const eqtune_vehicle *v, eqtune_issue *out) {
   if (!(v->bogies.wheelset_half_spacing_m <= 0.5 * L)) {
     char expected[160];
     char half[40];
-    eqtune_format_real(half, sizeof half, 0.5 * L);
+    eqt_format_real(half, sizeof half, 0.5 * L);
     snprintf(expected, sizeof expected, "at most half the body length, %s (m)", half);
     return issue(out, "bogies.wheelset_half_spacing_m", v->bogies.wheelset_half_spacing_m, expected);
   }
@@ -305,7 +305,7 @@ eqtune_status eqtune_model_create(const eqtune_vehicle *v, eqtune_model **out,
 
 const eqtune_vehicle *eqtune_model_vehicle(const eqtune_model *m) { return &m->vehicle; }
 
-double complex eqtune_model_bending_stiffness(const eqtune_model *m, double omega) {
+double complex eqt_model_bending_stiffness(const eqtune_model *m, double omega) {
   const eqtune_body *b = &m->vehicle.body;
   const double EI = b->bending_stiffness_Nm2;
   switch (b->damping_model) {
@@ -319,7 +319,7 @@ double complex eqtune_model_bending_stiffness(const eqtune_model *m, double omeg
   }
 }
 
-double complex eqtune_model_bogie_input(const eqtune_model *m, int bogie, double omega) {
+double complex eqt_model_bogie_input(const eqtune_model *m, int bogie, double omega) {
   if (m->vehicle.excitation.coherent) return 2.0;
   double complex s = 0.0;
   for (int w = 0; w < 2; w++) {
@@ -352,7 +352,7 @@ eqtune_mount_values eqtune_equipment_mount_values(const eqtune_equipment *e) {
   return mv;
 }
 
-void eqtune_equipment_spring(const eqtune_equipment *e, double *k_N_m, double *c_Ns_m) {
+void eqt_equipment_spring(const eqtune_equipment *e, double *k_N_m, double *c_Ns_m) {
   const eqtune_mount_values mv = eqtune_equipment_mount_values(e);
   *k_N_m = mv.stiffness_N_m;
   *c_Ns_m = mv.damping_Ns_m;

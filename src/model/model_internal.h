@@ -24,13 +24,13 @@ struct eqtune_model {
 };
 
 /* Complex bending stiffness D(ω) for the body's damping model (interface spec §1). */
-double complex eqtune_model_bending_stiffness(const eqtune_model *m, double omega_rad_s);
+double complex eqt_model_bending_stiffness(const eqtune_model *m, double omega_rad_s);
 
 /* Sum of the complex wheelset inputs of bogie i per unit track amplitude Z_w:
  * Σ_w e^{−iω τ_w} (2 for coherent excitation). */
-double complex eqtune_model_bogie_input(const eqtune_model *m, int bogie, double omega_rad_s);
+double complex eqt_model_bogie_input(const eqtune_model *m, int bogie, double omega_rad_s);
 
 /* Elastic equipment: k = m (2π f)² and c = 2 ζ √(k m) (paper eqs. (33), (34)). */
-void eqtune_equipment_spring(const eqtune_equipment *e, double *k_N_m, double *c_Ns_m);
+void eqt_equipment_spring(const eqtune_equipment *e, double *k_N_m, double *c_Ns_m);
 
 #endif

@@ -24,13 +24,13 @@ static int check_range(eqtune_issue *out, const char *key, double v, const char 
                        double lo, double hi, const char *what, const slip *slips, size_t n_slips) {
   if (!(v < lo || v > hi)) return 0;
   char found[96], range_lo[32], range_hi[32], expected[160], hint[80] = "";
-  eqtune_format_real(found, sizeof found, v);
+  eqt_format_real(found, sizeof found, v);
   if (found_extra) {
     const size_t len = strlen(found);
     snprintf(found + len, sizeof found - len, "%s", found_extra);
   }
-  eqtune_format_real(range_lo, sizeof range_lo, lo);
-  eqtune_format_real(range_hi, sizeof range_hi, hi);
+  eqt_format_real(range_lo, sizeof range_lo, lo);
+  eqt_format_real(range_hi, sizeof range_hi, hi);
   for (size_t i = 0; i < n_slips; i++) {
     const double w = v * slips[i].factor;
     if (w >= lo && w <= hi) {
@@ -59,7 +59,7 @@ size_t eqtune_vehicle_plausibility(const eqtune_vehicle *v, eqtune_issue *out, s
                            "a car body length (m)", MM_AS_M, N_OF(MM_AS_M));
   if (b->length_m > 0) {
     char extra[64], mpl[32];
-    eqtune_format_real(mpl, sizeof mpl, b->mass_kg / b->length_m);
+    eqt_format_real(mpl, sizeof mpl, b->mass_kg / b->length_m);
     snprintf(extra, sizeof extra, " (%s kg per metre of body)", mpl);
     /* the range is per metre; the slip is the same factor on the whole mass */
     const double per_m = b->mass_kg / b->length_m;
@@ -67,7 +67,7 @@ size_t eqtune_vehicle_plausibility(const eqtune_vehicle *v, eqtune_issue *out, s
       slip s[N_OF(TONNES)];
       memcpy(s, TONNES, sizeof s);
       char found[96], expected[160], hint[40] = "";
-      eqtune_format_real(found, sizeof found, b->mass_kg);
+      eqt_format_real(found, sizeof found, b->mass_kg);
       snprintf(found + strlen(found), sizeof found - strlen(found), "%s", extra);
       for (size_t i = 0; i < N_OF(TONNES); i++)
         if (per_m * s[i].factor >= 100.0 && per_m * s[i].factor <= 10000.0) {
@@ -98,7 +98,7 @@ size_t eqtune_vehicle_plausibility(const eqtune_vehicle *v, eqtune_issue *out, s
        * under the key the user wrote (a unit slip in k moves f by its square root) */
       snprintf(key, sizeof key, "equipment.%s.stiffness_N_m", e->name);
       char extra[96], k[32];
-      eqtune_format_real(k, sizeof k, e->stiffness_N_m);
+      eqt_format_real(k, sizeof k, e->stiffness_N_m);
       snprintf(extra, sizeof extra, " Hz (from stiffness_N_m = %s on mass_kg)", k);
       n += (size_t)check_range(NEXT, key, eqtune_equipment_mount_values(e).frequency_Hz, extra, 1.0,
                                40.0, "an under-floor unit's mount frequency (Hz)", NULL, 0);

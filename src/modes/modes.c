@@ -59,7 +59,7 @@ typedef struct {
 static double chi(chi_ctx *c, double f_Hz) {
   eqtune_solver *s = c->solver;
   const double omega = TWO_PI * f_Hz, w2 = omega * omega;
-  eqtune_status st = eqtune_solver_prepare_attachments(s, omega, 1, c->err);
+  eqtune_status st = eqt_solver_prepare_attachments(s, omega, 1, c->err);
   if (st != EQTUNE_OK) {
     c->status = st;
     return NAN;

@@ -100,7 +100,7 @@ static double body_at(const shape_ws *w, double x) {
   const eqtune_model *m = w->model;
   double z = 0.0;
   for (size_t a = 0; a < w->A; a++)
-    z += w->F[a] * creal(eqtune_green_eval(&w->solver->green, x, m->attachment_x_m[a], 0));
+    z += w->F[a] * creal(eqt_green_eval(&w->solver->green, x, m->attachment_x_m[a], 0));
   return z;
 }
 
@@ -161,7 +161,7 @@ static eqtune_status compute_shape(shape_ws *w, double f_Hz, eqtune_error *err) 
   int ok = 0;
   for (int t = 0; t < 5 && !ok; t++) {
     w->omega = TWO_PI * f_Hz * (1.0 + nudge[t]);
-    eqtune_status st = eqtune_solver_prepare_attachments(s, w->omega, 1, err);
+    eqtune_status st = eqt_solver_prepare_attachments(s, w->omega, 1, err);
     if (st != EQTUNE_OK) return st;
     s->have_solution = 0; /* the attachment state now holds the undamped system */
     ok = all_finite(s->system, A * A) && all_finite(s->T, A);
@@ -213,7 +213,7 @@ static eqtune_status compute_shape(shape_ws *w, double f_Hz, eqtune_error *err) 
     const double zj = w->Z[EQTUNE_BOGIE_COUNT + j];
     if (e->mount == EQTUNE_MOUNT_ELASTIC) {
       double k, c;
-      eqtune_equipment_spring(e, &k, &c);
+      eqt_equipment_spring(e, &k, &c);
       w->zu[j] = k / (k - e->mass_kg * w2) * zj;
     } else {
       w->zu[j] = zj;

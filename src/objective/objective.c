@@ -10,10 +10,10 @@
 #include <string.h>
 
 /* peak1/peak2 as the objectives count them: a missing peak is envelope_max (objective.h). */
-static double peak1_of(const eqtune_objective_result *r) {
+static double peak1_of(const eqtune_envelope_summary *r) {
   return r->has_peak1 ? r->peak1.value : r->envelope_max;
 }
-static double peak2_of(const eqtune_objective_result *r) {
+static double peak2_of(const eqtune_envelope_summary *r) {
   return r->has_peak2 ? r->peak2.value : r->envelope_max;
 }
 
@@ -113,7 +113,7 @@ unsigned eqtune_objective_kind_needs(eqtune_objective_kind kind) {
   return k ? k->needs : 0u;
 }
 
-double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_objective_result *r) {
+double eqtune_objective_value(const eqtune_objective_spec *spec, const eqtune_envelope_summary *r) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
   const eqtune_objective_inputs in = {r, NULL, NULL};
   return k ? k->value(spec, &in) : r->envelope_max;
@@ -252,7 +252,7 @@ eqtune_status eqtune_objective_evaluate_all(const eqtune_vehicle *vehicle, const
   const eqtune_peak *all = NULL;
   eqtune_status st = eqtune_model_create(vehicle, &m, err);
   if (st == EQTUNE_OK) st = eqtune_envelope_ws_create(m, an, &ws, err);
-  if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &out->envelope, &all, err);
+  if (st == EQTUNE_OK) st = eqtune_envelope_summarize(ws, &out->envelope, &all, err);
   if (st == EQTUNE_OK && peaks_cap) {
     const size_t kept = most_prominent(all, out->envelope.peak_count, peaks, peaks_cap);
     if (peak_count) *peak_count = kept;
@@ -279,7 +279,7 @@ double eqtune_objective_value_of(const eqtune_objective_spec *spec,
 
 eqtune_status eqtune_objective_evaluate(const eqtune_vehicle *vehicle, const eqtune_analysis *an,
                                         const eqtune_objective_spec *spec, double *value,
-                                        eqtune_objective_result *result, eqtune_error *err) {
+                                        eqtune_envelope_summary *result, eqtune_error *err) {
   const eqtune_objective_kind_info *k = eqtune_objective_kind_info_of(spec->kind);
   if (!k) return eqtune_error_set(err, EQTUNE_EINVAL, "objective: unknown kind %d", (int)spec->kind);
   /* every kind needs the envelope (the comfort kinds keep the design's peaks for reports) */

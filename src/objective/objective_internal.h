@@ -10,7 +10,7 @@
 /* What one evaluation computed: the envelope and its peaks, and with a comfort kind the worst
  * value of each comfort index over the response points and speeds and the largest stroke. */
 typedef struct {
-  const eqtune_objective_result *envelope;
+  const eqtune_envelope_summary *envelope;
   const eqtune_comfort_worst *comfort_worst; /* [EQTUNE_COMFORT_INDEX_COUNT] or NULL */
   const eqtune_stroke_worst *stroke;          /* NULL without the comfort evaluation */
 } eqtune_objective_inputs;

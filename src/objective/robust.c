@@ -336,7 +336,7 @@ static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqt
   return EQTUNE_OK;
 }
 
-/* The tasks as jobs of eqtune_parallel_for: thread t's units are eq_all + t·ne. */
+/* The tasks as jobs of eqt_parallel_for: thread t's units are eq_all + t·ne. */
 typedef struct {
   const job *jb;
   eqtune_equipment *eq_all;
@@ -405,7 +405,7 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design
   eqtune_error_clear(&fail_err);
   task_loop tl = {&jb, eq_all, ne ? ne : 1};
   const eqtune_status fail_st =
-      eqtune_parallel_for(tasks, nt, run_task_on, &tl, &fail_task, &fail_err);
+      eqt_parallel_for(tasks, nt, run_task_on, &tl, &fail_task, &fail_err);
   free(eq_all);
   if (fail_task != SIZE_MAX) {
     eqtune_robust_result_destroy(r);

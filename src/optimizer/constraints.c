@@ -75,7 +75,7 @@ static double finite_slack(double s) {
  * the constraint names distinct. */
 #define REAL_TEXT_SIZE 32
 static const char *real_text(char buf[REAL_TEXT_SIZE], double x) {
-  eqtune_format_number(buf, REAL_TEXT_SIZE, x);
+  eqt_format_number(buf, REAL_TEXT_SIZE, x);
   return buf;
 }
 

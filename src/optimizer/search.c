@@ -474,7 +474,7 @@ static int track_init(es_track *t, const es_eval *ev, const eqtune_objective_spe
     if (i + 1 < t->count) tol = fmin(tol, 0.5 * (t->f_Hz[i + 1] - t->f_Hz[i]));
     t->tol_Hz[i] = tol;
   }
-  const eqtune_objective_result *r = &ev->o.envelope;
+  const eqtune_envelope_summary *r = &ev->o.envelope;
   switch (f->kind) {
   case EQTUNE_OBJECTIVE_ENVELOPE_MAX:
     t->minimax = 1;

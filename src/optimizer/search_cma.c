@@ -677,7 +677,7 @@ eqtune_status es_cma11(es_main *m, const es_scalar *s, size_t budget, double sig
           }
         }
       } else {
-        const eqtune_objective_result *rp0 = &m->arch.ev[parent].o.envelope, *rc = &m->arch.ev[j.best].o.envelope;
+        const eqtune_envelope_summary *rp0 = &m->arch.ev[parent].o.envelope, *rc = &m->arch.ev[j.best].o.envelope;
         /* walls are where a peak objective jumps; a comfort index is an integral over the
          * band and has none */
         if (peak_walls && peak_moved(rp0->has_peak1, &rp0->peak1, rc->has_peak1, &rc->peak1)) viol[pb->n_cons + 2 * n] = 1, wall = 1;

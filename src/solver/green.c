@@ -10,7 +10,7 @@ static const double TWO_PI = 6.283185307179586476925286766559;
  * (compiled with -fcx-limited-range); at 100 Hz real car bodies have κL of 10–25. */
 static const double MAX_KAPPA_L = 300.0;
 
-EQTUNE_PER_FREQUENCY int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv) {
+EQTUNE_PER_FREQUENCY int eqt_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv) {
   if (n > EQTUNE_SMALL_SOLVE_MAX) {
     _Static_assert(sizeof(lapack_int) == sizeof(int), "LP64 LAPACK expected");
     lapack_int *lp = (lapack_int *)ipiv;
@@ -94,7 +94,7 @@ static double complex principal_sqrt(double complex z) {
   return CMPLX(t, y / (2.0 * t));
 }
 
-EQTUNE_PER_FREQUENCY eqtune_status eqtune_green_prepare_D(double L, double rho, double omega, double complex D,
+EQTUNE_PER_FREQUENCY eqtune_status eqt_green_prepare_D(double L, double rho, double omega, double complex D,
                                      eqtune_green_freq *g, eqtune_error *err) {
   if (!(omega > 0.0) || !isfinite(omega))
     return eqtune_error_set(err, EQTUNE_EINVAL, "frequency must be finite and > 0, found %g Hz",
@@ -168,7 +168,7 @@ EQTUNE_PER_FREQUENCY eqtune_status eqtune_green_prepare_D(double L, double rho, 
   g->Pd[0][0] = -(eqtune_mul_i(one_plus_f) + one_minus_f) * inv_D;
   g->Pd[0][1] = g->Pd[1][0] = -2.0 * inv_D;
   g->Pd[1][1] = (eqtune_mul_i(one_plus_e) - one_minus_e) * inv_D;
-  /* P itself (for eqtune_green_eval): P E = ½ (Ps σ + Pd δ, Ps σ − Pd δ) for every E. */
+  /* P itself (for eqt_green_eval): P E = ½ (Ps σ + Pd δ, Ps σ − Pd δ) for every E. */
   for (int r = 0; r < 2; r++) {
     for (int c = 0; c < 2; c++) {
       const double complex sum = 0.5 * (g->Ps[r][c] + g->Pd[r][c]), dif = 0.5 * (g->Ps[r][c] - g->Pd[r][c]);
@@ -181,10 +181,10 @@ EQTUNE_PER_FREQUENCY eqtune_status eqtune_green_prepare_D(double L, double rho, 
   return EQTUNE_OK;
 }
 
-eqtune_status eqtune_green_prepare(const eqtune_model *m, double omega, eqtune_green_freq *g,
+eqtune_status eqt_green_prepare(const eqtune_model *m, double omega, eqtune_green_freq *g,
                                    eqtune_error *err) {
-  return eqtune_green_prepare_D(m->vehicle.body.length_m, m->rho_kg_m, omega,
-                                eqtune_model_bending_stiffness(m, omega), g, err);
+  return eqt_green_prepare_D(m->vehicle.body.length_m, m->rho_kg_m, omega,
+                                eqt_model_bending_stiffness(m, omega), g, err);
 }
 
 /* (base)^n for small integer n >= 0 */
@@ -194,7 +194,7 @@ static double complex cpowi(double complex base, int n) {
   return r;
 }
 
-double complex eqtune_green_eval(const eqtune_green_freq *g, double x, double xi, int n) {
+double complex eqt_green_eval(const eqtune_green_freq *g, double x, double xi, int n) {
   const double complex k = g->kappa, ik = I * g->kappa;
   const double r = x - xi;
   double complex e1, e2;
@@ -221,7 +221,7 @@ double complex eqtune_green_eval(const eqtune_green_freq *g, double x, double xi
 
 /* ---- the paper's form, a test oracle ----------------------------------------------------- */
 
-double complex eqtune_phi(int k, double complex z) {
+double complex eqt_phi(int k, double complex z) {
   if (cabs(z) < 2.0) {
     /* φ_k(z) = Σ_j z^{4j+k−1} / (4j+k−1)!  (eq. (28) expanded): no cancellation for small z,
      * where cosh z − cos z loses every digit. */
@@ -247,17 +247,17 @@ double complex eqtune_phi(int k, double complex z) {
   }
 }
 
-double complex eqtune_green_paper_form(const eqtune_green_freq *g, double x, double xi) {
+double complex eqt_green_paper_form(const eqtune_green_freq *g, double x, double xi) {
   const double complex k = g->kappa;
   const double L = g->length_m;
-  const double complex pL2 = eqtune_phi(2, k * L), pL3 = eqtune_phi(3, k * L),
-                       pL4 = eqtune_phi(4, k * L);
-  const double complex a1 = eqtune_phi(1, k * (L - xi)), a2 = eqtune_phi(2, k * (L - xi));
+  const double complex pL2 = eqt_phi(2, k * L), pL3 = eqt_phi(3, k * L),
+                       pL4 = eqt_phi(4, k * L);
+  const double complex a1 = eqt_phi(1, k * (L - xi)), a2 = eqt_phi(2, k * (L - xi));
   /* φ3(L)² − φ4(L)φ2(L) = (1 − cosh κL cos κL)/2: the identity avoids subtracting two numbers
    * of size e^{2κL}/16. */
   const double complex den = 0.5 * (1.0 - ccosh(k * L) * ccos(k * L));
   const double complex N1 = (pL4 * a1 - a2 * pL3) / den;
   const double complex N2 = (pL2 * a2 - pL3 * a1) / den;
-  const double complex step = x > xi ? eqtune_phi(4, k * (x - xi)) : 0.0;
-  return (step + eqtune_phi(1, k * x) * N1 + eqtune_phi(2, k * x) * N2) / (k * k * k * g->D);
+  const double complex step = x > xi ? eqt_phi(4, k * (x - xi)) : 0.0;
+  return (step + eqt_phi(1, k * x) * N1 + eqt_phi(2, k * x) * N2) / (k * k * k * g->D);
 }

@@ -114,24 +114,24 @@ static inline void eqtune_green_basis(const eqtune_green_freq *g, double x, doub
  * more than EQTUNE_SMALL_SOLVE_MAX right-hand sides on the small path).
  * `ipiv` needs n entries. */
 enum { EQTUNE_SMALL_SOLVE_MAX = 16 };
-int eqtune_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv);
+int eqt_dense_solve(int n, int nrhs, double complex *M, double complex *B, int *ipiv);
 
 /* Prepare the Green's function of `model`'s body at ω > 0 (one 4x4 LAPACK solve). */
-eqtune_status eqtune_green_prepare(const eqtune_model *model, double omega_rad_s,
+eqtune_status eqt_green_prepare(const eqtune_model *model, double omega_rad_s,
                                    eqtune_green_freq *g, eqtune_error *err);
 
 /* Same for an arbitrary complex bending stiffness (used for the undamped system). */
-eqtune_status eqtune_green_prepare_D(double length_m, double rho_kg_m, double omega_rad_s,
+eqtune_status eqt_green_prepare_D(double length_m, double rho_kg_m, double omega_rad_s,
                                      double complex D, eqtune_green_freq *g, eqtune_error *err);
 
 /* d^n G / dx^n (x, ξ), n = 0..3. At x = ξ the right-hand limit is returned. */
-double complex eqtune_green_eval(const eqtune_green_freq *g, double x, double xi, int n);
+double complex eqt_green_eval(const eqtune_green_freq *g, double x, double xi, int n);
 
 /* The paper's closed form, eq. (32) with errata 2 and 3, with the φ functions evaluated by
  * their series for small arguments. Accurate while cosh κL is moderate; a test oracle. */
-double complex eqtune_green_paper_form(const eqtune_green_freq *g, double x, double xi);
+double complex eqt_green_paper_form(const eqtune_green_freq *g, double x, double xi);
 
 /* φ1..φ4 of paper eq. (28) at complex z (k = 1..4), series for |z| < 2. */
-double complex eqtune_phi(int k, double complex z);
+double complex eqt_phi(int k, double complex z);
 
 #endif

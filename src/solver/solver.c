@@ -101,7 +101,7 @@ static eqtune_kernel_isa detect_isa(void) {
   return EQTUNE_KERNEL_GENERIC;
 }
 
-eqtune_kernel_isa eqtune_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa) {
+eqtune_kernel_isa eqt_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa) {
   s->isa = isa == EQTUNE_KERNEL_AVX2 ? detect_isa() : EQTUNE_KERNEL_GENERIC;
   return s->isa;
 }
@@ -281,7 +281,7 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
   for (size_t a = 0; a < A; a++) {
     s->spring_k[a] = s->spring_c[a] = 0.0;
     if (a >= EQTUNE_BOGIE_COUNT)
-      eqtune_equipment_spring(&m->vehicle.equipment[a - EQTUNE_BOGIE_COUNT], &s->spring_k[a],
+      eqt_equipment_spring(&m->vehicle.equipment[a - EQTUNE_BOGIE_COUNT], &s->spring_k[a],
                               &s->spring_c[a]);
   }
   if (grid_detect(s, xs) != EQTUNE_OK) {
@@ -297,15 +297,15 @@ eqtune_status eqtune_solver_create(const eqtune_model *m, size_t n, const double
 size_t eqtune_solver_point_count(const eqtune_solver *s) { return s->point_count; }
 const double *eqtune_solver_points(const eqtune_solver *s) { return s->points_m; }
 
-EQTUNE_PER_FREQUENCY eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega, int undamped,
+EQTUNE_PER_FREQUENCY eqtune_status eqt_solver_prepare_attachments(eqtune_solver *s, double omega, int undamped,
                                                 eqtune_error *err) {
   const eqtune_model *m = s->model;
   const eqtune_vehicle *v = &m->vehicle;
   const size_t A = s->A;
   eqtune_status st =
-      undamped ? eqtune_green_prepare_D(v->body.length_m, m->rho_kg_m, omega,
+      undamped ? eqt_green_prepare_D(v->body.length_m, m->rho_kg_m, omega,
                                         v->body.bending_stiffness_Nm2, &s->green, err)
-               : eqtune_green_prepare(m, omega, &s->green, err);
+               : eqt_green_prepare(m, omega, &s->green, err);
   if (st != EQTUNE_OK) return st;
   const eqtune_green_freq *g = &s->green;
   const double w2 = omega * omega;
@@ -352,7 +352,7 @@ EQTUNE_PER_FREQUENCY eqtune_status eqtune_solver_prepare_attachments(eqtune_solv
   const double complex Ks = Ls / den, Kp = Lp / den;
   for (int i = 0; i < EQTUNE_BOGIE_COUNT; i++) {
     s->T[i] = Ls * (Ks - 1.0);
-    s->C[i] = Ls * Kp * (undamped ? 0.0 : eqtune_model_bogie_input(m, i, omega));
+    s->C[i] = Ls * Kp * (undamped ? 0.0 : eqt_model_bogie_input(m, i, omega));
   }
   for (size_t j = 0; j < v->equipment_count; j++) {
     const eqtune_equipment *e = &v->equipment[j];
@@ -385,7 +385,7 @@ EQTUNE_PER_FREQUENCY eqtune_status eqtune_solver_prepare_attachments(eqtune_solv
 EQTUNE_PER_FREQUENCY static eqtune_status solve_attachments(eqtune_solver *s, double omega, eqtune_error *err) {
   if (s->have_solution && s->solved_omega == omega) return EQTUNE_OK;
   s->have_solution = 0;
-  eqtune_status st = eqtune_solver_prepare_attachments(s, omega, 0, err);
+  eqtune_status st = eqt_solver_prepare_attachments(s, omega, 0, err);
   if (st != EQTUNE_OK) return st;
   const size_t A = s->A;
   for (size_t a = 0; a < A; a++) {
@@ -393,7 +393,7 @@ EQTUNE_PER_FREQUENCY static eqtune_status solve_attachments(eqtune_solver *s, do
     for (size_t b = 0; b < EQTUNE_BOGIE_COUNT; b++) r += s->G[a + A * b] * s->C[b];
     s->Z[a] = r;
   }
-  const int info = eqtune_dense_solve((int)A, 1, s->system, s->Z, s->ipiv);
+  const int info = eqt_dense_solve((int)A, 1, s->system, s->Z, s->ipiv);
   if (info != 0)
     return eqtune_error_set(err, EQTUNE_ENUMERIC,
                             "attachment system is singular at %.17g Hz (zgesv info %d)",
@@ -747,7 +747,7 @@ eqtune_status eqtune_solver_attachments(eqtune_solver *s, double f_Hz, eqtune_qu
   const double complex den = Ls + 2.0 * Lp - bg->mass_kg * w2;
   for (int i = 0; i < EQTUNE_BOGIE_COUNT && bogie_reim; i++) {
     /* eq. (9) */
-    const double complex zb = (Ls * s->Z[i] + Lp * eqtune_model_bogie_input(m, i, omega)) / den;
+    const double complex zb = (Ls * s->Z[i] + Lp * eqt_model_bogie_input(m, i, omega)) / den;
     bogie_reim[2 * i] = creal(qf * zb);
     bogie_reim[2 * i + 1] = cimag(qf * zb);
   }
@@ -757,7 +757,7 @@ eqtune_status eqtune_solver_attachments(eqtune_solver *s, double f_Hz, eqtune_qu
     double complex ze = zb;
     if (e->mount == EQTUNE_MOUNT_ELASTIC) {
       double k, c;
-      eqtune_equipment_spring(e, &k, &c);
+      eqt_equipment_spring(e, &k, &c);
       const double complex Lj = CMPLX(k, omega * c);
       ze = Lj * zb / (Lj - e->mass_kg * w2); /* eq. (10) */
     }
@@ -774,9 +774,9 @@ eqtune_status eqtune_solver_attachments(eqtune_solver *s, double f_Hz, eqtune_qu
 eqtune_status eqtune_green(const eqtune_model *m, double f_Hz, double x, double xi, double *g,
                            eqtune_error *err) {
   eqtune_green_freq gf;
-  eqtune_status st = eqtune_green_prepare(m, TWO_PI * f_Hz, &gf, err);
+  eqtune_status st = eqt_green_prepare(m, TWO_PI * f_Hz, &gf, err);
   if (st != EQTUNE_OK) return st;
-  const double complex v = eqtune_green_eval(&gf, x, xi, 0);
+  const double complex v = eqt_green_eval(&gf, x, xi, 0);
   g[0] = creal(v);
   g[1] = cimag(v);
   return EQTUNE_OK;
@@ -785,10 +785,10 @@ eqtune_status eqtune_green(const eqtune_model *m, double f_Hz, double x, double 
 eqtune_status eqtune_green_derivatives(const eqtune_model *m, double f_Hz, double x, double xi,
                                        double *g, eqtune_error *err) {
   eqtune_green_freq gf;
-  eqtune_status st = eqtune_green_prepare(m, TWO_PI * f_Hz, &gf, err);
+  eqtune_status st = eqt_green_prepare(m, TWO_PI * f_Hz, &gf, err);
   if (st != EQTUNE_OK) return st;
   for (int n = 0; n < 4; n++) {
-    const double complex v = eqtune_green_eval(&gf, x, xi, n);
+    const double complex v = eqt_green_eval(&gf, x, xi, n);
     g[2 * n] = creal(v);
     g[2 * n + 1] = cimag(v);
   }

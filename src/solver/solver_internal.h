@@ -65,10 +65,10 @@ struct eqtune_solver {
 
 /* Tests only: force the kernel implementation (EQTUNE_KERNEL_AVX2 is ignored where the CPU
  * lacks it). Returns the one now in use. */
-eqtune_kernel_isa eqtune_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa);
+eqtune_kernel_isa eqt_solver_set_kernel(eqtune_solver *s, eqtune_kernel_isa isa);
 
 /* Green's function between attachments, T and C at ω (fills s->green, G, T, C). */
-eqtune_status eqtune_solver_prepare_attachments(eqtune_solver *s, double omega,
+eqtune_status eqt_solver_prepare_attachments(eqtune_solver *s, double omega,
                                                 int undamped, eqtune_error *err);
 
 #endif

@@ -503,7 +503,7 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
   eqtune_model *m = NULL;
   eqtune_envelope_ws *ws = NULL;
   eqtune_solver *solver = NULL;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   /* the steps of eqtune_objective_evaluate, keeping the model for the --at solver; with an
    * objective, eqtune_objective_evaluate itself (its kind may need more than the envelope) */
   eqtune_status st = eqtune_model_create(&v, &m, &e);
@@ -512,7 +512,7 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
     st = eqtune_objective_evaluate(&v, &sw->analysis, &sw->objective, &row->objective, &r, &e);
   else if (st == EQTUNE_OK) {
     st = eqtune_envelope_ws_create(m, &sw->analysis, &ws, &e);
-    if (st == EQTUNE_OK) st = eqtune_objective_eval(ws, &r, NULL, &e);
+    if (st == EQTUNE_OK) st = eqtune_envelope_summarize(ws, &r, NULL, &e);
   }
   if (st == EQTUNE_OK) {
     row->result = r;
@@ -549,7 +549,7 @@ static eqtune_status eval_row(const eqtune_sweep *sw, size_t i, eqtune_sweep_row
   return EQTUNE_OK;
 }
 
-/* The rows [i0, i1) of one eqtune_sweep_eval call as jobs of eqtune_parallel_for: job j is row
+/* The rows [i0, i1) of one eqtune_sweep_eval call as jobs of eqt_parallel_for: job j is row
  * i0 + j, with thread t's slice of the scratch. */
 typedef struct {
   const eqtune_sweep *sw;
@@ -598,7 +598,7 @@ eqtune_status eqtune_sweep_eval(const eqtune_sweep *sw, size_t i0, size_t i1, in
 
   /* The lowest failing row reports: the message does not depend on the scheduling. */
   eval_job jb = {sw, i0, ne ? ne : 1, nc ? nc : 1, na, eq_all, c_all, h_all, rows, at};
-  const eqtune_status st = eqtune_parallel_for(i1 - i0, nt, eval_job_run, &jb, NULL, err);
+  const eqtune_status st = eqt_parallel_for(i1 - i0, nt, eval_job_run, &jb, NULL, err);
   free(eq_all);
   free(c_all);
   free(h_all);

@@ -75,7 +75,7 @@ int eqtune_spectrum_stated_wavelength_m(eqtune_spectrum_kind kind, double out_m[
 
 /* Shortest text of x for "found ..." (util/format.h). */
 static const char *num(char *buf, size_t size, double x) {
-  eqtune_format_real(buf, size, x);
+  eqt_format_real(buf, size, x);
   return buf;
 }
 

@@ -125,7 +125,7 @@ static int format_number_fast(char *buf, size_t size, double x) {
 }
 #endif
 
-void eqtune_format_number(char *buf, size_t size, double x) {
+void eqt_format_number(char *buf, size_t size, double x) {
   if (!isfinite(x)) {
     snprintf(buf, size, "%s", isnan(x) ? "nan" : x > 0 ? "inf" : "-inf");
     return;
@@ -143,7 +143,7 @@ void eqtune_format_number(char *buf, size_t size, double x) {
   format_number_reference(buf, size, x);
 }
 
-void eqtune_format_real(char *buf, size_t size, double x) {
+void eqt_format_real(char *buf, size_t size, double x) {
   int digits = 1;
   for (; digits < 17; digits++) {
     snprintf(buf, size, "%.*g", digits, x);
@@ -159,7 +159,7 @@ void eqtune_format_real(char *buf, size_t size, double x) {
   snprintf(buf, size, "%.*g", digits, x);
 }
 
-void eqtune_escape_text(char *buf, size_t size, const char *s) {
+void eqt_escape_text(char *buf, size_t size, const char *s) {
   size_t used = 0;
   if (size == 0) return;
   for (; *s && used + 5 < size; s++) {

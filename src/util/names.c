@@ -4,7 +4,7 @@
 #include <limits.h>
 #include <string.h>
 
-int eqtune_name_distance(const char *a, const char *b) {
+int eqt_name_distance(const char *a, const char *b) {
   enum { N = 64 };
   int d[N][N];
   size_t m = strlen(a), n = strlen(b);
@@ -26,22 +26,22 @@ int eqtune_name_distance(const char *a, const char *b) {
   return d[m][n];
 }
 
-const char *eqtune_nearest_name(const char *typed, const char *const *names, size_t n, int *distance) {
+const char *eqt_nearest_name(const char *typed, const char *const *names, size_t n, int *distance) {
   const char *nearest = NULL;
   int best = INT_MAX;
   const size_t len = strlen(typed);
   for (size_t k = 0; k < n; k++) {
     /* "mass" for "mass_kg": the name without its unit, or the start of a longer one */
     const int prefix = len >= 3 && strncmp(names[k], typed, len) == 0 && names[k][len] != '\0';
-    const int dist = prefix ? 0 : eqtune_name_distance(typed, names[k]);
+    const int dist = prefix ? 0 : eqt_name_distance(typed, names[k]);
     if (dist < best) best = dist, nearest = names[k];
   }
   if (distance) *distance = best;
   return nearest;
 }
 
-const char *eqtune_suggest_name(const char *typed, const char *const *names, size_t n) {
+const char *eqt_suggest_name(const char *typed, const char *const *names, size_t n) {
   int dist;
-  const char *nearest = eqtune_nearest_name(typed, names, n, &dist);
+  const char *nearest = eqt_nearest_name(typed, names, n, &dist);
   return nearest && dist <= 2 && 2 * (size_t)dist < strlen(typed) ? nearest : NULL;
 }

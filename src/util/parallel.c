@@ -6,7 +6,7 @@
 #include <omp.h>
 #endif
 
-eqtune_status eqtune_parallel_for(size_t n, size_t threads, eqtune_parallel_job job, void *user,
+eqtune_status eqt_parallel_for(size_t n, size_t threads, eqtune_parallel_job job, void *user,
                                   size_t *failed, eqtune_error *err) {
   size_t fail_index = SIZE_MAX;
   eqtune_status fail_st = EQTUNE_OK;

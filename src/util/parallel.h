@@ -20,7 +20,7 @@ typedef eqtune_status (*eqtune_parallel_job)(void *user, size_t i, size_t thread
  * Returns EQTUNE_OK when every job succeeded; otherwise the status of the lowest failing index,
  * its error in *err and the index in *failed (both when not NULL). The lowest, not the first
  * in time: the outcome does not depend on the scheduling or the thread count. */
-eqtune_status eqtune_parallel_for(size_t n, size_t threads, eqtune_parallel_job job, void *user,
+eqtune_status eqt_parallel_for(size_t n, size_t threads, eqtune_parallel_job job, void *user,
                                   size_t *failed, eqtune_error *err);
 
 #endif

@@ -1,6 +1,6 @@
 #include "util/sort.h"
 
-void eqtune_sort_ascending(double *v, size_t n) {
+void eqt_sort_ascending(double *v, size_t n) {
   for (size_t i = 1; i < n; i++) {
     const double x = v[i];
     size_t j = i;

@@ -6,6 +6,6 @@
 
 /* v[0..n) into ascending order by insertion (stable, no allocation; for the short lists it is
  * used on: mode frequencies, a robust study's samples). */
-void eqtune_sort_ascending(double *v, size_t n);
+void eqt_sort_ascending(double *v, size_t n);
 
 #endif

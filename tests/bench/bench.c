@@ -33,7 +33,7 @@ static void process_time(const char *exe, const char *problem, int repeats, int 
 #include "eqtune/envelope.h"
 #include "eqtune/model.h"
 #ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH /* defined to build this driver against older versions */
-#include "solver/solver_internal.h" /* eqtune_solver_set_kernel */
+#include "solver/solver_internal.h" /* eqt_solver_set_kernel */
 #endif
 
 static int force_generic = 0;
@@ -67,16 +67,16 @@ static void run(int units, double step_m, int repeats, int objective) {
     exit(1);
   }
 #ifndef EQTUNE_BENCH_NO_KERNEL_SWITCH
-  if (force_generic) eqtune_solver_set_kernel(eqtune_envelope_ws_solver(ws), EQTUNE_KERNEL_GENERIC);
+  if (force_generic) eqt_solver_set_kernel(eqtune_envelope_ws_solver(ws), EQTUNE_KERNEL_GENERIC);
 #endif
   size_t nf, np;
   eqtune_envelope_ws_grid(ws, &nf);
   eqtune_envelope_ws_points(ws, &np);
   double *t = malloc((size_t)repeats * sizeof *t);
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   for (int i = 0; i < repeats; i++) {
     const double t0 = bench_wall_s();
-    if (objective) eqtune_objective_eval(ws, &r, NULL, NULL);
+    if (objective) eqtune_envelope_summarize(ws, &r, NULL, NULL);
     else eqtune_envelope_compute(ws, NULL, NULL, NULL, NULL, NULL);
     t[i] = bench_wall_s() - t0;
   }
@@ -92,7 +92,7 @@ static void run(int units, double step_m, int repeats, int objective) {
   eqtune_model_destroy(m);
 }
 
-/* One problem file's vehicle at its own analysis: eqtune_objective_eval with the grid and with
+/* One problem file's vehicle at its own analysis: eqtune_envelope_summarize with the grid and with
  * the adaptive scan, alternating (grid, adaptive, grid, ...) so that both see the same load on
  * this shared machine; medians, evaluations per scan and the ratio. */
 static void scan_compare(const char *path, int repeats) {
@@ -120,11 +120,11 @@ static void scan_compare(const char *path, int repeats) {
     t[k] = malloc((size_t)repeats * sizeof(double));
     c[k] = malloc((size_t)repeats * sizeof(double));
   }
-  eqtune_objective_result r[2];
+  eqtune_envelope_summary r[2];
   for (int i = 0; i < repeats; i++)
     for (int k = 0; k < 2; k++) {
       const double t0 = bench_wall_s(), c0 = bench_cpu_s();
-      if (eqtune_objective_eval(ws[k], &r[k], NULL, &err) != EQTUNE_OK) {
+      if (eqtune_envelope_summarize(ws[k], &r[k], NULL, &err) != EQTUNE_OK) {
         fprintf(stderr, "bench: %s: %s\n", path, err.msg);
         exit(1);
       }

@@ -297,7 +297,7 @@ static void test_reference_case(int c, int use_support) {
     /* cost against one envelope evaluation (objective_eval: the envelope over the analysis
      * band and the peak refinement) of the same vehicle; best of 5 of each */
     eqtune_envelope_ws *ews = NULL;
-    eqtune_objective_result o;
+    eqtune_envelope_summary o;
     eqtune_model *m = NULL;
     double tc = 1e9, te = 1e9;
     for (int rep = 0; rep < 5; rep++) {
@@ -310,7 +310,7 @@ static void test_reference_case(int c, int use_support) {
         eqtune_envelope_ws_create(m, &s.problem->analysis, &ews, &err) == EQTUNE_OK) {
       for (int rep = 0; rep < 5; rep++) {
         const double e0 = now_s();
-        eqtune_objective_eval(ews, &o, NULL, &err);
+        eqtune_envelope_summarize(ews, &o, NULL, &err);
         const double e1 = now_s();
         if (e1 - e0 < te) te = e1 - e0;
       }

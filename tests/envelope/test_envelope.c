@@ -107,9 +107,9 @@ static void test_peaks_against_dense_scan(void) {
     an.band_Hz[1] = 20.0;
     TEST_COND("model", eqtune_model_create(&v, &m, NULL) == EQTUNE_OK);
     TEST_COND("workspace", eqtune_envelope_ws_create(m, &an, &ws, NULL) == EQTUNE_OK);
-    eqtune_objective_result r;
+    eqtune_envelope_summary r;
     const eqtune_peak *peaks;
-    TEST_COND("evaluation", eqtune_objective_eval(ws, &r, &peaks, NULL) == EQTUNE_OK);
+    TEST_COND("evaluation", eqtune_envelope_summarize(ws, &r, &peaks, NULL) == EQTUNE_OK);
     /* an independent dense scan at 0.0005 Hz */
     const size_t n = (size_t)((an.band_Hz[1] - an.band_Hz[0]) / 0.0005) + 1;
     double *f = malloc(n * sizeof *f), *E = malloc(n * sizeof *E), *P = malloc(n * sizeof *P);
@@ -153,10 +153,10 @@ static void test_peaks_against_dense_scan(void) {
     /* min_prominence: raising it drops exactly the peaks below the threshold */
     an.min_prominence = 0.2;
     eqtune_envelope_ws *ws2 = NULL;
-    eqtune_objective_result r2;
+    eqtune_envelope_summary r2;
     const eqtune_peak *peaks2;
     TEST_COND("workspace", eqtune_envelope_ws_create(m, &an, &ws2, NULL) == EQTUNE_OK);
-    TEST_COND("evaluation", eqtune_objective_eval(ws2, &r2, &peaks2, NULL) == EQTUNE_OK);
+    TEST_COND("evaluation", eqtune_envelope_summarize(ws2, &r2, &peaks2, NULL) == EQTUNE_OK);
     size_t above = 0;
     for (size_t p = 0; p < r.peak_count; p++) above += peaks[p].prominence >= 0.2 * r.envelope_max;
     TEST_COND("min_prominence keeps the peaks above it", r2.peak_count == above);
@@ -201,11 +201,11 @@ static void test_bending_split(void) {
   an.response_step_m = 0.5;
   an.peak_pair = EQTUNE_PEAK_PAIR_BENDING_SPLIT;
   eqtune_envelope_ws *ws = NULL;
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   const eqtune_peak *peaks;
   TEST_COND("model", eqtune_model_create(&v, &m, NULL) == EQTUNE_OK);
   TEST_COND("workspace", eqtune_envelope_ws_create(m, &an, &ws, NULL) == EQTUNE_OK);
-  TEST_COND("evaluation", eqtune_objective_eval(ws, &r, &peaks, NULL) == EQTUNE_OK);
+  TEST_COND("evaluation", eqtune_envelope_summarize(ws, &r, &peaks, NULL) == EQTUNE_OK);
   double below = -1, above = -1;
   for (size_t p = 0; p < r.peak_count; p++) {
     double *side = peaks[p].frequency_Hz < 9.2351 ? &below : &above;
@@ -221,7 +221,7 @@ static void test_bending_split(void) {
   eqtune_problem *pb = NULL;
   TEST_COND("case06 loads", eqtune_problem_load(EQTUNE_TEST_DATA_DIR "/reference/case06.cfg", 0, NULL, &pb, NULL) == EQTUNE_OK);
   if (!pb) return;
-  eqtune_objective_result by[2];
+  eqtune_envelope_summary by[2];
   for (int k = 0; k < 2; k++) {
     eqtune_analysis a = pb->analysis;
     a.peak_pair = k ? EQTUNE_PEAK_PAIR_BENDING_SPLIT : EQTUNE_PEAK_PAIR_PROMINENCE;
@@ -229,7 +229,7 @@ static void test_bending_split(void) {
     eqtune_envelope_ws *w = NULL;
     eqtune_model_create(&pb->vehicle, &mm, NULL);
     eqtune_envelope_ws_create(mm, &a, &w, NULL);
-    TEST_COND("case06 evaluation", w && eqtune_objective_eval(w, &by[k], NULL, NULL) == EQTUNE_OK);
+    TEST_COND("case06 evaluation", w && eqtune_envelope_summarize(w, &by[k], NULL, NULL) == EQTUNE_OK);
     eqtune_envelope_ws_destroy(w);
     eqtune_model_destroy(mm);
   }

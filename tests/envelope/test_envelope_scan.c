@@ -35,7 +35,7 @@ typedef struct {
 } tally;
 
 typedef struct {
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   eqtune_peak *peaks; /* copy, r.peak_count entries */
 } evaluation;
 
@@ -46,7 +46,7 @@ static int evaluate(const eqtune_model *m, eqtune_analysis an, size_t n_at, cons
   const eqtune_peak *pk = NULL;
   out->peaks = NULL;
   if (eqtune_envelope_ws_create_at(m, &an, n_at, at, &ws, &err) != EQTUNE_OK ||
-      eqtune_objective_eval(ws, &out->r, &pk, &err) != EQTUNE_OK) {
+      eqtune_envelope_summarize(ws, &out->r, &pk, &err) != EQTUNE_OK) {
     printf("evaluation failed: %s\n", err.msg);
     eqtune_envelope_ws_destroy(ws);
     return 0;

@@ -323,11 +323,11 @@ static void fe_error(eqtune_fe *fe, const eqtune_vehicle *v, double f, double *e
 }
 
 static eqtune_fe *make_fe(const eqtune_model *m, size_t N, int floating) {
-  eqtune_fe_options o = eqtune_fe_options_default();
+  eqtune_fe_options o = eqt_fe_options_default();
   o.floating_frame = floating;
   eqtune_fe *fe = NULL;
   eqtune_error err;
-  if (eqtune_fe_create_with(m, N, NPOINTS, POINTS, &o, &fe, &err) != EQTUNE_OK) {
+  if (eqt_fe_create_with(m, N, NPOINTS, POINTS, &o, &fe, &err) != EQTUNE_OK) {
     printf("fe_create failed: %s\n", err.msg);
     exit(1);
   }
@@ -348,7 +348,7 @@ static void test_beam_modes(void) {
     size_t found = 0;
     eqtune_error err;
     TEST_COND("beam modes computed",
-              eqtune_fe_beam_modes(L, mass, EI, Ns[t], 5, f, &found, &err) == EQTUNE_OK &&
+              eqt_fe_beam_modes(L, mass, EI, Ns[t], 5, f, &found, &err) == EQTUNE_OK &&
                   found == 5);
     const double f1 = bl[0] * bl[0] * sqrt(EI / (rho * pow(L, 4))) / TWO_PI;
     CHECK_CLOSE(f[0], 0.0, 0, 1e-10 * f1, "beam %zu elements: rigid mode 1 ~ 0", Ns[t]);
@@ -659,7 +659,7 @@ static void test_api(void) {
   TEST_COND("NaN frequency refused", eqtune_fe_frf(fe, NAN, 1, ok_x, h, &err) == EQTUNE_EINVAL);
   TEST_COND("frf ok", eqtune_fe_frf(fe, 9.0, 1, ok_x, h, &err) == EQTUNE_OK);
   TEST_COND("refinement used a few corrections",
-            eqtune_fe_last_refinements(fe) >= 1 && eqtune_fe_last_refinements(fe) <= 3);
+            eqt_fe_last_refinements(fe) >= 1 && eqt_fe_last_refinements(fe) <= 3);
   TEST_COND("attachments with NULL outputs", eqtune_fe_attachments(fe, 9.0, NULL, NULL, NULL, &err) == EQTUNE_OK);
   eqtune_fe_destroy(fe);
   eqtune_fe_destroy(NULL);
@@ -746,7 +746,7 @@ static void measure(void) {
           const double f = 0.5 + 0.05 * i;
           double env, pt;
           fe_error(fe, &v, f, &env, &pt);
-          if (!fl && eqtune_fe_last_refinements(fe) > max_ref) max_ref = eqtune_fe_last_refinements(fe);
+          if (!fl && eqt_fe_last_refinements(fe) > max_ref) max_ref = eqt_fe_last_refinements(fe);
           we = fmax(we, env);
           wp = fmax(wp, pt);
           nfreq++;
@@ -774,12 +774,12 @@ static void measure(void) {
     for (int t = 0; t < 6; t++) {
       double e[2] = {0, 0}, secs = 0;
       for (int fl = 0; fl < 2; fl++) {
-        eqtune_fe_options o = eqtune_fe_options_default();
+        eqtune_fe_options o = eqt_fe_options_default();
         o.floating_frame = !fl;
         double f[10];
         size_t found;
         clock_t c0 = clock();
-        eqtune_fe_modes_with(m, Nm[t], (size_t)count, &o, f, &found, NULL);
+        eqt_fe_modes_with(m, Nm[t], (size_t)count, &o, f, &found, NULL);
         if (!fl) secs = (double)(clock() - c0) / CLOCKS_PER_SEC;
         for (int k = 0; k < count; k++) e[fl] = fmax(e[fl], fabs(f[k] - exact[k]) / exact[k]);
       }

@@ -82,7 +82,7 @@ static void evaluate(eqtune_problem *pb) {
   }
   eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX, .weights = {1.0, 1.0}};
   double value;
-  eqtune_objective_result res;
+  eqtune_envelope_summary res;
   eqtune_error err;
   /* EINVAL etc. are fine (e.g. a band above the solver's limit); crashes, sanitizer reports
    * and hangs are what the fuzzer looks for */

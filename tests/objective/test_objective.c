@@ -33,7 +33,7 @@ static void test_table(void) {
 }
 
 static void test_values(void) {
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   memset(&r, 0, sizeof r);
   r.envelope_max = 0.9;
   r.has_peak1 = 1;
@@ -72,15 +72,15 @@ static void test_evaluate(void) {
       continue; /* the comfort kinds: test_comfort_tuning */
     const eqtune_objective_spec spec = {.kind = (eqtune_objective_kind)k, .weights = {1.0, 0.5}};
     double value = NAN;
-    eqtune_objective_result r;
+    eqtune_envelope_summary r;
     TEST_COND("evaluate", eqtune_objective_evaluate(&v, &an, &spec, &value, &r, NULL) == EQTUNE_OK);
     /* the same steps by hand */
     eqtune_model *m = NULL;
     eqtune_envelope_ws *ws = NULL;
-    eqtune_objective_result r2;
+    eqtune_envelope_summary r2;
     eqtune_model_create(&v, &m, NULL);
     eqtune_envelope_ws_create(m, &an, &ws, NULL);
-    TEST_COND("by hand", eqtune_objective_eval(ws, &r2, NULL, NULL) == EQTUNE_OK);
+    TEST_COND("by hand", eqtune_envelope_summarize(ws, &r2, NULL, NULL) == EQTUNE_OK);
     TEST_COND("the same evaluation, bit for bit", memcmp(&r.envelope_max, &r2.envelope_max, sizeof(double)) == 0 &&
               r.has_peak1 == r2.has_peak1 && r.peak1.value == r2.peak1.value && r.peak2.value == r2.peak2.value);
     CHECK_CLOSE(value, eqtune_objective_value(&spec, &r2), 0, 0, "the value of kind %d", k);
@@ -94,7 +94,7 @@ static void test_evaluate(void) {
   }
   /* the paper vehicle in phase: the envelope maximum is peak1's (7.486 Hz, docs/cli.md) */
   const eqtune_objective_spec spec = {.kind = EQTUNE_OBJECTIVE_PEAK1};
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   double value;
   eqtune_objective_evaluate(&v, &an, &spec, &value, &r, NULL);
   CHECK_CLOSE(r.peak1.frequency_Hz, 7.4861, 0, 2e-4, "peak1 of the paper vehicle");
@@ -105,10 +105,10 @@ static void test_evaluate(void) {
     eqtune_model *m = NULL;
     eqtune_envelope_ws *ws = NULL;
     const eqtune_peak *list = NULL;
-    eqtune_objective_result rl;
+    eqtune_envelope_summary rl;
     eqtune_model_create(&v, &m, NULL);
     eqtune_envelope_ws_create(m, &an, &ws, NULL);
-    eqtune_objective_eval(ws, &rl, &list, NULL);
+    eqtune_envelope_summarize(ws, &rl, &list, NULL);
     eqtune_peak two[2], many[64];
     size_t n2 = 0, nm = 0;
     eqtune_objective_evaluation all;
@@ -132,7 +132,7 @@ static void test_evaluate(void) {
       v300.excitation.coherent = 0;
       v300.excitation.speed_kmh = 300.0;
       const eqtune_objective_spec pm = {.kind = EQTUNE_OBJECTIVE_PEAK_MAX};
-      eqtune_objective_result r300;
+      eqtune_envelope_summary r300;
       double v_pm = NAN;
       eqtune_analysis an3 = an;
       TEST_COND("peak_max at 300 km/h", eqtune_objective_evaluate(&v300, &an3, &pm, &v_pm, &r300, NULL) == EQTUNE_OK);

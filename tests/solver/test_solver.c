@@ -13,7 +13,7 @@
 static const double TWO_PI = 6.283185307179586;
 
 static double complex green(const eqtune_green_freq *g, double x, double xi, int n) {
-  return eqtune_green_eval(g, x, xi, n);
+  return eqt_green_eval(g, x, xi, n);
 }
 
 static void test_green_properties(void) {
@@ -29,7 +29,7 @@ static void test_green_properties(void) {
     const double xs[] = {0.0, 0.05, 3.5, 9.99, 12.5, 21.5, 24.9, 25.0};
     for (size_t fi = 0; fi < sizeof freqs / sizeof *freqs; fi++) {
       eqtune_green_freq g;
-      TEST_COND("prepare", eqtune_green_prepare(m, TWO_PI * freqs[fi], &g, NULL) == EQTUNE_OK);
+      TEST_COND("prepare", eqt_green_prepare(m, TWO_PI * freqs[fi], &g, NULL) == EQTUNE_OK);
       const double complex k = g.kappa;
       double scale = 0.0; /* |G| scale for this frequency */
       for (size_t a = 0; a < 8; a++)
@@ -41,7 +41,7 @@ static void test_green_properties(void) {
                       "symmetry G(%g,%g) at %g Hz, damping %d", xs[a], xs[b], freqs[fi], dm);
           /* the paper's eq. (32) (errata 2-3) agrees wherever cosh(kL) is moderate */
           if (creal(k) * 25.0 < 8.0) {
-            const double complex gp = eqtune_green_paper_form(&g, xs[a], xs[b]);
+            const double complex gp = eqt_green_paper_form(&g, xs[a], xs[b]);
             CHECK_CLOSE(cabs(gab - gp), 0.0, 0.0, 1e-9 * scale,
                         "paper form eq. (32) at x=%g xi=%g %g Hz damping %d", xs[a], xs[b], freqs[fi], dm);
           }
@@ -91,13 +91,13 @@ static void test_phi_series(void) {
       case 3: direct = 0.5 * (ccosh(z) - ccos(z)); break;
       default: direct = 0.5 * (csinh(z) - csin(z)); break;
       }
-      CHECK_CLOSE(cabs(eqtune_phi(k, z) - direct), 0.0, 0.0, 1e-14 * cabs(direct), "phi%d(%g%+gi)", k,
+      CHECK_CLOSE(cabs(eqt_phi(k, z) - direct), 0.0, 0.0, 1e-14 * cabs(direct), "phi%d(%g%+gi)", k,
                   creal(z), cimag(z));
     }
     /* and the series keeps relative accuracy where the closed form cannot: phi4(z) ~ z^3/6 */
     const double complex z = 1e-6 * cexp(-0.1 * I);
     const double complex lead = cpow(z, k - 1) / (k == 1 ? 1 : k == 2 ? 1 : k == 3 ? 2 : 6);
-    CHECK_CLOSE(cabs(eqtune_phi(k, z) / lead - 1.0), 0.0, 0.0, 1e-12, "phi%d small argument", k);
+    CHECK_CLOSE(cabs(eqt_phi(k, z) / lead - 1.0), 0.0, 0.0, 1e-12, "phi%d small argument", k);
   }
 }
 
@@ -243,9 +243,9 @@ static void test_peak_refinement(void) {
   eqtune_analysis an = eqtune_analysis_default();
   eqtune_envelope_ws *ws;
   TEST_COND("workspace", eqtune_envelope_ws_create(m, &an, &ws, NULL) == EQTUNE_OK);
-  eqtune_objective_result r;
+  eqtune_envelope_summary r;
   const eqtune_peak *pk;
-  TEST_COND("objective", eqtune_objective_eval(ws, &r, &pk, NULL) == EQTUNE_OK);
+  TEST_COND("objective", eqtune_envelope_summarize(ws, &r, &pk, NULL) == EQTUNE_OK);
   TEST_COND("the paper vehicle has its two split bending peaks", r.has_peak1 && r.has_peak2 &&
             r.peak1.frequency_Hz < 8.0 && r.peak2.frequency_Hz > 8.0 && r.peak2.frequency_Hz < 14.0);
   for (size_t p = 0; p < r.peak_count; p++) {

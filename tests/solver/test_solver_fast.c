@@ -1,6 +1,6 @@
 /* The solver's fast paths against an independent slow evaluation.
  *
- * The oracle builds the attachment system itself, G_ab = G(l_a, l_b) from eqtune_green_eval
+ * The oracle builds the attachment system itself, G_ab = G(l_a, l_b) from eqt_green_eval
  * (one Green's-function evaluation per pair, no shared basis), T and C from the formulas of
  * docs/model.md section 2 re-derived here, solves it with LAPACK's zgesv (not the solver's own
  * elimination), and superposes Z(x) = Σ_a F_a G(x, l_a) point by point (eq. (18)). The solver's
@@ -32,7 +32,7 @@ static int oracle_frf(const eqtune_model *m, double f, eqtune_quantity q, size_t
                       const double *x, double complex *h) {
   const double w = TWO_PI * f, w2 = w * w;
   eqtune_green_freq g;
-  if (eqtune_green_prepare(m, w, &g, NULL) != EQTUNE_OK) return 1;
+  if (eqt_green_prepare(m, w, &g, NULL) != EQTUNE_OK) return 1;
   const eqtune_vehicle *v = &m->vehicle;
   const size_t A = m->attachment_count;
   const double *l = m->attachment_x_m;
@@ -70,7 +70,7 @@ static int oracle_frf(const eqtune_model *m, double f, eqtune_quantity q, size_t
   for (size_t a = 0; a < A; a++) {
     Z[a] = 0.0;
     for (size_t c = 0; c < A; c++) {
-      const double complex gac = eqtune_green_eval(&g, l[a], l[c], 0);
+      const double complex gac = eqt_green_eval(&g, l[a], l[c], 0);
       M[a + A * c] = (a == c ? 1.0 : 0.0) - gac * T[c];
       Z[a] += gac * C[c];
     }
@@ -82,7 +82,7 @@ static int oracle_frf(const eqtune_model *m, double f, eqtune_quantity q, size_t
                                                               : -w2;
   for (size_t k = 0; k < n && !bad; k++) {
     double complex z = 0.0;
-    for (size_t a = 0; a < A; a++) z += (T[a] * Z[a] + C[a]) * eqtune_green_eval(&g, x[k], l[a], 0);
+    for (size_t a = 0; a < A; a++) z += (T[a] * Z[a] + C[a]) * eqt_green_eval(&g, x[k], l[a], 0);
     h[k] = qf * z;
   }
   free(M);
@@ -340,8 +340,8 @@ static void test_kernels_identical(void) {
     eqtune_solver *sa, *sg;
     eqtune_solver_create(m, n, x, &sa, NULL);
     eqtune_solver_create(m, n, x, &sg, NULL);
-    have_avx2 = eqtune_solver_set_kernel(sa, EQTUNE_KERNEL_AVX2) == EQTUNE_KERNEL_AVX2;
-    TEST_COND("generic kernel selectable", eqtune_solver_set_kernel(sg, EQTUNE_KERNEL_GENERIC) == EQTUNE_KERNEL_GENERIC);
+    have_avx2 = eqt_solver_set_kernel(sa, EQTUNE_KERNEL_AVX2) == EQTUNE_KERNEL_AVX2;
+    TEST_COND("generic kernel selectable", eqt_solver_set_kernel(sg, EQTUNE_KERNEL_GENERIC) == EQTUNE_KERNEL_GENERIC);
     double *ha = malloc(2 * n * sizeof *ha), *hg = malloc(2 * n * sizeof *hg);
     for (double f = 0.7; f < 40.0; f *= 1.13) {
       for (int q = 0; q < EQTUNE_QUANTITY_COUNT; q++) {

@@ -283,7 +283,7 @@ static void test_rows_direct(void) {
     const double pos = 14.0 + 2.0 * (double)(i / 2), f = i % 2 ? 9.0 : 6.0;
     eq[0].position_m = pos;
     for (int k = 0; k < 3; k++) eq[k].frequency_Hz = f;
-    eqtune_objective_result r;
+    eqtune_envelope_summary r;
     memset(&r, 0, sizeof r);
     TEST_COND("direct evaluation", eqtune_objective_evaluate(&v, &an, &obj, NULL, &r, &err) == EQTUNE_OK);
     TEST_COND("row index and values", rows[i].index == i && rows[i].values[0] == pos &&

@@ -1,4 +1,4 @@
-/* eqtune_format_number (src/util/format.c) must write exactly the text of the snprintf/strtod
+/* eqt_format_number (src/util/format.c) must write exactly the text of the snprintf/strtod
  * reference below (the printf-based implementation, kept here verbatim) for every double:
  * several million values from distributions that cover its fast path (1e-4 <= |x| < 1e15,
  * exact integer arithmetic) and the fallback, plus the edge cases (ties at 15-17 digits, powers
@@ -40,7 +40,7 @@ static long checked = 0, mismatches = 0;
 static void check(double x) {
   char got[64], want[64];
   memset(got, 'x', sizeof got);
-  eqtune_format_number(got, sizeof got, x);
+  eqt_format_number(got, sizeof got, x);
   reference(want, sizeof want, x);
   checked++;
   if (strcmp(got, want) != 0) {
@@ -102,7 +102,7 @@ int main(void) {
     check(x);
   }
   printf("%ld values compared with the snprintf/strtod reference, %ld mismatches\n", checked, mismatches);
-  TEST_COND("eqtune_format_number writes the reference's text for every value", mismatches == 0);
+  TEST_COND("eqt_format_number writes the reference's text for every value", mismatches == 0);
 
   /* speed, for the record (not a test): the fast path against the reference */
   enum { NT = 200000 };
@@ -110,7 +110,7 @@ int main(void) {
   for (int i = 0; i < NT; i++) v[i] = pow(10.0, -3.0 + 5.0 * uniform());
   char b[64];
   clock_t c0 = clock();
-  for (int i = 0; i < NT; i++) eqtune_format_number(b, sizeof b, v[i]);
+  for (int i = 0; i < NT; i++) eqt_format_number(b, sizeof b, v[i]);
   clock_t c1 = clock();
   for (int i = 0; i < NT; i++) reference(b, sizeof b, v[i]);
   clock_t c2 = clock();

@@ -1,4 +1,4 @@
-/* eqtune_parallel_for (src/util/parallel.h): every job runs once and writes its own result; a
+/* eqt_parallel_for (src/util/parallel.h): every job runs once and writes its own result; a
  * failure reports the lowest failing index with that job's own status and message, not the
  * first failure in time, on any thread count; the thread index stays below the thread count. */
 #include <stdint.h>
@@ -56,7 +56,7 @@ int main(void) {
     eqtune_error err;
     snprintf(err.msg, sizeof err.msg, "untouched");
     size_t failed = 12345;
-    eqtune_status st = eqtune_parallel_for(N, nt, job, &w, &failed, &err);
+    eqtune_status st = eqt_parallel_for(N, nt, job, &w, &failed, &err);
     int once = 1, values = 1, thread_ok = 1;
     for (size_t i = 0; i < N; i++) {
       once = once && w.runs[i] == 1;
@@ -77,7 +77,7 @@ int main(void) {
     /* failures at 37 (slow: on several threads, 150 and 151 fail earlier in time) and at 150,
      * 151: the report is 37's, with its own status */
     reset(&w, 37, 37, 150, 151);
-    st = eqtune_parallel_for(N, nt, job, &w, &failed, &err);
+    st = eqt_parallel_for(N, nt, job, &w, &failed, &err);
     snprintf(what, sizeof what, "%zu threads: the lowest failing index's status (got %d)", nt,
              (int)st);
     TEST_COND(what, st == EQTUNE_ENUMERIC);
@@ -98,12 +98,12 @@ int main(void) {
 
     /* fewer jobs than threads; no job at all */
     reset(&w, SIZE_MAX, SIZE_MAX, SIZE_MAX, SIZE_MAX);
-    st = eqtune_parallel_for(2, nt, job, &w, NULL, NULL);
+    st = eqt_parallel_for(2, nt, job, &w, NULL, NULL);
     snprintf(what, sizeof what, "%zu threads, 2 jobs: both ran once, threads 0 or 1", nt);
     TEST_COND(what, st == EQTUNE_OK && w.runs[0] == 1 && w.runs[1] == 1 && w.runs[2] == 0 &&
                         w.thread_of[0] < 2 && w.thread_of[1] < 2);
     reset(&w, SIZE_MAX, 0, SIZE_MAX, SIZE_MAX);
-    st = eqtune_parallel_for(0, nt, job, &w, NULL, NULL);
+    st = eqt_parallel_for(0, nt, job, &w, NULL, NULL);
     snprintf(what, sizeof what, "%zu threads, 0 jobs: EQTUNE_OK, nothing ran", nt);
     TEST_COND(what, st == EQTUNE_OK && w.runs[0] == 0);
   }
