@@ -19,6 +19,11 @@ function(_eqtune_test_properties name module timeout)
   if(NOT timeout)
     set(timeout 300)
   endif()
+  # the sanitizers make a run 3-10x slower (test_search: about 100 s under ASan+UBSan on an
+  # idle 2-core machine): a timeout is a hang detector, not a speed limit
+  if(EQTUNE_SANITIZE)
+    math(EXPR timeout "${timeout} * 4")
+  endif()
   set(labels ${module} ${ARGN})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout} LABELS "${labels}"
                                           SKIP_RETURN_CODE ${EQTUNE_TEST_SKIP})
