@@ -19,8 +19,8 @@ function(_eqtune_test_properties name module timeout)
   if(NOT timeout)
     set(timeout 300)
   endif()
-  # the sanitizers make a run 3-10x slower (test_search: about 100 s under ASan+UBSan on an
-  # idle 2-core machine): a timeout is a hang detector, not a speed limit
+  # the sanitizers make a run several times slower, and a loaded machine more so: a timeout is
+  # a hang detector, not a speed limit
   if(EQTUNE_SANITIZE)
     math(EXPR timeout "${timeout} * 4")
   endif()
