@@ -235,6 +235,8 @@ endif()
 # ---- the tree as a whole ----
 # the module order (docs/architecture.md), by includes and by calls (nm on the objects)
 eqtune_python_test(repo module_order module_order.py ARGS ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+# files under 900 lines, functions under 120 but the named single algorithms (docs/architecture.md)
+eqtune_python_test(repo sizes sizes_test.py ARGS ${PROJECT_SOURCE_DIR})
 # the installed copy: cmake --install into a temporary prefix, examples/embed built against it
 # with find_package and with pkg-config; for a shared build the exported symbols. The embedding
 # program is built with the compiler of this build: a clang-built libeqtune.a carries clang's
