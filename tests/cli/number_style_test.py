@@ -62,7 +62,7 @@ COLUMNS = {
 }
 UNITS = {"m/m", "(m/s)/m", "(m/s²)/m"}
 COMFORT = re.compile(r'(objective|kind)\s*=\s*"(sperling|wb_rms|wk_rms|a_rms|stroke)', re.I)
-FOOTERS = ("envelope_max =", "value =", "shown:", "knee:", "hypervolume", "algorithm:", "design ", "peak jump:")
+FOOTERS = ("robust ", "envelope_max =", "value =", "shown:", "knee:", "hypervolume", "algorithm:", "design ", "peak jump:")
 
 
 def style_of(name):
@@ -99,8 +99,21 @@ def parse_table(text):
     return titles, header, rows
 
 
+# optimize.robust's line after a table: the design's nominal and robust values, 7 significant
+# digits, and each case's (robust_block.c)
+ROBUST_LINE = re.compile(r"robust \S+( design \d+| before| after)?: nominal %s, robust %s \((\S+ over \d+ samples|no scatter)"
+                         r"(; \S+ %s)(, \S+ %s)*; (worst case|weighted mean|one case)\)" % (SCI, SCI, SCI, SCI))
+
+
+def check_robust_lines(label, table):
+    for line in table.splitlines():
+        if line.startswith("robust ") and ": nominal " in line:
+            check(ROBUST_LINE.fullmatch(line) is not None, "%s: the robust line in the number style (%r)" % (label, line))
+
+
 def check_command(exe, label, args, pareto=False):
     rc, table, err = run(exe, *args, "--quiet")
+    check_robust_lines(label, table)
     rc2, text, err2 = run(exe, *args, "--quiet", "--format", "csv")
     if not check(rc in (0, 3) and rc2 in (0, 3), "%s: runs (%d, %d: %s)" % (label, rc, rc2, (err or err2).strip())):
         return
@@ -149,7 +162,7 @@ HEADINGS = {
     "constraints (slack >= 0 is satisfied) ": ["constraints (slack >= 0 is satisfied)", "slack", "unit", "status"],
 }
 SLACK = {"m": M, "Hz": HZ, "mm": SCI, "kg": DESIGN}  # a slack in the style of its quantity
-ENDS = ("(", "#", "range:", "note:", "envelope peaks:", "alternatives", "algorithm:", "value =", "NO ",
+ENDS = ("(", "#", "robust ", "range:", "note:", "envelope peaks:", "alternatives", "algorithm:", "value =", "NO ",
         "conflicts:", "feasible", "infeasible")
 
 
@@ -224,6 +237,7 @@ def check_records(exe, label, args, expect):
     """a command whose CSV is a different record from its tables: the CSV's column names are in
     the list, once each; the tables for people in their styles"""
     rc, table, err = run(exe, *args, "--quiet")
+    check_robust_lines(label, table)
     rc2, text, err2 = run(exe, *args, "--quiet", "--format", "csv")
     if not check(rc in (0, 3) and rc2 in (0, 3), "%s: runs (%d, %d: %s)" % (label, rc, rc2, (err or err2).strip())):
         return
