@@ -58,7 +58,7 @@ int cmd_envelope(int argc, char **argv) {
                                   {"position_m", "%.3f", 0, 10}};
     if (s.opt.format == FORMAT_TABLE)
       fprintf(o.mem, "# upper envelope of the %s over the body [%s]\n", eqtune_quantity_name(q),
-              quantity_unit(q));
+              eqtune_quantity_unit(q));
     record_table t;
     record_begin(&t, &o, s.opt.format, 3, cols, 1);
     for (size_t i = 0; i < nf; i++) {

@@ -186,7 +186,7 @@ static void frf_records(output *o, output_format format, const frf_result *z) {
   const size_t nx = z->nx;
   const component_series *comp = z->comp;
   if (format == FORMAT_TABLE)
-    fprintf(o->mem, "# %s per unit track amplitude [%s]%s\n", eqtune_quantity_name(z->q), quantity_unit(z->q),
+    fprintf(o->mem, "# %s per unit track amplitude [%s]%s\n", eqtune_quantity_name(z->q), eqtune_quantity_unit(z->q),
             comp ? "; relative = motion minus the body's where attached" : "");
   record_table t;
   record_begin(&t, o, format, comp ? 9 : 6, comp ? comp_cols : body_cols, 1);

@@ -110,7 +110,7 @@ int cmd_peaks(int argc, char **argv) {
     if (!csv) {
       if (r.peak_count == 0) fputs("(no peak inside the band)\n", o.mem);
       fprintf(o.mem, "envelope_max = %.6e [%s] at %.4f Hz, x = %.3f m\n", r.envelope_max,
-              quantity_unit(an->quantity), r.envelope_max_frequency_Hz, r.envelope_max_position_m);
+              eqtune_quantity_unit(an->quantity), r.envelope_max_frequency_Hz, r.envelope_max_position_m);
     }
   }
   rc = finish(&s, &o);

@@ -365,11 +365,6 @@ int compute_failed(session *s, output *o, const eqtune_error *err) {
   return EXIT_FAILURE_OTHER;
 }
 
-const char *quantity_unit(eqtune_quantity q) {
-  const char *u = eqtune_quantity_unit(q); /* the one text of the report, the tables, the docs */
-  return u ? u : "m/m";
-}
-
 /* The frequencies of --freq, or the band grid. */
 int frequencies(session *s, double **f, size_t *n) {
   if (s->opt.freq)

@@ -66,7 +66,6 @@ int session_begin(session *s, int argc, char **argv, const command_info *ci, voi
 int check_work(const session *s, const eqtune_objective_spec *comfort, double evaluations, const char *keys);
 int finish(session *s, output *o);
 int compute_failed(session *s, output *o, const eqtune_error *err);
-const char *quantity_unit(eqtune_quantity q);
 /* The frequencies of --freq, or the band grid. */
 int frequencies(session *s, double **f, size_t *n);
 double phase_deg(double re, double im);

@@ -147,7 +147,7 @@ static void write_header(writer *w, const eqtune_problem *pb) {
     for (size_t a = 0; a < na; a++)
       fprintf(f, "%s%zu", a ? " x " : "", eqtune_sweep_axis_at(sw, a)->count);
     fprintf(f, "); envelope %s [%s], peaks: frequency_Hz, value, position_m", eqtune_quantity_name(q),
-            quantity_unit(q));
+            eqtune_quantity_unit(q));
     if (eqtune_sweep_has_constraints(sw))
       fputs("; feasible: the optimize constraints, violated: the first that fails", f);
     if (w->objective) fprintf(f, "; objective: %s", w->objective);
