@@ -227,6 +227,7 @@ set(EQTUNE_REPORT_SOURCES
   ${PROJECT_SOURCE_DIR}/src/cli/report_layout.c
   ${PROJECT_SOURCE_DIR}/src/cli/report_pareto.c
   ${PROJECT_SOURCE_DIR}/src/cli/report_result.c
+  ${PROJECT_SOURCE_DIR}/src/cli/report_robust.c
   ${PROJECT_SOURCE_DIR}/src/cli/report_svg.c
 )
 add_executable(eqtune_cli

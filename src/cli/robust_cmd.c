@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "cli/record.h"
+#include "cli/report_robust.h"
 #include "cli/session.h"
 #include "eqtune/robust.h"
 #include "eqtune/sweep.h"
@@ -20,9 +21,16 @@ static const cli_option THREADS = {
     "  --threads N            evaluate the samples on N threads (default 1; 0 = every\n"
     "                         processor); the output is the same for any N\n"};
 
-static const cli_option *const OPTIONS[] = {&THREADS, NULL};
+static const cli_option REPORT = {
+    "report", 1, option_path, offsetof(cli_options, report_dir), 0, 0, "directory name",
+    "  --report DIR           also write index.html, result.json, band.csv and band.svg (the\n"
+    "                         envelope's p05, p50, p95 over the samples and the nominal, per\n"
+    "                         case) and ecdf.svg (the optimised kind's empirical CDF); needs\n"
+    "                         scatter\n"};
+
+static const cli_option *const OPTIONS[] = {&THREADS, &REPORT, NULL};
 const command_info robust_info = {
-    "robust", "[--threads N] [options]",
+    "robust", "[--threads N] [--report DIR] [options]",
     "The design as given (after --set) under the problem's operating cases (cases) and\n"
     "production scatter (scatter): per case every objective kind's nominal value and its\n"
     "statistic over the Latin hypercube samples (scatter.statistic), the quantiles, the\n"
@@ -290,6 +298,32 @@ static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
   return objective;
 }
 
+/* --report DIR: the band and the ECDF from the evaluation, result.json = the JSON document.
+ * 0, or an exit status after a message (2: DIR cannot be written). */
+static int robust_report(session *s, robust_view *v) {
+  output j = {0};
+  if (output_open(&j) != 0) return EXIT_FAILURE_OTHER;
+  robust_json(&j, v);
+  const int bad = ferror(j.mem);
+  if (fclose(j.mem) != 0 || bad) {
+    j.mem = NULL;
+    output_discard(&j);
+    error_msg("%s: out of memory", s->opt.report_dir);
+    return EXIT_FAILURE_OTHER;
+  }
+  j.mem = NULL;
+  char title[1200], msg[1400];
+  snprintf(title, sizeof title, "eqtune robust %s", v->p->path);
+  const report_robust_input in = {title, &v->p->analysis, v->p->cases, v->scatter, v->r,
+                                  v->opt_kind, v->p->statistic.name, j.buf};
+  int dir_failed = 0;
+  const int rc = report_robust_write(s->opt.report_dir, &in, msg, sizeof msg, &dir_failed);
+  free(j.buf);
+  if (rc == 0) return 0;
+  error_msg("%s", msg);
+  return dir_failed ? EXIT_USAGE : EXIT_FAILURE_OTHER;
+}
+
 int cmd_robust(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &robust_info, NULL);
@@ -303,6 +337,12 @@ int cmd_robust(int argc, char **argv) {
   robust_view v = {.p = p, .scatter = scatter, .n = scatter ? scatter->samples : 0,
                    .np = scatter ? scatter->param_count : 0, .opt_kind = objective.kind,
                    .opt_name = eqtune_objective_kind_name(objective.kind)};
+  if (s.opt.report_dir && !scatter) {
+    error_msg("%s: --report %s: found no scatter section, expected one (the envelope's band and the "
+              "ECDF are over the scatter samples)", p->path, s.opt.report_dir);
+    rc = EXIT_USAGE;
+    goto done;
+  }
   const char *keys = "scatter.samples and cases (each sample and the nominal, once per case)";
   if ((rc = check_work(&s, objective.track ? &objective : NULL, (double)((v.n + 1) * p->case_count), keys)) != 0)
     goto done;
@@ -332,6 +372,10 @@ int cmd_robust(int argc, char **argv) {
   if (s.opt.format == FORMAT_JSON) robust_json(&o, &v);
   else if (s.opt.format == FORMAT_CSV) robust_rows(&o, FORMAT_CSV, &v);
   else robust_table(&o, &v);
+  if (s.opt.report_dir && (rc = robust_report(&s, &v)) != 0) {
+    output_discard(&o);
+    goto done;
+  }
   rc = finish(&s, &o);
 done:
   eqtune_robust_result_destroy(r);
