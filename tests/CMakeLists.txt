@@ -215,6 +215,8 @@ eqtune_python_test(cli recommendation recommendation_test.py TIMEOUT 600)
 # eqtune robust: every sample reproduced by eqtune peaks --set, the statistics against NumPy
 # (/usr/bin/python3 with Debian's python3-numpy, scripts/setup; a missing NumPy fails the test)
 eqtune_python_test(cli robust_cli robust_test.py INTERPRETER /usr/bin/python3)
+# eqtune robust --report: band.csv against NumPy over eqtune envelope --set of every sample, bad DIR
+eqtune_python_test(cli robust_report_cli robust_report_test.py INTERPRETER /usr/bin/python3)
 # optimize.robust in optimize, tune, pareto, whatif, sweep: zero scatter and one case give the
 # nominal documents bit for bit, a robust tune against a brute-force scan, threads, bad input
 eqtune_python_test(cli robust_opt_cli robust_opt_test.py INTERPRETER /usr/bin/python3 TIMEOUT 600)
