@@ -27,7 +27,9 @@ FILES = [
     ("\\-\\-report DIR", "created if missing; each file replaced whole: index.html (the report to "
      "open in a browser: problem summary, result tables, the plots, before and after), "
      "result.json (the command's JSON document), envelope.csv (the envelopes before and after), "
-     "envelope.svg, layout.svg, and pareto.svg for pareto."),
+     "envelope.svg, layout.svg, and pareto.svg for pareto; for robust: index.html, result.json, "
+     "band.csv (case, frequency_Hz, p05, p50, p95, nominal: the envelope over the scatter "
+     "samples), band.svg and ecdf.svg (the optimised kind's empirical CDF)."),
 ]
 SEE_ALSO = ("docs/cli.md, docs/problem-format.md, docs/constraints.md, docs/model.md in the "
             "source tree; the library: eqtune.pc (pkg-config eqtune), find_package(eqtune) "

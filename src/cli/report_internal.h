@@ -6,6 +6,7 @@
  *  - report_layout.c: layout.svg; report_pareto.c: pareto.svg;
  *  - report_html.c: index.html; report_result.c: the command's result as tables in it;
  *  - report_files.c: the whole-or-nothing writing of the files into DIR;
+ *  - report_robust.c: eqtune robust's report (report_robust.h), on the primitives above;
  *  - report.c: the table of plots (report_plots) and report_write, which walks it.
  *
  * Colours: "before" blue, "after" orange, keep-out zones red, in every plot and in index.html. */
