@@ -134,6 +134,9 @@ eqtune_c_test(comfort test_comfort)
 eqtune_c_test(objective test_objective DEFINES SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # operating cases, scatter and robust values (interface spec §5)
 eqtune_c_test(objective test_robust DEFINES SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# the evaluations shared out over processes (three threads here): the serial bits on each
+find_package(Threads REQUIRED)
+eqtune_c_test(objective test_robust_share LIBS Threads::Threads)
 
 # ---- optimizer ----
 # the design targets' grammar (optimize.variables, the scatter targets): every form, every refusal
@@ -163,8 +166,12 @@ if(EQTUNE_MPI)
   # mpirun -n 3 against the serial run of the same binary
   eqtune_shell_test(sweep mpi_sweep mpi_sweep_test.sh
                     ARGS $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  # eqtune robust under mpirun -n 3: the samples over the ranks, the serial bytes
+  eqtune_shell_test(objective mpi_robust mpi_robust_test.sh
+                    ARGS $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
 else()
   eqtune_skipped_test(sweep mpi_sweep "mpirun's sweep needs an MPI build (-DEQTUNE_MPI=ON)")
+  eqtune_skipped_test(objective mpi_robust "mpirun's robust needs an MPI build (-DEQTUNE_MPI=ON)")
 endif()
 
 # ---- config (a hang in the reader must fail the test, not stall the run) ----

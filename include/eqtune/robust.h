@@ -128,6 +128,24 @@ typedef struct {
   eqtune_vehicle vehicle;
 } eqtune_robust_case;
 
+/* Optional: the evaluations of eqtune_robust_evaluate shared out over `size` cooperating
+ * processes (the command line's MPI ranks; the library itself knows no MPI). Every process
+ * calls eqtune_robust_evaluate on the same spec and design; this one, number `rank`, evaluates
+ * the tasks t (t = case·(samples + 1) + sample + 1, the nominal being sample −1) with
+ * t % size == rank, and then calls combine once on an array of `count` doubles in which it has
+ * filled its tasks' entries and left every other entry all-zero bits. combine must give every
+ * process, in every entry, the bits of the one process that filled it (an MPI_Allreduce with a
+ * bitwise OR of the 64-bit patterns: exact, where a sum would turn −0 into +0), so that every
+ * process ends with the values of the serial run, bit for bit. combine is a collective: every
+ * process must make the same sequence of evaluations, on one thread each. */
+typedef eqtune_status (*eqtune_robust_combine_fn)(void *user, double *values, size_t count,
+                                                  eqtune_error *err);
+typedef struct {
+  size_t rank, size; /* rank < size; size 1 = every task here, combine not called */
+  eqtune_robust_combine_fn combine;
+  void *user;
+} eqtune_robust_share;
+
 typedef struct {
   size_t case_count;               /* >= 1 */
   const eqtune_robust_case *cases;
@@ -139,6 +157,7 @@ typedef struct {
    * set, also make every sample compute the comfort kinds. */
   const eqtune_objective_spec *objective;
   long threads; /* samples on this many threads (1 = serial); same results for any count */
+  const eqtune_robust_share *share; /* NULL: every evaluation in this process */
 } eqtune_robust_spec;
 
 typedef struct {

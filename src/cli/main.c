@@ -1,7 +1,7 @@
 /* eqtune: where to put the equipment under a car body and how stiffly to suspend it.
  * The command-line entry point: dispatches to the commands of commands.c. Under mpirun (an
- * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid; any other command runs
- * on rank 0 only, and every rank exits with rank 0's status (mpi_support.h). */
+ * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid, `robust` its samples;
+ * any other command runs on rank 0 only, and every rank exits with rank 0's status (mpi_support.h). */
 #define _GNU_SOURCE /* RTLD_DEFAULT */
 #include <dlfcn.h>
 #include <stdio.h>
@@ -64,7 +64,8 @@ static void blas_single_threaded(void) {
 int main(int argc, char **argv) {
   blas_single_threaded();
   cli_mpi_init(&argc, &argv);
-  const int everywhere = argc >= 2 && strcmp(argv[1], "sweep") == 0;
+  /* sweep and robust spread their work over the ranks; the others run on rank 0 alone */
+  const int everywhere = argc >= 2 && (strcmp(argv[1], "sweep") == 0 || strcmp(argv[1], "robust") == 0);
   const int rc = everywhere || cli_mpi_rank() == 0 ? dispatch(argc, argv) : EXIT_OK;
   return cli_mpi_finish(rc);
 }

@@ -10,6 +10,8 @@
 
 #ifdef EQTUNE_HAVE_MPI
 #include <limits.h>
+#include <stdint.h>
+
 #include <mpi.h>
 
 static int initialised = 0; /* MPI_Init was called (started by a launcher) */
@@ -106,6 +108,30 @@ void cli_mpi_recv(int rank, void *buf, size_t n) {
   } while (n > 0);
 }
 
+/* The 64-bit patterns of the doubles OR-ed over the ranks, in place, in pieces of at most
+ * INT_MAX: each entry is filled by one rank, the others' are zero bits (eqtune_robust_share). */
+static eqtune_status combine_or(void *user, double *values, size_t count, eqtune_error *err) {
+  (void)user;
+  (void)err;
+  _Static_assert(sizeof(double) == sizeof(uint64_t), "a double is 64 bits");
+  while (count > 0) {
+    const int k = count > INT_MAX ? INT_MAX : (int)count;
+    MPI_Allreduce(MPI_IN_PLACE, values, k, MPI_UINT64_T, MPI_BOR, MPI_COMM_WORLD);
+    values += k;
+    count -= (size_t)k;
+  }
+  return EQTUNE_OK;
+}
+
+int cli_mpi_robust_share(eqtune_robust_share *share) {
+  if (n_ranks == 1) return 0;
+  share->rank = (size_t)my_rank;
+  share->size = (size_t)n_ranks;
+  share->combine = combine_or;
+  share->user = NULL;
+  return 1;
+}
+
 #else /* one rank: nothing to distribute, nothing to call */
 
 void cli_mpi_init(int *argc, char ***argv) {
@@ -119,6 +145,10 @@ int cli_mpi_finish(int status) { return status; }
 _Noreturn void cli_mpi_abort(int status) { exit(status); }
 void cli_mpi_allgather(const void *mine, void *all, size_t n) { memcpy(all, mine, n); }
 int cli_mpi_max(int value) { return value; }
+int cli_mpi_robust_share(eqtune_robust_share *share) {
+  (void)share;
+  return 0;
+}
 /* Never called with one rank: there is no other rank to talk to. */
 void cli_mpi_send(int rank, const void *buf, size_t n) {
   (void)rank;

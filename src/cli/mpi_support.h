@@ -9,13 +9,15 @@
  *
  * In a distributed run the ranks other than 0 write nothing: their stdout and stderr are sent to
  * /dev/null by cli_mpi_init, so that messages of the validation that every rank repeats appear
- * once (rank 0's). Only `sweep` spreads its work over the ranks; every other command runs on rank
- * 0 alone while the other ranks wait (asleep, not spinning) for its exit status. Every rank exits
+ * once (rank 0's). `sweep` spreads its rows over the ranks and `robust` its samples
+ * (cli_mpi_robust_share); every other command runs on rank 0 alone while the other ranks wait (asleep, not spinning) for its exit status. Every rank exits
  * with rank 0's status (cli_mpi_finish). */
 #ifndef EQTUNE_CLI_MPI_SUPPORT_H
 #define EQTUNE_CLI_MPI_SUPPORT_H
 
 #include <stddef.h>
+
+#include "eqtune/robust.h"
 
 /* Initialise MPI when started by a launcher; silence the output of ranks > 0 when distributed.
  * Call first thing in main. Exits with status 1 (and a message) if MPI_Init fails. */
@@ -42,5 +44,12 @@ int cli_mpi_max(int value);
 /* Send / receive `n` bytes (any size: sent in pieces of at most 1 GiB) to / from `rank`. */
 void cli_mpi_send(int rank, const void *buf, size_t n);
 void cli_mpi_recv(int rank, void *buf, size_t n);
+
+/* The share of this rank in a robust evaluation (eqtune_robust_share: rank r evaluates the
+ * tasks t with t % size == r, and an MPI_Allreduce with a bitwise OR over MPI_COMM_WORLD gives
+ * every rank the serial values) into *share; 0 (and *share untouched) when not distributed.
+ * Every rank must then make the same robust evaluations in the same order, each on one
+ * thread. */
+int cli_mpi_robust_share(eqtune_robust_share *share);
 
 #endif

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "cli/mpi_support.h"
 #include "cli/record.h"
 #include "cli/session.h"
 #include "eqtune/robust.h"
@@ -290,10 +291,38 @@ static eqtune_objective_spec robust_objective(const eqtune_problem *p) {
   return objective;
 }
 
+/* Under mpirun (cli_mpi_robust_share) every rank reads the problem and then evaluates its share
+ * of the samples; only rank 0 writes. The ranks first compare where they stopped (-1: ready),
+ * so that one rank's different view (a file missing on its machine, stdin, which reaches rank 0
+ * only) stops all of them instead of leaving them waiting. Returns -1 when all are ready, else
+ * the status to stop with (rank 0's, or another rank's when rank 0 went on). */
+static int ranks_agree(int rc) {
+  const int n = cli_mpi_size();
+  int *all = malloc((size_t)n * sizeof *all);
+  if (!all) cli_mpi_abort(EXIT_FAILURE_OTHER); /* stopping alone would leave the rest waiting */
+  cli_mpi_allgather(&rc, all, sizeof rc);
+  int out = all[0];
+  for (int r = 1; r < n && out < 0; r++)
+    if (all[r] >= 0) {
+      out = all[r];
+      if (cli_mpi_rank() == 0)
+        error_msg("eqtune robust: rank %d of %d stopped with exit status %d where rank 0 went on "
+                  "(its messages are not shown): every rank must read the same problem file (a "
+                  "path every machine sees; not '-': stdin reaches rank 0 only)", r, n, out);
+    }
+  free(all);
+  return out;
+}
+
 int cmd_robust(int argc, char **argv) {
   session s;
   int rc = session_begin(&s, argc, argv, &robust_info, NULL);
-  if (rc >= 0) return rc;
+  eqtune_robust_share share;
+  const int distributed = cli_mpi_robust_share(&share);
+  if (rc >= 0) {
+    if (distributed) (void)ranks_agree(rc);
+    return rc;
+  }
   const eqtune_problem *p = s.problem;
   output o = {0};
   eqtune_error err;
@@ -304,10 +333,13 @@ int cmd_robust(int argc, char **argv) {
                    .np = scatter ? scatter->param_count : 0, .opt_kind = objective.kind,
                    .opt_name = eqtune_objective_kind_name(objective.kind)};
   const char *keys = "scatter.samples and cases (each sample and the nominal, once per case)";
-  if ((rc = check_work(&s, objective.track ? &objective : NULL, (double)((v.n + 1) * p->case_count), keys)) != 0)
-    goto done;
-  const eqtune_robust_spec spec = {p->case_count, p->cases, p->cases_mean, scatter, p->statistic,
-                                   &p->analysis, &objective, eqtune_sweep_threads((int)s.opt.threads)};
+  rc = check_work(&s, objective.track ? &objective : NULL, (double)((v.n + 1) * p->case_count), keys);
+  if (distributed && (rc = ranks_agree(rc != 0 ? rc : -1)) < 0) rc = 0;
+  if (rc != 0) goto done;
+  const eqtune_robust_spec spec = {p->case_count,  p->cases,  p->cases_mean,
+                                   scatter,        p->statistic, &p->analysis,
+                                   &objective,     eqtune_sweep_threads((int)s.opt.threads),
+                                   distributed ? &share : NULL};
   s.progress.what = "robust evaluation";
   if (output_open(&o) != 0) {
     rc = EXIT_FAILURE_OTHER;
@@ -315,6 +347,11 @@ int cmd_robust(int argc, char **argv) {
   }
   if (eqtune_robust_evaluate(&spec, NULL, NULL, &r, &err) != EQTUNE_OK) {
     rc = compute_failed(&s, &o, &err);
+    goto done;
+  }
+  if (cli_mpi_rank() > 0) { /* rank 0 writes the result (mpi_support.h) */
+    output_discard(&o);
+    rc = 0;
     goto done;
   }
   v.r = r;

@@ -313,6 +313,12 @@ typedef struct {
   eqtune_robust_result *r;
 } job;
 
+/* The values of task t in r: its case's nominal values or its sample's row. */
+static double *task_values(const eqtune_robust_result *r, size_t t) {
+  const size_t per = r->samples + 1, c = t / per, i = t % per;
+  return i == 0 ? r->cases[c].nominal : &r->cases[c].values[(i - 1) * EQTUNE_OBJECTIVE_COUNT];
+}
+
 /* Task t: case t / (samples + 1); sample t % (samples + 1) − 1, or the nominal for 0. */
 static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqtune_error *err) {
   const eqtune_robust_spec *sp = jb->spec;
@@ -326,8 +332,7 @@ static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqt
   eqtune_objective_evaluation ev;
   const eqtune_status st = eqtune_objective_evaluate_all(&v, sp->analysis, jb->comfort, &ev, NULL, 0, NULL, err);
   if (st != EQTUNE_OK) return st;
-  eqtune_robust_case_result *cr = &jb->r->cases[c];
-  double *out = i == 0 ? cr->nominal : &cr->values[(i - 1) * EQTUNE_OBJECTIVE_COUNT];
+  double *out = task_values(jb->r, t);
   for (int k = 0; k < EQTUNE_OBJECTIVE_COUNT; k++) {
     eqtune_objective_spec ks = *sp->objective;
     ks.kind = (eqtune_objective_kind)k;
@@ -336,16 +341,79 @@ static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqt
   return EQTUNE_OK;
 }
 
-/* The tasks as jobs of eqt_parallel_for: thread t's units are eq_all + t·ne. */
+/* The tasks of this process as jobs of eqt_parallel_for: job j is task first + j·stride (all
+ * tasks, or a share's); thread t's units are eq_all + t·ne. */
 typedef struct {
   const job *jb;
   eqtune_equipment *eq_all;
-  size_t ne;
+  size_t ne, first, stride;
 } task_loop;
 
-static eqtune_status run_task_on(void *user, size_t t, size_t thread, eqtune_error *err) {
+static eqtune_status run_task_on(void *user, size_t j, size_t thread, eqtune_error *err) {
   const task_loop *tl = user;
-  return run_task(tl->jb, t, tl->eq_all + thread * tl->ne, err);
+  return run_task(tl->jb, tl->first + j * tl->stride, tl->eq_all + thread * tl->ne, err);
+}
+
+enum { SHARE_ROW = EQTUNE_OBJECTIVE_COUNT + 1 }; /* a task's values, then 1 if it failed */
+
+/* The shares of every process into r (eqtune_robust_share): this one's tasks below own_fail
+ * (its lowest failing task, SIZE_MAX for none) and the flag of own_fail, every other entry zero
+ * bits; combined, the values of every task, and in *fail_task the lowest failing task of all
+ * (SIZE_MAX for none): the tasks of a process below its failure have all run. */
+static eqtune_status combine_shares(const eqtune_robust_share *sh, eqtune_robust_result *r, size_t tasks,
+                                    size_t own_fail, size_t *fail_task, eqtune_error *err) {
+  double *buf = calloc(tasks * SHARE_ROW, sizeof *buf); /* all-zero bits: +0.0 */
+  if (!buf) return eqtune_error_set(err, EQTUNE_ENOMEM, "robust: out of memory");
+  for (size_t t = sh->rank; t < tasks && t <= own_fail; t += sh->size) {
+    if (t == own_fail) buf[t * SHARE_ROW + EQTUNE_OBJECTIVE_COUNT] = 1.0;
+    else memcpy(&buf[t * SHARE_ROW], task_values(r, t), EQTUNE_OBJECTIVE_COUNT * sizeof *buf);
+  }
+  const eqtune_status st = sh->combine(sh->user, buf, tasks * SHARE_ROW, err);
+  *fail_task = SIZE_MAX;
+  for (size_t t = 0; st == EQTUNE_OK && t < tasks; t++) {
+    if (buf[t * SHARE_ROW + EQTUNE_OBJECTIVE_COUNT] != 0.0) {
+      *fail_task = t;
+      break;
+    }
+    memcpy(task_values(r, t), &buf[t * SHARE_ROW], EQTUNE_OBJECTIVE_COUNT * sizeof *buf);
+  }
+  free(buf);
+  return st;
+}
+
+/* Every task into r: here on nt threads, or this process' share and then the combination.
+ * EQTUNE_OK; or the lowest failing task's status, its number in *fail_task and its error in
+ * *fail_err (the same on every process: a task another process failed is run again here for
+ * its message); or, *fail_task SIZE_MAX, the combination's failure in *err. */
+static eqtune_status run_tasks(const job *jb, size_t tasks, size_t nt, size_t ne, size_t *fail_task,
+                               eqtune_error *fail_err, eqtune_error *err) {
+  const eqtune_robust_share *sh = jb->spec->share;
+  const int shared = sh && sh->size > 1 && sh->combine;
+  const size_t first = shared ? sh->rank : 0, stride = shared ? sh->size : 1;
+  const size_t mine = first < tasks ? (tasks - first + stride - 1) / stride : 0;
+  if (nt > mine) nt = mine > 0 ? mine : 1;
+  eqtune_equipment *eq_all = malloc(nt * (ne ? ne : 1) * sizeof *eq_all);
+  if (!eq_all) return eqtune_error_set(err, EQTUNE_ENOMEM, "robust: out of memory");
+  task_loop tl = {jb, eq_all, ne ? ne : 1, first, stride};
+  size_t failed_job = SIZE_MAX;
+  eqtune_status st = eqt_parallel_for(mine, nt, run_task_on, &tl, &failed_job, fail_err);
+  *fail_task = failed_job == SIZE_MAX ? SIZE_MAX : first + failed_job * stride;
+  if (shared) {
+    const size_t own_fail = *fail_task;
+    const eqtune_status cst = combine_shares(sh, jb->r, tasks, own_fail, fail_task, err);
+    if (cst != EQTUNE_OK) {
+      *fail_task = SIZE_MAX;
+      st = cst;
+    } else if (*fail_task != SIZE_MAX && *fail_task != own_fail) {
+      eqtune_error_clear(fail_err);
+      st = run_task(jb, *fail_task, eq_all, fail_err);
+      if (st == EQTUNE_OK) st = eqtune_error_set(fail_err, EQTUNE_EINVAL, "failed on another process");
+    } else if (*fail_task == SIZE_MAX) {
+      st = EQTUNE_OK;
+    }
+  }
+  free(eq_all);
+  return st;
 }
 
 eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design_fn design, void *user,
@@ -394,19 +462,15 @@ eqtune_status eqtune_robust_evaluate(const eqtune_robust_spec *sp, eqtune_design
   const size_t tasks = sp->case_count * (n + 1);
   size_t nt = sp->threads > 1 ? (size_t)sp->threads : 1;
   if (nt > tasks) nt = tasks;
-  eqtune_equipment *eq_all = malloc(nt * (ne ? ne : 1) * sizeof *eq_all);
-  if (!eq_all) {
-    eqtune_robust_result_destroy(r);
-    return eqtune_error_set(err, EQTUNE_ENOMEM, "robust: out of memory");
-  }
   /* the lowest failing task reports: the message does not depend on the scheduling */
   size_t fail_task = SIZE_MAX;
   eqtune_error fail_err;
   eqtune_error_clear(&fail_err);
-  task_loop tl = {&jb, eq_all, ne ? ne : 1};
-  const eqtune_status fail_st =
-      eqt_parallel_for(tasks, nt, run_task_on, &tl, &fail_task, &fail_err);
-  free(eq_all);
+  const eqtune_status fail_st = run_tasks(&jb, tasks, nt, ne, &fail_task, &fail_err, err);
+  if (fail_st != EQTUNE_OK && fail_task == SIZE_MAX) {
+    eqtune_robust_result_destroy(r);
+    return fail_st;
+  }
   if (fail_task != SIZE_MAX) {
     eqtune_robust_result_destroy(r);
     const size_t per = n + 1, c = fail_task / per, i = fail_task % per;

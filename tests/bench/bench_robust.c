@@ -40,7 +40,7 @@ static eqtune_robust_spec robust_spec(const eqtune_problem *p, eqtune_objective_
   }
   const eqtune_robust_spec spec = {p->case_count, p->cases, p->cases_mean,
                                    p->has_scatter ? &p->scatter : NULL, p->statistic,
-                                   &p->analysis, objective, threads};
+                                   &p->analysis, objective, threads, NULL};
   return spec;
 }
 

@@ -233,7 +233,7 @@ static void test_zero_scatter(const char *path, int comfort) {
   double want[EQTUNE_OBJECTIVE_COUNT];
   TEST_COND("nominal by eqtune_objective_evaluate", nominal_of(&p->cases[0].vehicle, &p->analysis, &obj, want, comfort));
   for (size_t si = 0; si < sizeof stats / sizeof stats[0]; si++) {
-    eqtune_robust_spec rs = {1, p->cases, 0, &sc, {0}, &p->analysis, &obj, 1};
+    eqtune_robust_spec rs = {1, p->cases, 0, &sc, {0}, &p->analysis, &obj, 1, NULL};
     eqtune_statistic_parse(stats[si], &rs.statistic);
     eqtune_robust_result *r = NULL;
     eqtune_error err;
@@ -265,7 +265,7 @@ static void test_scattered(void) {
   eqtune_problem *p = load(DATA "/good/robust-cases.cfg", 0, NULL);
   if (!p) return;
   eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_PEAK1, {1.0, 1.0}, NULL, NULL, 0, NULL};
-  eqtune_robust_spec rs = {p->case_count, p->cases, p->cases_mean, &p->scatter, p->statistic, &p->analysis, &obj, 1};
+  eqtune_robust_spec rs = {p->case_count, p->cases, p->cases_mean, &p->scatter, p->statistic, &p->analysis, &obj, 1, NULL};
   eqtune_robust_result *r = NULL, *r3 = NULL;
   eqtune_error err;
   TEST_COND("robust-cases.cfg evaluates", eqtune_robust_evaluate(&rs, NULL, NULL, &r, &err) == EQTUNE_OK);
@@ -354,7 +354,7 @@ static void test_stated_forms(void) {
             p->scatter.param_count == 5 && strcmp(p->scatter.params[0].key, "equipment.eq2.stiffness_N_m") == 0 &&
                 p->scatter.params[0].field == EQTUNE_FIELD_UNIT_STIFFNESS);
   eqtune_objective_spec obj = {EQTUNE_OBJECTIVE_ENVELOPE_MAX, {1.0, 1.0}, NULL, NULL, 0, NULL};
-  eqtune_robust_spec rs = {p->case_count, p->cases, 0, &p->scatter, p->statistic, &p->analysis, &obj, 2};
+  eqtune_robust_spec rs = {p->case_count, p->cases, 0, &p->scatter, p->statistic, &p->analysis, &obj, 2, NULL};
   eqtune_robust_result *r = NULL;
   eqtune_error err;
   if (eqtune_robust_evaluate(&rs, NULL, NULL, &r, &err) != EQTUNE_OK) {
