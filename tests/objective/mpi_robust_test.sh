@@ -13,45 +13,8 @@ mpiexec=${3:-mpirun}
 paper=$src/problems/paper-robust.cfg
 cases=$src/tests/data/good/robust-cases.cfg
 stiff=$src/tests/data/good/robust-stiffness.cfg
-# mpirun as root (CI containers) needs both the flag and, for Open MPI 4, these variables
-export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-mpi=("$mpiexec" --allow-run-as-root --oversubscribe -n 3)
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/eqtune-mpi-robust-XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
-passed=0
-failed=0
-# Under LeakSanitizer the allocations Open MPI never frees are not eqtune's (mpi_sweep_test.sh)
-printf 'leak:%s\n' libmpi.so libopen-pal.so libopen-rte.so libpmix.so libevent libhwloc mca_ \
-  >"$tmp/lsan.supp"
-export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$tmp/lsan.supp:print_suppressions=0"
-export LSAN_OPTIONS="$LSAN_OPTIONS:fast_unwind_on_malloc=0"
-export OMPI_MCA_mca_base_component_disable_dlclose=1
-
-check() { # check DESCRIPTION COMMAND...: passes when the command succeeds
-  local what=$1
-  shift
-  if "$@"; then
-    passed=$((passed + 1))
-  else
-    failed=$((failed + 1))
-    echo "FAIL $what"
-  fi
-}
-
-# same NAME ARGS...: the serial run and the 3-rank run give the same bytes and exit status 0
-same() {
-  local name=$1
-  shift
-  "$exe" "$@" >"$tmp/$name.serial" 2>"$tmp/$name.serial.err"
-  local rs=$?
-  "${mpi[@]}" "$exe" "$@" >"$tmp/$name.mpi" 2>"$tmp/$name.mpi.err"
-  local rm=$?
-  check "$name: serial exit 0 ($rs: $(head -c 300 "$tmp/$name.serial.err"))" test "$rs" -eq 0
-  check "$name: mpirun exit 0 ($rm: $(head -c 300 "$tmp/$name.mpi.err"))" test "$rm" -eq 0
-  check "$name: output not empty" test -s "$tmp/$name.serial"
-  check "$name: mpirun output = serial output, byte for byte" cmp -s "$tmp/$name.serial" "$tmp/$name.mpi"
-  check "$name: mpirun stderr = serial stderr" cmp -s "$tmp/$name.serial.err" "$tmp/$name.mpi.err"
-}
+same_stderr=1
+source "$src/tests/common/mpi_test.sh"
 
 t0=$(date +%s.%N)
 for f in json csv table; do
@@ -91,5 +54,4 @@ check "stdin: nothing on stdout" test ! -s "$tmp/stdin.out"
 
 t1=$(date +%s.%N)
 awk -v a="$t0" -v b="$t1" 'BEGIN { printf "mpi robust tests: %.1f s\n", b - a }'
-echo "$passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+mpi_finish
