@@ -169,9 +169,13 @@ if(EQTUNE_MPI)
   # eqtune robust under mpirun -n 3: the samples over the ranks, the serial bytes
   eqtune_shell_test(objective mpi_robust mpi_robust_test.sh
                     ARGS $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
+  # optimize, tune and pareto of a robust problem under mpirun -n 3: the serial bytes, Ctrl-C
+  eqtune_shell_test(cli mpi_robust_search mpi_robust_search_test.sh TIMEOUT 600
+                    ARGS $<TARGET_FILE:eqtune_cli> ${PROJECT_SOURCE_DIR} ${MPIEXEC_EXECUTABLE})
 else()
   eqtune_skipped_test(sweep mpi_sweep "mpirun's sweep needs an MPI build (-DEQTUNE_MPI=ON)")
   eqtune_skipped_test(objective mpi_robust "mpirun's robust needs an MPI build (-DEQTUNE_MPI=ON)")
+  eqtune_skipped_test(cli mpi_robust_search "mpirun's robust searches need an MPI build (-DEQTUNE_MPI=ON)")
 endif()
 
 # ---- config (a hang in the reader must fail the test, not stall the run) ----
@@ -296,4 +300,10 @@ endfunction()
 eqtune_bench(eqtune_bench bench.c)
 eqtune_bench(eqtune_bench_comfort bench_comfort.c) # run from the repository root
 eqtune_bench(eqtune_bench_robust bench_robust.c) # run from the repository root
+eqtune_bench(eqtune_bench_robust_search bench_robust_search.c) # run from the repository root
 eqtune_bench(eqtune_bench_sweep bench_sweep.c)
+if(EQTUNE_MPI)
+  # under mpirun -n N, from the repository root: a robust evaluation on rank 0 alone and shared
+  eqtune_bench(eqtune_bench_robust_mpi bench_robust_mpi.c)
+  target_link_libraries(eqtune_bench_robust_mpi PRIVATE MPI::MPI_C)
+endif()

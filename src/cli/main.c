@@ -1,6 +1,7 @@
 /* eqtune: where to put the equipment under a car body and how stiffly to suspend it.
  * The command-line entry point: dispatches to the commands of commands.c. Under mpirun (an
- * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid, `robust` its samples;
+ * -DEQTUNE_MPI=ON build) `sweep` runs on every rank and splits its grid, `robust` its samples,
+ * and optimize, tune and pareto of a robust problem the samples of every robust evaluation;
  * any other command runs on rank 0 only, and every rank exits with rank 0's status (mpi_support.h). */
 #define _GNU_SOURCE /* RTLD_DEFAULT */
 #include <dlfcn.h>
@@ -64,8 +65,13 @@ static void blas_single_threaded(void) {
 int main(int argc, char **argv) {
   blas_single_threaded();
   cli_mpi_init(&argc, &argv);
-  /* sweep and robust spread their work over the ranks; the others run on rank 0 alone */
-  const int everywhere = argc >= 2 && (strcmp(argv[1], "sweep") == 0 || strcmp(argv[1], "robust") == 0);
+  /* sweep and robust spread their work over the ranks, and so do optimize, tune and pareto of a
+   * robust problem (opt_common.c: they start everywhere and decide once the problem is read);
+   * the others run on rank 0 alone */
+  static const char *const everywhere_commands[] = {"sweep", "robust", "optimize", "tune", "pareto"};
+  int everywhere = 0;
+  for (size_t i = 0; argc >= 2 && i < sizeof everywhere_commands / sizeof everywhere_commands[0]; i++)
+    everywhere |= strcmp(argv[1], everywhere_commands[i]) == 0;
   const int rc = everywhere || cli_mpi_rank() == 0 ? dispatch(argc, argv) : EXIT_OK;
   return cli_mpi_finish(rc);
 }

@@ -2,6 +2,7 @@
  * calls MPI; without, it is the one-rank stub. */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/mpi_support.h"
+#include "cli/session.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -111,7 +112,6 @@ void cli_mpi_recv(int rank, void *buf, size_t n) {
 /* The 64-bit patterns of the doubles OR-ed over the ranks, in place, in pieces of at most
  * INT_MAX: each entry is filled by one rank, the others' are zero bits (eqtune_robust_share). */
 static eqtune_status combine_or(void *user, double *values, size_t count, eqtune_error *err) {
-  (void)user;
   (void)err;
   _Static_assert(sizeof(double) == sizeof(uint64_t), "a double is 64 bits");
   while (count > 0) {
@@ -120,6 +120,8 @@ static eqtune_status combine_or(void *user, double *values, size_t count, eqtune
     values += k;
     count -= (size_t)k;
   }
+  cli_mpi_agreed_stop *agreed = user; /* a search's (cli_mpi_search_share), or NULL */
+  if (agreed && cli_mpi_max(cli_stop_requested != 0)) agreed->stop = 1;
   return EQTUNE_OK;
 }
 
@@ -129,6 +131,12 @@ int cli_mpi_robust_share(eqtune_robust_share *share) {
   share->size = (size_t)n_ranks;
   share->combine = combine_or;
   share->user = NULL;
+  return 1;
+}
+
+int cli_mpi_search_share(eqtune_robust_share *share, cli_mpi_agreed_stop *agreed) {
+  if (!cli_mpi_robust_share(share)) return 0;
+  share->user = agreed;
   return 1;
 }
 
@@ -147,6 +155,11 @@ void cli_mpi_allgather(const void *mine, void *all, size_t n) { memcpy(all, mine
 int cli_mpi_max(int value) { return value; }
 int cli_mpi_robust_share(eqtune_robust_share *share) {
   (void)share;
+  return 0;
+}
+int cli_mpi_search_share(eqtune_robust_share *share, cli_mpi_agreed_stop *agreed) {
+  (void)share;
+  (void)agreed;
   return 0;
 }
 /* Never called with one rank: there is no other rank to talk to. */

@@ -9,12 +9,16 @@
  *
  * In a distributed run the ranks other than 0 write nothing: their stdout and stderr are sent to
  * /dev/null by cli_mpi_init, so that messages of the validation that every rank repeats appear
- * once (rank 0's). `sweep` spreads its rows over the ranks and `robust` its samples
- * (cli_mpi_robust_share); every other command runs on rank 0 alone while the other ranks wait (asleep, not spinning) for its exit status. Every rank exits
- * with rank 0's status (cli_mpi_finish). */
+ * once (rank 0's). `sweep` spreads its rows over the ranks, `robust` its samples
+ * (cli_mpi_robust_share), and optimize, tune and pareto of a robust problem the samples of each
+ * of their robust evaluations (cli_mpi_search_share; opt_common.c). Every other command, and
+ * optimize, tune and pareto of a nominal problem, run on rank 0 alone while the other ranks
+ * wait (asleep, not spinning) for its exit status. Every rank exits with rank 0's status
+ * (cli_mpi_finish). */
 #ifndef EQTUNE_CLI_MPI_SUPPORT_H
 #define EQTUNE_CLI_MPI_SUPPORT_H
 
+#include <signal.h>
 #include <stddef.h>
 
 #include "eqtune/robust.h"
@@ -51,5 +55,18 @@ void cli_mpi_recv(int rank, void *buf, size_t n);
  * Every rank must then make the same robust evaluations in the same order, each on one
  * thread. */
 int cli_mpi_robust_share(eqtune_robust_share *share);
+
+/* The stop flag the ranks of a distributed search agree on (cli_mpi_search_share). */
+typedef struct {
+  volatile sig_atomic_t stop;
+} cli_mpi_agreed_stop;
+
+/* The share of this rank in the robust evaluations of a search (optimize, tune and pareto of a
+ * robust problem under mpirun): as cli_mpi_robust_share, and every combination also agrees on
+ * Ctrl-C: once cli_stop_requested is set on any rank, agreed->stop becomes 1 on every rank in
+ * the same combination. A search that reads agreed->stop (never cli_stop_requested) therefore
+ * stops after the same evaluation on every rank, and the collectives stay matched. 0 (and
+ * nothing set) when not distributed. */
+int cli_mpi_search_share(eqtune_robust_share *share, cli_mpi_agreed_stop *agreed);
 
 #endif

@@ -10,6 +10,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "cli/mpi_support.h"
 #include "cli/report.h"
 #include "eqtune/sweep.h"
 #include "objective/objective_internal.h"
@@ -21,8 +22,9 @@ const cli_option opt_report_option = {
 const cli_option opt_threads_option = {
     "threads", 1, option_threads, offsetof(cli_options, threads), 0, 1024,
     "an integer from 0 (every processor) to 1024",
-    "  --threads N            threads for the independent searches (default every processor;\n"
-    "                         the result is the same for any N)\n"};
+    "  --threads N            threads for the independent searches, or with optimize.robust\n"
+    "                         the samples of each design (default every processor; under\n"
+    "                         mpirun 1 per rank); the result is the same for any N\n"};
 
 static const char *const OPT_ALGORITHM_HELP =
     "\nAlgorithms (optimize.algorithm.global / .local): any NLopt derivative-free algorithm by\n"
@@ -100,12 +102,74 @@ int opt_settings_from_problem(const eqtune_problem *pb, eqtune_optimizer_setting
 
 static int opt_begin_session(opt_session *os, int argc, char **argv, int frequencies_only, void *own);
 
+/* Under mpirun with more than one rank, optimize, tune and pareto start on every rank
+ * (main.c), and the ranks compare where they stopped and what they read (one allgather):
+ * - rank 0 stopped: every rank stops, with rank 0's status (its message is the one shown);
+ * - a nominal problem: rank 0 runs it alone, the others stop (exit status rank 0's);
+ * - a robust problem: every rank runs the same search in step. Each robust evaluation gives
+ *   every rank the share of the samples of cli_mpi_search_share, with the search's designs
+ *   evaluated one at a time (opt_robust_threads), so its collectives come in the same order on
+ *   every rank, and the ranks agree on Ctrl-C in those collectives. Rank 0 writes
+ *   (opt_emit_result). A time limit is refused: each rank would stop its search after a
+ *   different evaluation.
+ * Returns rc (this rank's) unchanged when not distributed, else -1 to go on or the status. */
+static int opt_mpi_agree(opt_session *os, int rc) {
+  const int n = cli_mpi_size(), me = cli_mpi_rank();
+  if (n == 1) return rc;
+  const eqtune_problem *pb = os->s.problem;
+  const int mine[2] = {rc, rc < 0 && pb && pb->robust};
+  int *all = malloc((size_t)n * sizeof mine);
+  if (!all) cli_mpi_abort(EXIT_FAILURE_OTHER); /* stopping alone would leave the rest waiting */
+  cli_mpi_allgather(mine, all, sizeof mine);
+  int out = all[0];
+  const int robust = all[1];
+  if (out < 0 && !robust) out = me == 0 ? -1 : EXIT_OK; /* rank 0 alone */
+  for (int r = 1; r < n && out < 0; r++) {
+    if (all[2 * r] >= 0 || all[2 * r + 1] != robust) {
+      out = all[2 * r] >= 0 ? all[2 * r] : EXIT_USAGE;
+      if (me == 0)
+        error_msg("eqtune %s: rank %d of %d stopped with exit status %d where rank 0 went on (its "
+                  "messages are not shown): every rank must read the same problem file (a path "
+                  "every machine sees; not '-': stdin reaches rank 0 only)", os->info.name, r, n, out);
+    }
+  }
+  free(all);
+  if (out >= 0 || !robust) return out;
+  if (os->set.max_time_s > 0) {
+    error_msg("%s: optimize.algorithm.max_time_s: found %g s under mpirun with optimize.robust, "
+              "expected 0 (no limit): each rank would stop its search after a different "
+              "evaluation; limit the search by optimize.algorithm.max_evaluations", pb->path,
+              os->set.max_time_s);
+    return EXIT_USAGE;
+  }
+  (void)cli_mpi_search_share(&os->mpi_share, &os->mpi_stop);
+  os->s.problem->robust_objective.spec.share = &os->mpi_share;
+  os->set.stop = &os->mpi_stop.stop;
+  return -1;
+}
+
+/* A robust problem's threads evaluate the samples of each design, and the search's designs go
+ * one at a time: measured on the robust tune of the paper vehicle (docs/performance.md), the
+ * search's batches of designs on 2 threads ran 0.99x as fast as one thread (its local stages
+ * evaluate one design at a time) and the samples 1.8x. Under mpirun the ranks are the
+ * parallelism: --threads, when given, counts each rank's threads (default 1). The bytes are
+ * the same for any count. */
+static void opt_robust_threads(opt_session *os) {
+  eqtune_problem *pb = os->s.problem;
+  if (!pb || !pb->robust) return;
+  const int given = os->s.opt.threads_given;
+  pb->robust_objective.spec.threads =
+      cli_mpi_size() > 1 ? (given ? eqtune_sweep_threads((int)os->s.opt.threads) : 1) : (long)os->set.threads;
+  os->set.threads = 1;
+}
+
 int opt_begin(opt_session *os, int argc, char **argv, const command_info *ci, int frequencies_only, void *own) {
   memset(os, 0, sizeof *os);
   os->info = *ci;
   os->info.notes = opt_notes(os->help, sizeof os->help);
-  const int rc = opt_begin_session(os, argc, argv, frequencies_only, own);
+  const int rc = opt_mpi_agree(os, opt_begin_session(os, argc, argv, frequencies_only, own));
   if (rc >= 0) opt_end(os);
+  else opt_robust_threads(os);
   return rc;
 }
 

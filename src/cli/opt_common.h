@@ -5,6 +5,7 @@
 #ifndef EQTUNE_CLI_OPT_COMMON_H
 #define EQTUNE_CLI_OPT_COMMON_H
 
+#include "cli/mpi_support.h"
 #include "cli/record.h"
 #include "cli/report.h"
 #include "cli/robust_block.h"
@@ -26,6 +27,10 @@ typedef struct {
   opt_progress progress;
   command_info info;  /* the command's, with the shared notes (opt_notes) */
   char help[4096];
+  /* under mpirun, a robust problem's share of this rank (opt_begin: every robust evaluation of
+   * the search spreads its samples over the ranks) and the stop the ranks agree on */
+  eqtune_robust_share mpi_share;
+  cli_mpi_agreed_stop mpi_stop;
 } opt_session;
 
 /* The options optimize, tune and pareto share (after their own in their tables). */

@@ -38,6 +38,8 @@ static int exit_tail(const opt_session *os, const opt_emit *e) {
 }
 
 int opt_emit_result(opt_session *os, const opt_emit *e) {
+  /* a distributed search (opt_begin) has given every rank the result; rank 0 writes it */
+  if (cli_mpi_rank() > 0) return EXIT_OK;
   output o = {0}, js = {0};
   report_doc *doc = NULL; /* the document as values, for --report */
   int rc = EXIT_FAILURE_OTHER;

@@ -2,6 +2,7 @@
  * and the output document (session.h). */
 #define _POSIX_C_SOURCE 200809L
 #include "cli/session.h"
+#include "cli/mpi_support.h"
 
 #include <errno.h>
 #include <math.h>
@@ -307,6 +308,9 @@ static double timed_evaluation_seconds(const session *s, const eqtune_objective_
 }
 
 int check_work(const session *s, const eqtune_objective_spec *comfort, double evaluations, const char *keys) {
+  /* distributed: rank 0's judgement (its timing) is every rank's, through the agreement that
+   * follows; each rank would time differently */
+  if (cli_mpi_rank() > 0) return 0;
   const double counted = counted_evaluation_seconds(s);
   if (!isfinite(counted)) {
     error_msg("%s: analysis.scan: found an adaptive scan of more than %d samples for this "

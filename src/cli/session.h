@@ -62,7 +62,8 @@ int session_begin(session *s, int argc, char **argv, const command_info *ci, voi
  * timed and multiplied; one: counted from the grid, the points and the units (an upper
  * estimate). `keys` names what sets the count ("optimize.algorithm.max_evaluations"). Returns 0
  * or EXIT_USAGE after a message naming the keys, the estimate, its basis and how to raise the
- * limit. */
+ * limit. Under mpirun only rank 0 judges (the others return 0): the commands that run on every
+ * rank then agree on rank 0's status. */
 int check_work(const session *s, const eqtune_objective_spec *comfort, double evaluations, const char *keys);
 int finish(session *s, output *o);
 int compute_failed(session *s, output *o, const eqtune_error *err);
