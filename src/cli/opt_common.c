@@ -123,7 +123,10 @@ static int opt_mpi_agree(opt_session *os, int rc) {
   cli_mpi_allgather(mine, all, sizeof mine);
   int out = all[0];
   const int robust = all[1];
-  if (out < 0 && !robust) out = me == 0 ? -1 : EXIT_OK; /* rank 0 alone */
+  if (out < 0 && !robust) { /* rank 0 alone, whatever the others read ('-' reaches rank 0 only) */
+    free(all);
+    return me == 0 ? -1 : EXIT_OK;
+  }
   for (int r = 1; r < n && out < 0; r++) {
     if (all[2 * r] >= 0 || all[2 * r + 1] != robust) {
       out = all[2 * r] >= 0 ? all[2 * r] : EXIT_USAGE;

@@ -54,6 +54,12 @@ check "--report: the serial files" diff -r "$tmp/rep.serial" "$tmp/rep.mpi"
 # a nominal problem: rank 0 alone, the serial bytes
 same nominal optimize "$src/problems/paper-robust.cfg" --format json --threads 1
 same nominal-tune tune "$src/problems/paper-tune.cfg" --format json --threads 1
+# ... also when only rank 0 can read it (stdin)
+"$exe" tune - --format json <"$src/problems/paper-tune.cfg" >"$tmp/nstdin.serial" 2>/dev/null
+"${mpi[@]}" "$exe" tune - --format json <"$src/problems/paper-tune.cfg" >"$tmp/nstdin.mpi" 2>"$tmp/nstdin.err"
+rc=$?
+check "nominal on stdin: exit 0 under mpirun ($rc: $(head -c 300 "$tmp/nstdin.err"))" test "$rc" -eq 0
+check "nominal on stdin: the serial bytes" cmp -s "$tmp/nstdin.serial" "$tmp/nstdin.mpi"
 
 # a time limit under mpirun with optimize.robust: refused once, exit 2, nothing written
 "${mpi[@]}" "$exe" optimize "$paper" "${small[@]}" --set optimize.algorithm.max_time_s=5 \
