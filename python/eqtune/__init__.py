@@ -602,7 +602,7 @@ class Problem:
                pre + "optimize.variables: ")
         return own.add(d[0], lib.eqtune_design_destroy)
 
-    def _search_settings(self, p, threads):
+    def _search_settings(self, own, p, threads):
         pre = self._prefix(p)
         s = self._settings(p)
         for key, name in (("global", s.global_algorithm), ("local", s.local_algorithm)):
@@ -614,6 +614,15 @@ class Problem:
             raise BadInput("threads: found %r, expected an integer >= 0 (0: every processor)"
                            % (threads,), "einval")
         s.threads = lib.eqtune_sweep_threads(int(threads)) if threads != 1 else 1
+        if s.objective.robust != ffi.NULL:
+            # a robust problem's threads take the samples of each design, the search's designs
+            # one at a time, as the command's do (docs/performance.md): on a copy of the robust
+            # objective owned by this call, so that the problem shared by threads is not written
+            ro = ffi.new("eqtune_robust_objective *", s.objective.robust[0])
+            own.add(ro, lambda _ptr: None)
+            ro.spec.threads = s.threads
+            s.objective.robust = ro
+            s.threads = 1
         return s
 
     def _design_peaks(self, p, d, x, kind):
@@ -679,16 +688,52 @@ class Problem:
                              result)
         return result
 
+    def _robust_block(self, p, s, d, x, kinds):
+        """The command's "robust" member for design x (src/cli/robust_block.c) with
+        optimize.robust, else None: the statistic, the samples, each case's robust value of the
+        kinds, their worst case or weighted mean, and the design's own (nominal) value; with two
+        kinds (pareto) each value is a pair in the order of "objectives"."""
+        if not p.robust:
+            return None
+        pre = self._prefix(p) + "the robust value of the design: "
+        err = ffi.new("eqtune_error *")
+        eq = ffi.new("eqtune_equipment[]", max(p.vehicle.equipment_count, 1))
+        v = ffi.new("eqtune_vehicle *")
+        lib.eqtune_design_apply(d, x, v, eq)
+        nominal = []
+        for k in kinds:
+            spec = ffi.new("eqtune_objective_spec *", s.objective)
+            spec.kind = k
+            spec.robust = ffi.NULL  # the design's own value, without cases and scatter
+            value = ffi.new("double *")
+            _check(lib.eqtune_objective_evaluate(v, ffi.addressof(p, "analysis"), spec, value, ffi.NULL, err),
+                   err, pre)
+            nominal.append(value[0])
+        out = ffi.new("eqtune_robust_result **")
+        _check(lib.eqtune_robust_evaluate_design(s.objective.robust, v, out, err), err, pre)
+        r = ffi.gc(out[0], lib.eqtune_robust_result_destroy)
+        spec = ffi.addressof(p.robust_objective, "spec")
+
+        def values(vals):
+            return vals[0] if len(kinds) == 1 else np.array(vals)
+        return {"statistic": _r.text(p.statistic.name), "samples": r.samples,
+                "cases": [{"name": _r.text(p.cases[c].name),
+                           "value": values([r.cases[c].robust[k] for k in kinds])}
+                          for c in range(r.case_count)],
+                "value": values([lib.eqtune_robust_over_cases(spec, r, k) for k in kinds]),
+                "nominal": values(nominal)}
+
     def optimize(self, threads=1):
         """The optimize section's search (`eqtune optimize`): the command's JSON document as a
         dict. Raises Infeasible (result attached) when no design satisfies the constraints,
         Interrupted (best so far attached) on Ctrl-C. threads: for the independent searches of
-        "auto" (the result does not depend on it; 0 = every processor)."""
+        "auto", or with optimize.robust the samples of each design (the result does not depend
+        on it; 0 = every processor)."""
         p = self._p()
         pre = self._prefix(p)
         with _Owned() as own:
             d = self._design(own, p, False)
-            s = self._search_settings(p, threads)
+            s = self._search_settings(own, p, threads)
             (out, conflicts), stopped = _interruptible(lambda stop: self._search(p, d, s, stop))
             feasible = bool(out.best.feasible) and conflicts is None
             nc = out.constraint_count
@@ -722,6 +767,9 @@ class Problem:
             res["band_edge"] = _r.band_edge_sentence(edge, an, kind) if by_edge else None
             res["flat"] = flat
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
+            robust = self._robust_block(p, s, d, out.best.x, [kind])
+            if robust is not None:
+                res["robust"] = robust
         return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
                             "the result is the best design so far")
 
@@ -813,7 +861,7 @@ class Problem:
         tolerance_pct = float(tolerance_pct)
         with _Owned() as own:
             d = self._design(own, p, True)
-            s = self._search_settings(p, threads)
+            s = self._search_settings(own, p, threads)
             n = lib.eqtune_design_dimension(d)
             kind = s.objective.kind
             an = ffi.addressof(p, "analysis")
@@ -866,6 +914,9 @@ class Problem:
             res["notes"] = notes
             res.update(_r.search_tail(d, out, conflicts, design_peaks, self._mounts(d, out.best.x)))
             res["algorithm"] = "not run (conflicts)" if conflicts else _r.text(out.stages)
+            robust = self._robust_block(p, s, d, out.best.x, [kind])
+            if robust is not None:
+                res["robust"] = robust
         return self._finish(res, bool(out.interrupted) or stopped, feasible, pre,
                             "no recommendation")
 
@@ -883,7 +934,7 @@ class Problem:
                            "(the # column)" % (design,), "einval")
         with _Owned() as own:
             d = self._design(own, p, False)
-            s = self._search_settings(p, threads)
+            s = self._search_settings(own, p, threads)
             ps = ffi.new("eqtune_pareto_settings *", lib.eqtune_pareto_settings_default())
             ps.search = s[0]
             names = [_r.text(p.optimize.pareto_objectives[k]) for k in range(2)]
@@ -914,11 +965,15 @@ class Problem:
             if nf:
                 shown[chosen] = 1
             jumps = view["jumps"]
+            # optimize.robust: every front design's robust values of both objectives
+            robust = ([self._robust_block(p, s, d, front.points[i].x, list(ps.objectives))
+                       for i in range(nf)] if feasible else [None] * nf)
             res = {"front": [{"design": _r.design(d, front.points[i].x),
                               names[0]: front.points[i].f[0], names[1]: front.points[i].f[1],
                               "number": i + 1, "shown": bool(shown[i]), "knee": i == knee,
                               "peak_jump": [nm for bit, nm in ((1, "peak1"), (2, "peak2"))
-                                            if jumps[i] & bit]}
+                                            if jumps[i] & bit],
+                              **({"robust": robust[i]} if robust[i] is not None else {})}
                              for i in range(nf)],
                    "hypervolume": front.hypervolume,
                    "reference_point": np.array([front.reference[0], front.reference[1]]),

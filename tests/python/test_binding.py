@@ -247,6 +247,19 @@ def test_optimize_threads_give_the_same_result():
     same(a, json.loads(json.dumps(b, default=lambda v: v.tolist())))
 
 
+@pytest.mark.parametrize("method", ["optimize", "tune", "pareto"])
+def test_robust_search_is_the_commands_on_any_threads(method):
+    # a robust problem's threads take the samples of each design (as the command's --threads):
+    # the command's document on 1 and on 2 threads
+    sets = ["optimize.robust=true", "scatter.samples=8", "optimize.algorithm.max_evaluations=40"]
+    js, _ = cli(method, prob("paper-robust.cfg"), "--threads", "1", sets=sets)
+    assert js["robust"]["samples"] == 8 if method != "pareto" else js["front"][0]["robust"]
+    with eqtune.load(prob("paper-robust.cfg"), overrides_of(sets)) as p:
+        for threads in (1, 2):
+            r = getattr(p, method)(threads=threads)
+            same(json.loads(json.dumps(r, default=lambda v: v.tolist())), js)
+
+
 def test_optimize_infeasible():
     sets = ["optimize.constraints.min_gap_m=30"]
     js, err = cli("optimize", prob("paper-layout.cfg"), sets=sets, expect=3)
