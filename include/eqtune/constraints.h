@@ -40,6 +40,11 @@ typedef struct {
    * for every design, set once by eqtune_constraints_prepare (the searches do); NAN (the
    * default): computed at each evaluation. */
   double fixed_bending_Hz;
+  /* A robust problem's operating cases (optimize.robust with several cases; robust.h), NULL =
+   * none: then the service limits must hold in every case (interface spec §5), and each
+   * service limit's slack is the smallest over the design's own vehicle and every case's
+   * vehicle with the design's values (eqtune_robust_case_vehicle); borrowed. */
+  const struct eqtune_robust_objective *cases;
 } eqtune_constraint_spec;
 
 /* The static deflection of an elastic unit of natural frequency f on its mount (interface spec

@@ -200,6 +200,13 @@ eqtune_status eqtune_robust_evaluate_design(const eqtune_robust_objective *ro,
                                             const eqtune_vehicle *design,
                                             eqtune_robust_result **out, eqtune_error *err);
 
+/* Case c's vehicle (c < ro->spec.case_count) with the design's values (the fields in which
+ * `design` differs from ro->base), as the robust evaluation builds it before the scatter, into
+ * *vehicle, its units written to equipment[design->equipment_count]. The service limits of a
+ * robust problem hold in each such vehicle (constraints.h). */
+void eqtune_robust_case_vehicle(const eqtune_robust_objective *ro, const eqtune_vehicle *design, size_t c,
+                                eqtune_vehicle *vehicle, eqtune_equipment *equipment);
+
 /* The robust value of every kind over the cases of `r`: the worst case, or with cases_mean
  * the weighted mean (one case: its own value); NAN for a kind not computed. */
 double eqtune_robust_over_cases(const eqtune_robust_spec *spec, const eqtune_robust_result *r,

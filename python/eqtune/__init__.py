@@ -797,6 +797,7 @@ class Problem:
         only.max_mount_stroke_mm = c.max_mount_stroke_mm
         only.min_bending_frequency_Hz = c.min_bending_frequency_Hz
         only.stroke_settings = c.stroke_settings
+        only.cases = c.cases
         lib.eqtune_constraints_prepare(only, d)
         return only
 

@@ -255,6 +255,7 @@ static eqtune_constraint_spec constraints_of(const eqtune_problem *pb) {
   c.stroke_settings.track = pb->has_track ? &pb->track : NULL;
   c.stroke_settings.comfort = &pb->comfort;
   c.stroke_settings.strokes = 1;
+  c.cases = pb->robust && pb->case_count > 1 ? &pb->robust_objective : NULL; /* in every case */
   return c;
 }
 

@@ -74,6 +74,7 @@ static eqtune_constraint_spec service_limits_of(const opt_session *os) {
   only.max_mount_stroke_mm = c->max_mount_stroke_mm;
   only.min_bending_frequency_Hz = c->min_bending_frequency_Hz;
   only.stroke_settings = c->stroke_settings;
+  only.cases = c->cases;
   eqtune_constraints_prepare(&only, os->design);
   return only;
 }

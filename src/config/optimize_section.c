@@ -511,6 +511,8 @@ eqtune_status eqtune_problem_optimizer_settings(const eqtune_problem *pb, eqtune
   /* a comfort objective's pass gives the stroke limit its strokes too */
   s->objective.strokes = !isnan(o->max_mount_stroke_mm);
   s->objective.robust = pb->robust ? &pb->robust_objective : NULL; /* optimize.robust */
+  /* the service limits hold in every operating case (spec §5) */
+  s->constraints.cases = pb->robust && pb->case_count > 1 ? &pb->robust_objective : NULL;
   snprintf(s->global_algorithm, sizeof s->global_algorithm, "%s", o->global_algorithm);
   snprintf(s->local_algorithm, sizeof s->local_algorithm, "%s", o->local_algorithm);
   s->max_evaluations = o->max_evaluations;

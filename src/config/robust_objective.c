@@ -25,20 +25,9 @@ int eqt_cfg_read_robust_objective(const eqtune_cfg_reader *rd, const eqtune_cfg_
     return eqt_cfg_sec_fail(&opt, "robust", "true", "false, or a problem with operating cases "
                                "(cases = ( { name = \"tare\"; }, ... );) or a scatter section: the "
                                "robust value is over them");
-  /* a service limit must hold in every case (spec §5); the searches check it on the design's
-   * own vehicle, so a robust search over several cases with a limit is refused rather than
-   * checked in one case only */
+  /* a service limit must hold in every case (spec §5): the constraint spec of the searches
+   * takes the cases (optimize_section.c) */
   const eqtune_optimize_spec *o = &p->optimize;
-  const char *limit = !isnan(o->max_static_deflection_mm) ? "max_static_deflection_mm"
-                      : !isnan(o->max_mount_stroke_mm)    ? "max_mount_stroke_mm"
-                      : !isnan(o->min_bending_frequency_Hz) ? "min_bending_frequency_Hz"
-                                                            : NULL;
-  if (limit && p->case_count > 1) {
-    char found[160];
-    snprintf(found, sizeof found, "true with %zu cases and optimize.constraints.%s", p->case_count, limit);
-    return eqt_cfg_sec_fail(&opt, "robust", found, "one case with a service limit, or no service "
-                               "limit: a limit in every case is not checked by the searches");
-  }
   eqtune_objective_spec *k = &p->robust_kinds;
   memset(k, 0, sizeof *k);
   if (!eqtune_objective_kind_from_name(o->objective, &k->kind)) k->kind = EQTUNE_OBJECTIVE_ENVELOPE_MAX;

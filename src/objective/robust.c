@@ -554,6 +554,16 @@ eqtune_status eqtune_robust_evaluate_design(const eqtune_robust_objective *ro, c
   return eqtune_robust_evaluate(&ro->spec, apply_design_diff, &dd, out, err);
 }
 
+void eqtune_robust_case_vehicle(const eqtune_robust_objective *ro, const eqtune_vehicle *design, size_t c,
+                                eqtune_vehicle *vehicle, eqtune_equipment *equipment) {
+  const eqtune_robust_case *cs = &ro->spec.cases[c];
+  *vehicle = cs->vehicle; /* as run_task: the case, then the design's own values */
+  if (vehicle->equipment_count) memcpy(equipment, cs->vehicle.equipment, vehicle->equipment_count * sizeof *equipment);
+  vehicle->equipment = equipment;
+  design_diff dd = {ro->base, design};
+  apply_design_diff(&dd, vehicle, equipment);
+}
+
 double eqtune_robust_over_cases(const eqtune_robust_spec *sp, const eqtune_robust_result *r,
                                 eqtune_objective_kind kind) {
   /* one case: its value itself (a weighted mean of one would round w·v / w) */

@@ -17,6 +17,7 @@
 
 #include "eqtune/constraints.h"
 #include "eqtune/modes.h"
+#include "eqtune/robust.h"
 #include "optimizer/constraints_internal.h"
 #include "util/format.h"
 
@@ -305,15 +306,52 @@ size_t eqtune_constraint_count(const eqtune_constraint_spec *s, size_t n) {
   return c;
 }
 
+/* The service limits: the last three kinds of the table, one value each (test_service_limits
+ * checks the order through the names). */
+enum { FIRST_SERVICE_KIND = KIND_COUNT - 3 };
+
+/* With s->cases: each service limit's slack in out (from the design's own vehicle v) lowered
+ * to the smallest over every case's vehicle with the design's values (spec §5: with cases, a
+ * limit must hold in every case). The cases' bending frequencies differ from the design's
+ * (a laden body bends lower), so fixed_bending_Hz is not used for them. A case that cannot be
+ * built (no memory) leaves every limit violated, −DBL_MAX, as a failed stroke pass does. */
+static void service_limits_over_cases(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
+                                      eqtune_constraint_value *service) {
+  const eqtune_robust_objective *ro = s->cases;
+  const size_t n = v->equipment_count;
+  eqtune_equipment *eq = malloc((n ? n : 1) * sizeof *eq);
+  eqtune_constraint_spec in_case = *s;
+  in_case.fixed_bending_Hz = NAN;
+  for (size_t c = 0; c < ro->spec.case_count; c++) {
+    size_t k = 0;
+    eqtune_vehicle vc;
+    if (eq) eqtune_robust_case_vehicle(ro, v, c, &vc, eq);
+    for (size_t i = FIRST_SERVICE_KIND; i < KIND_COUNT; i++) {
+      if (kind_count(&KINDS[i], s, n) == 0) continue;
+      eqtune_constraint_value one;
+      if (!eq) one.slack = -DBL_MAX;
+      else if (KINDS[i].eval) KINDS[i].eval(&in_case, &vc, &one);
+      else eval_stroke_with(&in_case, &vc, NULL, &one);
+      if (!(one.slack >= service[k].slack)) service[k].slack = one.slack; /* NaN: lower too */
+      k++;
+    }
+  }
+  free(eq);
+}
+
 void eqtune_constraints_eval_with(const eqtune_constraint_spec *s, const eqtune_vehicle *v,
                                   const eqtune_objective_evaluation *ev,
                                   eqtune_constraint_value *out) {
   if (!s || !v || !out) return;
-  size_t k = 0;
+  size_t k = 0, first_service = 0;
   for (size_t i = 0; i < KIND_COUNT; i++) {
+    if (i == FIRST_SERVICE_KIND) first_service = k;
     if (kind_count(&KINDS[i], s, v->equipment_count) == 0) continue; /* evals need no guard */
     k += KINDS[i].eval ? KINDS[i].eval(s, v, out + k) : eval_stroke_with(s, v, ev, out + k);
   }
+  if (s->cases && k > first_service && s->cases->base &&
+      s->cases->base->equipment_count == v->equipment_count)
+    service_limits_over_cases(s, v, out + first_service);
 }
 
 void eqtune_constraints_eval(const eqtune_constraint_spec *s, const eqtune_vehicle *v,

@@ -11,6 +11,11 @@ against independent computations:
   exactly against `eqtune robust --set` (the library's evaluation of the cases as given) near
   the optimum; the tune's value within 0.1 % of the scan's minimum;
 - --threads 1 and --threads 2 give the same bytes for robust optimize, tune and pareto;
+- the service limits hold in every case: with tare and laden cases, the first bending frequency's
+  slack is the laden vehicle's (`optimize --set body.mass_kg=36000` without optimize.robust),
+  a limit between the two bending frequencies makes the robust search infeasible where the
+  nominal one is not, and the mount stroke's slack at the robust optimum is the smaller of the
+  two cases' strokes from `eqtune comfort` of each case's vehicle at that design;
 - bad input: optimize.robust = true with neither cases nor scatter, the work limit counting
   the samples and cases: exit 2, the file and key named, nothing written.
 
@@ -213,6 +218,57 @@ def threads(tmp):
                       "%s: the table shows nominal and robust" % cmd)
 
 
+def constraint(doc, prefix):
+    return [c for c in doc["constraints"] if c["name"].startswith(prefix)][0]
+
+
+def service_limits_in_every_case(tmp):
+    base = VEHICLE + "excitation = { coherent = true; };\n" + SERVICE
+
+    def problem(name, limits, robust=True, head=base):
+        extra = ("robust = true; " if robust else "") + "constraints = { %s };" % limits
+        return write(tmp, name, head + optimize_section("envelope_max", FREQ, 30, extra=extra))
+
+    def optimize(path, *args, expect=0):
+        r = run("optimize", path, "--format", "json", "--quiet", *args)
+        check(r.returncode == expect, "optimize %s %s: exit %d (%d: %s)" % (path, args, expect, r.returncode, r.stderr))
+        return json.loads(r.stdout) if r.stdout else None
+
+    # the bending frequency (every unit rigid) does not depend on the mounts: one per vehicle
+    nominal = problem("bend-nominal.cfg", "min_bending_frequency_Hz = 1.0;", robust=False)
+    tare = 1.0 + constraint(optimize(nominal), "first bending")["slack"]
+    laden = 1.0 + constraint(optimize(nominal, "--set", "body.mass_kg=36000"), "first bending")["slack"]
+    check(laden < tare - 0.1, "the laden body bends lower: %.6f Hz against %.6f Hz" % (laden, tare))
+    robust = optimize(problem("bend-robust.cfg", "min_bending_frequency_Hz = 1.0;"))
+    got = 1.0 + constraint(robust, "first bending")["slack"]
+    check(got == laden, "robust: the bending limit's slack is the laden case's: %r = %r" % (got, laden))
+    mid = 0.5 * (tare + laden)
+    ok = optimize(problem("bend-mid-nominal.cfg", "min_bending_frequency_Hz = %.6f;" % mid, robust=False))
+    check(ok["feasible"], "a limit of %.4f Hz between the cases holds for the tare body alone" % mid)
+    doc = optimize(problem("bend-mid.cfg", "min_bending_frequency_Hz = %.6f;" % mid), expect=3)
+    check(doc is not None and not doc["feasible"] and any("first bending" in v for v in doc["violated"]),
+          "robust: the limit of %.4f Hz fails in the laden case: infeasible, the limit named (%s)"
+          % (mid, doc and doc["violated"]))
+    # the mount stroke at the robust optimum: the worse of the two cases' vehicles at that design
+    head = VEHICLE + COMFORT + SERVICE
+    path = problem("stroke.cfg", "max_mount_stroke_mm = 50.0;", head=head)
+    doc = optimize(path)
+    f = doc["design"]["*.frequency_Hz"]
+    slack = constraint(doc, "mount stroke")["slack"]
+    strokes = []
+    for case in ([], ["--set", "body.mass_kg=36000"]):
+        args = ["comfort", path, "--format", "json", "--quiet", *case]
+        for u in ("eq1", "eq2", "eq3"):
+            args += ["--set", "equipment.%s.frequency_Hz=%r" % (u, f)]
+        r = run(*args)
+        check(r.returncode == 0, "comfort of a case at the robust design (%s)" % r.stderr)
+        strokes.append(max(max(m["stroke_mm"]) for m in json.loads(r.stdout)["mounts"]))
+    check(strokes[0] != strokes[1], "the cases' strokes differ: %r" % strokes)
+    want = 50.0 - max(strokes)
+    check(abs(slack - want) <= 1e-12 * 50.0,
+          "robust: the stroke limit's slack %r is the worse case's, 50 - max%r = %r" % (slack, strokes, want))
+
+
 def bad_input(tmp):
     plain = VEHICLE + "excitation = { coherent = true; };\n" + optimize_section("envelope_max", FREQ, 30)
     robust_file = VEHICLE + "excitation = { coherent = true; };\n" + \
@@ -253,6 +309,7 @@ with tempfile.TemporaryDirectory() as tmp:
     nominal_identity(tmp, ["sperling_max"], five, True, 6, "zero scatter", ZERO_SCATTER % "p90")
     brute_force(tmp)
     threads(tmp)
+    service_limits_in_every_case(tmp)
     bad_input(tmp)
 
 sys.exit(finish())

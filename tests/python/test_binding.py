@@ -247,11 +247,26 @@ def test_optimize_threads_give_the_same_result():
     same(a, json.loads(json.dumps(b, default=lambda v: v.tolist())))
 
 
-@pytest.mark.parametrize("method", ["optimize", "tune", "pareto"])
-def test_robust_search_is_the_commands_on_any_threads(method):
+@pytest.mark.parametrize("method,limit", [("optimize", None), ("tune", None), ("pareto", None),
+                                          ("optimize", "min_bending_frequency_Hz=8.6"),
+                                          ("tune", "min_bending_frequency_Hz=8.5")])
+def test_robust_search_is_the_commands_on_any_threads(method, limit):
     # a robust problem's threads take the samples of each design (as the command's --threads):
-    # the command's document on 1 and on 2 threads
+    # the command's document on 1 and on 2 threads; a service limit holds in every case (the
+    # laden body bends at 8.555 Hz, the tare one at 9.235 Hz: 8.6 Hz is violated)
     sets = ["optimize.robust=true", "scatter.samples=8", "optimize.algorithm.max_evaluations=40"]
+    if limit:
+        sets.append("optimize.constraints." + limit)
+        js, _ = cli(method, prob("paper-robust.cfg"), "--threads", "1", sets=sets,
+                    expect=3 if limit.endswith("8.6") else 0)
+        with eqtune.load(prob("paper-robust.cfg"), overrides_of(sets)) as p:
+            if limit.endswith("8.6"):
+                with pytest.raises(eqtune.Infeasible) as e:
+                    p.optimize(threads=2)
+                same(json.loads(json.dumps(e.value.result, default=lambda v: v.tolist())), js)
+            else:
+                same(json.loads(json.dumps(p.tune(threads=2), default=lambda v: v.tolist())), js)
+        return
     js, _ = cli(method, prob("paper-robust.cfg"), "--threads", "1", sets=sets)
     assert js["robust"]["samples"] == 8 if method != "pareto" else js["front"][0]["robust"]
     with eqtune.load(prob("paper-robust.cfg"), overrides_of(sets)) as p:
