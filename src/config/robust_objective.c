@@ -2,7 +2,6 @@
  * robust value of its objective (the statistic over the scatter samples per operating case,
  * then the worst case or the weighted mean) instead of the nominal one. Read after every other
  * section: it needs the cases, the scatter, the objective and the comfort settings. */
-#include <math.h>
 #include <string.h>
 
 #include "config/config_internal.h"

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bench_same_result.h"
 #include "bench_timing.h"
 
 #include "eqtune/config.h"
@@ -42,23 +43,6 @@ static eqtune_robust_spec robust_spec(const eqtune_problem *p, eqtune_objective_
                                    p->has_scatter ? &p->scatter : NULL, p->statistic,
                                    &p->analysis, objective, threads, NULL};
   return spec;
-}
-
-/* 1 when the two results are the same bit for bit (value, nominal and robust values, samples) */
-static int same_result(const eqtune_robust_result *a, const eqtune_robust_result *b) {
-  if (a->case_count != b->case_count || a->samples != b->samples ||
-      memcmp(&a->value, &b->value, sizeof a->value) != 0)
-    return 0;
-  for (size_t c = 0; c < a->case_count; c++) {
-    const eqtune_robust_case_result *x = &a->cases[c], *y = &b->cases[c];
-    if (memcmp(x->nominal, y->nominal, sizeof x->nominal) != 0 ||
-        memcmp(x->robust, y->robust, sizeof x->robust) != 0)
-      return 0;
-    if (x->values && memcmp(x->values, y->values,
-                            a->samples * EQTUNE_OBJECTIVE_COUNT * sizeof *x->values) != 0)
-      return 0;
-  }
-  return 1;
 }
 
 /* Time `repeats` robust evaluations on `threads` threads; *out keeps the last result. */
@@ -113,9 +97,9 @@ static int bench_robust(const char *path, int repeats) {
     printf("  2 threads: %.2f ms per robust evaluation (min %.2f; process CPU %.2f ms), "
            "speed-up %.2f (wall medians), result %s\n",
            1e3 * t2.wall_med, 1e3 * t2.wall_min, 1e3 * t2.cpu_med, t1.wall_med / t2.wall_med,
-           same_result(r1, r2) ? "== the 1-thread result" : "DIFFERS from the 1-thread result");
+           bench_same_robust_result(r1, r2) ? "== the 1-thread result" : "DIFFERS from the 1-thread result");
     printf("  (%d runs each)\n", repeats);
-    rc = same_result(r1, r2) ? 0 : 1;
+    rc = bench_same_robust_result(r1, r2) ? 0 : 1;
   }
   eqtune_robust_result_destroy(r1);
   eqtune_robust_result_destroy(r2);

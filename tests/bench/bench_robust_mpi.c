@@ -18,6 +18,7 @@
 
 #include <mpi.h>
 
+#include "bench_same_result.h"
 #include "bench_timing.h"
 
 #include "eqtune/config.h"
@@ -37,22 +38,6 @@ static eqtune_status combine_or(void *user, double *values, size_t count, eqtune
     count -= (size_t)k;
   }
   return EQTUNE_OK;
-}
-
-/* 1 when the two results are the same bit for bit (value, per-case values, every sample). */
-static int same_result(const eqtune_robust_result *a, const eqtune_robust_result *b) {
-  if (a->case_count != b->case_count || a->samples != b->samples ||
-      memcmp(&a->value, &b->value, sizeof a->value) != 0)
-    return 0;
-  for (size_t c = 0; c < a->case_count; c++) {
-    const eqtune_robust_case_result *x = &a->cases[c], *y = &b->cases[c];
-    if (memcmp(x->nominal, y->nominal, sizeof x->nominal) != 0 ||
-        memcmp(x->robust, y->robust, sizeof x->robust) != 0 ||
-        (x->values && memcmp(x->values, y->values,
-                             a->samples * EQTUNE_OBJECTIVE_COUNT * sizeof *x->values) != 0))
-      return 0;
-  }
-  return 1;
 }
 
 int main(int argc, char **argv) {
@@ -110,7 +95,7 @@ int main(int argc, char **argv) {
   int rc = ok ? 0 : 1;
   if (rank == 0 && ok) {
     const double evaluations = (double)(p->case_count * (samples + 1));
-    const int same = same_result(r_serial, r_shared);
+    const int same = bench_same_robust_result(r_serial, r_shared);
     const double s_med = bench_median(t_serial, repeats), s_min = bench_minimum(t_serial, repeats);
     const double m_min = bench_minimum(t_shared, repeats), m_med = bench_median(t_shared, repeats);
     printf("%s: %zu cases x (%zu samples + nominal) = %.0f objective evaluations, value %.9g\n",
