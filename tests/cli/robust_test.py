@@ -28,8 +28,15 @@ from eqtest import check, finish  # noqa: E402
 
 EQTUNE, SRC = sys.argv[1], sys.argv[2]
 PROBLEMS = [os.path.join(SRC, "problems", "paper-robust.cfg"),
+            # the comfort kinds per sample, under the track at three speeds
+            os.path.join(SRC, "problems", "paper-comfort-robust.cfg"),
             # mounts stated by frequency and by stiffness, a rigid unit, a shared case factor
             os.path.join(SRC, "tests", "data", "good", "robust-stiffness.cfg")]
+# a sample's comfort kinds in `eqtune comfort`'s document: its worst values, the largest stroke
+COMFORT_KINDS = {"sperling_max": lambda w: w["worst"]["sperling_wz"]["value"],
+                 "wb_rms_max": lambda w: w["worst"]["wb_rms_m_s2"]["value"],
+                 "wk_rms_max": lambda w: w["worst"]["wk_rms_m_s2"]["value"],
+                 "stroke_max_mm": lambda w: max(max(m["stroke_mm"]) for m in w["mounts"])}
 
 
 def run(*args):
@@ -62,6 +69,19 @@ def peaks_of(path, sets):
         print(r.stderr)
         return None
     return kind_values(json.loads(r.stdout))
+
+
+def comfort_of(path, sets):
+    """The comfort kinds of the vehicle with the sets, from `eqtune comfort`."""
+    args = ["comfort", path, "--format", "json", "--quiet"]
+    for s in sets:
+        args += ["--set", s]
+    r = run(*args)
+    if r.returncode != 0:
+        print(r.stderr)
+        return None
+    w = json.loads(r.stdout)
+    return {k: f(w) for k, f in COMFORT_KINDS.items()}
 
 
 def ranks(x):
@@ -105,6 +125,18 @@ def test_samples_reproduced(path):
         check(not bad, f"{name}: case {c['name']}: all {n} samples reproduced exactly by eqtune peaks --set")
         for b in bad[:3]:
             print("  sample", b)
+        if "sperling_max" in c["samples"][0]:
+            # the comfort kinds of every sample, by eqtune comfort of the same vehicle
+            bad = []
+            for i, s in enumerate(c["samples"]):
+                sets = list(c["set"]) + [f"{k}={v!r}" for k, v in s["values"].items()]
+                got = comfort_of(path, sets)
+                if got is None or any(got[k] != s[k] for k in got):
+                    bad.append((i, got, {k: s[k] for k in COMFORT_KINDS}))
+            check(not bad, f"{name}: case {c['name']}: the comfort kinds of all {n} samples reproduced "
+                           "exactly by eqtune comfort --set")
+            for b in bad[:3]:
+                print("  sample", b)
         # each value is the case's value times the factor (the case's set, else the file's)
         base = {}
         for e in c["set"]:
