@@ -84,7 +84,8 @@ size_t eqtune_constraint_count(const eqtune_constraint_spec *spec, size_t unit_c
  * finite: an overflow saturates at ±DBL_MAX and a NaN (non-finite input) is reported as −DBL_MAX,
  * violated. The layout constraints and the static deflection allocate nothing; the bending
  * frequency computes the rigid-unit modes and the stroke a comfort pass (a failure there is
- * reported as violated, −DBL_MAX). Safe to call from several threads. */
+ * reported as violated, −DBL_MAX); with spec->cases the service limits are evaluated once more
+ * per case, on a vehicle built in allocated memory. Safe to call from several threads. */
 void eqtune_constraints_eval(const eqtune_constraint_spec *spec, const eqtune_vehicle *vehicle,
                              eqtune_constraint_value *values);
 /* The same, taking the stroke from `evaluation` when it has the comfort pass (the search

@@ -130,10 +130,13 @@ static int opt_mpi_agree(opt_session *os, int rc) {
   for (int r = 1; r < n && out < 0; r++) {
     if (all[2 * r] >= 0 || all[2 * r + 1] != robust) {
       out = all[2 * r] >= 0 ? all[2 * r] : EXIT_USAGE;
+      char what[96];
+      if (all[2 * r] >= 0) snprintf(what, sizeof what, "stopped with exit status %d", out);
+      else snprintf(what, sizeof what, "read a problem without optimize.robust");
       if (me == 0)
-        error_msg("eqtune %s: rank %d of %d stopped with exit status %d where rank 0 went on (its "
-                  "messages are not shown): every rank must read the same problem file (a path "
-                  "every machine sees; not '-': stdin reaches rank 0 only)", os->info.name, r, n, out);
+        error_msg("eqtune %s: rank %d of %d %s where rank 0 went on (its messages are not shown): "
+                  "every rank must read the same problem file (a path every machine sees; not "
+                  "'-': stdin reaches rank 0 only)", os->info.name, r, n, what);
     }
   }
   free(all);

@@ -306,8 +306,8 @@ size_t eqtune_constraint_count(const eqtune_constraint_spec *s, size_t n) {
   return c;
 }
 
-/* The service limits: the last three kinds of the table, one value each (test_service_limits
- * checks the order through the names). */
+/* The service limits: the last three kinds of the table, one value each (tests/cli/
+ * robust_opt_test.py finds each limit's slack in every case by its name). */
 enum { FIRST_SERVICE_KIND = KIND_COUNT - 3 };
 
 /* With s->cases: each service limit's slack in out (from the design's own vehicle v) lowered
