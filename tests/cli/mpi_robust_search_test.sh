@@ -90,11 +90,23 @@ check "missing file: one message" test "$(grep -c '^eqtune: error:' "$tmp/bad.er
 # hang), rank 0 prints the best so far with "interrupted": true and exits 1
 big=(--set optimize.robust=true --set scatter.samples=256 --set optimize.algorithm.max_evaluations=4000
      --max-work 100000 --format json --threads 1)
+# the eqtune processes mpirun started (its children, read from /proc: no procps needed)
+ranks_of() {
+  local d stat comm rest ppid
+  for d in /proc/[0-9]*; do
+    stat=$(cat "$d/stat" 2>/dev/null) || continue
+    comm=${stat#*(}
+    comm=${comm%%)*}
+    rest=${stat##*) }
+    read -r _ ppid _ <<<"$rest"
+    [ "$ppid" = "$1" ] && [ "$comm" = eqtune ] && echo "${d#/proc/}"
+  done
+}
 "${mpi[@]}" "$exe" optimize "$paper" "${big[@]}" >"$tmp/int.out" 2>"$tmp/int.err" &
 mpid=$!
 child=""
 for _ in $(seq 1 100); do # up to 10 s for the ranks to start
-  child=$(pgrep -P "$mpid" -x eqtune | tail -n 1)
+  child=$(ranks_of "$mpid" | sort -n | tail -n 1)
   [ -n "$child" ] && break
   sleep 0.1
 done
@@ -106,7 +118,7 @@ while kill -0 "$mpid" 2>/dev/null && [ "$waited" -lt 600 ]; do
   waited=$((waited + 1))
 done
 if kill -0 "$mpid" 2>/dev/null; then
-  pkill -KILL -P "$mpid" -x eqtune
+  for r in $(ranks_of "$mpid"); do kill -KILL "$r"; done
   kill -KILL "$mpid"
   check "Ctrl-C on one rank: the job ends within 60 s" false
 fi
