@@ -60,28 +60,27 @@ def kind_values(peaks):
             "peak2": peaks["peak2"]["value"] if peaks["peak2"] else e}
 
 
-def peaks_of(path, sets):
-    args = ["peaks", path, "--format", "json", "--quiet"]
+def document(command, path, sets):
+    """The JSON document of `eqtune COMMAND PATH --set ...`, or None (the message printed)."""
+    args = [command, path, "--format", "json", "--quiet"]
     for s in sets:
         args += ["--set", s]
     r = run(*args)
     if r.returncode != 0:
         print(r.stderr)
         return None
-    return kind_values(json.loads(r.stdout))
+    return json.loads(r.stdout)
+
+
+def peaks_of(path, sets):
+    doc = document("peaks", path, sets)
+    return kind_values(doc) if doc is not None else None
 
 
 def comfort_of(path, sets):
     """The comfort kinds of the vehicle with the sets, from `eqtune comfort`."""
-    args = ["comfort", path, "--format", "json", "--quiet"]
-    for s in sets:
-        args += ["--set", s]
-    r = run(*args)
-    if r.returncode != 0:
-        print(r.stderr)
-        return None
-    w = json.loads(r.stdout)
-    return {k: f(w) for k, f in COMFORT_KINDS.items()}
+    w = document("comfort", path, sets)
+    return {k: f(w) for k, f in COMFORT_KINDS.items()} if w is not None else None
 
 
 def ranks(x):
