@@ -320,14 +320,21 @@ static double *task_values(const eqtune_robust_result *r, size_t t) {
 }
 
 /* Task t: case t / (samples + 1); sample t % (samples + 1) − 1, or the nominal for 0. */
+/* Case cs's vehicle into *v, its units into eq (writable), with the design applied (NULL: the
+ * case as given): what every task of the case starts from, before the scatter. */
+static void case_with_design(const eqtune_robust_case *cs, eqtune_design_fn design, void *user,
+                             eqtune_vehicle *v, eqtune_equipment *eq) {
+  *v = cs->vehicle;
+  if (v->equipment_count) memcpy(eq, cs->vehicle.equipment, v->equipment_count * sizeof *eq);
+  v->equipment = eq;
+  if (design) design(user, v, eq);
+}
+
 static eqtune_status run_task(const job *jb, size_t t, eqtune_equipment *eq, eqtune_error *err) {
   const eqtune_robust_spec *sp = jb->spec;
   const size_t per = jb->r->samples + 1, c = t / per, i = t % per;
-  const eqtune_robust_case *cs = &sp->cases[c];
-  eqtune_vehicle v = cs->vehicle;
-  if (v.equipment_count) memcpy(eq, cs->vehicle.equipment, v.equipment_count * sizeof *eq);
-  v.equipment = eq;
-  if (jb->design) jb->design(jb->user, &v, eq);
+  eqtune_vehicle v;
+  case_with_design(&sp->cases[c], jb->design, jb->user, &v, eq);
   if (i > 0) eqtune_scatter_apply(sp->scatter, &jb->r->factors[(i - 1) * jb->r->draw_count], &v, eq);
   eqtune_objective_evaluation ev;
   const eqtune_status st = eqtune_objective_evaluate_all(&v, sp->analysis, jb->comfort, &ev, NULL, 0, NULL, err);
@@ -556,12 +563,8 @@ eqtune_status eqtune_robust_evaluate_design(const eqtune_robust_objective *ro, c
 
 void eqtune_robust_case_vehicle(const eqtune_robust_objective *ro, const eqtune_vehicle *design, size_t c,
                                 eqtune_vehicle *vehicle, eqtune_equipment *equipment) {
-  const eqtune_robust_case *cs = &ro->spec.cases[c];
-  *vehicle = cs->vehicle; /* as run_task: the case, then the design's own values */
-  if (vehicle->equipment_count) memcpy(equipment, cs->vehicle.equipment, vehicle->equipment_count * sizeof *equipment);
-  vehicle->equipment = equipment;
   design_diff dd = {ro->base, design};
-  apply_design_diff(&dd, vehicle, equipment);
+  case_with_design(&ro->spec.cases[c], apply_design_diff, &dd, vehicle, equipment);
 }
 
 double eqtune_robust_over_cases(const eqtune_robust_spec *sp, const eqtune_robust_result *r,
